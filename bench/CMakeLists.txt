@@ -17,15 +17,19 @@ target_link_libraries(periodic_bench PRIVATE modalfold_core modalfold_warnings)
 
 # Speed versus accuracy of the quality presets (issue #10): writes docs/tradeoff.md and .png.
 # Needs the scene library (the presets), hence the service build; CI builds it, never runs it.
+# The study is a library so that tests/bench can check the tool's parts without a run.
 if(TARGET modalfold_scene)
-  add_executable(tradeoff_bench
-    tradeoff_bench.cpp
+  add_library(modalfold_tradeoff STATIC
     tradeoff/forked_run.cpp
+    tradeoff/plate_theory.cpp
+    tradeoff/report_files.cpp
     tradeoff/tradeoff_accuracy.cpp
     tradeoff/tradeoff_cases.cpp
     tradeoff/tradeoff_report.cpp
     tradeoff/tradeoff_study.cpp)
-  target_link_libraries(tradeoff_bench PRIVATE modalfold_scene modalfold_export modalfold_warnings)
+  target_link_libraries(modalfold_tradeoff PUBLIC modalfold_scene modalfold_export PRIVATE modalfold_warnings)
+  add_executable(tradeoff_bench tradeoff_bench.cpp)
+  target_link_libraries(tradeoff_bench PRIVATE modalfold_tradeoff modalfold_warnings)
 endif()
 
 # RPC overhead (issue #7): the same requests in core, through the embedded in-process server

@@ -8,7 +8,8 @@
 /// the resolutions 10, 20, 40, ... up to N (default 80, the modes' reference);
 /// --max-fold-resolution N: the folds stop there (default 40, their reference: a fold at
 /// 80x80 takes hundreds of Newton iterations, minutes each case on this machine, and would
-/// break the 25-minute budget); --out: directory for the two files (default docs).
+/// break the 25-minute budget); --out: directory for the two files (default docs; created if
+/// missing). A rerun keeps the hand-written part of tradeoff.md (report_files.h).
 
 #include <Eigen/Core>
 #include <fmt/format.h>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/tradeoff/report_files.h"
 #include "bench/tradeoff/tradeoff_report.h"
 #include "bench/tradeoff/tradeoff_study.h"
 
@@ -81,6 +83,11 @@ int main(int argc, char** argv) {
   std::string error;
   if (!parse(argc, argv, flags, error)) {
     std::fprintf(stderr, "tradeoff_bench: %s\n", error.c_str());
+    return kUsageError;
+  }
+  // Before the study (tens of minutes), not after it: a missing --out directory is created.
+  if (const Status status = prepare_output_directory(flags.out); !status.ok()) {
+    std::fprintf(stderr, "tradeoff_bench: %s\n", status.to_string().c_str());
     return kUsageError;
   }
   // Case processes are forked: the parent must never start OpenMP threads (forked_run.h).

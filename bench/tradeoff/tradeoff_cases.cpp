@@ -1,5 +1,7 @@
 #include "bench/tradeoff/tradeoff_cases.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <functional>
@@ -38,13 +40,16 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-StatusOr<Sheet> square_sheet(int resolution, BendingModel bending) {
+enum class Support { kFree, kSimple };
+
+StatusOr<Sheet> square_sheet(int resolution, BendingModel bending, Support support = Support::kFree) {
   auto mesh = rectangle_sheet(kSheetSize, kSheetSize, resolution, resolution,
                               TriangulationPattern::kUniform);
   if (!mesh.ok()) return mesh.status();
   SheetSpec spec;
   spec.mesh = std::move(mesh).value();
   spec.bending = bending;  // the paper's isotropic material (IsotropicMaterial defaults)
+  if (support == Support::kSimple) spec.boundary = simple_support(spec.mesh);
   return Sheet::create(std::move(spec));
 }
 
@@ -76,20 +81,32 @@ void append(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v
 // Wire layouts (all doubles): modes [seconds, rigid, restarts, n3, eigenvalues (kModeCount),
 // vectors column-major]; fold [seconds, completed, iterations, steps, strain, angle, n3,
 // positions]; blocks [assembly, factorization, newton_iteration].
-CaseOutput modes_job(const CaseKey& key) {
-  auto sheet = square_sheet(key.resolution, key.bending);
-  if (!sheet.ok()) return failure(sheet.status());
+struct TimedModes {
+  Sheet sheet;
+  LinearModes modes;
+  double seconds = 0.0;
+};
+
+/// The kModeCount smallest modes with the preset's eigen-solver settings, timed.
+StatusOr<TimedModes> timed_modes(const CaseKey& key, Support support) {
+  auto sheet = square_sheet(key.resolution, key.bending, support);
+  if (!sheet.ok()) return sheet.status();
   ModeOptions options = quality_of(key.quality).modes;
   options.count = kModeCount;
   std::optional<StatusOr<LinearModes>> result;
   const double seconds = fastest_of([&] { result.emplace(compute_linear_modes(*sheet, options)); });
-  const StatusOr<LinearModes>& modes = *result;
-  if (!modes.ok()) return failure(modes.status());
-  std::vector<double> out{seconds, static_cast<double>(modes->rigid_mode_count),
-                          static_cast<double>(modes->restarts),
-                          static_cast<double>(modes->vectors.rows())};
-  append(out, modes->eigenvalues);
-  append(out, Eigen::Map<const Eigen::VectorXd>(modes->vectors.data(), modes->vectors.size()));
+  if (!result->ok()) return result->status();
+  return TimedModes{std::move(sheet).value(), std::move(*result).value(), seconds};
+}
+
+CaseOutput modes_job(const CaseKey& key) {
+  const auto run = timed_modes(key, Support::kFree);
+  if (!run.ok()) return failure(run.status());
+  const LinearModes& modes = run->modes;
+  std::vector<double> out{run->seconds, static_cast<double>(modes.rigid_mode_count),
+                          static_cast<double>(modes.restarts), static_cast<double>(modes.vectors.rows())};
+  append(out, modes.eigenvalues);
+  append(out, Eigen::Map<const Eigen::VectorXd>(modes.vectors.data(), modes.vectors.size()));
   return CaseOutput{true, {}, std::move(out)};
 }
 
@@ -105,7 +122,7 @@ CaseOutput fold_job(const CaseKey& key) {
   scene::apply_quality(quality, request);
   request.modes = {{kFoldMode, 1.0}};
   request.max_fold_angle_deg = kFoldAngleDeg;
-  request.contact = scene::contact_options(request.contact, quality, sheet->mean_edge_length());
+  request.contact.activation_distance = contact_fraction_of(key) * sheet->mean_edge_length();
   std::optional<StatusOr<ExtrapolationResult>> run;
   const double seconds = fastest_of([&] { run.emplace(extrapolate(*sheet, *modes, request)); });
   const StatusOr<ExtrapolationResult>& result = *run;
@@ -120,6 +137,23 @@ CaseOutput fold_job(const CaseKey& key) {
                           last.max_fold_angle_deg,
                           static_cast<double>(last.positions.size())};
   append(out, last.positions);
+  return CaseOutput{true, {}, std::move(out)};
+}
+
+// [seconds, rigid, max splitting, relative errors (kPlateModes), MACs (kPlateModes)]
+CaseOutput plate_job(const CaseKey& key) {
+  const auto run = timed_modes(key, Support::kSimple);
+  if (!run.ok()) return failure(run.status());
+  const LinearModes& modes = run->modes;
+  if (kModeCount - modes.rigid_mode_count < kPlateModes) {
+    return failure(numerical_failure(fmt::format("simply supported sheet: {} rigid modes leave fewer than {} flexible",
+                                                 modes.rigid_mode_count, kPlateModes)));
+  }
+  const PlateComparison plate =
+      compare_with_plate(run->sheet.mesh(), modes.eigenvalues, modes.vectors, modes.rigid_mode_count, plate_reference());
+  std::vector<double> out{run->seconds, static_cast<double>(modes.rigid_mode_count), plate.max_splitting()};
+  append(out, plate.relative_error);
+  append(out, plate.subspace_mac);
   return CaseOutput{true, {}, std::move(out)};
 }
 
@@ -199,6 +233,30 @@ FoldCase run_fold_case(const CaseKey& key) {
   out.max_in_plane_strain = v[4];
   out.max_fold_angle_deg = v[5];
   out.positions = slice(v, 7, static_cast<size_t>(v[6]));
+  out.ok = true;
+  return out;
+}
+
+double contact_fraction_of(const CaseKey& key) {
+  return key.contact_activation_fraction > 0 ? key.contact_activation_fraction
+                                             : quality_of(key.quality).contact_activation_fraction;
+}
+
+std::vector<PlateMode> plate_reference() {
+  return simply_supported_plate_modes(kSheetSize, kSheetSize, IsotropicMaterial{}, kPlateModes);
+}
+
+PlateCase run_plate_case(const CaseKey& key) {
+  const ForkedRun run = run_forked([&] { return plate_job(key); });
+  PlateCase out;
+  out.error = run.output.error;
+  if (!run.output.ok) return out;
+  const std::vector<double>& v = run.output.values;
+  out.seconds = v[0];
+  out.rigid_count = static_cast<int>(v[1]);
+  out.max_pair_splitting = v[2];
+  out.relative_error = slice(v, 3, kPlateModes);
+  out.subspace_mac = slice(v, 3 + kPlateModes, kPlateModes);
   out.ok = true;
   return out;
 }

@@ -1,9 +1,10 @@
 #include "bench/tradeoff/tradeoff_report.h"
 
+#include "bench/tradeoff/report_files.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "client/export/image.h"
@@ -23,6 +24,21 @@ std::string sci(double value) {
 }
 
 std::string secs(double value) { return fmt::format("{:.3f}", value); }
+
+/// An error cell: "reference" for the reference itself (0 by construction), "—" if not compared.
+std::string error_cell(bool is_reference, bool compared, const std::string& text) {
+  if (is_reference) return "reference";
+  return compared ? text : "—";
+}
+std::string mode_error(const CaseRow& row, double value) {
+  return error_cell(row.is_mode_reference, row.modes_compared, sci(value));
+}
+std::string mode_mac(const CaseRow& row, double value) {
+  return error_cell(row.is_mode_reference, row.modes_compared, fmt::format("{:.6f}", value));
+}
+std::string fold_error(const CaseRow& row, double value) {
+  return error_cell(row.is_fold_reference, row.folds_compared, sci(value));
+}
 
 scene::QualitySettings resolved(v1::Quality quality) {
   v1::SolverSettings settings;
@@ -90,10 +106,10 @@ void results_table(const Study& study, BendingModel bending, std::string& md) {
     std::string modes = "failed: " + row.modes.error;
     if (row.modes.ok) {
       modes = fmt::format("{} | {:.0f} | {} | {} | {} | {}", secs(row.modes.seconds), row.modes.peak_mib,
-                          row.modes_compared ? sci(row.mode_accuracy.max_eigenvalue_error) : "—",
-                          row.modes_compared ? sci(row.mode_accuracy.mean_eigenvalue_error) : "—",
-                          row.modes_compared ? fmt::format("{:.6f}", row.mode_accuracy.min_subspace_mac) : "—",
-                          row.modes_compared ? fmt::format("{:.6f}", row.mode_accuracy.min_plain_mac) : "—");
+                          mode_error(row, row.mode_accuracy.max_eigenvalue_error),
+                          mode_error(row, row.mode_accuracy.mean_eigenvalue_error),
+                          mode_mac(row, row.mode_accuracy.min_subspace_mac),
+                          mode_mac(row, row.mode_accuracy.min_plain_mac));
     } else {
       modes += " | | | | |";
     }
@@ -101,8 +117,8 @@ void results_table(const Study& study, BendingModel bending, std::string& md) {
     if (row.fold.ok) {
       fold = fmt::format("{} | {:.0f} | {} / {}{} | {} | {}", secs(row.fold.seconds), row.fold.peak_mib,
                          row.fold.newton_iterations, row.fold.steps, row.fold.completed ? "" : " (incomplete)",
-                         row.folds_compared ? sci(row.fold_accuracy.shape_distance) : "—",
-                         row.folds_compared ? sci(row.fold_accuracy.strain_error) : "—");
+                         fold_error(row, row.fold_accuracy.shape_distance),
+                         fold_error(row, row.fold_accuracy.strain_error));
     }
     md += fmt::format("| {0}x{0} ({1}) | {2} | {3} | {4} |\n", row.key.resolution, row.vertices,
                       quality_name(row.key.quality), modes, fold);
@@ -110,31 +126,41 @@ void results_table(const Study& study, BendingModel bending, std::string& md) {
   md += "\n";
 }
 
+std::string solver_error(const CaseRow& row, double value) {
+  return error_cell(row.is_fold_reference, row.fold_solver_compared, sci(value));
+}
+
 void cost_table(const Study& study, std::string& md) {
   const int fine = study.plan.reference_resolution();
   const int fold_fine = study.plan.fold_reference_resolution();
   md += fmt::format(
       "| model | preset | 20 modes time ÷ balanced | fold time ÷ balanced | max λ err at {0}x{0} | "
-      "shape distance at {1}x{1} | strain err at {1}x{1} |\n|---|---|---|---|---|---|---|\n",
+      "shape distance at {1}x{1} | strain err at {1}x{1} | same d̂: shape distance | same d̂: strain "
+      "err |\n|---|---|---|---|---|---|---|---|---|\n",
       fine, fold_fine);
   for (BendingModel bending : study.plan.models) {
     for (v1::Quality quality : study.plan.qualities) {
       const CaseRow* row = find_row(study, fine, bending, quality);
       const CaseRow* fold_row = find_row(study, fold_fine, bending, quality);
       if (row == nullptr || fold_row == nullptr) continue;
-      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {} | {} |\n", bending_name(bending),
+      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} |\n", bending_name(bending),
                         quality_name(quality), time_ratio(study, bending, quality, false),
                         time_ratio(study, bending, quality, true),
-                        row->modes_compared ? sci(row->mode_accuracy.max_eigenvalue_error) : "—",
-                        fold_row->folds_compared ? sci(fold_row->fold_accuracy.shape_distance) : "—",
-                        fold_row->folds_compared ? sci(fold_row->fold_accuracy.strain_error) : "—");
+                        mode_error(*row, row->mode_accuracy.max_eigenvalue_error),
+                        fold_error(*fold_row, fold_row->fold_accuracy.shape_distance),
+                        fold_error(*fold_row, fold_row->fold_accuracy.strain_error),
+                        solver_error(*fold_row, fold_row->fold_solver_accuracy.shape_distance),
+                        solver_error(*fold_row, fold_row->fold_solver_accuracy.strain_error));
     }
   }
   md += fmt::format(
       "\nRatios are geometric means over the resolutions. On the reference meshes ({0}x{0} for "
-      "modes, {1}x{1} for folds) the errors of draft and balanced are solver error only (same mesh "
-      "as the reference); for comparison, the discretisation error is the precise row one "
-      "resolution coarser in the tables below.\n\n",
+      "modes, {1}x{1} for folds) the errors of draft and balanced are against precise on the same "
+      "mesh; for comparison, the discretisation error is the precise row one resolution coarser "
+      "in the tables below. The presets also differ in the contact activation distance d̂, which "
+      "is part of the energy, so a fold's difference from precise is partly a different contact "
+      "model; the *same d̂* columns hold each fold against precise run with that preset's d̂ "
+      "(solver error only), and the recommendation uses those.\n\n",
       fine, fold_fine);
 }
 
@@ -172,6 +198,74 @@ void groups_section(const Study& study, std::string& md) {
   }
 }
 
+/// Largest |relative error| of a plate case; NaN when it failed.
+double plate_max_error(const CaseRow* row) {
+  return row != nullptr && row->plate.ok ? row->plate.relative_error.cwiseAbs().maxCoeff()
+                                         : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// Per model, the observed convergence order of the largest plate error under refinement
+/// (precise rows; the presets agree on modes), and λ_h/λ of the lowest mode on the finest mesh.
+void plate_convergence(const Study& study, BendingModel bending, std::string& md) {
+  md += fmt::format("* {}: largest error", bending_name(bending));
+  const std::vector<int>& res = study.plan.resolutions;
+  for (size_t i = 0; i < res.size(); ++i) {
+    const double e = plate_max_error(find_row(study, res[i], bending, v1::QUALITY_PRECISE));
+    md += fmt::format(" {}x{} {}", res[i], res[i], sci(e));
+    if (i > 0) {
+      const double coarser = plate_max_error(find_row(study, res[i - 1], bending, v1::QUALITY_PRECISE));
+      md += fmt::format(" (order {:.2f})", std::log(coarser / e) / std::log(static_cast<double>(res[i]) / res[i - 1]));
+    }
+    md += i + 1 < res.size() ? "," : "";
+  }
+  const CaseRow* finest = find_row(study, res.back(), bending, v1::QUALITY_PRECISE);
+  if (finest != nullptr && finest->plate.ok) {
+    md += fmt::format("; on {0}x{0} λ_h/λ of the lowest mode is {1:.4f}", res.back(),
+                      1.0 + finest->plate.relative_error[0]);
+  }
+  md += ".\n";
+}
+
+void plate_section(const Study& study, std::string& md) {
+  const std::vector<PlateMode> plate = plate_reference();
+  md += fmt::format(
+      "The same sheet with every boundary vertex pinned (w = 0; the edges rotate freely and "
+      "neither bending energy has a term on a boundary edge, so no moment acts across them: "
+      "simple support) against "
+      "the exact eigenvalues of the simply supported Kirchhoff plate, valid for any ν: "
+      "λ_mn = D π⁴ (m² + n²)² / (a⁴ ρ h), D = Y h³ / (12 (1 − ν²)) (Leissa 1969, §4.1); "
+      "λ₁₁ = {:.4g} s⁻². Modes are matched by eigenvalue order (in-plane and transverse motion "
+      "decouple at the flat rest state and the in-plane modes are ~(a/h)² times stiffer, so "
+      "the lowest ones are transverse; pinning only z gives the same eigenvalues). "
+      "Cells: signed relative error (λ_h − λ)/λ; (m, n) and (n, m) are degenerate pairs of the "
+      "plate. Min MAC: cos² of the angle between each discrete mode and the span of its analytic "
+      "pair sampled at the vertices. Split: the largest relative spread (max − min)/mean of a "
+      "discrete pair, the mesh's splitting of the degeneracy.\n\n",
+      plate.front().eigenvalue);
+  for (BendingModel bending : study.plan.models) {
+    md += fmt::format("### {}\n\n| mesh | preset |", bending_name(bending));
+    for (const PlateMode& mode : plate) md += fmt::format(" ({},{}) |", mode.m, mode.n);
+    md += " max abs | min MAC | split |\n|---|---|";
+    for (size_t k = 0; k < plate.size() + 3; ++k) md += "---|";
+    md += "\n";
+    for (const CaseRow& row : study.rows) {
+      if (row.key.bending != bending) continue;
+      md += fmt::format("| {0}x{0} | {1} |", row.key.resolution, quality_name(row.key.quality));
+      if (!row.plate.ok) {
+        md += fmt::format(" failed: {} |\n", row.plate.error);
+        continue;
+      }
+      for (double e : row.plate.relative_error) md += fmt::format(" {:+.2e} |", e);
+      md += fmt::format(" {} | {:.6f} | {} |\n", sci(row.plate.relative_error.cwiseAbs().maxCoeff()),
+                        row.plate.subspace_mac.minCoeff(), sci(row.plate.max_pair_splitting));
+    }
+    md += "\n";
+  }
+  md += "Convergence (precise; order = −d log(error) / d log(cells)):\n\n";
+  for (BendingModel bending : study.plan.models) plate_convergence(study, bending, md);
+  md += "\n";
+}
+
 }  // namespace
 
 Status write_tradeoff_markdown(const Study& study, const std::string& path, const std::string& plot_name) {
@@ -193,7 +287,8 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
       "for the fold the modes computed before it). (a) the {} smallest modes (6 rigid ones "
       "included); (b) mode {} (full-spectrum index) extrapolated by the strain-space method to a "
       "{}° maximum linearised fold angle with the preset's steps, adaptive sub-steps and "
-      "self-contact on auto; its time excludes the modes. The reference is {}x{} with the precise "
+      "self-contact on auto; its time excludes the modes; (c) the modes of the same sheet simply "
+      "supported, against plate theory (see *Plate theory*). The reference is {}x{} with the precise "
       "preset, per bending model ({}x{} for the folds, see below).\n\n",
       kSheetSize, kModeCount, kFoldMode, kFoldAngleDeg, fine, fine, study.plan.fold_reference_resolution(),
       study.plan.fold_reference_resolution());
@@ -232,21 +327,15 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   groups_section(study, md);
   md += "\n";
 
-  md += "## Plate theory\n\n"
-        "Not compared. Tabulated nondimensional frequencies of the completely free square plate "
-        "in the plate literature are for ν = 0.3 (and the free plate's values depend on ν); we "
-        "could not verify published values for this sheet's ν = 0.2, and a comparison against "
-        "numbers we are not sure of would be worse than none. The convergence of both bending "
-        "models towards the same fine-mesh spectrum is what the tables show instead.\n\n";
+  md += "## Plate theory: the simply supported square\n\n";
+  plate_section(study, md);
 
   md += "## The default preset\n\n";
   md += fmt::format("The data recommends **{}**. {}\n\n", quality_name(study.recommended),
                     study.recommendation_reason);
-  md += fmt::format("The code's default (quality unspecified) is **{}**.\n", default_quality_name());
-  std::ofstream out(path);
-  if (!out) return internal_error("cannot write " + path);
-  out << md;
-  return out ? Status() : internal_error("failed writing " + path);
+  md += fmt::format("The code's default (quality unspecified) is **{}**.\n\n", default_quality_name());
+  md += hand_written_block(read_hand_written(path));
+  return write_file_atomically(path, md);
 }
 
 Status write_tradeoff_plot(const Study& study, const std::string& path) {

@@ -34,19 +34,41 @@ std::string utc_now() {
 
 int vertex_count(int resolution) { return (resolution + 1) * (resolution + 1); }
 
+/// The fold that `row` (at the fold reference resolution) is held against for its solver
+/// error: the precise run with the same contact d̂.
+const CaseRow* solver_reference(const Study& study, const CaseRow& row) {
+  const double fraction = contact_fraction_of(row.key);
+  for (const CaseRow& ref : study.solver_references) {
+    if (ref.key.bending == row.key.bending && contact_fraction_of(ref.key) == fraction) return &ref;
+  }
+  const CaseRow* precise =
+      find_row(study, study.plan.fold_reference_resolution(), row.key.bending, v1::QUALITY_PRECISE);
+  return precise != nullptr && contact_fraction_of(precise->key) == fraction ? precise : nullptr;
+}
+
+}  // namespace
+
 void compare_against_reference(Study& study) {
   const int ref_res = study.plan.reference_resolution();
   const int fold_ref_res = study.plan.fold_reference_resolution();
   for (CaseRow& row : study.rows) {
     const CaseRow* ref = find_row(study, ref_res, row.key.bending, v1::QUALITY_PRECISE);
-    if (ref != nullptr && row.modes.ok && ref->modes.ok) {
+    row.is_mode_reference = ref == &row;
+    if (ref != nullptr && !row.is_mode_reference && row.modes.ok && ref->modes.ok) {
       row.mode_accuracy = compare_modes(row.modes, row.key.resolution, ref->modes, ref_res);
       row.modes_compared = true;
     }
     const CaseRow* fold_ref = find_row(study, fold_ref_res, row.key.bending, v1::QUALITY_PRECISE);
-    if (fold_ref != nullptr && row.fold.ok && fold_ref->fold.ok) {
+    row.is_fold_reference = fold_ref == &row;
+    if (fold_ref != nullptr && !row.is_fold_reference && row.fold.ok && fold_ref->fold.ok) {
       row.fold_accuracy = compare_folds(row.fold, row.key.resolution, fold_ref->fold, fold_ref_res);
       row.folds_compared = true;
+    }
+    const CaseRow* same_energy = solver_reference(study, row);
+    if (row.key.resolution == fold_ref_res && same_energy != nullptr && same_energy != &row && row.fold.ok &&
+        same_energy->fold.ok) {
+      row.fold_solver_accuracy = compare_folds(row.fold, fold_ref_res, same_energy->fold, fold_ref_res);
+      row.fold_solver_compared = true;
     }
   }
   for (BendingModel bending : study.plan.models) {
@@ -57,6 +79,8 @@ void compare_against_reference(Study& study) {
             : Eigen::VectorXd());
   }
 }
+
+namespace {
 
 void add_scaling_row(Study& study, BendingModel bending, const std::string& task,
                      const std::vector<double>& seconds) {
@@ -93,8 +117,6 @@ void fit_scaling(Study& study, const std::vector<std::vector<BlockTimes>>& block
   }
 }
 
-/// Largest ratio, over models and measures, of a preset's solver error to the
-/// discretisation error it is held against; infinity when something is missing or failed.
 /// The resolution below `fine` in `resolutions` (fine itself if there is none).
 int next_coarser(const std::vector<int>& resolutions, int fine) {
   int coarser = fine;
@@ -131,15 +153,15 @@ double worst_error_share(const Study& study, v1::Quality quality, std::string& w
     const CaseRow* pf = find_row(study, fold_fine, bending, quality);
     const CaseRow* df = find_row(study, fold_coarse, bending, v1::QUALITY_PRECISE);
     if (p == nullptr || d == nullptr || pf == nullptr || df == nullptr || !p->modes_compared ||
-        !d->modes_compared || !pf->folds_compared || !df->folds_compared) {
+        !d->modes_compared || !pf->fold_solver_compared || !df->folds_compared) {
       why = "a comparison is missing";
       return std::numeric_limits<double>::infinity();
     }
     const double pairs[4][2] = {
         {p->mode_accuracy.max_eigenvalue_error, d->mode_accuracy.max_eigenvalue_error},
         {1.0 - p->mode_accuracy.min_subspace_mac, 1.0 - d->mode_accuracy.min_subspace_mac},
-        {pf->fold_accuracy.shape_distance, df->fold_accuracy.shape_distance},
-        {pf->fold_accuracy.strain_error, df->fold_accuracy.strain_error}};
+        {pf->fold_solver_accuracy.shape_distance, df->fold_accuracy.shape_distance},
+        {pf->fold_solver_accuracy.strain_error, df->fold_accuracy.strain_error}};
     for (const auto& pair : pairs) {
       if (pair[1] > 0) worst = std::max(worst, pair[0] / pair[1]);
     }
@@ -154,6 +176,8 @@ double total_seconds(const Study& study, v1::Quality quality) {
   }
   return total;
 }
+
+}  // namespace
 
 void recommend(Study& study) {
   const int fine = study.plan.reference_resolution();
@@ -176,12 +200,12 @@ void recommend(Study& study) {
   study.recommended = best;
   study.recommendation_reason = fmt::format(
       "Rule: the cheapest preset whose error on the reference mesh ({0}x{0} for modes, {1}x{1} "
-      "for folds) against the precise reference is at most {2} of precise's error one resolution "
-      "coarser (every measure, both models) and whose folds all complete. {3}",
+      "for folds) against the precise preset is at most {2} of precise's error one resolution "
+      "coarser (every measure, both models) and whose folds all complete. A fold is held against "
+      "precise run with the preset's own contact d̂: d̂ is part of the energy, and with precise's "
+      "smaller d̂ the difference would be a different contact model, not solver error. {3}",
       fine, study.plan.fold_reference_resolution(), kSolverErrorShare, reasons);
 }
-
-}  // namespace
 
 int StudyPlan::fold_reference_resolution() const {
   int fold_ref = resolutions.front();
@@ -234,18 +258,35 @@ Study run_study(const StudyPlan& plan) {
         row.key = {resolution, bending, quality};
         row.vertices = vertex_count(resolution);
         row.modes = run_modes_case(row.key);
+        row.plate = run_plate_case(row.key);
         if (plan.folds_at(resolution)) {
           row.fold = run_fold_case(row.key);
         } else {
           row.fold.error = "not run";
         }
-        std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d %-8s modes %s %.3f s, fold %s %.3f s\n", elapsed(),
-                     bending_name(bending).c_str(), resolution, resolution, quality_name(quality).c_str(),
+        std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d %-8s modes %s %.3f s, plate %s %.3f s, fold %s %.3f s\n",
+                     elapsed(), bending_name(bending).c_str(), resolution, resolution, quality_name(quality).c_str(),
                      row.modes.ok ? "ok" : row.modes.error.c_str(), row.modes.seconds,
+                     row.plate.ok ? "ok" : row.plate.error.c_str(), row.plate.seconds,
                      row.fold.ok ? (row.fold.completed ? "ok" : "incomplete") : row.fold.error.c_str(),
                      row.fold.seconds);
         study.rows.push_back(std::move(row));
       }
+    }
+  }
+  for (BendingModel bending : plan.models) {
+    for (v1::Quality quality : plan.qualities) {
+      CaseRow row;
+      row.key = {plan.fold_reference_resolution(), bending, quality};
+      if (solver_reference(study, row) != nullptr) continue;  // precise's own d̂, or already run
+      CaseRow ref;
+      ref.key = {row.key.resolution, bending, v1::QUALITY_PRECISE, contact_fraction_of(row.key)};
+      ref.vertices = vertex_count(ref.key.resolution);
+      ref.fold = run_fold_case(ref.key);
+      std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d precise, d̂ %g of an edge: fold %s %.3f s\n", elapsed(),
+                   bending_name(bending).c_str(), ref.key.resolution, ref.key.resolution,
+                   ref.key.contact_activation_fraction, ref.fold.ok ? "ok" : ref.fold.error.c_str(), ref.fold.seconds);
+      study.solver_references.push_back(std::move(ref));
     }
   }
   std::vector<std::vector<BlockTimes>> blocks(plan.models.size());

@@ -27,10 +27,19 @@ struct CaseRow {
   int vertices = 0;
   ModesCase modes;
   FoldCase fold;
+  PlateCase plate;             ///< the same sheet simply supported, against plate theory
   ModeAccuracy mode_accuracy;  ///< valid when both this and the reference case are ok
   FoldAccuracy fold_accuracy;
+  /// At the fold reference resolution: against the precise preset run with this row's
+  /// contact d̂ (the same energy), so only solver settings differ; the accuracy rule uses it.
+  FoldAccuracy fold_solver_accuracy;
   bool modes_compared = false;
   bool folds_compared = false;
+  bool fold_solver_compared = false;
+  /// This row is the modes' (or the folds') reference itself: its errors would be 0 by
+  /// construction, so it is not compared and the tables say "reference".
+  bool is_mode_reference = false;
+  bool is_fold_reference = false;
 };
 
 struct ScalingRow {
@@ -44,6 +53,10 @@ struct ScalingRow {
 struct Study {
   StudyPlan plan;
   std::vector<CaseRow> rows;
+  /// Folds at the fold reference resolution with the precise preset and another preset's
+  /// contact d̂ (key.contact_activation_fraction set): the solver references of presets whose
+  /// d̂ differs from precise's.
+  std::vector<CaseRow> solver_references;
   std::vector<ScalingRow> scaling;
   /// Reference non-rigid eigenvalues per model (for the degenerate-group listing).
   std::vector<Eigen::VectorXd> reference_flexible;
@@ -57,6 +70,15 @@ struct Study {
 
 /// Runs every case (progress on stderr), then compares against the reference and fits.
 Study run_study(const StudyPlan& plan);
+
+/// Fills the rows' accuracies (modes and folds against the precise reference, folds at the
+/// fold reference resolution against their same-d̂ solver reference) and marks the
+/// reference rows themselves, which are not compared.
+void compare_against_reference(Study& study);
+
+/// Sets study.recommended and the reason: the cheapest preset whose solver error is a small
+/// share of the discretisation error (precise when none qualifies).
+void recommend(Study& study);
 
 /// Least-squares slope of log y against log x (x, y > 0; at least two points).
 double log_log_slope(const std::vector<double>& x, const std::vector<double>& y);
