@@ -3,6 +3,8 @@
 /// conditions (the same physics: the cell's modes are among the tiled sheet's) and, for the
 /// modes only, as a free sheet (what one would analyse without the boundary conditions; its
 /// folds are a different problem — its first mode is the twist — so no fold time is compared).
+/// The cell folds twice: with the lattice fixed at rest and free (boundary.periodic.free_lattice),
+/// where the tessellation may contract as it folds.
 /// Times on this machine, minimum of a few repetitions; compare ratios within one run (it may
 /// be loaded).
 /// Prints a markdown table.
@@ -42,7 +44,7 @@ double seconds(const std::function<void()>& f) {
   return best;
 }
 
-Sheet square_sheet(double size, int cells, bool periodic) {
+Sheet square_sheet(double size, int cells, bool periodic, bool free_lattice = false) {
   SheetSpec spec;
   spec.mesh = std::move(rectangle_sheet(size, size, cells, cells, TriangulationPattern::kUniform)).value();
   spec.material = IsotropicMaterial{4e6, 0.2, 1e-3, 500.0};
@@ -51,6 +53,7 @@ Sheet square_sheet(double size, int cells, bool periodic) {
     PeriodicBoundary lattice;
     lattice.lattice_vector_0 = {size, 0, 0};
     lattice.lattice_vector_1 = {0, size, 0};
+    lattice.free_lattice = free_lattice;
     spec.boundary.periodic = lattice;
   }
   return std::move(Sheet::create(std::move(spec))).value();
@@ -104,6 +107,7 @@ Row measure(const std::string& name, const Sheet& sheet, double area, const std:
   if (!result->completed) std::fprintf(stderr, "%s: %s\n", name.c_str(), result->failure.to_string().c_str());
   std::fprintf(stderr, "%s: fold %.3f s\n", name.c_str(), row.fold_seconds);
   row.newton_iterations = result->total_newton_iterations;
+  if (result->steps.empty()) return row;
   row.fold_angle = result->steps.back().max_fold_angle_deg;
   row.bending_energy_per_area = result->steps.back().energy.bending / area;
   return row;
@@ -119,6 +123,9 @@ int main() {
 
   const Row cell_row = measure("periodic cell 20×20", cell, cell_area,
                                [](const LinearModes& m) { return m.rigid_mode_count; });
+  const Sheet free_cell = square_sheet(kCellSize, kCellFaces, true, true);
+  const Row free_cell_row = measure("periodic cell 20×20, free lattice", free_cell, cell_area,
+                                    [](const LinearModes& m) { return m.rigid_mode_count; });
   // The tiled sheet folds the cell's mode: the first of its modes with the same eigenvalue.
   const Row tiled_row = measure("periodic sheet 40×40 (2×2 cells)", tiled, 4 * cell_area, [&](const LinearModes& m) {
     for (int j = m.rigid_mode_count; j < m.eigenvalues.size(); ++j) {
@@ -134,7 +141,7 @@ int main() {
               "Newton its | fold reached [°] | bending energy / area [J/m²] |\n",
               kModeCount, kSteps, kFoldAngleDeg);
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Row& r : {cell_row, tiled_row}) {
+  for (const Row& r : {cell_row, free_cell_row, tiled_row}) {
     std::printf("| %s | %d | %d | %d | %.6g | %.3f | %.3f | %d | %.2f | %.6g |\n", r.name.c_str(), r.vertices,
                 r.unknowns, r.mode, r.eigenvalue, r.modes_seconds, r.fold_seconds, r.newton_iterations, r.fold_angle,
                 r.bending_energy_per_area);
@@ -144,5 +151,9 @@ int main() {
   std::printf("\ncell / periodic 40×40: modes %.2f, fold %.2f; cell / free 40×40: modes %.2f\n",
               cell_row.modes_seconds / tiled_row.modes_seconds, cell_row.fold_seconds / tiled_row.fold_seconds,
               cell_row.modes_seconds / free_row.modes_seconds);
+  std::printf("free / fixed lattice (cell): fold reached %.2f, Newton its %.2f, fold time %.2f\n",
+              free_cell_row.fold_angle / cell_row.fold_angle,
+              static_cast<double>(free_cell_row.newton_iterations) / cell_row.newton_iterations,
+              free_cell_row.fold_seconds / cell_row.fold_seconds);
   return 0;
 }

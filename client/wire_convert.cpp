@@ -1,6 +1,7 @@
 #include "client/wire_convert.h"
 
 #include "client/array_chunks.h"
+#include "scene/field_error.h"
 
 namespace modalfold {
 
@@ -44,6 +45,15 @@ StatusOr<StepRecord> to_step_record(const v1::Step& step) {
   record.contact_active = step.contact_active();
   record.min_distance = step.min_distance();
   record.seconds = step.seconds();
+  if (step.lattice_vector_0_size() > 0 || step.lattice_vector_1_size() > 0) {
+    StatusOr<Eigen::Vector3d> a0 =
+        scene::field_vector3("step.lattice_vector_0", step.lattice_vector_0());
+    if (!a0.ok()) return a0.status();
+    StatusOr<Eigen::Vector3d> a1 =
+        scene::field_vector3("step.lattice_vector_1", step.lattice_vector_1());
+    if (!a1.ok()) return a1.status();
+    record.lattice_vectors = LatticeVectors{*a0, *a1};
+  }
   if (step.has_positions()) {
     StatusOr<Eigen::VectorXd> positions = decode_array(step.positions());
     if (!positions.ok()) return positions.status();

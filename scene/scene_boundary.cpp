@@ -82,6 +82,7 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
     periodic.lattice_vector_0 = *l0;
     periodic.lattice_vector_1 = *l1;
     periodic.tolerance = b.periodic().tolerance();
+    periodic.free_lattice = b.periodic().free_lattice();
     out.periodic = periodic;
   }
   for (int k = 0; k < b.mirror_planes_size(); ++k) {
@@ -91,6 +92,10 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
     auto normal = field_vector3(path + ".normal", b.mirror_planes(k).normal());
     if (!normal.ok()) return normal.status();
     out.mirror_planes.push_back(MirrorPlane{*point, *normal});
+  }
+  if (out.periodic && out.periodic->free_lattice && !out.mirror_planes.empty()) {
+    return field_error("boundary.periodic.free_lattice",
+                       "cannot be combined with mirror_planes (a mirror plane holds the lattice)");
   }
   const int n = mesh.vertex_count();
   std::map<int, VertexPin> pins;        // sorted by vertex: deterministic DOF order

@@ -16,11 +16,20 @@ namespace {
 /// edge length: far below any edge, far above the round-off of the copies' transforms.
 constexpr double kRelativeWeldTolerance = 1e-6;
 
-/// The whole's vertices before welding: the cell's positions x copied by the boundary.
+/// The whole's vertices before welding: the cell's positions x copied by the boundary, a
+/// periodic cell along `lattice` (the step's; the rest lattice when none is given).
 TriangleMesh copies_of(const Sheet& cell, const Eigen::VectorXd& x,
-                       const std::optional<TileCount>& tile) {
+                       const std::optional<TileCount>& tile,
+                       const std::optional<LatticeVectors>& lattice = std::nullopt) {
   const BoundaryConditions& boundary = cell.spec().boundary;
-  if (tile) return tile_periodic(cell.mesh(), x, *boundary.periodic, tile->m, tile->n);
+  if (tile) {
+    PeriodicBoundary periodic = *boundary.periodic;
+    if (lattice) {
+      periodic.lattice_vector_0 = (*lattice)[0];
+      periodic.lattice_vector_1 = (*lattice)[1];
+    }
+    return tile_periodic(cell.mesh(), x, periodic, tile->m, tile->n);
+  }
   return mirror_whole(cell.mesh(),
                       onto_mirror_planes(x, cell.reference_positions(), boundary.mirror_planes),
                       boundary.mirror_planes);
@@ -107,8 +116,9 @@ StepDisplay::StepDisplay(const LocalSheet& cell, std::shared_ptr<const LocalShee
 StepRecord StepDisplay::shown(const StepRecord& step) const {
   StepRecord out = step;
   if (step.positions.size() != cell_->dof_count()) return out;  // the writer reports it
-  out.positions =
-      centred(flatten(welded(copies_of(cell_->sheet(), step.positions, tile_), weld_).vertices));
+  out.positions = centred(
+      flatten(welded(copies_of(cell_->sheet(), step.positions, tile_, step.lattice_vectors), weld_)
+                  .vertices));
   out.energy.membrane *= copies_;
   out.energy.bending *= copies_;
   out.energy.contact *= copies_;

@@ -2,20 +2,39 @@
 
 #include <fmt/format.h>
 
+#include <limits>
+
 namespace modalfold::cli {
 namespace {
 
-/// Depth-first (key, value) pairs with nested objects flattened as parent_child.
+constexpr const char* kLatticeKeys[2] = {"lattice_vector_0", "lattice_vector_1"};
+constexpr const char* kAxisNames[3] = {"x", "y", "z"};
+
+/// Depth-first (key, value) pairs with nested objects flattened as parent_child and 3-vectors
+/// as parent_x, parent_y, parent_z.
 void flatten(const nlohmann::ordered_json& object, const std::string& prefix,
              std::vector<std::pair<std::string, const nlohmann::ordered_json*>>& out) {
   for (const auto& [key, value] : object.items()) {
     const std::string name = prefix.empty() ? key : prefix + "_" + key;
     if (value.is_object()) {
       flatten(value, name, out);
+    } else if (value.is_array() && value.size() == 3) {
+      for (int a = 0; a < 3; ++a) out.emplace_back(name + "_" + kAxisNames[a], &value[a]);
     } else {
       out.emplace_back(name, &value);
     }
   }
+}
+
+/// The step's JSON with lattice columns whether or not the sheet is periodic (NaN without a
+/// lattice), so that every CSV row has the header's columns.
+nlohmann::ordered_json csv_fields(const StepRecord& step) {
+  nlohmann::ordered_json json = step_json(step);
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  for (const char* key : kLatticeKeys) {
+    if (!json.contains(key)) json[key] = {none, none, none};
+  }
+  return json;
 }
 
 std::string csv_cell(const nlohmann::ordered_json& value) {
@@ -49,11 +68,17 @@ nlohmann::ordered_json step_json(const StepRecord& step) {
   json["contact_active"] = step.contact_active;
   json["min_distance"] = step.min_distance;
   json["seconds"] = step.seconds;
+  if (step.lattice_vectors) {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d& a = (*step.lattice_vectors)[k];
+      json[kLatticeKeys[k]] = {a.x(), a.y(), a.z()};
+    }
+  }
   return json;
 }
 
 std::string steps_csv_header() {
-  const nlohmann::ordered_json json = step_json(StepRecord{});
+  const nlohmann::ordered_json json = csv_fields(StepRecord{});
   std::vector<std::pair<std::string, const nlohmann::ordered_json*>> fields;
   flatten(json, "", fields);
   std::string header;
@@ -62,7 +87,7 @@ std::string steps_csv_header() {
 }
 
 std::string steps_csv_row(const StepRecord& step) {
-  const nlohmann::ordered_json json = step_json(step);
+  const nlohmann::ordered_json json = csv_fields(step);
   std::vector<std::pair<std::string, const nlohmann::ordered_json*>> fields;
   flatten(json, "", fields);
   std::string row;

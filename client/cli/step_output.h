@@ -16,10 +16,12 @@ namespace modalfold::cli {
 /// {"step", "coefficient", "max_fold_angle_deg", "energy": {"membrane", "bending",
 /// "contact", "total"}, "max_in_plane_strain", "displacement_norm", "newton_iterations",
 /// "residual", "converged", "stable", then "gradient_norm", "escaped_saddle",
-/// "snapped", "contact_active", "min_distance", "seconds"}.
+/// "snapped", "contact_active", "min_distance", "seconds", and for a periodic sheet
+/// "lattice_vector_0", "lattice_vector_1" as [x, y, z] [m]}.
 nlohmann::ordered_json step_json(const StepRecord& step);
 
-/// The CSV header row (no newline) and one data row (%.17g numbers, true/false).
+/// The CSV header row (no newline) and one data row (%.17g numbers, true/false); the lattice
+/// vectors as lattice_vector_0_x … lattice_vector_1_z, nan when the sheet is not periodic.
 std::string steps_csv_header();
 std::string steps_csv_row(const StepRecord& step);
 

@@ -12,6 +12,7 @@
 #include "core/common/status.h"
 #include "core/contact/contact_potential.h"
 #include "core/model/energy_split.h"
+#include "core/model/free_lattice.h"
 #include "core/solve/newton.h"
 #include "core/solve/progress.h"
 
@@ -70,6 +71,9 @@ struct StepRecord {
   double min_distance = 0.0;       ///< closest non-adjacent primitive pair, if contact ran
   double seconds = 0.0;
   Eigen::VectorXd positions;       ///< 3n, centred at the centroid; empty unless kept
+  /// The periodic lattice of this step (changes only under a free lattice); none without
+  /// periodic conditions.
+  std::optional<LatticeVectors> lattice_vectors;
 };
 
 struct ExtrapolationCallbacks {

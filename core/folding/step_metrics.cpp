@@ -26,6 +26,7 @@ void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen
   const Eigen::VectorXd angles = sheet.hinge_angles(x);
   record.max_fold_angle_deg = angles.size() ? angles.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi : 0.0;
   if (keep_positions) record.positions = xc;
+  record.lattice_vectors = sheet.lattice_vectors(x);
 }
 
 }  // namespace modalfold

@@ -9,8 +9,8 @@ namespace modalfold {
 
 class Sheet;
 
-/// Fills energy, strain, displacement, fold angle and (if asked) centred positions of `record`
-/// for state x with the given rest strains.
+/// Fills energy, strain, displacement, fold angle, lattice and (if asked) centred positions of
+/// `record` for state x with the given rest strains.
 void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains,
                        bool keep_positions, StepRecord& record);
 

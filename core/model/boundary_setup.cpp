@@ -1,8 +1,10 @@
 #include "core/model/boundary_setup.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <string>
 
 namespace modalfold {
@@ -46,14 +48,57 @@ int find_root(std::vector<int>& parent, int v) {
   return v;
 }
 
-int add_image(std::vector<VertexImage>& images, const Eigen::Matrix3d& linear, const Eigen::Vector3d& offset) {
+int add_image(std::vector<VertexImage>& images, const Eigen::Matrix3d& linear,
+              const Eigen::Vector3d& offset,
+              const std::optional<std::array<int, 2>>& lattice_offset = std::nullopt) {
   for (size_t i = 1; i < images.size(); ++i) {
     if ((images[i].linear - linear).norm() == 0.0 && (images[i].offset - offset).norm() <= 1e-15 * (1.0 + offset.norm())) {
       return static_cast<int>(i);
     }
   }
-  images.push_back({linear, offset, linear.isIdentity(0.0)});
+  VertexImage image{linear, offset, linear.isIdentity(0.0)};
+  if (lattice_offset) {
+    image.follows_lattice = true;
+    image.lattice_offset = *lattice_offset;
+  }
+  images.push_back(image);
   return static_cast<int>(images.size() - 1);
+}
+
+/// The integer lattice offset (i, j) of a translation d ≈ i L0 + j L1 (least squares, rounded).
+std::array<int, 2> lattice_offset_of(const Eigen::Vector3d& d, const Eigen::Vector3d& L0,
+                                     const Eigen::Vector3d& L1) {
+  Eigen::Matrix<double, 3, 2> basis;
+  basis << L0, L1;
+  const Eigen::Vector2d c = (basis.transpose() * basis).ldlt().solve(basis.transpose() * d);
+  return {static_cast<int>(std::lround(c[0])), static_cast<int>(std::lround(c[1]))};
+}
+
+/// The free lattice's reading (two partner pairs with independent offsets) and gauge basis;
+/// none when the partners' offsets do not span the lattice.
+std::optional<FreeLattice> make_free_lattice(const Eigen::Vector3d& L0, const Eigen::Vector3d& L1,
+                                             const std::vector<int>& root,
+                                             const std::vector<std::array<int, 2>>& offset) {
+  FreeLattice lattice;
+  int found = 0;
+  for (int v = 0; v < static_cast<int>(root.size()) && found < 2; ++v) {
+    if (offset[v] == std::array<int, 2>{0, 0}) continue;
+    if (found == 1) {
+      const std::array<int, 2>& first = offset[lattice.partner[0]];
+      if (first[0] * offset[v][1] - first[1] * offset[v][0] == 0) continue;
+    }
+    lattice.representative[found] = root[v];
+    lattice.partner[found] = v;
+    ++found;
+  }
+  if (found < 2) return std::nullopt;
+  Eigen::Matrix2d columns;  // columns: the two pairs' offsets
+  columns << offset[lattice.partner[0]][0], offset[lattice.partner[1]][0],
+      offset[lattice.partner[0]][1], offset[lattice.partner[1]][1];
+  lattice.reading = columns.inverse();
+  lattice.basis[0] = L0.normalized();
+  lattice.basis[1] = (L1 - L1.dot(lattice.basis[0]) * lattice.basis[0]).normalized();
+  return lattice;
 }
 
 std::string vector_text(const Eigen::Vector3d& v) {
@@ -114,6 +159,14 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
   for (int v = 0; v < n; ++v) root[v] = find_root(parent, v);
   for (int v = 0; v < n; ++v) {
     for (int a = 0; a < 3; ++a) out.representative[3 * v + a] = 3 * root[v] + a;
+    out.lattice_offset[v] = lattice_offset_of(position(mesh, v) - position(mesh, root[v]), L0, L1);
+  }
+  if (periodic.free_lattice) {
+    out.free_lattice = make_free_lattice(L0, L1, root, out.lattice_offset);
+    if (!out.free_lattice) {
+      return invalid_argument(
+          "boundary.periodic.free_lattice: the partners do not span both lattice vectors");
+    }
   }
   // Pair boundary edges: edge a→b of one face meets the translated copy of p→q of another
   // face with p ~ b and q ~ a (opposite direction, as in any consistently oriented tiling).
@@ -127,7 +180,9 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
       const Eigen::Vector3d shift = position(mesh, e.b) - position(mesh, o.a);
       if ((position(mesh, e.a) - position(mesh, o.b) - shift).norm() > tolerance || shift.norm() <= tolerance) continue;
       paired[i] = true;
-      const int image = add_image(out.images, Eigen::Matrix3d::Identity(), shift);
+      const int image = add_image(
+          out.images, Eigen::Matrix3d::Identity(), shift,
+          periodic.free_lattice ? std::optional(lattice_offset_of(shift, L0, L1)) : std::nullopt);
       out.face_flaps[e.face][e.corner] = o.flap + n * image;
       if (i < j) {
         out.extra_hinges.push_back({e.a, e.b, e.flap, o.flap + n * image});
@@ -192,6 +247,28 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
   return {};
 }
 
+/// A free lattice moves every seam vertex with it: a mirror plane or a pin there would fight it.
+Status check_free_lattice(const BoundaryConditions& boundary, const BoundarySetup& out) {
+  if (!boundary.mirror_planes.empty()) {
+    return invalid_argument(
+        "boundary.periodic.free_lattice: not supported with mirror_planes (a mirror plane "
+        "holds the lattice)");
+  }
+  std::vector<int> class_size(out.lattice_offset.size(), 0);
+  for (size_t v = 0; v < out.lattice_offset.size(); ++v)
+    ++class_size[out.representative[3 * v] / 3];
+  for (size_t i = 0; i < boundary.pins.size(); ++i) {
+    const int v = boundary.pins[i].vertex;
+    if (class_size[out.representative[3 * v] / 3] > 1) {
+      return invalid_argument(
+          "boundary.periodic.free_lattice: pinned vertex " + std::to_string(v) +
+          " lies on the periodic seam, which moves with the lattice; pin interior "
+          "vertices only");
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopology& topology,
@@ -200,6 +277,7 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
   const int n = mesh.vertex_count();
   out.representative.resize(3 * static_cast<size_t>(n));
   std::iota(out.representative.begin(), out.representative.end(), 0);
+  out.lattice_offset.assign(n, {0, 0});
   out.face_flaps = topology.face_flaps;
   for (size_t i = 0; i < boundary.pins.size(); ++i) {
     const VertexPin& pin = boundary.pins[i];
@@ -218,7 +296,11 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
     return invalid_argument("boundary.mirror_planes: at most 4 planes, got " + std::to_string(boundary.mirror_planes.size()));
   }
   const std::vector<BoundaryEdge> edges = boundary_edges(mesh, topology);
-  if (boundary.periodic) MODALFOLD_RETURN_IF_ERROR(setup_periodic(mesh, *boundary.periodic, mean_edge_length, edges, out));
+  if (boundary.periodic) {
+    MODALFOLD_RETURN_IF_ERROR(
+        setup_periodic(mesh, *boundary.periodic, mean_edge_length, edges, out));
+    if (out.free_lattice) MODALFOLD_RETURN_IF_ERROR(check_free_lattice(boundary, out));
+  }
   for (size_t k = 0; k < boundary.mirror_planes.size(); ++k) {
     MODALFOLD_RETURN_IF_ERROR(
         setup_mirror(mesh, boundary.mirror_planes[k], static_cast<int>(k), mean_edge_length, edges, out));

@@ -4,10 +4,12 @@
 /// shape-operator flaps across them, and the DOF identification / fixing.
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "core/common/status.h"
 #include "core/mesh/mesh_topology.h"
+#include "core/model/free_lattice.h"
 #include "core/model/sheet_elements.h"
 #include "core/model/sheet_spec.h"
 
@@ -25,6 +27,10 @@ struct BoundarySetup {
   std::vector<std::array<int, 3>> face_flaps;
   /// Per DOF: the DOF it is identified with (itself if independent).
   std::vector<int> representative;
+  /// Per vertex: its lattice offset (i, j) from its representative vertex, x_v = x_r + i a0 + j a1.
+  std::vector<std::array<int, 2>> lattice_offset;
+  /// Set when the periodic lattice is free (PeriodicBoundary::free_lattice).
+  std::optional<FreeLattice> free_lattice;
   /// Pins and the plane-normal DOFs of vertices on mirror planes.
   std::vector<int> fixed_dofs;
 };

@@ -210,6 +210,7 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   auto elements = std::make_shared<SheetElements>();
   elements->vertex_count = mesh.vertex_count();
   elements->images = boundary->images;
+  elements->free_lattice = boundary->free_lattice;
   elements->membrane_stiffness = mc.thickness * mc.plane_stress;
   elements->bending_stiffness = mc.plane_stress;
   sheet.lumped_mass_ = Eigen::VectorXd::Zero(sheet.dof_count());
@@ -296,8 +297,20 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.rigid_dofs_eliminated_ = static_cast<int>(rigid.size());
   sheet.fixed_dofs_.insert(sheet.fixed_dofs_.end(), rigid.begin(), rigid.end());
   std::sort(sheet.fixed_dofs_.begin(), sheet.fixed_dofs_.end());
-  sheet.solver_dofs_ = DofMap::identified(boundary->representative, sheet.fixed_dofs_);
+  // With a free lattice the same DOFs remove translation: the lattice gauge leaves no rotation.
+  sheet.solver_dofs_ =
+      boundary->free_lattice
+          ? DofMap::with_free_lattice(boundary->representative, boundary->lattice_offset,
+                                      sheet.fixed_dofs_, *boundary->free_lattice)
+          : DofMap::identified(boundary->representative, sheet.fixed_dofs_);
   return sheet;
+}
+
+std::optional<LatticeVectors> Sheet::lattice_vectors(const Eigen::VectorXd& x) const {
+  if (!spec_.boundary.periodic) return std::nullopt;
+  if (elements_->free_lattice) return elements_->free_lattice->read(x);
+  return LatticeVectors{spec_.boundary.periodic->lattice_vector_0,
+                        spec_.boundary.periodic->lattice_vector_1};
 }
 
 EnergySplit Sheet::energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains) const {

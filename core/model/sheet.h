@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/common/status.h"
@@ -18,6 +19,7 @@
 #include "core/mesh/mesh_topology.h"
 #include "core/model/dof_map.h"
 #include "core/model/energy_split.h"
+#include "core/model/free_lattice.h"
 #include "core/model/sheet_spec.h"
 
 namespace modalfold {
@@ -55,9 +57,11 @@ class Sheet {
   /// Number of DOFs fixed only to remove rigid motion (0 to 6).
   int rigid_dofs_eliminated() const { return rigid_dofs_eliminated_; }
   bool rigid_motion_eliminated() const { return rigid_dofs_eliminated_ > 0; }
-  /// Unknowns of the equilibrium solver (boundary conditions + rigid elimination).
+  /// Unknowns of the equilibrium solver (boundary conditions + rigid elimination; the 3
+  /// lattice unknowns last under a free lattice).
   const DofMap& solver_dofs() const { return solver_dofs_; }
-  /// Unknowns of the modal analysis (boundary conditions only: rigid modes stay).
+  /// Unknowns of the modal analysis (boundary conditions only: rigid modes stay; the lattice
+  /// at rest even when free).
   const DofMap& mode_dofs() const { return mode_dofs_; }
 
   double mean_edge_length() const { return mean_edge_length_; }
@@ -74,6 +78,9 @@ class Sheet {
   Eigen::VectorXd hinge_angles(const Eigen::VectorXd& x) const;
   /// Largest absolute principal Green strain of every face at x.
   Eigen::VectorXd face_in_plane_strain(const Eigen::VectorXd& x) const;
+  /// The periodic lattice at x: read from the partners under a free lattice, the rest
+  /// lattice otherwise; none without periodic conditions.
+  std::optional<LatticeVectors> lattice_vectors(const Eigen::VectorXd& x) const;
 
  private:
   Sheet() = default;

@@ -25,6 +25,50 @@ std::array<int, 3 * N> reduced_dofs(const DofMap& dofs, int vertex_count, const 
   return r;
 }
 
+/// Rows of P for a stencil's local coordinates (weighted maps): the slot vertex's DOF entries,
+/// plus i × a0's and j × a1's rows for an image that follows a free lattice; repeated
+/// unknowns merged.
+template <int N>
+std::array<std::vector<DofEntry>, 3 * N> local_entries(const SheetElements& el, const DofMap& dofs,
+                                                       const std::array<int, N>& codes) {
+  std::array<std::vector<DofEntry>, 3 * N> rows;
+  auto add = [](std::vector<DofEntry>& row, DofEntry entry) {
+    for (DofEntry& e : row) {
+      if (e.index == entry.index) {
+        e.weight += entry.weight;
+        return;
+      }
+    }
+    row.push_back(entry);
+  };
+  for (int k = 0; k < N; ++k) {
+    if (codes[k] < 0) continue;
+    const int v = codes[k] % el.vertex_count;
+    const VertexImage& image = el.images[codes[k] / el.vertex_count];
+    for (int a = 0; a < 3; ++a) {
+      std::vector<DofEntry>& row = rows[3 * k + a];
+      for (const DofEntry& e : dofs.entries(3 * v + a)) add(row, e);
+      if (!image.follows_lattice) continue;
+      for (int vector = 0; vector < 2; ++vector) {
+        const int times = image.lattice_offset[vector];
+        if (times == 0) continue;
+        for (const DofEntry& e : dofs.lattice_entries(vector, a))
+          add(row, {e.index, times * e.weight});
+      }
+    }
+  }
+  return rows;
+}
+
+/// Pᵀ g of one element through precomputed gradient slots (weighted maps).
+template <class Slots, class Local>
+void scatter_weighted_gradient(const Slots& slots, int e, const Local& g,
+                               Eigen::VectorXd& gradient) {
+  for (int k = slots.gradient_offsets[e]; k < slots.gradient_offsets[e + 1]; ++k) {
+    gradient[slots.gradient_index[k]] += slots.gradient_weight[k] * g[slots.gradient_local[k]];
+  }
+}
+
 /// Per-thread accumulation target.
 struct Accumulator {
   double energy = 0.0;
@@ -35,19 +79,21 @@ struct Accumulator {
 
 /// Evaluates elements [begin, end) of one kind and accumulates. `kernel(e, grad*, hess*)`
 /// returns the element energy.
-template <int L, class Elements, class Kernel>
-void accumulate_range(const SheetElements& el, const Elements& elements, int begin, int end, const DofMap& dofs,
-                      const std::vector<std::int32_t>& offsets, const std::vector<std::uint16_t>& local,
-                      const std::vector<std::int32_t>& value, bool want_gradient, bool want_hessian,
+template <int L, class Elements, class Slots, class Kernel>
+void accumulate_range(const SheetElements& el, const Elements& elements, int begin, int end,
+                      const DofMap& dofs, const Slots& slots, bool want_gradient, bool want_hessian,
                       HessianProjection projection, const Kernel& kernel, Accumulator& acc) {
   Eigen::Matrix<double, L, 1> g;
   Eigen::Matrix<double, L, L> H;
+  const bool weighted = slots.weighted;
   for (int e = begin; e < end; ++e) {
     acc.energy += kernel(e, want_gradient ? &g : nullptr, want_hessian ? &H : nullptr);
     if ((want_gradient || want_hessian) && has_linear_image<L / 3>(el, elements[e].vertices)) {
       pull_back<L / 3>(el, elements[e].vertices, want_gradient ? &g : nullptr, want_hessian ? &H : nullptr);
     }
-    if (want_gradient) {
+    if (want_gradient && weighted) {
+      scatter_weighted_gradient(slots, e, g, acc.gradient);
+    } else if (want_gradient) {
       const auto r = reduced_dofs<L / 3>(dofs, el.vertex_count, elements[e].vertices);
       for (int p = 0; p < L; ++p) {
         if (r[p] >= 0) acc.gradient[r[p]] += g[p];
@@ -56,7 +102,14 @@ void accumulate_range(const SheetElements& el, const Elements& elements, int beg
     if (want_hessian) {
       if (projection == HessianProjection::kPerElement && project_to_psd(H)) ++acc.projected;
       const double* h = H.data();  // column-major: flat index q * L + p holds H(p, q)
-      for (int k = offsets[e]; k < offsets[e + 1]; ++k) acc.values[value[k]] += h[local[k]];
+      if (weighted) {
+        for (int k = slots.offsets[e]; k < slots.offsets[e + 1]; ++k) {
+          acc.values[slots.value[k]] += slots.weight[k] * h[slots.local[k]];
+        }
+      } else {
+        for (int k = slots.offsets[e]; k < slots.offsets[e + 1]; ++k)
+          acc.values[slots.value[k]] += h[slots.local[k]];
+      }
     }
   }
 }
@@ -73,9 +126,24 @@ void SheetAssembler::build_pattern() {
   const bool hinge_model = sheet_->bending() == BendingModel::kHinge;
   std::vector<std::int64_t> keys;
   const std::int64_t n = dofs_.free_count();
+  const bool weighted = dofs_.is_weighted();
   auto collect = [&](const auto& elements) {
     for (const auto& element : elements) {
       constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+      if (weighted) {
+        const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
+        for (const auto& row_p : rows) {
+          for (const auto& row_q : rows) {
+            for (const DofEntry& p : row_p) {
+              for (const DofEntry& q : row_q) {
+                if (p.index <= q.index)
+                  keys.push_back(static_cast<std::int64_t>(q.index) * n + p.index);
+              }
+            }
+          }
+        }
+        continue;
+      }
       const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
       for (int p : r) {
         for (int q : r) {
@@ -106,7 +174,38 @@ void SheetAssembler::build_pattern() {
     const int* end = inner + outer[col + 1];
     return static_cast<std::int32_t>(std::lower_bound(begin, end, row) - inner);
   };
+  auto build_weighted_slots = [&](const auto& elements, ElementSlots& slots) {
+    slots.weighted = true;
+    slots.offsets.assign(1, 0);
+    slots.gradient_offsets.assign(1, 0);
+    for (const auto& element : elements) {
+      constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+      constexpr int kLocal = 3 * kVertices;
+      const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
+      for (int q = 0; q < kLocal; ++q) {
+        for (const DofEntry& eq : rows[q]) {
+          slots.gradient_local.push_back(static_cast<std::uint16_t>(q));
+          slots.gradient_index.push_back(eq.index);
+          slots.gradient_weight.push_back(eq.weight);
+          for (int p = 0; p < kLocal; ++p) {
+            for (const DofEntry& ep : rows[p]) {
+              if (ep.index > eq.index) continue;
+              slots.local.push_back(static_cast<std::uint16_t>(q * kLocal + p));
+              slots.value.push_back(slot_of(ep.index, eq.index));
+              slots.weight.push_back(ep.weight * eq.weight);
+            }
+          }
+        }
+      }
+      slots.offsets.push_back(static_cast<std::int32_t>(slots.value.size()));
+      slots.gradient_offsets.push_back(static_cast<std::int32_t>(slots.gradient_index.size()));
+    }
+  };
   auto build_slots = [&](const auto& elements, ElementSlots& slots) {
+    if (weighted) {
+      build_weighted_slots(elements, slots);
+      return;
+    }
     slots.offsets.assign(1, 0);
     for (const auto& element : elements) {
       constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
@@ -162,19 +261,16 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
                                  static_cast<int>(count * (t + 1) / threads));
     };
     auto [mb, me] = range(el.membrane.size());
-    accumulate_range<9>(el, el.membrane, mb, me, dofs_, membrane_slots_.offsets, membrane_slots_.local,
-                        membrane_slots_.value, want_gradient, want_hessian, options_.projection,
-                        membrane_kernel, membrane_acc[t]);
+    accumulate_range<9>(el, el.membrane, mb, me, dofs_, membrane_slots_, want_gradient,
+                        want_hessian, options_.projection, membrane_kernel, membrane_acc[t]);
     if (hinge_model) {
       auto [hb, he] = range(el.hinges.size());
-      accumulate_range<12>(el, el.hinges, hb, he, dofs_, hinge_slots_.offsets, hinge_slots_.local,
-                           hinge_slots_.value, want_gradient, want_hessian, options_.projection,
-                           hinge_kernel, bending_acc[t]);
+      accumulate_range<12>(el, el.hinges, hb, he, dofs_, hinge_slots_, want_gradient, want_hessian,
+                           options_.projection, hinge_kernel, bending_acc[t]);
     } else {
       auto [sb, se] = range(el.shape_operators.size());
-      accumulate_range<18>(el, el.shape_operators, sb, se, dofs_, shape_slots_.offsets, shape_slots_.local,
-                           shape_slots_.value, want_gradient, want_hessian, options_.projection,
-                           shape_kernel, bending_acc[t]);
+      accumulate_range<18>(el, el.shape_operators, sb, se, dofs_, shape_slots_, want_gradient,
+                           want_hessian, options_.projection, shape_kernel, bending_acc[t]);
     }
   };
   if (threads == 1) {
@@ -214,6 +310,10 @@ Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(const Eigen::Vector
       const auto& h = el.hinges[e];
       Vector12d local = direction[e] * hinge_rest_angle_force_derivative(gather_positions<4>(el, x, h.vertices), h.weight);
       if (has_linear_image<4>(el, h.vertices)) pull_back<4>(el, h.vertices, &local, nullptr);
+      if (dofs_.is_weighted()) {
+        scatter_weighted_gradient(hinge_slots_, static_cast<int>(e), local, result);
+        continue;
+      }
       const auto r = reduced_dofs<4>(dofs_, el.vertex_count, h.vertices);
       for (int p = 0; p < 12; ++p) {
         if (r[p] >= 0) result[r[p]] += local[p];
@@ -227,6 +327,10 @@ Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(const Eigen::Vector
       Vector18d local =
           shape_operator_rest_force_derivative(gather_positions<6>(el, x, s.vertices), s.rest, el.bending_stiffness, d);
       if (has_linear_image<6>(el, s.vertices)) pull_back<6>(el, s.vertices, &local, nullptr);
+      if (dofs_.is_weighted()) {
+        scatter_weighted_gradient(shape_slots_, static_cast<int>(e), local, result);
+        continue;
+      }
       const auto r = reduced_dofs<6>(dofs_, el.vertex_count, s.vertices);
       for (int p = 0; p < 18; ++p) {
         if (r[p] >= 0) result[r[p]] += local[p];

@@ -1,6 +1,8 @@
 #pragma once
 /// Assembly of a sheet's energy, gradient and sparse Hessian over a DofMap's free DOFs into a
-/// sparsity pattern built once (upper triangle, column-major, as CHOLMOD takes it).
+/// sparsity pattern built once (upper triangle, column-major, as CHOLMOD takes it): with
+/// x = x_fixed + P q, the reduced gradient Pᵀ g and Hessian Pᵀ H P. An image slot that follows
+/// a free lattice moves with x_v and i a0 + j a1, so its row of P adds the lattice's rows.
 ///
 /// Each element's local Hessian is scattered through a precomputed list of value slots, so
 /// no triplets are rebuilt per call. With threads > 1, elements are split into contiguous
@@ -58,6 +60,16 @@ class SheetAssembler {
     std::vector<std::int32_t> offsets;  ///< element e uses entries [offsets[e], offsets[e+1])
     std::vector<std::uint16_t> local;   ///< local flat index p * L + q
     std::vector<std::int32_t> value;    ///< index into the pattern's value array
+    /// Weighted maps only (DofMap::is_weighted, a free lattice): the Hessian entry's weight
+    /// w_p w_q, and the gradient's scatter Pᵀ g — element e's local coordinate
+    /// gradient_local[k] adds gradient_weight[k] × g to unknown gradient_index[k] for k in
+    /// [gradient_offsets[e], gradient_offsets[e+1]). Empty otherwise: weight 1, one unknown.
+    bool weighted = false;
+    std::vector<double> weight;
+    std::vector<std::int32_t> gradient_offsets;
+    std::vector<std::uint16_t> gradient_local;
+    std::vector<std::int32_t> gradient_index;
+    std::vector<double> gradient_weight;
   };
   void build_pattern();
 

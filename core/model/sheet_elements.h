@@ -7,20 +7,25 @@
 /// mirrored across a symmetry plane. -1 marks an absent flap of a boundary triangle
 /// (shape-operator model).
 
-#include <array>
-#include <vector>
-
 #include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <vector>
 
 #include "core/energy/membrane_stvk.h"
 #include "core/energy/shape_operator_bending.h"
+#include "core/model/free_lattice.h"
 
 namespace modalfold {
 
 struct VertexImage {
   Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();  ///< A
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();       ///< b [m]
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();      ///< b [m] (at rest when follows_lattice)
   bool pure_translation = true;                           ///< A = I
+  /// A periodic image under a free lattice: x_v + i a0(x) + j a1(x) with the current lattice
+  /// (free_lattice.h) instead of the fixed offset; (i, j) = lattice_offset.
+  bool follows_lattice = false;
+  std::array<int, 2> lattice_offset = {0, 0};
 };
 
 struct MembraneElement {
@@ -41,6 +46,8 @@ struct ShapeOperatorElement {
 struct SheetElements {
   int vertex_count = 0;
   std::vector<VertexImage> images = {VertexImage{}};
+  /// Set when the periodic lattice is free: how images read the current lattice.
+  std::optional<FreeLattice> free_lattice;
   std::vector<MembraneElement> membrane;
   /// Always built: fold angles are reported for both models; energy only for the hinge model.
   std::vector<HingeElement> hinges;

@@ -23,12 +23,16 @@ struct VertexPin {
   bool axis[3] = {true, true, true};
 };
 
-/// A unit cell whose opposite boundaries are identified through two lattice vectors
-/// (fixed during a solve). Partners are found by translation within `tolerance`.
+/// A unit cell whose opposite boundaries are identified through two lattice vectors.
+/// Partners are found by translation within `tolerance`.
 struct PeriodicBoundary {
-  Eigen::Vector3d lattice_vector_0 = Eigen::Vector3d::Zero();  ///< [m]
-  Eigen::Vector3d lattice_vector_1 = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d lattice_vector_0 = Eigen::Vector3d::Zero();  ///< [m], at rest
+  Eigen::Vector3d lattice_vector_1 = Eigen::Vector3d::Zero();  ///< [m], at rest
   double tolerance = 0.0;  ///< [m]; 0 = 1e-6 × mean edge length
+  /// The lattice vectors are unknowns of equilibrium solves (free_lattice.h), so the cell
+  /// can contract or shear as it folds; false holds them at rest. Modes always use the rest
+  /// lattice. Not combinable with mirror planes or pins on seam vertices.
+  bool free_lattice = false;
 };
 
 /// The sheet is one part of a symmetric whole, mirrored across this plane. The normal must

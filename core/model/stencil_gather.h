@@ -12,6 +12,13 @@ namespace modalfold {
 
 inline int stencil_vertex(int code, int vertex_count) { return code < 0 ? -1 : code % vertex_count; }
 
+/// i a0(x) + j a1(x) of an image that follows a free lattice.
+inline Eigen::Vector3d lattice_translation(const SheetElements& el, const Eigen::VectorXd& x,
+                                           const VertexImage& image) {
+  const LatticeVectors a = el.free_lattice->read(x);
+  return image.lattice_offset[0] * a[0] + image.lattice_offset[1] * a[1];
+}
+
 /// Positions of the stencil's slots [3N]; absent slots (-1) are zero.
 template <int N>
 Eigen::Matrix<double, 3 * N, 1> gather_positions(const SheetElements& el, const Eigen::VectorXd& x,
@@ -24,7 +31,13 @@ Eigen::Matrix<double, 3 * N, 1> gather_positions(const SheetElements& el, const 
       local.template segment<3>(3 * k) = x.segment<3>(3 * code);
     } else {
       const VertexImage& image = el.images[code / el.vertex_count];
-      local.template segment<3>(3 * k) = image.linear * x.segment<3>(3 * (code % el.vertex_count)) + image.offset;
+      if (image.follows_lattice) {
+        local.template segment<3>(3 * k) =
+            x.segment<3>(3 * (code % el.vertex_count)) + lattice_translation(el, x, image);
+      } else {
+        local.template segment<3>(3 * k) =
+            image.linear * x.segment<3>(3 * (code % el.vertex_count)) + image.offset;
+      }
     }
   }
   return local;

@@ -64,9 +64,14 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x, const 
       for (int c = 0; c < out.hessian.outerSize(); ++c) {
         for (SparseUpper::InnerIterator it(out.hessian, c); it; ++it) reduced.emplace_back(it.row(), it.col(), it.value());
       }
+      // Pᵀ H P entry by entry (one weight-1 entry per DOF except on a free lattice's seam).
       for (const auto& t : entries) {
-        const int r = dofs.reduced_index(t.row()), q = dofs.reduced_index(t.col());
-        if (r >= 0 && q >= 0 && r <= q) reduced.emplace_back(r, q, t.value());
+        for (const DofEntry& r : dofs.entries(t.row())) {
+          for (const DofEntry& q : dofs.entries(t.col())) {
+            if (r.index <= q.index)
+              reduced.emplace_back(r.index, q.index, r.weight * q.weight * t.value());
+          }
+        }
       }
       combined_.resize(out.hessian.rows(), out.hessian.cols());
       combined_.setFromTriplets(reduced.begin(), reduced.end());

@@ -3,6 +3,8 @@
 // one-line errors with exit 2.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "client_test_support.h"
 #include "core/mesh/mesh_io.h"
 
@@ -69,25 +71,25 @@ class CliTile : public ::testing::Test {
     EXPECT_EQ(lines[0].rfind("modalfold: ", 0), 0u) << lines[0];
     EXPECT_NE(lines[0].find("--tile"), std::string::npos) << lines[0];
   }
+  /// Folds mode 3 of `scene_file` to 20° in 2 steps twice, into cell/ and, tiled, into
+  /// tiled/; returns the tiled run (the cell run is expected to succeed).
+  ProcessResult fold_cell_and_patch(const std::string& scene_file, const std::string& tile,
+                                    const std::string& output_flag) {
+    const std::vector<std::string> fold = {
+        "extrapolate", scene(scene_file), "--mode", "3",        "--max-fold-angle",
+        "20",          "--steps",         "2",      output_flag};
+    std::vector<std::string> cell_args = fold, tiled_args = fold;
+    cell_args.insert(cell_args.end(), {"--out", (dir_ / "cell").string()});
+    tiled_args.insert(tiled_args.end(), {"--out", (dir_ / "tiled").string(), "--tile", tile});
+    const ProcessResult cell_run = modalfold(cell_args);
+    EXPECT_EQ(cell_run.exit_code, 0) << cell_run.err;
+    return modalfold(tiled_args);
+  }
   TempDir dir_;
 };
 
 TEST_F(CliTile, PeriodicStepMeshesAreTheTiledPatchOfTheCell) {
-  const std::vector<std::string> fold = {"extrapolate",
-                                         scene("periodic_cell.json"),
-                                         "--mode",
-                                         "3",
-                                         "--max-fold-angle",
-                                         "20",
-                                         "--steps",
-                                         "2",
-                                         "-q"};
-  std::vector<std::string> cell_args = fold, tiled_args = fold;
-  cell_args.insert(cell_args.end(), {"--out", (dir_ / "cell").string()});
-  tiled_args.insert(tiled_args.end(), {"--out", (dir_ / "tiled").string(), "--tile", "3x2"});
-  const ProcessResult cell_run = modalfold(cell_args);
-  ASSERT_EQ(cell_run.exit_code, 0) << cell_run.err;
-  const ProcessResult tiled_run = modalfold(tiled_args);
+  const ProcessResult tiled_run = fold_cell_and_patch("periodic_cell.json", "3x2", "-q");
   ASSERT_EQ(tiled_run.exit_code, 0) << tiled_run.err;
   // The step figures stay the cell's.
   EXPECT_EQ(csv_column(dir_ / "cell" / "steps.csv", "energy_total"),
@@ -111,6 +113,50 @@ TEST_F(CliTile, PeriodicStepMeshesAreTheTiledPatchOfTheCell) {
       }
     }
   }
+}
+
+TEST_F(CliTile, FreeLatticeStepsReportTheirLatticeAndTheTileFollowsIt) {
+  const ProcessResult run = fold_cell_and_patch("periodic_cell_free_lattice.json", "2x2", "--json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::vector<nlohmann::json> steps;
+  for (const std::string& line : lines_of(run.out)) steps.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(steps.size(), 2u) << run.out;
+  Eigen::RowVector3d a0, a1;
+  for (const nlohmann::json& step : steps) {
+    ASSERT_TRUE(step.contains("lattice_vector_0") && step.contains("lattice_vector_1"))
+        << step.dump();
+    ASSERT_EQ(step["lattice_vector_0"].size(), 3u);
+    ASSERT_EQ(step["lattice_vector_1"].size(), 3u);
+    for (int k = 0; k < 3; ++k) {
+      a0[k] = step["lattice_vector_0"][k].get<double>();
+      a1[k] = step["lattice_vector_1"][k].get<double>();
+    }
+  }
+  // Folding contracts the free cell: the last step's lattice is off the rest lattice by far
+  // more than the position tolerance below, so the check tells the two lattices apart.
+  const Eigen::RowVector3d rest0(kLattice, 0.0, 0.0), rest1(0.0, kLattice, 0.0);
+  EXPECT_GT(std::max((a0 - rest0).norm(), (a1 - rest1).norm()), 1e6 * kSamePoint);
+  const std::vector<std::string> csv_a0x =
+      csv_column(dir_ / "tiled" / "steps.csv", "lattice_vector_0_x");
+  ASSERT_EQ(csv_a0x.size(), 2u);
+  EXPECT_EQ(std::stod(csv_a0x.back()), a0.x());
+
+  const TriangleMesh cell = read((dir_ / "cell" / "step_002.obj").string());
+  const TriangleMesh patch = read((dir_ / "tiled" / "step_002.obj").string());
+  EXPECT_EQ(patch.vertex_count(), (2 * kCellQuads + 1) * (2 * kCellQuads + 1));
+  const Eigen::RowVector3d offset = patch.vertices.row(0) - cell.vertices.row(0);
+  int off_rest_lattice = 0;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      for (int v = 0; v < cell.vertex_count(); ++v) {
+        const Eigen::RowVector3d p = cell.vertices.row(v) + offset;
+        ASSERT_TRUE(has_vertex(patch, p + i * a0 + j * a1))
+            << "copy " << i << "," << j << " vertex " << v;
+        off_rest_lattice += !has_vertex(patch, p + i * rest0 + j * rest1);
+      }
+    }
+  }
+  EXPECT_GT(off_rest_lattice, 0);
 }
 
 TEST_F(CliTile, MirroredRunShowsTheSymmetricWhole) {

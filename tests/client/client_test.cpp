@@ -123,6 +123,23 @@ TEST(WireConvert, StepRoundTrip) {
   EXPECT_EQ(back->seconds, record.seconds);
   EXPECT_EQ(back->positions, record.positions);  // float64 on the wire: bit for bit
 
+  EXPECT_FALSE(back->lattice_vectors.has_value());  // not periodic
+  record.lattice_vectors =
+      LatticeVectors{Eigen::Vector3d(0.097, 0.0, 0.003), Eigen::Vector3d(0.001, 0.099, 0.0)};
+  StatusOr<StepRecord> periodic =
+      to_step_record(server::to_step(record, false, v1::PRECISION_DOUBLE));
+  ASSERT_TRUE(periodic.ok()) << periodic.status().to_string();
+  ASSERT_TRUE(periodic->lattice_vectors.has_value());
+  EXPECT_EQ((*periodic->lattice_vectors)[0], (*record.lattice_vectors)[0]);
+  EXPECT_EQ((*periodic->lattice_vectors)[1], (*record.lattice_vectors)[1]);
+  v1::Step short_lattice = server::to_step(record, false, v1::PRECISION_DOUBLE);
+  short_lattice.mutable_lattice_vector_1()->RemoveLast();
+  const Status bad_lattice = to_step_record(short_lattice).status();
+  EXPECT_EQ(bad_lattice.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_lattice.message().find("step.lattice_vector_1"), std::string::npos)
+      << bad_lattice.message();
+  record.lattice_vectors.reset();
+
   StatusOr<StepRecord> single = to_step_record(server::to_step(record, true, v1::PRECISION_FLOAT));
   ASSERT_TRUE(single.ok());
   EXPECT_TRUE(single->positions.isApprox(record.positions, 1e-6));

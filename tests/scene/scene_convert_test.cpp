@@ -175,6 +175,24 @@ TEST(SceneConvert, PinsAndClampedEdge) {
   EXPECT_TRUE(pins[6].axis[0] && pins[6].axis[1] && pins[6].axis[2]);
 }
 
+TEST(SceneConvert, FreeLatticeBuildsASheetWithLatticeUnknowns) {
+  v1::Scene scene = testing::small_scene();
+  v1::PeriodicBoundary* periodic = scene.mutable_boundary()->mutable_periodic();
+  for (double v : {0.2, 0., 0.}) periodic->add_lattice_vector_0(v);
+  for (double v : {0., 0.2, 0.}) periodic->add_lattice_vector_1(v);
+  auto held = to_sheet_spec(scene, "");
+  ASSERT_TRUE(held.ok()) << held.status().to_string();
+  EXPECT_FALSE(held->spec.boundary.periodic->free_lattice);
+  periodic->set_free_lattice(true);
+  auto free = to_sheet_spec(scene, "");
+  ASSERT_TRUE(free.ok()) << free.status().to_string();
+  EXPECT_TRUE(free->spec.boundary.periodic->free_lattice);
+  auto held_sheet = Sheet::create(std::move(held->spec));
+  auto free_sheet = Sheet::create(std::move(free->spec));
+  ASSERT_TRUE(held_sheet.ok() && free_sheet.ok());
+  EXPECT_EQ(free_sheet->solver_dofs().free_count(), held_sheet->solver_dofs().free_count() + 3);
+}
+
 TEST(SceneConvert, ConvertedSpecBuildsASheet) {
   v1::Scene scene = testing::small_scene();
   scene.mutable_boundary()->add_pins()->set_vertex(0);

@@ -65,7 +65,8 @@ std::vector<Rule> rules() {
        "mesh.rectangle.nx: must be >= 1, got 0"},
       {"ny", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_ny(200000); },
        "mesh.rectangle.ny: must be <= 100000, got 200000"},
-      {"pattern", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_pattern("zigzag"); },
+      {"pattern",
+       [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_pattern("zigzag"); },
        "mesh.rectangle.pattern: must be one of \"uniform\", \"alternating\", \"rotational\", "
        "\"cross\", got \"zigzag\""},
       {"pattern constraint from core",
@@ -193,14 +194,28 @@ std::vector<Rule> rules() {
          for (double v : {1., 0., 1.}) s.mutable_boundary()->add_clamped_edge_to(v);
        },
        "boundary.clamped_edge_from: no vertex lies within", true},
-      {"clamp tolerance alone", [](v1::Scene& s) { s.mutable_boundary()->set_clamp_tolerance(0.1); },
+      {"clamp tolerance alone",
+       [](v1::Scene& s) { s.mutable_boundary()->set_clamp_tolerance(0.1); },
        "boundary.clamp_tolerance: set without clamped_edge_from/to, got 0.1"},
       {"periodic without lattice", [](v1::Scene& s) { s.mutable_boundary()->mutable_periodic(); },
        "boundary.periodic.lattice_vector_0: must have 3 numbers, got 0"},
       {"mirror without point", [](v1::Scene& s) { s.mutable_boundary()->add_mirror_planes(); },
        "boundary.mirror_planes[0].point: must have 3 numbers, got 0"},
+      {"free lattice with a mirror plane",
+       [](v1::Scene& s) {
+         v1::PeriodicBoundary* periodic = s.mutable_boundary()->mutable_periodic();
+         for (double v : {0.2, 0., 0.}) periodic->add_lattice_vector_0(v);
+         for (double v : {0., 0.2, 0.}) periodic->add_lattice_vector_1(v);
+         periodic->set_free_lattice(true);
+         v1::MirrorPlane* plane = s.mutable_boundary()->add_mirror_planes();
+         for (double v : {0., 0., 0.}) plane->add_point(v);
+         for (double v : {1., 0., 0.}) plane->add_normal(v);
+       },
+       "boundary.periodic.free_lattice: cannot be combined with mirror_planes (a mirror plane "
+       "holds the lattice)"},
       // ---- contact ----
-      {"contact unknown", [](v1::Scene& s) { s.mutable_contact()->set_mode(static_cast<v1::ContactMode>(8)); },
+      {"contact unknown",
+       [](v1::Scene& s) { s.mutable_contact()->set_mode(static_cast<v1::ContactMode>(8)); },
        "contact.mode: unknown value 8"},
       {"contact distance", [](v1::Scene& s) { s.mutable_contact()->set_activation_distance(-1); },
        "contact.activation_distance: must be >= 0 [m] (0 = derived), got -1"},

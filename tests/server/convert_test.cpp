@@ -104,6 +104,16 @@ TEST(Convert, StepKeepsEveryField) {
   const v1::Step with = to_step(r, true, v1::PRECISION_FLOAT);
   EXPECT_EQ(with.positions().total(), 6);
   EXPECT_EQ(with.positions().values().size(), 24u);
+  EXPECT_EQ(with.lattice_vector_0_size(), 0);  // not periodic
+  r.lattice_vectors =
+      LatticeVectors{Eigen::Vector3d(0.098, 0.001, 0), Eigen::Vector3d(-0.002, 0.1, 0)};
+  const v1::Step periodic = to_step(r, false, v1::PRECISION_DOUBLE);
+  ASSERT_EQ(periodic.lattice_vector_0_size(), 3);
+  ASSERT_EQ(periodic.lattice_vector_1_size(), 3);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(periodic.lattice_vector_0(a), (*r.lattice_vectors)[0][a]);
+    EXPECT_EQ(periodic.lattice_vector_1(a), (*r.lattice_vectors)[1][a]);
+  }
 }
 
 }  // namespace
