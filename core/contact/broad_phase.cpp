@@ -11,6 +11,13 @@
 namespace modalfold {
 namespace {
 
+/// Swept searches use the grid while no vertex moves (after removing the common translation)
+/// more than this many mean edge lengths, and the trees beyond: the grid's absolute swept
+/// boxes grow with the motion, the trees compare nearby primitives by their relative motion.
+/// Measured on the 40×40 sheet folding (mode 30 at 60°): at 0.3 edge lengths the grid took
+/// 3.0 ms against the trees' 8.7, at 3 edge lengths 6.7 against 5.5.
+constexpr double kGridSweptMotion = 1.0;
+
 /// Cells per axis are capped so that a key fits 21 bits per axis.
 constexpr std::int64_t kMaxCellsPerAxis = std::int64_t{1} << 20;
 
@@ -297,6 +304,31 @@ bool ContactBroadPhase::covers(const Eigen::VectorXd& y, double distance) const 
 ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
                                             double inflation) const {
   ++searches_;
+  if (!(typical_edge_length_ > 0.0)) {
+    double sum = 0.0;
+    for (const auto& e : mesh_.edges) sum += (vertex(x, e[1]) - vertex(x, e[0])).norm();
+    typical_edge_length_ = mesh_.edges.empty() ? 0.0 : sum / static_cast<double>(mesh_.edges.size());
+  }
+  if (dx == nullptr) return box_candidates(mesh_, x, inflation);
+  // Distances do not see a common translation: sweeping x + t (dx − c) moves every state of
+  // the path x + t dx by −t c, so the same pairs come within any distance, and a step that
+  // mostly carries the sheet along does not inflate every box.
+  const Eigen::Vector3d c = translation_of(*dx, nullptr, mesh_.vertex_count);
+  Eigen::VectorXd relative = *dx;
+  double motion2 = 0.0;
+  for (int v = 0; v < mesh_.vertex_count; ++v) {
+    relative.segment<3>(3 * v) -= c;
+    motion2 = std::max(motion2, relative.segment<3>(3 * v).squaredNorm());
+  }
+  if (std::sqrt(motion2) <= kGridSweptMotion * typical_edge_length_) {
+    return swept_box_candidates(mesh_, x, relative, inflation);
+  }
+  return tree_search(x, *dx, inflation);
+}
+
+ContactCandidates ContactBroadPhase::tree_search(const Eigen::VectorXd& x,
+                                                 const Eigen::VectorXd& dx,
+                                                 double inflation) const {
   if (!trees_built_) {
     std::vector<PrimitiveTree::Item> points(mesh_.vertex_count), edges(mesh_.edges.size()),
         faces(mesh_.faces.rows());
@@ -309,9 +341,9 @@ ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eige
     face_tree_ = PrimitiveTree(std::move(faces), x);
     trees_built_ = true;
   }
-  vertex_tree_.refit(x, dx);
-  edge_tree_.refit(x, dx);
-  face_tree_.refit(x, dx);
+  vertex_tree_.refit(x, &dx);
+  edge_tree_.refit(x, &dx);
+  face_tree_.refit(x, &dx);
   ContactCandidates out;
   PrimitiveTree::pairs(
       vertex_tree_, face_tree_, false, inflation,

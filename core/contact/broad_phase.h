@@ -3,11 +3,13 @@
 /// close; pairs that share a vertex are never candidates (that also drops edge pairs of a
 /// common triangle and a vertex against its own faces). Two structures:
 ///  * a uniform grid (spatial hash: a counting sort of boxes into cells, O(n) to build, O(1)
-///    cells per box of ordinary size) for one-off queries on boxes: overlapping_boxes(),
-///    box_candidates(), swept_box_candidates(), mesh_self_intersects();
-///  * for the contact term's repeated queries, ContactBroadPhase's bounding-volume hierarchies
-///    (motion_bvh.h), built once and refitted per query, O(n) to refit and O(n log n) to
-///    traverse, which compare moving primitives by their relative motion.
+///    cells per box of ordinary size): box_candidates(), swept_box_candidates(),
+///    mesh_self_intersects(), and ContactBroadPhase's static searches and swept searches of
+///    steps that move no vertex far (after removing the common translation);
+///  * bounding-volume hierarchies (motion_bvh.h), built once and refitted per query, O(n) to
+///    refit and O(n log n) to traverse, which compare moving primitives by their relative
+///    motion: ContactBroadPhase's swept searches of long steps, where the grid's absolute
+///    swept boxes would overlap widely.
 ///
 /// ContactBroadPhase keeps candidate lists between calls: a build at x keeps the pairs whose
 /// distance is at most reach + margin, so at any later state y whose vertices moved at most
@@ -125,13 +127,17 @@ class ContactBroadPhase {
 
  private:
   void keep_within(const ContactCandidates& superset, const Eigen::VectorXd& x, double radius);
-  /// Pairs that can come within `inflation` on x + t dx (dx == nullptr: at x), by the trees.
+  /// Pairs that can come within `inflation` on x + t dx (dx == nullptr: at x): by the grid,
+  /// or by the trees for steps that move the sheet far (see kGridSweptMotion).
   ContactCandidates search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
                            double inflation) const;
+  ContactCandidates tree_search(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                                double inflation) const;
 
   ContactMesh mesh_;
   mutable PrimitiveTree vertex_tree_, edge_tree_, face_tree_;  ///< built at the first search
   mutable bool trees_built_ = false;
+  mutable double typical_edge_length_ = 0.0;  ///< mean edge length at the first search [m]
   double reach_;
   double margin_;
   double radius_ = 0.0;
