@@ -3,14 +3,20 @@
 /// loopback TCP to a real ModalFoldServer (modalfold::Client, plaintext). Prints one table.
 /// Times are of this machine; compare the columns of one run (the machine may be loaded).
 ///
-/// Rows: the modes of the 20×20 example sheet (a fresh session per repetition, since a
-/// session answers repeated requests from its cache), a strain-space fold of mode 6 to 90°
-/// in 10 steps with positions streamed at every step (as `modalfold run` asks), and tiny
-/// calls as p50 / p99 round trips: GetSession of a 2×2 sheet (core column: the session
-/// store's lookup and snapshot, which is the handler's work) and Health (no core work).
+/// Rows: the modes of the 40×40 sheet of the target (the example scene's material on
+/// a generated 40×40 square; a fresh session per repetition, since a session answers
+/// repeated requests from its cache), a strain-space fold of mode 10 to 60° in 10 steps with
+/// positions streamed at every step (as `modalfold run` asks), and tiny calls as p50 / p99
+/// round trips: GetSession of a 2×2 sheet (core column: the session store's lookup and
+/// snapshot, which is the handler's work) and Health (no core work). Contact is off: the
+/// fold stays far from itself, and a contact-free fold keeps the repetitions' work equal,
+/// so the columns differ by the service alone.
 #include <fmt/format.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,8 +40,9 @@ using namespace modalfold;
 namespace {
 
 constexpr int kModeCount = 20;
-constexpr int kFoldMode = 6;  // the first flexible mode of the free sheet
-constexpr double kFoldDegrees = 90.0;
+constexpr int kFoldMode = 10;  // the benchmark mode
+constexpr double kFoldDegrees = 60.0;
+constexpr int kSheetCells = 40;  // the target: overhead on the 40×40 sheet
 constexpr int kFoldSteps = 10;
 constexpr int kHeavyRepetitions = 3;  // modes and folds: seconds each
 constexpr int kTinyCalls = 2000;      // enough samples for a p99
@@ -58,23 +65,52 @@ void must(const Status& status, const char* what) {
   }
 }
 
-double seconds_of(const std::function<void()>& f) {
-  const auto start = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+/// Wall and process CPU time of one call. CPU time sums every thread of the process
+/// (the service's workers, gRPC's threads, serialization), so it counts the service's work
+/// whichever thread does it, and it hardly moves with other load on a shared machine.
+struct Cost {
+  double wall = 0.0;
+  double cpu = 0.0;
+  /// Extrapolation only: core's own time for the steps (the sum of the step records'
+  /// seconds), measured inside the same call, so the share of the call's wall time outside
+  /// it is the service's and hardly depends on other load.
+  double steps = 0.0;
+};
+
+double process_cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
-/// Median of `repetitions` timed calls of `f`; `prepare` runs untimed before each.
-double median_seconds(int repetitions, const std::function<void()>& prepare,
-                      const std::function<void()>& f) {
-  std::vector<double> times;
-  for (int i = 0; i < repetitions; ++i) {
-    if (prepare) prepare();
-    times.push_back(seconds_of(f));
-  }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+Cost cost_of(const std::function<void()>& f) {
+  const double cpu0 = process_cpu_seconds();
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          process_cpu_seconds() - cpu0};
 }
+
+double seconds_of(const std::function<void()>& f) { return cost_of(f).wall; }
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+/// Medians over repetitions (of the times, and of the share outside the steps).
+struct Costs {
+  std::vector<double> wall, cpu, steps, outside;
+  void add(const Cost& cost) {
+    wall.push_back(cost.wall);
+    cpu.push_back(cost.cpu);
+    steps.push_back(cost.steps);
+    outside.push_back(cost.steps > 0.0 ? 1.0 - cost.steps / cost.wall : 0.0);
+  }
+  Cost median_cost() const { return {median(wall), median(cpu), median(steps)}; }
+  double median_outside() const { return median(outside); }
+};
 
 struct Percentiles {
   double p50 = 0.0;
@@ -89,22 +125,19 @@ Percentiles round_trips(const std::function<void()>& call) {
   return {at(0.50), at(0.99)};
 }
 
-v1::Scene example_scene() {
+v1::Scene square_scene(int cells) {
   const std::string examples = MODALFOLD_EXAMPLES_DIR;
   v1::Scene scene = must(scene::read_scene_file(examples + "/scenes/square20x20.json"), "scene");
-  scene.mutable_mesh()->set_path(examples + "/meshes/square20x20.obj");
-  return scene;
-}
-
-v1::Scene tiny_scene() {
-  v1::Scene scene = example_scene();
   v1::RectangleGenerator* rectangle = scene.mutable_mesh()->mutable_rectangle();
   rectangle->set_width(kSheetSide);
   rectangle->set_height(kSheetSide);
-  rectangle->set_nx(kTinySheetCells);
-  rectangle->set_ny(kTinySheetCells);
+  rectangle->set_nx(cells);
+  rectangle->set_ny(cells);
+  scene.mutable_contact()->set_mode(v1::CONTACT_MODE_OFF);
   return scene;
 }
+
+v1::Scene tiny_scene() { return square_scene(kTinySheetCells); }
 
 v1::ExtrapolateRequest fold_request(const std::string& session_id) {
   v1::ExtrapolateRequest request;
@@ -126,65 +159,107 @@ v1::ComputeModesRequest modes_request() {
   return request;
 }
 
-/// One column's figures.
-struct Column {
-  double modes_seconds = 0.0;
-  double fold_seconds = 0.0;
-  Percentiles get_session;
-  Percentiles health;  ///< not measured for core: there is no health check without a server
+/// One way of calling: core directly, or a Client (embedded or remote). The heavy calls run
+/// in interleaved rounds (core, in-process, TCP, core, ...) so that load drifting over the
+/// run falls on every column alike.
+class Caller {
+ public:
+  virtual ~Caller() = default;
+  virtual Cost modes() = 0;
+  virtual Cost fold() = 0;
+  virtual Percentiles get_session() = 0;
+  virtual Percentiles health() = 0;
 };
 
-Column measure_core(const v1::Scene& scene) {
-  Column column;
-  scene::ConvertedScene converted = must(scene::to_sheet_spec(scene, ""), "scene conversion");
-  const Sheet sheet = must(Sheet::create(converted.spec), "sheet");
-  const server::ModesPlan modes_plan =
-      must(server::plan_compute_modes(modes_request(), scene, sheet.dof_count()), "modes plan");
-  LinearModes modes;
-  column.modes_seconds = median_seconds(kHeavyRepetitions, {}, [&] {
-    modes = must(compute_linear_modes(sheet, modes_plan.options), "modes");
-  });
-  const server::ExtrapolationPlan fold_plan =
-      must(server::plan_extrapolation(fold_request("core"), scene, sheet), "fold plan");
-  column.fold_seconds = median_seconds(kHeavyRepetitions, {}, [&] {
-    const ExtrapolationResult result = must(extrapolate(sheet, modes, fold_plan.request), "fold");
-    if (!result.completed) must(result.failure, "fold");
-  });
+class CoreCaller : public Caller {
+ public:
+  explicit CoreCaller(const v1::Scene& scene)
+      : scene_(scene),
+        converted_(must(scene::to_sheet_spec(scene, ""), "scene conversion")),
+        sheet_(must(Sheet::create(converted_.spec), "sheet")),
+        modes_plan_(must(server::plan_compute_modes(modes_request(), scene, sheet_.dof_count()),
+                         "modes plan")),
+        fold_plan_(must(server::plan_extrapolation(fold_request("core"), scene, sheet_),
+                        "fold plan")) {}
 
-  std::unique_ptr<server::SessionStore> store =
-      must(server::SessionStore::open(server::SessionStoreOptions{}), "session store");
-  const std::string id = must(store->create(tiny_scene()), "tiny session")->id();
-  column.get_session = round_trips([&] {
-    const v1::Session session = must(store->get(id), "lookup")->snapshot();
-    if (session.id() != id) std::exit(1);
-  });
-  return column;
-}
+  Cost modes() override {
+    return cost_of([&] { modes_ = must(compute_linear_modes(sheet_, modes_plan_.options), "modes"); });
+  }
+  Cost fold() override {
+    double steps = 0.0;
+    Cost cost = cost_of([&] {
+      const ExtrapolationResult result = must(extrapolate(sheet_, modes_, fold_plan_.request), "fold");
+      if (!result.completed) must(result.failure, "fold");
+      for (const StepRecord& step : result.steps) steps += step.seconds;
+    });
+    cost.steps = steps;
+    return cost;
+  }
+  Percentiles get_session() override {
+    std::unique_ptr<server::SessionStore> store =
+        must(server::SessionStore::open(server::SessionStoreOptions{}), "session store");
+    const std::string id = must(store->create(tiny_scene()), "tiny session")->id();
+    return round_trips([&] {
+      const v1::Session session = must(store->get(id), "lookup")->snapshot();
+      if (session.id() != id) std::exit(1);
+    });
+  }
+  Percentiles health() override { return {}; }  // no health check without a server
 
-Column measure_client(Client& client, const v1::Scene& scene) {
-  Column column;
-  std::string session_id;
-  column.modes_seconds = median_seconds(
-      kHeavyRepetitions,
-      [&] {
-        if (!session_id.empty()) must(client.delete_session(session_id), "delete session");
-        session_id = must(client.create_session(scene), "create session").id();
-      },
-      [&] {
-        (void)must(client.compute_modes(session_id, kModeCount, v1::MASS_MODEL_LUMPED),
-                   "modes");
-      });
-  column.fold_seconds = median_seconds(kHeavyRepetitions, {}, [&] {
-    const ExtrapolationSummary summary = must(client.extrapolate(fold_request(session_id)), "fold");
-    if (!summary.completed) std::fprintf(stderr, "rpc_bench: fold stopped: %s\n", summary.failure.c_str());
-  });
-  must(client.delete_session(session_id), "delete session");
+ private:
+  v1::Scene scene_;
+  scene::ConvertedScene converted_;
+  Sheet sheet_;
+  server::ModesPlan modes_plan_;
+  server::ExtrapolationPlan fold_plan_;
+  LinearModes modes_;
+};
 
-  const std::string tiny = must(client.create_session(tiny_scene()), "tiny session").id();
-  column.get_session = round_trips([&] { (void)must(client.get_session(tiny), "GetSession"); });
-  column.health = round_trips([&] { (void)must(client.health(), "Health"); });
-  return column;
-}
+class ClientCaller : public Caller {
+ public:
+  ClientCaller(Client& client, const v1::Scene& scene) : client_(client), scene_(scene) {}
+  ~ClientCaller() override {
+    if (!session_id_.empty()) (void)client_.delete_session(session_id_);
+  }
+
+  /// A fresh session each time: a session answers repeated requests from its cache.
+  Cost modes() override {
+    if (!session_id_.empty()) must(client_.delete_session(session_id_), "delete session");
+    session_id_ = must(client_.create_session(scene_), "create session").id();
+    return cost_of([&] {
+      (void)must(client_.compute_modes(session_id_, kModeCount, v1::MASS_MODEL_LUMPED), "modes");
+    });
+  }
+  Cost fold() override {
+    double steps = 0.0;
+    Cost cost = cost_of([&] {
+      const ExtrapolationSummary summary =
+          must(client_.extrapolate(fold_request(session_id_), [&](const StepRecord& step) {
+                 steps += step.seconds;
+                 return true;
+               }),
+               "fold");
+      if (!summary.completed) {
+        std::fprintf(stderr, "rpc_bench: fold stopped: %s\n", summary.failure.c_str());
+        std::exit(1);
+      }
+    });
+    cost.steps = steps;
+    return cost;
+  }
+  Percentiles get_session() override {
+    const std::string tiny = must(client_.create_session(tiny_scene()), "tiny session").id();
+    return round_trips([&] { (void)must(client_.get_session(tiny), "GetSession"); });
+  }
+  Percentiles health() override {
+    return round_trips([&] { (void)must(client_.health(), "Health"); });
+  }
+
+ private:
+  Client& client_;
+  v1::Scene scene_;
+  std::string session_id_;
+};
 
 std::string ms(double seconds) { return fmt::format("{:.3f}", seconds * 1e3); }
 
@@ -192,18 +267,22 @@ std::string overhead(double seconds, double core_seconds) {
   return fmt::format("{:+.1f}%", 100.0 * (seconds - core_seconds) / core_seconds);
 }
 
+constexpr int kColumns = 3;  // core, in-process, loopback TCP
+
+void print_row(const char* name, const std::array<Cost, kColumns>& cost, double Cost::*field) {
+  std::printf("| %s | %s | %s | %s | %s | %s |\n", name, ms(cost[0].*field).c_str(),
+              ms(cost[1].*field).c_str(), ms(cost[2].*field).c_str(),
+              overhead(cost[1].*field, cost[0].*field).c_str(),
+              overhead(cost[2].*field, cost[0].*field).c_str());
+}
+
 }  // namespace
 
 int main() {
-  const v1::Scene scene = example_scene();
-  std::printf("measuring core ...\n");
-  const Column core = measure_core(scene);
-
-  std::printf("measuring the embedded in-process server ...\n");
+  const v1::Scene scene = square_scene(kSheetCells);
+  CoreCaller core(scene);
   Client embedded = must(Client::start_embedded(), "embedded server");
-  const Column in_process = measure_client(embedded, scene);
-
-  std::printf("measuring a server over loopback TCP ...\n");
+  ClientCaller in_process(embedded, scene);
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
   std::unique_ptr<server::ModalFoldServer> server =
@@ -211,29 +290,57 @@ int main() {
   RemoteOptions remote_options;
   remote_options.address = "127.0.0.1:" + std::to_string(server->port());
   Client remote = must(Client::connect_remote(remote_options), "remote client");
-  const Column tcp = measure_client(remote, scene);
+  ClientCaller tcp(remote, scene);
+  const std::array<Caller*, kColumns> callers = {&core, &in_process, &tcp};
 
-  std::printf("\nRPC overhead, 20x20 example sheet (%d modes; fold of mode %d to %.0f deg in %d steps,\n"
-              "positions streamed every step; median of %d). Tiny calls: %d round trips.\n\n",
-              kModeCount, kFoldMode, kFoldDegrees, kFoldSteps, kHeavyRepetitions, kTinyCalls);
+  std::array<Costs, kColumns> modes, folds;
+  for (int round = 0; round < kHeavyRepetitions; ++round) {
+    std::printf("round %d of %d ...\n", round + 1, kHeavyRepetitions);
+    for (int c = 0; c < kColumns; ++c) {
+      modes[c].add(callers[c]->modes());
+      folds[c].add(callers[c]->fold());
+    }
+  }
+  std::array<Cost, kColumns> mode_cost, fold_cost;
+  std::array<double, kColumns> fold_outside{};
+  std::array<Percentiles, kColumns> get_session, health;
+  for (int c = 0; c < kColumns; ++c) {
+    mode_cost[c] = modes[c].median_cost();
+    fold_cost[c] = folds[c].median_cost();
+    fold_outside[c] = folds[c].median_outside();
+    get_session[c] = callers[c]->get_session();
+    health[c] = callers[c]->health();
+  }
+
+  std::printf("\nRPC overhead, %dx%d sheet (%d modes; fold of mode %d to %.0f deg in %d steps,\n"
+              "positions streamed every step, contact off; median of %d interleaved rounds).\n"
+              "CPU = process CPU time of the call, all threads; wall = elapsed time. The share\n"
+              "outside core's steps is paired within each call (the service's cost: the\n"
+              "request plan, streaming, serialization, transport), so it hardly moves with\n"
+              "other load. Tiny calls: %d round trips.\n\n",
+              kSheetCells, kSheetCells, kModeCount, kFoldMode, kFoldDegrees, kFoldSteps,
+              kHeavyRepetitions, kTinyCalls);
   std::printf("| request | core [ms] | in-process [ms] | loopback TCP [ms] | in-process overhead | TCP overhead |\n");
   std::printf("|---|---|---|---|---|---|\n");
-  std::printf("| ComputeModes | %s | %s | %s | %s | %s |\n", ms(core.modes_seconds).c_str(),
-              ms(in_process.modes_seconds).c_str(), ms(tcp.modes_seconds).c_str(),
-              overhead(in_process.modes_seconds, core.modes_seconds).c_str(),
-              overhead(tcp.modes_seconds, core.modes_seconds).c_str());
-  std::printf("| Extrapolate (%d steps) | %s | %s | %s | %s | %s |\n", kFoldSteps,
-              ms(core.fold_seconds).c_str(), ms(in_process.fold_seconds).c_str(),
-              ms(tcp.fold_seconds).c_str(), overhead(in_process.fold_seconds, core.fold_seconds).c_str(),
-              overhead(tcp.fold_seconds, core.fold_seconds).c_str());
-  std::printf("| Extrapolate steps/s | %.1f | %.1f | %.1f | | |\n", kFoldSteps / core.fold_seconds,
-              kFoldSteps / in_process.fold_seconds, kFoldSteps / tcp.fold_seconds);
+  print_row("ComputeModes, CPU", mode_cost, &Cost::cpu);
+  print_row("ComputeModes, wall", mode_cost, &Cost::wall);
+  const std::string fold_name = fmt::format("Extrapolate ({} steps)", kFoldSteps);
+  print_row((fold_name + ", CPU").c_str(), fold_cost, &Cost::cpu);
+  print_row((fold_name + ", wall").c_str(), fold_cost, &Cost::wall);
+  print_row((fold_name + ", core's steps inside the call").c_str(), fold_cost, &Cost::steps);
+  std::printf("| Extrapolate, share of the call's wall time outside core's steps | %.2f%% | %.2f%% | "
+              "%.2f%% | %+.2f points | %+.2f points |\n",
+              100.0 * fold_outside[0], 100.0 * fold_outside[1], 100.0 * fold_outside[2],
+              100.0 * (fold_outside[1] - fold_outside[0]), 100.0 * (fold_outside[2] - fold_outside[0]));
+  std::printf("| Extrapolate steps/s (wall) | %.1f | %.1f | %.1f | | |\n",
+              kFoldSteps / fold_cost[0].wall, kFoldSteps / fold_cost[1].wall,
+              kFoldSteps / fold_cost[2].wall);
   std::printf("| GetSession p50 / p99 | %s / %s | %s / %s | %s / %s | | |\n",
-              ms(core.get_session.p50).c_str(), ms(core.get_session.p99).c_str(),
-              ms(in_process.get_session.p50).c_str(), ms(in_process.get_session.p99).c_str(),
-              ms(tcp.get_session.p50).c_str(), ms(tcp.get_session.p99).c_str());
-  std::printf("| Health p50 / p99 | — | %s / %s | %s / %s | | |\n", ms(in_process.health.p50).c_str(),
-              ms(in_process.health.p99).c_str(), ms(tcp.health.p50).c_str(), ms(tcp.health.p99).c_str());
+              ms(get_session[0].p50).c_str(), ms(get_session[0].p99).c_str(),
+              ms(get_session[1].p50).c_str(), ms(get_session[1].p99).c_str(),
+              ms(get_session[2].p50).c_str(), ms(get_session[2].p99).c_str());
+  std::printf("| Health p50 / p99 | — | %s / %s | %s / %s | | |\n", ms(health[1].p50).c_str(),
+              ms(health[1].p99).c_str(), ms(health[2].p50).c_str(), ms(health[2].p99).c_str());
   server->shutdown();
   return 0;
 }
