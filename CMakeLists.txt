@@ -28,7 +28,10 @@ if(MODALFOLD_WERROR)
   target_compile_options(modalfold_warnings INTERFACE -Werror)
 endif()
 if(MODALFOLD_TSAN)
-  add_compile_options(-fsanitize=thread -g)
+  # GCC 12's TSAN instrumentation makes -Wmaybe-uninitialized fire inside libstdc++ on an
+  # empty std::optional<std::string> (server_options.cpp), a false positive that would fail
+  # the -Werror build; the normal build keeps the warning.
+  add_compile_options(-fsanitize=thread -g -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=thread)
 endif()
 
