@@ -1,6 +1,7 @@
 #include "core/solve/sparse_cholesky.h"
 
 #include <cholmod.h>
+#include <omp.h>
 
 #include <cassert>
 #include <cstring>
@@ -8,6 +9,28 @@
 extern "C" void openblas_set_num_threads(int);
 
 namespace modalfold {
+namespace {
+
+/// Debian's CHOLMOD runs parts of the supernodal factorization in OpenMP regions of a fixed
+/// team of 4 (its compile-time CHOLMOD_OMP_NUM_THREADS, which OMP_NUM_THREADS does not
+/// change). With fewer free cores the team spins and oversubscribes them: a 43-iteration
+/// extrapolation of the 40×40 sheet took 4.0–5.7 s on 2 shared cores, 1.8–2.0 s with the
+/// team capped. Dynamic adjustment lets the runtime shrink the team to the free cores. It is
+/// set for the calling thread only (dyn-var is a per-task ICV) and only around CHOLMOD, so
+/// the assembler keeps the thread count it asks for. The regions only scatter and assemble
+/// entries, so the factor is bit-identical whatever the team (checked: 1, 2 and 4 threads).
+class DynamicTeamScope {
+ public:
+  DynamicTeamScope() : previous_(omp_get_dynamic()) { omp_set_dynamic(1); }
+  ~DynamicTeamScope() { omp_set_dynamic(previous_); }
+  DynamicTeamScope(const DynamicTeamScope&) = delete;
+  DynamicTeamScope& operator=(const DynamicTeamScope&) = delete;
+
+ private:
+  int previous_;
+};
+
+}  // namespace
 
 struct SparseCholesky::Impl {
   cholmod_common common;
@@ -72,6 +95,7 @@ bool SparseCholesky::factorize(const Matrix& upper, double shift) {
   assert(analyzed());
   cholmod_sparse a = Impl::view(upper);
   double beta[2] = {shift, 0.0};
+  const DynamicTeamScope team;
   cholmod_factorize_p(&a, beta, nullptr, 0, impl_->factor, &impl_->common);
   impl_->is_factorized = impl_->common.status == CHOLMOD_OK &&
                          impl_->factor->minor == impl_->factor->n;
