@@ -6,9 +6,8 @@
 #
 # Usage: bash deploy/tsan.sh [BUILD_DIR]
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default: build-tsan)
-# Needs the packages of deploy/install-deps.sh. CI runs it after the normal tests. The tree is
-# built at -O1 (what TSAN's documentation recommends, and about half the compile time of
-# -O3): it exists to run the tests, not to be fast.
+# Needs the packages of deploy/install-deps.sh. Not a CI step (README.md says why). The tree is
+# built at -O1, what TSAN's documentation recommends (here 23 CPU-minutes against 26 at -O3).
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
