@@ -363,6 +363,9 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
   auto state = server_->server().sessions().get(session.id());
   ASSERT_TRUE(state.ok());
+  // The modes task lets go of its registration just after its stream ends; until it has,
+  // "one computation running" below could be that task and not the extrapolation.
+  ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 5s));
   // Holding the session's computation lock keeps the extrapolation below in flight until we
   // let it go, whatever the machine's speed.
   std::unique_lock hold((*state)->computation_mutex());
