@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet_tiling.h"
 #include "core/modes/linear_modes.h"
+#include "core/solve/extra_potential.h"
+#include "core/solve/static_solver.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -116,25 +119,35 @@ TEST(MirrorBoundary, PlaneCuttingTrianglesOrNotAnAxisIsRejected) {
   EXPECT_NE(sheet.status().message().find("coordinate axis"), std::string::npos);
 }
 
+// A clamped strip with ν = 0, so plate and beam agree (D per unit width = Y I / width).
+constexpr double kStripLength = 0.2, kStripWidth = 0.02, kStripYoungs = 4e6, kStripThickness = 1e-3,
+                 kStripDensity = 500;
+
+/// The strip with nx cells along it, clamped at x = −L/2: the first column of vertices
+/// pinned, and the out-of-plane DOF of the second.
+StatusOr<Sheet> cantilever(int nx) {
+  auto mesh = rectangle_sheet(kStripLength, kStripWidth, nx, nx / 10, TriangulationPattern::kAlternating);
+  if (!mesh.ok()) return mesh.status();
+  BoundaryConditions bc;
+  for (int v = 0; v < mesh->vertex_count(); ++v) {
+    if (mesh->vertices(v, 0) < -0.5 * kStripLength + 1e-9) bc.pins.push_back(VertexPin{v});
+  }
+  for (int v = 0; v < mesh->vertex_count(); ++v) {
+    if (std::abs(mesh->vertices(v, 0) - (-0.5 * kStripLength + kStripLength / nx)) < 1e-9) {
+      bc.pins.push_back(VertexPin{v, {false, false, true}});
+    }
+  }
+  return sheet_with(*mesh, bc, IsotropicMaterial{kStripYoungs, 0.0, kStripThickness, kStripDensity},
+                    BendingModel::kShapeOperator);
+}
+
 TEST(Pins, CantileverFirstModeApproachesBeamTheory) {
-  // ν = 0 so plate and beam agree: λ₁ = ω₁² = 1.8751⁴ Y h² / (12 ρ L⁴) for a clamped strip.
-  const double length = 0.2, width = 0.02, youngs = 4e6, h = 1e-3, rho = 500;
-  const double beam = std::pow(1.87510407, 4) * youngs * h * h / (12.0 * rho * std::pow(length, 4));
+  // λ₁ = ω₁² = 1.8751⁴ Y h² / (12 ρ L⁴) for a clamped strip.
+  const double beam = std::pow(1.87510407, 4) * kStripYoungs * kStripThickness * kStripThickness /
+                      (12.0 * kStripDensity * std::pow(kStripLength, 4));
   double previous = 1.0;
   for (int nx : {20, 40}) {
-    auto mesh = rectangle_sheet(length, width, nx, nx / 10, TriangulationPattern::kAlternating);
-    ASSERT_TRUE(mesh.ok());
-    BoundaryConditions bc;
-    for (int v = 0; v < mesh->vertex_count(); ++v) {
-      if (mesh->vertices(v, 0) < -0.5 * length + 1e-9) bc.pins.push_back(VertexPin{v});
-    }
-    // Clamp: the first column and the out-of-plane DOF of the second.
-    for (int v = 0; v < mesh->vertex_count(); ++v) {
-      if (std::abs(mesh->vertices(v, 0) - (-0.5 * length + length / nx)) < 1e-9) {
-        bc.pins.push_back(VertexPin{v, {false, false, true}});
-      }
-    }
-    auto sheet = sheet_with(*mesh, bc, IsotropicMaterial{youngs, 0.0, h, rho}, BendingModel::kShapeOperator);
+    auto sheet = cantilever(nx);
     ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
     const LinearModes modes = modes_of(*sheet, 4);
     EXPECT_EQ(modes.rigid_mode_count, 0);
@@ -143,6 +156,59 @@ TEST(Pins, CantileverFirstModeApproachesBeamTheory) {
     previous = error;
   }
   EXPECT_LT(previous, 0.15);
+}
+
+/// A dead load: energy −fᵀx (a constant force; no Hessian), as an extra term of the solver.
+class DeadLoad final : public ExtraPotential {
+ public:
+  explicit DeadLoad(Eigen::VectorXd force) : force_(std::move(force)) {}
+  bool update(const Eigen::VectorXd&) override { return true; }
+  bool active() const override { return true; }
+  double energy(const Eigen::VectorXd& x) const override { return -force_.dot(x); }
+  void add_derivatives(const Eigen::VectorXd&, Eigen::VectorXd& gradient,
+                       std::vector<Eigen::Triplet<double>>&) const override {
+    gradient -= force_;
+  }
+  double max_step(const Eigen::VectorXd&, const Eigen::VectorXd&) const override { return 1.0; }
+  double min_distance() const override { return std::numeric_limits<double>::infinity(); }
+
+ private:
+  Eigen::VectorXd force_;
+};
+
+TEST(Pins, CantileverTipDeflectionApproachesBeamTheory) {
+  // A small tip load P, shared by the tip vertices: δ = P L³ / (3 Y I), I = w h³ / 12. The load
+  // gives δ/L = 0.5 %, where the geometric nonlinearity is of order (δ/L)² — far below the
+  // discretization error this test follows.
+  constexpr double kTipDeflection = 1e-3;  // [m], the beam's
+  const double inertia = kStripWidth * std::pow(kStripThickness, 3) / 12.0;
+  const double load = 3.0 * kStripYoungs * inertia * kTipDeflection / std::pow(kStripLength, 3);
+  double previous = 1.0;
+  for (int nx : {20, 40}) {
+    auto sheet = cantilever(nx);
+    ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
+    const Eigen::VectorXd& X = sheet->reference_positions();
+    std::vector<int> tip;
+    for (int v = 0; v < sheet->vertex_count(); ++v) {
+      if (X[3 * v] > 0.5 * kStripLength - 1e-9) tip.push_back(v);
+    }
+    ASSERT_FALSE(tip.empty());
+    Eigen::VectorXd force = Eigen::VectorXd::Zero(X.size());
+    for (int v : tip) force[3 * v + 2] = load / static_cast<double>(tip.size());
+    DeadLoad dead_load(force);
+    StaticSolver solver(*sheet, NewtonOptions{});
+    solver.set_extra_potential(&dead_load);
+    const SolveResult solved = solver.solve(X, sheet->reference_rest_strains());
+    ASSERT_EQ(solved.status, SolveStatus::kConverged) << nx;
+    double deflection = 0.0;
+    for (int v : tip) deflection += (solved.positions[3 * v + 2] - X[3 * v + 2]) / static_cast<double>(tip.size());
+    const double error = std::abs(deflection / kTipDeflection - 1.0);
+    EXPECT_LT(error, previous) << nx << ": deflection " << deflection;
+    previous = error;
+  }
+  // Measured 7.4 % at 20 cells and 3.7 % at 40 (stiffer than the beam): first order, the
+  // discrete clamp; the bound leaves room for the 40-cell figure only.
+  EXPECT_LT(previous, 0.05);
 }
 
 }  // namespace
