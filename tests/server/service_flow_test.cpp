@@ -32,6 +32,19 @@ class ServiceFlow : public ::testing::Test {
   std::unique_ptr<v1::ModalFold::Stub> stub_;
 };
 
+/// Both the server's overall health and the ModalFold service's report `expected`.
+void expect_health(const std::shared_ptr<grpc::Channel>& channel,
+                   grpc::health::v1::HealthCheckResponse::ServingStatus expected) {
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  for (const char* service : {"", "modalfold.v1.ModalFold"}) {
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(health->Check(context().get(), request, &response).ok()) << service;
+    EXPECT_EQ(response.status(), expected) << service;
+  }
+}
+
 TEST_F(ServiceFlow, CreateModesModeExtrapolate) {
   const v1::Session session = testing::create_session(*stub_);
   EXPECT_EQ(session.summary().vertex_count(), 49);
@@ -306,14 +319,7 @@ TEST_F(ServiceFlow, ClientProposedSessionId) {
 }
 
 TEST_F(ServiceFlow, HealthIsServing) {
-  auto health = grpc::health::v1::Health::NewStub(server_->channel());
-  for (const char* service : {"", "modalfold.v1.ModalFold"}) {
-    grpc::health::v1::HealthCheckRequest request;
-    request.set_service(service);
-    grpc::health::v1::HealthCheckResponse response;
-    ASSERT_TRUE(health->Check(context().get(), request, &response).ok()) << service;
-    EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING) << service;
-  }
+  expect_health(server_->channel(), grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 TEST_F(ServiceFlow, SessionsListAndDelete) {
@@ -374,14 +380,7 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
   ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 5s));
 
   server_->server().begin_drain();
-  auto health = grpc::health::v1::Health::NewStub(server_->channel());
-  for (const char* service : {"", "modalfold.v1.ModalFold"}) {
-    grpc::health::v1::HealthCheckRequest request;
-    request.set_service(service);
-    grpc::health::v1::HealthCheckResponse response;
-    ASSERT_TRUE(health->Check(context().get(), request, &response).ok()) << service;
-    EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING) << service;
-  }
+  expect_health(server_->channel(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   v1::GetSessionRequest get;
   get.set_session_id(session.id());
   v1::Session fetched;
