@@ -2,18 +2,21 @@
 /// sheet at several resolutions, timed and compared with a precise fine-mesh reference;
 /// writes <out>/tradeoff.md and <out>/tradeoff.png. Built by CI, not run by it (minutes).
 ///
-///   tradeoff_bench [--quick] [--max-resolution N] [--max-fold-resolution N] [--out DIR]
+///   tradeoff_bench [--quick] [--max-resolution N] [--max-fold-resolution N]
+///                  [--max-shape-operator-fold-resolution N] [--out DIR]
 ///
 /// --quick: resolutions 10 and 20 only (a smoke run of about a minute); --max-resolution N:
 /// the resolutions 10, 20, 40, ... up to N (default 80, the modes' reference);
-/// --max-fold-resolution N: the folds stop there (default 40, their reference: a fold at
-/// 80x80 takes hundreds of Newton iterations, minutes each case on this machine, and would
-/// break the 25-minute budget); --out: directory for the two files (default docs; created if
-/// missing). A rerun keeps the hand-written part of tradeoff.md (report_files.h).
+/// --max-fold-resolution N: the folds of both models stop there at the latest (default 80,
+/// their reference); --max-shape-operator-fold-resolution N: the shape operator's folds stop
+/// there (default 80; its folds cost the most); --out: directory for the two files (default
+/// docs; created if missing). A rerun keeps the hand-written part of tradeoff.md
+/// (report_files.h).
 
 #include <Eigen/Core>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -31,13 +34,15 @@ namespace {
 constexpr int kCoarsest = 10;           ///< cells per side of the coarsest sheet
 constexpr int kDefaultFinest = 80;      ///< the reference; 160 does not fit the time budget
 constexpr int kQuickFinest = 20;
-constexpr int kDefaultFoldFinest = 40;
+constexpr int kDefaultFoldFinest = 80;
+constexpr int kDefaultShapeOperatorFoldFinest = 80;
 constexpr int kLargestSupported = 320;  ///< beyond this one case takes hours here
 constexpr int kUsageError = 2;
 
 struct Flags {
   int finest = kDefaultFinest;
   int fold_finest = kDefaultFoldFinest;
+  int shape_operator_fold_finest = kDefaultShapeOperatorFoldFinest;
   std::string out = "docs";
 };
 
@@ -47,7 +52,9 @@ bool parse(int argc, char** argv, Flags& flags, std::string& error) {
     if (arg == "--quick") {
       flags.finest = kQuickFinest;
       flags.fold_finest = kQuickFinest;
-    } else if (arg == "--max-resolution" || arg == "--max-fold-resolution" || arg == "--out") {
+      flags.shape_operator_fold_finest = kQuickFinest;
+    } else if (arg == "--max-resolution" || arg == "--max-fold-resolution" ||
+               arg == "--max-shape-operator-fold-resolution" || arg == "--out") {
       if (i + 1 >= argc) {
         error = arg + " needs a value";
         return false;
@@ -66,10 +73,13 @@ bool parse(int argc, char** argv, Flags& flags, std::string& error) {
                             kLargestSupported, value);
         return false;
       }
-      (arg == "--max-resolution" ? flags.finest : flags.fold_finest) = static_cast<int>(n);
+      (arg == "--max-resolution"        ? flags.finest
+       : arg == "--max-fold-resolution" ? flags.fold_finest
+                                        : flags.shape_operator_fold_finest) = static_cast<int>(n);
     } else {
       error = "unknown argument '" + arg +
-              "' (usage: tradeoff_bench [--quick] [--max-resolution N] [--max-fold-resolution N] [--out DIR])";
+              "' (usage: tradeoff_bench [--quick] [--max-resolution N] [--max-fold-resolution N] "
+              "[--max-shape-operator-fold-resolution N] [--out DIR])";
       return false;
     }
   }
@@ -94,6 +104,7 @@ int main(int argc, char** argv) {
   Eigen::setNbThreads(1);
   StudyPlan plan;
   plan.max_fold_resolution = flags.fold_finest;
+  plan.max_shape_operator_fold_resolution = std::min(flags.fold_finest, flags.shape_operator_fold_finest);
   for (int r = kCoarsest; r <= flags.finest; r *= 2) plan.resolutions.push_back(r);
   const Study study = run_study(plan);
   const std::string md = flags.out + "/tradeoff.md";

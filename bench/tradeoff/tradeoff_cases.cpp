@@ -3,9 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
+#include <cmath>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <optional>
 
 #include "bench/bench_timing.h"
@@ -14,6 +15,7 @@
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
+#include "core/modes/strain_space_mode.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
 #include "scene/solver_settings.h"
@@ -36,10 +38,6 @@ constexpr double kBendCurvature = 0.3;
 constexpr int kMaxRepeats = 5;
 constexpr double kRepeatBudgetSeconds = 1.0;
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 enum class Support { kFree, kSimple };
 
 StatusOr<Sheet> square_sheet(int resolution, BendingModel bending, Support support = Support::kFree) {
@@ -59,13 +57,14 @@ scene::QualitySettings quality_of(v1::Quality quality) {
   return scene::resolve_quality(settings);
 }
 
+/// Process CPU seconds of the fastest run (bench_timing.h: CPU time is the load-robust clock).
 double fastest_of(const std::function<void()>& run) {
   double fastest = std::numeric_limits<double>::infinity();
   double total = 0.0;
   for (int i = 0; i < kMaxRepeats && total < kRepeatBudgetSeconds; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = process_cpu_seconds();
     run();
-    const double seconds = seconds_since(start);
+    const double seconds = process_cpu_seconds() - start;
     fastest = std::min(fastest, seconds);
     total += seconds;
   }
@@ -110,21 +109,52 @@ CaseOutput modes_job(const CaseKey& key) {
   return CaseOutput{true, {}, std::move(out)};
 }
 
+/// sqrt(uᵀ M u) of mode kFoldMode: the discrete L2 norm, the same for one shape on every mesh
+/// (the modes' Euclidean norm 1 is not: it spreads over ever more vertices).
+double fold_mode_mass_norm(const Sheet& sheet, const LinearModes& modes) {
+  const Eigen::VectorXd u = modes.vectors.col(kFoldMode);
+  return std::sqrt(u.dot(sheet.lumped_mass().cwiseProduct(u)));
+}
+
+struct FoldSheet {
+  Sheet sheet;
+  LinearModes modes;
+};
+
+StatusOr<FoldSheet> fold_sheet(int resolution, BendingModel bending, const ModeOptions& mode_options) {
+  auto sheet = square_sheet(resolution, bending);
+  if (!sheet.ok()) return sheet.status();
+  auto modes = compute_linear_modes(*sheet, mode_options);
+  if (!modes.ok()) return modes.status();
+  return FoldSheet{std::move(sheet).value(), std::move(modes).value()};
+}
+
+/// The mass-norm amplitude of the fold's end (kFoldTargetResolution).
+StatusOr<double> fold_target_amplitude(BendingModel bending, const ModeOptions& mode_options) {
+  auto coarse = fold_sheet(kFoldTargetResolution, bending, mode_options);
+  if (!coarse.ok()) return coarse.status();
+  const Eigen::VectorXd rate = hinge_angle_rate(coarse->sheet, coarse->modes.vectors.col(kFoldMode));
+  const double coefficient = kFoldAngleDeg * (std::numbers::pi / 180.0) / rate.cwiseAbs().maxCoeff();
+  return coefficient * fold_mode_mass_norm(coarse->sheet, coarse->modes);
+}
+
 CaseOutput fold_job(const CaseKey& key) {
-  auto sheet = square_sheet(key.resolution, key.bending);
-  if (!sheet.ok()) return failure(sheet.status());
   const scene::QualitySettings quality = quality_of(key.quality);
   ModeOptions mode_options = quality.modes;
   mode_options.count = kFoldCaseModeCount;
-  auto modes = compute_linear_modes(*sheet, mode_options);
-  if (!modes.ok()) return failure(modes.status());
+  const StatusOr<double> amplitude = fold_target_amplitude(key.bending, mode_options);
+  if (!amplitude.ok()) return failure(amplitude.status());
+  auto fold = fold_sheet(key.resolution, key.bending, mode_options);
+  if (!fold.ok()) return failure(fold.status());
+  const Sheet& sheet = fold->sheet;
+  const LinearModes& modes = fold->modes;
   ExtrapolationRequest request;
   scene::apply_quality(quality, request);
   request.modes = {{kFoldMode, 1.0}};
-  request.max_fold_angle_deg = kFoldAngleDeg;
-  request.contact.activation_distance = contact_fraction_of(key) * sheet->mean_edge_length();
+  request.max_coefficient = *amplitude / fold_mode_mass_norm(sheet, modes);
+  request.contact.activation_distance = contact_fraction_of(key) * sheet.mean_edge_length();
   std::optional<StatusOr<ExtrapolationResult>> run;
-  const double seconds = fastest_of([&] { run.emplace(extrapolate(*sheet, *modes, request)); });
+  const double seconds = fastest_of([&] { run.emplace(extrapolate(sheet, modes, request)); });
   const StatusOr<ExtrapolationResult>& result = *run;
   if (!result.ok()) return failure(result.status());
   if (result->steps.empty()) return failure(result->failure);
@@ -168,19 +198,19 @@ CaseOutput blocks_job(int resolution, BendingModel bending) {
   const NewtonOptions balanced = quality_of(v1::QUALITY_BALANCED).newton;
   SheetAssembler assembler(*sheet, sheet->solver_dofs(), {balanced.threads, balanced.projection});
   Evaluation e;
-  const double assembly = seconds_per_call([&] { assembler.evaluate(bent, rest, true, true, e); }, kMinBlockSeconds);
+  const double assembly = cpu_seconds_per_call([&] { assembler.evaluate(bent, rest, true, true, e); }, kMinBlockSeconds);
   assembler.evaluate(sheet->reference_positions(), rest, true, true, e);
   SparseCholesky cholesky;
   cholesky.analyze(e.hessian);
   if (!cholesky.factorize(e.hessian)) {
     return failure(numerical_failure("rest-state Hessian not positive definite"));
   }
-  const double factorization = seconds_per_call([&] { cholesky.factorize(e.hessian); }, kMinBlockSeconds);
+  const double factorization = cpu_seconds_per_call([&] { cholesky.factorize(e.hessian); }, kMinBlockSeconds);
   NewtonOptions one = balanced;
   one.max_iterations = 1;
   one.tolerance = 0.0;  // never converged before the iteration, so exactly one runs
   StaticSolver solver(*sheet, one);
-  const double newton_iteration = seconds_per_call([&] { solver.solve(bent, rest); }, kMinBlockSeconds);
+  const double newton_iteration = cpu_seconds_per_call([&] { solver.solve(bent, rest); }, kMinBlockSeconds);
   return CaseOutput{true, {}, {assembly, factorization, newton_iteration}};
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 /// The cases of the speed/accuracy study, each run in its own process (forked_run.h):
-/// (a) the 20 smallest modes and (b) mode 10 extrapolated to a 90° maximum fold angle, of the
-/// square sheet at one resolution, bending model and quality preset; (c) the modes of the same
+/// (a) the 20 smallest modes and (b) mode 10 extrapolated to the state of a 90° maximum
+/// fold angle on the coarsest sheet (kFoldTargetResolution), of the square sheet at one resolution, bending model and quality preset; (c) the modes of the same
 /// sheet simply supported, against analytic plate theory (plate_theory.h); plus the
 /// per-resolution timings of the building blocks for the scaling table.
 
@@ -18,7 +18,13 @@ namespace modalfold::bench {
 inline constexpr double kSheetSize = 0.2;     ///< side of the square sheet [m], as examples/
 inline constexpr int kModeCount = 20;         ///< modes of case (a), rigid ones included
 inline constexpr int kFoldMode = 10;          ///< mode of case (b), index in the full spectrum
-inline constexpr double kFoldAngleDeg = 90.0; ///< end of case (b)'s schedule
+inline constexpr double kFoldAngleDeg = 90.0; ///< end of case (b)'s schedule, on the sheet below
+/// Case (b) ends at one physical state on every mesh: the mass-norm amplitude at which mode
+/// kFoldMode's linearised fold angle reaches kFoldAngleDeg on this (the study's coarsest)
+/// sheet. A fold angle is a per-hinge quantity: for one smooth shape it halves with each
+/// refinement, so "90° on every mesh" would compare ever tighter folds, not one fold
+/// resolved ever better. The coarsest mesh sets it because it must still represent the state.
+inline constexpr int kFoldTargetResolution = 10;
 inline constexpr int kPlateModes = 10;        ///< flexible modes of case (c) compared
 
 struct CaseKey {

@@ -97,8 +97,8 @@ void preset_table(std::string& md) {
 
 void results_table(const Study& study, BendingModel bending, std::string& md) {
   md += fmt::format("### {}\n\n", bending_name(bending));
-  md += "| mesh (vertices) | preset | 20 modes [s] | peak [MiB] | max λ err | mean λ err | "
-        "min MAC (group) | min MAC (index) | fold [s] | peak [MiB] | Newton it. / steps | "
+  md += "| mesh (vertices) | preset | 20 modes CPU [s] | peak [MiB] | max λ err | mean λ err | "
+        "min MAC (group) | min MAC (index) | fold CPU [s] | peak [MiB] | Newton it. / steps | "
         "shape distance | strain err |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CaseRow& row : study.rows) {
@@ -132,21 +132,21 @@ std::string solver_error(const CaseRow& row, double value) {
 
 void cost_table(const Study& study, std::string& md) {
   const int fine = study.plan.reference_resolution();
-  const int fold_fine = study.plan.fold_reference_resolution();
   md += fmt::format(
       "| model | preset | 20 modes time ÷ balanced | fold time ÷ balanced | max λ err at {0}x{0} | "
-      "shape distance at {1}x{1} | strain err at {1}x{1} | same d̂: shape distance | same d̂: strain "
-      "err |\n|---|---|---|---|---|---|---|---|---|\n",
-      fine, fold_fine);
+      "fold mesh | shape distance | strain err | same d̂: shape distance | same d̂: strain "
+      "err |\n|---|---|---|---|---|---|---|---|---|---|\n",
+      fine);
   for (BendingModel bending : study.plan.models) {
+    const int fold_fine = study.plan.fold_reference_resolution(bending);
     for (v1::Quality quality : study.plan.qualities) {
       const CaseRow* row = find_row(study, fine, bending, quality);
       const CaseRow* fold_row = find_row(study, fold_fine, bending, quality);
       if (row == nullptr || fold_row == nullptr) continue;
-      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} |\n", bending_name(bending),
+      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {}x{} | {} | {} | {} | {} |\n", bending_name(bending),
                         quality_name(quality), time_ratio(study, bending, quality, false),
                         time_ratio(study, bending, quality, true),
-                        mode_error(*row, row->mode_accuracy.max_eigenvalue_error),
+                        mode_error(*row, row->mode_accuracy.max_eigenvalue_error), fold_fine, fold_fine,
                         fold_error(*fold_row, fold_row->fold_accuracy.shape_distance),
                         fold_error(*fold_row, fold_row->fold_accuracy.strain_error),
                         solver_error(*fold_row, fold_row->fold_solver_accuracy.shape_distance),
@@ -155,18 +155,18 @@ void cost_table(const Study& study, std::string& md) {
   }
   md += fmt::format(
       "\nRatios are geometric means over the resolutions. On the reference meshes ({0}x{0} for "
-      "modes, {1}x{1} for folds) the errors of draft and balanced are against precise on the same "
+      "modes; for folds {1}) the errors of draft and balanced are against precise on the same "
       "mesh; for comparison, the discretisation error is the precise row one resolution coarser "
       "in the tables below. The presets also differ in the contact activation distance d̂, which "
       "is part of the energy, so a fold's difference from precise is partly a different contact "
       "model; the *same d̂* columns hold each fold against precise run with that preset's d̂ "
       "(solver error only), and the recommendation uses those.\n\n",
-      fine, fold_fine);
+      fine, fold_reference_text(study.plan));
 }
 
 void scaling_table(const Study& study, std::string& md) {
   md += "| task | model |";
-  for (int r : study.plan.resolutions) md += fmt::format(" {0}x{0} [s] |", r);
+  for (int r : study.plan.resolutions) md += fmt::format(" {0}x{0} CPU [s] |", r);
   md += " exponent |\n|---|---|";
   for (size_t i = 0; i < study.plan.resolutions.size(); ++i) md += "---|";
   md += "---|\n";
@@ -275,8 +275,10 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   md += fmt::format(
       "Written by `bench/tradeoff_bench` (issue #10) on {} in {:.0f} s of wall time. The machine "
       "has 2 cores shared with other work: its 1-minute load average was {:.1f} when the run "
-      "started and {:.1f} when it ended, so absolute times are inflated and noisy (perhaps 2–5×); "
-      "ratios between rows of one run are more trustworthy than the numbers themselves. "
+      "started and {:.1f} when it ended. Every time below is therefore the CPU time of the case's "
+      "process (all its threads), which load inflates far less than wall time; on an idle machine "
+      "the two agree within the OpenMP team's share (the cases run one assembly thread). Ratios "
+      "between rows of one run are still more trustworthy than the numbers themselves. "
       "Regenerate with `./build/bench/tradeoff_bench --out docs` (add `--quick` for a smoke run).\n\n",
       study.date, study.wall_seconds, study.load_before, study.load_after);
   md += fmt::format(
@@ -285,13 +287,17 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
       "thread. Each case runs in its own forked process and its peak memory is that process's "
       "ru_maxrss (so peaks are not cumulative; they include the process's few-MiB baseline, and "
       "for the fold the modes computed before it). (a) the {} smallest modes (6 rigid ones "
-      "included); (b) mode {} (full-spectrum index) extrapolated by the strain-space method to a "
-      "{}° maximum linearised fold angle with the preset's steps, adaptive sub-steps and "
-      "self-contact on auto; its time excludes the modes; (c) the modes of the same sheet simply "
-      "supported, against plate theory (see *Plate theory*). The reference is {}x{} with the precise "
-      "preset, per bending model ({}x{} for the folds, see below).\n\n",
-      kSheetSize, kModeCount, kFoldMode, kFoldAngleDeg, fine, fine, study.plan.fold_reference_resolution(),
-      study.plan.fold_reference_resolution());
+      "included); (b) mode {} (full-spectrum index) extrapolated by the strain-space method, with "
+      "the preset's steps, adaptive sub-steps and self-contact on auto, to one physical state on "
+      "every mesh: the amplitude c·sqrt(uᵀMu) (mass norm) at which the mode's linearised fold "
+      "angle is {}° on the {}x{} sheet. A fold angle is per hinge: for one smooth shape it halves "
+      "with each refinement, so \"{}° on every mesh\" would compare ever tighter folds instead of "
+      "one fold resolved ever better. Its time excludes the modes; (c) the modes of the same sheet "
+      "simply supported, against plate theory (see *Plate theory*). The reference is {}x{} with the "
+      "precise preset, per bending model; for the folds {} (`StudyPlan` in "
+      "bench/tradeoff/tradeoff_study.h).\n\n",
+      kSheetSize, kModeCount, kFoldMode, kFoldAngleDeg, kFoldTargetResolution, kFoldTargetResolution,
+      kFoldAngleDeg, fine, fine, fold_reference_text(study.plan));
   md += "**Measures.** λ err: relative error of each of the first 10 non-rigid eigenvalues. "
         "MAC: coarse mode shapes are interpolated to the reference mesh (the grids nest, so the "
         "coarse mesh's linear interpolant at the fine vertices is exact for the geometry). The "
@@ -315,9 +321,9 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
 
   md += "## All cases\n\n";
   for (BendingModel bending : study.plan.models) results_table(study, bending, md);
-  md += fmt::format("![error against wall time]({})\n\n", plot_name);
-  md += "Plot: top, largest eigenvalue error of the 20-mode computation against its wall time; "
-        "bottom, shape distance of the fold against its wall time; points are resolutions, "
+  md += fmt::format("![error against CPU time]({})\n\n", plot_name);
+  md += "Plot: top, largest eigenvalue error of the 20-mode computation against its CPU time; "
+        "bottom, shape distance of the fold against its CPU time; points are resolutions, "
         "coarse to fine. The reference itself (error 0) is not drawn.\n\n";
 
   md += "## Scaling with the mesh\n\n";
@@ -347,8 +353,8 @@ Status write_tradeoff_plot(const Study& study, const std::string& path) {
       spec.width = kPanelWidth;
       spec.height = kPanelHeight;
       spec.log_y = true;
-      spec.title = fmt::format("{}: {}", bending_name(bending), fold ? "fold mode 10 to 90 deg" : "20 modes");
-      spec.x_label = "log10 wall time [s]";
+      spec.title = fmt::format("{}: {}", bending_name(bending), fold ? "fold of mode 10" : "20 modes");
+      spec.x_label = "log10 CPU time [s]";
       spec.y_label = fold ? "shape distance / side" : "max eigenvalue error";
       for (v1::Quality quality : study.plan.qualities) {
         PlotSeries series;
@@ -358,7 +364,7 @@ Status write_tradeoff_plot(const Study& study, const std::string& path) {
           if (row == nullptr) continue;
           const bool compared = fold ? row->folds_compared : row->modes_compared;
           const double seconds = fold ? row->fold.seconds : row->modes.seconds;
-          const int reference = fold ? study.plan.fold_reference_resolution() : study.plan.reference_resolution();
+          const int reference = fold ? study.plan.fold_reference_resolution(bending) : study.plan.reference_resolution();
           const bool is_reference = r == reference && quality == v1::QUALITY_PRECISE;
           if (!compared || is_reference || !(seconds > 0)) continue;
           series.x.push_back(std::log10(seconds));

@@ -42,7 +42,7 @@ const CaseRow* solver_reference(const Study& study, const CaseRow& row) {
     if (ref.key.bending == row.key.bending && contact_fraction_of(ref.key) == fraction) return &ref;
   }
   const CaseRow* precise =
-      find_row(study, study.plan.fold_reference_resolution(), row.key.bending, v1::QUALITY_PRECISE);
+      find_row(study, study.plan.fold_reference_resolution(row.key.bending), row.key.bending, v1::QUALITY_PRECISE);
   return precise != nullptr && contact_fraction_of(precise->key) == fraction ? precise : nullptr;
 }
 
@@ -50,8 +50,8 @@ const CaseRow* solver_reference(const Study& study, const CaseRow& row) {
 
 void compare_against_reference(Study& study) {
   const int ref_res = study.plan.reference_resolution();
-  const int fold_ref_res = study.plan.fold_reference_resolution();
   for (CaseRow& row : study.rows) {
+    const int fold_ref_res = study.plan.fold_reference_resolution(row.key.bending);
     const CaseRow* ref = find_row(study, ref_res, row.key.bending, v1::QUALITY_PRECISE);
     row.is_mode_reference = ref == &row;
     if (ref != nullptr && !row.is_mode_reference && row.modes.ok && ref->modes.ok) {
@@ -113,7 +113,7 @@ void fit_scaling(Study& study, const std::vector<std::vector<BlockTimes>>& block
     add_scaling_row(study, bending, "numeric factorization", factorization);
     add_scaling_row(study, bending, "one Newton iteration", newton);
     add_scaling_row(study, bending, "20 modes", modes);
-    add_scaling_row(study, bending, "extrapolation of mode 10 to 90°", fold);
+    add_scaling_row(study, bending, "extrapolation of mode 10", fold);
   }
 }
 
@@ -131,18 +131,18 @@ int next_coarser(const std::vector<int>& resolutions, int fine) {
 double worst_error_share(const Study& study, v1::Quality quality, std::string& why) {
   const StudyPlan& plan = study.plan;
   const int fine = plan.reference_resolution();
-  const int fold_fine = plan.fold_reference_resolution();
   const int coarse = next_coarser(plan.resolutions, fine);
-  const int fold_coarse = next_coarser(plan.resolutions, fold_fine);
-  if (coarse == fine || fold_coarse == fold_fine) {
-    why = "needs at least two resolutions";
-    return std::numeric_limits<double>::infinity();
-  }
   double worst = 0.0;
   for (BendingModel bending : plan.models) {
+    const int fold_fine = plan.fold_reference_resolution(bending);
+    const int fold_coarse = next_coarser(plan.resolutions, fold_fine);
+    if (coarse == fine || fold_coarse == fold_fine) {
+      why = "needs at least two resolutions";
+      return std::numeric_limits<double>::infinity();
+    }
     for (int r : plan.resolutions) {
       const CaseRow* row = find_row(study, r, bending, quality);
-      if (plan.folds_at(r) && (row == nullptr || !row->fold.ok || !row->fold.completed)) {
+      if (plan.folds_at(r, bending) && (row == nullptr || !row->fold.ok || !row->fold.completed)) {
         why = fmt::format("{} at {}x{} ({}) did not complete the fold", quality_name(quality), r, r,
                           bending_name(bending));
         return std::numeric_limits<double>::infinity();
@@ -199,20 +199,30 @@ void recommend(Study& study) {
   }
   study.recommended = best;
   study.recommendation_reason = fmt::format(
-      "Rule: the cheapest preset whose error on the reference mesh ({0}x{0} for modes, {1}x{1} "
-      "for folds) against the precise preset is at most {2} of precise's error one resolution "
+      "Rule: the cheapest preset (total CPU time of its cases) whose error on the reference mesh "
+      "({0}x{0} for modes, {1} for folds) against the precise preset is at most {2} of precise's error one resolution "
       "coarser (every measure, both models) and whose folds all complete. A fold is held against "
       "precise run with the preset's own contact d̂: d̂ is part of the energy, and with precise's "
       "smaller d̂ the difference would be a different contact model, not solver error. {3}",
-      fine, study.plan.fold_reference_resolution(), kSolverErrorShare, reasons);
+      fine, fold_reference_text(study.plan), kSolverErrorShare, reasons);
 }
 
-int StudyPlan::fold_reference_resolution() const {
+int StudyPlan::fold_reference_resolution(BendingModel bending) const {
+  const int limit = bending == BendingModel::kShapeOperator ? max_shape_operator_fold_resolution : max_fold_resolution;
   int fold_ref = resolutions.front();
   for (int r : resolutions) {
-    if (r <= max_fold_resolution) fold_ref = r;
+    if (r <= limit) fold_ref = r;
   }
   return fold_ref;
+}
+
+std::string fold_reference_text(const StudyPlan& plan) {
+  std::string text;
+  for (BendingModel bending : plan.models) {
+    const int r = plan.fold_reference_resolution(bending);
+    text += fmt::format("{}{}x{} ({})", text.empty() ? "" : ", ", r, r, bending_name(bending));
+  }
+  return text;
 }
 
 double log_log_slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -259,7 +269,7 @@ Study run_study(const StudyPlan& plan) {
         row.vertices = vertex_count(resolution);
         row.modes = run_modes_case(row.key);
         row.plate = run_plate_case(row.key);
-        if (plan.folds_at(resolution)) {
+        if (plan.folds_at(resolution, bending)) {
           row.fold = run_fold_case(row.key);
         } else {
           row.fold.error = "not run";
@@ -277,7 +287,7 @@ Study run_study(const StudyPlan& plan) {
   for (BendingModel bending : plan.models) {
     for (v1::Quality quality : plan.qualities) {
       CaseRow row;
-      row.key = {plan.fold_reference_resolution(), bending, quality};
+      row.key = {plan.fold_reference_resolution(bending), bending, quality};
       if (solver_reference(study, row) != nullptr) continue;  // precise's own d̂, or already run
       CaseRow ref;
       ref.key = {row.key.resolution, bending, v1::QUALITY_PRECISE, contact_fraction_of(row.key)};

@@ -12,14 +12,18 @@ namespace modalfold::bench {
 
 struct StudyPlan {
   std::vector<int> resolutions;  ///< ascending; each divides the last (the reference's)
-  /// Case (b) runs at the resolutions up to this one, its reference; folds cost far more than
-  /// modes (hundreds of Newton iterations), so the fold study stops earlier.
-  int max_fold_resolution = 40;
+  /// Case (b) runs at the resolutions up to these, its reference per model: folds cost far
+  /// more than modes (hundreds of Newton iterations), and the shape operator's more than the
+  /// hinge's, so either may stop before the modes' reference.
+  int max_fold_resolution = 80;
+  int max_shape_operator_fold_resolution = 80;
   std::vector<BendingModel> models{BendingModel::kHinge, BendingModel::kShapeOperator};
   std::vector<v1::Quality> qualities{v1::QUALITY_DRAFT, v1::QUALITY_BALANCED, v1::QUALITY_PRECISE};
   int reference_resolution() const { return resolutions.back(); }
-  int fold_reference_resolution() const;
-  bool folds_at(int resolution) const { return resolution <= fold_reference_resolution(); }
+  int fold_reference_resolution(BendingModel bending) const;
+  bool folds_at(int resolution, BendingModel bending) const {
+    return resolution <= fold_reference_resolution(bending);
+  }
 };
 
 struct CaseRow {
@@ -84,5 +88,8 @@ void recommend(Study& study);
 double log_log_slope(const std::vector<double>& x, const std::vector<double>& y);
 
 const CaseRow* find_row(const Study& study, int resolution, BendingModel bending, v1::Quality quality);
+
+/// "80x80 (hinge), 40x40 (shape_operator)": each model's fold reference mesh, for the report.
+std::string fold_reference_text(const StudyPlan& plan);
 
 }  // namespace modalfold::bench

@@ -213,5 +213,21 @@ TEST(TradeoffTool, LargeSolverErrorStillRulesAPresetOut) {
   EXPECT_EQ(study.recommended, v1::QUALITY_PRECISE) << study.recommendation_reason;
 }
 
+TEST(TradeoffTool, EachModelFoldsUpToItsOwnReference) {
+  StudyPlan plan;
+  plan.resolutions = {10, 20, 40, 80};
+  plan.max_fold_resolution = 80;
+  plan.max_shape_operator_fold_resolution = 40;
+  EXPECT_EQ(plan.fold_reference_resolution(BendingModel::kHinge), 80);
+  EXPECT_EQ(plan.fold_reference_resolution(BendingModel::kShapeOperator), 40);
+  EXPECT_TRUE(plan.folds_at(80, BendingModel::kHinge));
+  EXPECT_FALSE(plan.folds_at(80, BendingModel::kShapeOperator));
+  EXPECT_TRUE(plan.folds_at(40, BendingModel::kShapeOperator));
+  EXPECT_EQ(fold_reference_text(plan), "80x80 (hinge), 40x40 (shape_operator)");
+  // A limit between resolutions falls back to the finest resolution below it.
+  plan.max_fold_resolution = 50;
+  EXPECT_EQ(plan.fold_reference_resolution(BendingModel::kHinge), 40);
+}
+
 }  // namespace
 }  // namespace modalfold::bench
