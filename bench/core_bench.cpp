@@ -2,6 +2,7 @@
 /// ratios within one run — the machine may be loaded).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -47,14 +48,23 @@ TriangleMesh example(const char* name) {
   return *mesh;
 }
 
-/// A folded state: the mode-10 extrapolation's last step (or a smooth bump if that fails).
-Eigen::VectorXd folded_state(const Sheet& sheet, const LinearModes& modes, Eigen::VectorXd& rest) {
+/// Steps of the schedule that gives the folded state; the next step is one of them.
+constexpr int kFoldedStateSteps = 10;
+
+/// A folded state: the last step of mode 10 extrapolated to 60° in kFoldedStateSteps steps.
+/// rest: its rest strains; rest_next: those of one more step; direction: the rest-strain
+/// direction (per unit coefficient).
+Eigen::VectorXd folded_state(const Sheet& sheet, const LinearModes& modes, Eigen::VectorXd& rest,
+                             Eigen::VectorXd& rest_next, Eigen::VectorXd& direction) {
   ExtrapolationRequest request;
   request.modes = {{10, 1.0}};
   request.max_fold_angle_deg = 60.0;
-  request.steps = 3;
+  request.steps = kFoldedStateSteps;
   auto result = extrapolate(sheet, modes, request);
-  rest = sheet.reference_rest_strains() + result->steps.back().coefficient * result->rest_strain_direction;
+  const double c = result->steps.back().coefficient;
+  direction = result->rest_strain_direction;
+  rest = sheet.reference_rest_strains() + c * direction;
+  rest_next = rest + (c / request.steps) * direction;
   return result->steps.back().positions;
 }
 
@@ -80,8 +90,9 @@ int main(int argc, char** argv) {
   ModeOptions mode_options;
   mode_options.count = 12;
   const LinearModes m40_small = *compute_linear_modes(s40, mode_options);
-  Eigen::VectorXd rest40;
-  const Eigen::VectorXd x40 = folded_state(s40, m40_small, rest40);
+  Eigen::VectorXd rest40, rest40_next, direction40;
+  const Eigen::VectorXd x40 = folded_state(s40, m40_small, rest40, rest40_next, direction40);
+  const double step40 = (rest40_next - rest40).norm() / direction40.norm();
 
   std::printf("## Assembly: energy + gradient + Hessian into the cached pattern\n\n");
   std::printf("| sheet | threads | E+G+H | E+G only |\n|---|---|---|---|\n");
@@ -98,21 +109,40 @@ int main(int argc, char** argv) {
     SheetAssembler assembler(s40, s40.solver_dofs());
     Evaluation e;
     assembler.evaluate(x40, rest40, true, true, e);
-    std::printf("| task | time |\n|---|---|\n");
+    std::printf("| task | time | ÷ auto factorization |\n|---|---|---|\n");
+    double factorization = 0.0;
     for (auto [name, method] : {std::pair{"CHOLMOD simplicial numeric factorization", CholeskyMethod::kSimplicial},
                                 std::pair{"CHOLMOD supernodal numeric factorization", CholeskyMethod::kSupernodal},
                                 std::pair{"CHOLMOD auto numeric factorization", CholeskyMethod::kAuto}}) {
       SparseCholesky cholesky(method);
       cholesky.analyze(e.hessian);
       const double t = seconds_per_call([&] { cholesky.factorize(e.hessian, 1e-3); });
-      std::printf("| %s%s | %.2f ms |\n", name, cholesky.supernodal() ? " (supernodal)" : "", 1e3 * t);
+      std::printf("| %s%s | %.2f ms | |\n", name, cholesky.supernodal() ? " (supernodal)" : "", 1e3 * t);
+      factorization = t;  // the last row, auto: what the solver uses
     }
+    // The Newton iterations an extrapolation meets: the next step's solve, from the folded
+    // state moved by the tangent predictor, as extrapolate() does. At the converged state
+    // itself an iteration is no measure: its step drowns in round-off and the line search
+    // backtracks through its whole budget of energy evaluations.
+    StaticSolver solver(s40, NewtonOptions{});
+    (void)solver.solve(x40, rest40);  // factors the Hessian the predictor needs
+    const Eigen::VectorXd x40_predicted = x40 + step40 * solver.rest_strain_sensitivity(x40, direction40);
+    SolveResult next;
+    const double t_solve = seconds_per_call([&] { next = solver.solve(x40_predicted, rest40_next); });
+    const double per_iteration = t_solve / std::max(1, next.iterations);
+    std::printf("| Newton iteration, mean over the next step's solve (%d iterations%s; each: assemble, "
+                "factor, solve, line search; the solve's last assembly and stability check shared) | "
+                "%.2f ms | %.2f |\n",
+                next.iterations, next.converged() ? "" : ", not converged", 1e3 * per_iteration,
+                per_iteration / factorization);
     NewtonOptions one;
     one.max_iterations = 1;
     one.tolerance = 0.0;
-    StaticSolver solver(s40, one);
-    const double t = seconds_per_call([&] { solver.solve(x40, rest40); });
-    std::printf("| one Newton iteration (assemble, factor, solve, line search, re-assemble) | %.2f ms |\n", 1e3 * t);
+    StaticSolver first(s40, one);
+    const double t_first = seconds_per_call([&] { first.solve(x40_predicted, rest40_next); });
+    std::printf("| that solve's first iteration alone (assemble, factor, solve, line search, re-assemble) | "
+                "%.2f ms | %.2f |\n",
+                1e3 * t_first, t_first / factorization);
   }
 
   std::printf("\n## Modes (assembly to eigenpairs)\n\n| task | time | restarts |\n|---|---|---|\n");

@@ -5,6 +5,8 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace modalfold::bench {
 namespace {
@@ -118,15 +120,32 @@ ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution, const
   return out;
 }
 
+Eigen::VectorXd relabelled(const Eigen::VectorXd& y, int resolution, int symmetry) {
+  Eigen::VectorXd out(y.size());
+  for (int J = 0; J <= resolution; ++J) {
+    for (int I = 0; I <= resolution; ++I) {
+      int a = (symmetry & 1) != 0 ? resolution - I : I;
+      int b = (symmetry & 2) != 0 ? resolution - J : J;
+      if ((symmetry & 4) != 0) std::swap(a, b);
+      out.segment<3>(3 * grid_vertex(resolution, I, J)) = y.segment<3>(3 * grid_vertex(resolution, a, b));
+    }
+  }
+  return out;
+}
+
 FoldAccuracy compare_folds(const FoldCase& coarse, int coarse_resolution, const FoldCase& reference,
                            int reference_resolution) {
   const GridInterpolation to_reference(coarse_resolution, reference_resolution);
   const Eigen::VectorXd y = to_reference.to_fine(coarse.positions);
-  Eigen::VectorXd mirrored = y;
-  for (Eigen::Index v = 0; v < y.size() / 3; ++v) mirrored[3 * v + 2] = -y[3 * v + 2];
   FoldAccuracy out;
-  out.shape_distance =
-      std::min(aligned_rms(y, reference.positions), aligned_rms(mirrored, reference.positions)) / kSheetSize;
+  out.shape_distance = std::numeric_limits<double>::infinity();
+  for (int symmetry = 0; symmetry < kSquareSymmetries; ++symmetry) {
+    Eigen::VectorXd candidate = relabelled(y, reference_resolution, symmetry);
+    out.shape_distance = std::min(out.shape_distance, aligned_rms(candidate, reference.positions));
+    for (Eigen::Index v = 0; v < candidate.size() / 3; ++v) candidate[3 * v + 2] = -candidate[3 * v + 2];
+    out.shape_distance = std::min(out.shape_distance, aligned_rms(candidate, reference.positions));
+  }
+  out.shape_distance /= kSheetSize;
   out.strain_error = std::abs(coarse.max_in_plane_strain - reference.max_in_plane_strain) /
                      reference.max_in_plane_strain;
   return out;

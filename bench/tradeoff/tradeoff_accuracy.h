@@ -16,6 +16,14 @@ namespace modalfold::bench {
 /// Number of non-rigid eigenvalues and mode shapes compared.
 inline constexpr int kComparedModes = 10;
 
+/// The square's symmetry group: 4 rotations and 4 reflections.
+inline constexpr int kSquareSymmetries = 8;
+
+/// y (3 per vertex of the square grid of `resolution` cells) relabelled by one of the square's
+/// symmetries (0 = identity; bit 0 mirrors i, bit 1 mirrors j, bit 2 swaps them): vertex
+/// (i, j) of the result is vertex g(i, j) of y.
+Eigen::VectorXd relabelled(const Eigen::VectorXd& y, int resolution, int symmetry);
+
 /// Piecewise-linear interpolation from the coarse square grid to the fine one's vertices.
 /// Precondition: fine_resolution is a multiple of coarse_resolution.
 class GridInterpolation {
@@ -53,9 +61,12 @@ ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution, const
                            int reference_resolution);
 
 struct FoldAccuracy {
-  /// RMS distance of the vertices after the best rigid alignment, over the sheet side. Mode
-  /// signs are arbitrary, so the mirror image (z -> -z: the fold of the opposite sign) is
-  /// aligned too and the nearer one counts.
+  /// RMS distance of the vertices after the best rigid alignment, over the sheet side,
+  /// minimised over the fold's equivalent copies: a mode's sign is arbitrary (the mirror
+  /// image z -> -z), and a fold that breaks the square's symmetry can settle into any of its
+  /// 8 symmetric copies (the square's rotations and reflections, applied to the material
+  /// grid), which the meshes' slightly asymmetric triangulations pick differently. All
+  /// are the same physical answer.
   double shape_distance = 0.0;
   double strain_error = 0.0;  ///< |Δ max in-plane strain| / reference's
 };

@@ -1,4 +1,4 @@
-// The trade-off tool's parts on synthetic studies (the study itself takes ~45 min): output
+// The trade-off tool's parts on synthetic studies (the study itself takes ~15 min): output
 // directory, hand-written text kept across reruns, the reference not compared with itself,
 // and the recommendation's same-energy solver reference.
 
@@ -227,6 +227,36 @@ TEST(TradeoffTool, EachModelFoldsUpToItsOwnReference) {
   // A limit between resolutions falls back to the finest resolution below it.
   plan.max_fold_resolution = 50;
   EXPECT_EQ(plan.fold_reference_resolution(BendingModel::kHinge), 40);
+}
+
+/// Grid positions with z = amplitude s² t (s, t in [0, 1]): no symmetry of the square maps it
+/// onto itself.
+FoldCase asymmetric_fold(double amplitude) {
+  FoldCase out;
+  out.ok = true;
+  out.completed = true;
+  out.max_in_plane_strain = kStrain;
+  out.positions = sheet_field(kFine, 0.0);
+  for (int v = 0; v < out.positions.size() / 3; ++v) {
+    const double s = out.positions[3 * v] / kSheetSize;
+    const double t = out.positions[3 * v + 1] / kSheetSize;
+    out.positions[3 * v + 2] = amplitude * s * s * t;
+  }
+  return out;
+}
+
+TEST(TradeoffTool, SymmetricCopiesOfAFoldAreTheSameShape) {
+  const FoldCase reference = asymmetric_fold(kFoldAmplitude);
+  for (int symmetry = 1; symmetry < kSquareSymmetries; ++symmetry) {
+    FoldCase copy = reference;
+    copy.positions = relabelled(reference.positions, kFine, symmetry);
+    // Relabelling really moves vertices: without the symmetry search this copy is far away.
+    EXPECT_GT((copy.positions - reference.positions).norm(), 1e-3) << "symmetry " << symmetry;
+    EXPECT_LT(compare_folds(copy, kFine, reference, kFine).shape_distance, 1e-12) << "symmetry " << symmetry;
+  }
+  // A different fold stays different under every symmetry.
+  const FoldCase deeper = asymmetric_fold(2.0 * kFoldAmplitude);
+  EXPECT_GT(compare_folds(deeper, kFine, reference, kFine).shape_distance, 1e-3);
 }
 
 }  // namespace
