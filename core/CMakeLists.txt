@@ -1,10 +1,15 @@
 # modalfold_core: pure numerics (Eigen, CHOLMOD, Spectra, spdlog). No Protobuf or gRPC here.
+# modalfold_common: Status and StatusOr alone, for code that reports errors without numerics
+# (the server's runtime: worker pool, job runner, durable files).
+add_library(modalfold_common STATIC common/status.cpp)
+target_include_directories(modalfold_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(modalfold_common PRIVATE modalfold_warnings)
+
 add_library(modalfold_core STATIC)
-target_sources(modalfold_core PRIVATE common/status.cpp)
 target_include_directories(modalfold_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(modalfold_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 target_link_libraries(modalfold_core
-  PUBLIC Eigen3::Eigen spdlog::spdlog OpenMP::OpenMP_CXX
+  PUBLIC modalfold_common Eigen3::Eigen spdlog::spdlog OpenMP::OpenMP_CXX
   PRIVATE modalfold_warnings ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} PkgConfig::OPENBLAS)
 
 # Each concept folder lists its own sources (explicit lists, no GLOB).

@@ -9,15 +9,24 @@ else()
   set(MODALFOLD_GRPC_LIBS PkgConfig::GRPCPP ${GRPCPP_REFLECTION_LIBRARY})
 endif()
 
+# modalfold_server_runtime: the service's concurrency and storage parts that need neither
+# core nor gRPC (worker pool, job runner, durable files, ids), so CI can build and run their
+# tests under ThreadSanitizer in minutes (deploy/tsan.sh --runtime).
+add_library(modalfold_server_runtime STATIC
+  durable_file.cpp
+  ids.cpp
+  job_runner.cpp
+  worker_pool.cpp)
+target_link_libraries(modalfold_server_runtime
+  PUBLIC modalfold_common modalfold_proto spdlog::spdlog
+  PRIVATE modalfold_warnings)
+
 add_library(modalfold_server STATIC)
 target_sources(modalfold_server PRIVATE
   auth.cpp
   convert.cpp
   design_task.cpp
-  durable_file.cpp
   embedded_server.cpp
-  ids.cpp
-  job_runner.cpp
   logging.cpp
   modalfold_server.cpp
   modalfold_service.cpp
@@ -29,12 +38,11 @@ target_sources(modalfold_server PRIVATE
   session_store.cpp
   shutdown_signal.cpp
   status_mapping.cpp
-  stored_modes.cpp
-  worker_pool.cpp)
+  stored_modes.cpp)
 # The default health-check service is part of grpc++ itself (EnableDefaultHealthCheckService);
 # reflection is its own library, registered explicitly (InitProtoReflectionServerBuilderPlugin).
 target_link_libraries(modalfold_server
-  PUBLIC modalfold_scene modalfold_proto ${MODALFOLD_GRPC_LIBS}
+  PUBLIC modalfold_server_runtime modalfold_scene modalfold_proto ${MODALFOLD_GRPC_LIBS}
   PRIVATE modalfold_warnings)
 
 add_executable(modalfoldd main.cpp)

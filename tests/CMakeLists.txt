@@ -8,11 +8,15 @@ target_compile_definitions(modalfold_test_support INTERFACE
   MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 target_link_libraries(modalfold_test_support INTERFACE GTest::gtest GTest::gtest_main)
 
-# modalfold_add_test(NAME SOURCES... [LIBS ...]): one gtest executable, its cases in CTest.
+# modalfold_add_test(NAME [WITHOUT_CORE] SOURCES... [LIBS ...]): one gtest executable, its
+# cases in CTest. WITHOUT_CORE: links only LIBS (tests that must build without the numerics).
 function(modalfold_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "WITHOUT_CORE" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE modalfold_core modalfold_test_support modalfold_warnings ${ARG_LIBS})
+  if(NOT ARG_WITHOUT_CORE)
+    target_link_libraries(${name} PRIVATE modalfold_core)
+  endif()
+  target_link_libraries(${name} PRIVATE modalfold_test_support modalfold_warnings ${ARG_LIBS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

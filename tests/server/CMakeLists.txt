@@ -7,13 +7,21 @@ if(NOT TARGET modalfold_health_proto)
   add_subdirectory(${PROJECT_SOURCE_DIR}/proto/health ${CMAKE_BINARY_DIR}/proto/health)
 endif()
 
+# server_runtime_test: the runtime's concurrency and storage (no core, no gRPC): the part
+# CI also runs under ThreadSanitizer (deploy/tsan.sh --runtime).
+modalfold_add_test(server_runtime_test WITHOUT_CORE
+  SOURCES
+    durable_file_test.cpp
+    event_queue_test.cpp
+    job_runner_test.cpp
+    test_support.cpp
+    worker_pool_test.cpp
+  LIBS modalfold_server_runtime)
+
 modalfold_add_test(server_test
   SOURCES
     auth_test.cpp
     convert_test.cpp
-    durable_file_test.cpp
-    event_queue_test.cpp
-    job_runner_test.cpp
     request_plans_test.cpp
     server_options_test.cpp
     service_flow_test.cpp
@@ -23,7 +31,7 @@ modalfold_add_test(server_test
     session_store_test.cpp
     status_mapping_test.cpp
     test_server.cpp
-    worker_pool_test.cpp
+    test_support.cpp
   LIBS modalfold_server modalfold_health_proto)
 if(NOT MODALFOLD_OPENSSL)
   set(MODALFOLD_OPENSSL "")  # the TLS test skips itself

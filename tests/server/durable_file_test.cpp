@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_server.h"
+#include "test_support.h"
 
 namespace modalfold::server {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "server/durable_file.h"
 #include "server/ids.h"
-#include "test_server.h"
+#include "test_support.h"
 
 namespace modalfold::server {
 namespace {

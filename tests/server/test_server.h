@@ -1,6 +1,6 @@
 #pragma once
 // Helpers of the server tests: a ModalFoldServer on an ephemeral loopback port, stubs,
-// small scenes, stream readers and temporary directories.
+// small scenes and stream readers (test_support.h: temporary directories, polling).
 
 #include <grpcpp/grpcpp.h>
 
@@ -13,20 +13,9 @@
 
 #include "modalfold/v1/service.grpc.pb.h"
 #include "server/modalfold_server.h"
+#include "test_support.h"
 
 namespace modalfold::server::testing {
-
-/// A fresh directory under the system temp dir, removed with the object.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
-  std::string str() const { return path_.string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 /// Options for tests: loopback port 0, 2 workers, small limits, warn-level logs.
 ServerOptions test_options();
@@ -79,16 +68,5 @@ std::string get_mode_bytes(v1::ModalFold::Stub& stub, const std::string& session
 /// A modest extrapolation of `mode` to `degrees`, in `steps` fixed steps.
 v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mode = 6,
                                            double degrees = 30, int steps = 3);
-
-/// Polls `predicate` every 10 ms until it holds or `timeout` passes; returns whether it held.
-template <class Predicate>
-bool eventually(Predicate predicate, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (predicate()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return predicate();
-}
 
 }  // namespace modalfold::server::testing
