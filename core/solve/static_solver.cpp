@@ -9,15 +9,6 @@
 namespace modalfold {
 namespace {
 
-/// The diagonal shift's ladder. Without a shift that worked earlier in the solve, a coarse
-/// ladder finds its scale in a few factorizations; afterwards the needed shift changes slowly
-/// from one iteration to the next, and a fine ladder starting just below the last one keeps
-/// the shift within a factor kFineShiftGrowth of the smallest that factors. A shift several
-/// times too large turns Newton's soft (bending) steps into short gradient steps: the first
-/// step of mode 10 on the 40x40 sheet took 32 iterations with a x10 ladder, 18 with x2.
-constexpr double kCoarseShiftGrowth = 10.0;
-constexpr double kFineShiftGrowth = 2.0;
-
 /// Inverse-iteration sweeps when looking for negative curvature; the eigenvalue of interest
 /// is isolated by the shift, so a few dozen sweeps converge it far beyond what the escape
 /// step needs (it only needs a descent direction).
@@ -114,11 +105,10 @@ double StaticSolver::total_energy(const Eigen::VectorXd& x, const Eigen::VectorX
 
 double StaticSolver::factor_with_shift(const SparseUpper& hessian) {
   // Unshifted first (keeps Newton quadratic wherever the Hessian is definite); after a
-  // failure, climb the ladder from just below the shift that worked last time.
+  // failure, start one decade below the shift that worked last time and grow x10.
   ++factorizations_;
   if (cholesky_.factorize(hessian, 0.0)) return 0.0;
-  const double growth = shift_memory_ > 0.0 ? kFineShiftGrowth : kCoarseShiftGrowth;
-  const double start = shift_memory_ / growth;
+  const double start = shift_memory_ / 10.0;
   const Eigen::Map<const Eigen::VectorXd> values(hessian.valuePtr(), hessian.nonZeros());
   // Mean |diagonal| gives the shift its scale (units of the Hessian, N/m).
   double diagonal_scale = 0.0;
@@ -130,7 +120,7 @@ double StaticSolver::factor_with_shift(const SparseUpper& hessian) {
   }
   diagonal_scale /= std::max<Eigen::Index>(1, hessian.cols());
   for (double relative = std::max(start, options_.initial_shift); relative <= options_.max_shift;
-       relative *= growth) {
+       relative *= 10.0) {
     ++factorizations_;
     const double shift = relative * diagonal_scale;
     if (cholesky_.factorize(hessian, shift)) {
