@@ -154,20 +154,40 @@ void SheetAssembler::build_pattern() {
   };
   collect(el.membrane);
   if (hinge_model) collect(el.hinges); else collect(el.shape_operators);
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  // Bucket the entries by column, then sort and de-duplicate each column's short row list:
+  // one global sort of the ~10^6 keys (every element's upper triangle) took ~30 ms on the
+  // 40x40 sheet, a tenth of computing its 100 modes. Same pattern, column by column.
+  std::vector<int> column_start(static_cast<size_t>(n) + 1, 0);
+  for (const std::int64_t key : keys) ++column_start[static_cast<size_t>(key / n) + 1];
+  for (std::int64_t c = 0; c < n; ++c) column_start[c + 1] += column_start[c];
+  std::vector<int> column_rows(keys.size());
+  {
+    std::vector<int> next(column_start.begin(), column_start.end() - 1);
+    for (const std::int64_t key : keys) column_rows[static_cast<size_t>(next[key / n]++)] = static_cast<int>(key % n);
+  }
+  int unique_count = 0;
+  std::vector<int> column_end(static_cast<size_t>(n), 0);
+  for (std::int64_t c = 0; c < n; ++c) {
+    int* begin = column_rows.data() + column_start[c];
+    int* end = column_rows.data() + column_start[c + 1];
+    std::sort(begin, end);
+    end = std::unique(begin, end);
+    unique_count += static_cast<int>(end - begin);
+    column_end[c] = static_cast<int>(end - column_rows.data());
+  }
 
   pattern_.resize(static_cast<int>(n), static_cast<int>(n));
-  pattern_.resizeNonZeros(static_cast<Eigen::Index>(keys.size()));
+  pattern_.resizeNonZeros(unique_count);
   int* outer = pattern_.outerIndexPtr();
   int* inner = pattern_.innerIndexPtr();
-  std::fill(outer, outer + n + 1, 0);
-  for (size_t k = 0; k < keys.size(); ++k) {
-    ++outer[keys[k] / n + 1];
-    inner[k] = static_cast<int>(keys[k] % n);
+  outer[0] = 0;
+  for (std::int64_t c = 0; c < n; ++c) {
+    const int count = column_end[c] - column_start[c];
+    std::copy(column_rows.data() + column_start[c], column_rows.data() + column_end[c], inner + outer[c]);
+    outer[c + 1] = outer[c] + count;
   }
-  for (std::int64_t c = 0; c < n; ++c) outer[c + 1] += outer[c];
-  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + keys.size(), 0.0);
+  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + unique_count, 0.0);
 
   auto slot_of = [&](int row, int col) {
     const int* begin = inner + outer[col];
