@@ -51,14 +51,15 @@ TriangleMesh example(const char* name) {
 /// Steps of the schedule that gives the folded state; the next step is one of them.
 constexpr int kFoldedStateSteps = 10;
 
-/// A folded state: the last step of mode 10 extrapolated to 60° in kFoldedStateSteps steps.
-/// rest: its rest strains; rest_next: those of one more step; direction: the rest-strain
-/// direction (per unit coefficient).
+/// A folded state: the last step of mode 10 extrapolated to coefficient 1 in
+/// kFoldedStateSteps steps (the extrapolation task; its steps after the first take
+/// 5-6 iterations, where 60° runs into snap-throughs). rest: its rest strains; rest_next:
+/// those of one more step; direction: the rest-strain direction (per unit coefficient).
 Eigen::VectorXd folded_state(const Sheet& sheet, const LinearModes& modes, Eigen::VectorXd& rest,
                              Eigen::VectorXd& rest_next, Eigen::VectorXd& direction) {
   ExtrapolationRequest request;
   request.modes = {{10, 1.0}};
-  request.max_fold_angle_deg = 60.0;
+  request.max_coefficient = 1.0;
   request.steps = kFoldedStateSteps;
   auto result = extrapolate(sheet, modes, request);
   const double c = result->steps.back().coefficient;

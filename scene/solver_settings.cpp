@@ -22,8 +22,8 @@ struct Preset {
 
 // The table documented (with the reasons) in solver_settings.h.
 constexpr Preset kDraft{1e-5, 50, 1e-4, 0.5, 20, 1e-6, 0, 6, 1.0 / 64.0, 0.1};
-constexpr Preset kBalanced{1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 10, 1.0 / 1024.0, 0.1};
-constexpr Preset kPrecise{1e-10, 200, 1e-4, 0.5, 60, 1e-12, 0, 20, 1.0 / 4096.0, 0.05};
+constexpr Preset kBalanced{1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 20, 1.0 / 1024.0, 0.1};
+constexpr Preset kPrecise{1e-10, 200, 1e-4, 0.5, 60, 1e-12, 0, 40, 1.0 / 4096.0, 0.05};
 
 /// The preset of QUALITY_UNSPECIFIED: the one place the default quality is chosen
 /// (docs/tradeoff.md says why).

@@ -17,7 +17,7 @@ namespace modalfold::scene {
 struct QualitySettings {
   NewtonOptions newton;
   ModeOptions modes;
-  int extrapolation_steps = 10;  ///< schedule steps when a request leaves them at 0
+  int extrapolation_steps = 20;  ///< schedule steps when a request leaves them at 0
   /// Smallest adaptive extrapolation sub-step, as a fraction of a nominal step.
   double min_step_fraction = 1.0 / 1024.0;
   /// Contact d̂ as a fraction of the mean edge length, used when the scene leaves
@@ -38,14 +38,18 @@ struct QualitySettings {
 ///   line-search steps                    20       40        60        line_search_steps
 ///   eigen-solver tolerance               1e-6     1e-10     1e-12     eigen_tolerance
 ///   Krylov size (0 = max(2k+1, k+20))    0        0         0         krylov_size
-///   extrapolation steps                  6        10        20        schedule.steps
+///   extrapolation steps                  6        20        40        schedule.steps
 ///   min sub-step fraction                1/64     1/1024    1/4096    min_step_fraction
 ///   contact d̂ / mean edge length         0.1      0.1       0.05      contact.activation_distance
 ///
 /// Why: draft and precise differ from balanced in how hard the solvers work (tolerances,
 /// iteration and backtracking budgets) and in how finely the fold is followed (steps, the
 /// smallest sub-step); the line-search constants only decide which steps are acceptable, so
-/// they are the same. The Krylov size stays core's rule because the mode count is the
+/// they are the same. Balanced has 20 steps, not fewer: a fold can pass a point where several
+/// equilibria exist, and the step decides which one it lands on. In the trade-off study the
+/// hinge fold of mode 10 with 6 or 10 steps ended 18 % of the side away from the 20-step
+/// answer at every resolution, while 20, 40 and 80 steps agree (20x20 sheet); precise takes
+/// 40 to stay the finer reference. The Krylov size stays core's rule because the mode count is the
 /// caller's: a fixed basis would be too small for many modes and wasteful for few. Precise
 /// halves d̂ so that contact gaps are closer to touching. Every preset keeps core's
 /// defaults for the rest (1 thread, exact Hessian, lumped mass, shift ladder).

@@ -24,9 +24,9 @@ struct PresetRow {
 // The table of solver_settings.h, row by row (unspecified = the default, balanced).
 const PresetRow kPresetRows[] = {
     {v1::QUALITY_DRAFT, 1e-5, 50, 1e-4, 0.5, 20, 1e-6, 0, 6, 1.0 / 64, 0.1},
-    {v1::QUALITY_BALANCED, 1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 10, 1.0 / 1024, 0.1},
-    {v1::QUALITY_UNSPECIFIED, 1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 10, 1.0 / 1024, 0.1},
-    {v1::QUALITY_PRECISE, 1e-10, 200, 1e-4, 0.5, 60, 1e-12, 0, 20, 1.0 / 4096, 0.05},
+    {v1::QUALITY_BALANCED, 1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 20, 1.0 / 1024, 0.1},
+    {v1::QUALITY_UNSPECIFIED, 1e-8, 100, 1e-4, 0.5, 40, 1e-10, 0, 20, 1.0 / 1024, 0.1},
+    {v1::QUALITY_PRECISE, 1e-10, 200, 1e-4, 0.5, 60, 1e-12, 0, 40, 1.0 / 4096, 0.05},
 };
 
 QualitySettings resolved(v1::Quality quality) {
