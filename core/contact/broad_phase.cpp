@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "core/contact/bounding_sphere.h"
 #include "core/contact/edge_edge_distance.h"
 #include "core/contact/point_triangle_distance.h"
 
@@ -383,7 +384,18 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   const double radius2 = radius * radius;
   double clearance2 = radius2;
   ContactCandidates kept;
+  // Bounding spheres of the faces and edges at x: a pair whose spheres are farther apart than
+  // `radius` cannot be within it, so its exact distance is never needed (and would not change
+  // the kept list or the clearance, both of which only see distances up to `radius`). Most
+  // of a box superset is such pairs: boxes overlap well beyond their primitives.
+  std::vector<BoundingSphere> face_spheres(static_cast<size_t>(mesh_.faces.rows()));
+  for (int f = 0; f < mesh_.faces.rows(); ++f) face_spheres[f] = bounding_sphere<3>(x, face_vertices(mesh_, f));
+  std::vector<BoundingSphere> edge_spheres(mesh_.edges.size());
+  for (size_t e = 0; e < mesh_.edges.size(); ++e) {
+    edge_spheres[e] = bounding_sphere<2>(x, {mesh_.edges[e][0], mesh_.edges[e][1]});
+  }
   for (const auto& c : superset.point_triangle) {
+    if (farther_than(bounding_sphere<1>(x, {c.vertex}), face_spheres[static_cast<size_t>(c.face)], radius)) continue;
     const auto f = face_vertices(mesh_, c.face);
     const double d2 = point_triangle_distance(vertex(x, c.vertex), vertex(x, f[0]),
                                               vertex(x, f[1]), vertex(x, f[2]));
@@ -393,6 +405,9 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     }
   }
   for (const auto& c : superset.edge_edge) {
+    if (farther_than(edge_spheres[static_cast<size_t>(c.edge0)], edge_spheres[static_cast<size_t>(c.edge1)], radius)) {
+      continue;
+    }
     const auto& a = mesh_.edges[c.edge0];
     const auto& b = mesh_.edges[c.edge1];
     const double d2 =

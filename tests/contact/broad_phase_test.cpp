@@ -96,12 +96,22 @@ TEST(BroadPhase, BoxCandidatesContainEveryCloseNonAdjacentPairOnce) {
   }
 }
 
+/// The crowded scene of the kept-list tests: the 8x8 square crumpled, its contact mesh, and
+/// a broad phase's reach and margin.
+struct CrumpledScene {
+  TriangleMesh mesh = testing::square_mesh(8);
+  ContactMesh cm = contact_mesh(mesh);
+  Eigen::VectorXd x = crumpled(mesh, 2e-3);
+  double reach = 0.004;
+  double margin = 0.004;
+};
+
 TEST(BroadPhase, KeptListsCoverSmallMotionsAndRebuildAfterLargeOnes) {
-  const TriangleMesh mesh = testing::square_mesh(8);
-  const ContactMesh cm = contact_mesh(mesh);
-  const double reach = 0.004, margin = 0.004;
+  const CrumpledScene scene;
+  const ContactMesh& cm = scene.cm;
+  const double reach = scene.reach, margin = scene.margin;
   ContactBroadPhase broad(cm, reach, margin);
-  const Eigen::VectorXd x = crumpled(mesh, 2e-3);
+  const Eigen::VectorXd& x = scene.x;
   EXPECT_TRUE(broad.update(x));
   // Each vertex moves less than margin / 2: no rebuild, still every pair within reach.
   Eigen::VectorXd y = x;
@@ -119,6 +129,34 @@ TEST(BroadPhase, KeptListsCoverSmallMotionsAndRebuildAfterLargeOnes) {
   y.segment<3>(0) += Eigen::Vector3d(0.01, 0, 0);
   EXPECT_TRUE(broad.update(y));
   EXPECT_EQ(broad.builds(), 2);
+}
+
+TEST(BroadPhase, KeptListsAreExactlyThePairsWithinTheRadiusAndGiveTheClearance) {
+  // keep_within skips the exact distance of pairs whose bounding spheres are too far apart:
+  // the kept lists must still be exactly brute force's, and the clearance its minimum.
+  const CrumpledScene scene;
+  const ContactMesh& cm = scene.cm;
+  const Eigen::VectorXd& x = scene.x;
+  ContactBroadPhase broad(cm, scene.reach, scene.margin);
+  ASSERT_TRUE(broad.update(x));
+  const double radius = scene.reach + scene.margin;
+  std::set<std::pair<int, int>> pt, ee;
+  brute_pairs(cm, x, radius, pt, ee);
+  ASSERT_GT(pt.size() + ee.size(), 20u);
+  std::set<std::pair<int, int>> have_pt, have_ee;
+  for (const auto& c : broad.candidates().point_triangle) have_pt.insert({c.vertex, c.face});
+  for (const auto& c : broad.candidates().edge_edge) have_ee.insert({c.edge0, c.edge1});
+  EXPECT_EQ(have_pt, pt);
+  EXPECT_EQ(have_ee, ee);
+  auto p = [&](int v) -> Eigen::Vector3d { return x.segment<3>(3 * v); };
+  double closest2 = radius * radius;
+  for (const auto& [v, f] : pt) {
+    closest2 = std::min(closest2, point_triangle_distance(p(v), p(cm.faces(f, 0)), p(cm.faces(f, 1)), p(cm.faces(f, 2))));
+  }
+  for (const auto& [a, b] : ee) {
+    closest2 = std::min(closest2, edge_edge_distance(p(cm.edges[a][0]), p(cm.edges[a][1]), p(cm.edges[b][0]), p(cm.edges[b][1])));
+  }
+  EXPECT_DOUBLE_EQ(broad.clearance(), std::sqrt(closest2));
 }
 
 TEST(BroadPhase, SweptCandidatesContainEveryPairThatComesCloseOnThePath) {
