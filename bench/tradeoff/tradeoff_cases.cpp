@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -57,15 +58,24 @@ scene::QualitySettings quality_of(v1::Quality quality) {
   return scene::resolve_quality(settings);
 }
 
-/// Process CPU seconds of the fastest run (bench_timing.h: CPU time is the load-robust clock).
-double fastest_of(const std::function<void()>& run) {
-  double fastest = std::numeric_limits<double>::infinity();
+struct RunTime {
+  double cpu = std::numeric_limits<double>::infinity();  ///< process CPU seconds
+  double wall = 0.0;                                     ///< wall seconds of the same run
+};
+
+/// The fastest run by process CPU time (bench_timing.h: the load-robust clock), with its
+/// wall time.
+RunTime fastest_of(const std::function<void()>& run) {
+  RunTime fastest;
   double total = 0.0;
   for (int i = 0; i < kMaxRepeats && total < kRepeatBudgetSeconds; ++i) {
     const double start = process_cpu_seconds();
+    const auto wall_start = std::chrono::steady_clock::now();
     run();
     const double seconds = process_cpu_seconds() - start;
-    fastest = std::min(fastest, seconds);
+    if (seconds < fastest.cpu) {
+      fastest = {seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()};
+    }
     total += seconds;
   }
   return fastest;
@@ -77,13 +87,14 @@ void append(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v
   out.insert(out.end(), v.data(), v.data() + v.size());
 }
 
-// Wire layouts (all doubles): modes [seconds, rigid, restarts, n3, eigenvalues (kModeCount),
-// vectors column-major]; fold [seconds, completed, iterations, steps, strain, angle, n3,
-// positions]; blocks [assembly, factorization, newton_iteration].
+// Wire layouts (all doubles): modes [CPU seconds, rigid, restarts, n3, eigenvalues
+// (kModeCount), vectors column-major, wall seconds]; fold [CPU seconds, completed,
+// iterations, steps, strain, angle, n3, positions, wall seconds]; blocks [assembly,
+// factorization, newton_iteration].
 struct TimedModes {
   Sheet sheet;
   LinearModes modes;
-  double seconds = 0.0;
+  RunTime time;
 };
 
 /// The kModeCount smallest modes with the preset's eigen-solver settings, timed.
@@ -93,19 +104,20 @@ StatusOr<TimedModes> timed_modes(const CaseKey& key, Support support) {
   ModeOptions options = quality_of(key.quality).modes;
   options.count = kModeCount;
   std::optional<StatusOr<LinearModes>> result;
-  const double seconds = fastest_of([&] { result.emplace(compute_linear_modes(*sheet, options)); });
+  const RunTime time = fastest_of([&] { result.emplace(compute_linear_modes(*sheet, options)); });
   if (!result->ok()) return result->status();
-  return TimedModes{std::move(sheet).value(), std::move(*result).value(), seconds};
+  return TimedModes{std::move(sheet).value(), std::move(*result).value(), time};
 }
 
 CaseOutput modes_job(const CaseKey& key) {
   const auto run = timed_modes(key, Support::kFree);
   if (!run.ok()) return failure(run.status());
   const LinearModes& modes = run->modes;
-  std::vector<double> out{run->seconds, static_cast<double>(modes.rigid_mode_count),
+  std::vector<double> out{run->time.cpu, static_cast<double>(modes.rigid_mode_count),
                           static_cast<double>(modes.restarts), static_cast<double>(modes.vectors.rows())};
   append(out, modes.eigenvalues);
   append(out, Eigen::Map<const Eigen::VectorXd>(modes.vectors.data(), modes.vectors.size()));
+  out.push_back(run->time.wall);
   return CaseOutput{true, {}, std::move(out)};
 }
 
@@ -154,12 +166,12 @@ CaseOutput fold_job(const CaseKey& key) {
   request.max_coefficient = *amplitude / fold_mode_mass_norm(sheet, modes);
   request.contact.activation_distance = contact_fraction_of(key) * sheet.mean_edge_length();
   std::optional<StatusOr<ExtrapolationResult>> run;
-  const double seconds = fastest_of([&] { run.emplace(extrapolate(sheet, modes, request)); });
+  const RunTime time = fastest_of([&] { run.emplace(extrapolate(sheet, modes, request)); });
   const StatusOr<ExtrapolationResult>& result = *run;
   if (!result.ok()) return failure(result.status());
   if (result->steps.empty()) return failure(result->failure);
   const StepRecord& last = result->steps.back();
-  std::vector<double> out{seconds,
+  std::vector<double> out{time.cpu,
                           result->completed ? 1.0 : 0.0,
                           static_cast<double>(result->total_newton_iterations),
                           static_cast<double>(result->steps.size()),
@@ -167,6 +179,7 @@ CaseOutput fold_job(const CaseKey& key) {
                           last.max_fold_angle_deg,
                           static_cast<double>(last.positions.size())};
   append(out, last.positions);
+  out.push_back(time.wall);
   return CaseOutput{true, {}, std::move(out)};
 }
 
@@ -181,7 +194,7 @@ CaseOutput plate_job(const CaseKey& key) {
   }
   const PlateComparison plate =
       compare_with_plate(run->sheet.mesh(), modes.eigenvalues, modes.vectors, modes.rigid_mode_count, plate_reference());
-  std::vector<double> out{run->seconds, static_cast<double>(modes.rigid_mode_count), plate.max_splitting()};
+  std::vector<double> out{run->time.cpu, static_cast<double>(modes.rigid_mode_count), plate.max_splitting()};
   append(out, plate.relative_error);
   append(out, plate.subspace_mac);
   return CaseOutput{true, {}, std::move(out)};
@@ -245,6 +258,7 @@ ModesCase run_modes_case(const CaseKey& key) {
   const auto n3 = static_cast<Eigen::Index>(v[3]);
   out.eigenvalues = slice(v, 4, kModeCount);
   out.vectors = Eigen::Map<const Eigen::MatrixXd>(v.data() + 4 + kModeCount, n3, kModeCount);
+  out.wall_seconds = v.back();
   out.ok = true;
   return out;
 }
@@ -263,6 +277,7 @@ FoldCase run_fold_case(const CaseKey& key) {
   out.max_in_plane_strain = v[4];
   out.max_fold_angle_deg = v[5];
   out.positions = slice(v, 7, static_cast<size_t>(v[6]));
+  out.wall_seconds = v.back();
   out.ok = true;
   return out;
 }

@@ -46,7 +46,8 @@ std::string quality_name(v1::Quality quality);
 struct ModesCase {
   bool ok = false;
   std::string error;
-  double seconds = 0.0;
+  double seconds = 0.0;       ///< process CPU time of compute_linear_modes
+  double wall_seconds = 0.0;  ///< wall time of the same run
   double peak_mib = 0.0;
   int rigid_count = 0;
   int restarts = 0;
@@ -58,7 +59,8 @@ struct ModesCase {
 struct FoldCase {
   bool ok = false;
   std::string error;
-  double seconds = 0.0;  ///< extrapolate() only (its modes are computed before the clock)
+  double seconds = 0.0;  ///< process CPU time of extrapolate() only (its modes come before)
+  double wall_seconds = 0.0;  ///< wall time of the same run
   double peak_mib = 0.0; ///< the whole process: sheet, its modes, the extrapolation
   bool completed = false;
   int newton_iterations = 0;

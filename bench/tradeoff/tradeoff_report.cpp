@@ -97,15 +97,15 @@ void preset_table(std::string& md) {
 
 void results_table(const Study& study, BendingModel bending, std::string& md) {
   md += fmt::format("### {}\n\n", bending_name(bending));
-  md += "| mesh (vertices) | preset | 20 modes CPU [s] | peak [MiB] | max λ err | mean λ err | "
-        "min MAC (group) | min MAC (index) | fold CPU [s] | peak [MiB] | Newton it. / steps | "
+  md += "| mesh (vertices) | preset | 20 modes CPU / wall [s] | peak [MiB] | max λ err | mean λ err | "
+        "min MAC (group) | min MAC (index) | fold CPU / wall [s] | peak [MiB] | Newton it. / steps | "
         "shape distance | strain err |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CaseRow& row : study.rows) {
     if (row.key.bending != bending) continue;
     std::string modes = "failed: " + row.modes.error;
     if (row.modes.ok) {
-      modes = fmt::format("{} | {:.0f} | {} | {} | {} | {}", secs(row.modes.seconds), row.modes.peak_mib,
+      modes = fmt::format("{} / {} | {:.0f} | {} | {} | {} | {}", secs(row.modes.seconds), secs(row.modes.wall_seconds), row.modes.peak_mib,
                           mode_error(row, row.mode_accuracy.max_eigenvalue_error),
                           mode_error(row, row.mode_accuracy.mean_eigenvalue_error),
                           mode_mac(row, row.mode_accuracy.min_subspace_mac),
@@ -115,7 +115,7 @@ void results_table(const Study& study, BendingModel bending, std::string& md) {
     }
     std::string fold = (row.fold.error == "not run" ? row.fold.error : "failed: " + row.fold.error) + " | | | |";
     if (row.fold.ok) {
-      fold = fmt::format("{} | {:.0f} | {} / {}{} | {} | {}", secs(row.fold.seconds), row.fold.peak_mib,
+      fold = fmt::format("{} / {} | {:.0f} | {} / {}{} | {} | {}", secs(row.fold.seconds), secs(row.fold.wall_seconds), row.fold.peak_mib,
                          row.fold.newton_iterations, row.fold.steps, row.fold.completed ? "" : " (incomplete)",
                          fold_error(row, row.fold_accuracy.shape_distance),
                          fold_error(row, row.fold_accuracy.strain_error));
@@ -275,10 +275,11 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   md += fmt::format(
       "Written by `bench/tradeoff_bench` (issue #10) on {} in {:.0f} s of wall time. The machine "
       "has 2 cores shared with other work: its 1-minute load average was {:.1f} when the run "
-      "started and {:.1f} when it ended. Every time below is therefore the CPU time of the case's "
-      "process (all its threads), which load inflates far less than wall time; on an idle machine "
-      "the two agree within the OpenMP team's share (the cases run one assembly thread). Ratios "
-      "between rows of one run are still more trustworthy than the numbers themselves. "
+      "started and {:.1f} when it ended. Times are therefore the CPU time of the case's process "
+      "(all its threads), which load inflates far less than wall time; the case tables give the "
+      "wall time of the same run beside it (on an idle machine the two agree within the OpenMP "
+      "team's share: the cases run one assembly thread). Ratios, fits and the recommendation use "
+      "CPU time. Ratios between rows of one run are more trustworthy than the numbers themselves. "
       "Regenerate with `./build/bench/tradeoff_bench --out docs` (add `--quick` for a smoke run).\n\n",
       study.date, study.wall_seconds, study.load_before, study.load_after);
   md += fmt::format(
