@@ -1,6 +1,6 @@
 #pragma once
 /// Bounding spheres of contact primitives, for conservative filters that skip exact distance
-/// and CCD work on pairs that are certainly farther apart than a threshold.
+/// work on pairs that are certainly farther apart than a threshold.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -19,16 +19,15 @@ struct BoundingSphere {
 };
 
 /// A sphere holding the primitive `vertices` of x (3 per vertex): centred at their mean,
-/// through the farthest one, grown by `motion` (a bound on how far any of them moves).
+/// through the farthest one.
 template <int N>
-BoundingSphere bounding_sphere(const Eigen::VectorXd& x, const std::array<int, N>& vertices,
-                               double motion = 0.0) {
+BoundingSphere bounding_sphere(const Eigen::VectorXd& x, const std::array<int, N>& vertices) {
   BoundingSphere out;
   for (int v : vertices) out.center += x.segment<3>(3 * v);
   out.center /= N;
   double r2 = 0.0;
   for (int v : vertices) r2 = std::max(r2, (x.segment<3>(3 * v) - out.center).squaredNorm());
-  out.radius = (std::sqrt(r2) + motion) * (1.0 + kBoundingSphereSlack);
+  out.radius = std::sqrt(r2) * (1.0 + kBoundingSphereSlack);
   return out;
 }
 

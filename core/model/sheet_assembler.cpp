@@ -166,27 +166,24 @@ void SheetAssembler::build_pattern() {
     std::vector<int> next(column_start.begin(), column_start.end() - 1);
     for (const std::int64_t key : keys) column_rows[static_cast<size_t>(next[key / n]++)] = static_cast<int>(key % n);
   }
-  int unique_count = 0;
-  std::vector<int> column_end(static_cast<size_t>(n), 0);
+  // Each column sorted and de-duplicated, then moved down to follow the previous one (it
+  // never overlaps it: columns only shrink), so column_rows becomes the inner indices.
+  std::vector<int> column_outer(static_cast<size_t>(n) + 1, 0);
+  int* all_rows = column_rows.data();
   for (std::int64_t c = 0; c < n; ++c) {
-    int* begin = column_rows.data() + column_start[c];
-    int* end = column_rows.data() + column_start[c + 1];
-    std::sort(begin, end);
-    end = std::unique(begin, end);
-    unique_count += static_cast<int>(end - begin);
-    column_end[c] = static_cast<int>(end - column_rows.data());
+    int* begin = all_rows + column_start[c];
+    std::sort(begin, all_rows + column_start[c + 1]);
+    int* end = std::unique(begin, all_rows + column_start[c + 1]);
+    column_outer[c + 1] = static_cast<int>(std::copy(begin, end, all_rows + column_outer[c]) - all_rows);
   }
+  const int unique_count = column_outer.back();
 
   pattern_.resize(static_cast<int>(n), static_cast<int>(n));
   pattern_.resizeNonZeros(unique_count);
   int* outer = pattern_.outerIndexPtr();
   int* inner = pattern_.innerIndexPtr();
-  outer[0] = 0;
-  for (std::int64_t c = 0; c < n; ++c) {
-    const int count = column_end[c] - column_start[c];
-    std::copy(column_rows.data() + column_start[c], column_rows.data() + column_end[c], inner + outer[c]);
-    outer[c + 1] = outer[c] + count;
-  }
+  std::copy(column_outer.begin(), column_outer.end(), outer);
+  std::copy(all_rows, all_rows + unique_count, inner);
   std::fill(pattern_.valuePtr(), pattern_.valuePtr() + unique_count, 0.0);
 
   auto slot_of = [&](int row, int col) {
