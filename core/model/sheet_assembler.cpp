@@ -124,53 +124,54 @@ SheetAssembler::SheetAssembler(const Sheet& sheet, DofMap dofs, AssemblyOptions 
 void SheetAssembler::build_pattern() {
   const SheetElements& el = sheet_->elements();
   const bool hinge_model = sheet_->bending() == BendingModel::kHinge;
-  std::vector<std::int64_t> keys;
-  const std::int64_t n = dofs_.free_count();
+  const int n = dofs_.free_count();
   const bool weighted = dofs_.is_weighted();
-  auto collect = [&](const auto& elements) {
-    for (const auto& element : elements) {
-      constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
-      if (weighted) {
-        const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
-        for (const auto& row_p : rows) {
-          for (const auto& row_q : rows) {
-            for (const DofEntry& p : row_p) {
-              for (const DofEntry& q : row_q) {
-                if (p.index <= q.index)
-                  keys.push_back(static_cast<std::int64_t>(q.index) * n + p.index);
+  // Visits every element's upper-triangle entries (row <= column) of the reduced Hessian.
+  auto for_each_entry = [&](const auto& visit) {
+    auto visit_elements = [&](const auto& elements) {
+      for (const auto& element : elements) {
+        constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+        if (weighted) {
+          const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
+          for (const auto& row_p : rows) {
+            for (const auto& row_q : rows) {
+              for (const DofEntry& p : row_p) {
+                for (const DofEntry& q : row_q) {
+                  if (p.index <= q.index) visit(p.index, q.index);
+                }
               }
             }
           }
+          continue;
         }
-        continue;
-      }
-      const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
-      for (int p : r) {
-        for (int q : r) {
-          if (p >= 0 && q >= 0 && p <= q) keys.push_back(static_cast<std::int64_t>(q) * n + p);
+        const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
+        for (int p : r) {
+          for (int q : r) {
+            if (p >= 0 && q >= 0 && p <= q) visit(p, q);
+          }
         }
       }
-    }
+    };
+    visit_elements(el.membrane);
+    if (hinge_model) visit_elements(el.hinges); else visit_elements(el.shape_operators);
   };
-  collect(el.membrane);
-  if (hinge_model) collect(el.hinges); else collect(el.shape_operators);
 
-  // Bucket the entries by column, then sort and de-duplicate each column's short row list:
-  // one global sort of the ~10^6 keys (every element's upper triangle) took ~30 ms on the
-  // 40x40 sheet, a tenth of computing its 100 modes. Same pattern, column by column.
+  // Two passes, counting each column's entries and then placing them into one array of that
+  // exact size: growing a list of the ~10^6 entries instead (every element's upper triangle
+  // on the 40x40 sheet) spent most of the construction copying and faulting in pages.
   std::vector<int> column_start(static_cast<size_t>(n) + 1, 0);
-  for (const std::int64_t key : keys) ++column_start[static_cast<size_t>(key / n) + 1];
-  for (std::int64_t c = 0; c < n; ++c) column_start[c + 1] += column_start[c];
-  std::vector<int> column_rows(keys.size());
+  for_each_entry([&](int, int column) { ++column_start[static_cast<size_t>(column) + 1]; });
+  for (int c = 0; c < n; ++c) column_start[c + 1] += column_start[c];
+  std::vector<int> column_rows(static_cast<size_t>(column_start.back()));
   {
     std::vector<int> next(column_start.begin(), column_start.end() - 1);
-    for (const std::int64_t key : keys) column_rows[static_cast<size_t>(next[key / n]++)] = static_cast<int>(key % n);
+    for_each_entry([&](int row, int column) { column_rows[static_cast<size_t>(next[column]++)] = row; });
   }
   // Each column sorted and de-duplicated, then moved down to follow the previous one (it
   // never overlaps it: columns only shrink), so column_rows becomes the inner indices.
   std::vector<int> column_outer(static_cast<size_t>(n) + 1, 0);
   int* all_rows = column_rows.data();
-  for (std::int64_t c = 0; c < n; ++c) {
+  for (int c = 0; c < n; ++c) {
     int* begin = all_rows + column_start[c];
     std::sort(begin, all_rows + column_start[c + 1]);
     int* end = std::unique(begin, all_rows + column_start[c + 1]);
@@ -178,7 +179,7 @@ void SheetAssembler::build_pattern() {
   }
   const int unique_count = column_outer.back();
 
-  pattern_.resize(static_cast<int>(n), static_cast<int>(n));
+  pattern_.resize(n, n);
   pattern_.resizeNonZeros(unique_count);
   int* outer = pattern_.outerIndexPtr();
   int* inner = pattern_.innerIndexPtr();
@@ -223,7 +224,15 @@ void SheetAssembler::build_pattern() {
       build_weighted_slots(elements, slots);
       return;
     }
+    using Element = typename std::decay_t<decltype(elements)>::value_type;
+    constexpr int kUpperEntries = [] {
+      constexpr int kLocal = 3 * static_cast<int>(std::tuple_size_v<decltype(Element::vertices)>);
+      return kLocal * (kLocal + 1) / 2;
+    }();
+    slots.offsets.reserve(elements.size() + 1);
     slots.offsets.assign(1, 0);
+    slots.local.reserve(elements.size() * kUpperEntries);  // exact unless DOFs are fixed
+    slots.value.reserve(elements.size() * kUpperEntries);
     for (const auto& element : elements) {
       constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
       constexpr int kLocal = 3 * kVertices;

@@ -19,6 +19,11 @@ namespace {
 /// K − σM is positive definite despite the rigid null space, and of the order of the first
 /// flexible eigenvalues so that they converge quickly.
 constexpr double kShiftFraction = 0.1;
+/// The shift is taken again from the first flexible eigenvalue found when the trial quotient
+/// exceeds it by more than this: the inverted operator then separates the rigid modes from
+/// it by less than a factor 1 + 1 / kShiftFraction / kShiftRetryRatio = 2. On the flat
+/// squares the quotient is 2–3 times the first flexible eigenvalue.
+constexpr double kShiftRetryRatio = 10.0;
 /// Extra eigenpairs computed beyond those asked for: Lanczos converges the last wanted pairs
 /// slowest, and the guard lets every returned pair reach the tolerance.
 constexpr int kGuardModes = 4;
@@ -35,8 +40,11 @@ class MassScaledShiftInvert {
  public:
   using Scalar = double;
 
-  MassScaledShiftInvert(const SparseUpper& stiffness, const Eigen::VectorXd& mass, const ModeCallback& progress)
-      : stiffness_(stiffness), mass_sqrt_(mass.cwiseSqrt()), mass_(mass), progress_(progress) {
+  /// `operation_offset`: operations of earlier blocks, so that progress counts on.
+  MassScaledShiftInvert(const SparseUpper& stiffness, const Eigen::VectorXd& mass, const ModeCallback& progress,
+                        int operation_offset)
+      : stiffness_(stiffness), mass_sqrt_(mass.cwiseSqrt()), mass_(mass), progress_(progress),
+        operation_offset_(operation_offset) {
     shifted_ = stiffness_;
     for (int c = 0; c < stiffness_.outerSize(); ++c) {
       diagonal_slots_.push_back(stiffness_.outerIndexPtr()[c + 1] - 1);  // upper: diagonal is last
@@ -62,7 +70,7 @@ class MassScaledShiftInvert {
   void perform_op(const double* x_in, double* y_out) const {
     ++operations_;
     if (progress_ && operations_ % kProgressEvery == 0 &&
-        !progress_(ModeProgress{ModePhase::kEigensolve, operations_})) {
+        !progress_(ModeProgress{ModePhase::kEigensolve, operation_offset_ + operations_})) {
       throw ModeComputationCancelled{};
     }
     const Eigen::Map<const Eigen::VectorXd> x(x_in, rows());
@@ -75,6 +83,7 @@ class MassScaledShiftInvert {
   Eigen::VectorXd mass_sqrt_;
   Eigen::VectorXd mass_;
   const ModeCallback& progress_;
+  int operation_offset_;
   SparseUpper shifted_;
   std::vector<int> diagonal_slots_;
   SparseCholesky cholesky_;
@@ -110,14 +119,23 @@ Eigen::MatrixXd rigid_basis(const Sheet& sheet, const DofMap& dofs) {
 /// pseudo-random field),
 /// made M-orthogonal to rigid motion: an upper bound of the first flexible eigenvalue that
 /// scales with the problem (units, modulus, thickness, mesh size) and fixes the shift.
+/// With `in_block`, the fields and rigid motions are cut to the reduced DOFs it marks: the
+/// bound for that block of a decoupled stiffness.
 double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const SparseUpper& K,
-                               const Eigen::VectorXd& mass) {
+                               const Eigen::VectorXd& mass, const std::vector<char>* in_block = nullptr) {
   const Eigen::VectorXd& X = sheet.reference_positions();
   const int n = sheet.vertex_count();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (int v = 0; v < n; ++v) centroid += X.segment<3>(3 * v);
   centroid /= n;
-  const Eigen::MatrixXd R = rigid_basis(sheet, dofs);
+  Eigen::MatrixXd R = rigid_basis(sheet, dofs);
+  auto cut = [&](auto&& field) {
+    if (in_block == nullptr) return;
+    for (Eigen::Index k = 0; k < field.size(); ++k) {
+      if (!(*in_block)[k]) field[k] = 0.0;
+    }
+  };
+  for (int k = 0; k < R.cols(); ++k) cut(R.col(k));
   const Eigen::MatrixXd MR = mass.asDiagonal() * R;
   const Eigen::MatrixXd gram = R.transpose() * MR;
   const auto gram_solver = gram.completeOrthogonalDecomposition();
@@ -134,6 +152,7 @@ double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const Spa
       }
     }
     Eigen::VectorXd u = dofs.restrict_vector(full);
+    cut(u);
     u -= R * gram_solver.solve(MR.transpose() * u);
     const double denominator = u.dot(mass.cwiseProduct(u));
     if (!(denominator > 0.0)) continue;
@@ -141,6 +160,121 @@ double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const Spa
     if (quotient > 0.0) best = std::min(best, quotient);
   }
   return best;
+}
+
+/// The smallest eigenpairs of one block of the problem: values ascending, and vectors as
+/// displacements (M^{-1/2} of Spectra's vectors) in the block's own DOF numbering.
+struct BlockModes {
+  Eigen::VectorXd values;
+  Eigen::MatrixXd vectors;
+  double shift = 0.0;
+  int restarts = 0;
+  int factorizations = 0;
+  int operations = 0;
+};
+
+/// Shift-invert Lanczos on K u = λ M u for the `count` smallest pairs (fewer only when the
+/// problem is too small to hold them); `trial` bounds the first flexible eigenvalue.
+StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& mass, double trial, int count,
+                                 const ModeOptions& options, const ModeCallback& progress, int operation_offset) {
+  const int n = static_cast<int>(K.rows());
+  const double sigma = -kShiftFraction * trial;
+  MassScaledShiftInvert op(K, mass, progress, operation_offset);
+  const int wanted = std::min(count + kGuardModes, n - 2);
+  const int ncv = std::min(n, options.krylov_size > 0 ? std::max(options.krylov_size, wanted + 2)
+                                                      : std::max(2 * wanted + 1, wanted + 20));
+  BlockModes block;
+  block.shift = sigma;
+  Spectra::SymEigsShiftSolver<MassScaledShiftInvert> eigs(op, wanted, ncv, sigma);
+  if (!op.factored()) return numerical_failure("modes: K - sigma M is not positive definite at sigma = " +
+                                               std::to_string(sigma) + " (is the stiffness indefinite at rest?)");
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, options.max_restarts, options.tolerance,
+               Spectra::SortRule::SmallestAlge);
+  block.restarts = static_cast<int>(eigs.num_iterations());
+  block.factorizations = op.factorizations();
+  block.operations = op.operations();
+  if (eigs.info() != Spectra::CompInfo::Successful) {
+    const int converged = static_cast<int>(eigs.eigenvalues().size());
+    return numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
+                             " eigenpairs converged in " + std::to_string(block.restarts) +
+                             " restarts (raise krylov_size or max_restarts, or loosen the tolerance)");
+  }
+  const Eigen::VectorXd values = eigs.eigenvalues();
+  const Eigen::MatrixXd vectors = eigs.eigenvectors();
+  std::vector<int> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
+  const int kept = std::min(count, static_cast<int>(values.size()));
+  block.values.resize(kept);
+  block.vectors.resize(n, kept);
+  const Eigen::VectorXd mass_sqrt = mass.cwiseSqrt();
+  for (int i = 0; i < kept; ++i) {
+    block.values[i] = values[order[i]];
+    block.vectors.col(i) = vectors.col(order[i]).cwiseQuotient(mass_sqrt);
+  }
+  return block;
+}
+
+/// Modes the in-plane block is first asked for: its rigid motions and a few more. For a thin
+/// sheet its first flexible eigenvalue lies far above the out-of-plane block's first hundred
+/// (membrane against bending stiffness, (L/h)² apart); a thick sheet or a long request
+/// grows the count (compute_linear_modes).
+constexpr int kInPlaneFirstCount = 8;
+
+/// The reduced DOFs split into out-of-plane (z) and in-plane (x, y) blocks, when the stiffness
+/// couples no z DOF to an in-plane one. At a flat rest state they do not interact (no membrane
+/// stress, no fold angle: the couplings are exactly zero), so each block is solved alone, with
+/// a factorization a third or two thirds the size and a Lanczos basis sized to the modes that
+/// block holds. Empty when they couple (a curved rest shape), with identified DOFs of
+/// different axes or a free lattice, or when a block is too small to hold `count` modes.
+std::vector<std::vector<int>> decoupled_blocks(const DofMap& dofs, const SparseUpper& K, int count) {
+  if (dofs.is_weighted()) return {};
+  constexpr char kUnassigned = -1;
+  std::vector<char> block_of(static_cast<size_t>(dofs.free_count()), kUnassigned);
+  for (int dof = 0; dof < dofs.dof_count(); ++dof) {
+    const int r = dofs.reduced_index(dof);
+    if (r < 0) continue;
+    const char block = dof % 3 == 2 ? 0 : 1;
+    if (block_of[r] == kUnassigned) block_of[r] = block;
+    if (block_of[r] != block) return {};
+  }
+  for (int c = 0; c < K.outerSize(); ++c) {
+    for (SparseUpper::InnerIterator it(K, c); it; ++it) {
+      if (block_of[it.row()] != block_of[c] && it.value() != 0.0) return {};
+    }
+  }
+  std::vector<std::vector<int>> blocks(2);
+  for (int r = 0; r < dofs.free_count(); ++r) blocks[block_of[r] == 0 ? 0 : 1].push_back(r);
+  for (const auto& block : blocks) {
+    if (static_cast<int>(block.size()) < count + kGuardModes + 2) return {};
+  }
+  return blocks;
+}
+
+/// The rows and columns `indices` (increasing) of an upper-triangle matrix: still upper and
+/// sorted, since the order is kept.
+SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& indices) {
+  std::vector<int> local(static_cast<size_t>(K.rows()), -1);
+  for (size_t k = 0; k < indices.size(); ++k) local[indices[k]] = static_cast<int>(k);
+  const int m = static_cast<int>(indices.size());
+  SparseUpper sub(m, m);
+  std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
+  std::vector<int> inner;
+  std::vector<double> values;
+  for (int k = 0; k < m; ++k) {
+    for (SparseUpper::InnerIterator it(K, indices[k]); it; ++it) {
+      if (local[it.row()] < 0) continue;
+      inner.push_back(local[it.row()]);
+      values.push_back(it.value());
+    }
+    outer[k + 1] = static_cast<int>(inner.size());
+  }
+  sub.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), sub.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), sub.innerIndexPtr());
+  std::copy(values.begin(), values.end(), sub.valuePtr());
+  return sub;
 }
 
 }  // namespace
@@ -165,51 +299,126 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
 
   const double trial = trial_rayleigh_quotient(sheet, dofs, K, mass);
   if (!std::isfinite(trial)) return numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)");
-  const double sigma = -kShiftFraction * trial;
 
-  if (progress && !progress(ModeProgress{ModePhase::kFactorize, 0})) return cancelled("mode computation cancelled");
-  MassScaledShiftInvert op(K, mass, progress);
-  const int wanted = std::min(options.count + kGuardModes, n - 2);
-  const int ncv = std::min(n, options.krylov_size > 0 ? std::max(options.krylov_size, wanted + 2)
-                                                      : std::max(2 * wanted + 1, wanted + 20));
+  std::vector<std::vector<int>> blocks;
+  if (options.split_decoupled) blocks = decoupled_blocks(dofs, K, options.count);
+  const bool split = !blocks.empty();
+  if (!split) {
+    blocks.assign(1, std::vector<int>(static_cast<size_t>(n)));
+    std::iota(blocks[0].begin(), blocks[0].end(), 0);
+  }
   LinearModes modes;
   modes.mass = options.mass;
-  modes.shift = sigma;
+  std::vector<BlockModes> solved(blocks.size());
+  std::vector<int> asked(blocks.size(), options.count);
+  if (split) asked[1] = std::min(options.count, kInPlaneFirstCount);
+  int operations = 0;
   try {
-    Spectra::SymEigsShiftSolver<MassScaledShiftInvert> eigs(op, wanted, ncv, sigma);
-    if (!op.factored()) return numerical_failure("modes: K - sigma M is not positive definite at sigma = " +
-                                                 std::to_string(sigma) + " (is the stiffness indefinite at rest?)");
-    eigs.init();
-    eigs.compute(Spectra::SortRule::LargestMagn, options.max_restarts, options.tolerance,
-                 Spectra::SortRule::SmallestAlge);
-    modes.restarts = static_cast<int>(eigs.num_iterations());
-    modes.factorizations = op.factorizations();
-    if (eigs.info() != Spectra::CompInfo::Successful) {
-      const int converged = static_cast<int>(eigs.eigenvalues().size());
-      return numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
-                               " eigenpairs converged in " + std::to_string(modes.restarts) +
-                               " restarts (raise krylov_size or max_restarts, or loosen the tolerance)");
+    auto solve = [&](size_t b) -> Status {
+      if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations})) {
+        return cancelled("mode computation cancelled");
+      }
+      SparseUpper block_stiffness;
+      Eigen::VectorXd block_mass = mass;
+      double block_trial = trial;
+      if (split) {
+        block_stiffness = principal_submatrix(K, blocks[b]);
+        block_mass = mass(blocks[b]);
+        std::vector<char> in_block(static_cast<size_t>(n), 0);
+        for (int r : blocks[b]) in_block[r] = 1;
+        block_trial = trial_rayleigh_quotient(sheet, dofs, K, mass, &in_block);
+        if (!std::isfinite(block_trial)) {
+          return numerical_failure("modes: no positive trial Rayleigh quotient in the " +
+                                   std::string(b == 0 ? "out-of-plane" : "in-plane") + " block");
+        }
+      }
+      const SparseUpper& stiffness = split ? block_stiffness : K;
+      auto block = solve_block(stiffness, block_mass, block_trial, asked[b], options, progress, operations);
+      if (!block.ok()) return block.status();
+      auto account = [&](const BlockModes& done) {
+        operations += done.operations;
+        modes.restarts += done.restarts;
+        modes.factorizations += done.factorizations;
+      };
+      account(*block);
+      // A trial quotient far above the first flexible eigenvalue (the smooth trial fields
+      // stretch a curved sheet) put the shift so low that rigid and flexible modes look alike
+      // to the inverted operator, and Lanczos can miss copies of the rigid eigenvalue: solve
+      // again with the shift taken from the eigenvalue found.
+      const double rigid_bound = options.rigid_threshold * block_trial;
+      for (double value : block->values) {
+        if (std::abs(value) <= rigid_bound) continue;
+        if (value * kShiftRetryRatio < block_trial) {
+          block = solve_block(stiffness, block_mass, value, asked[b], options, progress, operations);
+          if (!block.ok()) return block.status();
+          account(*block);
+        }
+        break;
+      }
+      solved[b] = std::move(*block);
+      return Status();
+    };
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      if (Status status = solve(b); !status.ok()) return status;
     }
-    const Eigen::VectorXd values = eigs.eigenvalues();
-    const Eigen::MatrixXd vectors = eigs.eigenvectors();
-    std::vector<int> order(values.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
-    modes.eigenvalues.resize(options.count);
-    modes.vectors.resize(sheet.dof_count(), options.count);
-    for (int i = 0; i < options.count; ++i) {
-      modes.eigenvalues[i] = values[order[i]];
-      Eigen::VectorXd u = vectors.col(order[i]).cwiseQuotient(mass.cwiseSqrt());
-      // Sign convention: positive projection on a fixed pseudo-random weight vector. Unlike
-      // "largest component positive", it has no ties on symmetric modes, so the sign does not
-      // flip with round-off (units, modulus).
-      double projection = 0.0;
-      for (Eigen::Index k = 0; k < u.size(); ++k) projection += u[k] * std::sin(1.0 + 12.9898 * static_cast<double>(k));
-      if (projection < 0.0) u = -u;
-      modes.vectors.col(i) = dofs.expand(u.normalized());
+    // A block asked for fewer than count modes may hold more of the smallest: ask again,
+    // twice as many, while its largest found is not above the count-th smallest overall.
+    while (split) {
+      std::vector<double> all;
+      for (const BlockModes& block : solved) all.insert(all.end(), block.values.begin(), block.values.end());
+      if (static_cast<int>(all.size()) < options.count) break;  // reported below
+      std::nth_element(all.begin(), all.begin() + (options.count - 1), all.end());
+      const double threshold = all[options.count - 1];
+      bool grew = false;
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        if (asked[b] >= options.count || solved[b].values.size() == 0 ||
+            solved[b].values[solved[b].values.size() - 1] > threshold) {
+          continue;
+        }
+        asked[b] = std::min(options.count, 2 * asked[b]);
+        if (Status status = solve(b); !status.ok()) return status;
+        grew = true;
+      }
+      if (!grew) break;
     }
   } catch (const ModeComputationCancelled&) {
     return cancelled("mode computation cancelled");
+  }
+  modes.shift = solved[0].shift;
+  modes.blocks = static_cast<int>(blocks.size());
+
+  // The smallest count pairs over the blocks, ascending (ties: block order).
+  struct Pick {
+    double value;
+    int block, column;
+  };
+  std::vector<Pick> picks;
+  for (size_t b = 0; b < solved.size(); ++b) {
+    for (int i = 0; i < solved[b].values.size(); ++i) picks.push_back({solved[b].values[i], static_cast<int>(b), i});
+  }
+  if (static_cast<int>(picks.size()) < options.count) {
+    return numerical_failure("modes: only " + std::to_string(picks.size()) + " of " + std::to_string(options.count) +
+                             " eigenpairs found (the problem is too small for the count)");
+  }
+  std::stable_sort(picks.begin(), picks.end(), [](const Pick& a, const Pick& b) { return a.value < b.value; });
+  modes.eigenvalues.resize(options.count);
+  modes.vectors.resize(sheet.dof_count(), options.count);
+  // Sign convention: positive projection on a fixed pseudo-random weight vector. Unlike
+  // "largest component positive", it has no ties on symmetric modes, so the sign does not
+  // flip with round-off (units, modulus).
+  Eigen::VectorXd sign_weights(n);
+  for (int k = 0; k < n; ++k) sign_weights[k] = std::sin(1.0 + 12.9898 * static_cast<double>(k));
+  for (int i = 0; i < options.count; ++i) {
+    const Pick& pick = picks[i];
+    modes.eigenvalues[i] = pick.value;
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+    const std::vector<int>& rows = blocks[pick.block];
+    const auto column = solved[pick.block].vectors.col(pick.column);
+    for (size_t k = 0; k < rows.size(); ++k) u[rows[k]] = column[static_cast<Eigen::Index>(k)];
+    double projection = 0.0;
+    for (int k = 0; k < n; ++k) projection += u[k] * sign_weights[k];
+    if (projection < 0.0) u = -u;
+    modes.vectors.col(i) = dofs.expand(u.normalized());
   }
 
   // Residuals, rigid count and degenerate groups.

@@ -3,6 +3,8 @@
 /// eigenpairs of K u = lambda M u (lumped mass) or K u = lambda u (mass-free, as the
 /// reference implementation does), by Spectra's shift-invert Lanczos with a CHOLMOD
 /// factorization of K - sigma M. Rigid modes are counted from the spectrum, never assumed.
+/// A flat sheet's out-of-plane and in-plane motions decouple at rest; each block is then
+/// solved alone (ModeOptions::split_decoupled).
 
 #include <Eigen/Core>
 #include <vector>
@@ -31,6 +33,9 @@ struct ModeOptions {
   /// Neighbouring eigenvalues closer than this (relative) form a degenerate group.
   double degeneracy_tolerance = 1e-6;
   int threads = 1;
+  /// Solve the out-of-plane and in-plane blocks apart when the stiffness decouples them (a
+  /// flat sheet at rest: exactly zero couplings); false solves the whole problem at once.
+  bool split_decoupled = true;
 };
 
 struct LinearModes {
@@ -40,9 +45,11 @@ struct LinearModes {
   Eigen::VectorXd residuals;     ///< ||K u - lambda M u|| / ||K u|| per mode (M = I if none)
   int rigid_mode_count = 0;
   std::vector<std::vector<int>> degenerate_groups;  ///< index groups of (near-)equal eigenvalues
-  double shift = 0.0;            ///< sigma used
+  double shift = 0.0;            ///< sigma used (of the out-of-plane block when split)
   int restarts = 0;              ///< Spectra iterations
   int factorizations = 0;
+  /// 2 when the out-of-plane and in-plane blocks were solved apart (split_decoupled), else 1.
+  int blocks = 1;
 };
 
 /// Computes the `options.count` smallest eigenpairs at the sheet's reference state.

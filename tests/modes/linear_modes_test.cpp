@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/model/sheet.h"
 #include "support/sheets.h"
 
@@ -91,6 +93,78 @@ TEST(LinearModes, FourFoldSymmetricSquaresHaveDegeneratePairs) {
       EXPECT_NEAR(modes->eigenvalues[group.front()] / modes->eigenvalues[group.back()], 1.0, 1e-6);
     }
   }
+}
+
+/// Squared M-norm share of mode i of `b` that lies in the eigenspace of `a` at the same
+/// eigenvalue (the modes of `a` within `cluster` relative of it): 1 when a holds that mode.
+double share_in_eigenspace(const LinearModes& a, const LinearModes& b, int i, const Eigen::VectorXd& mass,
+                           double cluster) {
+  const Eigen::VectorXd u = b.vectors.col(i);
+  double captured = 0.0;
+  for (int j = 0; j < a.eigenvalues.size(); ++j) {
+    if (std::abs(a.eigenvalues[j] - b.eigenvalues[i]) > cluster * std::abs(b.eigenvalues[i])) continue;
+    const Eigen::VectorXd v = a.vectors.col(j);
+    const double p = v.dot(mass.cwiseProduct(u));
+    captured += p * p / v.dot(mass.cwiseProduct(v));
+  }
+  return captured / u.dot(mass.cwiseProduct(u));
+}
+
+TEST(LinearModes, DecoupledBlocksGiveTheWholeProblemsModes) {
+  // A flat sheet at rest: out-of-plane and in-plane motion decouple, and the two blocks
+  // solved apart must give the spectrum and eigenvectors of the whole problem solved at once.
+  // At 1 mm the lowest 30 hold the in-plane block's 3 rigid modes only; at 8 cm (on a 1 m
+  // sheet) also in-plane flexible modes, more than the in-plane block is first asked for, so
+  // it must be asked again.
+  for (double thickness : {1e-3, 8e-2}) {
+    for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
+      SCOPED_TRACE(std::to_string(thickness) + (bending == BendingModel::kHinge ? " hinge" : " shape operator"));
+      const Sheet sheet = make_sheet(testing::square_mesh(12, TriangulationPattern::kUniform, 1.0),
+                                     testing::paper_material(thickness), bending);
+      ModeOptions options;
+      options.count = 30;
+      const auto split = compute_linear_modes(sheet, options);
+      options.split_decoupled = false;
+      const auto whole = compute_linear_modes(sheet, options);
+      ASSERT_TRUE(split.ok() && whole.ok()) << split.status().to_string() << whole.status().to_string();
+      EXPECT_EQ(split->blocks, 2);
+      EXPECT_EQ(whole->blocks, 1);
+      ASSERT_EQ(split->rigid_mode_count, 6);
+      ASSERT_EQ(whole->rigid_mode_count, 6);
+      int in_plane_flexible = 0;
+      for (int i = 6; i < options.count; ++i) {
+        EXPECT_NEAR(split->eigenvalues[i] / whole->eigenvalues[i], 1.0, 1e-9) << thickness << " " << i;
+        EXPECT_NEAR(share_in_eigenspace(*whole, *split, i, sheet.lumped_mass(), 1e-6), 1.0, 1e-8) << i;
+        double out_of_plane = 0.0;
+        for (int v = 0; v < sheet.vertex_count(); ++v) out_of_plane += std::pow(split->vectors(3 * v + 2, i), 2);
+        if (out_of_plane < 1e-12) ++in_plane_flexible;
+      }
+      for (int i = 0; i < options.count; ++i) EXPECT_LE(split->residuals[i], 1e-8) << i;
+      if (thickness > 1e-2) {
+        EXPECT_GT(in_plane_flexible, 5);  // more than the first ask's 8 in-plane modes less 3 rigid
+        EXPECT_GE(split->factorizations, 3);  // the in-plane block solved again
+      } else {
+        EXPECT_EQ(in_plane_flexible, 0);
+      }
+    }
+  }
+}
+
+TEST(LinearModes, CurvedRestShapeIsSolvedWhole) {
+  // A cylindrical patch couples out-of-plane and in-plane motion: no split. Its smooth trial
+  // fields stretch it, so the first shift is far too low; the second, from the first
+  // flexible eigenvalue, must find all six rigid modes (the first found three).
+  TriangleMesh mesh = testing::square_mesh(10);
+  for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) mesh.vertices(v, 2) = 2.0 * std::pow(mesh.vertices(v, 0), 2);
+  const Sheet sheet = make_sheet(mesh);
+  ModeOptions options;
+  options.count = 12;
+  const auto modes = compute_linear_modes(sheet, options);
+  ASSERT_TRUE(modes.ok()) << modes.status().to_string();
+  EXPECT_EQ(modes->blocks, 1);
+  EXPECT_EQ(modes->factorizations, 2);
+  EXPECT_EQ(modes->rigid_mode_count, 6);
+  for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
 }
 
 TEST_F(ReferenceSquare, DeterministicAcrossRuns) {
