@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/model/sheet.h"
@@ -165,6 +166,39 @@ TEST(LinearModes, CurvedRestShapeIsSolvedWhole) {
   EXPECT_EQ(modes->factorizations, 2);
   EXPECT_EQ(modes->rigid_mode_count, 6);
   for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
+}
+
+TEST(LinearModes, SimplySupportedSheetKeepsItsThreeInPlaneRigidModes) {
+  // Boundary pinned in z only: in-plane translation and rotation about z stay free. The trial
+  // fields overestimate the first flexible eigenvalue here, and with the first shift alone
+  // Lanczos finds 2 of the 3 rigid modes on this 80x80 sheet (checked); with the shift taken
+  // again from the first flexible eigenvalue it must find all 3, split or whole.
+  TriangleMesh mesh = testing::square_mesh(80);
+  const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose();
+  SheetSpec spec;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const double x = mesh.vertices(v, 0), y = mesh.vertices(v, 1);
+    const double tolerance = 1e-9 * (hi - lo).norm();
+    if (std::min({x - lo.x(), hi.x() - x, y - lo.y(), hi.y() - y}) > tolerance) continue;
+    VertexPin pin;
+    pin.vertex = v;
+    pin.axis[0] = pin.axis[1] = false;
+    spec.boundary.pins.push_back(pin);
+  }
+  spec.mesh = std::move(mesh);
+  const auto sheet = Sheet::create(spec);
+  ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
+  for (bool split : {true, false}) {
+    ModeOptions options;
+    options.count = 12;
+    options.split_decoupled = split;
+    const auto modes = compute_linear_modes(*sheet, options);
+    ASSERT_TRUE(modes.ok()) << modes.status().to_string();
+    EXPECT_EQ(modes->blocks, split ? 2 : 1);
+    EXPECT_EQ(modes->rigid_mode_count, 3) << split;
+    for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << split << " " << i;
+  }
 }
 
 TEST_F(ReferenceSquare, DeterministicAcrossRuns) {
