@@ -56,8 +56,13 @@ inline constexpr double kStepSafety = 0.8;
 enum class ContactHessian { kProjected, kExact, kAdaptive };
 /// kAdaptive: projected, but exact once an update's state is within kExactHessianMotion d̂ of
 /// the previous update's (the Newton iteration has settled; the exact Hessian restores
-/// quadratic convergence where the projection only gives a linear rate).
-inline constexpr double kExactHessianMotion = 1e-2;
+/// quadratic convergence where the projection only gives a linear rate). Measured on mode 10
+/// of the 40×40 sheet folded to 90° in 10 steps (contact from step 3 on): 0.01 d̂ took 506
+/// Newton iterations, 0.1 d̂ 402, 0.3 d̂ 374 with every step ending in the same state as at
+/// 0.01; 1 d̂ took 363 but settled step 3 in another minimum, 3 d̂ 419, always exact 601.
+/// At 0.01 d̂ the linear-rate phase is long (step 6: 80 iterations, ~50 of them with the
+/// residual between 1e-1 and 1e-2).
+inline constexpr double kExactHessianMotion = 0.3;
 
 class SelfContactPotential final : public ExtraPotential {
  public:

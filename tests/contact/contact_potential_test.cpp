@@ -313,7 +313,8 @@ TEST(ContactPotential, GradientMatchesFiniteDifferencesOfTheEnergyAcrossConstrai
       adaptive.add_derivatives(y, unused, e);
       return dense_hessian(e, n);
     };
-    hessian_of(scene.x + Eigen::VectorXd::Constant(n, 0.1 * scene.dhat));  // a rigid shift
+    // A rigid shift of every vertex by more than kExactHessianMotion d̂.
+    hessian_of(scene.x + Eigen::VectorXd::Constant(n, 2.0 * kExactHessianMotion * scene.dhat));
     const Eigen::MatrixXd moved = hessian_of(scene.x);
     const Eigen::MatrixXd settled = hessian_of(scene.x);
     EXPECT_LT((moved - Hp).norm(), 1e-12 * Hp.norm());
