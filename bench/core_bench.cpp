@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <string>
@@ -82,8 +83,18 @@ void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd&
 
 }  // namespace
 
+/// The 160x160 fold's end: the 90°, or another angle on the command line. A fold
+/// angle is per hinge, so for one smooth shape it scales with the edge length: 90° on
+/// 160x160 asks for four times the curvature of 90° on 40x40, and 22.5° for the same.
+constexpr double kLargeFoldDegrees = 90.0;
+
 int main(int argc, char** argv) {
   const bool large = argc > 1 && std::strcmp(argv[1], "--large") == 0;
+  const double large_fold_degrees = large && argc > 2 ? std::atof(argv[2]) : kLargeFoldDegrees;
+  if (!(large_fold_degrees > 0.0 && large_fold_degrees <= 180.0)) {
+    std::fprintf(stderr, "modalfold_bench: --large DEG: the fold angle must be in (0, 180]\n");
+    return 2;
+  }
   std::printf("modalfold core benchmark (hinge model, paper's material unless noted)\n\n");
 
   const Sheet s20 = sheet_from(example("square20x20.obj"));
@@ -188,13 +199,14 @@ int main(int argc, char** argv) {
     ExtrapolationRequest request;
     request.modes = {{6, 1.0}};
     request.steps = 10;
-    request.max_fold_angle_deg = 90.0;
+    request.max_fold_angle_deg = large_fold_degrees;
     request.keep_positions = false;
     const auto start2 = std::chrono::steady_clock::now();
     const auto result = extrapolate(s160, modes, request);
     const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
-    std::printf("| extrapolate mode 6 to 90 deg, 10 steps | %.2f s (%d Newton iterations%s) | %.0f MiB |\n", t2,
-                result->total_newton_iterations, result->completed ? "" : ", incomplete", peak_memory_mib());
+    std::printf("| extrapolate mode 6 to %g deg, 10 steps | %.2f s (%d Newton iterations%s) | %.0f MiB |\n",
+                large_fold_degrees, t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
+                peak_memory_mib());
   }
   std::printf("\npeak memory: %.0f MiB\n", peak_memory_mib());
   return 0;
