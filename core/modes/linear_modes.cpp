@@ -307,6 +307,30 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     blocks.assign(1, std::vector<int>(static_cast<size_t>(n)));
     std::iota(blocks[0].begin(), blocks[0].end(), 0);
   }
+  // Each block's problem, built once: a block asked again reuses it.
+  struct BlockProblem {
+    SparseUpper stiffness;  ///< empty when unsplit: K itself is used
+    Eigen::VectorXd mass;
+    double trial = 0.0;
+  };
+  std::vector<BlockProblem> problems(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    BlockProblem& problem = problems[b];
+    if (!split) {
+      problem.mass = mass;
+      problem.trial = trial;
+      continue;
+    }
+    problem.stiffness = principal_submatrix(K, blocks[b]);
+    problem.mass = mass(blocks[b]);
+    std::vector<char> in_block(static_cast<size_t>(n), 0);
+    for (int r : blocks[b]) in_block[r] = 1;
+    problem.trial = trial_rayleigh_quotient(sheet, dofs, K, mass, &in_block);
+    if (!std::isfinite(problem.trial)) {
+      return numerical_failure("modes: no positive trial Rayleigh quotient in the " +
+                               std::string(b == 0 ? "out-of-plane" : "in-plane") + " block");
+    }
+  }
   LinearModes modes;
   modes.mass = options.mass;
   std::vector<BlockModes> solved(blocks.size());
@@ -318,22 +342,10 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations})) {
         return cancelled("mode computation cancelled");
       }
-      SparseUpper block_stiffness;
-      Eigen::VectorXd block_mass = mass;
-      double block_trial = trial;
-      if (split) {
-        block_stiffness = principal_submatrix(K, blocks[b]);
-        block_mass = mass(blocks[b]);
-        std::vector<char> in_block(static_cast<size_t>(n), 0);
-        for (int r : blocks[b]) in_block[r] = 1;
-        block_trial = trial_rayleigh_quotient(sheet, dofs, K, mass, &in_block);
-        if (!std::isfinite(block_trial)) {
-          return numerical_failure("modes: no positive trial Rayleigh quotient in the " +
-                                   std::string(b == 0 ? "out-of-plane" : "in-plane") + " block");
-        }
-      }
-      const SparseUpper& stiffness = split ? block_stiffness : K;
-      auto block = solve_block(stiffness, block_mass, block_trial, asked[b], options, progress, operations);
+      const BlockProblem& problem = problems[b];
+      const SparseUpper& stiffness = split ? problem.stiffness : K;
+      const double block_trial = problem.trial;
+      auto block = solve_block(stiffness, problem.mass, block_trial, asked[b], options, progress, operations);
       if (!block.ok()) return block.status();
       auto account = [&](const BlockModes& done) {
         operations += done.operations;
@@ -349,7 +361,7 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       for (double value : block->values) {
         if (std::abs(value) <= rigid_bound) continue;
         if (value * kShiftRetryRatio < block_trial) {
-          block = solve_block(stiffness, block_mass, value, asked[b], options, progress, operations);
+          block = solve_block(stiffness, problem.mass, value, asked[b], options, progress, operations);
           if (!block.ok()) return block.status();
           account(*block);
         }
