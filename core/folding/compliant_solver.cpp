@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "core/model/sheet.h"
+#include "core/solve/line_search.h"
+#include "core/solve/shifted_factorization.h"
 
 namespace modalfold {
 
@@ -24,6 +26,7 @@ SolveResult CompliantSolver::solve(const Eigen::VectorXd& x0, const NewtonCallba
   result.positions = x0;
   Eigen::VectorXd& x = result.positions;
   Evaluation evaluation, trial;
+  ShiftLadder ladder;
   for (int iteration = 0;; ++iteration) {
     assembler_.evaluate(x, rest, true, true, evaluation);
     const Eigen::VectorXd& g = evaluation.gradient;
@@ -49,14 +52,8 @@ SolveResult CompliantSolver::solve(const Eigen::VectorXd& x0, const NewtonCallba
       result.status = SolveStatus::kMaxIterations;
       return result;
     }
-    double shift = 0.0;
-    bool factored = cholesky_.factorize(evaluation.hessian, 0.0);
-    double diagonal = evaluation.hessian.diagonal().cwiseAbs().mean();
-    for (double relative = options_.initial_shift; !factored && relative <= options_.max_shift; relative *= 10.0) {
-      shift = relative * diagonal;
-      factored = cholesky_.factorize(evaluation.hessian, shift);
-    }
-    if (!factored) {
+    const double shift = factor_with_diagonal_shift(cholesky_, evaluation.hessian, options_, ladder);
+    if (shift < 0.0) {
       result.status = SolveStatus::kDiverged;
       return result;
     }
@@ -66,25 +63,21 @@ SolveResult CompliantSolver::solve(const Eigen::VectorXd& x0, const NewtonCallba
     const double lambda = -a.dot(Hg) / a.dot(Ha);
     const Eigen::VectorXd step = -(Hg + lambda * Ha);
     const double slope = g.dot(step);
-    double alpha = 1.0;
-    bool accepted = false;
     Eigen::VectorXd candidate;
-    for (int k = 0; k < options_.max_line_search_steps; ++k, alpha *= options_.backtrack) {
-      candidate = x;
-      dofs.add_reduced(alpha * step, candidate);
-      assembler_.evaluate(candidate, rest, false, false, trial);
-      if (std::isfinite(trial.energy.total()) && trial.energy.total() <= result.energy + options_.armijo * alpha * slope) {
-        accepted = true;
-        break;
-      }
-    }
-    info.step_length = accepted ? alpha : 0.0;
+    const LineSearchOutcome line_search =
+        armijo_backtracking(options_, result.energy, slope, 1.0, [&](double alpha) {
+          candidate = x;
+          dofs.add_reduced(alpha * step, candidate);
+          assembler_.evaluate(candidate, rest, false, false, trial);
+          return trial.energy.total();
+        });
+    info.step_length = line_search.alpha;
     info.shift = shift;
     if (callback && !callback(info)) {
       result.status = SolveStatus::kCancelled;
       return result;
     }
-    if (!accepted) {
+    if (!line_search.accepted) {
       result.status = SolveStatus::kStalled;
       return result;
     }

@@ -1,3 +1,5 @@
 target_sources(modalfold_core PRIVATE
+  line_search.cpp
+  shifted_factorization.cpp
   sparse_cholesky.cpp
   static_solver.cpp)

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/model/sheet.h"
+#include "core/solve/line_search.h"
 
 namespace modalfold {
 namespace {
@@ -17,9 +18,6 @@ constexpr int kInverseIterations = 30;
 /// stresses (a few hundred ulps); on very thin sheets the bending-relative tolerance can ask
 /// for less than that, and the floor keeps such a request attainable.
 constexpr double kRoundOffFloor = 1e-13;
-/// Relative energy changes below this are summation round-off over the elements (~1e4 ulps).
-constexpr double kEnergyNoise = 1e-12;
-
 double max_abs(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
 }  // namespace
@@ -103,40 +101,12 @@ double StaticSolver::total_energy(const Eigen::VectorXd& x, const Eigen::VectorX
   return energy;
 }
 
-double StaticSolver::factor_with_shift(const SparseUpper& hessian) {
-  // Unshifted first (keeps Newton quadratic wherever the Hessian is definite); after a
-  // failure, start one decade below the shift that worked last time and grow x10.
-  ++factorizations_;
-  if (cholesky_.factorize(hessian, 0.0)) return 0.0;
-  const double start = shift_memory_ / 10.0;
-  const Eigen::Map<const Eigen::VectorXd> values(hessian.valuePtr(), hessian.nonZeros());
-  // Mean |diagonal| gives the shift its scale (units of the Hessian, N/m).
-  double diagonal_scale = 0.0;
-  for (int c = 0; c < hessian.outerSize(); ++c) {
-    const int last = hessian.outerIndexPtr()[c + 1] - 1;
-    if (last >= hessian.outerIndexPtr()[c] && hessian.innerIndexPtr()[last] == c) {
-      diagonal_scale += std::abs(values[last]);
-    }
-  }
-  diagonal_scale /= std::max<Eigen::Index>(1, hessian.cols());
-  for (double relative = std::max(start, options_.initial_shift); relative <= options_.max_shift;
-       relative *= 10.0) {
-    ++factorizations_;
-    const double shift = relative * diagonal_scale;
-    if (cholesky_.factorize(hessian, shift)) {
-      shift_memory_ = relative;
-      return shift;
-    }
-  }
-  return -1.0;
-}
-
 SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& rest_strains,
                                 const NewtonCallback& callback, int max_iterations) {
   const int iteration_limit = max_iterations > 0 ? max_iterations : options_.max_iterations;
   const DofMap& dofs = assembler_.dofs();
   const double force_scale = sheet_->force_scale();
-  shift_memory_ = 0.0;
+  ladder_.memory = 0.0;
   SolveResult result;
   result.positions = x0;
   Eigen::VectorXd& x = result.positions;
@@ -157,10 +127,10 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
     const double floor = kRoundOffFloor * sheet_->membrane_force_scale() / force_scale;
     const bool converged = result.residual <= std::max(options_.tolerance, floor);
     if (converged) {
-      ++factorizations_;
-      result.stable = cholesky_.factorize(hessian, 0.0);
-      last_shift_ = 0.0;
-      if (!result.stable) last_shift_ = factor_with_shift(hessian);
+      // Stable: the exact reduced Hessian factors unshifted. An unstable state keeps the
+      // shifted factorization for negative_curvature_direction().
+      last_shift_ = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
+      result.stable = last_shift_ == 0.0;
       result.status = SolveStatus::kConverged;
     }
     NewtonIterationInfo info{iteration, result.energy, result.residual, result.gradient_norm, 0.0, 0.0};
@@ -173,7 +143,7 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
       return result;
     }
 
-    const double shift = factor_with_shift(hessian);
+    const double shift = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
     last_shift_ = shift;
     if (shift < 0.0) {
       result.status = SolveStatus::kDiverged;
@@ -183,43 +153,34 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
     const double slope = g.dot(step);
 
     // Armijo backtracking on the energy, from the largest step the extra term allows.
-    double alpha = 1.0;
-    if (extra_ != nullptr) alpha = std::min(1.0, extra_->max_step(x, dofs.expand(step)));
-    bool accepted = false;
+    const double alpha0 = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
     Eigen::VectorXd candidate;
-    for (int k = 0; k < options_.max_line_search_steps; ++k, alpha *= options_.backtrack) {
+    auto energy_at = [&](double alpha) {
       candidate = x;
       dofs.add_reduced(alpha * step, candidate);
-      const double energy = total_energy(candidate, rest_strains);
-      if (!std::isfinite(energy)) continue;
-      if (energy <= result.energy + options_.armijo * alpha * slope) {
-        accepted = true;
-        break;
+      return total_energy(candidate, rest_strains);
+    };
+    // Where the energy change is round-off, a first step that reduces the force is progress.
+    auto reduces_force = [&](double) {
+      assembler_.evaluate(candidate, rest_strains, true, false, trial);
+      if (extra_ != nullptr && extra_->active()) {
+        // g includes the extra term's force; compare like with like.
+        Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(candidate.size());
+        std::vector<Eigen::Triplet<double>> unused;
+        extra_->add_derivatives(candidate, extra_gradient, unused);
+        trial.gradient += dofs.restrict_sum(extra_gradient);
       }
-      if (k == 0 && std::abs(energy - result.energy) <= kEnergyNoise * std::max(std::abs(energy), std::abs(result.energy))) {
-        // Near the solution the energy change drowns in round-off and says nothing; the
-        // force then decides: a first step that reduces it is progress.
-        assembler_.evaluate(candidate, rest_strains, true, false, trial);
-        if (extra_ != nullptr && extra_->active()) {
-          // g includes the extra term's force; compare like with like.
-          Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(candidate.size());
-          std::vector<Eigen::Triplet<double>> unused;
-          extra_->add_derivatives(candidate, extra_gradient, unused);
-          trial.gradient += dofs.restrict_sum(extra_gradient);
-        }
-        if (max_abs(trial.gradient) < max_abs(g)) {
-          accepted = true;
-          break;
-        }
-      }
-    }
-    info.step_length = accepted ? alpha : 0.0;
+      return max_abs(trial.gradient) < max_abs(g);
+    };
+    const LineSearchOutcome line_search =
+        armijo_backtracking(options_, result.energy, slope, alpha0, energy_at, reduces_force);
+    info.step_length = line_search.alpha;
     info.shift = shift;
     if (callback && !callback(info)) {
       result.status = SolveStatus::kCancelled;
       return result;
     }
-    if (!accepted) {
+    if (!line_search.accepted) {
       result.status = SolveStatus::kStalled;
       return result;
     }

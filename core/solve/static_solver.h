@@ -9,6 +9,7 @@
 #include "core/model/sheet_assembler.h"
 #include "core/solve/extra_potential.h"
 #include "core/solve/newton.h"
+#include "core/solve/shifted_factorization.h"
 #include "core/solve/sparse_cholesky.h"
 
 namespace modalfold {
@@ -45,12 +46,9 @@ class StaticSolver {
   /// shifted factorization. Returns false if no negative curvature is found.
   bool negative_curvature_direction(Eigen::VectorXd& direction, double& curvature);
 
-  int factorizations() const { return factorizations_; }
+  int factorizations() const { return ladder_.factorizations; }
 
  private:
-  /// Factors H + shift I, growing the shift until it succeeds; returns the shift used, or a
-  /// negative number if even the largest shift failed.
-  double factor_with_shift(const SparseUpper& hessian);
   /// Elastic evaluation plus the extra potential when it is active; the Hessian returned is
   /// the elastic pattern's or, with the extra term, a combined matrix (re-analysed when its
   /// pattern changes).
@@ -68,11 +66,7 @@ class StaticSolver {
   std::vector<int> analysed_outer_, analysed_inner_;
   const SparseUpper* current_hessian_ = nullptr;
   double last_shift_ = 0.0;
-  /// Relative shift that last factored an indefinite Hessian in this solve: the next
-  /// indefinite iteration starts a decade below it instead of at the bottom of the ladder,
-  /// because every failed attempt costs a full numeric factorization.
-  double shift_memory_ = 0.0;
-  int factorizations_ = 0;
+  ShiftLadder ladder_;  ///< its memory is reset by every solve
 };
 
 }  // namespace modalfold

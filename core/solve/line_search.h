@@ -1,0 +1,24 @@
+#pragma once
+/// Armijo backtracking along a Newton step, shared by the static and compliant solvers.
+
+#include <functional>
+
+#include "core/solve/newton.h"
+
+namespace modalfold {
+
+struct LineSearchOutcome {
+  bool accepted = false;
+  double alpha = 0.0;  ///< the accepted step length (0 when none was)
+};
+
+/// Tries α = alpha0 · backtrack^k, k < max_line_search_steps, and accepts the first whose
+/// trial energy E(α) (`energy_at`; a non-finite value rejects α) satisfies
+/// E(α) <= energy0 + armijo · α · slope. `round_off` (optional) is asked once, for the first
+/// trial, when its energy change is lost in summation round-off: near a solution the energy
+/// says nothing, and the caller may judge the step by another measure (the force).
+LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energy0, double slope,
+                                      double alpha0, const std::function<double(double alpha)>& energy_at,
+                                      const std::function<bool(double alpha)>& round_off = {});
+
+}  // namespace modalfold
