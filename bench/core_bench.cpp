@@ -95,6 +95,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "modalfold_bench: --large DEG: the fold angle must be in (0, 180]\n");
     return 2;
   }
+  // Issue #3's row predates self-contact; `off` measures the equilibrium solver alone.
+  ContactMode large_contact = ContactMode::kAuto;
+  if (large && argc > 3) {
+    const std::string contact = argv[3];
+    if (contact == "off") large_contact = ContactMode::kOff;
+    else if (contact == "on") large_contact = ContactMode::kOn;
+    else if (contact != "auto") {
+      std::fprintf(stderr, "modalfold_bench: --large DEG CONTACT: contact must be off, on or auto\n");
+      return 2;
+    }
+  }
   std::printf("modalfold core benchmark (hinge model, paper's material unless noted)\n\n");
 
   const Sheet s20 = sheet_from(example("square20x20.obj"));
@@ -201,11 +212,21 @@ int main(int argc, char** argv) {
     request.steps = 10;
     request.max_fold_angle_deg = large_fold_degrees;
     request.keep_positions = false;
+    request.contact.mode = large_contact;
+    // The fold takes hours: each step is logged as it ends, so a stopped run still tells.
+    ExtrapolationCallbacks log_steps;
+    log_steps.on_step = [](const StepRecord& s) {
+      std::fprintf(stderr, "step %d: c %.4g, %d iterations, %.1f s, max angle %.1f deg%s%s%s\n", s.step,
+                   s.coefficient, s.newton_iterations, s.seconds, s.max_fold_angle_deg,
+                   s.converged ? "" : ", not converged", s.snapped ? ", snapped" : "",
+                   s.contact_active ? ", contact" : "");
+      return true;
+    };
     const auto start2 = std::chrono::steady_clock::now();
-    const auto result = extrapolate(s160, modes, request);
+    const auto result = extrapolate(s160, modes, request, log_steps);
     const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
-    std::printf("| extrapolate mode 6 to %g deg, 10 steps | %.2f s (%d Newton iterations%s) | %.0f MiB |\n",
-                large_fold_degrees, t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
+    std::printf("| extrapolate mode 6 to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | %.0f MiB |\n",
+                large_fold_degrees, argc > 3 ? argv[3] : "auto", t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
                 peak_memory_mib());
   }
   std::printf("\npeak memory: %.0f MiB\n", peak_memory_mib());
