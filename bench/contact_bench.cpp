@@ -202,6 +202,19 @@ int main() {
   whole.contact.mode = ContactMode::kAuto;
   t_auto = seconds([&] { n_auto = extrapolate(sheet, modes, whole)->total_newton_iterations; });
 
+  // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
+  // the sheet less, so the far certificate spares more of them a pair search.
+  ExtrapolationRequest gentle;
+  gentle.modes = {{10, 1.0}};
+  gentle.max_coefficient = 1.0;
+  gentle.steps = 10;
+  gentle.contact.mode = ContactMode::kOff;
+  double t_gentle_off = 0.0, t_gentle_auto = 0.0;
+  int n_gentle_off = 0, n_gentle_auto = 0;
+  t_gentle_off = seconds([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
+  gentle.contact.mode = ContactMode::kAuto;
+  t_gentle_auto = seconds([&] { n_gentle_auto = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
+
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
   std::printf(
@@ -218,6 +231,11 @@ int main() {
       "%+.1f%% | "
       "<= 5%% |\n",
       n_off, n_auto, 1e3 * t_off, 1e3 * t_auto, 100.0 * (t_auto / t_off - 1.0));
+  std::printf(
+      "| extrapolation mode 10 to c = 1 (10 steps, %d / %d iterations; issue #3's task), kAuto | "
+      "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
+      n_gentle_off, n_gentle_auto, 1e3 * t_gentle_off, 1e3 * t_gentle_auto,
+      100.0 * (t_gentle_auto / t_gentle_off - 1.0));
   std::printf("\n(min of %d runs each)\n", kRepetitions);
   std::printf(
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
