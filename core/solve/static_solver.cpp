@@ -18,6 +18,7 @@ constexpr int kInverseIterations = 30;
 /// stresses (a few hundred ulps); on very thin sheets the bending-relative tolerance can ask
 /// for less than that, and the floor keeps such a request attainable.
 constexpr double kRoundOffFloor = 1e-13;
+
 double max_abs(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
 }  // namespace
