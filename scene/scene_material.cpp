@@ -12,9 +12,8 @@ constexpr const char* kUnsetHint = " (0 reads as unset; every field of a given m
 
 Status positive(std::string_view path, double value, std::string_view unit) {
   if (value == 0) return field_error(path, fmt::format("must be > 0 [{}], got 0{}", unit, kUnsetHint));
-  if (!std::isfinite(value) || value < 0) {
-    return field_error(path, fmt::format("must be > 0 [{}], got {}", unit, value));
-  }
+  if (!std::isfinite(value)) return field_error(path, fmt::format("must be finite, got {}", value));
+  if (value < 0) return field_error(path, fmt::format("must be > 0 [{}], got {}", unit, value));
   return {};
 }
 

@@ -18,9 +18,8 @@ constexpr int kMaxDiskResolution = 10000;
 constexpr std::int64_t kMaxVerticesWithoutLimit = 50'000'000;
 
 Status positive_length(std::string_view path, double value) {
-  if (!std::isfinite(value) || value <= 0) {
-    return field_error(path, fmt::format("must be > 0 [m], got {}", value));
-  }
+  if (!std::isfinite(value)) return field_error(path, fmt::format("must be finite, got {}", value));
+  if (value <= 0) return field_error(path, fmt::format("must be > 0 [m], got {}", value));
   return {};
 }
 

@@ -61,6 +61,8 @@ std::vector<Rule> rules() {
        "mesh.rectangle.width: must be > 0 [m], got 0"},
       {"height", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_height(-0.5); },
        "mesh.rectangle.height: must be > 0 [m], got -0.5"},
+      {"width not finite", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_width(kNan); },
+       "mesh.rectangle.width: must be finite, got nan"},
       {"nx", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_nx(0); },
        "mesh.rectangle.nx: must be >= 1, got 0"},
       {"ny", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_ny(200000); },
@@ -117,6 +119,9 @@ std::vector<Rule> rules() {
       {"youngs modulus zero", [](v1::Scene& s) { iso(s)->set_youngs_modulus(0); },
        "material.isotropic.youngs_modulus: must be > 0 [Pa], got 0 (0 reads as unset; every "
        "field of a given material is required)"},
+      {"youngs modulus infinite",
+       [](v1::Scene& s) { iso(s)->set_youngs_modulus(std::numeric_limits<double>::infinity()); },
+       "material.isotropic.youngs_modulus: must be finite, got inf"},
       {"poisson range", [](v1::Scene& s) { iso(s)->set_poisson_ratio(0.7); },
        "material.isotropic.poisson_ratio: must satisfy -1 < nu < 0.5, got 0.7"},
       {"poisson zero", [](v1::Scene& s) { iso(s)->set_poisson_ratio(0); },
