@@ -14,10 +14,10 @@ double hinge_weight(double hinge_stiffness, double rest_edge_length, double rest
 
 double wrapped_angle_difference(double theta, double theta_rest) {
   constexpr double kPi = std::numbers::pi;
-  double d = theta - theta_rest;
-  // Both angles lie in (−π, π], so one correction suffices; loop for safety on any input.
-  while (d > kPi) d -= 2.0 * kPi;
-  while (d <= -kPi) d += 2.0 * kPi;
+  // A rest angle from extrapolation can lie anywhere (c times a mode's angle), so wrap in
+  // O(1): a subtract-2π loop would never end for |d| beyond 2π / ulp. remainder is exact.
+  double d = std::remainder(theta - theta_rest, 2.0 * kPi);
+  if (d <= -kPi) d += 2.0 * kPi;
   return d;
 }
 

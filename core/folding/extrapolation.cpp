@@ -5,6 +5,8 @@
 #include <numbers>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "core/folding/compliant_solver.h"
 #include "core/folding/step_metrics.h"
 #include "core/model/sheet.h"
@@ -30,6 +32,10 @@ constexpr double kSnapStepFraction = 1.0 / 8.0;
 /// Newton budget of a snap-through solve, in units of the request's iteration limit: the
 /// sheet travels far to the next branch, one line-searched descent step at a time.
 constexpr int kSnapIterationFactor = 10;
+/// A strain-space schedule's end, as a linearised fold angle, must stay below a full turn
+/// per hinge: beyond it rest angles wrap around and the request has no physical reading.
+/// (The baselines have no rest angles: linear extrapolation may reach any coefficient.)
+constexpr double kMaxLinearisedFoldDeg = 360.0;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -65,9 +71,9 @@ Status validate(const Sheet& sheet, const LinearModes& modes, const Extrapolatio
   }
   if (request.max_fold_angle_deg &&
       !(std::isfinite(*request.max_fold_angle_deg) && *request.max_fold_angle_deg > 0.0 &&
-        *request.max_fold_angle_deg < 360.0)) {
-    return invalid_argument("schedule.max_fold_angle_deg: must be in (0, 360), got " +
-                            std::to_string(*request.max_fold_angle_deg));
+        *request.max_fold_angle_deg < kMaxLinearisedFoldDeg)) {
+    return invalid_argument(fmt::format("schedule.max_fold_angle_deg: must be in (0, {}), got {}",
+                                        kMaxLinearisedFoldDeg, *request.max_fold_angle_deg));
   }
   if (request.steps < 1) return invalid_argument("schedule.steps: must be >= 1, got " + std::to_string(request.steps));
   if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
@@ -132,6 +138,14 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
     return invalid_argument("modes: the blend does not bend any hinge (an in-plane mode cannot fold)");
   }
   result.coefficient_per_degree = (std::numbers::pi / 180.0) / max_rate;
+  if (request.method == ExtrapolationMethod::kStrainSpace && request.max_coefficient &&
+      !(std::abs(*request.max_coefficient) < kMaxLinearisedFoldDeg * result.coefficient_per_degree)) {
+    return invalid_argument(fmt::format(
+        "schedule.max_coefficient: {} is a linearised fold angle of {:.4g} degrees; it must be below {} "
+        "degrees (below {:.6g} for this blend), as max_fold_angle_deg must",
+        *request.max_coefficient, std::abs(*request.max_coefficient) / result.coefficient_per_degree,
+        kMaxLinearisedFoldDeg, kMaxLinearisedFoldDeg * result.coefficient_per_degree));
+  }
   const double c_end =
       request.max_coefficient ? *request.max_coefficient : *request.max_fold_angle_deg * result.coefficient_per_degree;
   const double nominal = c_end / request.steps;

@@ -207,6 +207,8 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
                           "--max-coefficient", "1"}),
                2);
   expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-fold-angle", "30"}), 2);
+  // A coefficient far past a full turn of fold (it used to hang in the hinge energy).
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2);
   expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2);
   expect_error(modalfold({"design", scene_, "--modes", "6"}), 2);  // no target at all
   expect_error(modalfold({"sessions", "show", "no-such-session"}), 2);

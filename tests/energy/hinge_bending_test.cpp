@@ -31,6 +31,18 @@ TEST(HingeBending, WrappedDifferenceStaysInHalfOpenInterval) {
   EXPECT_NEAR(wrapped_angle_difference(0.9 * kPi, -0.9 * kPi), -0.2 * kPi, 1e-14);
   EXPECT_NEAR(wrapped_angle_difference(-0.9 * kPi, 0.9 * kPi), 0.2 * kPi, 1e-14);
   EXPECT_DOUBLE_EQ(wrapped_angle_difference(kPi, 0.0), kPi);
+  EXPECT_DOUBLE_EQ(wrapped_angle_difference(-kPi, 0.0), kPi);
+}
+
+TEST(HingeBending, WrapsRestAnglesOfAnySize) {
+  // Extrapolation makes rest angles c times a mode's angle: many turns, or absurdly many
+  // (a subtract-2π loop never ends once 2π is below the angle's ulp).
+  EXPECT_NEAR(wrapped_angle_difference(0.1, 0.1 + 2e6 * kPi), 0.0, 1e-8);
+  EXPECT_NEAR(wrapped_angle_difference(0.1, 0.1 - 7.5 * kPi), -0.5 * kPi, 1e-12);
+  for (double rest : {1e17, -1e17, 1e300, -1e300}) {
+    const double d = wrapped_angle_difference(0.3, rest);
+    EXPECT_TRUE(d > -kPi && d <= kPi) << rest << " -> " << d;
+  }
 }
 
 TEST(HingeBending, EnergyIsWeightTimesSquaredAngleChange) {

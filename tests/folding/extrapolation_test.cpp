@@ -147,5 +147,34 @@ TEST(Extrapolation, RejectsBadRequests) {
   EXPECT_EQ(extrapolate(sheet, modes, steps).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(Extrapolation, RejectsACoefficientBeyondAFullTurnOfFold) {
+  // It used to hang: rest angles of ~1e300 rad. The bound is that of max_fold_angle_deg.
+  const Sheet sheet = make_sheet(testing::square_mesh(4));
+  const LinearModes modes = modes_of(sheet, 10);
+  auto huge = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2);
+  huge.max_fold_angle_deg.reset();
+  huge.max_coefficient = -1e300;
+  const auto rejected = extrapolate(sheet, modes, huge);
+  ASSERT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(rejected.status().message().find("schedule.max_coefficient"), std::string::npos);
+  // The bound in coefficients is what the 30° schedule's conversion says of 360°.
+  const auto thirty = extrapolate(sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2));
+  ASSERT_TRUE(thirty.ok());
+  auto full_turn = huge;
+  full_turn.max_coefficient = 360.0 * thirty->coefficient_per_degree;
+  EXPECT_EQ(extrapolate(sheet, modes, full_turn).status().code(), StatusCode::kInvalidArgument);
+  auto below = huge;
+  below.max_coefficient = 0.999 * 360.0 * thirty->coefficient_per_degree;
+  below.steps = 1;
+  below.newton.max_iterations = 1;  // validation is under test, not the fold
+  below.adaptive = false;
+  EXPECT_TRUE(extrapolate(sheet, modes, below).ok());
+  // The linear baseline has no rest angles and may reach any coefficient.
+  auto linear = huge;
+  linear.method = ExtrapolationMethod::kLinear;
+  linear.max_coefficient = 10.0 * full_turn.max_coefficient.value();
+  EXPECT_TRUE(extrapolate(sheet, modes, linear).ok());
+}
+
 }  // namespace
 }  // namespace modalfold
