@@ -85,6 +85,18 @@ Status check_face_areas(const TriangleMesh& mesh, const MeshValidationOptions& o
                               " (at most " + short_number(options.min_relative_area) +
                               " of the mean face area " + short_number(mean) + ")");
     }
+    // Smallest altitude over longest edge: 2 A / L_max².
+    double longest2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      longest2 = std::max(longest2, (mesh.vertices.row(mesh.faces(f, (k + 1) % 3)) -
+                                     mesh.vertices.row(mesh.faces(f, k))).squaredNorm());
+    }
+    const double aspect = 2.0 * areas[f] / longest2;
+    if (aspect <= options.min_aspect_ratio) {
+      return invalid_argument(face_name(mesh, f) + " is a sliver: its smallest altitude is " +
+                              short_number(aspect) + " of its longest edge (more than " +
+                              short_number(options.min_aspect_ratio) + " needed)");
+    }
     if (areas[f] < options.warn_relative_area * mean) small_faces.push_back(f);
   }
   if (!small_faces.empty()) {

@@ -35,6 +35,12 @@ struct MeshValidationOptions {
   /// roughly as the inverse of this ratio, and graded meshes meant for simulation rarely
   /// go below a millionth.
   double warn_relative_area = 1e-6;
+  /// Faces whose smallest altitude is at most min_aspect_ratio times their longest edge are
+  /// errors, whatever their area: a needle's membrane stiffness grows as the inverse square
+  /// of this ratio and swamps K's round-off. Measured on a needle beside three ordinary
+  /// faces: at 1e-7 the six rigid eigenvalues are still 1e-8 of the first flexible one; at
+  /// 1e-8 none is found (every "rigid" eigenvalue is ~1e3 1/s², round-off), silently.
+  double min_aspect_ratio = 1e-6;
 };
 
 struct MeshReport {

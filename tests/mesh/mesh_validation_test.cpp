@@ -96,13 +96,35 @@ TEST(ValidateMesh, RejectsNearZeroAreaRelativeToTheMeanAtAnyScale) {
   }
 }
 
+TEST(ValidateMesh, RejectsNeedlesOfOrdinaryAreaAtAnyScale) {
+  // A needle as long as its neighbours: its area is far above the near-zero bound, but its
+  // altitude is 1e-8 of its length, where K's rigid modes are lost in round-off.
+  for (const double scale : {1e-8, 1.0, 1e8}) {
+    auto needle = [&](double height) {
+      TriangleMesh mesh;
+      mesh.vertices.resize(5, 3);
+      mesh.vertices << 0, 0, 0, 1, 0, 0, 0.5, height, 0, 0.5, -1, 0, 0.5, 1, 0.1;
+      mesh.vertices *= scale;
+      mesh.faces.resize(4, 3);
+      mesh.faces << 0, 1, 2, 0, 3, 1, 0, 2, 4, 2, 1, 4;
+      return mesh;
+    };
+    expect_invalid(needle(1e-8), "face 0 (0, 1, 2) is a sliver: its smallest altitude is");
+    TriangleMesh thin = needle(1e-4);
+    EXPECT_TRUE(validate_mesh(thin).ok()) << "scale " << scale;
+  }
+}
+
 TEST(ValidateMesh, WarnsAboutSmallButAcceptedFaces) {
+  // A well-shaped face 1e-4 the size of its neighbour (a graded fan, not a sliver).
+  const double s = 1e-4;
   TriangleMesh mesh =
-      make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1e-8, 0}}, {{0, 1, 2}, {1, 3, 2}});
+      make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-s, 0, 0}, {0, -s, 0}},
+                {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}});
   StatusOr<MeshReport> report = validate_mesh(mesh);
   ASSERT_TRUE(report.ok()) << report.status().to_string();
   ASSERT_EQ(report->warnings.size(), 1u);
-  EXPECT_NE(report->warnings[0].find("1 faces are smaller than 1e-06 of the mean face area: 1"),
+  EXPECT_NE(report->warnings[0].find("1 faces are smaller than 1e-06 of the mean face area: 2"),
             std::string::npos)
       << report->warnings[0];
 }
