@@ -5,7 +5,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <sstream>
 #include <string>
 
 #include "core/model/sheet.h"
@@ -24,6 +26,16 @@ constexpr double kShiftFraction = 0.1;
 /// it by less than a factor 1 + 1 / kShiftFraction / kShiftRetryRatio = 2. On the flat
 /// squares the quotient is 2–3 times the first flexible eigenvalue.
 constexpr double kShiftRetryRatio = 10.0;
+/// Bending/membrane force ratio (~ h² / 12 l²) below which bending drowns in the round-off
+/// of the membrane stiffness: on the 20×20 sheet 3e-12 (0.1 µm) still resolves its modes
+/// and 3e-13 does not.
+constexpr double kResolvableBendingRatio = 1e-12;
+/// Rigid eigenvalues' round-off bound, in units of ε ‖K‖∞ / min(m): a symmetric eigen
+/// solve fixes eigenvalues only to about ε ‖M^-1/2 K M^-1/2‖, and that norm is at most
+/// ‖K‖∞ / min(m). Measured on the 20×20 sheet from 3 µm to 0.1 µm: 0.003-0.03 of it.
+constexpr double kRigidNoiseFactor = 1.0;
+/// Rigid motions of one connected component in space.
+constexpr int kRigidMotionsPerComponent = 6;
 /// Extra eigenpairs computed beyond those asked for: Lanczos converges the last wanted pairs
 /// slowest, and the guard lets every returned pair reach the tolerance.
 constexpr int kGuardModes = 4;
@@ -186,8 +198,11 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   BlockModes block;
   block.shift = sigma;
   Spectra::SymEigsShiftSolver<MassScaledShiftInvert> eigs(op, wanted, ncv, sigma);
-  if (!op.factored()) return numerical_failure("modes: K - sigma M is not positive definite at sigma = " +
-                                               std::to_string(sigma) + " (is the stiffness indefinite at rest?)");
+  if (!op.factored()) {
+    std::ostringstream message;
+    message << "modes: K - sigma M is not positive definite at sigma = " << sigma;
+    return numerical_failure(message.str());
+  }
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, options.max_restarts, options.tolerance,
                Spectra::SortRule::SmallestAlge);
@@ -277,6 +292,24 @@ SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& in
   return sub;
 }
 
+/// A numerical failure of the eigen solve, with the sheet's bending/membrane force ratio:
+/// rigid eigenvalues are zero only up to round-off of the membrane stiffness, and bending
+/// eigenvalues fall against it as that ratio.
+Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
+  if (failure.code() != StatusCode::kNumericalFailure) return failure;
+  const double ratio = sheet.force_scale() / sheet.membrane_force_scale();
+  std::ostringstream message;
+  message << failure.message() << ". Bending forces here are " << ratio << " of the membrane's";
+  if (ratio < kResolvableBendingRatio) {
+    message << ": below about " << kResolvableBendingRatio
+            << " bending drowns in the membrane's round-off (a sheet this thin against its elements is "
+               "beyond double precision; use a thicker sheet or a coarser mesh)";
+  } else {
+    message << " (is the stiffness indefinite at rest?)";
+  }
+  return numerical_failure(message.str());
+}
+
 }  // namespace
 
 StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,
@@ -299,6 +332,22 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
 
   const double trial = trial_rayleigh_quotient(sheet, dofs, K, mass);
   if (!std::isfinite(trial)) return numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)");
+  // Rigid eigenvalues are zero only up to round-off of the largest stiffness, ~ε ‖K‖ / m:
+  // on a very thin sheet that floor rises above rigid_threshold × trial (bending falls as
+  // h² against the membrane), and without it the rigid modes are miscounted as flexible.
+  const double stiffness_norm = [&] {
+    Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(n);
+    for (int c = 0; c < K.outerSize(); ++c) {
+      for (SparseUpper::InnerIterator it(K, c); it; ++it) {
+        row_sums[it.row()] += std::abs(it.value());
+        if (it.row() != it.col()) row_sums[it.col()] += std::abs(it.value());
+      }
+    }
+    return row_sums.maxCoeff();
+  }();
+  const double rigid_noise =
+      kRigidNoiseFactor * std::numeric_limits<double>::epsilon() * stiffness_norm / mass.minCoeff();
+  auto rigid_bound_of = [&](double quotient) { return std::max(options.rigid_threshold * quotient, rigid_noise); };
 
   std::vector<std::vector<int>> blocks;
   if (options.split_decoupled) blocks = decoupled_blocks(dofs, K, options.count);
@@ -346,7 +395,7 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       const SparseUpper& stiffness = split ? problem.stiffness : K;
       const double block_trial = problem.trial;
       auto block = solve_block(stiffness, problem.mass, block_trial, asked[b], options, progress, operations);
-      if (!block.ok()) return block.status();
+      if (!block.ok()) return with_thinness_hint(sheet, block.status());
       auto account = [&](const BlockModes& done) {
         operations += done.operations;
         modes.restarts += done.restarts;
@@ -357,12 +406,12 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       // stretch a curved sheet) put the shift so low that rigid and flexible modes look alike
       // to the inverted operator, and Lanczos can miss copies of the rigid eigenvalue: solve
       // again with the shift taken from the eigenvalue found.
-      const double rigid_bound = options.rigid_threshold * block_trial;
+      const double rigid_bound = rigid_bound_of(block_trial);
       for (double value : block->values) {
         if (std::abs(value) <= rigid_bound) continue;
         if (value * kShiftRetryRatio < block_trial) {
           block = solve_block(stiffness, problem.mass, value, asked[b], options, progress, operations);
-          if (!block.ok()) return block.status();
+          if (!block.ok()) return with_thinness_hint(sheet, block.status());
           account(*block);
         }
         break;
@@ -434,26 +483,31 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   }
 
   // Residuals, rigid count and degenerate groups.
-  const double stiffness_norm = [&] {
-    Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(n);
-    for (int c = 0; c < K.outerSize(); ++c) {
-      for (SparseUpper::InnerIterator it(K, c); it; ++it) {
-        row_sums[it.row()] += std::abs(it.value());
-        if (it.row() != it.col()) row_sums[it.col()] += std::abs(it.value());
-      }
-    }
-    return row_sums.maxCoeff();
-  }();
+  // Each block's trial quotient bounds its first flexible eigenvalue, so the smallest bounds
+  // the sheet's, and tighter than the whole problem's (whose smooth trial fields also stretch
+  // the sheet: on a very thin one that quotient is membrane-sized).
+  double flexible_bound = trial;
+  for (const BlockProblem& problem : problems) flexible_bound = std::min(flexible_bound, problem.trial);
+  const double rigid_bound = rigid_bound_of(flexible_bound);
   modes.residuals.resize(options.count);
   for (int i = 0; i < options.count; ++i) {
     const Eigen::VectorXd u = dofs.restrict_vector(modes.vectors.col(i));
     const Eigen::VectorXd Ku = K.selfadjointView<Eigen::Upper>() * u;
     const double lambda = modes.eigenvalues[i];
-    const bool rigid = std::abs(lambda) <= options.rigid_threshold * trial;
+    const bool rigid = std::abs(lambda) <= rigid_bound;
     if (rigid) ++modes.rigid_mode_count;
     // A rigid mode has K u ≈ 0: its residual is measured against ‖K‖ ‖u‖ instead.
     const double scale = rigid ? stiffness_norm * u.norm() : Ku.norm();
     modes.residuals[i] = (Ku - lambda * mass.cwiseProduct(u)).norm() / scale;
+  }
+  // More zero eigenvalues than rigid motions: flexible ones sank into the round-off floor.
+  const int max_rigid = kRigidMotionsPerComponent * sheet.topology().component_count;
+  if (modes.rigid_mode_count > max_rigid) {
+    std::ostringstream message;
+    message << "modes: " << modes.rigid_mode_count << " eigenvalues are within round-off (" << rigid_bound
+            << ") of zero, more than the " << max_rigid << " rigid motions of the sheet: its flexible "
+            << "modes are not resolved";
+    return with_thinness_hint(sheet, numerical_failure(message.str()));
   }
   for (int i = modes.rigid_mode_count; i < options.count;) {
     int j = i + 1;

@@ -27,8 +27,11 @@ struct ModeOptions {
   double tolerance = 1e-10;         ///< Spectra's relative convergence tolerance
   int krylov_size = 0;              ///< Lanczos basis size; 0 = max(2 count + 1, count + 20)
   int max_restarts = 1000;
-  /// An eigenvalue is rigid when |lambda| <= rigid_threshold * (trial Rayleigh quotient);
-  /// the quotient bounds the first flexible eigenvalue from above (see linear_modes.cpp).
+  /// An eigenvalue is rigid when |lambda| <= rigid_threshold * (trial Rayleigh quotient),
+  /// or when it is within the eigen solve's round-off, ε ‖K‖∞ / min(m), of zero (that floor
+  /// decides on very thin sheets); the quotient bounds the first flexible eigenvalue from
+  /// above (see linear_modes.cpp). More rigid eigenvalues than 6 per connected component
+  /// are a numerical failure: the flexible ones are not resolved.
   double rigid_threshold = 1e-6;
   /// Neighbouring eigenvalues closer than this (relative) form a degenerate group.
   double degeneracy_tolerance = 1e-6;

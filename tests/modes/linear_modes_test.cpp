@@ -261,5 +261,37 @@ TEST(LinearModes, EigenvaluesScaleWithModulusAndModesDoNot) {
   for (int i = 6; i < 10; ++i) EXPECT_NEAR(mb->eigenvalues[i] / ma->eigenvalues[i], 1e6, 1e-3);
 }
 
+TEST(LinearModes, MicronThinSheetKeepsSixRigidModesAndBendsAsThicknessSquared) {
+  // At 1 µm on the 20×20 sheet (bending forces 3e-10 of the membrane's) the rigid
+  // eigenvalues' round-off (~1e-8 1/s²) is 1e-5 of the first flexible one: the old
+  // threshold, relative to the first flexible eigenvalue, counted 3 rigid modes here.
+  // At a flat rest state out-of-plane stiffness is bending alone (∝ h³) and the mass ∝ h,
+  // so the bending eigenvalues scale as h², up to the round-off of the membrane terms that
+  // vanish there: ε / (bending / membrane) ≈ 7e-7 relative at 1 µm.
+  const TriangleMesh mesh = testing::example_mesh("square20x20.obj");
+  const Sheet thick = make_sheet(mesh, IsotropicMaterial{4e6, 0.2, 1e-3, 500});
+  const Sheet thin = make_sheet(mesh, IsotropicMaterial{4e6, 0.2, 1e-6, 500});
+  ModeOptions options;
+  options.count = 12;
+  const auto a = compute_linear_modes(thick, options);
+  const auto b = compute_linear_modes(thin, options);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.status().to_string();
+  EXPECT_EQ(a->rigid_mode_count, 6);
+  EXPECT_EQ(b->rigid_mode_count, 6);
+  for (int i = 0; i < options.count; ++i) EXPECT_LE(b->residuals[i], 1e-8) << i;
+  for (int i = 6; i < 10; ++i) EXPECT_NEAR(b->eigenvalues[i] / a->eigenvalues[i], 1e-6, 1e-6 * 1e-5) << i;
+}
+
+TEST(LinearModes, SheetTooThinForDoublePrecisionIsANumericalFailureNamingWhy) {
+  // 10 nm on 1 cm elements: bending forces 3e-16 of the membrane's, below round-off.
+  const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, 0.2, 1e-8, 500});
+  ModeOptions options;
+  options.count = 12;
+  const auto modes = compute_linear_modes(sheet, options);
+  ASSERT_FALSE(modes.ok());
+  EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
+  EXPECT_NE(modes.status().message().find("of the membrane's"), std::string::npos) << modes.status().message();
+}
+
 }  // namespace
 }  // namespace modalfold
