@@ -5,6 +5,17 @@
 #include "scene/field_error.h"
 
 namespace modalfold::scene {
+namespace {
+
+/// Largest d̂ as a fraction of the mean edge length. A flat mesh's nearest pair of
+/// primitives without a shared vertex is about 0.7 of an edge apart (a diagonal and the
+/// opposite vertex), so from about half an edge neighbouring elements sit in the barrier at
+/// rest and it holds the sheet flat (measured on the 20×20 sheet: d̂ = 2 cm on 1 cm edges left
+/// mode 10 at 0.01° after two 10° steps), and a d̂ near the sheet's size makes every pair a
+/// constraint (1 m: not one step in two minutes). The presets use 0.05-0.1.
+constexpr double kMaxActivationEdgeFraction = 0.5;
+
+}  // namespace
 
 Status check_contact(const v1::Contact& contact) {
   if (!v1::ContactMode_IsValid(contact.mode())) {
@@ -15,6 +26,17 @@ Status check_contact(const v1::Contact& contact) {
     return field_error("contact.activation_distance",
                        fmt::format("must be >= 0 [m] (0 = derived), got {}",
                                    contact.activation_distance()));
+  }
+  return {};
+}
+
+Status check_activation_distance(const v1::Contact& contact, double mean_edge_length) {
+  const double limit = kMaxActivationEdgeFraction * mean_edge_length;
+  if (contact.activation_distance() >= limit) {
+    return field_error("contact.activation_distance",
+                       fmt::format("must be below {} x the mean edge length, {:.4g} m, got {} m (neighbouring "
+                                   "elements would touch at rest)",
+                                   kMaxActivationEdgeFraction, limit, contact.activation_distance()));
   }
   return {};
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "scene/scene_contact.h"
 #include "scene/scene_convert.h"
 #include "scene/scene_mesh.h"
 #include "server/convert.h"
@@ -177,6 +178,8 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   const MeshReport report = converted->report;
   auto sheet = build_sheet(std::move(converted->spec));
   if (!sheet.ok()) return sheet.status();
+  // Checked when a session is made, not when a stored one is loaded: nothing stored is lost.
+  MODALFOLD_RETURN_IF_ERROR(scene::check_activation_distance(scene.contact(), (*sheet)->mean_edge_length()));
 
   v1::Session session;
   session.set_id(proposed_id.empty() ? new_id() : proposed_id);

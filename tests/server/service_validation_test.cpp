@@ -85,6 +85,8 @@ std::vector<Row> rows() {
        INVALID, "material.isotropic.poisson_ratio: must satisfy -1 < nu < 0.5, got 0.7"},
       {"pin rule", [](Stub& s, Id) { return create_with([](v1::Scene& c) { c.mutable_boundary()->add_pins()->set_vertex(900); }, s); },
        INVALID, "boundary.pins[0].vertex: 900 out of range (49 vertices)"},
+      {"contact d-hat beyond half an edge", [](Stub& s, Id) { return create_with([](v1::Scene& c) { c.mutable_contact()->set_activation_distance(1.0); }, s); },
+       INVALID, "contact.activation_distance: must be below 0.5 x the mean edge length"},
       {"mesh path refused", [](Stub& s, Id) { return create_with([](v1::Scene& c) { c.mutable_mesh()->set_path("/etc/passwd"); }, s); },
        INVALID, "mesh.path: this server does not read mesh files"},
       {"vertex limit", [](Stub& s, Id) { return create_with([](v1::Scene& c) { c.mutable_mesh()->mutable_rectangle()->set_nx(100); c.mutable_mesh()->mutable_rectangle()->set_ny(100); }, s); },
