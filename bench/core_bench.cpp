@@ -97,14 +97,12 @@ int main(int argc, char** argv) {
   }
   // Issue #3's row predates self-contact; `off` measures the equilibrium solver alone.
   ContactMode large_contact = ContactMode::kAuto;
-  if (large && argc > 3) {
-    const std::string contact = argv[3];
-    if (contact == "off") large_contact = ContactMode::kOff;
-    else if (contact == "on") large_contact = ContactMode::kOn;
-    else if (contact != "auto") {
-      std::fprintf(stderr, "modalfold_bench: --large DEG CONTACT: contact must be off, on or auto\n");
-      return 2;
-    }
+  const std::string large_contact_name = large && argc > 3 ? argv[3] : "auto";
+  if (large_contact_name == "off") large_contact = ContactMode::kOff;
+  else if (large_contact_name == "on") large_contact = ContactMode::kOn;
+  else if (large_contact_name != "auto") {
+    std::fprintf(stderr, "modalfold_bench: --large DEG CONTACT: contact must be off, on or auto\n");
+    return 2;
   }
   std::printf("modalfold core benchmark (hinge model, paper's material unless noted)\n\n");
 
@@ -226,7 +224,7 @@ int main(int argc, char** argv) {
     const auto result = extrapolate(s160, modes, request, log_steps);
     const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
     std::printf("| extrapolate mode 6 to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | %.0f MiB |\n",
-                large_fold_degrees, argc > 3 ? argv[3] : "auto", t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
+                large_fold_degrees, large_contact_name.c_str(), t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
                 peak_memory_mib());
   }
   std::printf("\npeak memory: %.0f MiB\n", peak_memory_mib());

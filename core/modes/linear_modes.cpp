@@ -392,10 +392,15 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
         return cancelled("mode computation cancelled");
       }
       const BlockProblem& problem = problems[b];
-      const SparseUpper& stiffness = split ? problem.stiffness : K;
       const double block_trial = problem.trial;
-      auto block = solve_block(stiffness, problem.mass, block_trial, asked[b], options, progress, operations);
-      if (!block.ok()) return with_thinness_hint(sheet, block.status());
+      auto solve_at = [&](double quotient) -> StatusOr<BlockModes> {
+        auto solved_block = solve_block(split ? problem.stiffness : K, problem.mass, quotient, asked[b], options,
+                                        progress, operations);
+        if (!solved_block.ok()) return with_thinness_hint(sheet, solved_block.status());
+        return solved_block;
+      };
+      auto block = solve_at(block_trial);
+      if (!block.ok()) return block.status();
       auto account = [&](const BlockModes& done) {
         operations += done.operations;
         modes.restarts += done.restarts;
@@ -410,8 +415,8 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       for (double value : block->values) {
         if (std::abs(value) <= rigid_bound) continue;
         if (value * kShiftRetryRatio < block_trial) {
-          block = solve_block(stiffness, problem.mass, value, asked[b], options, progress, operations);
-          if (!block.ok()) return with_thinness_hint(sheet, block.status());
+          block = solve_at(value);
+          if (!block.ok()) return block.status();
           account(*block);
         }
         break;
