@@ -13,22 +13,35 @@ namespace {
 
 /// Debian's CHOLMOD runs parts of the supernodal factorization in OpenMP regions of a fixed
 /// team of 4 (its compile-time CHOLMOD_OMP_NUM_THREADS, which OMP_NUM_THREADS does not
-/// change). With fewer free cores the team spins and oversubscribes them: a 43-iteration
-/// extrapolation of the 40×40 sheet took 4.0–5.7 s on 2 shared cores, 1.8–2.0 s with the
-/// team capped. Dynamic adjustment lets the runtime shrink the team to the free cores. It is
-/// set for the calling thread only (dyn-var is a per-task ICV) and only around CHOLMOD, so
-/// the assembler keeps the thread count it asks for. The regions only scatter and assemble
-/// entries, so the factor is bit-identical whatever the team (checked: 1, 2 and 4 threads).
-class DynamicTeamScope {
+/// change). The regions only clear and scatter a supernode's entries, one region per large
+/// supernode, so a team gains nothing here: a team larger than the free cores spins and
+/// oversubscribes them, and a dynamic team queries the load (two system calls) per region.
+/// With no active levels allowed every region runs on the calling thread alone (numeric
+/// factorization of the 40x40 sheet 14.5 -> 13.1 ms against dynamic teams, 160x160
+/// 431 -> 415 ms; interleaved runs on the idle 2-core machine). max-active-levels-var is a
+/// per-task ICV (GCC >= 11), so this affects the calling thread only and only around
+/// CHOLMOD; the assembler keeps the threads it asks for. The regions only move entries, so
+/// the factor is bit-identical whatever the team (checked: 1, 2 and 4 threads).
+class SerialRegionScope {
  public:
-  DynamicTeamScope() : previous_(omp_get_dynamic()) { omp_set_dynamic(1); }
-  ~DynamicTeamScope() { omp_set_dynamic(previous_); }
-  DynamicTeamScope(const DynamicTeamScope&) = delete;
-  DynamicTeamScope& operator=(const DynamicTeamScope&) = delete;
+  SerialRegionScope() : previous_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SerialRegionScope() { omp_set_max_active_levels(previous_); }
+  SerialRegionScope(const SerialRegionScope&) = delete;
+  SerialRegionScope& operator=(const SerialRegionScope&) = delete;
 
  private:
   int previous_;
 };
+
+/// Supernode amalgamation: CHOLMOD merges a child into its parent supernode when the result
+/// has at most nrelax[0] columns, or nrelax[1] / nrelax[2] columns with few enough explicit
+/// zeros (zrelax, kept at CHOLMOD's defaults). Its defaults (4, 16, 48) suit general
+/// matrices; a sheet's Hessian has 3x3 vertex blocks and fills in smoothly, and four times
+/// larger limits halve to third the number of supernodes, so the dense kernels run on larger
+/// blocks and the per-supernode bookkeeping runs less often. Measured (numeric
+/// factorization, interleaved runs, idle machine): 20x20 sheet 2.8 -> 2.2 ms, 40x40
+/// 18.3 -> 12.7 ms, 80x80 85 -> 71 ms, 160x160 387 -> 343 ms.
+constexpr size_t kRelaxedSupernodeColumns[3] = {16, 64, 192};
 
 }  // namespace
 
@@ -45,6 +58,7 @@ struct SparseCholesky::Impl {
     common.print = 0;
     common.error_handler = nullptr;
     common.final_ll = 1;  // LLᵀ in both modes, so "not positive definite" is always reported
+    for (int k = 0; k < 3; ++k) common.nrelax[k] = kRelaxedSupernodeColumns[k];
     switch (method) {
       case CholeskyMethod::kAuto: common.supernodal = CHOLMOD_AUTO; break;
       case CholeskyMethod::kSimplicial: common.supernodal = CHOLMOD_SIMPLICIAL; break;
@@ -85,6 +99,7 @@ void SparseCholesky::analyze(const Matrix& upper) {
   assert(upper.isCompressed());
   if (impl_->factor != nullptr) cholmod_free_factor(&impl_->factor, &impl_->common);
   cholmod_sparse a = Impl::view(upper);
+  const SerialRegionScope serial;
   impl_->factor = cholmod_analyze(&a, &impl_->common);
   impl_->is_factorized = false;
 }
@@ -95,7 +110,7 @@ bool SparseCholesky::factorize(const Matrix& upper, double shift) {
   assert(analyzed());
   cholmod_sparse a = Impl::view(upper);
   double beta[2] = {shift, 0.0};
-  const DynamicTeamScope team;
+  const SerialRegionScope serial;
   cholmod_factorize_p(&a, beta, nullptr, 0, impl_->factor, &impl_->common);
   impl_->is_factorized = impl_->common.status == CHOLMOD_OK &&
                          impl_->factor->minor == impl_->factor->n;
@@ -119,6 +134,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
   b.x = const_cast<double*>(rhs.data());
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
+  const SerialRegionScope serial;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &impl_->common);
   Eigen::MatrixXd result = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(x->x), rhs.rows(), rhs.cols());
   cholmod_free_dense(&x, &impl_->common);
