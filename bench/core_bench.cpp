@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "bench/bench_timing.h"
@@ -27,6 +28,8 @@ namespace {
 
 /// Repeats f until at least this long has passed, to average out timer resolution.
 constexpr double kMinSeconds = 0.3;
+/// Solves timed per iteration; the fastest mean is kept (least disturbed by other load).
+constexpr int kIterationRepetitions = 15;
 
 double seconds_per_call(const std::function<void()>& f) { return bench::seconds_per_call(f, kMinSeconds); }
 
@@ -156,6 +159,32 @@ int main(int argc, char** argv) {
                 "%.2f ms | %.2f |\n",
                 next.iterations, next.converged() ? "" : ", not converged", 1e3 * per_iteration,
                 per_iteration / factorization);
+    // One iteration on the solver's own path: the time from the solve's start, or from the
+    // previous iteration's callback, to an iteration's callback (assemble, factor, solve,
+    // line search), over the iterations that take a step; the convergence check after the
+    // last step (its assembly and stability factorization) is the solve's, not an iteration's.
+    double step_iterations_seconds = 0.0;
+    int step_iterations = 0;
+    double fastest_mean = std::numeric_limits<double>::infinity();
+    for (int repetition = 0; repetition < kIterationRepetitions; ++repetition) {
+      auto mark = std::chrono::steady_clock::now();
+      step_iterations_seconds = 0.0;
+      step_iterations = 0;
+      const NewtonCallback time_iterations = [&](const NewtonIterationInfo& info) {
+        const auto now = std::chrono::steady_clock::now();
+        if (info.step_length > 0.0) {
+          step_iterations_seconds += std::chrono::duration<double>(now - mark).count();
+          ++step_iterations;
+        }
+        mark = now;
+        return true;
+      };
+      (void)solver.solve(x40_predicted, rest40_next, time_iterations);
+      if (step_iterations > 0) fastest_mean = std::min(fastest_mean, step_iterations_seconds / step_iterations);
+    }
+    std::printf("| Newton iteration inside that solve, callback to callback (mean of its %d steps; each: "
+                "assemble, factor, solve, line search) | %.2f ms | %.2f |\n",
+                step_iterations, 1e3 * fastest_mean, fastest_mean / factorization);
     NewtonOptions one;
     one.max_iterations = 1;
     one.tolerance = 0.0;
