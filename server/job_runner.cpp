@@ -29,9 +29,10 @@ bool is_done(v1::JobState state) {
          state == v1::JOB_STATE_CANCELLED;
 }
 
-void finish(v1::Job& job, v1::JobState state, std::string error) {
+void finish(v1::Job& job, v1::JobState state, std::string error, std::string error_code = "") {
   job.set_state(state);
   job.set_error(std::move(error));
+  job.set_error_code(std::move(error_code));
   job.set_done(true);
 }
 
@@ -86,7 +87,8 @@ void JobRunner::load_all() {
       continue;
     }
     if (!is_done(entry->job.state())) {
-      finish(entry->job, v1::JOB_STATE_FAILED, "server restarted");
+      finish(entry->job, v1::JOB_STATE_FAILED, "server restarted",
+             status_code_name(StatusCode::kUnavailable));
       entry->job.set_updated_unix_ms(unix_ms_now());
       entry->version = 2;
       interrupted.push_back(entry);
@@ -184,7 +186,8 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
       finish(job, v1::JOB_STATE_CANCELLED,
              entry->cancel_reason.empty() ? result.status().message() : entry->cancel_reason);
     } else {
-      finish(job, v1::JOB_STATE_FAILED, result.status().to_string());
+      finish(job, v1::JOB_STATE_FAILED, result.status().to_string(),
+             status_code_name(result.status().code()));
     }
     changed_locked(*entry);
   }

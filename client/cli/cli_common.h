@@ -24,7 +24,7 @@ inline constexpr char kExitStatusHelp[] = R"(Exit status:
   0    success
   1    numerical failure, a failed job, or another server error
   2    bad input: bad flags, invalid scene (INVALID_ARGUMENT), NOT_FOUND, refused token
-       (UNAUTHENTICATED), unreadable file
+       (UNAUTHENTICATED), unreadable file, a job failed on INVALID_ARGUMENT
   3    the server could not be reached (--server)
   130  interrupted (Ctrl-C)
 Errors are reported as one line on stderr: "modalfold: <message>".

@@ -2,10 +2,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
+#include "core/modes/strain_space_mode.h"
 
 namespace modalfold {
 namespace {
@@ -137,6 +139,23 @@ Status check_vector(const std::string& field, const Eigen::VectorXd& v, Eigen::I
   return {};
 }
 
+/// The start's rest angles, like an extrapolation schedule's end, must stay below a full
+/// turn per hinge (a larger start is no fold at all, and its equilibrium solve only fails).
+Status check_initial_fold(const Sheet& sheet, const LinearModes& modes, const DesignOptions& options) {
+  if (options.initial_coefficients.size() == 0) return {};
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(modes.vectors.rows());
+  for (size_t i = 0; i < options.modes.size(); ++i) {
+    u += options.initial_coefficients[static_cast<Eigen::Index>(i)] * modes.vectors.col(options.modes[i]);
+  }
+  const Eigen::VectorXd rate = hinge_angle_rate(sheet, u);
+  const double degrees = rate.size() == 0 ? 0.0 : rate.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi;
+  if (!(degrees < kMaxLinearisedFoldDeg)) {
+    return invalid_argument("initial_coefficients: a linearised fold angle of " + format(degrees) +
+                            " degrees; it must be below " + format(kMaxLinearisedFoldDeg) + " degrees");
+  }
+  return {};
+}
+
 Status check_tolerance(const std::string& field, double value) {
   if (!(std::isfinite(value) && value >= 0.0)) {
     return invalid_argument(field + ": must be finite and >= 0, got " + format(value));
@@ -152,6 +171,7 @@ Status validate_design_options(const Sheet& sheet, const LinearModes& modes,
   MODALFOLD_RETURN_IF_ERROR(check_modes(sheet, modes, options));
   MODALFOLD_RETURN_IF_ERROR(check_vector("initial_coefficients", options.initial_coefficients,
                                          static_cast<Eigen::Index>(options.modes.size())));
+  MODALFOLD_RETURN_IF_ERROR(check_initial_fold(sheet, modes, options));
   if (options.initial_rigid_parameters.size() != 0 && !options.rigid_parameters) {
     return invalid_argument("initial_rigid_parameters: given, but rigid_parameters is off");
   }

@@ -32,10 +32,8 @@ constexpr double kSnapStepFraction = 1.0 / 8.0;
 /// Newton budget of a snap-through solve, in units of the request's iteration limit: the
 /// sheet travels far to the next branch, one line-searched descent step at a time.
 constexpr int kSnapIterationFactor = 10;
-/// A strain-space schedule's end, as a linearised fold angle, must stay below a full turn
-/// per hinge: beyond it rest angles wrap around and the request has no physical reading.
-/// (The baselines have no rest angles: linear extrapolation may reach any coefficient.)
-constexpr double kMaxLinearisedFoldDeg = 360.0;
+// A strain-space schedule's end is bounded by kMaxLinearisedFoldDeg (strain_space_mode.h);
+// the baselines have no rest angles, so linear extrapolation may reach any coefficient.
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -17,4 +17,9 @@ Eigen::VectorXd strain_space_mode(const Sheet& sheet, const Eigen::VectorXd& u);
 /// The extrapolation schedule uses it to turn a target fold angle into a coefficient.
 Eigen::VectorXd hinge_angle_rate(const Sheet& sheet, const Eigen::VectorXd& u);
 
+/// Rest strains moved along strain-space modes must keep every linearised fold angle
+/// max_e |c (grad theta_e . u)| below a full turn per hinge: beyond it rest angles wrap
+/// around and the request has no physical reading (extrapolation schedules, design starts).
+inline constexpr double kMaxLinearisedFoldDeg = 360.0;
+
 }  // namespace modalfold

@@ -211,6 +211,11 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2);
   expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2);
   expect_error(modalfold({"design", scene_, "--modes", "6"}), 2);  // no target at all
+  // A start past a full turn of fold: found inside the job, once the modes exist, and still
+  // bad input (it used to end as a numerical failure, exit 1).
+  expect_error(modalfold({"design", scene_, "--modes", "6,7", "--sphere", "0,0,0,0.05", "--initial", "1e300,0",
+                          "--quiet"}),
+               2);
   expect_error(modalfold({"sessions", "show", "no-such-session"}), 2);
   client_test::write_file(dir_ / "broken.json", "{\"mesh\": {\"rectangle\": {\"nx\": 0}}}");
   expect_error(modalfold({"modes", (dir_ / "broken.json").string()}), 2);

@@ -168,7 +168,7 @@ TEST(DesignJob, SurvivesTrialPointsWhoseEquilibriumFails) {
               outcome->equilibrium_solves, outcome->failed_equilibria);
 
   // A start whose equilibrium fails is an error, not an outcome.
-  options.initial_coefficients = 50.0 * known_fold().coefficients;
+  options.initial_coefficients = 3.0 * known_fold().coefficients;
   options.newton.max_iterations = 2;
   const auto failed = run_design(sheet, modes, options);
   ASSERT_FALSE(failed.ok());
@@ -277,6 +277,9 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
       {"coefficient nan",
        [&](DesignOptions& o) { o.initial_coefficients = Eigen::Vector2d(0.0, nan); },
        "initial_coefficients[1]: not finite"},
+      {"coefficient beyond a full turn",
+       [](DesignOptions& o) { o.initial_coefficients = Eigen::Vector2d(1e300, 0.0); },
+       "initial_coefficients: a linearised fold angle of"},
       {"rigid size",
        [](DesignOptions& o) {
          o.rigid_parameters = true;

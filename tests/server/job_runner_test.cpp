@@ -107,10 +107,20 @@ TEST(JobRunner, FailuresAndExceptionsBecomeFailedJobs) {
   auto throwing = runner->start("s1", {}, [](JobContext&) -> StatusOr<v1::DesignResult> {
     throw std::runtime_error("out of cheese");
   });
-  EXPECT_EQ(wait_done(*runner, failing->id()).error(), "NUMERICAL_FAILURE: Newton diverged");
+  auto rejecting = runner->start("s1", {}, [](JobContext&) -> StatusOr<v1::DesignResult> {
+    return invalid_argument("initial_coefficients: too large");
+  });
+  const v1::Job failed = wait_done(*runner, failing->id());
+  EXPECT_EQ(failed.error(), "NUMERICAL_FAILURE: Newton diverged");
+  EXPECT_EQ(failed.error_code(), "NUMERICAL_FAILURE");
   const v1::Job thrown = wait_done(*runner, throwing->id());
   EXPECT_EQ(thrown.state(), v1::JOB_STATE_FAILED);
   EXPECT_NE(thrown.error().find("out of cheese"), std::string::npos);
+  EXPECT_EQ(thrown.error_code(), "INTERNAL");
+  // Bad input found inside the job is told apart from a numerical failure.
+  const v1::Job rejected = wait_done(*runner, rejecting->id());
+  EXPECT_EQ(rejected.state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(rejected.error_code(), "INVALID_ARGUMENT");
   pool.stop();
 }
 
@@ -213,6 +223,7 @@ TEST(JobRunner, RestartMarksUnfinishedJobsFailed) {
   ASSERT_TRUE(interrupted.ok());
   EXPECT_EQ(interrupted->state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(interrupted->error(), "server restarted");
+  EXPECT_EQ(interrupted->error_code(), "UNAVAILABLE");
   EXPECT_TRUE(interrupted->done());
   EXPECT_EQ(runner->get("fedcba9876543210fedcba9876543210").status().code(), StatusCode::kNotFound);
   // The FAILED state was written back.
