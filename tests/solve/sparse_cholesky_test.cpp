@@ -1,0 +1,99 @@
+#include "core/solve/sparse_cholesky.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <thread>
+
+#include "core/mesh/mesh_generators.h"
+#include "core/model/sheet.h"
+#include "core/model/sheet_assembler.h"
+
+namespace modalfold {
+namespace {
+
+/// Grid cells per side: large enough for supernodes big enough that CHOLMOD opens its OpenMP
+/// regions (and for the relaxed amalgamation to merge many of them).
+constexpr int kCells = 32;
+
+/// The reduced Hessian (upper triangle) of a square sheet bent into a parabolic cylinder.
+SparseCholesky::Matrix bent_sheet_hessian() {
+  SheetSpec spec;
+  spec.mesh = rectangle_sheet(0.2, 0.2, kCells, kCells, TriangulationPattern::kUniform).value();
+  const Sheet sheet = std::move(Sheet::create(spec)).value();
+  Eigen::VectorXd x = sheet.reference_positions();
+  for (int v = 0; v < sheet.vertex_count(); ++v) x[3 * v + 2] = 2.0 * x[3 * v] * x[3 * v];
+  SheetAssembler assembler(sheet, sheet.solver_dofs());
+  Evaluation evaluation;
+  assembler.evaluate(x, sheet.reference_rest_strains(), true, true, evaluation);
+  return evaluation.hessian;
+}
+
+Eigen::VectorXd right_hand_side(Eigen::Index n) {
+  Eigen::VectorXd b(n);
+  for (Eigen::Index i = 0; i < n; ++i) b[i] = std::sin(0.7 * static_cast<double>(i) + 0.3);
+  return b;
+}
+
+TEST(SparseCholesky, SheetHessianSolvesToRoundOff) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  SparseCholesky cholesky;
+  cholesky.analyze(h);
+  ASSERT_TRUE(cholesky.factorize(h));
+  EXPECT_TRUE(cholesky.supernodal());
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  const Eigen::VectorXd y = cholesky.solve(b);
+  const Eigen::VectorXd residual = h.selfadjointView<Eigen::Upper>() * y - b;
+  EXPECT_LE(residual.norm(), 1e-10 * b.norm());
+}
+
+TEST(SparseCholesky, IndefiniteMatrixIsReportedNotFactored) {
+  SparseCholesky::Matrix h = bent_sheet_hessian();
+  SparseCholesky cholesky;
+  cholesky.analyze(h);
+  // A negative diagonal entry makes the matrix indefinite.
+  h.coeffRef(h.rows() / 2, h.rows() / 2) = -1.0;
+  EXPECT_FALSE(cholesky.factorize(h));
+  EXPECT_FALSE(cholesky.factorized());
+}
+
+TEST(SparseCholesky, LeavesTheCallersOpenMpSettingsAlone) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  const int before = omp_get_max_active_levels();
+  omp_set_max_active_levels(3);
+  SparseCholesky cholesky;
+  cholesky.analyze(h);
+  ASSERT_TRUE(cholesky.factorize(h));
+  (void)cholesky.solve(right_hand_side(h.rows()));
+  EXPECT_EQ(omp_get_max_active_levels(), 3);
+  // The assembler's parallel regions still get the team they ask for.
+  int team = 0;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  EXPECT_EQ(team, 2);
+  omp_set_max_active_levels(before);
+}
+
+TEST(SparseCholesky, FactorIsBitIdenticalOnAnyThread) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  auto solve_once = [&] {
+    SparseCholesky cholesky;
+    cholesky.analyze(h);
+    EXPECT_TRUE(cholesky.factorize(h));
+    return cholesky.solve(b);
+  };
+  const Eigen::VectorXd first = solve_once();
+  Eigen::VectorXd on_other_thread;
+  std::thread worker([&] { on_other_thread = solve_once(); });
+  worker.join();
+  EXPECT_EQ(first, solve_once());
+  EXPECT_EQ(first, on_other_thread);
+}
+
+}  // namespace
+}  // namespace modalfold
