@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -29,6 +30,36 @@ constexpr double kRigidConstraintTolerance = 1e-9;
 /// fraction of the mean Hessian diagonal (round-off is ~1e-16 of it; the bending stiffness of
 /// the thinnest supported sheet is still ~1e-8 of it).
 constexpr double kZeroEnergyTolerance = 1e-11;
+/// Stiffness and mass scales the solvers can carry: the eigen solver and the factorization
+/// square and sum Hessian entries, masses and their ratio (eigenvalues), so each must stay
+/// well inside double's 1e±308, with room for sums over a mesh's entries.
+constexpr double kRepresentableScale = 1e100;
+
+bool representable(double scale) {
+  return std::isfinite(scale) && scale >= 1.0 / kRepresentableScale && scale <= kRepresentableScale;
+}
+
+std::string scientific(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
+  return buffer;
+}
+
+/// The material on this mesh must give stiffness, mass and eigenvalue scales the solvers can
+/// represent (a modulus of 1e300 Pa, say, overflows the eigen solver; the message says which).
+Status check_representable_scales(double membrane_stiffness, double bending_force, double vertex_mass) {
+  auto out_of_range = [](const std::string& what, double value) {
+    return invalid_argument("material: " + what + " is " + scientific(value) + ", outside [1e-100, 1e100], the range "
+                            "the solvers carry in double precision (check the units of youngs_modulus, thickness "
+                            "and density)");
+  };
+  if (!representable(membrane_stiffness)) return out_of_range("the membrane stiffness t Y [N/m]", membrane_stiffness);
+  if (!representable(bending_force)) return out_of_range("the bending force scale [N]", bending_force);
+  if (!representable(vertex_mass)) return out_of_range("the mean lumped vertex mass [kg]", vertex_mass);
+  const double eigenvalue = membrane_stiffness / vertex_mass;
+  if (!representable(eigenvalue)) return out_of_range("the stiffness-to-mass scale [1/s^2]", eigenvalue);
+  return {};
+}
 
 Eigen::Vector3d vertex(const TriangleMesh& mesh, int v) { return mesh.vertices.row(v).transpose(); }
 
@@ -288,6 +319,9 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.force_scale_ = bending_modulus / sheet.mean_edge_length_;
   sheet.membrane_force_scale_ = mc.thickness * std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
                                 sheet.mean_edge_length_;
+  MODALFOLD_RETURN_IF_ERROR(check_representable_scales(
+      sheet.membrane_force_scale_ / sheet.mean_edge_length_, sheet.force_scale_,
+      sheet.lumped_mass_.sum() / static_cast<double>(std::max<Eigen::Index>(1, sheet.lumped_mass_.size()))));
 
   sheet.mode_dofs_ = DofMap::identified(boundary->representative, boundary->fixed_dofs);
   sheet.fixed_dofs_ = boundary->fixed_dofs;

@@ -376,8 +376,9 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     for (int r : blocks[b]) in_block[r] = 1;
     problem.trial = trial_rayleigh_quotient(sheet, dofs, K, mass, &in_block);
     if (!std::isfinite(problem.trial)) {
-      return numerical_failure("modes: no positive trial Rayleigh quotient in the " +
-                               std::string(b == 0 ? "out-of-plane" : "in-plane") + " block");
+      return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient in the " +
+                                                         std::string(b == 0 ? "out-of-plane" : "in-plane") +
+                                                         " block"));
     }
   }
   LinearModes modes;

@@ -200,6 +200,8 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   expect_error(modalfold({"modes", scene_, "--mass", "heavy"}), 2);
   expect_error(modalfold({"modes", scene_, "--count", "-3"}), 2);
   expect_error(modalfold({"modes", scene_, "--thickness", "-0.001"}), 2);
+  // A modulus the eigen solver cannot square (it used to end in "eigen decomposition failed").
+  expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2);
   expect_error(modalfold({"modes", scene_, "--no-such-flag"}), 2);
   expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-fold-angle", "30"}), 2);
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6"}), 2);  // no schedule end

@@ -109,6 +109,33 @@ TEST(SheetAnalytic, OrthotropicMaterialRequiresShapeOperators) {
   EXPECT_NE(sheet.status().message().find("shape_operator"), std::string::npos);
 }
 
+TEST(SheetAnalytic, MaterialScalesBeyondDoublePrecisionAreBadInputNamingWhich) {
+  struct Case {
+    IsotropicMaterial material;
+    const char* quantity;
+  };
+  for (const Case& c : {Case{{1e300, 0.2, 1e-3, 500.0}, "membrane stiffness"},
+                        Case{{1e-300, 0.2, 1e-3, 500.0}, "membrane stiffness"},
+                        Case{{4e6, 0.2, 1e-3, 1e-300}, "vertex mass"},
+                        Case{{1e90, 0.2, 1e-3, 1e-20}, "stiffness-to-mass"}}) {
+    SheetSpec spec;
+    spec.mesh = square_mesh(4);
+    spec.material = c.material;
+    const auto sheet = Sheet::create(spec);
+    ASSERT_FALSE(sheet.ok()) << c.quantity;
+    EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(sheet.status().message().find(c.quantity), std::string::npos) << sheet.status().message();
+  }
+  // Stiff, soft, light and heavy materials well inside the range still make sheets.
+  for (const IsotropicMaterial& m : {IsotropicMaterial{1e12, 0.2, 1e-3, 500.0}, IsotropicMaterial{1.0, 0.2, 1e-3, 500.0},
+                                     IsotropicMaterial{4e6, 0.2, 1e-9, 1e-3}, IsotropicMaterial{4e6, 0.2, 1e-3, 2e4}}) {
+    SheetSpec spec;
+    spec.mesh = square_mesh(4);
+    spec.material = m;
+    EXPECT_TRUE(Sheet::create(spec).ok()) << m.youngs_modulus << " " << m.thickness << " " << m.density;
+  }
+}
+
 TEST(SheetAnalytic, LumpedMassSumsToSheetMass) {
   const Sheet sheet = make_sheet(square_mesh(7));
   EXPECT_NEAR(sheet.lumped_mass().sum() / 3.0, 500.0 * 1e-3 * 0.04, 1e-15);

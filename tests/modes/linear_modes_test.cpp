@@ -283,14 +283,19 @@ TEST(LinearModes, MicronThinSheetKeepsSixRigidModesAndBendsAsThicknessSquared) {
 }
 
 TEST(LinearModes, SheetTooThinForDoublePrecisionIsANumericalFailureNamingWhy) {
-  // 10 nm on 1 cm elements: bending forces 3e-16 of the membrane's, below round-off.
-  const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, 0.2, 1e-8, 500});
-  ModeOptions options;
-  options.count = 12;
-  const auto modes = compute_linear_modes(sheet, options);
-  ASSERT_FALSE(modes.ok());
-  EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
-  EXPECT_NE(modes.status().message().find("of the membrane's"), std::string::npos) << modes.status().message();
+  // 10 nm on 1 cm elements: bending forces 3e-16 of the membrane's, below round-off; at 1 pm
+  // (3e-22) even the trial Rayleigh quotient of the out-of-plane block is lost, and the
+  // failure says why just the same.
+  for (const double thickness : {1e-8, 1e-12}) {
+    const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, 0.2, thickness, 500});
+    ModeOptions options;
+    options.count = 12;
+    const auto modes = compute_linear_modes(sheet, options);
+    ASSERT_FALSE(modes.ok()) << thickness;
+    EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
+    EXPECT_NE(modes.status().message().find("of the membrane's"), std::string::npos) << modes.status().message();
+    EXPECT_NE(modes.status().message().find("beyond double precision"), std::string::npos) << modes.status().message();
+  }
 }
 
 }  // namespace
