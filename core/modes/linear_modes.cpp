@@ -39,6 +39,11 @@ constexpr int kRigidMotionsPerComponent = 6;
 /// Extra eigenpairs computed beyond those asked for: Lanczos converges the last wanted pairs
 /// slowest, and the guard lets every returned pair reach the tolerance.
 constexpr int kGuardModes = 4;
+/// Largest eigen residual ||K u - lambda M u|| / ||K u|| a returned mode may have: converged
+/// pairs of resolvable sheets sit at 1e-13..1e-8 (Spectra's tolerance 1e-10 on the inverted
+/// operator), so a residual this large means the solve did not resolve the pair at all (a
+/// membrane too ill-conditioned: Poisson's ratio within 1e-10 of -1 gave residuals near 1).
+constexpr double kMaxEigenResidual = 1e-6;
 /// Progress is reported every this many operator applications.
 constexpr int kProgressEvery = 10;
 
@@ -505,6 +510,16 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     // A rigid mode has K u ≈ 0: its residual is measured against ‖K‖ ‖u‖ instead.
     const double scale = rigid ? stiffness_norm * u.norm() : Ku.norm();
     modes.residuals[i] = (Ku - lambda * mass.cwiseProduct(u)).norm() / scale;
+  }
+  for (int i = 0; i < options.count; ++i) {
+    if (!(modes.residuals[i] <= kMaxEigenResidual)) {
+      std::ostringstream message;
+      message << "modes: mode " << i << " has eigen residual " << modes.residuals[i] << " (above "
+              << kMaxEigenResidual << "): the eigen solve did not resolve it; the stiffness is too "
+              << "ill-conditioned (material constants near a limit, such as a Poisson ratio near -1)";
+      const bool thin = sheet.force_scale() / sheet.membrane_force_scale() < kResolvableBendingRatio;
+      return thin ? with_thinness_hint(sheet, numerical_failure(message.str())) : numerical_failure(message.str());
+    }
   }
   // More zero eigenvalues than rigid motions: flexible ones sank into the round-off floor.
   const int max_rigid = kRigidMotionsPerComponent * sheet.topology().component_count;

@@ -298,5 +298,23 @@ TEST(LinearModes, SheetTooThinForDoublePrecisionIsANumericalFailureNamingWhy) {
   }
 }
 
+TEST(LinearModes, UnresolvedPairIsAFailureNotAnAnswer) {
+  // Poisson's ratio within 1e-10 of -1: the membrane's shear and bulk stiffnesses differ by
+  // 1e10 and Spectra returns pairs with residuals near 1. Reported, never returned as modes.
+  const Sheet sheet =
+      make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, -0.9999999999, 1e-3, 500});
+  ModeOptions options;
+  options.count = 20;
+  const auto modes = compute_linear_modes(sheet, options);
+  ASSERT_FALSE(modes.ok());
+  EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
+  EXPECT_NE(modes.status().message().find("eigen residual"), std::string::npos) << modes.status().message();
+  // A ratio merely close to the limit still resolves every pair.
+  const Sheet auxetic = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, -0.9999, 1e-3, 500});
+  const auto resolved = compute_linear_modes(auxetic, options);
+  ASSERT_TRUE(resolved.ok()) << resolved.status().to_string();
+  EXPECT_LE(resolved->residuals.maxCoeff(), 1e-8);
+}
+
 }  // namespace
 }  // namespace modalfold
