@@ -62,6 +62,22 @@ Status check_face_indices(const TriangleMesh& mesh) {
   return Status::ok_status();
 }
 
+/// Largest and smallest mesh size (bounding-box diagonal, in the mesh's units) the elements
+/// compute with: they form up to fourth powers of lengths (squared areas, squared edge
+/// lengths in the hinge weights), which must stay well inside double's 1e±308.
+constexpr double kRepresentableSize = 1e50;
+
+Status check_mesh_size(const TriangleMesh& mesh) {
+  const double size = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+  if (!(size >= 1.0 / kRepresentableSize && size <= kRepresentableSize)) {
+    return invalid_argument("its size (bounding-box diagonal) is " + short_number(size) + ", outside [" +
+                            short_number(1.0 / kRepresentableSize) + ", " + short_number(kRepresentableSize) +
+                            "] m, where lengths, areas and their squares stay representable (check the units or "
+                            "the scale)");
+  }
+  return Status::ok_status();
+}
+
 double face_area(const TriangleMesh& mesh, int f) {
   const Eigen::RowVector3d a = mesh.vertices.row(mesh.faces(f, 0));
   const Eigen::RowVector3d b = mesh.vertices.row(mesh.faces(f, 1));
@@ -172,6 +188,7 @@ StatusOr<MeshReport> validate_mesh(TriangleMesh& mesh, const MeshValidationOptio
   MeshReport report;
   MODALFOLD_RETURN_IF_ERROR(check_vertices(mesh));
   MODALFOLD_RETURN_IF_ERROR(check_face_indices(mesh));
+  MODALFOLD_RETURN_IF_ERROR(check_mesh_size(mesh));
   MODALFOLD_RETURN_IF_ERROR(check_face_areas(mesh, options, report));
   MODALFOLD_RETURN_IF_ERROR(check_duplicate_faces(mesh));
   const mesh_detail::EdgeIncidence incidence = mesh_detail::build_edge_incidence(mesh.faces);

@@ -319,6 +319,12 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.force_scale_ = bending_modulus / sheet.mean_edge_length_;
   sheet.membrane_force_scale_ = mc.thickness * std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
                                 sheet.mean_edge_length_;
+  const double size = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+  if (!(mc.thickness < size)) {
+    return invalid_argument("material.thickness: " + scientific(mc.thickness) + " m is not below the sheet's size " +
+                            scientific(size) + " m (bounding-box diagonal): not a thin sheet (check the units of "
+                            "the thickness and of the mesh)");
+  }
   MODALFOLD_RETURN_IF_ERROR(check_representable_scales(
       sheet.membrane_force_scale_ / sheet.mean_edge_length_, sheet.force_scale_,
       sheet.lumped_mass_.sum() / static_cast<double>(std::max<Eigen::Index>(1, sheet.lumped_mass_.size()))));

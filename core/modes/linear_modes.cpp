@@ -336,7 +336,9 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
                                                                   : Eigen::VectorXd::Ones(n);
 
   const double trial = trial_rayleigh_quotient(sheet, dofs, K, mass);
-  if (!std::isfinite(trial)) return numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)");
+  if (!std::isfinite(trial)) {
+    return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)"));
+  }
   // Rigid eigenvalues are zero only up to round-off of the largest stiffness, ~ε ‖K‖ / m:
   // on a very thin sheet that floor rises above rigid_threshold × trial (bending falls as
   // h² against the membrane), and without it the rigid modes are miscounted as flexible.

@@ -29,6 +29,21 @@ TriangleMesh square_sheet(int n) {
   return *rectangle_sheet(1.0, 1.0, n, n, TriangulationPattern::kUniform);
 }
 
+TEST(ValidateMesh, SizeBeyondDoublePrecisionIsNamedNotTakenForAZeroArea) {
+  // At 1e150 the squared areas overflow and at 1e-150 they underflow: both used to read as
+  // "near-zero area inf" / "0". The limits leave the usual units far inside.
+  for (const double scale : {1e150, 1e-150, 1e60, 1e-60}) {
+    TriangleMesh mesh = square_sheet(3);
+    mesh.vertices *= scale;
+    expect_invalid(mesh, "its size (bounding-box diagonal) is");
+  }
+  for (const double scale : {1e6, 1e-6}) {
+    TriangleMesh mesh = square_sheet(3);
+    mesh.vertices *= scale;
+    EXPECT_TRUE(validate_mesh(mesh).ok()) << scale;
+  }
+}
+
 TEST(ValidateMesh, CountsOfTheExampleMatchEulerForADisk) {
   StatusOr<TriangleMesh> mesh = read_mesh(testing::example_mesh("square20x20.obj"));
   ASSERT_TRUE(mesh.ok());

@@ -126,6 +126,17 @@ TEST(SheetAnalytic, MaterialScalesBeyondDoublePrecisionAreBadInputNamingWhich) {
     EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
     EXPECT_NE(sheet.status().message().find(c.quantity), std::string::npos) << sheet.status().message();
   }
+  // A "sheet" thicker than it is wide is no thin sheet (a unit slip: a millimetre sheet on a
+  // mesh in kilometres' worth of metres, or the reverse).
+  {
+    SheetSpec spec;
+    spec.mesh = square_mesh(4);
+    spec.mesh.vertices *= 1e-3;
+    const auto sheet = Sheet::create(spec);
+    ASSERT_FALSE(sheet.ok());
+    EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(sheet.status().message().find("material.thickness"), std::string::npos) << sheet.status().message();
+  }
   // Stiff, soft, light and heavy materials well inside the range still make sheets.
   for (const IsotropicMaterial& m : {IsotropicMaterial{1e12, 0.2, 1e-3, 500.0}, IsotropicMaterial{1.0, 0.2, 1e-3, 500.0},
                                      IsotropicMaterial{4e6, 0.2, 1e-9, 1e-3}, IsotropicMaterial{4e6, 0.2, 1e-3, 2e4}}) {
