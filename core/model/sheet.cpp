@@ -49,9 +49,10 @@ std::string scientific(double value) {
 /// represent (a modulus of 1e300 Pa, say, overflows the eigen solver; the message says which).
 Status check_representable_scales(double membrane_stiffness, double bending_force, double vertex_mass) {
   auto out_of_range = [](const std::string& what, double value) {
-    return invalid_argument("material: " + what + " is " + scientific(value) + ", outside [1e-100, 1e100], the range "
-                            "the solvers carry in double precision (check the units of youngs_modulus, thickness "
-                            "and density)");
+    return invalid_argument("material: " + what + " is " + scientific(value) + ", outside [" +
+                            scientific(1.0 / kRepresentableScale) + ", " + scientific(kRepresentableScale) +
+                            "], the range the solvers carry in double precision (check the units of "
+                            "youngs_modulus, thickness and density)");
   };
   if (!representable(membrane_stiffness)) return out_of_range("the membrane stiffness t Y [N/m]", membrane_stiffness);
   if (!representable(bending_force)) return out_of_range("the bending force scale [N]", bending_force);
