@@ -43,10 +43,48 @@ Status check_margin(const std::string& field, double margin) {
   return {};
 }
 
+/// Objective lengths, in units of the sheet's size, the objectives can square and divide
+/// by: the smooth sphere penalty forms (d² − r²)² / r², so a radius of 1e-300 m or a centre
+/// 1e300 m away made the objective infinite and the design "succeed" without a step.
+constexpr double kObjectiveScaleRange = 1e50;
+
+/// The sheet's reference size (bounding-box diagonal) and centre.
+struct SheetExtent {
+  Eigen::Vector3d centre;
+  double size = 0.0;
+};
+
+SheetExtent extent_of(const Sheet& sheet) {
+  const Eigen::VectorXd& X = sheet.reference_positions();
+  const auto points = Eigen::Map<const Eigen::Matrix3Xd>(X.data(), 3, X.size() / 3);
+  const Eigen::Vector3d low = points.rowwise().minCoeff(), high = points.rowwise().maxCoeff();
+  return {0.5 * (low + high), (high - low).norm()};
+}
+
+Status check_length(const std::string& field, double length, const SheetExtent& extent) {
+  if (!(length >= extent.size / kObjectiveScaleRange && length <= extent.size * kObjectiveScaleRange)) {
+    return invalid_argument(field + ": " + format(length) + " m is out of scale with the sheet (size " +
+                            format(extent.size) + " m): it must be within a factor " + format(kObjectiveScaleRange) +
+                            " of it");
+  }
+  return {};
+}
+
+Status check_point(const std::string& field, const Eigen::Vector3d& point, const SheetExtent& extent) {
+  const double distance = (point - extent.centre).stableNorm();  // no overflow at 1e300
+  if (!(distance <= extent.size * kObjectiveScaleRange)) {
+    return invalid_argument(field + ": " + format(point) + " is " + format(distance) +
+                            " m from the sheet (size " + format(extent.size) + " m), more than a factor " +
+                            format(kObjectiveScaleRange) + " of its size");
+  }
+  return {};
+}
+
 Status check_objectives(const Sheet& sheet, const DesignOptions& options) {
   if (!options.sphere && !options.box && !options.target_mesh) {
     return invalid_argument("objective: give at least one of sphere, box, target_mesh");
   }
+  const SheetExtent extent = extent_of(sheet);
   if (options.sphere) {
     const SphereObjective& s = *options.sphere;
     MODALFOLD_RETURN_IF_ERROR(check_weight("sphere", s.weight));
@@ -56,6 +94,8 @@ Status check_objectives(const Sheet& sheet, const DesignOptions& options) {
     if (!s.center.allFinite()) {
       return invalid_argument("sphere.center: must be finite, got " + format(s.center));
     }
+    MODALFOLD_RETURN_IF_ERROR(check_length("sphere.radius", s.radius, extent));
+    MODALFOLD_RETURN_IF_ERROR(check_point("sphere.center", s.center, extent));
     MODALFOLD_RETURN_IF_ERROR(check_margin("sphere", s.margin));
   }
   if (options.box) {
@@ -72,6 +112,9 @@ Status check_objectives(const Sheet& sheet, const DesignOptions& options) {
                                 kAxis[a] + ", got " + format(b.min[a]) + " >= " + format(b.max[a]));
       }
     }
+    MODALFOLD_RETURN_IF_ERROR(check_point("box.min", b.min, extent));
+    MODALFOLD_RETURN_IF_ERROR(check_point("box.max", b.max, extent));
+    MODALFOLD_RETURN_IF_ERROR(check_length("box: its smallest side", (b.max - b.min).minCoeff(), extent));
     MODALFOLD_RETURN_IF_ERROR(check_margin("box", b.margin));
   }
   if (options.target_mesh) {
@@ -86,6 +129,10 @@ Status check_objectives(const Sheet& sheet, const DesignOptions& options) {
         return invalid_argument("target_mesh.positions[" + std::to_string(i) + "]: not finite (" +
                                 format(t.positions[i]) + ", vertex " + std::to_string(i / 3) + ")");
       }
+    }
+    for (Eigen::Index v = 0; v < t.positions.size() / 3; ++v) {
+      MODALFOLD_RETURN_IF_ERROR(check_point("target_mesh.positions of vertex " + std::to_string(v),
+                                            t.positions.segment<3>(3 * v), extent));
     }
     if (!(std::isfinite(t.inside_tolerance) && t.inside_tolerance >= 0.0)) {
       return invalid_argument("target_mesh.inside_tolerance: must be finite and >= 0, got " +

@@ -277,6 +277,17 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
       {"coefficient nan",
        [&](DesignOptions& o) { o.initial_coefficients = Eigen::Vector2d(0.0, nan); },
        "initial_coefficients[1]: not finite"},
+      {"sphere radius out of scale",
+       [](DesignOptions& o) { o.sphere->radius = 1e-300; },
+       "sphere.radius: 1e-300 m is out of scale with the sheet"},
+      {"sphere centre out of scale",
+       [](DesignOptions& o) { o.sphere->center = Eigen::Vector3d(1e300, 0.0, 0.0); },
+       "sphere.center: (1e+300, 0, 0) is 1e+300 m from the sheet"},
+      {"box side out of scale",
+       [](DesignOptions& o) {
+         o.box = BoxObjective{Eigen::Vector3d::Zero(), Eigen::Vector3d(1e-60, 1.0, 1.0)};
+       },
+       "box: its smallest side: 1e-60 m is out of scale"},
       {"coefficient beyond a full turn",
        [](DesignOptions& o) { o.initial_coefficients = Eigen::Vector2d(1e300, 0.0); },
        "initial_coefficients: a linearised fold angle of"},
