@@ -322,6 +322,10 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   // Modes see only the user's pins; rigid-motion elimination is a solver device, not physics.
   const DofMap& dofs = sheet.mode_dofs();
   const int n = dofs.free_count();
+  if (n < 2) {
+    return invalid_argument("boundary: the pins leave " + std::to_string(n) +
+                            " free degrees of freedom; modes need at least 2 (is every vertex pinned?)");
+  }
   if (options.count < 1 || options.count >= n) {
     return invalid_argument("count: must be in [1, " + std::to_string(n - 1) + "], got " +
                             std::to_string(options.count));

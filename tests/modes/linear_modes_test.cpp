@@ -228,6 +228,16 @@ TEST(LinearModes, RejectsBadCount) {
   EXPECT_EQ(compute_linear_modes(sheet, options).status().code(), StatusCode::kInvalidArgument);
   options.count = sheet.dof_count();
   EXPECT_EQ(compute_linear_modes(sheet, options).status().code(), StatusCode::kInvalidArgument);
+  // Every vertex pinned: no count can be valid, and the message says why (it used to read
+  // "count: must be in [1, -1]").
+  SheetSpec pinned;
+  pinned.mesh = testing::square_mesh(3);
+  for (int v = 0; v < pinned.mesh.vertex_count(); ++v) pinned.boundary.pins.push_back(VertexPin{v});
+  const Sheet immobile = std::move(Sheet::create(pinned)).value();
+  options.count = 1;
+  const auto none = compute_linear_modes(immobile, options);
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(none.status().message().find("free degrees of freedom"), std::string::npos) << none.status().message();
 }
 
 TEST(LinearModes, RigidModeCountFollowsThePins) {
