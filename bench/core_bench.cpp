@@ -92,6 +92,9 @@ void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd&
 constexpr double kLargeFoldDegrees = 90.0;
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a file: the --large fold runs for hours, and a stopped run keeps
+  // every row printed so far (the 160x160 modes row among them).
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const bool large = argc > 1 && std::strcmp(argv[1], "--large") == 0;
   const double large_fold_degrees = large && argc > 2 ? std::atof(argv[2]) : kLargeFoldDegrees;
   if (!(large_fold_degrees > 0.0 && large_fold_degrees <= 180.0)) {
