@@ -55,10 +55,7 @@ struct SheetExtent {
 };
 
 SheetExtent extent_of(const Sheet& sheet) {
-  const Eigen::VectorXd& X = sheet.reference_positions();
-  const auto points = Eigen::Map<const Eigen::Matrix3Xd>(X.data(), 3, X.size() / 3);
-  const Eigen::Vector3d low = points.rowwise().minCoeff(), high = points.rowwise().maxCoeff();
-  return {0.5 * (low + high), (high - low).norm()};
+  return {sheet.mesh().bounding_box_centre(), sheet.mesh().bounding_box_diagonal()};
 }
 
 Status check_length(const std::string& field, double length, const SheetExtent& extent) {

@@ -32,8 +32,6 @@ constexpr double kSnapStepFraction = 1.0 / 8.0;
 /// Newton budget of a snap-through solve, in units of the request's iteration limit: the
 /// sheet travels far to the next branch, one line-searched descent step at a time.
 constexpr int kSnapIterationFactor = 10;
-// A strain-space schedule's end is bounded by kMaxLinearisedFoldDeg (strain_space_mode.h);
-// the baselines have no rest angles, so linear extrapolation may reach any coefficient.
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -136,6 +134,8 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
     return invalid_argument("modes: the blend does not bend any hinge (an in-plane mode cannot fold)");
   }
   result.coefficient_per_degree = (std::numbers::pi / 180.0) / max_rate;
+  // Only the strain-space schedule moves rest angles, so only it is bounded by a full turn;
+  // linear extrapolation may reach any coefficient.
   if (request.method == ExtrapolationMethod::kStrainSpace && request.max_coefficient &&
       !(std::abs(*request.max_coefficient) < kMaxLinearisedFoldDeg * result.coefficient_per_degree)) {
     return invalid_argument(fmt::format(

@@ -68,7 +68,7 @@ Status check_face_indices(const TriangleMesh& mesh) {
 constexpr double kRepresentableSize = 1e50;
 
 Status check_mesh_size(const TriangleMesh& mesh) {
-  const double size = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+  const double size = mesh.bounding_box_diagonal();
   if (!(size >= 1.0 / kRepresentableSize && size <= kRepresentableSize)) {
     return invalid_argument("its size (bounding-box diagonal) is " + short_number(size) + ", outside [" +
                             short_number(1.0 / kRepresentableSize) + ", " + short_number(kRepresentableSize) +

@@ -16,6 +16,14 @@ struct TriangleMesh {
 
   int vertex_count() const { return static_cast<int>(vertices.rows()); }
   int face_count() const { return static_cast<int>(faces.rows()); }
+  /// Centre and diagonal length of the axis-aligned bounding box (the mesh's size; computed
+  /// without overflow for coordinates up to double's range). Needs a vertex.
+  Eigen::Vector3d bounding_box_centre() const {
+    return 0.5 * (vertices.colwise().minCoeff() + vertices.colwise().maxCoeff()).transpose();
+  }
+  double bounding_box_diagonal() const {
+    return (vertices.colwise().maxCoeff() - vertices.colwise().minCoeff()).stableNorm();
+  }
 };
 
 /// Flat view [x0 y0 z0 x1 ...] of a row-major #V by 3 matrix.

@@ -4,10 +4,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "core/energy/dihedral_angle.h"
 #include "core/energy/hinge_bending.h"
@@ -39,11 +40,7 @@ bool representable(double scale) {
   return std::isfinite(scale) && scale >= 1.0 / kRepresentableScale && scale <= kRepresentableScale;
 }
 
-std::string scientific(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
-  return buffer;
-}
+std::string scientific(double value) { return fmt::format("{:.3g}", value); }
 
 /// The material on this mesh must give stiffness, mass and eigenvalue scales the solvers can
 /// represent (a modulus of 1e300 Pa, say, overflows the eigen solver; the message says which).
@@ -320,7 +317,7 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.force_scale_ = bending_modulus / sheet.mean_edge_length_;
   sheet.membrane_force_scale_ = mc.thickness * std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
                                 sheet.mean_edge_length_;
-  const double size = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+  const double size = mesh.bounding_box_diagonal();
   if (!(mc.thickness < size)) {
     return invalid_argument("material.thickness: " + scientific(mc.thickness) + " m is not below the sheet's size " +
                             scientific(size) + " m (bounding-box diagonal): not a thin sheet (check the units of "

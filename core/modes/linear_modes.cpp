@@ -300,12 +300,18 @@ SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& in
 /// A numerical failure of the eigen solve, with the sheet's bending/membrane force ratio:
 /// rigid eigenvalues are zero only up to round-off of the membrane stiffness, and bending
 /// eigenvalues fall against it as that ratio.
+double bending_to_membrane_ratio(const Sheet& sheet) { return sheet.force_scale() / sheet.membrane_force_scale(); }
+
+bool bending_beyond_resolution(const Sheet& sheet) {
+  return bending_to_membrane_ratio(sheet) < kResolvableBendingRatio;
+}
+
 Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
   if (failure.code() != StatusCode::kNumericalFailure) return failure;
-  const double ratio = sheet.force_scale() / sheet.membrane_force_scale();
+  const double ratio = bending_to_membrane_ratio(sheet);
   std::ostringstream message;
   message << failure.message() << ". Bending forces here are " << ratio << " of the membrane's";
-  if (ratio < kResolvableBendingRatio) {
+  if (bending_beyond_resolution(sheet)) {
     message << ": below about " << kResolvableBendingRatio
             << " bending drowns in the membrane's round-off (a sheet this thin against its elements is "
                "beyond double precision; use a thicker sheet or a coarser mesh)";
@@ -523,8 +529,8 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
       message << "modes: mode " << i << " has eigen residual " << modes.residuals[i] << " (above "
               << kMaxEigenResidual << "): the eigen solve did not resolve it; the stiffness is too "
               << "ill-conditioned (material constants near a limit, such as a Poisson ratio near -1)";
-      const bool thin = sheet.force_scale() / sheet.membrane_force_scale() < kResolvableBendingRatio;
-      return thin ? with_thinness_hint(sheet, numerical_failure(message.str())) : numerical_failure(message.str());
+      const Status failure = numerical_failure(message.str());
+      return bending_beyond_resolution(sheet) ? with_thinness_hint(sheet, failure) : failure;
     }
   }
   // More zero eigenvalues than rigid motions: flexible ones sank into the round-off floor.
