@@ -177,7 +177,7 @@ class CoreCaller : public Caller {
       : scene_(scene),
         converted_(must(scene::to_sheet_spec(scene, ""), "scene conversion")),
         sheet_(must(Sheet::create(converted_.spec), "sheet")),
-        modes_plan_(must(server::plan_compute_modes(modes_request(), scene, sheet_.dof_count()),
+        modes_plan_(must(server::plan_compute_modes(modes_request(), scene, server::mode_limit(sheet_)),
                          "modes plan")),
         fold_plan_(must(server::plan_extrapolation(fold_request("core"), scene, sheet_),
                         "fold plan")) {}

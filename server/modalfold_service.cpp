@@ -151,7 +151,7 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
     auto found = find_session(request->session_id());
     if (!found.ok()) return to_grpc_status(found.status());
     std::shared_ptr<SessionState> session = *found;
-    auto plan = plan_compute_modes(*request, session->snapshot().scene(), session->sheet()->dof_count());
+    auto plan = plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
     if (!plan.ok()) return to_grpc_status(plan.status());
     const ModeOptions options = plan->options;
     using Event = v1::ComputeModesEvent;
@@ -189,7 +189,7 @@ grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
     auto session = find_session(request->session_id());
     if (!session.ok()) return to_grpc_status(session.status());
     const Sheet& sheet = *(*session)->sheet();
-    auto plan = plan_get_mode(*request, (*session)->snapshot().scene(), sheet.dof_count());
+    auto plan = plan_get_mode(*request, (*session)->snapshot().scene(), mode_limit(sheet));
     if (!plan.ok()) return to_grpc_status(plan.status());
     const auto modes = (*session)->modes(plan->mass);
     const int cached = modes ? static_cast<int>(modes->vectors.cols()) : 0;

@@ -57,17 +57,18 @@ Status check_precision(std::string_view path, v1::Precision precision) {
   return {};
 }
 
-/// Index checks shared by Extrapolate and StartDesignJob.
-Status check_mode_index(std::string_view path, int mode, int dof_count) {
-  if (mode < 0 || mode >= dof_count) {
-    return field_error(path, fmt::format("{} out of range (dof_count {})", mode, dof_count));
+/// Index checks shared by GetMode, Extrapolate and StartDesignJob.
+Status check_mode_index(std::string_view path, int mode, const ModeLimit& limit) {
+  if (mode < 0 || mode >= limit.count) {
+    return field_error(path, fmt::format("{} out of range: modes 0 to {} ({} free degrees of freedom)", mode,
+                                         limit.count - 1, limit.free_dofs));
   }
   return {};
 }
 
 /// Enough modes for the highest index, and at least kMinOnDemandModes where the sheet has them.
-int on_demand_count(int highest_index, int dof_count) {
-  return std::max(highest_index + 1, std::min(kMinOnDemandModes, dof_count - 1));
+int on_demand_count(int highest_index, const ModeLimit& limit) {
+  return std::max(highest_index + 1, std::min(kMinOnDemandModes, limit.count));
 }
 
 StatusOr<double> weight_of(std::string_view path, double weight) {
@@ -92,11 +93,16 @@ Status check_page_size(std::string_view field, int page_size) {
   return {};
 }
 
+ModeLimit mode_limit(const Sheet& sheet) {
+  const int free_dofs = sheet.mode_dofs().free_count();
+  return ModeLimit{free_dofs, std::max(0, free_dofs - 1)};
+}
+
 StatusOr<ModesPlan> plan_compute_modes(const v1::ComputeModesRequest& request,
-                                       const v1::Scene& scene, int dof_count) {
-  if (request.count() < 1 || request.count() > dof_count) {
-    return field_error("count",
-                       fmt::format("must be in [1, {}] (dof_count), got {}", dof_count, request.count()));
+                                       const v1::Scene& scene, const ModeLimit& limit) {
+  if (request.count() < 1 || request.count() > limit.count) {
+    return field_error("count", fmt::format("must be in [1, {}] ({} free degrees of freedom), got {}", limit.count,
+                                            limit.free_dofs, request.count()));
   }
   auto settings = call_settings(scene, request.has_solver() ? &request.solver() : nullptr,
                                 request.mass(), "solver", "mass");
@@ -108,8 +114,8 @@ StatusOr<ModesPlan> plan_compute_modes(const v1::ComputeModesRequest& request,
 }
 
 StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1::Scene& scene,
-                                     int dof_count) {
-  MODALFOLD_RETURN_IF_ERROR(check_mode_index("mode", request.mode(), dof_count));
+                                     const ModeLimit& limit) {
+  MODALFOLD_RETURN_IF_ERROR(check_mode_index("mode", request.mode(), limit));
   if (!v1::ModeSpace_IsValid(request.space())) {
     return field_error("space", fmt::format("unknown value {}", static_cast<int>(request.space())));
   }
@@ -133,7 +139,7 @@ StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1
 
 StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& request,
                                                const v1::Scene& scene, const Sheet& sheet) {
-  const int dof_count = sheet.dof_count();
+  const ModeLimit limit = mode_limit(sheet);
   if (request.modes_size() == 0) return field_error("modes", "must list at least one mode");
   ExtrapolationPlan plan;
   ExtrapolationRequest& core = plan.request;
@@ -142,7 +148,7 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   for (int i = 0; i < request.modes_size(); ++i) {
     const v1::ModeWeight& in = request.modes(i);
     const std::string path = indexed("modes", i);
-    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path + ".mode", in.mode(), dof_count));
+    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path + ".mode", in.mode(), limit));
     if (!seen.insert(in.mode()).second) {
       return field_error(path + ".mode", fmt::format("{} listed twice", in.mode()));
     }
@@ -205,13 +211,14 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   core.keep_positions = plan.positions_every > 0;
 
   plan.mode_options = settings->quality.modes;
-  plan.mode_options.count = on_demand_count(highest, dof_count);
+  plan.mode_options.count = on_demand_count(highest, limit);
   return plan;
 }
 
 StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& scene,
                                  const Sheet& sheet) {
   const int dof_count = sheet.dof_count();
+  const ModeLimit limit = mode_limit(sheet);
   if (spec.modes_size() == 0) return field_error("spec.modes", "must list at least one mode");
   DesignPlan plan;
   DesignOptions& options = plan.options;
@@ -219,7 +226,7 @@ StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& sc
   int highest = 0;
   for (int i = 0; i < spec.modes_size(); ++i) {
     const std::string path = indexed("spec.modes", i);
-    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path, spec.modes(i), dof_count));
+    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path, spec.modes(i), limit));
     if (!seen.insert(spec.modes(i)).second) {
       return field_error(path, fmt::format("{} listed twice", spec.modes(i)));
     }
@@ -323,7 +330,7 @@ StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& sc
   if (!settings.ok()) return settings.status();
   options.newton = settings->quality.newton;
   plan.mode_options = settings->quality.modes;
-  plan.mode_options.count = on_demand_count(highest, dof_count);
+  plan.mode_options.count = on_demand_count(highest, limit);
   return plan;
 }
 

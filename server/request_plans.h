@@ -33,11 +33,19 @@ Status check_page_size(std::string_view field, int page_size);
 /// highest mode index asked for: at least this many.
 inline constexpr int kMinOnDemandModes = 20;
 
+/// How many modes a sheet has to ask for: its free modal DOFs (pins, mirror planes and
+/// vertices no face uses fixed) less one, as a Krylov eigensolver cannot return them all.
+struct ModeLimit {
+  int free_dofs = 0;
+  int count = 0;  ///< modes 0 .. count - 1 can be computed
+};
+ModeLimit mode_limit(const Sheet& sheet);
+
 struct ModesPlan {
   ModeOptions options;  ///< count, mass, tolerance, Krylov size, threads
 };
 StatusOr<ModesPlan> plan_compute_modes(const v1::ComputeModesRequest& request,
-                                       const v1::Scene& scene, int dof_count);
+                                       const v1::Scene& scene, const ModeLimit& limit);
 
 struct ModeReadPlan {
   int mode = 0;
@@ -47,7 +55,7 @@ struct ModeReadPlan {
   int chunk_values = 65536;
 };
 StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1::Scene& scene,
-                                     int dof_count);
+                                     const ModeLimit& limit);
 
 struct ExtrapolationPlan {
   ExtrapolationRequest request;

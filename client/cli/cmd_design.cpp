@@ -133,7 +133,7 @@ int run_design(const DesignFlags& flags) {
   if (!opened.ok()) return fail(opened.status());
   SceneSession& session = **opened;
 
-  const int dofs = session.sheet().dof_count();
+  const int dofs = session.sheet().mode_count();
   int highest = 0;
   for (int mode : spec->modes()) {
     const Status range = check_mode_index(mode, "--modes", dofs, 0);

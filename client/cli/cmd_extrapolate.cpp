@@ -66,7 +66,7 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   if (!display.ok()) return fail(display.status());
 
   // Range checks before any work, so a typo costs nothing.
-  const int dofs = session.sheet().dof_count();
+  const int dofs = session.sheet().mode_count();
   int highest = 0;
   for (const v1::ModeWeight& mode : request.modes()) {
     const Status range = check_mode_index(mode.mode(), "--mode", dofs, /*rigid_mode_count=*/0);

@@ -1,4 +1,5 @@
 // modalfold modes SCENE [--count N] [--mass lumped|none] [--json]
+#include <algorithm>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -48,12 +49,14 @@ int run_modes(const ModesFlags& flags) {
   }
   SceneSession& s = **session;
   const int plan_count = s.scene().run().mode_count();
-  const int count =
-      flags.count > 0 ? flags.count : (plan_count > 0 ? plan_count : kDefaultModeCount);
-  if (count > s.sheet().dof_count()) {
+  // A count nobody asked for (the scene's or the default) shrinks to what a small sheet has.
+  const int count = flags.count > 0 ? flags.count
+                                    : std::min(plan_count > 0 ? plan_count : kDefaultModeCount,
+                                               std::max(1, s.sheet().mode_count()));
+  if (count > s.sheet().mode_count()) {
     const Status bad =
         invalid_argument("--count " + std::to_string(count) + ": more than the sheet's " +
-                         std::to_string(s.sheet().dof_count()) + " degrees of freedom");
+                         std::to_string(s.sheet().mode_count()) + " modes (its free degrees of freedom less one)");
     print_error(bad.message());
     return exit_code_for(bad);
   }

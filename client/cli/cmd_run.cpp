@@ -163,7 +163,7 @@ int run_run(const RunFlags& flags) {
   Plan plan = *planned;
   StatusOr<StepDisplay> display = StepDisplay::create(session.sheet(), flags.tile);
   if (!display.ok()) return fail(display.status());
-  const int dofs = session.sheet().dof_count();
+  const int dofs = session.sheet().mode_count();
   int highest = 0;
   for (int mode : plan.fold_modes) {
     const Status range = check_mode_index(mode, "--modes", dofs, 0);

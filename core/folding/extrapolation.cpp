@@ -129,7 +129,11 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
 
   ExtrapolationResult result;
   result.rest_strain_direction = strain_space_mode(sheet, u);
-  const double max_rate = hinge_angle_rate(sheet, u).cwiseAbs().maxCoeff();
+  const Eigen::VectorXd rates = hinge_angle_rate(sheet, u);
+  if (rates.size() == 0) {
+    return invalid_argument("modes: the sheet has no hinge (no two faces share an edge), so no mode can fold it");
+  }
+  const double max_rate = rates.cwiseAbs().maxCoeff();
   if (!(max_rate > 0.0)) {
     return invalid_argument("modes: the blend does not bend any hinge (an in-plane mode cannot fold)");
   }

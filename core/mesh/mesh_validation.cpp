@@ -168,7 +168,7 @@ void warn_unreferenced_vertices(const TriangleMesh& mesh, MeshReport& report) {
   if (unused.empty()) return;
   report.warnings.push_back(
       std::to_string(unused.size()) +
-      " vertices are used by no face (they carry no stiffness or mass): " + list_ids(unused));
+      " vertices are used by no face (they stay where they are and take no part in contact): " + list_ids(unused));
 }
 
 void count_topology(const TriangleMesh& mesh, MeshReport& report) {

@@ -10,9 +10,9 @@
 ///    walked breadth-first from its lowest-numbered face, whose orientation is kept, and
 ///    faces disagreeing with their neighbour are flipped (two indices swapped). A whole
 ///    component oriented clockwise is consistent and left alone.
-///  * Warnings only: vertices no face uses (kept, so indices stay valid; note they carry
-///    no stiffness or mass), and faces small relative to the mean but above the error
-///    threshold.
+///  * Warnings only: vertices no face uses (kept, so indices stay valid; the sheet holds
+///    them in place and leaves them out of contact, see boundary_setup.h), and faces small
+///    relative to the mean but above the error threshold.
 /// Vertices touched by two fans ("bow-ties") are accepted: topology handles them.
 
 #include <string>

@@ -292,6 +292,15 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
       if (pin.axis[a]) out.fixed_dofs.push_back(3 * pin.vertex + a);
     }
   }
+  // A vertex no face uses carries no stiffness and no mass: it would be a free null mode of
+  // the stiffness (and a zero of the mass). It is not part of the sheet, so it stays put.
+  std::vector<char> used(static_cast<size_t>(n), 0);
+  for (int f = 0; f < mesh.face_count(); ++f)
+    for (int k = 0; k < 3; ++k) used[static_cast<size_t>(mesh.faces(f, k))] = 1;
+  for (int v = 0; v < n; ++v) {
+    if (used[static_cast<size_t>(v)]) continue;
+    for (int a = 0; a < 3; ++a) out.fixed_dofs.push_back(3 * v + a);
+  }
   if (boundary.mirror_planes.size() > kMaxMirrorPlanes) {
     return invalid_argument("boundary.mirror_planes: at most 4 planes, got " + std::to_string(boundary.mirror_planes.size()));
   }

@@ -39,6 +39,10 @@ constexpr int kRigidMotionsPerComponent = 6;
 /// Extra eigenpairs computed beyond those asked for: Lanczos converges the last wanted pairs
 /// slowest, and the guard lets every returned pair reach the tolerance.
 constexpr int kGuardModes = 4;
+/// Largest block solved densely when Lanczos cannot hold the request (count + guard modes
+/// close to the block's size, e.g. every mode of a small sheet): a dense symmetric
+/// eigensolve costs O(n³) time and n² memory, a few seconds and ~100 MB here.
+constexpr int kDenseMaxDofs = 4000;
 /// Largest eigen residual ||K u - lambda M u|| / ||K u|| a returned mode may have: converged
 /// pairs of resolvable sheets sit at 1e-13..1e-8 (Spectra's tolerance 1e-10 on the inverted
 /// operator), so a residual this large means the solve did not resolve the pair at all (a
@@ -190,12 +194,29 @@ struct BlockModes {
   int operations = 0;
 };
 
-/// Shift-invert Lanczos on K u = λ M u for the `count` smallest pairs (fewer only when the
-/// problem is too small to hold them); `trial` bounds the first flexible eigenvalue.
+/// All eigenpairs of M^{-1/2} K M^{-1/2}, densely, for blocks too small for Lanczos.
+StatusOr<BlockModes> solve_block_dense(const SparseUpper& K, const Eigen::VectorXd& mass, double shift,
+                                       int count) {
+  const Eigen::VectorXd inverse_sqrt = mass.cwiseSqrt().cwiseInverse();
+  const Eigen::SparseMatrix<double> full = K.selfadjointView<Eigen::Upper>();
+  const Eigen::MatrixXd scaled = inverse_sqrt.asDiagonal() * Eigen::MatrixXd(full) * inverse_sqrt.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(scaled);
+  if (solver.info() != Eigen::Success) return numerical_failure("modes: the dense eigensolve did not converge");
+  const int kept = std::min(count, static_cast<int>(scaled.rows()));
+  BlockModes block;
+  block.shift = shift;
+  block.values = solver.eigenvalues().head(kept);  // ascending
+  block.vectors = inverse_sqrt.asDiagonal() * solver.eigenvectors().leftCols(kept);
+  return block;
+}
+
+/// Shift-invert Lanczos on K u = λ M u for the `count` smallest pairs (dense for a block too
+/// small to hold them and their guard); `trial` bounds the first flexible eigenvalue.
 StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& mass, double trial, int count,
                                  const ModeOptions& options, const ModeCallback& progress, int operation_offset) {
   const int n = static_cast<int>(K.rows());
   const double sigma = -kShiftFraction * trial;
+  if (count + kGuardModes > n - 2 && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
   MassScaledShiftInvert op(K, mass, progress, operation_offset);
   const int wanted = std::min(count + kGuardModes, n - 2);
   const int ncv = std::min(n, options.krylov_size > 0 ? std::max(options.krylov_size, wanted + 2)

@@ -224,6 +224,26 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   expect_error(modalfold({"bogus-command"}), 2);
 }
 
+TEST_F(Cli, SmallAndStrayVertexMeshesWork) {
+  // One triangle: all 8 modes that can be asked for (it used to fail: too small for Lanczos),
+  // and a clear refusal to fold a sheet without hinges (it used to crash).
+  client_test::write_file(dir_ / "triangle.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n");
+  const ProcessResult modes = modalfold({"modes", (dir_ / "triangle.obj").string(), "--json", "--quiet"});
+  ASSERT_EQ(modes.exit_code, 0) << modes.err;
+  EXPECT_EQ(json::parse(modes.out)["eigenvalues"].size(), 8u);
+  const ProcessResult fold = modalfold(
+      {"extrapolate", (dir_ / "triangle.obj").string(), "--mode", "6", "--max-fold-angle", "30", "--quiet"});
+  expect_error(fold, 2);
+  EXPECT_NE(fold.err.find("no hinge"), std::string::npos) << fold.err;
+  // A vertex no face uses (as exporters leave them): held in place, the modes unchanged.
+  client_test::write_file(dir_ / "stray.obj",
+                          "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0.05 0.05 0.01\nf 1 2 3\nf 2 4 3\n");
+  const ProcessResult stray = modalfold({"extrapolate", (dir_ / "stray.obj").string(), "--mode", "6",
+                                         "--max-fold-angle", "30", "--steps", "2", "--json", "--quiet"});
+  ASSERT_EQ(stray.exit_code, 0) << stray.err;
+  EXPECT_TRUE(json::parse(stray.out.substr(0, stray.out.find('\n')))["converged"].get<bool>());
+}
+
 TEST_F(Cli, RigidModeIsRejectedAsBadInput) {
   ProcessResult result =
       modalfold({"extrapolate", scene_, "--mode", "2", "--max-fold-angle", "30", "--quiet"});

@@ -396,6 +396,25 @@ TEST(ContactPotential, AutoModeStaysOffAndCheapFarAwayButStillGuardsTunnelling) 
   EXPECT_LT(t_on, 0.5);
 }
 
+TEST(ContactPotential, VertexNoFaceUsesIsNoObstacle) {
+  // A stray vertex (no face uses it) just above a triangle: the sheet holds it in place and
+  // contact leaves it out, so nothing is near and a step through it is not stopped.
+  TriangleMesh mesh = two_triangles(kGround, rows({0.05, 0.05, 0.5}, {0.1, 0.05, 0.5}, {0.05, 0.1, 0.5}));
+  const int stray = mesh.vertex_count();
+  mesh.vertices.conservativeResize(stray + 1, 3);
+  mesh.vertices.row(stray) << 0.05, 0.05, 1e-4;
+  const Sheet sheet = sheet_of(mesh);
+  for (const ContactMode mode : {ContactMode::kAuto, ContactMode::kOn}) {
+    SelfContactPotential contact(sheet, ContactOptions{mode, 0.005});
+    const Eigen::VectorXd x = sheet.reference_positions();
+    contact.update(x);
+    EXPECT_GT(contact.min_distance(), 0.1);
+    Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
+    dx[3 * stray + 2] = -0.01;  // through the ground triangle
+    EXPECT_EQ(contact.max_step(x, dx), 1.0);
+  }
+}
+
 TEST(ContactPotential, OffModeMakesNoPotentialAndDefaultDistanceIsAFractionOfTheEdge) {
   const Sheet sheet = testing::make_sheet(testing::square_mesh(8));
   EXPECT_EQ(make_contact_potential(sheet, ContactOptions{ContactMode::kOff, 0.0}), nullptr);

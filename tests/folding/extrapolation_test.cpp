@@ -147,6 +147,22 @@ TEST(Extrapolation, RejectsBadRequests) {
   EXPECT_EQ(extrapolate(sheet, modes, steps).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
+  // One triangle: no hinge, no fold angle. It used to crash (the largest rate of an empty
+  // list of hinges).
+  TriangleMesh mesh;
+  mesh.vertices.resize(3, 3);
+  mesh.vertices << 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0;
+  mesh.faces.resize(1, 3);
+  mesh.faces << 0, 1, 2;
+  const Sheet sheet = make_sheet(mesh);
+  const LinearModes modes = modes_of(sheet, sheet.dof_count() - 1);
+  ASSERT_EQ(modes.rigid_mode_count, 6);
+  const auto rejected = extrapolate(sheet, modes, request_for(6, ExtrapolationMethod::kStrainSpace, 30.0, 2));
+  ASSERT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(rejected.status().message().find("no hinge"), std::string::npos) << rejected.status().message();
+}
+
 TEST(Extrapolation, RejectsACoefficientBeyondAFullTurnOfFold) {
   // It used to hang: rest angles of ~1e300 rad. The bound is that of max_fold_angle_deg.
   const Sheet sheet = make_sheet(testing::square_mesh(4));

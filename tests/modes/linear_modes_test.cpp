@@ -240,6 +240,49 @@ TEST(LinearModes, RejectsBadCount) {
   EXPECT_NE(none.status().message().find("free degrees of freedom"), std::string::npos) << none.status().message();
 }
 
+TEST(LinearModes, EveryModeOfASmallSheetAgreesWithTheSmallestFew) {
+  // 16 vertices, 48 DOFs: 47 modes is more than Lanczos can hold (with its guard modes), so
+  // that request is solved densely; its first modes must be those of the sparse solve.
+  const Sheet sheet = make_sheet(testing::square_mesh(3));
+  ModeOptions few;
+  few.count = 12;
+  ModeOptions all;
+  all.count = sheet.dof_count() - 1;
+  const auto sparse = compute_linear_modes(sheet, few);
+  const auto dense = compute_linear_modes(sheet, all);
+  ASSERT_TRUE(sparse.ok()) << sparse.status().to_string();
+  ASSERT_TRUE(dense.ok()) << dense.status().to_string();
+  ASSERT_EQ(dense->eigenvalues.size(), all.count);
+  EXPECT_EQ(dense->rigid_mode_count, 6);
+  EXPECT_EQ(sparse->rigid_mode_count, 6);
+  for (int i = 1; i < all.count; ++i) EXPECT_LE(dense->eigenvalues[i - 1], dense->eigenvalues[i]);
+  const double scale = sparse->eigenvalues[few.count - 1];
+  for (int i = 0; i < few.count; ++i) {
+    EXPECT_NEAR(dense->eigenvalues[i], sparse->eigenvalues[i], 1e-9 * scale) << "mode " << i;
+  }
+  for (int i = 0; i < all.count; ++i) EXPECT_LE(dense->residuals[i], 1e-8) << "mode " << i;
+}
+
+TEST(LinearModes, VertexNoFaceUsesStaysPutAndAddsNoMode) {
+  TriangleMesh mesh = testing::square_mesh(4);
+  const int stray = mesh.vertex_count();
+  mesh.vertices.conservativeResize(stray + 1, 3);
+  mesh.vertices.row(stray) << 0.3, 0.7, 0.2;
+  const Sheet with_stray = make_sheet(mesh);
+  const Sheet without = make_sheet(testing::square_mesh(4));
+  ModeOptions options;
+  options.count = 12;
+  const auto a = compute_linear_modes(with_stray, options);
+  const auto b = compute_linear_modes(without, options);
+  ASSERT_TRUE(a.ok()) << a.status().to_string();  // was: K - sigma M not positive definite
+  ASSERT_TRUE(b.ok()) << b.status().to_string();
+  EXPECT_EQ(a->rigid_mode_count, 6);
+  for (int i = 0; i < options.count; ++i) {
+    EXPECT_NEAR(a->eigenvalues[i], b->eigenvalues[i], 1e-9 * b->eigenvalues[options.count - 1]) << "mode " << i;
+    EXPECT_EQ(a->vectors.col(i).segment<3>(3 * stray).norm(), 0.0) << "mode " << i;
+  }
+}
+
 TEST(LinearModes, RigidModeCountFollowsThePins) {
   // One pinned row is a line support: rotation about it stays free (1 rigid mode). Two rows
   // clamp the edge: no rigid mode. Counted from the spectrum, never assumed.
