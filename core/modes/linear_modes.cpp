@@ -43,11 +43,16 @@ constexpr int kGuardModes = 4;
 /// close to the block's size, e.g. every mode of a small sheet): a dense symmetric
 /// eigensolve costs O(n³) time and n² memory, a few seconds and ~100 MB here.
 constexpr int kDenseMaxDofs = 4000;
-/// Largest eigen residual ||K u - lambda M u|| / ||K u|| a returned mode may have: converged
-/// pairs of resolvable sheets sit at 1e-13..1e-8 (Spectra's tolerance 1e-10 on the inverted
-/// operator), so a residual this large means the solve did not resolve the pair at all (a
-/// membrane too ill-conditioned: Poisson's ratio within 1e-10 of -1 gave residuals near 1).
+/// Largest eigen residual ||K u - lambda M u|| / ||K u|| a returned mode may have, unless
+/// double precision cannot do better (below): a residual this large means the solve did not
+/// resolve the pair (a membrane too ill-conditioned: Poisson's ratio within 1e-10 of -1 gave
+/// residuals near 1).
 constexpr double kMaxEigenResidual = 1e-6;
+/// Converged pairs sit at the round-off floor of evaluating the residual itself,
+/// ε || |K| |u| || / ||K u|| (measured: 0.5 to 2 times it, from 1e-11 on the 20x20 sheet to
+/// 1.5e-6 on 400x400, growing as (cells / thickness)² with the membrane-to-bending ratio).
+/// A residual within this factor of that floor is as resolved as double precision allows.
+constexpr double kResidualRoundOffFactor = 100.0;
 /// Progress is reported every this many operator applications.
 constexpr int kProgressEvery = 10;
 
@@ -534,6 +539,8 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   for (const BlockProblem& problem : problems) flexible_bound = std::min(flexible_bound, problem.trial);
   const double rigid_bound = rigid_bound_of(flexible_bound);
   modes.residuals.resize(options.count);
+  Eigen::VectorXd residual_floors(options.count);
+  const SparseUpper absolute_stiffness = K.cwiseAbs();
   for (int i = 0; i < options.count; ++i) {
     const Eigen::VectorXd u = dofs.restrict_vector(modes.vectors.col(i));
     const Eigen::VectorXd Ku = K.selfadjointView<Eigen::Upper>() * u;
@@ -543,12 +550,16 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     // A rigid mode has K u ≈ 0: its residual is measured against ‖K‖ ‖u‖ instead.
     const double scale = rigid ? stiffness_norm * u.norm() : Ku.norm();
     modes.residuals[i] = (Ku - lambda * mass.cwiseProduct(u)).norm() / scale;
+    residual_floors[i] = std::numeric_limits<double>::epsilon() *
+                         (absolute_stiffness.selfadjointView<Eigen::Upper>() * u.cwiseAbs()).norm() / scale;
   }
   for (int i = 0; i < options.count; ++i) {
-    if (!(modes.residuals[i] <= kMaxEigenResidual)) {
+    const double allowed = std::max(kMaxEigenResidual, kResidualRoundOffFactor * residual_floors[i]);
+    if (!(modes.residuals[i] <= allowed)) {
       std::ostringstream message;
       message << "modes: mode " << i << " has eigen residual " << modes.residuals[i] << " (above "
-              << kMaxEigenResidual << "): the eigen solve did not resolve it; the stiffness is too "
+              << allowed << ", and " << modes.residuals[i] / residual_floors[i]
+              << " times its round-off floor): the eigen solve did not resolve it; the stiffness is too "
               << "ill-conditioned (material constants near a limit, such as a Poisson ratio near -1)";
       const Status failure = numerical_failure(message.str());
       return bending_beyond_resolution(sheet) ? with_thinness_hint(sheet, failure) : failure;

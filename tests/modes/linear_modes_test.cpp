@@ -1,3 +1,4 @@
+#include "core/mesh/mesh_generators.h"
 #include "core/modes/linear_modes.h"
 
 #include <gtest/gtest.h>
@@ -261,6 +262,31 @@ TEST(LinearModes, EveryModeOfASmallSheetAgreesWithTheSmallestFew) {
     EXPECT_NEAR(dense->eigenvalues[i], sparse->eigenvalues[i], 1e-9 * scale) << "mode " << i;
   }
   for (int i = 0; i < all.count; ++i) EXPECT_LE(dense->residuals[i], 1e-8) << "mode " << i;
+}
+
+TEST(LinearModes, LongStripIsResolvedDownToTheRoundOffFloor) {
+  // 800 x 4 cells over 0.8 m: the out-of-plane block's condition grows as cells^4, and the
+  // residual of a converged pair sits at the round-off of evaluating it, 7e-6 here (it used
+  // to fail as "the eigen solve did not resolve it" against a fixed 1e-6).
+  SheetSpec spec;
+  spec.mesh = std::move(rectangle_sheet(0.8, 0.004, 800, 4, TriangulationPattern::kUniform)).value();
+  const Sheet strip = std::move(Sheet::create(std::move(spec))).value();
+  ModeOptions options;
+  options.count = 10;
+  const auto modes = compute_linear_modes(strip, options);
+  ASSERT_TRUE(modes.ok()) << modes.status().to_string();
+  EXPECT_EQ(modes->rigid_mode_count, 6);
+  EXPECT_GT(modes->residuals.maxCoeff(), 1e-6);  // the regime under test
+  EXPECT_LT(modes->residuals.maxCoeff(), 1e-4);
+  // Resolved: the flexible modes are M-orthogonal as exact eigenvectors are.
+  const Eigen::MatrixXd& U = modes->vectors;
+  const Eigen::MatrixXd gram = U.transpose() * strip.lumped_mass().asDiagonal() * U;
+  for (int i = 6; i < options.count; ++i) {
+    for (int j = 6; j < options.count; ++j) {
+      if (i == j) continue;
+      EXPECT_LT(std::abs(gram(i, j)) / std::sqrt(gram(i, i) * gram(j, j)), 1e-8) << i << " " << j;
+    }
+  }
 }
 
 TEST(LinearModes, VertexNoFaceUsesStaysPutAndAddsNoMode) {
