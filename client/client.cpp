@@ -197,6 +197,7 @@ StatusOr<Client> Client::start_embedded(const EmbeddedOptions& options) {
   server::EmbeddedServerOptions server_options = server::EmbeddedServer::default_options();
   server_options.data_dir = options.data_dir;
   if (options.worker_threads > 0) server_options.workers = options.worker_threads;
+  if (options.max_vertices > 0) server_options.max_vertices = options.max_vertices;
   StatusOr<std::unique_ptr<server::EmbeddedServer>> embedded =
       server::EmbeddedServer::start(server_options);
   if (!embedded.ok()) return embedded.status();

@@ -44,6 +44,7 @@ struct RemoteOptions {
 struct EmbeddedOptions {
   std::string data_dir;    ///< durable session store; empty = in memory
   int worker_threads = 0;  ///< job workers; 0 = the server's default
+  int max_vertices = 0;    ///< largest mesh accepted; 0 = the server's default
   CallDeadlines deadlines;
   RetryPolicy retry;
 };

@@ -1,3 +1,4 @@
+#include <limits>
 #include "client/cli/cli_common.h"
 
 #include <algorithm>
@@ -144,6 +145,11 @@ void add_connection_flags(CLI::App& command, ConnectionFlags& flags, bool scene_
       .add_option("--data-dir", flags.data_dir,
                   "Embedded server: keep sessions in this folder (default: in memory)")
       ->excludes(server);
+  command
+      .add_option("--max-vertices", flags.max_vertices,
+                  "Embedded server: largest mesh accepted, in vertices (default 100000)")
+      ->check(CLI::Range(3, std::numeric_limits<int>::max()))
+      ->excludes(server);
   if (scene_command) {
     command.add_flag("--keep-session", flags.keep_session,
                      "Leave the scene's session on the server (kept anyway with --data-dir)");
@@ -155,6 +161,7 @@ StatusOr<Client> connect(const ConnectionFlags& flags) {
   if (flags.server.empty()) {
     EmbeddedOptions options;
     options.data_dir = flags.data_dir;
+    options.max_vertices = flags.max_vertices;
     return Client::start_embedded(options);
   }
   RemoteOptions options;

@@ -42,6 +42,7 @@ struct ConnectionFlags {
   std::string token_file;
   std::string tls_ca;
   std::string data_dir;       ///< embedded server's store; empty = in memory
+  int max_vertices = 0;       ///< embedded server's mesh limit; 0 = its default
   bool keep_session = false;  ///< leave the scene's session on the server
   bool quiet = false;
 };

@@ -21,12 +21,17 @@ StatusOr<std::unique_ptr<SceneSession>> SceneSession::open(const SceneFlags& sce
                                                            const ConnectionFlags& connection) {
   StatusOr<v1::Scene> scene = load_scene(scene_flags);
   if (!scene.ok()) return scene.status();
-  StatusOr<LocalSheet> sheet = LocalSheet::build(*scene);
-  if (!sheet.ok()) return sheet.status();
+  // The server first: it enforces its mesh size limit (--max-vertices) before anything is
+  // built, where a local build of a huge generated mesh would run out of memory first.
   StatusOr<Client> client = connect(connection);
   if (!client.ok()) return client.status();
   StatusOr<v1::Session> session = client->create_session(*scene);
   if (!session.ok()) return session.status();
+  StatusOr<LocalSheet> sheet = LocalSheet::build(*scene);
+  if (!sheet.ok()) {
+    (void)client->delete_session(session->id());
+    return sheet.status();
+  }
   return std::unique_ptr<SceneSession>(new SceneSession(
       std::move(*scene), std::move(*sheet), std::move(*client), std::move(*session),
       connection.keep_session || !connection.data_dir.empty()));
