@@ -133,28 +133,28 @@ int run_design(const DesignFlags& flags) {
   if (!opened.ok()) return fail(opened.status());
   SceneSession& session = **opened;
 
-  const int dofs = session.sheet().mode_count();
+  const int mode_count = session.sheet().mode_count();
   int highest = 0;
   for (int mode : spec->modes()) {
-    const Status range = check_mode_index(mode, "--modes", dofs, 0);
+    const Status range = check_mode_index(mode, "--modes", mode_count, 0);
     if (!range.ok()) return fail(range);
     highest = std::max(highest, mode);
   }
   if (spec->objective().has_target_mesh() &&
-      spec->objective().target_mesh().vertices_size() != dofs) {
+      spec->objective().target_mesh().vertices_size() != session.sheet().dof_count()) {
     return fail(invalid_argument(
         fmt::format("--target '{}': {} vertices, the sheet has {}", flags.target,
-                    spec->objective().target_mesh().vertices_size() / 3, dofs / 3)));
+                    spec->objective().target_mesh().vertices_size() / 3, session.sheet().dof_count() / 3)));
   }
 
   Progress progress(Progress::detect(flags.connection.quiet));
   const int plan_count = session.scene().run().mode_count();
   const int count =
-      std::min(dofs, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
+      std::min(mode_count, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
   StatusOr<ModesResult> modes = compute_modes(session, count, spec->mass(), progress);
   if (!modes.ok()) return fail(modes.status());
   for (int mode : spec->modes()) {
-    const Status rigid = check_mode_index(mode, "--modes", dofs, modes->rigid_mode_count);
+    const Status rigid = check_mode_index(mode, "--modes", mode_count, modes->rigid_mode_count);
     if (!rigid.ok()) return fail(rigid);
   }
 

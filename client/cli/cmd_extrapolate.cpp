@@ -66,10 +66,10 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   if (!display.ok()) return fail(display.status());
 
   // Range checks before any work, so a typo costs nothing.
-  const int dofs = session.sheet().mode_count();
+  const int mode_count = session.sheet().mode_count();
   int highest = 0;
   for (const v1::ModeWeight& mode : request.modes()) {
-    const Status range = check_mode_index(mode.mode(), "--mode", dofs, /*rigid_mode_count=*/0);
+    const Status range = check_mode_index(mode.mode(), "--mode", mode_count, /*rigid_mode_count=*/0);
     if (!range.ok()) return fail(range);
     highest = std::max(highest, mode.mode());
   }
@@ -89,11 +89,11 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   Progress progress(Progress::detect(flags.connection.quiet));
   const int plan_count = session.scene().run().mode_count();
   const int count =
-      std::min(dofs, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
+      std::min(mode_count, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
   StatusOr<ModesResult> modes = compute_modes(session, count, request.mass(), progress);
   if (!modes.ok()) return fail(modes.status());
   for (const v1::ModeWeight& mode : request.modes()) {
-    const Status rigid = check_mode_index(mode.mode(), "--mode", dofs, modes->rigid_mode_count);
+    const Status rigid = check_mode_index(mode.mode(), "--mode", mode_count, modes->rigid_mode_count);
     if (!rigid.ok()) return fail(rigid);
   }
 

@@ -163,10 +163,10 @@ int run_run(const RunFlags& flags) {
   Plan plan = *planned;
   StatusOr<StepDisplay> display = StepDisplay::create(session.sheet(), flags.tile);
   if (!display.ok()) return fail(display.status());
-  const int dofs = session.sheet().mode_count();
+  const int mode_count = session.sheet().mode_count();
   int highest = 0;
   for (int mode : plan.fold_modes) {
-    const Status range = check_mode_index(mode, "--modes", dofs, 0);
+    const Status range = check_mode_index(mode, "--modes", mode_count, 0);
     if (!range.ok()) return fail(range);
     highest = std::max(highest, mode);
   }
@@ -180,7 +180,7 @@ int run_run(const RunFlags& flags) {
 
   Progress progress(Progress::detect(flags.connection.quiet));
   const v1::MassModel mass = parse_mass(flags.mass);
-  const int count = std::min(dofs, std::max(plan.mode_count, highest + 1));
+  const int count = std::min(mode_count, std::max(plan.mode_count, highest + 1));
   StatusOr<ModesResult> modes = compute_modes(session, count, mass, progress);
   if (!modes.ok()) return fail(modes.status());
   const int rigid = modes->rigid_mode_count;
@@ -194,7 +194,7 @@ int run_run(const RunFlags& flags) {
     }
   }
   for (int mode : plan.fold_modes) {
-    const Status check = check_mode_index(mode, "--modes", dofs, rigid);
+    const Status check = check_mode_index(mode, "--modes", mode_count, rigid);
     if (!check.ok()) return fail(check);
   }
 

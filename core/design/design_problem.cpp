@@ -4,6 +4,7 @@
 
 #include "core/design/design_objective.h"
 #include "core/design/rigid_transform.h"
+#include "core/folding/step_metrics.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
 #include "core/modes/strain_space_mode.h"
@@ -22,6 +23,7 @@ DesignProblem::DesignProblem(const Sheet& sheet, const LinearModes& modes,
     : sheet_(&sheet),
       options_(&options),
       solver_(sheet, options.newton),
+      centres_fold_(sheet.spec().boundary.empty()),
       warm_start_(sheet.reference_positions()) {
   for (int m : options.modes) {
     const Eigen::VectorXd u = modes.vectors.col(m);
@@ -54,6 +56,10 @@ Eigen::VectorXd DesignProblem::adjoint_solve(const Eigen::VectorXd& x, const Eig
   return solver_.solve_last_hessian(rhs);  // singular H: the shifted factor's approximation
 }
 
+Eigen::VectorXd DesignProblem::placement_of(const Eigen::VectorXd& x) const {
+  return centres_fold_ ? centred(x) : x;
+}
+
 DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool with_gradient) {
   const int m = coefficient_count();
   const Eigen::VectorXd coefficients = parameters.head(m);
@@ -74,7 +80,8 @@ DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool
   out.stable = solved.stable;
   out.equilibrium = std::move(solved.positions);
   const Eigen::VectorXd& x = out.equilibrium;
-  out.positions = options_->rigid_parameters ? apply_rigid_transform(x, rigid) : x;
+  const Eigen::VectorXd placed = placement_of(x);
+  out.positions = options_->rigid_parameters ? apply_rigid_transform(placed, rigid) : placed;
 
   Eigen::VectorXd dT_dy;
   out.objective = design_objective(*options_, out.positions, with_gradient ? &dT_dy : nullptr);
@@ -85,8 +92,16 @@ DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool
   Eigen::VectorXd dT_dx = dT_dy;
   if (options_->rigid_parameters) {
     RigidParameters dT_dr;
-    rigid_transform_pullback(x, rigid, dT_dy, dT_dx, dT_dr);
+    rigid_transform_pullback(placed, rigid, dT_dy, dT_dx, dT_dr);
     out.gradient.tail<6>() = dT_dr;
+  }
+  if (centres_fold_) {
+    // Pullback of the centring x - x̄: every vertex loses the mean of the gradient.
+    const Eigen::Index n = dT_dx.size() / 3;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (Eigen::Index v = 0; v < n; ++v) mean += dT_dx.segment<3>(3 * v);
+    mean /= static_cast<double>(n);
+    for (Eigen::Index v = 0; v < n; ++v) dT_dx.segment<3>(3 * v) -= mean;
   }
   const SheetAssembler& assembler = solver_.assembler();
   const Eigen::VectorXd lambda =

@@ -1,7 +1,9 @@
 #pragma once
 /// The design objective as a function of the parameters p = [c (m), r (6, if rigid)]
 /// (MODEL.md §8, supplement Sec. 2, Eqs. 4–7): rest strains rest0 + sum_i c_i eps_i, the
-/// equilibrium x(c) by Newton, the placement y = R(omega)(x - x̄) + x̄ + t, the objective T(y),
+/// equilibrium x(c) by Newton, the placement y = R(omega)(x_c - x̄_c) + x̄_c + t of the fold x_c
+/// (x centred at the origin on a free sheet, see placement_of; x itself when pins or mirror
+/// planes hold the sheet in place), the objective T(y),
 /// and dT/dp by the adjoint method:
 ///
 ///   b = restrict(dT/dx)            (free DOFs; fixed ones do not move with c)
@@ -73,6 +75,10 @@ class DesignProblem {
   /// stable; at a saddle that factor is shifted, so the exact indefinite H is factored by LDL^T.
   Eigen::VectorXd adjoint_solve(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
                                 const Eigen::VectorXd& rhs, bool stable);
+  /// The fold x as the objective sees it (before the rigid placement): centred at the origin
+  /// when the solver holds a central triangle only to remove rigid motion (a free sheet),
+  /// as extrapolation reports its states; as solved when pins or mirror planes place it.
+  Eigen::VectorXd placement_of(const Eigen::VectorXd& x) const;
 
   const Sheet* sheet_;
   const DesignOptions* options_;
@@ -80,6 +86,7 @@ class DesignProblem {
   std::vector<Eigen::VectorXd> directions_;
   std::vector<double> fold_rates_;
   double target_tolerance_ = 0.0;
+  bool centres_fold_ = false;  ///< see placement_of()
   Eigen::VectorXd warm_start_;
   int equilibrium_solves_ = 0;
   int newton_iterations_ = 0;

@@ -1,6 +1,7 @@
 // The `modalfold` binary end to end, on a small scene written into each test's temp folder:
 // the output contracts (modes --json keys, extrapolate --json fields, --out files), exit codes
 // and the one-line error policy, remote vs embedded numbers, and every file `run` promises.
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -436,17 +437,40 @@ TEST_F(Cli, DesignPrintsIterationsAndAFinalLine) {
   }
 }
 
+/// Objectives of the first iteration line and of the final line of a `design --json` run
+/// (NaN where the output has not that shape, which fails any comparison).
+std::pair<double, double> first_and_final_objective(const ProcessResult& result) {
+  const double missing = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::string> lines = lines_of(result.out);
+  EXPECT_GE(lines.size(), 2u) << result.out;
+  if (lines.size() < 2) return {missing, missing};
+  const json first = json::parse(lines.front());
+  const json last = json::parse(lines.back());
+  EXPECT_TRUE(last.value("final", false)) << lines.back();
+  return {first.value("objective", missing), last.value("objective", missing)};
+}
+
 TEST_F(Cli, DesignWithOnlyABoxTargetLowersTheObjective) {
   ProcessResult result =
       modalfold({"design", scene_, "--modes", "6,7", "--box=-0.085,-0.085,-0.06,0.085,0.085,0.06",
                  "--max-iterations", "5", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
-  const std::vector<std::string> lines = lines_of(result.out);
-  ASSERT_GE(lines.size(), 2u) << result.out;
-  const json first = json::parse(lines.front());
-  const json last = json::parse(lines.back());
-  ASSERT_TRUE(last.value("final", false)) << lines.back();
-  EXPECT_LT(last.at("objective").get<double>(), first.at("objective").get<double>());
+  const auto [first, last] = first_and_final_objective(result);
+  EXPECT_LT(last, first);
+}
+
+TEST_F(Cli, DesignTowardAFoldOfTheSameSheetFindsItsMode) {
+  // The target is a fold of this very sheet, written by extrapolate: --target must accept a
+  // mesh with the sheet's vertices (it was once compared against the mode count instead).
+  const std::filesystem::path folded = dir_ / "folded";
+  const ProcessResult fold = modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "20",
+                                        "--steps", "2", "--out", folded.string(), "--quiet"});
+  ASSERT_EQ(fold.exit_code, 0) << fold.err;
+  ProcessResult result = modalfold({"design", scene_, "--modes", "6", "--target", (folded / "step_002.obj").string(),
+                                    "--max-iterations", "20", "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const auto [first, last] = first_and_final_objective(result);
+  EXPECT_LT(last, 1e-2 * first);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+#include "core/folding/step_metrics.h"
 #include "core/design/design_job.h"
 
 #include <gtest/gtest.h>
@@ -29,7 +30,9 @@ KnownFold known_fold() {
   options.modes = fold.modes;
   DesignProblem problem(sheet, modes, options);
   fold.coefficients = Eigen::Vector2d(0.9 / problem.fold_rate(0), 0.6 / problem.fold_rate(1));
-  fold.positions = testing::fold_directly(sheet, modes, fold.modes, fold.coefficients);
+  // Centred at the origin: where design places a free sheet's fold (and extrapolation
+  // reports its states), whatever triangle the solver holds.
+  fold.positions = centred(testing::fold_directly(sheet, modes, fold.modes, fold.coefficients));
   return fold;
 }
 
@@ -124,6 +127,9 @@ TEST(DesignJob, RecoversAKnownFoldAndPlacementFromATargetMesh) {
   options.modes = fold.modes;
   options.rigid_parameters = true;
   options.target_mesh = TargetMeshObjective{apply_rigid_transform(fold.positions, r)};
+  // From half the known coefficients: the fold of -c, placed by a rotation, is a nearby
+  // local fit too, and from c = 0 the first gradient may head for either.
+  options.initial_coefficients = 0.5 * fold.coefficients;
   options.max_iterations = 200;
   const auto outcome = run_design(sheet, modes, options);
   ASSERT_TRUE(outcome.ok()) << outcome.status().to_string();
