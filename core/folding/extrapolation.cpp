@@ -134,6 +134,10 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
     return invalid_argument("modes: the sheet has no hinge (no two faces share an edge), so no mode can fold it");
   }
   const double max_rate = rates.cwiseAbs().maxCoeff();
+  if (!std::isfinite(max_rate) || !std::isfinite(u.squaredNorm())) {
+    return invalid_argument("modes: the blend's weights overflow double precision (the blended mode is not finite); "
+                            "scale them down: only their ratios shape the fold");
+  }
   if (!(max_rate > 0.0)) {
     return invalid_argument("modes: the blend does not bend any hinge (an in-plane mode cannot fold)");
   }

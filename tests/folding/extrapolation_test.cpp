@@ -145,6 +145,12 @@ TEST(Extrapolation, RejectsBadRequests) {
   EXPECT_EQ(extrapolate(sheet, modes, both).status().code(), StatusCode::kInvalidArgument);
   auto steps = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 0);
   EXPECT_EQ(extrapolate(sheet, modes, steps).status().code(), StatusCode::kInvalidArgument);
+  // Finite weights whose blend is not (it used to say "does not bend any hinge").
+  auto overflow = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 3);
+  overflow.modes = {{7, 1e308}, {8, 1e308}};
+  const auto overflowed = extrapolate(sheet, modes, overflow);
+  ASSERT_EQ(overflowed.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(overflowed.status().message().find("overflow"), std::string::npos) << overflowed.status().message();
 }
 
 TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
