@@ -4,19 +4,46 @@
 
 #include <charconv>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 
 namespace modalfold::server {
 namespace {
 
-StatusOr<int> parse_count(const std::string& flag, const std::string& text, int min) {
+/// Largest --workers: each worker is a thread that may hold a factorization of its own, and
+/// past a few per core they only add memory (the machines this serves have tens of cores).
+constexpr int kMaxWorkers = 1024;
+/// Largest TCP port.
+constexpr int kMaxPort = 65535;
+
+StatusOr<int> parse_count(const std::string& flag, const std::string& text, int min,
+                          int max = std::numeric_limits<int>::max()) {
   int value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || value < min) {
-    return invalid_argument(fmt::format("{}: expected an integer >= {}, got \"{}\"", flag, min, text));
+  if (error != std::errc() || end != text.data() + text.size() || value < min || value > max) {
+    if (max == std::numeric_limits<int>::max()) {
+      return invalid_argument(fmt::format("{}: expected an integer >= {}, got \"{}\"", flag, min, text));
+    }
+    return invalid_argument(fmt::format("{}: expected an integer in [{}, {}], got \"{}\"", flag, min, max, text));
   }
   return value;
+}
+
+/// host:port (a name, IPv4, or [IPv6]) with a port in [0, 65535], or a unix: socket path.
+/// gRPC itself takes a port above 65535 modulo 65536 and serves on another port.
+Status check_listen_address(const std::string& flag, const std::string& address) {
+  if (address.rfind("unix:", 0) == 0) return {};
+  const std::size_t colon = address.rfind(':');
+  const std::string port = colon == std::string::npos ? std::string() : address.substr(colon + 1);
+  int value = -1;
+  const auto [end, error] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (port.empty() || error != std::errc() || end != port.data() + port.size() || value < 0 ||
+      value > kMaxPort) {
+    return invalid_argument(
+        fmt::format("{}: expected HOST:PORT with a port in [0, {}] (or unix:PATH), got \"{}\"", flag, kMaxPort, address));
+  }
+  return {};
 }
 
 }  // namespace
@@ -29,7 +56,8 @@ StatusOr<std::chrono::milliseconds> parse_duration(const std::string& text) {
   static const std::map<std::string, std::int64_t> kUnitMs = {
       {"ms", 1}, {"s", 1000}, {"m", 60'000}, {"h", 3'600'000}};
   const auto it = kUnitMs.find(unit);
-  if (error != std::errc() || end == text.data() || value < 0 || it == kUnitMs.end()) {
+  if (error != std::errc() || end == text.data() || value < 0 || it == kUnitMs.end() ||
+      value > std::numeric_limits<std::int64_t>::max() / it->second) {
     return invalid_argument(fmt::format(
         "expected a duration like 24h, 30m, 90s or 500ms, got \"{}\"", text));
   }
@@ -41,9 +69,9 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
   ServerOptions& o = parsed.options;
   ServiceOptions& s = o.service;
   using Setter = std::function<Status(const std::string& flag, const std::string& value)>;
-  const auto count = [](int& target, int min) -> Setter {
-    return [&target, min](const std::string& flag, const std::string& value) -> Status {
-      auto n = parse_count(flag, value, min);
+  const auto count = [](int& target, int min, int max = std::numeric_limits<int>::max()) -> Setter {
+    return [&target, min, max](const std::string& flag, const std::string& value) -> Status {
+      auto n = parse_count(flag, value, min, max);
       if (!n.ok()) return n.status();
       target = *n;
       return {};
@@ -57,9 +85,14 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
     };
   };
   const std::map<std::string, Setter> flags = {
-      {"--listen", text(o.listen)},
+      {"--listen",
+       [&o](const std::string& flag, const std::string& value) -> Status {
+         MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
+         o.listen = value;
+         return {};
+       }},
       {"--data-dir", text(s.data_dir)},
-      {"--workers", count(s.workers, 1)},
+      {"--workers", count(s.workers, 1, kMaxWorkers)},
       {"--max-sessions", count(s.max_sessions, 1)},
       {"--max-vertices", count(s.max_vertices, 3)},
       {"--max-queued-jobs", count(s.max_queued_jobs, 1)},
@@ -116,7 +149,7 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
 
   --listen ADDR            address to listen on (default 127.0.0.1:50051)
   --data-dir DIR           keep sessions and jobs in DIR (default: memory only)
-  --workers N              computation threads (default 2)
+  --workers N              computation threads, 1 to 1024 (default 2)
   --max-sessions N         sessions held at once (default 64)
   --max-vertices N         largest mesh accepted, in vertices (default 100000)
   --max-queued-jobs N      computations waiting for a worker (default 16)

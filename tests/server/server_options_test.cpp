@@ -55,12 +55,23 @@ TEST(ServerOptions, BadFlagsSayWhich) {
   const std::pair<std::vector<std::string>, std::string> rows[] = {
       {{"--port", "1"}, "unknown flag \"--port\""},
       {{"--workers"}, "--workers: missing value"},
-      {{"--workers", "0"}, "--workers: expected an integer >= 1, got \"0\""},
+      {{"--workers", "0"}, "--workers: expected an integer in [1, 1024], got \"0\""},
+      {{"--workers", "100000"}, "--workers: expected an integer in [1, 1024], got \"100000\""},
+      // gRPC would take 99999 modulo 65536 and serve on port 34463.
+      {{"--listen", "127.0.0.1:99999"},
+       "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got \"127.0.0.1:99999\""},
+      {{"--listen", "localhost"},
+       "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got \"localhost\""},
+      {{"--session-ttl", "9223372036854775807h"},
+       "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got \"9223372036854775807h\""},
       {{"--max-sessions", "many"}, "--max-sessions: expected an integer >= 1, got \"many\""},
       {{"--session-ttl", "1d"}, "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got \"1d\""},
       {{"--log-level", "loud"}, "--log-level: expected trace, debug, info, warn or error, got \"loud\""},
       {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key must be given together"},
   };
+  for (const char* good : {"[::1]:0", "0.0.0.0:65535", "unix:/tmp/modalfoldd.sock", "localhost:50051"}) {
+    EXPECT_TRUE(parse_server_flags({"--listen", good}).ok()) << good;
+  }
   for (const auto& [args, message] : rows) {
     auto parsed = parse_server_flags(args);
     ASSERT_FALSE(parsed.ok()) << message;

@@ -141,7 +141,7 @@ std::pair<int, std::string> run_daemon(const std::vector<std::string>& args,
 TEST(Daemon, BadFlagExitsTwoWithOneLine) {
   const auto [code, output] = run_daemon({"--workers", "zero"});
   EXPECT_EQ(code, 2);
-  EXPECT_EQ(output, "modalfoldd: --workers: expected an integer >= 1, got \"zero\" (see --help)\n");
+  EXPECT_EQ(output, "modalfoldd: --workers: expected an integer in [1, 1024], got \"zero\" (see --help)\n");
   EXPECT_EQ(run_daemon({"--help"}).first, 0);
 }
 
