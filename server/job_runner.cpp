@@ -36,6 +36,22 @@ void finish(v1::Job& job, v1::JobState state, std::string error, std::string err
   job.set_done(true);
 }
 
+/// What a job that ended early leaves as its result: its last reported iterate (without the
+/// rigid parameters and positions, which iterations do not carry), so that a cancelled
+/// design keeps the best fit found so far instead of an empty result reading "objective 0".
+void keep_last_iterate(v1::Job& job, const std::string& stop_reason) {
+  if (job.history_size() == 0 || job.has_result()) return;
+  const v1::DesignIteration& last = job.history(job.history_size() - 1);
+  v1::DesignResult& result = *job.mutable_result();
+  *result.mutable_coefficients() = last.coefficients();
+  result.set_objective(last.objective());
+  result.set_initial_objective(job.history(0).objective());
+  result.set_inside_fraction(last.inside_fraction());
+  result.set_iterations(last.iteration());
+  result.set_equilibrium_solves(last.equilibrium_solves());
+  result.set_stop_reason(stop_reason);
+}
+
 }  // namespace
 
 JobContext::JobContext(JobRunner& runner, std::shared_ptr<JobEntry> entry)
@@ -183,9 +199,11 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
       *job.mutable_result() = std::move(result).value();
       finish(job, v1::JOB_STATE_SUCCEEDED, "");
     } else if (result.status().code() == StatusCode::kCancelled) {
+      keep_last_iterate(job, "cancelled");
       finish(job, v1::JOB_STATE_CANCELLED,
              entry->cancel_reason.empty() ? result.status().message() : entry->cancel_reason);
     } else {
+      keep_last_iterate(job, "failed");
       finish(job, v1::JOB_STATE_FAILED, result.status().to_string(),
              status_code_name(result.status().code()));
     }

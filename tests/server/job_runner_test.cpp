@@ -94,6 +94,13 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   EXPECT_EQ(done.state(), v1::JOB_STATE_CANCELLED);
   EXPECT_EQ(done.error(), "cancelled by CancelJob");
   EXPECT_LT(done.history_size(), 100000);
+  // The result is the last iterate reported (it used to be empty: "objective 0").
+  ASSERT_GT(done.history_size(), 0);
+  const v1::DesignIteration& last = done.history(done.history_size() - 1);
+  EXPECT_EQ(done.result().objective(), last.objective());
+  EXPECT_EQ(done.result().iterations(), last.iteration());
+  EXPECT_EQ(done.result().initial_objective(), 1.0);
+  EXPECT_EQ(done.result().stop_reason(), "cancelled");
   EXPECT_EQ(runner->cancel("0123456789abcdef0123456789abcdef").status().code(), StatusCode::kNotFound);
   pool.stop();
 }
