@@ -14,6 +14,10 @@ namespace {
 /// mode 10 at 0.01° after two 10° steps), and a d̂ near the sheet's size makes every pair a
 /// constraint (1 m: not one step in two minutes). The presets use 0.05-0.1.
 constexpr double kMaxActivationEdgeFraction = 0.5;
+/// Smallest d̂ given explicitly, as a fraction of the mean edge length: the barrier's stiffness
+/// grows as 1/d̂² and its gaps approach the round-off of the coordinates (d̂ = 1e-300 m
+/// overflowed the stiffness; 1e-12 m on 1 cm edges stalled at the first touch).
+constexpr double kMinActivationEdgeFraction = 1e-6;
 
 }  // namespace
 
@@ -31,6 +35,13 @@ Status check_contact(const v1::Contact& contact) {
 }
 
 Status check_activation_distance(const v1::Contact& contact, double mean_edge_length) {
+  const double floor = kMinActivationEdgeFraction * mean_edge_length;
+  if (contact.activation_distance() > 0.0 && contact.activation_distance() < floor) {
+    return field_error("contact.activation_distance",
+                       fmt::format("must be 0 (derived) or at least {} x the mean edge length, {:.4g} m, got {} m "
+                                   "(a thinner barrier is stiffer than double precision resolves)",
+                                   kMinActivationEdgeFraction, floor, contact.activation_distance()));
+  }
   const double limit = kMaxActivationEdgeFraction * mean_edge_length;
   if (contact.activation_distance() >= limit) {
     return field_error("contact.activation_distance",

@@ -231,7 +231,14 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   solver.set_extra_potential(contact.get());
   SolveResult state = solver.solve(X, rest0, callbacks.on_iteration);  // factors H(X) for the predictor
   if (state.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
-  Eigen::VectorXd x = state.converged() ? state.positions : X;
+  if (!state.converged()) {
+    // Nothing to continue from (and no factorization for the predictor).
+    result.failure = numerical_failure(std::string("the reference state: Newton ") + solve_status_name(state.status) +
+                                       " at residual " + std::to_string(state.residual) +
+                                       " (is the sheet in equilibrium at rest?)");
+    return result;
+  }
+  Eigen::VectorXd x = state.positions;
   double c = 0.0;
   double sub_step = nominal;
   const double min_step = std::abs(nominal) * request.min_step_fraction;

@@ -196,6 +196,8 @@ Eigen::VectorXd StaticSolver::solve_last_hessian(const Eigen::VectorXd& rhs) con
 Eigen::VectorXd StaticSolver::rest_strain_sensitivity(const Eigen::VectorXd& x,
                                                       const Eigen::VectorXd& direction) {
   const Eigen::VectorXd force_derivative = assembler_.rest_strain_force_derivative(x, direction);
+  // No factorization (no solve yet, or its first factorization failed): no tangent to offer.
+  if (!cholesky_.factorized()) return Eigen::VectorXd::Zero(x.size());
   return assembler_.dofs().expand(-cholesky_.solve(force_derivative));
 }
 

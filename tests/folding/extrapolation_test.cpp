@@ -169,6 +169,25 @@ TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
   EXPECT_NE(rejected.status().message().find("no hinge"), std::string::npos) << rejected.status().message();
 }
 
+TEST(Extrapolation, ABarrierBeyondDoublePrecisionFailsWithoutCrashing) {
+  // d̂ = 1e-300 m (scenes refuse it; the core must survive it): the barrier's stiffness
+  // overflows, the reference solve fails, and the predictor used to read a factorization
+  // that did not exist (a segmentation fault).
+  const Sheet sheet = make_sheet(testing::square_mesh(4));
+  const LinearModes modes = modes_of(sheet, 10);
+  auto request = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2);
+  request.contact = ContactOptions{ContactMode::kOn, 1e-300};
+  const auto result = extrapolate(sheet, modes, request);
+  if (result.ok()) {
+    EXPECT_FALSE(result->completed);
+    EXPECT_FALSE(result->failure.ok());
+    std::printf("[ d-hat 1e-300 ] %s\n", result->failure.to_string().c_str());
+    for (const StepRecord& step : result->steps) EXPECT_TRUE(std::isfinite(step.energy.total()));
+  } else {
+    EXPECT_NE(result.status().code(), StatusCode::kOk);
+  }
+}
+
 TEST(Extrapolation, RejectsACoefficientBeyondAFullTurnOfFold) {
   // It used to hang: rest angles of ~1e300 rad. The bound is that of max_fold_angle_deg.
   const Sheet sheet = make_sheet(testing::square_mesh(4));

@@ -20,6 +20,27 @@ std::unique_ptr<SessionStore> open_store(SessionStoreOptions options) {
   return std::move(store).value();
 }
 
+TEST(SessionStore, ContactDistanceMustSuitTheMesh) {
+  auto store = open_store({});
+  const std::pair<double, std::string> rows[] = {
+      // Too thin: the barrier's stiffness overflowed (a crash in the predictor, at 1e-300 m).
+      {1e-300, "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
+      {1e-9, "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
+      // Too thick: neighbouring elements would sit in the barrier at rest.
+      {10.0, "contact.activation_distance: must be below 0.5 x the mean edge length"},
+  };
+  for (const auto& [distance, prefix] : rows) {
+    v1::Scene scene = testing::small_scene(4);
+    scene.mutable_contact()->set_activation_distance(distance);
+    const auto created = store->create(scene);
+    ASSERT_EQ(created.status().code(), StatusCode::kInvalidArgument) << distance;
+    EXPECT_EQ(created.status().message().rfind(prefix, 0), 0u) << created.status().message();
+  }
+  v1::Scene fine = testing::small_scene(4);
+  fine.mutable_contact()->set_activation_distance(1e-3);
+  EXPECT_TRUE(store->create(fine).ok());
+}
+
 TEST(SessionStore, CreateGetListRemove) {
   auto store = open_store({});
   auto created = store->create(testing::small_scene(4));
