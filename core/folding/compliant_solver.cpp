@@ -1,10 +1,12 @@
 #include "core/folding/compliant_solver.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/model/sheet.h"
 #include "core/solve/line_search.h"
 #include "core/solve/shifted_factorization.h"
+#include "core/solve/static_solver.h"
 
 namespace modalfold {
 
@@ -42,7 +44,7 @@ SolveResult CompliantSolver::solve(const Eigen::VectorXd& x0, const NewtonCallba
       return result;
     }
     NewtonIterationInfo info{iteration, result.energy, result.residual, result.gradient_norm, 0.0, 0.0};
-    if (result.residual <= options_.tolerance) {
+    if (result.residual <= std::max(options_.tolerance, round_off_residual_floor(*sheet_))) {
       result.status = SolveStatus::kConverged;
       result.stable = cholesky_.factorize(evaluation.hessian, 0.0);
       if (callback && !callback(info)) result.status = SolveStatus::kCancelled;
@@ -64,13 +66,25 @@ SolveResult CompliantSolver::solve(const Eigen::VectorXd& x0, const NewtonCallba
     const Eigen::VectorXd step = -(Hg + lambda * Ha);
     const double slope = g.dot(step);
     Eigen::VectorXd candidate;
-    const LineSearchOutcome line_search =
-        armijo_backtracking(options_, result.energy, slope, 1.0, [&](double alpha) {
+    auto tangential_force = [&](const Eigen::VectorXd& gradient) {
+      return (gradient - (a.dot(gradient) / a_squared) * a).cwiseAbs().maxCoeff();
+    };
+    // Near the solution the energy change is round-off (Armijo then backtracks to nothing,
+    // as the static solver's would: measured, a periodic cell stuck at residual 1e-6 with
+    // steps of 1e-7): a first step that reduces the tangential force is progress.
+    auto reduces_force = [&](double) {
+      assembler_.evaluate(candidate, rest, true, false, trial);
+      return tangential_force(trial.gradient) < tangential_force(g);
+    };
+    const LineSearchOutcome line_search = armijo_backtracking(
+        options_, result.energy, slope, 1.0,
+        [&](double alpha) {
           candidate = x;
           dofs.add_reduced(alpha * step, candidate);
           assembler_.evaluate(candidate, rest, false, false, trial);
           return trial.energy.total();
-        });
+        },
+        reduces_force);
     info.step_length = line_search.alpha;
     info.shift = shift;
     if (callback && !callback(info)) {

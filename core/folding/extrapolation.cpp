@@ -208,7 +208,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       if (!solved.converged()) {
         result.failure = numerical_failure("step " + std::to_string(k) + ": compliant solve " +
                                            solve_status_name(solved.status) + " at residual " +
-                                           std::to_string(solved.residual));
+                                           fmt::format("{:.3g}", solved.residual));
         return result;
       }
       x = solved.positions;
@@ -234,7 +234,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   if (!state.converged()) {
     // Nothing to continue from (and no factorization for the predictor).
     result.failure = numerical_failure(std::string("the reference state: Newton ") + solve_status_name(state.status) +
-                                       " at residual " + std::to_string(state.residual) +
+                                       " at residual " + fmt::format("{:.3g}", state.residual) +
                                        " (is the sheet in equilibrium at rest?)");
     return result;
   }
@@ -292,7 +292,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       if (!request.adaptive || std::abs(sub_step) / 2.0 < min_step) {
         result.failure = numerical_failure("step " + std::to_string(k) + " at coefficient " + std::to_string(next) +
                                            ": Newton " + solve_status_name(solved.status) + " at residual " +
-                                           std::to_string(solved.residual) +
+                                           fmt::format("{:.3g}", solved.residual) +
                                            (request.adaptive ? " with the smallest sub-step" : ""));
         return result;
       }

@@ -14,14 +14,14 @@ namespace {
 /// is isolated by the shift, so a few dozen sweeps converge it far beyond what the escape
 /// step needs (it only needs a descent direction).
 constexpr int kInverseIterations = 30;
-/// Forces below this fraction of the membrane force scale are round-off of the membrane
-/// stresses (a few hundred ulps); on very thin sheets the bending-relative tolerance can ask
-/// for less than that, and the floor keeps such a request attainable.
-constexpr double kRoundOffFloor = 1e-13;
 
 double max_abs(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
 }  // namespace
+
+double round_off_residual_floor(const Sheet& sheet) {
+  return kRoundOffFloor * sheet.membrane_force_scale() / sheet.force_scale();
+}
 
 const char* solve_status_name(SolveStatus status) {
   switch (status) {
@@ -125,7 +125,7 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
       result.status = SolveStatus::kDiverged;
       return result;
     }
-    const double floor = kRoundOffFloor * sheet_->membrane_force_scale() / force_scale;
+    const double floor = round_off_residual_floor(*sheet_);
     const bool converged = result.residual <= std::max(options_.tolerance, floor);
     if (converged) {
       // Stable: the exact reduced Hessian factors unshifted. An unstable state keeps the

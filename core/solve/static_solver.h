@@ -16,6 +16,14 @@ namespace modalfold {
 
 class Sheet;
 
+/// Forces below this fraction of the membrane force scale are round-off of the membrane
+/// stresses (a few hundred ulps); on very thin sheets the bending-relative tolerance can ask
+/// for less than that, and the floor keeps such a request attainable.
+inline constexpr double kRoundOffFloor = 1e-13;
+/// That floor as a residual (force / the sheet's force scale): solves converge at
+/// max(tolerance, this).
+double round_off_residual_floor(const Sheet& sheet);
+
 class StaticSolver {
  public:
   StaticSolver(const Sheet& sheet, const NewtonOptions& options);

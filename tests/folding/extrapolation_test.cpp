@@ -133,6 +133,29 @@ TEST(Extrapolation, CompliantBaselineHoldsItsConstraintAndBlendsWork) {
   EXPECT_GT(blend->steps.back().max_fold_angle_deg, 5.0);
 }
 
+TEST(Extrapolation, CompliantBaselineConvergesOnAPeriodicCell) {
+  // Its Newton reached residual 1e-6 in four iterations and then backtracked to steps of
+  // 1e-7 for ever: the energy change was round-off, and the compliant solver had no
+  // force-based acceptance for that case (the static solver has).
+  SheetSpec spec;  // examples/scenes/periodic_cell.json
+  spec.mesh = testing::square_mesh(10, TriangulationPattern::kUniform, 0.1);
+  spec.material = IsotropicMaterial{4e6, 0.2, 5e-4, 500};
+  PeriodicBoundary periodic;
+  periodic.lattice_vector_0 = Eigen::Vector3d(0.1, 0, 0);
+  periodic.lattice_vector_1 = Eigen::Vector3d(0, 0.1, 0);
+  spec.boundary.periodic = periodic;
+  const Sheet cell = std::move(Sheet::create(std::move(spec))).value();
+  const LinearModes modes = modes_of(cell, 12);
+  auto request = request_for(4, ExtrapolationMethod::kCompliant, 30.0, 2);
+  const auto result = extrapolate(cell, modes, request);
+  ASSERT_TRUE(result.ok()) << result.status().to_string();
+  ASSERT_TRUE(result->completed) << result->failure.to_string();
+  for (const StepRecord& step : result->steps) {
+    EXPECT_TRUE(step.converged);
+    EXPECT_LE(step.newton_iterations, 20) << "step " << step.step;
+  }
+}
+
 TEST(Extrapolation, RejectsBadRequests) {
   const Sheet sheet = make_sheet(testing::square_mesh(4));
   const LinearModes modes = modes_of(sheet, 10);
