@@ -246,6 +246,10 @@ TEST_F(Cli, SmallAndStrayVertexMeshesWork) {
       {"extrapolate", (dir_ / "triangle.obj").string(), "--mode", "6", "--max-fold-angle", "30", "--quiet"});
   expect_error(fold, 2);
   EXPECT_NE(fold.err.find("no hinge"), std::string::npos) << fold.err;
+  const ProcessResult fit = modalfold(
+      {"design", (dir_ / "triangle.obj").string(), "--modes", "6", "--sphere", "0,0,0,1", "--quiet"});
+  expect_error(fit, 2);  // it used to "succeed" at the flat sheet
+  EXPECT_NE(fit.err.find("no hinge"), std::string::npos) << fit.err;
   // A vertex no face uses (as exporters leave them): held in place, the modes unchanged.
   client_test::write_file(dir_ / "stray.obj",
                           "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0.05 0.05 0.01\nf 1 2 3\nf 2 4 3\n");
