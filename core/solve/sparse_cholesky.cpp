@@ -5,6 +5,7 @@
 
 #include <cassert>
 #include <cstring>
+#include <limits>
 
 extern "C" void openblas_set_num_threads(int);
 
@@ -124,7 +125,12 @@ bool SparseCholesky::supernodal() const {
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
-  assert(factorized());
+  // Without a factorization (or with a right-hand side of another size) there is no
+  // answer: NaN, which every caller's finiteness check turns into a failure, where
+  // reading the missing factor crashed (a predictor after a failed first solve did).
+  if (!factorized() || impl_->factor == nullptr || rhs.rows() != static_cast<Eigen::Index>(impl_->factor->n)) {
+    return Eigen::MatrixXd::Constant(rhs.rows(), rhs.cols(), std::numeric_limits<double>::quiet_NaN());
+  }
   cholmod_dense b;
   std::memset(&b, 0, sizeof(b));
   b.nrow = static_cast<size_t>(rhs.rows());

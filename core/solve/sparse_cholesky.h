@@ -34,7 +34,8 @@ class SparseCholesky {
   /// positive definite; the previous factor is then invalid.
   bool factorize(const Matrix& upper, double shift = 0.0);
   bool factorized() const;
-  /// Solves with the last successful factorization.
+  /// Solves with the last successful factorization; all NaN without one (or for a
+  /// right-hand side of another size).
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
   /// True if CHOLMOD chose (or was told to use) the supernodal factorization.

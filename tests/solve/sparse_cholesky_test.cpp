@@ -36,6 +36,20 @@ Eigen::VectorXd right_hand_side(Eigen::Index n) {
   return b;
 }
 
+TEST(SparseCholesky, SolveWithoutAFactorizationIsNaNNotACrash) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  SparseCholesky cholesky;
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());  // never analysed
+  cholesky.analyze(h);
+  EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());  // analysed, not factored
+  ASSERT_FALSE(cholesky.factorize(h, -1e300));            // not positive definite
+  EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());
+  ASSERT_TRUE(cholesky.factorize(h));
+  EXPECT_TRUE(cholesky.solve(Eigen::VectorXd(right_hand_side(h.rows() + 1))).array().isNaN().all());
+  EXPECT_TRUE(cholesky.solve(b).allFinite());
+}
+
 TEST(SparseCholesky, SheetHessianSolvesToRoundOff) {
   const SparseCholesky::Matrix h = bent_sheet_hessian();
   SparseCholesky cholesky;
