@@ -229,6 +229,9 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   BlockModes block;
   block.shift = sigma;
   Spectra::SymEigsShiftSolver<MassScaledShiftInvert> eigs(op, wanted, ncv, sigma);
+  // A block small enough to solve densely needs no shift: on a tiny sheet (two triangles)
+  // the shift is below the round-off of K and K - sigma M does not factor.
+  if (!op.factored() && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
   if (!op.factored()) {
     std::ostringstream message;
     message << "modes: K - sigma M is not positive definite at sigma = " << sigma;
@@ -240,6 +243,9 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   block.restarts = static_cast<int>(eigs.num_iterations());
   block.factorizations = op.factorizations();
   block.operations = op.operations();
+  if (eigs.info() != Spectra::CompInfo::Successful && n <= kDenseMaxDofs) {
+    return solve_block_dense(K, mass, sigma, count);
+  }
   if (eigs.info() != Spectra::CompInfo::Successful) {
     const int converged = static_cast<int>(eigs.eigenvalues().size());
     return numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +

@@ -289,6 +289,27 @@ TEST(LinearModes, LongStripIsResolvedDownToTheRoundOffFloor) {
   }
 }
 
+TEST(LinearModes, TwoTrianglesHaveSixRigidModesAndOneHingeMode) {
+  // The shift from the trial quotient was below the round-off of K here, so K - sigma M did
+  // not factor ("not positive definite"); a block this small is solved densely instead.
+  TriangleMesh mesh;
+  mesh.vertices.resize(4, 3);
+  mesh.vertices << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  mesh.faces.resize(2, 3);
+  mesh.faces << 0, 1, 2, 0, 2, 3;
+  const Sheet sheet = make_sheet(mesh);
+  ModeOptions options;
+  options.count = 8;
+  const auto modes = compute_linear_modes(sheet, options);
+  ASSERT_TRUE(modes.ok()) << modes.status().to_string();
+  EXPECT_EQ(modes->rigid_mode_count, 6);
+  // Mode 6 bends the one hinge (out of plane only), mode 7 stretches (in plane only).
+  const Eigen::VectorXd& hinge = modes->vectors.col(6);
+  for (int v = 0; v < 4; ++v) EXPECT_LT(hinge.segment<2>(3 * v).norm(), 1e-9 * hinge.norm());
+  EXPECT_GT(modes->eigenvalues[7], 1e3 * modes->eigenvalues[6]);
+  for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
+}
+
 TEST(LinearModes, VertexNoFaceUsesStaysPutAndAddsNoMode) {
   TriangleMesh mesh = testing::square_mesh(4);
   const int stray = mesh.vertex_count();
