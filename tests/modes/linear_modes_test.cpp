@@ -29,6 +29,13 @@ class ReferenceSquare : public ::testing::Test {
 };
 Sheet* ReferenceSquare::sheet_ = nullptr;
 
+/// The modes of `sheet` with default options but `count`.
+StatusOr<LinearModes> modes_with_count(const Sheet& sheet, int count) {
+  ModeOptions options;
+  options.count = count;
+  return compute_linear_modes(sheet, options);
+}
+
 TEST_F(ReferenceSquare, MassFreeEigenvaluesMatchReference) {
   ModeOptions options;
   options.count = 11;
@@ -158,15 +165,12 @@ TEST(LinearModes, CurvedRestShapeIsSolvedWhole) {
   // flexible eigenvalue, must find all six rigid modes (the first found three).
   TriangleMesh mesh = testing::square_mesh(10);
   for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) mesh.vertices(v, 2) = 2.0 * std::pow(mesh.vertices(v, 0), 2);
-  const Sheet sheet = make_sheet(mesh);
-  ModeOptions options;
-  options.count = 12;
-  const auto modes = compute_linear_modes(sheet, options);
+  const auto modes = modes_with_count(make_sheet(mesh), 12);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   EXPECT_EQ(modes->blocks, 1);
   EXPECT_EQ(modes->factorizations, 2);
   EXPECT_EQ(modes->rigid_mode_count, 6);
-  for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
 }
 
 TEST(LinearModes, SimplySupportedSheetKeepsItsThreeInPlaneRigidModes) {
@@ -297,17 +301,14 @@ TEST(LinearModes, TwoTrianglesHaveSixRigidModesAndOneHingeMode) {
   mesh.vertices << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
   mesh.faces.resize(2, 3);
   mesh.faces << 0, 1, 2, 0, 2, 3;
-  const Sheet sheet = make_sheet(mesh);
-  ModeOptions options;
-  options.count = 8;
-  const auto modes = compute_linear_modes(sheet, options);
+  const auto modes = modes_with_count(make_sheet(mesh), 8);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   EXPECT_EQ(modes->rigid_mode_count, 6);
   // Mode 6 bends the one hinge (out of plane only), mode 7 stretches (in plane only).
   const Eigen::VectorXd& hinge = modes->vectors.col(6);
   for (int v = 0; v < 4; ++v) EXPECT_LT(hinge.segment<2>(3 * v).norm(), 1e-9 * hinge.norm());
   EXPECT_GT(modes->eigenvalues[7], 1e3 * modes->eigenvalues[6]);
-  for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
+  for (int i = 0; i < 8; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << i;
 }
 
 TEST(LinearModes, VertexNoFaceUsesStaysPutAndAddsNoMode) {
