@@ -94,8 +94,7 @@ Status check_page_size(std::string_view field, int page_size) {
 }
 
 ModeLimit mode_limit(const Sheet& sheet) {
-  const int free_dofs = sheet.mode_dofs().free_count();
-  return ModeLimit{free_dofs, std::max(0, free_dofs - 1)};
+  return ModeLimit{sheet.mode_dofs().free_count(), max_mode_count(sheet)};
 }
 
 StatusOr<ModesPlan> plan_compute_modes(const v1::ComputeModesRequest& request,

@@ -4,13 +4,13 @@
 /// OBJ meshes and the export library's FoldingSequence. Per-face strain and per-hinge angle
 /// of a frame come from core's Sheet, the one place they are defined.
 
-#include <algorithm>
 #include <string>
 
 #include "client/export/folding_sequence.h"
 #include "core/common/status.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
+#include "core/modes/linear_modes.h"
 #include "modalfold/v1/scene.pb.h"
 
 namespace modalfold::cli {
@@ -26,9 +26,8 @@ class LocalSheet {
   const Sheet& sheet() const { return sheet_; }
   const TriangleMesh& mesh() const { return sheet_.mesh(); }
   int dof_count() const { return sheet_.dof_count(); }
-  /// Modes the sheet can be asked for, 0 .. mode_count() - 1: its free modal DOFs less one
-  /// (the server's limit, request_plans.h).
-  int mode_count() const { return std::max(0, sheet_.mode_dofs().free_count() - 1); }
+  /// Modes the sheet can be asked for, 0 .. mode_count() - 1 (the server's limit too).
+  int mode_count() const { return max_mode_count(sheet_); }
 
   /// The mesh with a step's positions (3n) in place of the rest positions.
   TriangleMesh deformed(const Eigen::VectorXd& positions) const;

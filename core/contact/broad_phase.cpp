@@ -187,27 +187,13 @@ std::array<int, 3> face_vertices(const ContactMesh& mesh, int f) {
   return {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
 }
 
-/// The vertices some face uses, ascending: the contact points. A vertex no face uses is not
-/// part of the sheet (the sheet holds it in place), so it is no obstacle either.
-std::vector<int> contact_points(const ContactMesh& mesh) {
-  std::vector<char> used(static_cast<size_t>(mesh.vertex_count), 0);
-  for (int f = 0; f < mesh.faces.rows(); ++f)
-    for (int k = 0; k < 3; ++k) used[static_cast<size_t>(mesh.faces(f, k))] = 1;
-  std::vector<int> points;
-  points.reserve(used.size());
-  for (int v = 0; v < mesh.vertex_count; ++v)
-    if (used[static_cast<size_t>(v)]) points.push_back(v);
-  return points;
-}
-
 /// Candidate pairs from per-primitive boxes (boxes of the contact points, edges and faces).
-ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vector<int>& points,
-                                        const std::vector<Aabb>& point_boxes,
+ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vector<Aabb>& point_boxes,
                                         const std::vector<Aabb>& edge_boxes,
                                         const std::vector<Aabb>& face_boxes) {
   ContactCandidates out;
   visit_overlaps(point_boxes, face_boxes, false, [&](int p, int f) {
-    const int v = points[static_cast<size_t>(p)];
+    const int v = mesh.points[static_cast<size_t>(p)];
     if (mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v) return;
     out.point_triangle.push_back({v, f});
   });
@@ -238,21 +224,21 @@ std::vector<std::pair<int, int>> overlapping_boxes(const std::vector<Aabb>& boxe
 ContactCandidates box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,
                                  double inflation) {
   const double h = 0.5 * inflation;
-  const std::vector<int> points = contact_points(mesh);
+  const std::vector<int>& points = mesh.points;
   std::vector<Aabb> point_boxes(points.size()), edge_boxes(mesh.edges.size()),
       face_boxes(mesh.faces.rows());
   for (size_t p = 0; p < points.size(); ++p) point_boxes[p] = box_of<1>(x, {points[p]}, h);
   for (size_t e = 0; e < mesh.edges.size(); ++e) edge_boxes[e] = box_of<2>(x, mesh.edges[e], h);
   for (int f = 0; f < mesh.faces.rows(); ++f)
     face_boxes[f] = box_of<3>(x, face_vertices(mesh, f), h);
-  return candidates_from_boxes(mesh, points, point_boxes, edge_boxes, face_boxes);
+  return candidates_from_boxes(mesh, point_boxes, edge_boxes, face_boxes);
 }
 
 ContactCandidates swept_box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,
                                        const Eigen::VectorXd& dx, double inflation) {
   const double h = 0.5 * inflation;
   const Eigen::VectorXd y = x + dx;
-  const std::vector<int> points = contact_points(mesh);
+  const std::vector<int>& points = mesh.points;
   std::vector<Aabb> point_boxes(points.size()), edge_boxes(mesh.edges.size()),
       face_boxes(mesh.faces.rows());
   for (size_t p = 0; p < points.size(); ++p) point_boxes[p] = swept_box_of<1>(x, y, {points[p]}, h);
@@ -260,7 +246,18 @@ ContactCandidates swept_box_candidates(const ContactMesh& mesh, const Eigen::Vec
     edge_boxes[e] = swept_box_of<2>(x, y, mesh.edges[e], h);
   for (int f = 0; f < mesh.faces.rows(); ++f)
     face_boxes[f] = swept_box_of<3>(x, y, face_vertices(mesh, f), h);
-  return candidates_from_boxes(mesh, points, point_boxes, edge_boxes, face_boxes);
+  return candidates_from_boxes(mesh, point_boxes, edge_boxes, face_boxes);
+}
+
+ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges) {
+  ContactMesh mesh;
+  mesh.vertex_count = vertex_count;
+  const std::vector<char> used = vertices_used_by(faces, vertex_count);
+  for (int v = 0; v < vertex_count; ++v)
+    if (used[static_cast<size_t>(v)]) mesh.points.push_back(v);
+  mesh.faces = std::move(faces);
+  mesh.edges = std::move(edges);
+  return mesh;
 }
 
 ContactBroadPhase::ContactBroadPhase(ContactMesh mesh, double reach, double margin)
@@ -347,10 +344,9 @@ ContactCandidates ContactBroadPhase::tree_search(const Eigen::VectorXd& x,
                                                  const Eigen::VectorXd& dx,
                                                  double inflation) const {
   if (!trees_built_) {
-    const std::vector<int> contact_vertices = contact_points(mesh_);
-    std::vector<PrimitiveTree::Item> points(contact_vertices.size()), edges(mesh_.edges.size()),
+    std::vector<PrimitiveTree::Item> points(mesh_.points.size()), edges(mesh_.edges.size()),
         faces(mesh_.faces.rows());
-    for (size_t p = 0; p < contact_vertices.size(); ++p) points[p] = {contact_vertices[p], -1, -1};
+    for (size_t p = 0; p < mesh_.points.size(); ++p) points[p] = {mesh_.points[p], -1, -1};
     for (size_t e = 0; e < mesh_.edges.size(); ++e)
       edges[e] = {mesh_.edges[e][0], mesh_.edges[e][1], -1};
     for (int f = 0; f < mesh_.faces.rows(); ++f) faces[f] = face_vertices(mesh_, f);

@@ -64,12 +64,16 @@ struct ContactCandidates {
   size_t size() const { return point_triangle.size() + edge_edge.size(); }
 };
 
-/// The primitives of a mesh: #F by 3 faces and unique edges {v0, v1}.
+/// The primitives of a mesh: #F by 3 faces, unique edges {v0, v1}, and the contact points:
+/// the vertices some face uses, ascending (a vertex no face uses is not part of the sheet,
+/// which holds it in place, so it is no obstacle either). Built by make_contact_mesh.
 struct ContactMesh {
   int vertex_count = 0;
   FaceMatrix faces;
   std::vector<std::array<int, 2>> edges;
+  std::vector<int> points;
 };
+ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges);
 
 /// Pairs whose boxes at x, each grown by `inflation` / 2 on every side, overlap: a superset
 /// of the pairs within distance `inflation` at x. x is 3 #V.

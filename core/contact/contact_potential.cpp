@@ -17,11 +17,7 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 ContactMesh contact_mesh_of(const Sheet& sheet) {
-  ContactMesh mesh;
-  mesh.vertex_count = sheet.vertex_count();
-  mesh.faces = sheet.mesh().faces;
-  mesh.edges = sheet.topology().edges;
-  return mesh;
+  return make_contact_mesh(sheet.vertex_count(), sheet.mesh().faces, sheet.topology().edges);
 }
 
 double activation_distance_of(const Sheet& sheet, const ContactOptions& options) {

@@ -95,14 +95,8 @@ DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool
     rigid_transform_pullback(placed, rigid, dT_dy, dT_dx, dT_dr);
     out.gradient.tail<6>() = dT_dr;
   }
-  if (centres_fold_) {
-    // Pullback of the centring x - x̄: every vertex loses the mean of the gradient.
-    const Eigen::Index n = dT_dx.size() / 3;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (Eigen::Index v = 0; v < n; ++v) mean += dT_dx.segment<3>(3 * v);
-    mean /= static_cast<double>(n);
-    for (Eigen::Index v = 0; v < n; ++v) dT_dx.segment<3>(3 * v) -= mean;
-  }
+  // The centring x - x̄ is a symmetric projection: its pullback centres the gradient.
+  if (centres_fold_) dT_dx = centred(dT_dx);
   const SheetAssembler& assembler = solver_.assembler();
   const Eigen::VectorXd lambda =
       adjoint_solve(x, rest, assembler.dofs().restrict_sum(dT_dx), out.stable);

@@ -146,7 +146,7 @@ Status check_modes(const Sheet& sheet, const LinearModes& modes, const DesignOpt
                             std::to_string(modes.vectors.rows()) + " DOFs, sheet has " +
                             std::to_string(sheet.dof_count()) + ")");
   }
-  if (hinge_angle_rate(sheet, Eigen::VectorXd::Zero(sheet.dof_count())).size() == 0) {
+  if (sheet.hinge_angles(sheet.reference_positions()).size() == 0) {
     // Extrapolation refuses it too: no coefficient changes anything, and a "fit" would be
     // the flat sheet reported as a success.
     return invalid_argument("modes: the sheet has no hinge (no two faces share an edge), so no mode can fold it");

@@ -157,10 +157,7 @@ Status check_manifold_edges(const mesh_detail::EdgeIncidence& incidence) {
 }
 
 void warn_unreferenced_vertices(const TriangleMesh& mesh, MeshReport& report) {
-  std::vector<bool> used(mesh.vertex_count(), false);
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    for (int k = 0; k < 3; ++k) used[mesh.faces(f, k)] = true;
-  }
+  const std::vector<char> used = vertices_used_by(mesh.faces, mesh.vertex_count());
   std::vector<int> unused;
   for (int v = 0; v < mesh.vertex_count(); ++v) {
     if (!used[v]) unused.push_back(v);

@@ -4,11 +4,20 @@
 /// Row-major so that `vertices` can be viewed as one flat vector [x0 y0 z0 x1 ...].
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace modalfold {
 
 using VertexMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using FaceMatrix = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// Per vertex (of `vertex_count`): 1 if some face uses it.
+inline std::vector<char> vertices_used_by(const FaceMatrix& faces, int vertex_count) {
+  std::vector<char> used(static_cast<size_t>(vertex_count), 0);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) used[static_cast<size_t>(faces(f, k))] = 1;
+  return used;
+}
 
 struct TriangleMesh {
   VertexMatrix vertices;  ///< #V by 3

@@ -294,9 +294,7 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
   }
   // A vertex no face uses carries no stiffness and no mass: it would be a free null mode of
   // the stiffness (and a zero of the mass). It is not part of the sheet, so it stays put.
-  std::vector<char> used(static_cast<size_t>(n), 0);
-  for (int f = 0; f < mesh.face_count(); ++f)
-    for (int k = 0; k < 3; ++k) used[static_cast<size_t>(mesh.faces(f, k))] = 1;
+  const std::vector<char> used = vertices_used_by(mesh.faces, n);
   for (int v = 0; v < n; ++v) {
     if (used[static_cast<size_t>(v)]) continue;
     for (int a = 0; a < 3; ++a) out.fixed_dofs.push_back(3 * v + a);

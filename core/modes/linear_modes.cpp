@@ -221,6 +221,13 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
                                  const ModeOptions& options, const ModeCallback& progress, int operation_offset) {
   const int n = static_cast<int>(K.rows());
   const double sigma = -kShiftFraction * trial;
+  // A block small enough to solve densely needs no shift and no Krylov basis: it is solved so
+  // where Lanczos cannot hold the request, and where Lanczos fails (on a tiny sheet, two
+  // triangles, the shift is below the round-off of K and K - sigma M does not factor).
+  auto dense_instead_of = [&](Status failure) -> StatusOr<BlockModes> {
+    if (n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
+    return failure;
+  };
   if (count + kGuardModes > n - 2 && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
   MassScaledShiftInvert op(K, mass, progress, operation_offset);
   const int wanted = std::min(count + kGuardModes, n - 2);
@@ -229,13 +236,10 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   BlockModes block;
   block.shift = sigma;
   Spectra::SymEigsShiftSolver<MassScaledShiftInvert> eigs(op, wanted, ncv, sigma);
-  // A block small enough to solve densely needs no shift: on a tiny sheet (two triangles)
-  // the shift is below the round-off of K and K - sigma M does not factor.
-  if (!op.factored() && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
   if (!op.factored()) {
     std::ostringstream message;
     message << "modes: K - sigma M is not positive definite at sigma = " << sigma;
-    return numerical_failure(message.str());
+    return dense_instead_of(numerical_failure(message.str()));
   }
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, options.max_restarts, options.tolerance,
@@ -243,14 +247,11 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   block.restarts = static_cast<int>(eigs.num_iterations());
   block.factorizations = op.factorizations();
   block.operations = op.operations();
-  if (eigs.info() != Spectra::CompInfo::Successful && n <= kDenseMaxDofs) {
-    return solve_block_dense(K, mass, sigma, count);
-  }
   if (eigs.info() != Spectra::CompInfo::Successful) {
     const int converged = static_cast<int>(eigs.eigenvalues().size());
-    return numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
+    return dense_instead_of(numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
                              " eigenpairs converged in " + std::to_string(block.restarts) +
-                             " restarts (raise krylov_size or max_restarts, or loosen the tolerance)");
+                             " restarts (raise krylov_size or max_restarts, or loosen the tolerance)"));
   }
   const Eigen::VectorXd values = eigs.eigenvalues();
   const Eigen::MatrixXd vectors = eigs.eigenvectors();
@@ -355,6 +356,8 @@ Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
 
 }  // namespace
 
+int max_mode_count(const Sheet& sheet) { return std::max(0, sheet.mode_dofs().free_count() - 1); }
+
 StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,
                                            const ModeCallback& progress) {
   // Modes see only the user's pins; rigid-motion elimination is a solver device, not physics.
@@ -364,8 +367,8 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     return invalid_argument("boundary: the pins leave " + std::to_string(n) +
                             " free degrees of freedom; modes need at least 2 (is every vertex pinned?)");
   }
-  if (options.count < 1 || options.count >= n) {
-    return invalid_argument("count: must be in [1, " + std::to_string(n - 1) + "], got " +
+  if (options.count < 1 || options.count > max_mode_count(sheet)) {
+    return invalid_argument("count: must be in [1, " + std::to_string(max_mode_count(sheet)) + "], got " +
                             std::to_string(options.count));
   }
   if (progress && !progress(ModeProgress{ModePhase::kAssemble, 0})) return cancelled("mode computation cancelled");

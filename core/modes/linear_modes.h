@@ -55,6 +55,10 @@ struct LinearModes {
   int blocks = 1;
 };
 
+/// The most modes compute_linear_modes can return for the sheet: its free modal DOFs (pins,
+/// mirror planes and vertices no face uses held) less one.
+int max_mode_count(const Sheet& sheet);
+
 /// Computes the `options.count` smallest eigenpairs at the sheet's reference state.
 /// Fails with kNumericalFailure if fewer pairs converge than asked (the message says how many).
 StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,

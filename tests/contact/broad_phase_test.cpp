@@ -20,11 +20,7 @@ std::mt19937& rng() {
 }
 
 ContactMesh contact_mesh(const TriangleMesh& mesh) {
-  ContactMesh out;
-  out.vertex_count = mesh.vertex_count();
-  out.faces = mesh.faces;
-  out.edges = build_topology(mesh).edges;
-  return out;
+  return make_contact_mesh(mesh.vertex_count(), mesh.faces, build_topology(mesh).edges);
 }
 
 /// A crumpled sheet: a square mesh squeezed to a fifth of its width with random noise, so

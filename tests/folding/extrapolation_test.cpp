@@ -179,12 +179,7 @@ TEST(Extrapolation, RejectsBadRequests) {
 TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
   // One triangle: no hinge, no fold angle. It used to crash (the largest rate of an empty
   // list of hinges).
-  TriangleMesh mesh;
-  mesh.vertices.resize(3, 3);
-  mesh.vertices << 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0;
-  mesh.faces.resize(1, 3);
-  mesh.faces << 0, 1, 2;
-  const Sheet sheet = make_sheet(mesh);
+  const Sheet sheet = make_sheet(testing::single_triangle(0.1));
   const LinearModes modes = modes_of(sheet, sheet.dof_count() - 1);
   ASSERT_EQ(modes.rigid_mode_count, 6);
   const auto rejected = extrapolate(sheet, modes, request_for(6, ExtrapolationMethod::kStrainSpace, 30.0, 2));

@@ -102,12 +102,7 @@ TEST(Extremes, SliverTrianglesAndScaledMeshes) {
 }
 
 TEST(Extremes, TwoTriangleSheetFoldsTo179Degrees) {
-  TriangleMesh mesh;
-  mesh.vertices.resize(4, 3);
-  mesh.vertices << 0, 0, 0, 0.1, 0, 0, 0.1, 0.1, 0, 0, 0.1, 0;
-  mesh.faces.resize(2, 3);
-  mesh.faces << 0, 1, 2, 0, 2, 3;
-  const Sheet sheet = testing::make_sheet(mesh);
+  const Sheet sheet = testing::make_sheet(testing::two_triangle_square(0.1));
   ModeOptions options;
   options.count = 7;
   const auto modes = compute_linear_modes(sheet, options);

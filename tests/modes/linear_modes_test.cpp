@@ -296,12 +296,7 @@ TEST(LinearModes, LongStripIsResolvedDownToTheRoundOffFloor) {
 TEST(LinearModes, TwoTrianglesHaveSixRigidModesAndOneHingeMode) {
   // The shift from the trial quotient was below the round-off of K here, so K - sigma M did
   // not factor ("not positive definite"); a block this small is solved densely instead.
-  TriangleMesh mesh;
-  mesh.vertices.resize(4, 3);
-  mesh.vertices << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
-  mesh.faces.resize(2, 3);
-  mesh.faces << 0, 1, 2, 0, 2, 3;
-  const auto modes = modes_with_count(make_sheet(mesh), 8);
+  const auto modes = modes_with_count(make_sheet(testing::two_triangle_square(1.0)), 8);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   EXPECT_EQ(modes->rigid_mode_count, 6);
   // Mode 6 bends the one hinge (out of plane only), mode 7 stretches (in plane only).

@@ -24,6 +24,26 @@ inline TriangleMesh square_mesh(int cells, TriangulationPattern pattern = Triang
   return *mesh;
 }
 
+/// One triangle with legs `side` along x and y: no hinge.
+inline TriangleMesh single_triangle(double side) {
+  TriangleMesh mesh;
+  mesh.vertices.resize(3, 3);
+  mesh.vertices << 0, 0, 0, side, 0, 0, 0, side, 0;
+  mesh.faces.resize(1, 3);
+  mesh.faces << 0, 1, 2;
+  return mesh;
+}
+
+/// A `side` × `side` square in the xy plane as two triangles sharing its diagonal: one hinge.
+inline TriangleMesh two_triangle_square(double side) {
+  TriangleMesh mesh;
+  mesh.vertices.resize(4, 3);
+  mesh.vertices << 0, 0, 0, side, 0, 0, side, side, 0, 0, side, 0;
+  mesh.faces.resize(2, 3);
+  mesh.faces << 0, 1, 2, 0, 2, 3;
+  return mesh;
+}
+
 inline TriangleMesh example_mesh(const std::string& name) {
   auto mesh = read_mesh(std::string(MODALFOLD_EXAMPLES_DIR) + "/meshes/" + name);
   EXPECT_TRUE(mesh.ok()) << mesh.status().to_string();
