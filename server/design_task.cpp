@@ -18,7 +18,8 @@ StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& se
                             [&](const DesignIterationInfo& info) {
                               job.add_iteration(to_design_iteration(info));
                               return !job.cancelled();
-                            });
+                            },
+                            [&] { return job.cancelled(); });
   if (!outcome.ok()) return outcome.status();
   session.touch();
   return to_design_result(*outcome);

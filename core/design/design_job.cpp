@@ -106,7 +106,7 @@ class DesignRun {
     return true;
   }
 
-  bool cancelled() const { return cancelled_; }
+  bool cancelled() const { return cancelled_ || problem_->stopped(); }
   int iterations() const { return iterations_; }
   double initial_objective() const { return initial_objective_; }
   double initial_gradient_norm() const { return initial_gradient_norm_; }
@@ -176,9 +176,11 @@ class DesignRun {
 
 StatusOr<DesignOutcome> run_design(const Sheet& sheet, const LinearModes& modes,
                                    const DesignOptions& options,
-                                   const IterationCallback& on_iteration) {
+                                   const IterationCallback& on_iteration,
+                                   const std::function<bool()>& stop_requested) {
   MODALFOLD_RETURN_IF_ERROR(validate_design_options(sheet, modes, options));
   DesignProblem problem(sheet, modes, options);
+  problem.set_stop_requested(stop_requested);
   const int m = problem.coefficient_count();
   DesignRun run(sheet, problem, options, on_iteration);
 
@@ -186,6 +188,7 @@ StatusOr<DesignOutcome> run_design(const Sheet& sheet, const LinearModes& modes,
   if (options.initial_coefficients.size() != 0) p0.head(m) = options.initial_coefficients;
   if (options.initial_rigid_parameters.size() != 0) p0.tail<6>() = options.initial_rigid_parameters;
   DesignEvaluation initial = problem.evaluate(p0);
+  if (problem.stopped()) return cancelled("design: cancelled by the caller at iteration 0");
   if (!initial.solved) {
     return numerical_failure(std::string("initial equilibrium: Newton ") +
                              solve_status_name(initial.solve_status) +

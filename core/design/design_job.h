@@ -113,11 +113,15 @@ struct DesignOutcome {
 /// Validates the targets (finite centre, positive radius, box min < max, target mesh size),
 /// then runs L-BFGS. The callback is called for the initial state (iteration 0) and after
 /// every iteration; it returns false to cancel (kCancelled, no further iteration runs).
+/// `stop_requested`, polled after every Newton iteration of every equilibrium solve (one
+/// design iteration may take tens of solves), cancels as well when it returns true: the run
+/// stops within one Newton iteration.
 /// Note: the flat sheet (c = 0) is a stationary point of any objective whose gradient there
 /// lies in the sheet's plane (bending moves vertices along the normal to first order); such
 /// a run stops at once with "gradient_tolerance" — start it from small coefficients.
 StatusOr<DesignOutcome> run_design(
     const Sheet& sheet, const LinearModes& modes, const DesignOptions& options,
-    const std::function<bool(const DesignIterationInfo&)>& on_iteration = {});
+    const std::function<bool(const DesignIterationInfo&)>& on_iteration = {},
+    const std::function<bool()>& stop_requested = {});
 
 }  // namespace modalfold

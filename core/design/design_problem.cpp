@@ -68,10 +68,22 @@ DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool
   const Eigen::VectorXd rest = rest_strains(coefficients);
 
   DesignEvaluation out;
+  if (stopped_ || (stop_requested_ && stop_requested_())) {
+    stopped_ = true;
+    out.solve_status = SolveStatus::kCancelled;
+    return out;
+  }
   ++equilibrium_solves_;
-  SolveResult solved = solver_.solve(warm_start_, rest);
+  const NewtonCallback keep_going = [this](const NewtonIterationInfo&) {
+    return !(stop_requested_ && stop_requested_());
+  };
+  SolveResult solved = solver_.solve(warm_start_, rest, keep_going);
   newton_iterations_ += solved.iterations;
   out.solve_status = solved.status;
+  if (solved.status == SolveStatus::kCancelled) {
+    stopped_ = true;
+    return out;
+  }
   if (!solved.converged()) {
     ++failed_evaluations_;
     return out;

@@ -15,6 +15,7 @@
 /// default); with per-element PSD projection it is an approximation.
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "core/design/design_job.h"
@@ -65,6 +66,13 @@ class DesignProblem {
 
   /// Starting positions (3n) of later solves; initially the reference positions.
   void set_warm_start(const Eigen::VectorXd& positions) { warm_start_ = positions; }
+  /// Polled after every Newton iteration: true stops the solve (solve_status kCancelled,
+  /// solved = false) and every later evaluation before it starts.
+  void set_stop_requested(std::function<bool()> stop_requested) {
+    stop_requested_ = std::move(stop_requested);
+  }
+  /// Whether an evaluation was stopped by stop_requested.
+  bool stopped() const { return stopped_; }
   int equilibrium_solves() const { return equilibrium_solves_; }
   int newton_iterations() const { return newton_iterations_; }
   /// Evaluations that returned solved = false.
@@ -88,6 +96,8 @@ class DesignProblem {
   double target_tolerance_ = 0.0;
   bool centres_fold_ = false;  ///< see placement_of()
   Eigen::VectorXd warm_start_;
+  std::function<bool()> stop_requested_;
+  bool stopped_ = false;
   int equilibrium_solves_ = 0;
   int newton_iterations_ = 0;
   int failed_evaluations_ = 0;

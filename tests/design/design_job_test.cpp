@@ -224,6 +224,41 @@ TEST(DesignJob, CancellationStopsWithinOneIteration) {
   }
 }
 
+TEST(DesignJob, StopRequestedStopsWithinOneNewtonIteration) {
+  // A design iteration runs several equilibrium solves (its line search's trials), each of
+  // many Newton iterations: a stop requested in the middle of one must not wait for the
+  // iteration's end (a job on a large sheet would run on for minutes after CancelJob).
+  const auto& [sheet, modes] = design_fixture();
+  DesignOptions options;
+  options.modes = testing::first_flexible_modes(modes, 2);
+  options.sphere = bounding_sphere(known_fold().positions, 0.01);
+  int polls = 0;
+  const auto complete = run_design(sheet, modes, options, {}, [&] {
+    ++polls;
+    return false;
+  });
+  ASSERT_TRUE(complete.ok()) << complete.status().to_string();
+  ASSERT_GT(complete->iterations, 2);
+  // Polled at least once per Newton iteration of every solve.
+  EXPECT_GE(polls, complete->newton_iterations);
+  for (const int stop_at : {3, polls / 2}) {
+    int asked = 0;
+    int reported = 0;
+    const auto stopped = run_design(
+        sheet, modes, options,
+        [&](const DesignIterationInfo&) {
+          ++reported;
+          return true;
+        },
+        [&] { return ++asked >= stop_at; });
+    ASSERT_FALSE(stopped.ok()) << "stop at poll " << stop_at;
+    EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled) << stopped.status().to_string();
+    // Nothing ran on after the stop: no further poll, Newton iteration or design iteration.
+    EXPECT_EQ(asked, stop_at);
+    EXPECT_LT(reported, complete->iterations + 1);
+  }
+}
+
 struct BadCase {
   std::string name;
   std::function<void(DesignOptions&)> edit;
