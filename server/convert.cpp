@@ -154,6 +154,8 @@ v1::DesignIteration to_design_iteration(const DesignIterationInfo& info) {
   out.set_inside_fraction(info.inside_fraction);
   out.set_elapsed_seconds(info.elapsed_seconds);
   out.set_equilibrium_solves(info.equilibrium_solves);
+  out.mutable_rigid_parameters()->Add(info.rigid_parameters.data(),
+                                      info.rigid_parameters.data() + info.rigid_parameters.size());
   return out;
 }
 

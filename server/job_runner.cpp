@@ -36,14 +36,15 @@ void finish(v1::Job& job, v1::JobState state, std::string error, std::string err
   job.set_done(true);
 }
 
-/// What a job that ended early leaves as its result: its last reported iterate (without the
-/// rigid parameters and positions, which iterations do not carry), so that a cancelled
+/// What a job that ended early leaves as its result: its last reported iterate (without
+/// positions, which iterations do not carry), so that a cancelled
 /// design keeps the best fit found so far instead of an empty result reading "objective 0".
 void keep_last_iterate(v1::Job& job, const std::string& stop_reason) {
   if (job.history_size() == 0 || job.has_result()) return;
   const v1::DesignIteration& last = job.history(job.history_size() - 1);
   v1::DesignResult& result = *job.mutable_result();
   *result.mutable_coefficients() = last.coefficients();
+  *result.mutable_rigid_parameters() = last.rigid_parameters();
   result.set_objective(last.objective());
   result.set_initial_objective(job.history(0).objective());
   result.set_inside_fraction(last.inside_fraction());

@@ -28,6 +28,10 @@ nlohmann::ordered_json iteration_json(const v1::DesignIteration& iteration) {
       std::vector<double>(iteration.coefficients().begin(), iteration.coefficients().end());
   json["elapsed_seconds"] = iteration.elapsed_seconds();
   json["equilibrium_solves"] = iteration.equilibrium_solves();
+  if (iteration.rigid_parameters_size() > 0) {
+    json["rigid_parameters"] = std::vector<double>(iteration.rigid_parameters().begin(),
+                                                   iteration.rigid_parameters().end());
+  }
   return json;
 }
 

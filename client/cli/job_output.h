@@ -11,7 +11,7 @@
 namespace modalfold::cli {
 
 /// {"iteration", "objective", "gradient_norm", "inside_fraction", "coefficients",
-/// "elapsed_seconds", "equilibrium_solves"}.
+/// "elapsed_seconds", "equilibrium_solves"} (+ "rigid_parameters" with --rigid).
 nlohmann::ordered_json iteration_json(const v1::DesignIteration& iteration);
 /// {"final": true, "job", "state", "coefficients", "rigid_parameters", "objective",
 /// "initial_objective", "inside_fraction", "stable", "iterations", "equilibrium_solves",

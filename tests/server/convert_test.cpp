@@ -116,5 +116,30 @@ TEST(Convert, StepKeepsEveryField) {
   }
 }
 
+TEST(Convert, DesignIterationKeepsEveryField) {
+  DesignIterationInfo info;
+  info.iteration = 3;
+  info.objective = 0.25;
+  info.gradient_norm = 0.5;
+  info.coefficients = Eigen::Vector2d(0.1, -0.2);
+  info.inside_fraction = 0.75;
+  info.elapsed_seconds = 1.5;
+  info.equilibrium_solves = 7;
+  const v1::DesignIteration free = to_design_iteration(info);
+  EXPECT_EQ(free.iteration(), 3);
+  EXPECT_EQ(free.objective(), 0.25);
+  EXPECT_EQ(free.gradient_norm(), 0.5);
+  ASSERT_EQ(free.coefficients_size(), 2);
+  EXPECT_EQ(free.coefficients(1), -0.2);
+  EXPECT_EQ(free.inside_fraction(), 0.75);
+  EXPECT_EQ(free.elapsed_seconds(), 1.5);
+  EXPECT_EQ(free.equilibrium_solves(), 7);
+  EXPECT_EQ(free.rigid_parameters_size(), 0);  // no rigid transform optimised
+  info.rigid_parameters = Eigen::VectorXd::LinSpaced(6, 1.0, 6.0);
+  const v1::DesignIteration rigid = to_design_iteration(info);
+  ASSERT_EQ(rigid.rigid_parameters_size(), 6);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(rigid.rigid_parameters(k), k + 1.0);
+}
+
 }  // namespace
 }  // namespace modalfold::server

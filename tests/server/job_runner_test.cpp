@@ -32,6 +32,9 @@ v1::Job wait_done(JobRunner& runner, const std::string& id) {
 
 /// A task that reports `iterations` iterations, waiting `pause` between them, and stops
 /// when cancelled.
+/// A rigid transform's parameters (translation, rotation vector), as design jobs report them.
+constexpr int kRigidParameterCount = 6;
+
 JobTask counting_task(int iterations, std::chrono::milliseconds pause = 0ms) {
   return [=](JobContext& job) -> StatusOr<v1::DesignResult> {
     for (int i = 1; i <= iterations; ++i) {
@@ -39,6 +42,7 @@ JobTask counting_task(int iterations, std::chrono::milliseconds pause = 0ms) {
       v1::DesignIteration it;
       it.set_iteration(i);
       it.set_objective(1.0 / i);
+      for (int k = 0; k < kRigidParameterCount; ++k) it.add_rigid_parameters(i + 0.1 * k);
       job.add_iteration(it);
       std::this_thread::sleep_for(pause);
     }
@@ -99,6 +103,11 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   const v1::DesignIteration& last = done.history(done.history_size() - 1);
   EXPECT_EQ(done.result().objective(), last.objective());
   EXPECT_EQ(done.result().iterations(), last.iteration());
+  ASSERT_EQ(done.result().rigid_parameters_size(), kRigidParameterCount);
+  for (int k = 0; k < kRigidParameterCount; ++k) {
+    EXPECT_EQ(done.result().rigid_parameters(k), last.rigid_parameters(k));
+  }
+  EXPECT_EQ(done.result().rigid_parameters(0), last.iteration());
   EXPECT_EQ(done.result().initial_objective(), 1.0);
   EXPECT_EQ(done.result().stop_reason(), "cancelled");
   EXPECT_EQ(runner->cancel("0123456789abcdef0123456789abcdef").status().code(), StatusCode::kNotFound);
