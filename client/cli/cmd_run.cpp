@@ -55,6 +55,8 @@ int fail(const Status& status) {
 struct Plan {
   int mode_count = kDefaultModeCount;
   std::vector<int> fold_modes;
+  /// Where fold_modes came from, for error messages: the flag or the scene's field.
+  std::string fold_modes_origin = "run.fold_modes";
   double max_fold_angle_deg = kDefaultMaxFoldAngleDeg;
   int steps = kDefaultSteps;
   std::string mesh_format = "obj";  ///< of the per-step meshes
@@ -68,6 +70,7 @@ StatusOr<Plan> make_plan(const RunFlags& flags, const v1::RunPlan& run) {
     StatusOr<std::vector<int>> modes = parse_int_list(flags.modes, "--modes");
     if (!modes.ok()) return modes.status();
     plan.fold_modes = *modes;
+    plan.fold_modes_origin = "--modes";
   }
   if (run.max_fold_angle_deg() > 0) plan.max_fold_angle_deg = run.max_fold_angle_deg();
   if (flags.max_fold_angle) plan.max_fold_angle_deg = *flags.max_fold_angle;
@@ -166,7 +169,7 @@ int run_run(const RunFlags& flags) {
   const int mode_count = session.sheet().mode_count();
   int highest = 0;
   for (int mode : plan.fold_modes) {
-    const Status range = check_mode_index(mode, "--modes", mode_count, 0);
+    const Status range = check_mode_index(mode, plan.fold_modes_origin, mode_count, 0);
     if (!range.ok()) return fail(range);
     highest = std::max(highest, mode);
   }
@@ -194,7 +197,7 @@ int run_run(const RunFlags& flags) {
     }
   }
   for (int mode : plan.fold_modes) {
-    const Status check = check_mode_index(mode, "--modes", mode_count, rigid);
+    const Status check = check_mode_index(mode, plan.fold_modes_origin, mode_count, rigid);
     if (!check.ok()) return fail(check);
   }
 

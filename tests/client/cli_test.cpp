@@ -264,6 +264,19 @@ TEST_F(Cli, RigidModeIsRejectedAsBadInput) {
       modalfold({"extrapolate", scene_, "--mode", "2", "--max-fold-angle", "30", "--quiet"});
   expect_error(result, 2);
   EXPECT_NE(result.err.find("rigid"), std::string::npos);
+  // run's fold modes: the message names where the rigid mode was given.
+  std::string with_rigid_fold = client_test::kSmallSceneJson;
+  with_rigid_fold.insert(with_rigid_fold.rfind('}'), R"(, "run": {"foldModes": [6, 1]})");
+  client_test::write_file((dir_ / "rigid_fold.json").string(), with_rigid_fold);
+  const std::string out = (dir_ / "out").string();
+  const ProcessResult from_scene =
+      modalfold({"run", (dir_ / "rigid_fold.json").string(), "--out", out, "--quiet"});
+  expect_error(from_scene, 2);
+  EXPECT_NE(from_scene.err.find("run.fold_modes 1: a rigid-body mode"), std::string::npos)
+      << from_scene.err;
+  const ProcessResult from_flag = modalfold({"run", scene_, "--out", out, "--modes", "7,3", "--quiet"});
+  expect_error(from_flag, 2);
+  EXPECT_NE(from_flag.err.find("--modes 3: a rigid-body mode"), std::string::npos) << from_flag.err;
 }
 
 TEST_F(Cli, DeadServerIsExitThreeWithOneLine) {
