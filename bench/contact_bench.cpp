@@ -75,19 +75,29 @@ State state_of(const Sheet& sheet, const ExtrapolationResult& result) {
 /// Seconds for one Newton iteration from the state toward the next rest strains: a solve
 /// capped at one iteration with a one-trial line search, so that with and without contact
 /// the work is the same (update, evaluation with derivatives, factorization, step, max_step,
-/// one trial energy, and the next iteration's update and evaluation). The contact term
-/// (none for kOff) lives across solves as in an extrapolation: built and primed with one
-/// update at the state before the clock starts.
+/// one trial energy, and the next iteration's update and evaluation). Each repetition gets
+/// a contact term (none for kOff) primed with one update at the state before the clock
+/// starts, as an extrapolation's term arrives at the state from the iteration before (a term
+/// kept across repetitions would start from where the last repetition's step ended, and pay
+/// for a second pair search at the state that no real iteration makes).
 double seconds_per_iteration(const Sheet& sheet, const State& state, ContactMode mode) {
   NewtonOptions options;
   options.max_iterations = 1;
   options.max_line_search_steps = 1;
   StaticSolver solver(sheet, options);
-  std::unique_ptr<ExtraPotential> contact =
-      make_contact_potential(sheet, ContactOptions{mode, 0.0});
-  if (contact != nullptr) contact->update(state.x);
-  solver.set_extra_potential(contact.get());
-  return seconds([&] { (void)solver.solve(state.x, state.rest_next); });
+  double best = 1e300;
+  for (int r = 0; r < kRepetitions; ++r) {
+    std::unique_ptr<ExtraPotential> contact =
+        make_contact_potential(sheet, ContactOptions{mode, 0.0});
+    if (contact != nullptr) contact->update(state.x);
+    solver.set_extra_potential(contact.get());
+    const auto start = std::chrono::steady_clock::now();
+    (void)solver.solve(state.x, state.rest_next);
+    best = std::min(
+        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  solver.set_extra_potential(nullptr);
+  return best;
 }
 
 /// Forwards to a contact term and adds up the wall time spent in it, so that the share of a
@@ -129,24 +139,26 @@ class TimedPotential final : public ExtraPotential {
   mutable double seconds_ = 0.0;
 };
 
-/// Share of a kAuto solve's time (the one-iteration solve of seconds_per_iteration, repeated)
-/// spent inside the contact term, measured in the same runs.
+/// Share of a kAuto solve's time (the one-iteration solve of seconds_per_iteration, repeated,
+/// each with a freshly primed term) spent inside the contact term, measured in the same runs.
 double auto_share_per_iteration(const Sheet& sheet, const State& state) {
   NewtonOptions options;
   options.max_iterations = 1;
   options.max_line_search_steps = 1;
   StaticSolver solver(sheet, options);
-  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
-  contact.update(state.x);
-  TimedPotential timed(contact);
-  solver.set_extra_potential(&timed);
-  double total = 0.0;
+  double total = 0.0, in_contact = 0.0;
   for (int r = 0; r < kRepetitions; ++r) {
+    SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
+    contact.update(state.x);
+    TimedPotential timed(contact);
+    solver.set_extra_potential(&timed);
     const auto start = std::chrono::steady_clock::now();
     (void)solver.solve(state.x, state.rest_next);
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    in_contact += timed.seconds();
   }
-  return timed.seconds() / total;
+  solver.set_extra_potential(nullptr);
+  return in_contact / total;
 }
 
 }  // namespace
