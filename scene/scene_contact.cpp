@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/contact/contact_potential.h"
+#include "core/model/sheet.h"
 #include "scene/field_error.h"
 
 namespace modalfold::scene {
@@ -34,7 +36,9 @@ Status check_contact(const v1::Contact& contact) {
   return {};
 }
 
-Status check_activation_distance(const v1::Contact& contact, double mean_edge_length) {
+Status check_activation_distance(const v1::Contact& contact, const Sheet& sheet) {
+  if (contact.activation_distance() <= 0.0) return {};
+  const double mean_edge_length = sheet.mean_edge_length();
   const double floor = kMinActivationEdgeFraction * mean_edge_length;
   if (contact.activation_distance() > 0.0 && contact.activation_distance() < floor) {
     return field_error("contact.activation_distance",
@@ -48,6 +52,15 @@ Status check_activation_distance(const v1::Contact& contact, double mean_edge_le
                        fmt::format("must be below {} x the mean edge length, {:.4g} m, got {} m (neighbouring "
                                    "elements would touch at rest)",
                                    kMaxActivationEdgeFraction, limit, contact.activation_distance()));
+  }
+  if (contact.mode() == v1::CONTACT_MODE_OFF) return {};
+  const double clearance = rest_clearance(sheet, contact.activation_distance());
+  if (clearance < contact.activation_distance()) {
+    return field_error("contact.activation_distance",
+                       fmt::format("{} m is above the sheet's clearance at rest, {:.4g} m between "
+                                   "primitives without a shared vertex: they would sit in the "
+                                   "barrier unfolded (leave 0 to derive one below it)",
+                                   contact.activation_distance(), clearance));
   }
   return {};
 }

@@ -88,10 +88,10 @@ void apply_quality(const QualitySettings& quality, ExtrapolationRequest& request
 }
 
 ContactOptions contact_options(const ContactOptions& scene_contact, const QualitySettings& quality,
-                               double mean_edge_length) {
+                               const Sheet& sheet) {
   ContactOptions out = scene_contact;
-  if (out.activation_distance <= 0.0) {
-    out.activation_distance = quality.contact_activation_fraction * mean_edge_length;
+  if (out.activation_distance <= 0.0 && out.mode != ContactMode::kOff) {
+    out.activation_distance = default_activation_distance(sheet, quality.contact_activation_fraction);
   }
   return out;
 }

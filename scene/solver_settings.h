@@ -60,9 +60,10 @@ QualitySettings resolve_quality(const v1::SolverSettings& settings);
 void apply_quality(const QualitySettings& quality, ExtrapolationRequest& request);
 
 /// Contact options of a scene under a quality: the scene's own d̂ when it sets one,
-/// otherwise the preset's fraction of `mean_edge_length` [m].
+/// otherwise the preset's fraction of the sheet's mean edge length, lowered below the
+/// sheet's clearance at rest (default_activation_distance in contact_potential.h).
 ContactOptions contact_options(const ContactOptions& scene_contact, const QualitySettings& quality,
-                               double mean_edge_length);
+                               const Sheet& sheet);
 
 /// Checks ranges of every field; messages name `path` + field, e.g.
 /// "solver.newton_tolerance: must be >= 0 (0 = preset), got -1".

@@ -196,8 +196,8 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   scene::apply_quality(settings->quality, core);
   if (schedule.steps() > 0) core.steps = schedule.steps();
   core.adaptive = !schedule.fixed_steps();
-  core.contact = scene::contact_options(scene::to_contact_options(scene.contact()), settings->quality,
-                                        sheet.mean_edge_length());
+  core.contact =
+      scene::contact_options(scene::to_contact_options(scene.contact()), settings->quality, sheet);
 
   if (request.positions_every() < 0) {
     return field_error("positions_every",

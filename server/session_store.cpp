@@ -179,7 +179,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   auto sheet = build_sheet(std::move(converted->spec));
   if (!sheet.ok()) return sheet.status();
   // Checked when a session is made, not when a stored one is loaded: nothing stored is lost.
-  MODALFOLD_RETURN_IF_ERROR(scene::check_activation_distance(scene.contact(), (*sheet)->mean_edge_length()));
+  MODALFOLD_RETURN_IF_ERROR(scene::check_activation_distance(scene.contact(), **sheet));
 
   v1::Session session;
   session.set_id(proposed_id.empty() ? new_id() : proposed_id);

@@ -22,10 +22,36 @@ ContactMesh contact_mesh_of(const Sheet& sheet) {
 
 double activation_distance_of(const Sheet& sheet, const ContactOptions& options) {
   return options.activation_distance > 0.0 ? options.activation_distance
-                                           : default_activation_distance(sheet.mean_edge_length());
+                                           : default_activation_distance(sheet);
 }
 
 }  // namespace
+
+double rest_clearance(const Sheet& sheet, double radius) {
+  const ContactMesh mesh = contact_mesh_of(sheet);
+  const Eigen::VectorXd& X = sheet.reference_positions();
+  auto p = [&](int v) -> Eigen::Vector3d { return X.segment<3>(3 * v); };
+  const ContactCandidates near = box_candidates(mesh, X, radius);
+  double clearance2 = radius * radius;
+  for (const auto& c : near.point_triangle) {
+    clearance2 = std::min(clearance2, point_triangle_distance(p(c.vertex), p(mesh.faces(c.face, 0)),
+                                                              p(mesh.faces(c.face, 1)),
+                                                              p(mesh.faces(c.face, 2))));
+  }
+  for (const auto& c : near.edge_edge) {
+    const auto& a = mesh.edges[static_cast<size_t>(c.edge0)];
+    const auto& b = mesh.edges[static_cast<size_t>(c.edge1)];
+    clearance2 = std::min(clearance2, edge_edge_distance(p(a[0]), p(a[1]), p(b[0]), p(b[1])));
+  }
+  return std::sqrt(clearance2);
+}
+
+double default_activation_distance(const Sheet& sheet, double edge_fraction) {
+  const double by_edges = edge_fraction * sheet.mean_edge_length();
+  // Only a clearance below by_edges / kRestClearanceFraction can lower d̂.
+  return std::min(by_edges,
+                  kRestClearanceFraction * rest_clearance(sheet, by_edges / kRestClearanceFraction));
+}
 
 SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOptions& options,
                                            ContactHessian hessian)

@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "core/contact/barrier.h"
 #include "core/solve/extra_potential.h"
 
 namespace modalfold {
@@ -24,6 +25,25 @@ struct ContactOptions {
   /// d̂ [m]; 0 = derived from the mesh (a fraction of the mean edge length).
   double activation_distance = 0.0;
 };
+
+/// Fraction of the sheet's own clearance at rest (the smallest distance between primitives
+/// that share no vertex, in the reference state) that a derived d̂ may take: the band kAuto
+/// watches (twice d̂) then stays within half of it, so no pair of the unfolded sheet is
+/// active. A regular mesh's clearance (≈ 0.6 edge lengths) leaves the edge-length rule
+/// (barrier.h) in charge; a mesh of slivers (cells 100 × 1 mm: 1 mm between rows, 34 mm of
+/// mean edge) would otherwise start inside its own barrier (measured: every Newton
+/// iteration 0.5 s on 603 vertices, and no step in five minutes).
+inline constexpr double kRestClearanceFraction = 0.25;
+
+/// The sheet's clearance at rest: the smallest distance between two primitives that share
+/// no vertex, in the reference state, when below `radius` [m]; `radius` otherwise.
+double rest_clearance(const Sheet& sheet, double radius);
+
+/// A derived d̂: `edge_fraction` of the mean edge length (barrier.h says why 0.1), lowered to
+/// kRestClearanceFraction of the sheet's clearance at rest where that is smaller; 0 when
+/// primitives without a shared vertex touch at rest. ContactOptions::activation_distance = 0
+/// means this with kActivationFraction.
+double default_activation_distance(const Sheet& sheet, double edge_fraction = kActivationFraction);
 
 /// nullptr for kOff; otherwise the contact term for this sheet.
 std::unique_ptr<ExtraPotential> make_contact_potential(const Sheet& sheet, const ContactOptions& options);

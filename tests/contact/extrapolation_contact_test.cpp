@@ -5,6 +5,7 @@
 #include "core/contact/self_contact_potential.h"
 #include "core/contact/triangle_intersection.h"
 #include "core/folding/extrapolation.h"
+#include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
 #include "support/sheets.h"
@@ -86,6 +87,34 @@ TEST(ExtrapolationContact, AutoModeIsBitIdenticalToOffWhenNothingComesNear) {
         << "premise: nothing near";
     EXPECT_FALSE(automatic->steps[k].contact_active);
     EXPECT_EQ(automatic->steps[k].energy.contact, 0.0);
+    EXPECT_TRUE(automatic->steps[k].positions == off->steps[k].positions) << "step " << k + 1;
+  }
+}
+
+TEST(ExtrapolationContact, SliverCellsAreNotInContactAtRestAndFoldAsWithoutContact) {
+  // 200 x 2 cells of 1 mm x 100 mm: columns 1 mm apart, mean edge about 34 mm. A d̂ of a
+  // tenth of the mean edge (3.4 mm) put every column inside the barrier of its neighbours'
+  // neighbours at rest: kAuto held mode 6 flat (0.00° after five steps to 60°), and the
+  // transposed mesh took 0.5 s per Newton iteration. The derived d̂ stays below the
+  // sheet's own clearance at rest.
+  const auto mesh = rectangle_sheet(0.2, 0.2, 200, 2, TriangulationPattern::kUniform);
+  ASSERT_TRUE(mesh.ok());
+  const Sheet sheet = testing::make_sheet(*mesh);
+  const double clearance = rest_clearance(sheet, sheet.mean_edge_length());
+  ASSERT_LT(clearance, 0.05 * sheet.mean_edge_length()) << "premise: slivers";
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
+  EXPECT_LE(contact.activation_distance(), kRestClearanceFraction * clearance);
+  EXPECT_FALSE(contact.update(sheet.reference_positions()));
+
+  const LinearModes modes = modes_of(sheet, 12);
+  const auto off = extrapolate(sheet, modes, request_for(6, 30.0, 3, ContactMode::kOff));
+  const auto automatic = extrapolate(sheet, modes, request_for(6, 30.0, 3, ContactMode::kAuto));
+  ASSERT_TRUE(off.ok() && automatic.ok());
+  ASSERT_TRUE(off->completed && automatic->completed) << automatic->failure.to_string();
+  ASSERT_EQ(off->steps.size(), automatic->steps.size());
+  for (size_t k = 0; k < off->steps.size(); ++k) {
+    EXPECT_GT(off->steps[k].max_fold_angle_deg, 5.0 * static_cast<double>(k + 1)) << "it folds";
+    EXPECT_FALSE(automatic->steps[k].contact_active) << "step " << k + 1;
     EXPECT_TRUE(automatic->steps[k].positions == off->steps[k].positions) << "step " << k + 1;
   }
 }

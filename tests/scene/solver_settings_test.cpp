@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/mesh/mesh_generators.h"
+#include "core/model/sheet.h"
+
 #include <string>
 
 namespace modalfold::scene {
@@ -85,17 +88,40 @@ TEST(SolverSettings, EachPresetLandsInTheExtrapolationRequest) {
   }
 }
 
+Sheet rectangle(int nx, int ny) {
+  SheetSpec spec;
+  spec.mesh = std::move(rectangle_sheet(0.2, 0.2, nx, ny, TriangulationPattern::kUniform)).value();
+  spec.material = IsotropicMaterial{4e6, 0.2, 1e-3, 500.0};
+  return std::move(Sheet::create(std::move(spec))).value();
+}
+
 TEST(SolverSettings, ContactDistanceFromPresetUnlessTheSceneSetsOne) {
-  constexpr double kMeanEdge = 0.01;  // [m]
+  const Sheet sheet = rectangle(20, 20);  // regular: its clearance at rest leaves the preset's rule
   for (const auto& row : kPresetRows) {
     const QualitySettings q = resolved(row.quality);
     ContactOptions scene_contact;
     scene_contact.mode = ContactMode::kOn;
-    const ContactOptions derived = contact_options(scene_contact, q, kMeanEdge);
+    const ContactOptions derived = contact_options(scene_contact, q, sheet);
     EXPECT_EQ(derived.mode, ContactMode::kOn);
-    EXPECT_DOUBLE_EQ(derived.activation_distance, row.contact_activation_fraction * kMeanEdge);
+    EXPECT_DOUBLE_EQ(derived.activation_distance,
+                     row.contact_activation_fraction * sheet.mean_edge_length());
     scene_contact.activation_distance = 3e-4;
-    EXPECT_EQ(contact_options(scene_contact, q, kMeanEdge).activation_distance, 3e-4);
+    EXPECT_EQ(contact_options(scene_contact, q, sheet).activation_distance, 3e-4);
+  }
+}
+
+TEST(SolverSettings, DerivedContactDistanceStaysBelowTheClearanceOfSlivers) {
+  // 2 x 200 cells of 100 mm x 1 mm: rows 1 mm apart, mean edge about 34 mm. The preset's
+  // fraction of the edge (3.4 mm) would put every row inside the barrier at rest.
+  const Sheet slivers = rectangle(2, 200);
+  const double clearance = rest_clearance(slivers, slivers.mean_edge_length());
+  ASSERT_LT(clearance, 1.01e-3);
+  ASSERT_GT(clearance, 0.9e-3);
+  ContactOptions scene_contact;
+  scene_contact.mode = ContactMode::kAuto;
+  for (const auto& row : kPresetRows) {
+    const ContactOptions derived = contact_options(scene_contact, resolved(row.quality), slivers);
+    EXPECT_DOUBLE_EQ(derived.activation_distance, kRestClearanceFraction * clearance);
   }
 }
 

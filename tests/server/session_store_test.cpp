@@ -39,6 +39,24 @@ TEST(SessionStore, ContactDistanceMustSuitTheMesh) {
   v1::Scene fine = testing::small_scene(4);
   fine.mutable_contact()->set_activation_distance(1e-3);
   EXPECT_TRUE(store->create(fine).ok());
+  // Below half an edge, but above the clearance at rest of a mesh of slivers (2 x 200 cells
+  // of 100 x 1 mm on 0.2 m: rows 1 mm apart, edges 34 mm on average).
+  v1::Scene slivers = testing::small_scene(4);
+  slivers.mutable_mesh()->mutable_rectangle()->set_nx(2);
+  slivers.mutable_mesh()->mutable_rectangle()->set_ny(200);
+  slivers.mutable_mesh()->mutable_rectangle()->set_width(0.2);
+  slivers.mutable_mesh()->mutable_rectangle()->set_height(0.2);
+  slivers.mutable_contact()->set_mode(v1::CONTACT_MODE_AUTO);
+  slivers.mutable_contact()->set_activation_distance(3e-3);
+  const auto inside = store->create(slivers);
+  ASSERT_EQ(inside.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(inside.status().message().find("above the sheet's clearance at rest"), std::string::npos)
+      << inside.status().message();
+  slivers.mutable_contact()->set_activation_distance(2e-4);
+  EXPECT_TRUE(store->create(slivers).ok());
+  slivers.mutable_contact()->set_mode(v1::CONTACT_MODE_OFF);  // no contact: nothing sits in it
+  slivers.mutable_contact()->set_activation_distance(3e-3);
+  EXPECT_TRUE(store->create(slivers).ok());
 }
 
 TEST(SessionStore, CreateGetListRemove) {
