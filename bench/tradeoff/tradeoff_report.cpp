@@ -315,7 +315,9 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   md += "## Presets as measured\n\n";
   preset_table(md);
   md += "\nThe table lives once, in `scene/solver_settings.h`; every entry can be overridden by "
-        "a `solver` field of the scene (or `schedule.steps`, `contact.activation_distance`).\n\n";
+        "a `solver` field of the scene (or `schedule.steps`, `contact.activation_distance`). "
+        "A derived d̂ is lowered to a quarter of the sheet's clearance at rest where that is "
+        "smaller (meshes of slivers; never on the regular meshes measured here).\n\n";
 
   md += "## What each preset costs and buys\n\n";
   cost_table(study, md);

@@ -7,7 +7,9 @@
 /// C² at s = ŝ (b, b′ and b″ all vanish there) and +∞ as s → 0. Units: b in m⁴; the contact
 /// energy is κ Σ b with the barrier stiffness κ in J/m⁴.
 ///
-/// Activation distance d̂: by default kActivationFraction = 0.1 of the mean edge length h.
+/// Activation distance d̂: by default kActivationFraction = 0.1 of the mean edge length h
+/// (lowered below the sheet's clearance at rest on meshes whose elements are closer than
+/// that: default_activation_distance(const Sheet&) in contact_potential.h).
 /// Why 0.1: d̂ must stay well below the smallest distance between non-adjacent primitives of
 /// an unfolded mesh (≈ h/√2 for a vertex and the far triangle of a neighbouring quad, more on
 /// regular meshes), so that no pair is active on a flat or gently bent sheet and a hinge can
