@@ -40,7 +40,7 @@ Status check_activation_distance(const v1::Contact& contact, const Sheet& sheet)
   if (contact.activation_distance() <= 0.0) return {};
   const double mean_edge_length = sheet.mean_edge_length();
   const double floor = kMinActivationEdgeFraction * mean_edge_length;
-  if (contact.activation_distance() > 0.0 && contact.activation_distance() < floor) {
+  if (contact.activation_distance() < floor) {
     return field_error("contact.activation_distance",
                        fmt::format("must be 0 (derived) or at least {} x the mean edge length, {:.4g} m, got {} m "
                                    "(a thinner barrier is stiffer than double precision resolves)",

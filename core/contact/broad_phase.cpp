@@ -260,6 +260,20 @@ ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<st
   return mesh;
 }
 
+double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                        const PointTriangleCandidate& pair) {
+  const auto f = face_vertices(mesh, pair.face);
+  return point_triangle_distance(vertex(x, pair.vertex), vertex(x, f[0]), vertex(x, f[1]),
+                                 vertex(x, f[2]));
+}
+
+double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                        const EdgeEdgeCandidate& pair) {
+  const auto& a = mesh.edges[static_cast<size_t>(pair.edge0)];
+  const auto& b = mesh.edges[static_cast<size_t>(pair.edge1)];
+  return edge_edge_distance(vertex(x, a[0]), vertex(x, a[1]), vertex(x, b[0]), vertex(x, b[1]));
+}
+
 ContactBroadPhase::ContactBroadPhase(ContactMesh mesh, double reach, double margin)
     : mesh_(std::move(mesh)), reach_(reach), margin_(margin) {}
 
@@ -410,9 +424,7 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   }
   for (const auto& c : superset.point_triangle) {
     if (farther_than(bounding_sphere<1>(x, {c.vertex}), face_spheres[static_cast<size_t>(c.face)], radius)) continue;
-    const auto f = face_vertices(mesh_, c.face);
-    const double d2 = point_triangle_distance(vertex(x, c.vertex), vertex(x, f[0]),
-                                              vertex(x, f[1]), vertex(x, f[2]));
+    const double d2 = squared_distance(mesh_, x, c);
     if (d2 <= radius2) {
       kept.point_triangle.push_back(c);
       clearance2 = std::min(clearance2, d2);
@@ -422,10 +434,7 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     if (farther_than(edge_spheres[static_cast<size_t>(c.edge0)], edge_spheres[static_cast<size_t>(c.edge1)], radius)) {
       continue;
     }
-    const auto& a = mesh_.edges[c.edge0];
-    const auto& b = mesh_.edges[c.edge1];
-    const double d2 =
-        edge_edge_distance(vertex(x, a[0]), vertex(x, a[1]), vertex(x, b[0]), vertex(x, b[1]));
+    const double d2 = squared_distance(mesh_, x, c);
     if (d2 <= radius2) {
       kept.edge_edge.push_back(c);
       clearance2 = std::min(clearance2, d2);

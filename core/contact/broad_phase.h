@@ -75,6 +75,12 @@ struct ContactMesh {
 };
 ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges);
 
+/// Squared distance of a pair at x (3 #V).
+double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                        const PointTriangleCandidate& pair);
+double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                        const EdgeEdgeCandidate& pair);
+
 /// Pairs whose boxes at x, each grown by `inflation` / 2 on every side, overlap: a superset
 /// of the pairs within distance `inflation` at x. x is 3 #V.
 ContactCandidates box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,

@@ -30,19 +30,10 @@ double activation_distance_of(const Sheet& sheet, const ContactOptions& options)
 double rest_clearance(const Sheet& sheet, double radius) {
   const ContactMesh mesh = contact_mesh_of(sheet);
   const Eigen::VectorXd& X = sheet.reference_positions();
-  auto p = [&](int v) -> Eigen::Vector3d { return X.segment<3>(3 * v); };
   const ContactCandidates near = box_candidates(mesh, X, radius);
   double clearance2 = radius * radius;
-  for (const auto& c : near.point_triangle) {
-    clearance2 = std::min(clearance2, point_triangle_distance(p(c.vertex), p(mesh.faces(c.face, 0)),
-                                                              p(mesh.faces(c.face, 1)),
-                                                              p(mesh.faces(c.face, 2))));
-  }
-  for (const auto& c : near.edge_edge) {
-    const auto& a = mesh.edges[static_cast<size_t>(c.edge0)];
-    const auto& b = mesh.edges[static_cast<size_t>(c.edge1)];
-    clearance2 = std::min(clearance2, edge_edge_distance(p(a[0]), p(a[1]), p(b[0]), p(b[1])));
-  }
+  for (const auto& c : near.point_triangle) clearance2 = std::min(clearance2, squared_distance(mesh, X, c));
+  for (const auto& c : near.edge_edge) clearance2 = std::min(clearance2, squared_distance(mesh, X, c));
   return std::sqrt(clearance2);
 }
 
