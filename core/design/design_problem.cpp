@@ -68,15 +68,13 @@ DesignEvaluation DesignProblem::evaluate(const Eigen::VectorXd& parameters, bool
   const Eigen::VectorXd rest = rest_strains(coefficients);
 
   DesignEvaluation out;
-  if (stopped_ || (stop_requested_ && stop_requested_())) {
+  if (stopped_ || stop_now()) {
     stopped_ = true;
     out.solve_status = SolveStatus::kCancelled;
     return out;
   }
   ++equilibrium_solves_;
-  const NewtonCallback keep_going = [this](const NewtonIterationInfo&) {
-    return !(stop_requested_ && stop_requested_());
-  };
+  const NewtonCallback keep_going = [this](const NewtonIterationInfo&) { return !stop_now(); };
   SolveResult solved = solver_.solve(warm_start_, rest, keep_going);
   newton_iterations_ += solved.iterations;
   out.solve_status = solved.status;

@@ -87,6 +87,8 @@ class DesignProblem {
   /// when the solver holds a central triangle only to remove rigid motion (a free sheet),
   /// as extrapolation reports its states; as solved when pins or mirror planes place it.
   Eigen::VectorXd placement_of(const Eigen::VectorXd& x) const;
+  /// Whether the caller asks to stop now.
+  bool stop_now() const { return stop_requested_ && stop_requested_(); }
 
   const Sheet* sheet_;
   const DesignOptions* options_;
