@@ -8,6 +8,9 @@
 namespace modalfold::scene {
 namespace {
 
+/// One turn either way (kMaxDirectionAngle in degrees; 360 · pi / 180 rounds to 2 pi exactly).
+constexpr double kMaxDirectionAngleDeg = 360.0;
+
 constexpr const char* kUnsetHint = " (0 reads as unset; every field of a given material is required)";
 
 Status positive(std::string_view path, double value, std::string_view unit) {
@@ -62,9 +65,10 @@ StatusOr<Material> orthotropic(const v1::OrthotropicMaterial& m) {
       positive(fmt::format("{}.shear_modulus_01", p), m.shear_modulus_01(), "Pa"));
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.thickness", p), m.thickness(), "m"));
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.density", p), m.density(), "kg/m^3"));
-  if (!std::isfinite(m.direction_angle_deg())) {
+  if (!(std::abs(m.direction_angle_deg()) <= kMaxDirectionAngleDeg)) {
     return field_error(fmt::format("{}.direction_angle_deg", p),
-                       fmt::format("must be finite, got {}", m.direction_angle_deg()));
+                       fmt::format("must be within [-360, 360] degrees, got {}",
+                                   m.direction_angle_deg()));
   }
   OrthotropicMaterial out;
   out.youngs_modulus_0 = m.youngs_modulus_0();

@@ -51,8 +51,9 @@ StatusOr<MaterialConstants> derive_constants(const OrthotropicMaterial& m) {
   if (!std::isfinite(m.poisson_ratio_01)) {
     return invalid_argument(describe("poisson_ratio_01", "be finite", m.poisson_ratio_01));
   }
-  if (!std::isfinite(m.direction_angle)) {
-    return invalid_argument(describe("direction_angle", "be finite", m.direction_angle));
+  if (!(std::abs(m.direction_angle) <= kMaxDirectionAngle)) {
+    return invalid_argument(
+        describe("direction_angle", "be within [-2 pi, 2 pi] (one turn either way)", m.direction_angle));
   }
   const double y0 = m.youngs_modulus_0;
   const double y1 = m.youngs_modulus_1;

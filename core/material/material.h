@@ -3,6 +3,7 @@
 /// every energy uses computed here, once. Units: Pa, m, kg/m^3, radians.
 
 #include <Eigen/Core>
+#include <numbers>
 
 #include "core/common/status.h"
 
@@ -24,8 +25,13 @@ struct OrthotropicMaterial {
   double shear_modulus_01 = 0.5e6;  ///< G^01 [Pa]
   double thickness = 1.0e-3;        ///< h [m]
   double density = 500.0;           ///< rho [kg/m^3]
-  double direction_angle = 0.0;     ///< angle of d0 from the x axis [rad]
+  double direction_angle = 0.0;     ///< angle of d0 from the x axis [rad], |angle| <= kMaxDirectionAngle
 };
+
+/// Largest |direction_angle| accepted [rad]: one turn either way names every direction. An
+/// angle of 1e300 degrees is finite but names none: its residue modulo a turn is lost to
+/// rounding (the spacing of doubles there is ~1e284), so cos and sin of it are noise.
+inline constexpr double kMaxDirectionAngle = 2.0 * std::numbers::pi;
 
 /// Everything the energies need, derived in one place.
 /// Plane-stress stiffness in Voigt form, strain vector [e00, e11, 2 e01] in the material

@@ -54,6 +54,24 @@ TEST(Material, RejectsUnstableOrthotropic) {
   EXPECT_FALSE(derive_constants(m).ok());
 }
 
+TEST(Material, OrthotropicDirectionAngleWithinOneTurn) {
+  OrthotropicMaterial m;
+  for (const double angle : {-kMaxDirectionAngle, 0.5, kMaxDirectionAngle}) {
+    m.direction_angle = angle;
+    EXPECT_TRUE(derive_constants(m).ok()) << angle;
+  }
+  // Finite, but no direction: cos and sin of 1e300 are rounding noise.
+  for (const double angle : {1e300, -1e300, std::nextafter(kMaxDirectionAngle, 10.0),
+                             std::numeric_limits<double>::quiet_NaN()}) {
+    m.direction_angle = angle;
+    const auto c = derive_constants(m);
+    ASSERT_FALSE(c.ok()) << angle;
+    EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(c.status().message().find("direction_angle"), std::string::npos)
+        << c.status().message();
+  }
+}
+
 TEST(Material, OrthotropicReducesToIsotropic) {
   OrthotropicMaterial m;
   m.youngs_modulus_0 = m.youngs_modulus_1 = 3e6;

@@ -139,7 +139,9 @@ std::vector<Rule> rules() {
       {"ortho shear", [](v1::Scene& s) { ortho(s)->set_shear_modulus_01(0); },
        "material.orthotropic.shear_modulus_01: must be > 0 [Pa], got 0", true},
       {"ortho angle", [](v1::Scene& s) { ortho(s)->set_direction_angle_deg(kNan); },
-       "material.orthotropic.direction_angle_deg: must be finite, got nan"},
+       "material.orthotropic.direction_angle_deg: must be within [-360, 360] degrees, got nan"},
+      {"ortho angle beyond a turn", [](v1::Scene& s) { ortho(s)->set_direction_angle_deg(1e300); },
+       "material.orthotropic.direction_angle_deg: must be within [-360, 360] degrees, got 1e+300"},
       {"ortho needs shape operator",
        [](v1::Scene& s) {
          ortho(s);
