@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/contact/bounding_sphere.h"
 #include "core/contact/broad_phase.h"
 #include "core/contact/contact_constraints.h"
 #include "core/contact/contact_potential.h"
@@ -129,6 +130,9 @@ class SelfContactPotential final : public ExtraPotential {
   double min_distance_;
   double previous_min_distance_;
   mutable PathCandidates path_;  ///< a cache: the interface's const methods may refill it
+  /// Moving bounding spheres of the faces and edges on the path time_of_impact is checking.
+  mutable MovingSphereCache<3> face_spheres_;
+  mutable MovingSphereCache<2> edge_spheres_;
 };
 
 }  // namespace modalfold

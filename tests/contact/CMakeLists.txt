@@ -6,4 +6,5 @@ modalfold_add_test(contact_test SOURCES
   contact_potential_test.cpp
   extrapolation_contact_test.cpp
   mirror_plane_contact_test.cpp
-  far_certificate_test.cpp)
+  far_certificate_test.cpp
+  bounding_sphere_test.cpp)
