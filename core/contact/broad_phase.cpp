@@ -8,6 +8,7 @@
 #include "core/contact/bounding_sphere.h"
 #include "core/contact/edge_edge_distance.h"
 #include "core/contact/point_triangle_distance.h"
+#include "core/contact/separating_axis.h"
 
 namespace modalfold {
 namespace {
@@ -412,10 +413,12 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   const double radius2 = radius * radius;
   double clearance2 = radius2;
   ContactCandidates kept;
-  // Bounding spheres of the faces and edges at x: a pair whose spheres are farther apart than
-  // `radius` cannot be within it, so its exact distance is never needed (and would not change
-  // the kept list or the clearance, both of which only see distances up to `radius`). Most
-  // of a box superset is such pairs: boxes overlap well beyond their primitives.
+  // Bounding spheres of the faces and edges at x, then the axis through a pair's centres
+  // (separating_axis.h): a pair either keeps farther apart than `radius` cannot be within it,
+  // so its exact distance is never needed (and would not change the kept list or the
+  // clearance, both of which only see distances up to `radius`). Most of a box superset is
+  // such pairs: boxes overlap well beyond their primitives, and the axis clears the
+  // neighbours side by side in the sheet that the spheres do not.
   std::vector<BoundingSphere> face_spheres(static_cast<size_t>(mesh_.faces.rows()));
   for (int f = 0; f < mesh_.faces.rows(); ++f) face_spheres[f] = bounding_sphere<3>(x, face_vertices(mesh_, f));
   std::vector<BoundingSphere> edge_spheres(mesh_.edges.size());
@@ -423,7 +426,10 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     edge_spheres[e] = bounding_sphere<2>(x, {mesh_.edges[e][0], mesh_.edges[e][1]});
   }
   for (const auto& c : superset.point_triangle) {
-    if (farther_than(bounding_sphere<1>(x, {c.vertex}), face_spheres[static_cast<size_t>(c.face)], radius)) continue;
+    if (farther_than(bounding_sphere<1>(x, {c.vertex}), face_spheres[static_cast<size_t>(c.face)], radius) ||
+        centre_axis_separation<1, 3>(x, {c.vertex}, face_vertices(mesh_, c.face)) > radius) {
+      continue;
+    }
     const double d2 = squared_distance(mesh_, x, c);
     if (d2 <= radius2) {
       kept.point_triangle.push_back(c);
@@ -431,7 +437,9 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     }
   }
   for (const auto& c : superset.edge_edge) {
-    if (farther_than(edge_spheres[static_cast<size_t>(c.edge0)], edge_spheres[static_cast<size_t>(c.edge1)], radius)) {
+    if (farther_than(edge_spheres[static_cast<size_t>(c.edge0)], edge_spheres[static_cast<size_t>(c.edge1)], radius) ||
+        centre_axis_separation<2, 2>(x, mesh_.edges[static_cast<size_t>(c.edge0)],
+                                     mesh_.edges[static_cast<size_t>(c.edge1)]) > radius) {
       continue;
     }
     const double d2 = squared_distance(mesh_, x, c);

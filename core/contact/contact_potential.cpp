@@ -9,6 +9,7 @@
 #include "core/contact/ccd.h"
 #include "core/contact/edge_edge_distance.h"
 #include "core/contact/point_triangle_distance.h"
+#include "core/contact/separating_axis.h"
 #include "core/contact/self_contact_potential.h"
 #include "core/model/sheet.h"
 
@@ -209,15 +210,18 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
   face_spheres_.reset(static_cast<size_t>(mesh.faces.rows()));
   edge_spheres_.reset(mesh.edges.size());
   double t = 1.0;
-  // A pair whose moving bounding spheres stay farther apart than ξ on the whole path cannot
-  // reach ξ: CCD would return 1 for it, or stop short where it can no longer tell. Most
-  // pairs of a swept search are such (measured on a Newton step of the 40×40 sheet folding
-  // mode 30: 72% of 41,847), and the sphere test costs a fraction of a distance evaluation.
+  // A pair that two cheap bounds keep farther apart than ξ on the whole path cannot reach ξ:
+  // CCD would return 1 for it, or stop short where it can no longer tell. The moving
+  // bounding spheres (cached per primitive) go first, the axis through the centres
+  // (separating_axis.h) catches most of the rest, neighbours side by side in the sheet.
+  // Measured on a Newton step of the 40×40 sheet folding mode 30 (41,847 swept candidates):
+  // CCD over all 3.6–4.4 ms, after the spheres 2.7–3.4 ms, after both 1.5–1.6 ms.
   for (const auto& c : candidates.point_triangle) {
     const int v = c.vertex, f0 = mesh.faces(c.face, 0), f1 = mesh.faces(c.face, 1),
               f2 = mesh.faces(c.face, 2);
     if (path_farther_than(moving_sphere<1>(x, dx, {v}),
-                          face_spheres_.get(c.face, x, dx, {f0, f1, f2}), xi)) {
+                          face_spheres_.get(c.face, x, dx, {f0, f1, f2}), xi) ||
+        centre_axis_path_separation<1, 3>(x, dx, {v}, {f0, f1, f2}) > xi) {
       continue;
     }
     double toi = point_triangle_ccd(p(v), p(f0), p(f1), p(f2), d(v), d(f0), d(f1), d(f2), xi, t);
@@ -230,7 +234,8 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
     const auto& a = mesh.edges[c.edge0];
     const auto& b = mesh.edges[c.edge1];
     if (path_farther_than(edge_spheres_.get(c.edge0, x, dx, a), edge_spheres_.get(c.edge1, x, dx, b),
-                          xi)) {
+                          xi) ||
+        centre_axis_path_separation<2, 2>(x, dx, a, b) > xi) {
       continue;
     }
     double toi = edge_edge_ccd(p(a[0]), p(a[1]), p(b[0]), p(b[1]), d(a[0]), d(a[1]), d(b[0]),
