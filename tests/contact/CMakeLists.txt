@@ -7,5 +7,4 @@ modalfold_add_test(contact_test SOURCES
   extrapolation_contact_test.cpp
   mirror_plane_contact_test.cpp
   far_certificate_test.cpp
-  bounding_sphere_test.cpp
-  separating_axis_test.cpp)
+  pair_filter_test.cpp)

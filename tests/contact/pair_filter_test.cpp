@@ -1,12 +1,14 @@
-#include "core/contact/separating_axis.h"
-
+/// Conservative pair filters of the contact term: moving bounding spheres (bounding_sphere.h)
+/// and the axis through the centres (separating_axis.h), against exact distances.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <random>
 
+#include "core/contact/bounding_sphere.h"
 #include "core/contact/edge_edge_distance.h"
 #include "core/contact/point_triangle_distance.h"
+#include "core/contact/separating_axis.h"
 
 namespace modalfold {
 namespace {
@@ -113,6 +115,76 @@ TEST(SeparatingAxis, PathBoundIsTheSmallerEnd) {
   same << 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0;
   const double none = centre_axis_separation<2, 2>(same, {0, 1}, {2, 3});
   EXPECT_EQ(none, 0.0);
+}
+
+TEST(MovingSphere, HoldsEveryPointOfThePrimitiveAlongThePath) {
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Pair p = random_pair(false);
+    const MovingSphere s = moving_sphere<3>(p.x, p.dx, {0, 1, 2});
+    for (int k = 0; k <= kPathSamples; ++k) {
+      const double t = static_cast<double>(k) / kPathSamples;
+      double w0 = uniform(0.0, 1.0), w1 = uniform(0.0, 1.0 - w0);
+      const Eigen::Vector3d point = w0 * p.at(0, t) + w1 * p.at(1, t) + (1.0 - w0 - w1) * p.at(2, t);
+      EXPECT_LE((point - (s.center + t * s.motion)).norm(), s.radius + t * s.spread);
+    }
+  }
+}
+
+/// Whenever the filter says a pair stays farther apart than a gap, the exact distance at every
+/// sampled path state is larger; and the filter does clear most well-separated pairs (it is
+/// not vacuously false).
+TEST(MovingSphere, PathFartherThanIsConservativeForBothPairKinds) {
+  int cleared = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Pair p = random_pair(false);
+    const double gap = uniform(0.0, 0.5);
+    const bool edges = trial % 2 == 1;
+    const bool far =
+        edges ? path_farther_than(moving_sphere<2>(p.x, p.dx, {0, 1}),
+                                  moving_sphere<2>(p.x, p.dx, {2, 3}), gap)
+              : path_farther_than(moving_sphere<1>(p.x, p.dx, {0}),
+                                  moving_sphere<3>(p.x, p.dx, {1, 2, 3}), gap);
+    double closest2 = 1e300;
+    for (int k = 0; k <= kPathSamples; ++k) {
+      const double t = static_cast<double>(k) / kPathSamples;
+      closest2 = std::min(closest2, edges ? edge_edge_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t))
+                                          : point_triangle_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t)));
+    }
+    if (far) {
+      ++cleared;
+      EXPECT_GT(std::sqrt(closest2), gap) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(cleared, kTrials / 10);
+}
+
+TEST(MovingSphere, RigidlyMovingPairsKeepTheirSphereDistance) {
+  // Two unit edges 3 apart, carried along by one displacement: the filter sees the gap at
+  // rest between their spheres (3 − 0.5 − 0.5 = 2), however far they travel.
+  Pair p;
+  p.x << 0, 0, 0, 1, 0, 0, 0, 3, 0, 1, 3, 0;
+  for (int i = 0; i < 4; ++i) p.dx.segment<3>(3 * i) = Eigen::Vector3d(5.0, -3.0, 2.0);
+  const MovingSphere a = moving_sphere<2>(p.x, p.dx, {0, 1});
+  const MovingSphere b = moving_sphere<2>(p.x, p.dx, {2, 3});
+  EXPECT_EQ(a.spread, 0.0);
+  EXPECT_TRUE(path_farther_than(a, b, 1.99));
+  EXPECT_FALSE(path_farther_than(a, b, 2.01));
+}
+
+TEST(MovingSphereCache, ComputesEachSphereOncePerPathAndAgainForTheNext) {
+  Pair p = random_pair(false);
+  MovingSphereCache<2> cache;
+  cache.reset(2);
+  const MovingSphere first = cache.get(0, p.x, p.dx, {0, 1});
+  const Eigen::VectorXd moved_x = p.x.array() + 1.0;
+  // Same path: the cached sphere, whatever is passed.
+  EXPECT_EQ(cache.get(0, moved_x, p.dx, {0, 1}).center, first.center);
+  cache.reset(2);
+  // A new path: computed afresh.
+  EXPECT_EQ(cache.get(0, moved_x, p.dx, {0, 1}).center, moving_sphere<2>(moved_x, p.dx, {0, 1}).center);
+  // Resized for another mesh.
+  cache.reset(3);
+  EXPECT_EQ(cache.get(2, p.x, p.dx, {2, 3}).center, moving_sphere<2>(p.x, p.dx, {2, 3}).center);
 }
 
 }  // namespace
