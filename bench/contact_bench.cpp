@@ -4,8 +4,9 @@
 ///     active) with contact on, against the same iteration without contact (target <= 2×).
 ///  2. The overhead of kAuto when nothing is near (mode 30 at 60°, before the tips meet):
 ///     per Newton iteration and over a whole extrapolation (target <= 5%), and the share of a
-///     kAuto solve's time spent inside the contact term, timed within the same runs (the
-///     differences of separate timings drown in the load of a shared machine).
+///     kAuto solve's or extrapolation's time spent inside the contact term, timed within the
+///     same runs (the differences of separate timings drown in the load of a shared machine:
+///     measured here, the same code's whole-extrapolation row ranged from -1% to +33%).
 /// Prints markdown tables.
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "core/modes/linear_modes.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
+#include "core/solve/timed_extra_potential.h"
 
 using namespace modalfold;
 
@@ -100,45 +102,6 @@ double seconds_per_iteration(const Sheet& sheet, const State& state, ContactMode
   return best;
 }
 
-/// Forwards to a contact term and adds up the wall time spent in it, so that the share of a
-/// solve's time that contact takes is measured within the same run (robust to load that
-/// changes between runs, unlike a difference of two timings).
-class TimedPotential final : public ExtraPotential {
-  template <typename F>
-  auto timed(F&& f) const -> decltype(f()) {
-    const auto start = std::chrono::steady_clock::now();
-    auto result = f();
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return result;
-  }
-
- public:
-  explicit TimedPotential(ExtraPotential& inner) : inner_(inner) {}
-  bool update(const Eigen::VectorXd& x) override {
-    return timed([&] { return inner_.update(x); });
-  }
-  bool active() const override { return inner_.active(); }
-  double energy(const Eigen::VectorXd& x) const override {
-    return timed([&] { return inner_.energy(x); });
-  }
-  void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
-                       std::vector<Eigen::Triplet<double>>& hessian) const override {
-    timed([&] {
-      inner_.add_derivatives(x, gradient, hessian);
-      return 0;
-    });
-  }
-  double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
-    return timed([&] { return inner_.max_step(x, dx); });
-  }
-  double min_distance() const override { return inner_.min_distance(); }
-  double seconds() const { return seconds_; }
-
- private:
-  ExtraPotential& inner_;
-  mutable double seconds_ = 0.0;
-};
-
 /// Share of a kAuto solve's time (the one-iteration solve of seconds_per_iteration, repeated,
 /// each with a freshly primed term) spent inside the contact term, measured in the same runs.
 double auto_share_per_iteration(const Sheet& sheet, const State& state) {
@@ -150,7 +113,7 @@ double auto_share_per_iteration(const Sheet& sheet, const State& state) {
   for (int r = 0; r < kRepetitions; ++r) {
     SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
     contact.update(state.x);
-    TimedPotential timed(contact);
+    TimedExtraPotential timed(contact);
     solver.set_extra_potential(&timed);
     const auto start = std::chrono::steady_clock::now();
     (void)solver.solve(state.x, state.rest_next);
@@ -160,6 +123,20 @@ double auto_share_per_iteration(const Sheet& sheet, const State& state) {
   solver.set_extra_potential(nullptr);
   return in_contact / total;
 }
+
+/// Of the steps' wall time, the part spent inside the contact term, over several runs.
+struct ContactShare {
+  double contact = 0.0, total = 0.0;
+  void add(const ExtrapolationResult& run) {
+    for (const StepRecord& step : run.steps) {
+      contact += step.contact_seconds;
+      total += step.seconds;
+    }
+  }
+  double share() const { return total > 0.0 ? contact / total : 0.0; }
+  /// What the contact term adds to the rest of the same runs.
+  double overhead() const { return total > contact ? contact / (total - contact) : 0.0; }
+};
 
 }  // namespace
 
@@ -210,9 +187,14 @@ int main() {
   ExtrapolationRequest whole = open;
   double t_off = 0.0, t_auto = 0.0;
   int n_off = 0, n_auto = 0;
+  ContactShare share_whole, share_gentle;
   t_off = seconds([&] { n_off = extrapolate(sheet, modes, whole)->total_newton_iterations; });
   whole.contact.mode = ContactMode::kAuto;
-  t_auto = seconds([&] { n_auto = extrapolate(sheet, modes, whole)->total_newton_iterations; });
+  t_auto = seconds([&] {
+    const auto run = extrapolate(sheet, modes, whole);
+    n_auto = run->total_newton_iterations;
+    share_whole.add(*run);
+  });
 
   // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
   // the sheet less, so the far certificate spares more of them a pair search.
@@ -225,7 +207,11 @@ int main() {
   int n_gentle_off = 0, n_gentle_auto = 0;
   t_gentle_off = seconds([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
   gentle.contact.mode = ContactMode::kAuto;
-  t_gentle_auto = seconds([&] { n_gentle_auto = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
+  t_gentle_auto = seconds([&] {
+    const auto run = extrapolate(sheet, modes, gentle);
+    n_gentle_auto = run->total_newton_iterations;
+    share_gentle.add(*run);
+  });
 
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
@@ -253,6 +239,13 @@ int main() {
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
       "runs): %.1f%% (target <= 5%%)\n",
       100.0 * auto_share_per_iteration(sheet, far));
+  std::printf(
+      "Share of the kAuto extrapolations' steps spent in the contact term (StepRecord::"
+      "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
+      "mode 30 to 60° %.1f%% (overhead %+.1f%%), mode 10 to c = 1 %.1f%% (overhead %+.1f%%) "
+      "(target <= 5%%)\n",
+      100.0 * share_whole.share(), 100.0 * share_whole.overhead(), 100.0 * share_gentle.share(),
+      100.0 * share_gentle.overhead());
 
   // One Newton iteration at the compacted state by parts, the same linear algebra on both
   // sides (the whole-solve rows above also differ in how many shifted factorizations each

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -13,6 +14,7 @@
 #include "core/modes/linear_modes.h"
 #include "core/modes/strain_space_mode.h"
 #include "core/solve/static_solver.h"
+#include "core/solve/timed_extra_potential.h"
 
 namespace modalfold {
 namespace {
@@ -227,8 +229,11 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
 
   // Strain-space extrapolation with continuation.
   StaticSolver solver(sheet, request.newton);
-  const std::unique_ptr<ExtraPotential> contact = make_contact_potential(sheet, request.contact);
-  solver.set_extra_potential(contact.get());
+  const std::unique_ptr<ExtraPotential> contact_term = make_contact_potential(sheet, request.contact);
+  std::optional<TimedExtraPotential> timed_contact;
+  if (contact_term != nullptr) timed_contact.emplace(*contact_term);
+  ExtraPotential* const contact = timed_contact ? &*timed_contact : nullptr;
+  solver.set_extra_potential(contact);
   SolveResult state = solver.solve(X, rest0, callbacks.on_iteration);  // factors H(X) for the predictor
   if (state.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
   if (!state.converged()) {
@@ -244,6 +249,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   const double min_step = std::abs(nominal) * request.min_step_fraction;
   for (int k = 1; k <= request.steps; ++k) {
     const auto start = std::chrono::steady_clock::now();
+    const double contact_start = timed_contact ? timed_contact->seconds() : 0.0;
     const double target = nominal * k;
     StepRecord record;
     record.step = k;
@@ -304,6 +310,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       record.contact_active = contact->active();
       record.min_distance = contact->min_distance();
       if (record.contact_active) record.energy.contact = contact->energy(x);
+      record.contact_seconds = timed_contact->seconds() - contact_start;
     }
     record.residual = solved.residual;
     record.gradient_norm = solved.gradient_norm;

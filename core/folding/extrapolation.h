@@ -70,6 +70,9 @@ struct StepRecord {
   bool contact_active = false;
   double min_distance = 0.0;       ///< closest non-adjacent primitive pair, if contact ran
   double seconds = 0.0;
+  /// Of `seconds`, the wall time spent inside the contact term (its updates, energies,
+  /// derivatives and step bounds); 0 without contact.
+  double contact_seconds = 0.0;
   Eigen::VectorXd positions;       ///< 3n, centred at the centroid; empty unless kept
   /// The periodic lattice of this step (changes only under a free lattice); none without
   /// periodic conditions.

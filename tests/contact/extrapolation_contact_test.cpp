@@ -88,6 +88,11 @@ TEST(ExtrapolationContact, AutoModeIsBitIdenticalToOffWhenNothingComesNear) {
     EXPECT_FALSE(automatic->steps[k].contact_active);
     EXPECT_EQ(automatic->steps[k].energy.contact, 0.0);
     EXPECT_TRUE(automatic->steps[k].positions == off->steps[k].positions) << "step " << k + 1;
+    // The step's time in the contact term: none without it; with it, some of the step's time
+    // (every step at least updates the term) and never more than all of it.
+    EXPECT_EQ(off->steps[k].contact_seconds, 0.0);
+    EXPECT_GT(automatic->steps[k].contact_seconds, 0.0) << "step " << k + 1;
+    EXPECT_LT(automatic->steps[k].contact_seconds, automatic->steps[k].seconds) << "step " << k + 1;
   }
 }
 
