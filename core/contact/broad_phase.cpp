@@ -414,8 +414,8 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   double clearance2 = radius2;
   ContactCandidates kept;
   // Bounding spheres of the faces and edges at x, then the axis through a pair's centres
-  // (separating_axis.h): a pair either keeps farther apart than `radius` cannot be within it,
-  // so its exact distance is never needed (and would not change the kept list or the
+  // (separating_axis.h): a pair that either test keeps farther apart than `radius` cannot be
+  // within it, so its exact distance is never needed (and would not change the kept list or the
   // clearance, both of which only see distances up to `radius`). Most of a box superset is
   // such pairs: boxes overlap well beyond their primitives, and the axis clears the
   // neighbours side by side in the sheet that the spheres do not.

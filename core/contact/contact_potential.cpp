@@ -210,18 +210,21 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
   face_spheres_.reset(static_cast<size_t>(mesh.faces.rows()));
   edge_spheres_.reset(mesh.edges.size());
   double t = 1.0;
-  // A pair that two cheap bounds keep farther apart than ξ on the whole path cannot reach ξ:
-  // CCD would return 1 for it, or stop short where it can no longer tell. The moving
-  // bounding spheres (cached per primitive) go first, the axis through the centres
-  // (separating_axis.h) catches most of the rest, neighbours side by side in the sheet.
-  // Measured on a Newton step of the 40×40 sheet folding mode 30 (41,847 swept candidates):
-  // CCD over all 3.6–4.4 ms, after the spheres 2.7–3.4 ms, after both 1.5–1.6 ms.
+  // A pair that two cheap bounds keep farther apart than d̂ (and ξ <= d̂) on the whole path
+  // cannot reach ξ and never enters the barrier, so CCD has nothing to add for it (at ξ = 0
+  // it could only stop the step short where the gap shrinks, which matters inside the
+  // barrier and is kept there). The moving bounding spheres (cached per primitive) go
+  // first, the axis through the centres (separating_axis.h) catches most of the rest,
+  // neighbours side by side in the sheet. Measured on a Newton step of the 40×40 sheet
+  // folding mode 30 (41,847 swept candidates): CCD over all 3.6–4.4 ms, after the spheres
+  // 2.7–3.4 ms, after both 1.5–1.6 ms.
+  const double filter_gap = std::max(xi, dhat_);
   for (const auto& c : candidates.point_triangle) {
     const int v = c.vertex, f0 = mesh.faces(c.face, 0), f1 = mesh.faces(c.face, 1),
               f2 = mesh.faces(c.face, 2);
     if (path_farther_than(moving_sphere<1>(x, dx, {v}),
-                          face_spheres_.get(c.face, x, dx, {f0, f1, f2}), xi) ||
-        centre_axis_path_separation<1, 3>(x, dx, {v}, {f0, f1, f2}) > xi) {
+                          face_spheres_.get(c.face, x, dx, {f0, f1, f2}), filter_gap) ||
+        centre_axis_path_separation<1, 3>(x, dx, {v}, {f0, f1, f2}) > filter_gap) {
       continue;
     }
     double toi = point_triangle_ccd(p(v), p(f0), p(f1), p(f2), d(v), d(f0), d(f1), d(f2), xi, t);
@@ -234,8 +237,8 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
     const auto& a = mesh.edges[c.edge0];
     const auto& b = mesh.edges[c.edge1];
     if (path_farther_than(edge_spheres_.get(c.edge0, x, dx, a), edge_spheres_.get(c.edge1, x, dx, b),
-                          xi) ||
-        centre_axis_path_separation<2, 2>(x, dx, a, b) > xi) {
+                          filter_gap) ||
+        centre_axis_path_separation<2, 2>(x, dx, a, b) > filter_gap) {
       continue;
     }
     double toi = edge_edge_ccd(p(a[0]), p(a[1]), p(b[0]), p(b[1]), d(a[0]), d(a[1]), d(b[0]),

@@ -3,7 +3,9 @@
 /// κ Σ b(d²) over the active constraints of contact_constraints.h (barrier.h for b, d̂ and κ),
 /// its gradient and Hessian (per-constraint PSD projection, exact once Newton settles: see
 /// ContactHessian), max_step by additive CCD (ccd.h) over the broad phase's candidates
-/// (broad_phase.h), and min_distance over the kept candidates (infinity when none is within
+/// (broad_phase.h) that cheap bounds do not keep beyond d̂ on the whole step (moving
+/// bounding spheres, bounding_sphere.h; the axis through the centres, separating_axis.h),
+/// and min_distance over the kept candidates (infinity when none is within
 /// their reach). Declared here so that tests and benchmarks can see its state (κ, d̂,
 /// constraints); the solver only uses the ExtraPotential interface. Not thread-safe: the
 /// const methods refill a cache.
