@@ -45,6 +45,7 @@ StatusOr<StepRecord> to_step_record(const v1::Step& step) {
   record.contact_active = step.contact_active();
   record.min_distance = step.min_distance();
   record.seconds = step.seconds();
+  record.contact_seconds = step.contact_seconds();
   if (step.lattice_vector_0_size() > 0 || step.lattice_vector_1_size() > 0) {
     StatusOr<Eigen::Vector3d> a0 =
         scene::field_vector3("step.lattice_vector_0", step.lattice_vector_0());

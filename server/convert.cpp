@@ -121,6 +121,7 @@ v1::Step to_step(const StepRecord& r, bool with_positions, v1::Precision precisi
   out.set_contact_active(r.contact_active);
   out.set_min_distance(r.min_distance);
   out.set_seconds(r.seconds);
+  out.set_contact_seconds(r.contact_seconds);
   if (r.lattice_vectors) {
     for (int a = 0; a < 3; ++a) {
       out.add_lattice_vector_0((*r.lattice_vectors)[0][a]);

@@ -68,6 +68,7 @@ nlohmann::ordered_json step_json(const StepRecord& step) {
   json["contact_active"] = step.contact_active;
   json["min_distance"] = step.min_distance;
   json["seconds"] = step.seconds;
+  json["contact_seconds"] = step.contact_seconds;
   if (step.lattice_vectors) {
     for (int k = 0; k < 2; ++k) {
       const Eigen::Vector3d& a = (*step.lattice_vectors)[k];

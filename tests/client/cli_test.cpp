@@ -139,6 +139,10 @@ TEST_F(Cli, ExtrapolateJsonLinesHaveEveryContractField) {
     }
     EXPECT_EQ(step["step"].get<int>(), static_cast<int>(k) + 1);
     EXPECT_TRUE(step["converged"].get<bool>());
+    // Contact is auto by default: the step spent some of its time in the contact term, from
+    // the core through the wire to this line.
+    EXPECT_GT(step["contact_seconds"].get<double>(), 0.0);
+    EXPECT_LT(step["contact_seconds"].get<double>(), step["seconds"].get<double>());
   }
 }
 

@@ -100,6 +100,7 @@ TEST(WireConvert, StepRoundTrip) {
   record.contact_active = true;
   record.min_distance = 1e-3;
   record.seconds = 0.75;
+  record.contact_seconds = 0.125;
   record.positions = Eigen::VectorXd::LinSpaced(9, -0.1, 0.1 / 3.0);
 
   StatusOr<StepRecord> back = to_step_record(server::to_step(record, true, v1::PRECISION_DOUBLE));
@@ -121,6 +122,7 @@ TEST(WireConvert, StepRoundTrip) {
   EXPECT_EQ(back->contact_active, record.contact_active);
   EXPECT_EQ(back->min_distance, record.min_distance);
   EXPECT_EQ(back->seconds, record.seconds);
+  EXPECT_EQ(back->contact_seconds, record.contact_seconds);
   EXPECT_EQ(back->positions, record.positions);  // float64 on the wire: bit for bit
 
   EXPECT_FALSE(back->lattice_vectors.has_value());  // not periodic
