@@ -6,7 +6,8 @@
 ///     per Newton iteration and over a whole extrapolation (target <= 5%), and the share of a
 ///     kAuto solve's or extrapolation's time spent inside the contact term, timed within the
 ///     same runs (the differences of separate timings drown in the load of a shared machine:
-///     measured here, the same code's whole-extrapolation row ranged from -1% to +33%).
+///     measured here, runs of the same code gave +14% to +33% for the mode-30 row and +4% to
+///     +23% for the mode-10 row).
 /// Prints markdown tables.
 #include <algorithm>
 #include <chrono>
