@@ -426,8 +426,11 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     edge_spheres[e] = bounding_sphere<2>(x, {mesh_.edges[e][0], mesh_.edges[e][1]});
   }
   for (const auto& c : superset.point_triangle) {
-    if (farther_than(bounding_sphere<1>(x, {c.vertex}), face_spheres[static_cast<size_t>(c.face)], radius) ||
-        centre_axis_separation<1, 3>(x, {c.vertex}, face_vertices(mesh_, c.face)) > radius) {
+    const BoundingSphere point = bounding_sphere<1>(x, {c.vertex});
+    const BoundingSphere& face = face_spheres[static_cast<size_t>(c.face)];
+    if (farther_than(point, face, radius) ||
+        centre_axis_separation<1, 3>(x, {c.vertex}, face_vertices(mesh_, c.face), point.center,
+                                     face.center) > radius) {
       continue;
     }
     const double d2 = squared_distance(mesh_, x, c);
@@ -437,9 +440,12 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
     }
   }
   for (const auto& c : superset.edge_edge) {
-    if (farther_than(edge_spheres[static_cast<size_t>(c.edge0)], edge_spheres[static_cast<size_t>(c.edge1)], radius) ||
+    const BoundingSphere& sphere_a = edge_spheres[static_cast<size_t>(c.edge0)];
+    const BoundingSphere& sphere_b = edge_spheres[static_cast<size_t>(c.edge1)];
+    if (farther_than(sphere_a, sphere_b, radius) ||
         centre_axis_separation<2, 2>(x, mesh_.edges[static_cast<size_t>(c.edge0)],
-                                     mesh_.edges[static_cast<size_t>(c.edge1)]) > radius) {
+                                     mesh_.edges[static_cast<size_t>(c.edge1)], sphere_a.center,
+                                     sphere_b.center) > radius) {
       continue;
     }
     const double d2 = squared_distance(mesh_, x, c);

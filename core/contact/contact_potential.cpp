@@ -218,13 +218,17 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
   // neighbours side by side in the sheet. Measured on a Newton step of the 40×40 sheet
   // folding mode 30 (41,847 swept candidates): CCD over all 3.6–4.4 ms, after the spheres
   // 2.7–3.4 ms, after both 1.5–1.6 ms.
-  const double filter_gap = std::max(xi, dhat_);
+  // ξ is 0 (on) or d̂ (off), so the filters' gap is d̂ either way.
+  const double filter_gap = dhat_;
   for (const auto& c : candidates.point_triangle) {
     const int v = c.vertex, f0 = mesh.faces(c.face, 0), f1 = mesh.faces(c.face, 1),
               f2 = mesh.faces(c.face, 2);
-    if (path_farther_than(moving_sphere<1>(x, dx, {v}),
-                          face_spheres_.get(c.face, x, dx, {f0, f1, f2}), filter_gap) ||
-        centre_axis_path_separation<1, 3>(x, dx, {v}, {f0, f1, f2}) > filter_gap) {
+    // The spheres' centres are the vertex means the axis test needs.
+    const MovingSphere point = moving_sphere<1>(x, dx, {v});
+    const MovingSphere& face = face_spheres_.get(c.face, x, dx, {f0, f1, f2});
+    if (path_farther_than(point, face, filter_gap) ||
+        centre_axis_path_separation<1, 3>(x, dx, {v}, {f0, f1, f2}, point.center, face.center) >
+            filter_gap) {
       continue;
     }
     double toi = point_triangle_ccd(p(v), p(f0), p(f1), p(f2), d(v), d(f0), d(f1), d(f2), xi, t);
@@ -236,9 +240,11 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
   for (const auto& c : candidates.edge_edge) {
     const auto& a = mesh.edges[c.edge0];
     const auto& b = mesh.edges[c.edge1];
-    if (path_farther_than(edge_spheres_.get(c.edge0, x, dx, a), edge_spheres_.get(c.edge1, x, dx, b),
-                          filter_gap) ||
-        centre_axis_path_separation<2, 2>(x, dx, a, b) > filter_gap) {
+    const MovingSphere& sphere_a = edge_spheres_.get(c.edge0, x, dx, a);
+    const MovingSphere& sphere_b = edge_spheres_.get(c.edge1, x, dx, b);
+    if (path_farther_than(sphere_a, sphere_b, filter_gap) ||
+        centre_axis_path_separation<2, 2>(x, dx, a, b, sphere_a.center, sphere_b.center) >
+            filter_gap) {
       continue;
     }
     double toi = edge_edge_ccd(p(a[0]), p(a[1]), p(b[0]), p(b[1]), d(a[0]), d(a[1]), d(b[0]),

@@ -58,29 +58,44 @@ double projected_gap(const Eigen::Vector3d& n, const Eigen::VectorXd& x, const E
 }  // namespace separating_axis_detail
 
 /// A lower bound on the distance between primitives a and b (vertex indices into x, 3 per
-/// vertex) at x; zero or negative when the axis does not separate them.
+/// vertex) at x, given their centres there (the vertex means, which callers holding bounding
+/// spheres already have); zero or negative when the axis does not separate them.
+template <int NA, int NB>
+double centre_axis_separation(const Eigen::VectorXd& x, const std::array<int, NA>& a,
+                              const std::array<int, NB>& b, const Eigen::Vector3d& centre_a,
+                              const Eigen::Vector3d& centre_b) {
+  const Eigen::Vector3d axis = centre_b - centre_a;
+  const double length = axis.norm();
+  if (!(length > 0.0)) return 0.0;
+  return separating_axis_detail::projected_gap<NA, NB>(axis / length, x, nullptr, 0.0, a, b);
+}
 template <int NA, int NB>
 double centre_axis_separation(const Eigen::VectorXd& x, const std::array<int, NA>& a,
                               const std::array<int, NB>& b) {
-  using namespace separating_axis_detail;
-  const Eigen::Vector3d axis = centre<NB>(x, b) - centre<NA>(x, a);
-  const double length = axis.norm();
-  if (!(length > 0.0)) return 0.0;
-  return projected_gap<NA, NB>(axis / length, x, nullptr, 0.0, a, b);
+  using separating_axis_detail::centre;
+  return centre_axis_separation<NA, NB>(x, a, b, centre<NA>(x, a), centre<NB>(x, b));
 }
 
 /// A lower bound on their distance at every state of the path x + t dx, t in [0, 1] (the
-/// axis through the centres at x).
+/// axis through the centres at x, given or computed).
 template <int NA, int NB>
 double centre_axis_path_separation(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
-                                   const std::array<int, NA>& a, const std::array<int, NB>& b) {
-  using namespace separating_axis_detail;
-  const Eigen::Vector3d axis = centre<NB>(x, b) - centre<NA>(x, a);
+                                   const std::array<int, NA>& a, const std::array<int, NB>& b,
+                                   const Eigen::Vector3d& centre_a,
+                                   const Eigen::Vector3d& centre_b) {
+  using separating_axis_detail::projected_gap;
+  const Eigen::Vector3d axis = centre_b - centre_a;
   const double length = axis.norm();
   if (!(length > 0.0)) return 0.0;
   const Eigen::Vector3d n = axis / length;
   return std::min(projected_gap<NA, NB>(n, x, &dx, 0.0, a, b),
                   projected_gap<NA, NB>(n, x, &dx, 1.0, a, b));
+}
+template <int NA, int NB>
+double centre_axis_path_separation(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                                   const std::array<int, NA>& a, const std::array<int, NB>& b) {
+  using separating_axis_detail::centre;
+  return centre_axis_path_separation<NA, NB>(x, dx, a, b, centre<NA>(x, a), centre<NB>(x, b));
 }
 
 }  // namespace modalfold
