@@ -53,6 +53,7 @@ SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOpti
       dhat_(activation_distance_of(sheet, options)),
       band_(kActivationBand * dhat_),
       broad_(contact_mesh_of(sheet), kActivationBand * dhat_, kCandidateMargin * dhat_),
+      height_field_(broad_.mesh()),
       mirror_(sheet),
       kappa_(characteristic_barrier_stiffness(sheet.force_scale(), dhat_)),
       kappa_max_(kMaxStiffnessGrowth * kappa_),
@@ -74,6 +75,19 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
           std::max(motion2, (x.segment<3>(3 * v) - x_update_.segment<3>(3 * v)).squaredNorm());
     }
     exact_hessian_ = motion2 < (kExactHessianMotion * dhat_) * (kExactHessianMotion * dhat_);
+  }
+  if (mode_ == ContactMode::kAuto && far_certificate_) {
+    // No pair within the band and no mirror gap either: off, without touching the broad
+    // phase (which searches again, if ever needed, from its own last build).
+    const double mirror_gap = mirror_.min_gap(x);
+    if (mirror_gap >= band_ && height_field_.certifies(x, band_)) {
+      constraints_.clear();
+      min_distance_ = mirror_gap;
+      x_update_ = x;
+      updated_ = true;
+      active_ = false;
+      return false;
+    }
   }
   if (!broad_.covers(x, band_)) {
     const double coverage = path_coverage(x);
@@ -177,9 +191,11 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   if (t_mirror == 0.0 && xi > 0.0) t_mirror = mirror_.time_of_impact(x, dx, 0.0);
   const double mirror_step = t_mirror < 1.0 ? kStepSafety * t_mirror : 1.0;
   // Off and certified far: no pair can reach d̂ anywhere on the path (clearance of the last
-  // build minus twice the motion bound), so there is nothing to search or sweep.
+  // build minus twice the motion bound, or the sheet a height field with its stars clear of
+  // d̂ on the whole step), so there is nothing to search or sweep.
   if (!active_ && far_certificate_ &&
-      2.0 * broad_.path_motion_since_build(x, dx) < broad_.clearance() - dhat_) {
+      (2.0 * broad_.path_motion_since_build(x, dx) < broad_.clearance() - dhat_ ||
+       height_field_.certifies(x, dx, dhat_))) {
     return mirror_step;
   }
   // The kept lists do if they hold every pair that can come within ξ = d̂ on the path (off)

@@ -5,10 +5,10 @@
 /// ContactHessian), max_step by additive CCD (ccd.h) over the broad phase's candidates
 /// (broad_phase.h) that cheap bounds do not keep beyond d̂ on the whole step (moving
 /// bounding spheres, bounding_sphere.h; the axis through the centres, separating_axis.h),
-/// and min_distance over the kept candidates (infinity when none is within
-/// their reach). Declared here so that tests and benchmarks can see its state (κ, d̂,
-/// constraints); the solver only uses the ExtraPotential interface. Not thread-safe: the
-/// const methods refill a cache.
+/// and min_distance over the kept candidates (infinity when none is within their reach, or
+/// when the height-field certificate clears the band). Declared here so that tests and
+/// benchmarks can see its state (κ, d̂, constraints); the solver only uses the
+/// ExtraPotential interface. Not thread-safe: the const methods refill a cache.
 ///
 /// Distances and bands, all from d̂ (activation distance):
 ///  * pairs closer than d̂ carry barrier terms;
@@ -17,7 +17,10 @@
 ///    d̂ instead of 0: a step never carries a pair from beyond the band to inside d̂ without the
 ///    barrier seeing it (the next update switches the term on with the pair at ≈ d̂, where the
 ///    barrier is still zero, so the energy stays continuous);
-///  * while off, a step is certified far, and max_step skips every pair search and CCD,
+///  * while off, a state or step that the height-field certificate (height_field_certificate.h)
+///    clears of every pair within the band (update) or within d̂ on the whole step (max_step)
+///    needs no pair search and no CCD at all: most states of a sheet folding from flat;
+///  * while off, a step is also certified far, and max_step skips every pair search and CCD,
 ///    when the broad phase's clearance (every pair's distance at its last build is at least
 ///    that) minus twice the path's motion since that build (translation removed) exceeds d̂;
 ///  * the broad phase keeps pairs within R = (kActivationBand + kCandidateMargin) d̂ and
@@ -39,6 +42,7 @@
 #include "core/contact/bounding_sphere.h"
 #include "core/contact/broad_phase.h"
 #include "core/contact/contact_constraints.h"
+#include "core/contact/height_field_certificate.h"
 #include "core/contact/contact_potential.h"
 #include "core/contact/mirror_plane_contact.h"
 
@@ -87,8 +91,9 @@ class SelfContactPotential final : public ExtraPotential {
   /// Constraints (distinct, active) at the last update.
   const std::vector<ContactConstraint>& constraints() const { return constraints_; }
   const ContactBroadPhase& broad_phase() const { return broad_; }
-  /// Whether max_step may certify a step far without CCD (default true); false gives the
-  /// always-sweep reference the certificate is tested against.
+  /// Whether kAuto may certify a state or step far without a pair search (the height-field
+  /// and motion certificates, default true); false gives the always-search reference the
+  /// certificates are tested against.
   void set_far_certificate(bool enabled) { far_certificate_ = enabled; }
 
  private:
@@ -118,6 +123,7 @@ class SelfContactPotential final : public ExtraPotential {
   double dhat_;
   double band_;
   ContactBroadPhase broad_;
+  HeightFieldCertificate height_field_;  ///< after broad_: built from its mesh
   MirrorPlaneContact mirror_;
   std::vector<double> rest_edge_length2_;
   double kappa_;

@@ -33,7 +33,7 @@ class ExtraPotential {
   virtual double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const = 0;
 
   /// Smallest distance between non-adjacent primitives at the last update [m]
-  /// (infinity when none is within the broad phase's reach).
+  /// (infinity when none is within reach of the term's checks).
   virtual double min_distance() const = 0;
 };
 

@@ -7,4 +7,5 @@ modalfold_add_test(contact_test SOURCES
   extrapolation_contact_test.cpp
   mirror_plane_contact_test.cpp
   far_certificate_test.cpp
+  height_field_certificate_test.cpp
   pair_filter_test.cpp)
