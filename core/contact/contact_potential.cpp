@@ -22,6 +22,20 @@ ContactMesh contact_mesh_of(const Sheet& sheet) {
   return make_contact_mesh(sheet.vertex_count(), sheet.mesh().faces, sheet.topology().edges);
 }
 
+/// Largest vertex distance of y from the point x + t dx of the straight path that its
+/// projection picks (t clamped to [0, 1]): every pair's distance at y is within twice this
+/// of its distance at that point.
+double offset_from_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, const Eigen::VectorXd& y) {
+  const double dx2 = dx.squaredNorm();
+  const double t = dx2 > 0.0 ? std::clamp((y - x).dot(dx) / dx2, 0.0, 1.0) : 0.0;
+  double offset2 = 0.0;
+  for (Eigen::Index v = 0; v < y.size() / 3; ++v) {
+    offset2 = std::max(offset2,
+                       (y.segment<3>(3 * v) - x.segment<3>(3 * v) - t * dx.segment<3>(3 * v)).squaredNorm());
+  }
+  return std::sqrt(offset2);
+}
+
 double activation_distance_of(const Sheet& sheet, const ContactOptions& options) {
   return options.activation_distance > 0.0 ? options.activation_distance
                                            : default_activation_distance(sheet);
@@ -79,8 +93,13 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
   if (mode_ == ContactMode::kAuto && far_certificate_) {
     // No pair within the band and no mirror gap either: off, without touching the broad
     // phase (which searches again, if ever needed, from its own last build).
+    // A state on a step that max_step certified at the band (the line search's states, up
+    // to rounding) needs no check of its own.
+    const bool on_certified_step =
+        certified_step_.valid && x.size() == certified_step_.x.size() &&
+        2.0 * offset_from_path(certified_step_.x, certified_step_.dx, x) < kStepCertificateSlack * dhat_;
     const double mirror_gap = mirror_.min_gap(x);
-    if (mirror_gap >= band_ && height_field_.certifies(x, band_)) {
+    if (mirror_gap >= band_ && (on_certified_step || height_field_.certifies(x, band_))) {
       constraints_.clear();
       min_distance_ = mirror_gap;
       x_update_ = x;
@@ -171,17 +190,9 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
 
 double SelfContactPotential::path_coverage(const Eigen::VectorXd& y) const {
   if (!path_.valid || y.size() != path_.x.size()) return -1.0;
-  const double dx2 = path_.dx.squaredNorm();
-  const double t = dx2 > 0.0 ? std::clamp((y - path_.x).dot(path_.dx) / dx2, 0.0, 1.0) : 0.0;
-  // A pair left out is farther than the inflation at the path point x + t dx; each vertex of
-  // y is within `offset` of that point.
-  double offset2 = 0.0;
-  for (Eigen::Index v = 0; v < y.size() / 3; ++v) {
-    offset2 = std::max(
-        offset2, (y.segment<3>(3 * v) - path_.x.segment<3>(3 * v) - t * path_.dx.segment<3>(3 * v))
-                     .squaredNorm());
-  }
-  return path_.inflation - 2.0 * std::sqrt(offset2);
+  // A pair left out is farther than the inflation at the path point nearest y; each vertex
+  // of y is within the offset of that point.
+  return path_.inflation - 2.0 * offset_from_path(path_.x, path_.dx, y);
 }
 
 double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {
@@ -193,10 +204,15 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   // Off and certified far: no pair can reach d̂ anywhere on the path (clearance of the last
   // build minus twice the motion bound, or the sheet a height field with its stars clear of
   // d̂ on the whole step), so there is nothing to search or sweep.
-  if (!active_ && far_certificate_ &&
-      (2.0 * broad_.path_motion_since_build(x, dx) < broad_.clearance() - dhat_ ||
-       height_field_.certifies(x, dx, dhat_))) {
-    return mirror_step;
+  if (!active_ && far_certificate_) {
+    if (2.0 * broad_.path_motion_since_build(x, dx) < broad_.clearance() - dhat_) return mirror_step;
+    // Cleared at the band (with the slack), the step also spares the next update its own check.
+    if (mode_ == ContactMode::kAuto &&
+        height_field_.certifies(x, dx, band_ + kStepCertificateSlack * dhat_)) {
+      certified_step_ = {true, x, dx};
+      return mirror_step;
+    }
+    if (height_field_.certifies(x, dx, dhat_)) return mirror_step;
   }
   // The kept lists do if they hold every pair that can come within ξ = d̂ on the path (off)
   // or within 2 d̂ (on: d̂ for the line search's energies, with room for its states rounding

@@ -52,6 +52,11 @@ namespace modalfold {
 inline constexpr double kActivationBand = 2.0;
 /// Extra reach of the kept candidate lists (in units of d̂).
 inline constexpr double kCandidateMargin = 2.0;
+/// Room (in units of d̂) between the distance a step is certified at and the band an update
+/// needs, for the line search's states, which lie on the step only up to rounding (a state
+/// within half of it, times d̂, of the step counts as on it): far above rounding, and far
+/// below the certificate's usual margin.
+inline constexpr double kStepCertificateSlack = 0.1;
 /// Fraction of the CCD time of impact taken as the largest step.
 inline constexpr double kStepSafety = 0.8;
 
@@ -138,6 +143,13 @@ class SelfContactPotential final : public ExtraPotential {
   double min_distance_;
   double previous_min_distance_;
   mutable PathCandidates path_;  ///< a cache: the interface's const methods may refill it
+  /// The last step max_step's height-field certificate cleared of every pair within
+  /// band + kStepCertificateSlack d̂ (a cache, like path_).
+  struct CertifiedStep {
+    bool valid = false;
+    Eigen::VectorXd x, dx;
+  };
+  mutable CertifiedStep certified_step_;
   /// Moving bounding spheres of the faces and edges on the path time_of_impact is checking.
   mutable MovingSphereCache<3> face_spheres_;
   mutable MovingSphereCache<2> edge_spheres_;

@@ -191,13 +191,9 @@ TEST(HeightFieldCertificate, ChecksThePathNotOnlyItsEnds) {
   EXPECT_TRUE(certificate.certifies(x, Eigen::VectorXd(0.1 * dx), distance));
 }
 
-TEST(HeightFieldCertificate, RefusesASheetFoldedOverItself) {
-  // The upper half folded down over the lower half, a fifth of a cell above it.
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
-  const ContactMesh mesh = contact_mesh(square);
-  const HeightFieldCertificate certificate(mesh);
+/// The square sheet with its upper half folded down over the lower half, `gap` above it.
+Eigen::VectorXd folded_over(const TriangleMesh& square, double gap) {
   Eigen::VectorXd x = positions(square);
-  const double gap = 0.2 * kCell;
   for (int v = 0; v < square.vertex_count(); ++v) {
     const double y = x[3 * v + 1];
     if (y > 0.0) {
@@ -208,6 +204,15 @@ TEST(HeightFieldCertificate, RefusesASheetFoldedOverItself) {
       x[3 * v + 2] = 0.5 * gap * (1.0 - std::cos(angle));
     }
   }
+  return x;
+}
+
+TEST(HeightFieldCertificate, RefusesASheetFoldedOverItself) {
+  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const ContactMesh mesh = contact_mesh(square);
+  const HeightFieldCertificate certificate(mesh);
+  const double gap = 0.2 * kCell;
+  const Eigen::VectorXd x = folded_over(square, gap);
   EXPECT_LT(brute_clearance(mesh, x), 1.5 * gap);
   EXPECT_FALSE(certificate.certifies(x, 1e-9));
 }
@@ -258,6 +263,24 @@ TEST(HeightFieldCertificate, SparesAGentleFoldEveryPairSearchAndChangesNoStep) {
   EXPECT_EQ(drive(true, certified_steps), 0);
   EXPECT_GT(drive(false, reference_steps), 0);
   EXPECT_EQ(certified_steps, reference_steps);
+}
+
+TEST(HeightFieldCertificate, ACertifiedStepVouchesOnlyForTheStatesOnIt) {
+  // max_step clears a small step of the flat sheet at the band, which spares the update at
+  // its end a check; an update at a state off the step (folded over, within d̂ of itself)
+  // must still find the contact.
+  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const Sheet sheet = testing::make_sheet(square);
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
+  const Eigen::VectorXd x = sheet.reference_positions();
+  const Eigen::VectorXd dx = testing::random_vector(x.size(), 0.01 * kCell, rng());
+  EXPECT_FALSE(contact.update(x));
+  EXPECT_EQ(contact.max_step(x, dx), 1.0);
+  EXPECT_FALSE(contact.update(x + dx));
+  EXPECT_EQ(contact.broad_phase().searches(), 0);
+  const Eigen::VectorXd folded = folded_over(square, 0.5 * contact.activation_distance());
+  EXPECT_TRUE(contact.update(folded));
+  EXPECT_LT(contact.min_distance(), contact.activation_distance());
 }
 
 }  // namespace
