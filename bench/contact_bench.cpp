@@ -204,6 +204,12 @@ int main() {
   gentle.max_coefficient = 1.0;
   gentle.steps = 10;
   gentle.contact.mode = ContactMode::kOff;
+  // The same one-iteration measurement at the end of that schedule: a gently folded sheet,
+  // still a height field over one plane (height_field_certificate.h), where the mode-30
+  // state above has its tips turned past vertical and is not.
+  const State gentle_end = state_of(sheet, *extrapolate(sheet, modes, gentle));
+  const double gentle_iteration_off = seconds_per_iteration(sheet, gentle_end, ContactMode::kOff);
+  const double gentle_iteration_auto = seconds_per_iteration(sheet, gentle_end, ContactMode::kAuto);
   double t_gentle_off = 0.0, t_gentle_auto = 0.0;
   int n_gentle_off = 0, n_gentle_auto = 0;
   t_gentle_off = seconds([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
@@ -222,9 +228,14 @@ int main() {
       "%.2fx | <= 2x |\n",
       1e3 * off, 1e3 * on, on / off);
   std::printf(
-      "| Newton solve capped at one iteration, nothing near, kAuto | %.2f ms | %.2f ms | %+.1f%% | "
-      "<= 5%% |\n",
+      "| Newton solve capped at one iteration, nothing near (mode 30 at 60°, tips past vertical), "
+      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
       1e3 * far_off, 1e3 * far_auto, 100.0 * (far_auto / far_off - 1.0));
+  std::printf(
+      "| Newton solve capped at one iteration, nothing near (mode 10 at c = 1, a height field), "
+      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
+      1e3 * gentle_iteration_off, 1e3 * gentle_iteration_auto,
+      100.0 * (gentle_iteration_auto / gentle_iteration_off - 1.0));
   std::printf(
       "| extrapolation mode 30 to 60° (4 steps, %d / %d iterations), kAuto | %.0f ms | %.0f ms | "
       "%+.1f%% | "
@@ -238,8 +249,8 @@ int main() {
   std::printf("\n(min of %d runs each)\n", kRepetitions);
   std::printf(
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
-      "runs): %.1f%% (target <= 5%%)\n",
-      100.0 * auto_share_per_iteration(sheet, far));
+      "runs): mode 30 at 60° %.1f%%, mode 10 at c = 1 %.1f%% (target <= 5%%)\n",
+      100.0 * auto_share_per_iteration(sheet, far), 100.0 * auto_share_per_iteration(sheet, gentle_end));
   std::printf(
       "Share of the kAuto extrapolations' steps spent in the contact term (StepRecord::"
       "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
