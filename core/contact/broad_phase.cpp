@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <tuple>
 
 #include "core/contact/bounding_sphere.h"
 #include "core/contact/edge_edge_distance.h"
@@ -297,6 +298,60 @@ Eigen::Vector3d translation_of(const Eigen::VectorXd& y, const Eigen::VectorXd* 
 }
 
 }  // namespace
+
+ContactCandidates box_candidates_involving(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                           const Eigen::VectorXd* dx, double inflation,
+                                           const std::vector<char>& marked) {
+  const double h = 0.5 * inflation;
+  Eigen::VectorXd end;
+  if (dx != nullptr) {
+    const Eigen::Vector3d c = translation_of(*dx, nullptr, mesh.vertex_count);
+    end = x + *dx;
+    for (int v = 0; v < mesh.vertex_count; ++v) end.segment<3>(3 * v) -= c;
+  }
+  auto box = [&](auto vertices) {
+    constexpr int n = static_cast<int>(std::tuple_size_v<decltype(vertices)>);
+    return dx != nullptr ? swept_box_of<n>(x, end, vertices, h) : box_of<n>(x, vertices, h);
+  };
+  auto is_marked = [&](int v) { return marked[static_cast<size_t>(v)] != 0; };
+  ContactCandidates out;
+  // Marked points against every face.
+  std::vector<int> points;
+  std::vector<Aabb> point_boxes;
+  for (int v : mesh.points) {
+    if (!is_marked(v)) continue;
+    points.push_back(v);
+    point_boxes.push_back(box(std::array<int, 1>{v}));
+  }
+  std::vector<Aabb> face_boxes(mesh.faces.rows());
+  for (int f = 0; f < mesh.faces.rows(); ++f) face_boxes[f] = box(face_vertices(mesh, f));
+  visit_overlaps(point_boxes, face_boxes, false, [&](int p, int f) {
+    const int v = points[static_cast<size_t>(p)];
+    if (mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v) return;
+    out.point_triangle.push_back({v, f});
+  });
+  // Edges with a marked endpoint against every edge; a pair of two such edges once.
+  std::vector<int> marked_edges;
+  std::vector<Aabb> marked_boxes, edge_boxes(mesh.edges.size());
+  std::vector<char> edge_marked(mesh.edges.size(), 0);
+  for (size_t e = 0; e < mesh.edges.size(); ++e) {
+    edge_boxes[e] = box(mesh.edges[e]);
+    if (is_marked(mesh.edges[e][0]) || is_marked(mesh.edges[e][1])) {
+      edge_marked[e] = 1;
+      marked_edges.push_back(static_cast<int>(e));
+      marked_boxes.push_back(edge_boxes[e]);
+    }
+  }
+  visit_overlaps(marked_boxes, edge_boxes, false, [&](int q, int b) {
+    const int a = marked_edges[static_cast<size_t>(q)];
+    if (edge_marked[static_cast<size_t>(b)] && b <= a) return;
+    const auto& ea = mesh.edges[static_cast<size_t>(a)];
+    const auto& eb = mesh.edges[static_cast<size_t>(b)];
+    if (ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1]) return;
+    out.edge_edge.push_back({std::min(a, b), std::max(a, b)});
+  });
+  return out;
+}
 
 double ContactBroadPhase::motion_since_build(const Eigen::VectorXd& y) const {
   if (!built_) return std::numeric_limits<double>::infinity();

@@ -90,6 +90,15 @@ ContactCandidates box_candidates(const ContactMesh& mesh, const Eigen::VectorXd&
 ContactCandidates swept_box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,
                                        const Eigen::VectorXd& dx, double inflation);
 
+/// The pairs of box_candidates (dx == nullptr) or of swept_box_candidates (a common
+/// translation of dx removed, which distances do not see) that involve a marked vertex: a
+/// point–triangle pair whose point is marked, an edge–edge pair with a marked endpoint.
+/// `marked` holds a flag per vertex. Costs one pass over the primitives' boxes and a grid
+/// query per marked primitive.
+ContactCandidates box_candidates_involving(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                           const Eigen::VectorXd* dx, double inflation,
+                                           const std::vector<char>& marked);
+
 class ContactBroadPhase {
  public:
   /// reach, margin [m] > 0.

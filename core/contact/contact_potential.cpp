@@ -99,13 +99,28 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
         certified_step_.valid && x.size() == certified_step_.x.size() &&
         2.0 * offset_from_path(certified_step_.x, certified_step_.dx, x) < kStepCertificateSlack * dhat_;
     const double mirror_gap = mirror_.min_gap(x);
-    if (mirror_gap >= band_ && (on_certified_step || height_field_.certifies(x, band_))) {
-      constraints_.clear();
-      min_distance_ = mirror_gap;
-      x_update_ = x;
-      updated_ = true;
-      active_ = false;
-      return false;
+    if (mirror_gap >= band_) {
+      double closest = kInfinity;
+      bool clear = on_certified_step;
+      if (!clear) {
+        // The certificate, and the pairs it leaves (those of thin stars) by their distances.
+        if (const auto left = pairs_left_by_height_field(x, nullptr, band_)) {
+          for (const auto& c : left->point_triangle)
+            closest = std::min(closest, squared_distance(broad_.mesh(), x, c));
+          for (const auto& c : left->edge_edge)
+            closest = std::min(closest, squared_distance(broad_.mesh(), x, c));
+          closest = std::sqrt(closest);
+          clear = closest > band_;
+        }
+      }
+      if (clear) {
+        constraints_.clear();
+        min_distance_ = std::min(closest, mirror_gap);
+        x_update_ = x;
+        updated_ = true;
+        active_ = false;
+        return false;
+      }
     }
   }
   if (!broad_.covers(x, band_)) {
@@ -188,6 +203,18 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
   }
 }
 
+std::optional<ContactCandidates> SelfContactPotential::pairs_left_by_height_field(
+    const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance) const {
+  const ContactMesh& mesh = broad_.mesh();
+  const size_t max_thin = static_cast<size_t>(kMaxThinFraction * static_cast<double>(mesh.points.size()));
+  std::vector<int> thin;
+  if (!height_field_.embeds(x, dx, distance, max_thin, thin)) return std::nullopt;
+  if (thin.empty()) return ContactCandidates{};
+  std::vector<char> marked(static_cast<size_t>(mesh.vertex_count), 0);
+  for (int v : thin) marked[static_cast<size_t>(v)] = 1;
+  return box_candidates_involving(mesh, x, dx, distance, marked);
+}
+
 double SelfContactPotential::path_coverage(const Eigen::VectorXd& y) const {
   if (!path_.valid || y.size() != path_.x.size()) return -1.0;
   // A pair left out is farther than the inflation at the path point nearest y; each vertex
@@ -212,7 +239,9 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
       certified_step_ = {true, x, dx};
       return mirror_step;
     }
-    if (height_field_.certifies(x, dx, dhat_)) return mirror_step;
+    if (const auto left = pairs_left_by_height_field(x, &dx, dhat_)) {
+      return std::min(mirror_step, time_of_impact(x, dx, dhat_, *left));
+    }
   }
   // The kept lists do if they hold every pair that can come within ξ = d̂ on the path (off)
   // or within 2 d̂ (on: d̂ for the line search's energies, with room for its states rounding

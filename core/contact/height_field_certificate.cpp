@@ -152,17 +152,37 @@ HeightFieldCertificate::HeightFieldCertificate(const ContactMesh& mesh)
 }
 
 bool HeightFieldCertificate::certifies(const Eigen::VectorXd& x, double distance) const {
-  return certifies_path(x, nullptr, distance);
+  return examine(x, nullptr, distance, 0, nullptr);
 }
 
 bool HeightFieldCertificate::certifies(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
                                        double distance) const {
-  return certifies_path(x, &dx, distance);
+  return examine(x, &dx, distance, 0, nullptr);
 }
 
-bool HeightFieldCertificate::certifies_path(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
-                                            double distance) const {
+bool HeightFieldCertificate::embeds(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
+                                    double distance, size_t max_thin,
+                                    std::vector<int>& thin) const {
+  thin.clear();
+  return examine(x, dx, distance, max_thin, &thin);
+}
+
+bool HeightFieldCertificate::examine(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
+                                     double distance, size_t max_thin,
+                                     std::vector<int>* thin) const {
   if (!available_) return false;
+  // A vertex–segment bound at or below the distance: without a thin list the proof fails;
+  // with one, the vertex is listed (once) and the proof fails only beyond max_thin. The
+  // embedding itself needs only the faces, windings, fans and a boundary that keeps apart.
+  std::vector<char> listed(thin != nullptr ? vertex_count_ : 0, 0);
+  auto mark_thin = [&](int v) {
+    if (thin == nullptr) return false;
+    if (!listed[v]) {
+      listed[v] = 1;
+      thin->push_back(v);
+    }
+    return thin->size() <= max_thin;
+  };
   const int face_count = static_cast<int>(faces_.rows());
   auto position = [&](int v) -> Eigen::Vector3d { return x.segment<3>(3 * v); };
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
@@ -193,7 +213,7 @@ bool HeightFieldCertificate::certifies_path(const Eigen::VectorXd& x, const Eige
     for (int i = 0; i < 3; ++i) {
       // Corner v with its link edge a → b, counter-clockwise about v.
       const int v = faces_(f, i), a = faces_(f, (i + 1) % 3), b = faces_(f, (i + 2) % 3);
-      if (!stays_farther(q, v, a, b, distance)) return false;
+      if (!stays_farther(q, v, a, b, distance) && !mark_thin(v)) return false;
       const Vector2 ra = q.start[a] - q.start[v], rb = q.start[b] - q.start[v];
       if (on_boundary_[v]) {
         fan_angle[v] += std::atan2(cross(ra, rb), ra.dot(rb));
@@ -223,6 +243,12 @@ bool HeightFieldCertificate::certifies_path(const Eigen::VectorXd& x, const Eige
     box.min = {lo.x(), lo.y(), 0.0};
     box.max = {hi.x(), hi.y(), 0.0};
   }
+  // A boundary vertex within the distance of a boundary edge is thin; touching it (distance
+  // 0 somewhere on the path) would end the embedding.
+  auto keeps_clear = [&](int v, int a, int b) {
+    if (stays_farther(q, v, a, b, distance)) return true;
+    return thin != nullptr && stays_farther(q, v, a, b, 0.0) && mark_thin(v);
+  };
   for (const auto& [i, j] : overlapping_boxes(boxes)) {
     const auto& e = boundary_[static_cast<size_t>(i)];
     const auto& g = boundary_[static_cast<size_t>(j)];
@@ -230,16 +256,11 @@ bool HeightFieldCertificate::certifies_path(const Eigen::VectorXd& x, const Eige
       // Consecutive along the loop: each far endpoint against the other edge.
       const int e_far = e[1] == g[0] ? e[0] : e[1];
       const int g_far = e[1] == g[0] ? g[1] : g[0];
-      if (!stays_farther(q, e_far, g[0], g[1], distance) ||
-          !stays_farther(q, g_far, e[0], e[1], distance)) {
-        return false;
-      }
+      if (!keeps_clear(e_far, g[0], g[1]) || !keeps_clear(g_far, e[0], e[1])) return false;
       continue;
     }
-    if (!stays_farther(q, e[0], g[0], g[1], distance) ||
-        !stays_farther(q, e[1], g[0], g[1], distance) ||
-        !stays_farther(q, g[0], e[0], e[1], distance) ||
-        !stays_farther(q, g[1], e[0], e[1], distance) ||
+    if (!keeps_clear(e[0], g[0], g[1]) || !keeps_clear(e[1], g[0], g[1]) ||
+        !keeps_clear(g[0], e[0], e[1]) || !keeps_clear(g[1], e[0], e[1]) ||
         cross_at_start(q, e[0], e[1], g[0], g[1])) {
       return false;
     }

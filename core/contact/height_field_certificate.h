@@ -53,9 +53,21 @@ class HeightFieldCertificate {
   /// The same for every state of the path x + t dx, t in [0, 1].
   bool certifies(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double distance) const;
 
+  /// The partial proof, for a sheet that the projection still embeds but where some stars
+  /// come within `distance` in it (steep or squeezed parts): true when the projection
+  /// embeds the sheet (on the whole path; dx == nullptr for the state x) and at most
+  /// `max_thin` vertices are thin, which are then listed in `thin`. Every pair sharing no
+  /// vertex is farther apart than `distance` unless it has a thin vertex as its point
+  /// (point–triangle) or as an endpoint of either edge (edge–edge): a vertex's bound r_v
+  /// covers its pairs as a point or an endpoint.
+  bool embeds(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance,
+              size_t max_thin, std::vector<int>& thin) const;
+
  private:
-  /// Shared by both entry points: dx == nullptr for a single state.
-  bool certifies_path(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance) const;
+  /// Shared by the entry points: dx == nullptr for a single state; thin == nullptr to fail
+  /// at the first thin vertex.
+  bool examine(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance,
+               size_t max_thin, std::vector<int>* thin) const;
 
   FaceMatrix faces_;
   int vertex_count_ = 0;

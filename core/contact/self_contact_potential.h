@@ -19,7 +19,10 @@
 ///    barrier is still zero, so the energy stays continuous);
 ///  * while off, a state or step that the height-field certificate (height_field_certificate.h)
 ///    clears of every pair within the band (update) or within d̂ on the whole step (max_step)
-///    needs no pair search and no CCD at all: most states of a sheet folding from flat;
+///    needs no pair search and no CCD at all: most states of a sheet folding from flat. Where
+///    the projection still embeds the sheet but squeezes a few stars (steep parts), only
+///    the pairs of those thin vertices are queried (box_candidates_involving) and measured
+///    or swept;
 ///  * while off, a step is also certified far, and max_step skips every pair search and CCD,
 ///    when the broad phase's clearance (every pair's distance at its last build is at least
 ///    that) minus twice the path's motion since that build (translation removed) exceeds d̂;
@@ -37,13 +40,14 @@
 /// through the translated copies of its neighbouring cells).
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "core/contact/bounding_sphere.h"
 #include "core/contact/broad_phase.h"
 #include "core/contact/contact_constraints.h"
-#include "core/contact/height_field_certificate.h"
 #include "core/contact/contact_potential.h"
+#include "core/contact/height_field_certificate.h"
 #include "core/contact/mirror_plane_contact.h"
 
 namespace modalfold {
@@ -57,6 +61,10 @@ inline constexpr double kCandidateMargin = 2.0;
 /// within half of it, times d̂, of the step counts as on it): far above rounding, and far
 /// below the certificate's usual margin.
 inline constexpr double kStepCertificateSlack = 0.1;
+/// Largest share of the sheet's vertices that the height-field certificate may leave thin
+/// (their pairs then searched by a query restricted to them, box_candidates_involving):
+/// beyond, that query saves little against the broad phase's own search.
+inline constexpr double kMaxThinFraction = 0.25;
 /// Fraction of the CCD time of impact taken as the largest step.
 inline constexpr double kStepSafety = 0.8;
 
@@ -119,6 +127,12 @@ class SelfContactPotential final : public ExtraPotential {
   /// Distance within which the path candidates hold every pair at y (inflation minus twice
   /// y's largest vertex offset from the path; −1 without a path).
   double path_coverage(const Eigen::VectorXd& y) const;
+  /// The pairs the height-field certificate leaves to check at x (dx == nullptr) or on the
+  /// path x + t dx within `distance`: none when it clears everything, those of its thin
+  /// vertices when the projection embeds the sheet with few of them, nullopt otherwise.
+  std::optional<ContactCandidates> pairs_left_by_height_field(const Eigen::VectorXd& x,
+                                                              const Eigen::VectorXd* dx,
+                                                              double distance) const;
   /// kStepSafety times the smallest CCD time over the candidates (1 if none is reached).
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi,
                         const ContactCandidates& candidates) const;

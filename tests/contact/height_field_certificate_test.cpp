@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <set>
+#include <string>
 
 #include "core/contact/self_contact_potential.h"
 #include "core/mesh/mesh_topology.h"
@@ -30,15 +32,6 @@ ContactMesh contact_mesh(const TriangleMesh& mesh) {
 
 Eigen::VectorXd positions(const TriangleMesh& mesh) { return flatten(mesh.vertices); }
 
-/// The smallest distance between two primitives sharing no vertex, over every pair.
-double brute_clearance(const ContactMesh& mesh, const Eigen::VectorXd& x) {
-  const ContactCandidates all = box_candidates(mesh, x, 1e3);
-  double d2 = std::numeric_limits<double>::infinity();
-  for (const auto& c : all.point_triangle) d2 = std::min(d2, squared_distance(mesh, x, c));
-  for (const auto& c : all.edge_edge) d2 = std::min(d2, squared_distance(mesh, x, c));
-  return std::sqrt(d2);
-}
-
 /// The smallest distance between two primitives sharing no vertex if some pair is within
 /// `distance` (the box candidates hold every such pair), otherwise infinity.
 double brute_clearance_within(const ContactMesh& mesh, const Eigen::VectorXd& x, double distance) {
@@ -47,6 +40,11 @@ double brute_clearance_within(const ContactMesh& mesh, const Eigen::VectorXd& x,
   for (const auto& c : near.point_triangle) d2 = std::min(d2, squared_distance(mesh, x, c));
   for (const auto& c : near.edge_edge) d2 = std::min(d2, squared_distance(mesh, x, c));
   return std::sqrt(d2);
+}
+
+/// The smallest distance between two primitives sharing no vertex, over every pair.
+double brute_clearance(const ContactMesh& mesh, const Eigen::VectorXd& x) {
+  return brute_clearance_within(mesh, x, 1e3);
 }
 
 /// The largest distance the certificate clears at x (bisection; 0 if none).
@@ -237,6 +235,139 @@ TEST(HeightFieldCertificate, RefusesAStripWoundOverItselfWhoseStarsAreAllFine) {
   EXPECT_LE(clearance, pitch);
   EXPECT_FALSE(certificate.certifies(x, clearance));
   EXPECT_FALSE(certificate.certifies(x, 0.5 * clearance));
+}
+
+/// Whether a pair has a vertex of `thin` as its point or as an endpoint of either edge.
+bool involves(const ContactMesh&, const std::vector<char>& thin, const PointTriangleCandidate& c) {
+  return thin[static_cast<size_t>(c.vertex)] != 0;
+}
+bool involves(const ContactMesh& mesh, const std::vector<char>& thin, const EdgeEdgeCandidate& c) {
+  for (int e : {c.edge0, c.edge1})
+    for (int v : mesh.edges[static_cast<size_t>(e)])
+      if (thin[static_cast<size_t>(v)]) return true;
+  return false;
+}
+
+std::vector<char> flags(int vertex_count, const std::vector<int>& vertices) {
+  std::vector<char> out(static_cast<size_t>(vertex_count), 0);
+  for (int v : vertices) out[static_cast<size_t>(v)] = 1;
+  return out;
+}
+
+/// Every pair within `distance` at y involves a thin vertex, and the restricted query at y
+/// (dx == nullptr) or over the path finds it.
+void expect_left_pairs_covered(const ContactMesh& mesh, const Eigen::VectorXd& y,
+                               const std::vector<char>& thin, double distance,
+                               const ContactCandidates& found, const std::string& where) {
+  std::set<std::pair<int, int>> have_pt, have_ee;
+  for (const auto& c : found.point_triangle) {
+    EXPECT_TRUE(involves(mesh, thin, c)) << where;
+    have_pt.insert({c.vertex, c.face});
+  }
+  for (const auto& c : found.edge_edge) {
+    EXPECT_TRUE(involves(mesh, thin, c)) << where;
+    EXPECT_LT(c.edge0, c.edge1) << where;
+    EXPECT_TRUE(have_ee.insert({c.edge0, c.edge1}).second) << where;
+  }
+  const ContactCandidates near = box_candidates(mesh, y, distance);
+  for (const auto& c : near.point_triangle) {
+    if (squared_distance(mesh, y, c) > distance * distance) continue;
+    EXPECT_TRUE(involves(mesh, thin, c)) << where << ": point " << c.vertex << " face " << c.face;
+    EXPECT_TRUE(have_pt.count({c.vertex, c.face})) << where;
+  }
+  for (const auto& c : near.edge_edge) {
+    if (squared_distance(mesh, y, c) > distance * distance) continue;
+    EXPECT_TRUE(involves(mesh, thin, c)) << where << ": edges " << c.edge0 << " " << c.edge1;
+    EXPECT_TRUE(have_ee.count({c.edge0, c.edge1})) << where;
+  }
+}
+
+TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesAndTheQueryFindsThem) {
+  // Steep waves: the projection still embeds the sheet, but squeezes the stars on the
+  // slopes below the distance.
+  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const ContactMesh mesh = contact_mesh(square);
+  const HeightFieldCertificate certificate(mesh);
+  const double distance = 0.5 * kCell;
+  int partial = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const Eigen::VectorXd x = random_height_field(square, (trial % 3 + 2) * kCell);
+    std::vector<int> thin;
+    if (!certificate.embeds(x, nullptr, distance, static_cast<size_t>(square.vertex_count()), thin)) continue;
+    if (!thin.empty()) ++partial;
+    const std::vector<char> marked = flags(square.vertex_count(), thin);
+    expect_left_pairs_covered(mesh, x, marked, distance,
+                              box_candidates_involving(mesh, x, nullptr, distance, marked),
+                              "trial " + std::to_string(trial));
+  }
+  EXPECT_GT(partial, 20);
+}
+
+TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesOnAPath) {
+  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const ContactMesh mesh = contact_mesh(square);
+  const HeightFieldCertificate certificate(mesh);
+  const double distance = 0.5 * kCell;
+  constexpr int kSamples = 20;
+  int partial = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd x = random_height_field(square, 2.0 * kCell);
+    const Eigen::VectorXd step =
+        (0.05 * (trial % 5 + 1)) * (random_height_field(square, 2.0 * kCell) - x);
+    std::vector<int> thin;
+    if (!certificate.embeds(x, &step, distance, static_cast<size_t>(square.vertex_count()), thin)) continue;
+    if (!thin.empty()) ++partial;
+    const std::vector<char> marked = flags(square.vertex_count(), thin);
+    const ContactCandidates found = box_candidates_involving(mesh, x, &step, distance, marked);
+    for (int k = 0; k <= kSamples; ++k) {
+      const Eigen::VectorXd y = x + (static_cast<double>(k) / kSamples) * step;
+      expect_left_pairs_covered(mesh, y, marked, distance, found,
+                                "trial " + std::to_string(trial) + " sample " + std::to_string(k));
+    }
+  }
+  EXPECT_GT(partial, 10);
+}
+
+TEST(HeightFieldCertificate, ASqueezedStarIsFoundByTheRestrictedQueryAsByTheSearch) {
+  // A vertex dragged in the plane toward the far edge of its star, step by step as the
+  // solver goes (max_step, update): the certificate leaves that star thin, the restricted
+  // query finds the vertex nearing the face beyond, and kAuto switches on at the same step,
+  // with the same steps, as the always-search reference.
+  const Sheet sheet = testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
+  const Eigen::VectorXd x0 = sheet.reference_positions();
+  // An interior vertex and the direction to the midpoint of an edge opposite it.
+  const int v = (kCells / 2) * (kCells + 1) + kCells / 2;
+  const Eigen::Vector3d target = 0.5 * (x0.segment<3>(3 * (v + 1)) + x0.segment<3>(3 * (v + kCells + 1)));
+  struct Run {
+    std::vector<double> steps;
+    int first_active = -1;
+    int searches_before = 0;
+  };
+  auto drive = [&](bool certificate) {
+    SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
+    contact.set_far_certificate(certificate);
+    Eigen::VectorXd x = x0;
+    Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
+    dx.segment<3>(3 * v) = 0.05 * (target - x0.segment<3>(3 * v));
+    Run run;
+    contact.update(x);
+    for (int k = 0; k < 40 && run.first_active < 0; ++k) {
+      run.searches_before = contact.broad_phase().searches();
+      const double t = contact.max_step(x, dx);
+      run.steps.push_back(t);
+      x += t * dx;
+      if (contact.update(x)) run.first_active = k;
+    }
+    return run;
+  };
+  const Run certified = drive(true);
+  const Run reference = drive(false);
+  ASSERT_GE(reference.first_active, 0);
+  EXPECT_EQ(certified.first_active, reference.first_active);
+  EXPECT_EQ(certified.steps, reference.steps);
+  // Until the step that switched contact on, the certificate and its query did all the work.
+  EXPECT_EQ(certified.searches_before, 0);
+  EXPECT_GT(reference.searches_before, 0);
 }
 
 TEST(HeightFieldCertificate, SparesAGentleFoldEveryPairSearchAndChangesNoStep) {
