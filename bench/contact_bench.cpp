@@ -2,12 +2,15 @@
 /// (times on this machine; compare ratios within one run — the machine may be loaded).
 ///  1. One Newton iteration at a compacted state (mode 30 past first contact, the barrier
 ///     active) with contact on, against the same iteration without contact (target <= 2×).
-///  2. The overhead of kAuto when nothing is near (mode 30 at 60°, before the tips meet):
-///     per Newton iteration and over a whole extrapolation (target <= 5%), and the share of a
-///     kAuto solve's or extrapolation's time spent inside the contact term, timed within the
-///     same runs (the differences of separate timings drown in the load of a shared machine:
-///     measured here, runs of the same code gave +14% to +33% for the mode-30 row and +4% to
-///     +23% for the mode-10 row).
+///  2. The overhead of kAuto when nothing is near (target <= 5%): per Newton iteration at
+///     two states, mode 30 at 60° (before the tips meet, but turned past vertical: no
+///     projection embeds it, so the height-field certificate cannot help) and mode 10 at
+///     c = 1 (a height field), and over two whole extrapolations to those states; and the
+///     share of a kAuto solve's or extrapolation's time spent inside the contact term, timed
+///     within the same runs (the differences of separate timings drown in the load of a
+///     shared machine: measured here, runs of the same code gave +14% to +33% for the
+///     mode-30 row and +4% to +23% for the mode-10 row, and -20% to +112% while other work
+///     ran).
 /// Prints markdown tables.
 #include <algorithm>
 #include <chrono>

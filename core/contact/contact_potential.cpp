@@ -91,10 +91,10 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
     exact_hessian_ = motion2 < (kExactHessianMotion * dhat_) * (kExactHessianMotion * dhat_);
   }
   if (mode_ == ContactMode::kAuto && far_certificate_) {
-    // No pair within the band and no mirror gap either: off, without touching the broad
-    // phase (which searches again, if ever needed, from its own last build).
-    // A state on a step that max_step certified at the band (the line search's states, up
-    // to rounding) needs no check of its own.
+    // Off without touching the broad phase (which searches again, if ever needed, from its
+    // own last build) when no pair and no mirror gap is within the band: by the step
+    // max_step certified at the band (for the line search's states, on it up to rounding),
+    // or by the height-field certificate and the distances of the pairs it leaves.
     const bool on_certified_step =
         certified_step_.valid && x.size() == certified_step_.x.size() &&
         2.0 * offset_from_path(certified_step_.x, certified_step_.dx, x) < kStepCertificateSlack * dhat_;
@@ -103,7 +103,6 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
       double closest = kInfinity;
       bool clear = on_certified_step;
       if (!clear) {
-        // The certificate, and the pairs it leaves (those of thin stars) by their distances.
         if (const auto left = pairs_left_by_height_field(x, nullptr, band_)) {
           for (const auto& c : left->point_triangle)
             closest = std::min(closest, squared_distance(broad_.mesh(), x, c));

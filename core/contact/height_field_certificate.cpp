@@ -91,6 +91,49 @@ bool cross_at_start(const Projection& q, int a, int b, int c, int d) {
   return ((s1 > 0.0) != (s2 > 0.0)) && ((s3 > 0.0) != (s4 > 0.0));
 }
 
+/// Part 2 of the proof: the projected boundary polygon stays simple on the whole path, and
+/// each boundary vertex farther than `distance` from the boundary edges not at it; with
+/// `listing`, a vertex that comes within the distance (but not to 0, which would end the
+/// embedding) is handed to mark_thin instead, whose false ends the proof. Pairs whose boxes
+/// (over the path, grown by half the distance) do not overlap are farther apart than the
+/// distance throughout.
+template <typename MarkThin>
+bool boundary_keeps_apart(const std::vector<std::array<int, 2>>& boundary, const Projection& q,
+                          double distance, bool listing, MarkThin&& mark_thin) {
+  const double half = 0.5 * distance;
+  std::vector<Aabb> boxes(boundary.size());
+  for (size_t i = 0; i < boundary.size(); ++i) {
+    Aabb& box = boxes[i];
+    const Vector2 a0 = q.start[boundary[i][0]], b0 = q.start[boundary[i][1]];
+    const Vector2 a1 = q.end(boundary[i][0]), b1 = q.end(boundary[i][1]);
+    const Vector2 lo = a0.cwiseMin(b0).cwiseMin(a1).cwiseMin(b1).array() - half;
+    const Vector2 hi = a0.cwiseMax(b0).cwiseMax(a1).cwiseMax(b1).array() + half;
+    box.min = {lo.x(), lo.y(), 0.0};
+    box.max = {hi.x(), hi.y(), 0.0};
+  }
+  auto keeps_clear = [&](int v, int a, int b) {
+    if (stays_farther(q, v, a, b, distance)) return true;
+    return listing && stays_farther(q, v, a, b, 0.0) && mark_thin(v);
+  };
+  for (const auto& [i, j] : overlapping_boxes(boxes)) {
+    const auto& e = boundary[static_cast<size_t>(i)];
+    const auto& g = boundary[static_cast<size_t>(j)];
+    if (e[1] == g[0] || e[0] == g[1]) {
+      // Consecutive along the loop: each far endpoint against the other edge.
+      const int e_far = e[1] == g[0] ? e[0] : e[1];
+      const int g_far = e[1] == g[0] ? g[1] : g[0];
+      if (!keeps_clear(e_far, g[0], g[1]) || !keeps_clear(g_far, e[0], e[1])) return false;
+      continue;
+    }
+    if (!keeps_clear(e[0], g[0], g[1]) || !keeps_clear(e[1], g[0], g[1]) ||
+        !keeps_clear(g[0], e[0], e[1]) || !keeps_clear(g[1], e[0], e[1]) ||
+        cross_at_start(q, e[0], e[1], g[0], g[1])) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 HeightFieldCertificate::HeightFieldCertificate(const ContactMesh& mesh)
@@ -229,43 +272,7 @@ bool HeightFieldCertificate::examine(const Eigen::VectorXd& x, const Eigen::Vect
     if (winding[v] != 1) return false;
   for (const auto& e : boundary_)
     if (!(fan_angle[e[0]] < 2.0 * std::numbers::pi)) return false;
-  // 2. The boundary polygon: simple, and each boundary vertex clear of the boundary edges
-  // not at it. Pairs whose boxes (over the path, grown by half the distance) do not overlap
-  // are farther apart than the distance throughout.
-  const double half = 0.5 * distance;
-  std::vector<Aabb> boxes(boundary_.size());
-  for (size_t i = 0; i < boundary_.size(); ++i) {
-    Aabb& box = boxes[i];
-    const Vector2 a0 = q.start[boundary_[i][0]], b0 = q.start[boundary_[i][1]];
-    const Vector2 a1 = q.end(boundary_[i][0]), b1 = q.end(boundary_[i][1]);
-    const Vector2 lo = a0.cwiseMin(b0).cwiseMin(a1).cwiseMin(b1).array() - half;
-    const Vector2 hi = a0.cwiseMax(b0).cwiseMax(a1).cwiseMax(b1).array() + half;
-    box.min = {lo.x(), lo.y(), 0.0};
-    box.max = {hi.x(), hi.y(), 0.0};
-  }
-  // A boundary vertex within the distance of a boundary edge is thin; touching it (distance
-  // 0 somewhere on the path) would end the embedding.
-  auto keeps_clear = [&](int v, int a, int b) {
-    if (stays_farther(q, v, a, b, distance)) return true;
-    return thin != nullptr && stays_farther(q, v, a, b, 0.0) && mark_thin(v);
-  };
-  for (const auto& [i, j] : overlapping_boxes(boxes)) {
-    const auto& e = boundary_[static_cast<size_t>(i)];
-    const auto& g = boundary_[static_cast<size_t>(j)];
-    if (e[1] == g[0] || e[0] == g[1]) {
-      // Consecutive along the loop: each far endpoint against the other edge.
-      const int e_far = e[1] == g[0] ? e[0] : e[1];
-      const int g_far = e[1] == g[0] ? g[1] : g[0];
-      if (!keeps_clear(e_far, g[0], g[1]) || !keeps_clear(g_far, e[0], e[1])) return false;
-      continue;
-    }
-    if (!keeps_clear(e[0], g[0], g[1]) || !keeps_clear(e[1], g[0], g[1]) ||
-        !keeps_clear(g[0], e[0], e[1]) || !keeps_clear(g[1], e[0], e[1]) ||
-        cross_at_start(q, e[0], e[1], g[0], g[1])) {
-      return false;
-    }
-  }
-  return true;
+  return boundary_keeps_apart(boundary_, q, distance, thin != nullptr, mark_thin);
 }
 
 }  // namespace modalfold

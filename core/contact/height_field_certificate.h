@@ -27,9 +27,14 @@
 /// face degenerates or a boundary vertex meets a boundary edge, and both are excluded on the
 /// whole path by the areas and distances.
 ///
+/// The two parts are separable: where the projection embeds the sheet but squeezes some
+/// stars below the distance (steep or compressed parts), the bound still holds for every pair
+/// that has no such thin vertex as its point or edge endpoint (embeds()), and only the thin
+/// vertices' pairs are left to a query.
+///
 /// Cost: O(#F + #boundary) per call, no allocation beyond per-vertex scratch. A sheet folded
-/// over itself (some face seen from behind) or too steep to keep its stars apart in the
-/// projection is simply not certified, and the caller searches as before.
+/// over itself (some face seen from behind) is not embedded, and the caller searches as
+/// before.
 
 #include <Eigen/Core>
 #include <array>
