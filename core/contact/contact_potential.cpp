@@ -179,7 +179,11 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
   mirror_.add_derivatives(x, s_hat, kappa_, !exact_hessian_, gradient, hessian);
   Vector12d g;
   Matrix12d H;
-  for (const auto& c : constraints_at(x, storage)) {
+  const std::vector<ContactConstraint>& constraints = constraints_at(x, storage);
+  size_t entry_count = hessian.size();
+  for (const auto& c : constraints) entry_count += static_cast<size_t>(9 * c.vertex_count() * c.vertex_count());
+  hessian.reserve(entry_count);
+  for (const auto& c : constraints) {
     constraint_barrier_derivatives(c, x, s_hat, !exact_hessian_, g, H);
     const int n = c.vertex_count();
     for (int i = 0; i < n; ++i) {

@@ -55,10 +55,12 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x, const 
     if (derivatives) {
       const DofMap& dofs = assembler_.dofs();
       Eigen::VectorXd gradient = Eigen::VectorXd::Zero(x.size());
-      std::vector<Eigen::Triplet<double>> entries;
+      std::vector<Eigen::Triplet<double>>& entries = extra_entries_;
+      entries.clear();
       extra_->add_derivatives(x, gradient, entries);
       out.gradient += dofs.restrict_sum(gradient);
-      std::vector<Eigen::Triplet<double>> reduced;
+      std::vector<Eigen::Triplet<double>>& reduced = merged_entries_;
+      reduced.clear();
       reduced.reserve(entries.size() + out.hessian.nonZeros());
       for (int c = 0; c < out.hessian.outerSize(); ++c) {
         for (SparseUpper::InnerIterator it(out.hessian, c); it; ++it) reduced.emplace_back(it.row(), it.col(), it.value());

@@ -71,6 +71,9 @@ class StaticSolver {
   Evaluation evaluation_;
   ExtraPotential* extra_ = nullptr;
   SparseUpper combined_;              ///< elastic + extra Hessian, when the extra term is active
+  /// The extra term's Hessian entries and the merged entries, kept between iterations so
+  /// that their capacity is reused (each is a few MB once many contacts are active).
+  std::vector<Eigen::Triplet<double>> extra_entries_, merged_entries_;
   std::vector<int> analysed_outer_, analysed_inner_;
   const SparseUpper* current_hessian_ = nullptr;
   double last_shift_ = 0.0;
