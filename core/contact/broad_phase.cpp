@@ -189,6 +189,16 @@ std::array<int, 3> face_vertices(const ContactMesh& mesh, int f) {
   return {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
 }
 
+/// Pairs that share a vertex are never candidates.
+bool face_has_vertex(const ContactMesh& mesh, int f, int v) {
+  return mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v;
+}
+bool edges_share_vertex(const ContactMesh& mesh, int a, int b) {
+  const auto& ea = mesh.edges[static_cast<size_t>(a)];
+  const auto& eb = mesh.edges[static_cast<size_t>(b)];
+  return ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1];
+}
+
 /// Candidate pairs from per-primitive boxes (boxes of the contact points, edges and faces).
 ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vector<Aabb>& point_boxes,
                                         const std::vector<Aabb>& edge_boxes,
@@ -196,13 +206,11 @@ ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vect
   ContactCandidates out;
   visit_overlaps(point_boxes, face_boxes, false, [&](int p, int f) {
     const int v = mesh.points[static_cast<size_t>(p)];
-    if (mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v) return;
+    if (face_has_vertex(mesh, f, v)) return;
     out.point_triangle.push_back({v, f});
   });
   visit_overlaps(edge_boxes, edge_boxes, true, [&](int a, int b) {
-    const auto& ea = mesh.edges[a];
-    const auto& eb = mesh.edges[b];
-    if (ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1]) return;
+    if (edges_share_vertex(mesh, a, b)) return;
     out.edge_edge.push_back({a, b});
   });
   return out;
@@ -221,6 +229,14 @@ std::vector<std::pair<int, int>> overlapping_boxes(const std::vector<Aabb>& boxe
   std::vector<std::pair<int, int>> out;
   visit_overlaps(boxes, boxes, true, [&](int q, int t) { out.emplace_back(q, t); });
   return out;
+}
+
+double smallest_squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                 const ContactCandidates& pairs) {
+  double d2 = std::numeric_limits<double>::infinity();
+  for (const auto& c : pairs.point_triangle) d2 = std::min(d2, squared_distance(mesh, x, c));
+  for (const auto& c : pairs.edge_edge) d2 = std::min(d2, squared_distance(mesh, x, c));
+  return d2;
 }
 
 ContactCandidates box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,
@@ -327,7 +343,7 @@ ContactCandidates box_candidates_involving(const ContactMesh& mesh, const Eigen:
   for (int f = 0; f < mesh.faces.rows(); ++f) face_boxes[f] = box(face_vertices(mesh, f));
   visit_overlaps(point_boxes, face_boxes, false, [&](int p, int f) {
     const int v = points[static_cast<size_t>(p)];
-    if (mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v) return;
+    if (face_has_vertex(mesh, f, v)) return;
     out.point_triangle.push_back({v, f});
   });
   // Edges with a marked endpoint against every edge; a pair of two such edges once.
@@ -344,10 +360,7 @@ ContactCandidates box_candidates_involving(const ContactMesh& mesh, const Eigen:
   }
   visit_overlaps(marked_boxes, edge_boxes, false, [&](int q, int b) {
     const int a = marked_edges[static_cast<size_t>(q)];
-    if (edge_marked[static_cast<size_t>(b)] && b <= a) return;
-    const auto& ea = mesh.edges[static_cast<size_t>(a)];
-    const auto& eb = mesh.edges[static_cast<size_t>(b)];
-    if (ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1]) return;
+    if ((edge_marked[static_cast<size_t>(b)] && b <= a) || edges_share_vertex(mesh, a, b)) return;
     out.edge_edge.push_back({std::min(a, b), std::max(a, b)});
   });
   return out;
@@ -432,19 +445,14 @@ ContactCandidates ContactBroadPhase::tree_search(const Eigen::VectorXd& x,
   PrimitiveTree::pairs(
       vertex_tree_, face_tree_, false, inflation,
       [&](int p, int f) {
-        const int v = vertex_tree_.items()[static_cast<size_t>(p)][0];
-        return mesh_.faces(f, 0) == v || mesh_.faces(f, 1) == v || mesh_.faces(f, 2) == v;
+        return face_has_vertex(mesh_, f, vertex_tree_.items()[static_cast<size_t>(p)][0]);
       },
       [&](int p, int f) {
         out.point_triangle.push_back({vertex_tree_.items()[static_cast<size_t>(p)][0], f});
       });
   PrimitiveTree::pairs(
       edge_tree_, edge_tree_, true, inflation,
-      [&](int a, int b) {
-        const auto& ea = mesh_.edges[a];
-        const auto& eb = mesh_.edges[b];
-        return ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1];
-      },
+      [&](int a, int b) { return edges_share_vertex(mesh_, a, b); },
       [&](int a, int b) {
         out.edge_edge.push_back({a, b});
       });

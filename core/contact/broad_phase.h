@@ -81,6 +81,10 @@ double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
 double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
                         const EdgeEdgeCandidate& pair);
 
+/// The smallest squared distance of the pairs at x (infinity for none).
+double smallest_squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                 const ContactCandidates& pairs);
+
 /// Pairs whose boxes at x, each grown by `inflation` / 2 on every side, overlap: a superset
 /// of the pairs within distance `inflation` at x. x is 3 #V.
 ContactCandidates box_candidates(const ContactMesh& mesh, const Eigen::VectorXd& x,

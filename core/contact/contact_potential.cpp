@@ -47,10 +47,7 @@ double rest_clearance(const Sheet& sheet, double radius) {
   const ContactMesh mesh = contact_mesh_of(sheet);
   const Eigen::VectorXd& X = sheet.reference_positions();
   const ContactCandidates near = box_candidates(mesh, X, radius);
-  double clearance2 = radius * radius;
-  for (const auto& c : near.point_triangle) clearance2 = std::min(clearance2, squared_distance(mesh, X, c));
-  for (const auto& c : near.edge_edge) clearance2 = std::min(clearance2, squared_distance(mesh, X, c));
-  return std::sqrt(clearance2);
+  return std::sqrt(std::min(radius * radius, smallest_squared_distance(mesh, X, near)));
 }
 
 double default_activation_distance(const Sheet& sheet, double edge_fraction) {
@@ -104,11 +101,7 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
       bool clear = on_certified_step;
       if (!clear) {
         if (const auto left = pairs_left_by_height_field(x, nullptr, band_)) {
-          for (const auto& c : left->point_triangle)
-            closest = std::min(closest, squared_distance(broad_.mesh(), x, c));
-          for (const auto& c : left->edge_edge)
-            closest = std::min(closest, squared_distance(broad_.mesh(), x, c));
-          closest = std::sqrt(closest);
+          closest = std::sqrt(smallest_squared_distance(broad_.mesh(), x, *left));
           clear = closest > band_;
         }
       }
