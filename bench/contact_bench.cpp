@@ -4,19 +4,22 @@
 ///     active) with contact on, against the same iteration without contact (target <= 2×).
 ///  2. The overhead of kAuto when nothing is near (target <= 5%): per Newton iteration at
 ///     two states, mode 30 at 60° (before the tips meet, but turned past vertical: no
-///     projection embeds it, so the height-field certificate cannot help) and mode 10 at
-///     c = 1 (a height field), and over two whole extrapolations to those states; and the
-///     share of a kAuto solve's or extrapolation's time spent inside the contact term, timed
-///     within the same runs (the differences of separate timings drown in the load of a
-///     shared machine: measured here, runs of the same code gave +14% to +33% for the
-///     mode-30 row and +4% to +23% for the mode-10 row, and -20% to +112% while other work
-///     ran).
+///     projection embeds it, so the height-field certificate cannot help, and the
+///     relative-motion tree keeps the lists instead) and mode 10 at c = 1 (a height field),
+///     and over two whole extrapolations to those states; and the share of a kAuto solve's or
+///     extrapolation's time spent inside the contact term, timed within the same runs. The
+///     two timings of a row alternate, but their difference still drowns in the load of a
+///     shared machine (measured here before they alternated, runs of the same code gave +14%
+///     to +33% for the mode-30 row and +4% to +23% for the mode-10 row, and -20% to +112%
+///     while other work ran); the in-run shares are the figures to compare.
 /// Prints markdown tables.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <tuple>
+#include <utility>
 
 #include "core/contact/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
@@ -35,14 +38,16 @@ namespace {
 /// Repetitions per measurement; the minimum is reported (least disturbed by other load).
 constexpr int kRepetitions = 7;
 
+/// Wall seconds of f.
+double timed(const std::function<void()>& f) {
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 double seconds(const std::function<void()>& f) {
   double best = 1e300;
-  for (int r = 0; r < kRepetitions; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    best = std::min(
-        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
+  for (int r = 0; r < kRepetitions; ++r) best = std::min(best, timed(f));
   return best;
 }
 
@@ -81,32 +86,45 @@ State state_of(const Sheet& sheet, const ExtrapolationResult& result) {
 /// Seconds for one Newton iteration from the state toward the next rest strains: a solve
 /// capped at one iteration with a one-trial line search, so that with and without contact
 /// the work is the same (update, evaluation with derivatives, factorization, step, max_step,
-/// one trial energy, and the next iteration's update and evaluation). Each repetition gets
-/// a contact term (none for kOff) primed with one update at the state before the clock
+/// one trial energy, and the next iteration's update and evaluation). Each timing gets a
+/// contact term (none for kOff) primed with one update at the state before the clock
 /// starts, as an extrapolation's term arrives at the state from the iteration before (a term
 /// kept across repetitions would start from where the last repetition's step ended, and pay
 /// for a second pair search at the state that no real iteration makes).
-double seconds_per_iteration(const Sheet& sheet, const State& state, ContactMode mode) {
+double one_iteration_seconds(StaticSolver& solver, const Sheet& sheet, const State& state,
+                             ContactMode mode) {
+  std::unique_ptr<ExtraPotential> contact =
+      make_contact_potential(sheet, ContactOptions{mode, 0.0});
+  if (contact != nullptr) contact->update(state.x);
+  solver.set_extra_potential(contact.get());
+  const double elapsed = timed([&] { (void)solver.solve(state.x, state.rest_next); });
+  solver.set_extra_potential(nullptr);
+  return elapsed;
+}
+
+/// The least of kRepetitions timings of a and of b, taken in alternation, so that a drift in
+/// the machine's load reaches both alike.
+std::pair<double, double> interleaved(const std::function<double()>& a,
+                                      const std::function<double()>& b) {
+  std::pair<double, double> best{1e300, 1e300};
+  for (int r = 0; r < kRepetitions; ++r) {
+    best.first = std::min(best.first, a());
+    best.second = std::min(best.second, b());
+  }
+  return best;
+}
+
+/// The same for one Newton iteration at the state without contact and with it in `mode`.
+std::pair<double, double> iteration_seconds(const Sheet& sheet, const State& state, ContactMode mode) {
   NewtonOptions options;
   options.max_iterations = 1;
   options.max_line_search_steps = 1;
   StaticSolver solver(sheet, options);
-  double best = 1e300;
-  for (int r = 0; r < kRepetitions; ++r) {
-    std::unique_ptr<ExtraPotential> contact =
-        make_contact_potential(sheet, ContactOptions{mode, 0.0});
-    if (contact != nullptr) contact->update(state.x);
-    solver.set_extra_potential(contact.get());
-    const auto start = std::chrono::steady_clock::now();
-    (void)solver.solve(state.x, state.rest_next);
-    best = std::min(
-        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  solver.set_extra_potential(nullptr);
-  return best;
+  return interleaved([&] { return one_iteration_seconds(solver, sheet, state, ContactMode::kOff); },
+                     [&] { return one_iteration_seconds(solver, sheet, state, mode); });
 }
 
-/// Share of a kAuto solve's time (the one-iteration solve of seconds_per_iteration, repeated,
+/// Share of a kAuto solve's time (the one-iteration solve of one_iteration_seconds, repeated,
 /// each with a freshly primed term) spent inside the contact term, measured in the same runs.
 double auto_share_per_iteration(const Sheet& sheet, const State& state) {
   NewtonOptions options;
@@ -182,23 +200,25 @@ int main() {
       compacted->completed ? "" : ", incomplete", dense.contact_energy, dense.min_distance,
       0.1 * sheet.mean_edge_length());
 
-  const double off = seconds_per_iteration(sheet, dense, ContactMode::kOff);
-  const double on = seconds_per_iteration(sheet, dense, ContactMode::kOn);
-  const double far_off = seconds_per_iteration(sheet, far, ContactMode::kOff);
-  const double far_auto = seconds_per_iteration(sheet, far, ContactMode::kAuto);
+  const auto [off, on] = iteration_seconds(sheet, dense, ContactMode::kOn);
+  const auto [far_off, far_auto] = iteration_seconds(sheet, far, ContactMode::kAuto);
 
   // Whole extrapolation with nothing near: kOff against kAuto.
   ExtrapolationRequest whole = open;
   double t_off = 0.0, t_auto = 0.0;
   int n_off = 0, n_auto = 0;
   ContactShare share_whole, share_gentle;
-  t_off = seconds([&] { n_off = extrapolate(sheet, modes, whole)->total_newton_iterations; });
-  whole.contact.mode = ContactMode::kAuto;
-  t_auto = seconds([&] {
-    const auto run = extrapolate(sheet, modes, whole);
-    n_auto = run->total_newton_iterations;
-    share_whole.add(*run);
-  });
+  ExtrapolationRequest whole_auto = whole;
+  whole_auto.contact.mode = ContactMode::kAuto;
+  std::tie(t_off, t_auto) = interleaved(
+      [&] { return timed([&] { n_off = extrapolate(sheet, modes, whole)->total_newton_iterations; }); },
+      [&] {
+        return timed([&] {
+          const auto run = extrapolate(sheet, modes, whole_auto);
+          n_auto = run->total_newton_iterations;
+          share_whole.add(*run);
+        });
+      });
 
   // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
   // the sheet less, so the far certificate spares more of them a pair search.
@@ -211,17 +231,23 @@ int main() {
   // still a height field over one plane (height_field_certificate.h), where the mode-30
   // state above has its tips turned past vertical and is not.
   const State gentle_end = state_of(sheet, *extrapolate(sheet, modes, gentle));
-  const double gentle_iteration_off = seconds_per_iteration(sheet, gentle_end, ContactMode::kOff);
-  const double gentle_iteration_auto = seconds_per_iteration(sheet, gentle_end, ContactMode::kAuto);
+  const auto [gentle_iteration_off, gentle_iteration_auto] =
+      iteration_seconds(sheet, gentle_end, ContactMode::kAuto);
   double t_gentle_off = 0.0, t_gentle_auto = 0.0;
   int n_gentle_off = 0, n_gentle_auto = 0;
-  t_gentle_off = seconds([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
-  gentle.contact.mode = ContactMode::kAuto;
-  t_gentle_auto = seconds([&] {
-    const auto run = extrapolate(sheet, modes, gentle);
-    n_gentle_auto = run->total_newton_iterations;
-    share_gentle.add(*run);
-  });
+  ExtrapolationRequest gentle_auto = gentle;
+  gentle_auto.contact.mode = ContactMode::kAuto;
+  std::tie(t_gentle_off, t_gentle_auto) = interleaved(
+      [&] {
+        return timed([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
+      },
+      [&] {
+        return timed([&] {
+          const auto run = extrapolate(sheet, modes, gentle_auto);
+          n_gentle_auto = run->total_newton_iterations;
+          share_gentle.add(*run);
+        });
+      });
 
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
@@ -249,7 +275,7 @@ int main() {
       "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
       n_gentle_off, n_gentle_auto, 1e3 * t_gentle_off, 1e3 * t_gentle_auto,
       100.0 * (t_gentle_auto / t_gentle_off - 1.0));
-  std::printf("\n(min of %d runs each)\n", kRepetitions);
+  std::printf("\n(min of %d runs each, the two of a row taken in alternation)\n", kRepetitions);
   std::printf(
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
       "runs): mode 30 at 60° %.1f%%, mode 10 at c = 1 %.1f%% (target <= 5%%)\n",

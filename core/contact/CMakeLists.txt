@@ -7,6 +7,7 @@ target_sources(modalfold_core PRIVATE
   barrier.cpp
   motion_bvh.cpp
   broad_phase.cpp
+  relative_motion_tree.cpp
   height_field_certificate.cpp
   ccd.cpp
   triangle_intersection.cpp

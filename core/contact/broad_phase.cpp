@@ -185,20 +185,6 @@ Aabb swept_box_of(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
   return a;
 }
 
-std::array<int, 3> face_vertices(const ContactMesh& mesh, int f) {
-  return {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
-}
-
-/// Pairs that share a vertex are never candidates.
-bool face_has_vertex(const ContactMesh& mesh, int f, int v) {
-  return mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v;
-}
-bool edges_share_vertex(const ContactMesh& mesh, int a, int b) {
-  const auto& ea = mesh.edges[static_cast<size_t>(a)];
-  const auto& eb = mesh.edges[static_cast<size_t>(b)];
-  return ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1];
-}
-
 /// Candidate pairs from per-primitive boxes (boxes of the contact points, edges and faces).
 ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vector<Aabb>& point_boxes,
                                         const std::vector<Aabb>& edge_boxes,
@@ -398,6 +384,11 @@ bool ContactBroadPhase::covers(const Eigen::VectorXd& y, double distance) const 
   return built_ && 2.0 * motion_since_build(y) <= radius_ - distance;
 }
 
+bool ContactBroadPhase::covers_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                                    double distance) const {
+  return built_ && 2.0 * path_motion_since_build(x, dx) < radius_ - distance;
+}
+
 ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
                                             double inflation) const {
   ++searches_;
@@ -529,7 +520,7 @@ const ContactCandidates& ContactBroadPhase::swept_candidates(const Eigen::Vector
                                                              const Eigen::VectorXd& dx,
                                                              double needed, double inflation,
                                                              ContactCandidates& storage) const {
-  if (built_ && 2.0 * path_motion_since_build(x, dx) < radius_ - needed) return candidates_;
+  if (covers_path(x, dx, needed)) return candidates_;
   storage = search(x, &dx, std::max(needed, inflation));
   return storage;
 }

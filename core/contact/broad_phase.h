@@ -75,6 +75,19 @@ struct ContactMesh {
 };
 ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges);
 
+inline std::array<int, 3> face_vertices(const ContactMesh& mesh, int f) {
+  return {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
+}
+/// Pairs that share a vertex are never candidates.
+inline bool face_has_vertex(const ContactMesh& mesh, int f, int v) {
+  return mesh.faces(f, 0) == v || mesh.faces(f, 1) == v || mesh.faces(f, 2) == v;
+}
+inline bool edges_share_vertex(const ContactMesh& mesh, int a, int b) {
+  const auto& ea = mesh.edges[static_cast<size_t>(a)];
+  const auto& eb = mesh.edges[static_cast<size_t>(b)];
+  return ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1];
+}
+
 /// Squared distance of a pair at x (3 #V).
 double squared_distance(const ContactMesh& mesh, const Eigen::VectorXd& x,
                         const PointTriangleCandidate& pair);
@@ -111,6 +124,8 @@ class ContactBroadPhase {
   const ContactMesh& mesh() const { return mesh_; }
   double reach() const { return reach_; }
   double margin() const { return margin_; }
+  /// The margin of the builds from now on (> 0); the kept lists keep their radius.
+  void set_margin(double margin) { margin_ = margin; }
 
   /// Makes the candidates cover every pair within `reach` at x (a search at x if needed);
   /// true if it searched.
@@ -139,6 +154,10 @@ class ContactBroadPhase {
   double path_motion_since_build(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const;
   /// Whether the candidates cover every pair within `distance` at y.
   bool covers(const Eigen::VectorXd& y, double distance) const;
+  /// The same for every state of the path x + t dx, t in [0, 1].
+  bool covers_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double distance) const;
+  /// The state of the last build (empty before the first).
+  const Eigen::VectorXd& build_state() const { return x_build_; }
 
   /// Candidates for the path x + t dx, t in [0, 1]: every pair whose distance can drop to
   /// `needed` or below on the path is included. Returns the kept lists when the motion

@@ -63,8 +63,10 @@ SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOpti
       hessian_(hessian),
       dhat_(activation_distance_of(sheet, options)),
       band_(kActivationBand * dhat_),
-      broad_(contact_mesh_of(sheet), kActivationBand * dhat_, kCandidateMargin * dhat_),
+      broad_(contact_mesh_of(sheet), kActivationBand * dhat_,
+             (options.mode == ContactMode::kOn ? kCandidateMargin : kOffCandidateMargin) * dhat_),
       height_field_(broad_.mesh()),
+      relative_tree_(broad_.mesh(), sheet.reference_positions()),
       mirror_(sheet),
       kappa_(characteristic_barrier_stiffness(sheet.force_scale(), dhat_)),
       kappa_max_(kMaxStiffnessGrowth * kappa_),
@@ -111,11 +113,12 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
         x_update_ = x;
         updated_ = true;
         active_ = false;
+        broad_.set_margin(kOffCandidateMargin * dhat_);
         return false;
       }
     }
   }
-  if (!broad_.covers(x, band_)) {
+  if (!broad_.covers(x, band_) && !lists_hold_by_relative_motion(x, nullptr, band_)) {
     const double coverage = path_coverage(x);
     if (coverage >= band_ + 0.5 * broad_.margin()) {
       broad_.adopt(path_.candidates, x, coverage);
@@ -129,6 +132,7 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
   x_update_ = x;
   updated_ = true;
   active_ = mode_ == ContactMode::kOn || min_distance_ < band_;
+  broad_.set_margin((active_ ? kCandidateMargin : kOffCandidateMargin) * dhat_);
   if (active_) {
     kappa_ =
         update_barrier_stiffness(kappa_, kappa_max_, previous_min_distance_, min_distance_, dhat_);
@@ -211,6 +215,23 @@ std::optional<ContactCandidates> SelfContactPotential::pairs_left_by_height_fiel
   return box_candidates_involving(mesh, x, dx, distance, marked);
 }
 
+bool SelfContactPotential::lists_hold_by_relative_motion(const Eigen::VectorXd& x,
+                                                         const Eigen::VectorXd* dx,
+                                                         double distance) const {
+  if (!far_certificate_ || active_ || !broad_.built()) return false;
+  const ContactMesh& mesh = broad_.mesh();
+  if (relative_tree_build_ != broad_.builds()) {
+    relative_tree_.set_reference(mesh, broad_.build_state());
+    relative_tree_build_ = broad_.builds();
+  }
+  const double primitives =
+      static_cast<double>(mesh.points.size() + mesh.edges.size()) + static_cast<double>(mesh.faces.rows());
+  const auto missed = relative_tree_.pairs_beyond(
+      mesh, x, dx, broad_.radius(), distance,
+      static_cast<size_t>(kRelativeMotionVisitsPerPrimitive * primitives));
+  return missed.has_value() && missed->size() == 0;
+}
+
 double SelfContactPotential::path_coverage(const Eigen::VectorXd& y) const {
   if (!path_.valid || y.size() != path_.x.size()) return -1.0;
   // A pair left out is farther than the inflation at the path point nearest y; each vertex
@@ -244,6 +265,11 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   // off the path); otherwise one swept search, grown by the broad phase's radius, serves
   // the CCD, the line search and the next update.
   const double needed = active_ ? 2.0 * dhat_ : dhat_;
+  // Off, the lists may also hold by the relative-motion tree; no path search is then kept,
+  // and the update at the step's end asks the tree again at the band.
+  if (!broad_.covers_path(x, dx, needed) && lists_hold_by_relative_motion(x, &dx, needed)) {
+    return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
+  }
   const double inflation = band_ + broad_.margin();
   ContactCandidates storage;
   const ContactCandidates& candidates = broad_.swept_candidates(x, dx, needed, inflation, storage);

@@ -26,11 +26,14 @@
 ///  * while off, a step is also certified far, and max_step skips every pair search and CCD,
 ///    when the broad phase's clearance (every pair's distance at its last build is at least
 ///    that) minus twice the path's motion since that build (translation removed) exceeds d̂;
-///  * the broad phase keeps pairs within R = (kActivationBand + kCandidateMargin) d̂ and
-///    searches again after vertex motions (a common translation removed) above
-///    kCandidateMargin d̂ / 2; a step too long for
-///    the kept lists gets one swept search grown by R, which serves its CCD, its line search
-///    and (adopted) the next update, so that each Newton iteration costs at most one search.
+///  * the broad phase keeps pairs within R = (kActivationBand + kCandidateMargin) d̂
+///    (kOffCandidateMargin while kAuto has the term off) and searches again after vertex
+///    motions (a common translation removed) above the margin / 2. While off, unless the
+///    relative-motion tree (relative_motion_tree.h) shows that no pair left out can have
+///    come within the distance needed (the sheet bent smoothly, moving neighbours nearly
+///    together): then the lists serve on. A step too long for the kept lists (and for that
+///    tree) gets one swept search grown by R, which serves its CCD, its line search and
+///    (adopted) the next update, so that each Newton iteration costs at most one search.
 /// max_step: kStepSafety times the smallest CCD time of impact (ccd.h), 1 when no pair can
 /// reach contact on the step. Fixed DOFs are not special: they just do not move.
 ///
@@ -49,13 +52,23 @@
 #include "core/contact/contact_potential.h"
 #include "core/contact/height_field_certificate.h"
 #include "core/contact/mirror_plane_contact.h"
+#include "core/contact/relative_motion_tree.h"
 
 namespace modalfold {
 
 /// Band (in units of d̂) within which kAuto switches the barrier on.
 inline constexpr double kActivationBand = 2.0;
-/// Extra reach of the kept candidate lists (in units of d̂).
+/// Extra reach of the kept candidate lists (in units of d̂) while the term is on.
 inline constexpr double kCandidateMargin = 2.0;
+/// The same while kAuto has the term off, larger: it is the slack that lets the
+/// relative-motion tree keep the lists (R − ξ: 5 d̂ for a step swept against d̂, 4 d̂ for an
+/// update at the band). Measured on the 40×40 sheet at mode 30 at 60°, for a Newton step and
+/// the state it ends in: at a margin of 2 d̂ the tree took 16.8k and 72.7k visits, at 4 d̂
+/// under 8k and 16k, at 6 d̂ under 2k and 4k; the lists held no pair at a reach of 4 d̂, 212
+/// at 6 d̂ and 12,560 at 8 d̂ (the second ring of neighbours, each pair measured at every
+/// update). While contact is on, steps are short and the lists measured at every update are
+/// long: README's main job (mode 6, on from step 2) spent 10% more in contact at 4 d̂.
+inline constexpr double kOffCandidateMargin = 4.0;
 /// Room (in units of d̂) between the distance a step is certified at and the band an update
 /// needs, for the line search's states, which lie on the step only up to rounding (a state
 /// within half of it, times d̂, of the step counts as on it): far above rounding, and far
@@ -65,6 +78,10 @@ inline constexpr double kStepCertificateSlack = 0.1;
 /// (their pairs then searched by a query restricted to them, box_candidates_involving):
 /// beyond, that query saves little against the broad phase's own search.
 inline constexpr double kMaxThinFraction = 0.25;
+/// Work allowed to the relative-motion tree per primitive of the sheet (node and primitive
+/// pair tests, relative_motion_tree.h) before a search at the state is cheaper: a grid
+/// search visits some 50 box pairs per primitive on a folded sheet.
+inline constexpr double kRelativeMotionVisitsPerPrimitive = 4.0;
 /// Fraction of the CCD time of impact taken as the largest step.
 inline constexpr double kStepSafety = 0.8;
 
@@ -105,7 +122,8 @@ class SelfContactPotential final : public ExtraPotential {
   const std::vector<ContactConstraint>& constraints() const { return constraints_; }
   const ContactBroadPhase& broad_phase() const { return broad_; }
   /// Whether kAuto may certify a state or step far without a pair search (the height-field
-  /// and motion certificates, default true); false gives the always-search reference the
+  /// and motion certificates, default true), and whether the kept lists may serve on by the
+  /// relative-motion tree; false gives the always-search reference the
   /// certificates are tested against.
   void set_far_certificate(bool enabled) { far_certificate_ = enabled; }
 
@@ -133,6 +151,11 @@ class SelfContactPotential final : public ExtraPotential {
   std::optional<ContactCandidates> pairs_left_by_height_field(const Eigen::VectorXd& x,
                                                               const Eigen::VectorXd* dx,
                                                               double distance) const;
+  /// Whether the kept lists hold every pair within `distance` at x (dx == nullptr) or on the
+  /// path x + t dx by the relative-motion tree, although the motion since their build is
+  /// too large for the uniform bound (only asked while kAuto has the term off).
+  bool lists_hold_by_relative_motion(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
+                                     double distance) const;
   /// kStepSafety times the smallest CCD time over the candidates (1 if none is reached).
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi,
                         const ContactCandidates& candidates) const;
@@ -143,6 +166,9 @@ class SelfContactPotential final : public ExtraPotential {
   double band_;
   ContactBroadPhase broad_;
   HeightFieldCertificate height_field_;  ///< after broad_: built from its mesh
+  /// Patches of the sheet at rest, referred to the broad phase's latest build (a cache).
+  mutable RelativeMotionTree relative_tree_;
+  mutable int relative_tree_build_ = 0;  ///< the broad phase build it refers to (0: none)
   MirrorPlaneContact mirror_;
   std::vector<double> rest_edge_length2_;
   double kappa_;

@@ -8,4 +8,5 @@ modalfold_add_test(contact_test SOURCES
   mirror_plane_contact_test.cpp
   far_certificate_test.cpp
   height_field_certificate_test.cpp
+  relative_motion_tree_test.cpp
   pair_filter_test.cpp)

@@ -8,7 +8,7 @@
 #include "contact_test_util.h"
 #include "core/contact/edge_edge_distance.h"
 #include "core/contact/point_triangle_distance.h"
-#include "core/mesh/mesh_topology.h"
+#include "support/contact_meshes.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -19,9 +19,7 @@ std::mt19937& rng() {
   return generator;
 }
 
-ContactMesh contact_mesh(const TriangleMesh& mesh) {
-  return make_contact_mesh(mesh.vertex_count(), mesh.faces, build_topology(mesh).edges);
-}
+using testing::contact_mesh;
 
 /// A crumpled sheet: a square mesh squeezed to a fifth of its width with random noise, so
 /// that many non-adjacent primitives are close.

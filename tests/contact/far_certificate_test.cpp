@@ -37,6 +37,7 @@ struct Drive {
   int first_active = -1;
   bool ever_intersected = false;
   int certified = 0;  ///< steps the far certificate covered (reference: could have covered)
+  int searches = 0;   ///< the broad phase's pair searches
 };
 
 /// The upper sheet driven down toward the lower one, tilting and drifting sideways, in
@@ -67,6 +68,7 @@ Drive drive_down(const Sheet& sheet, bool certificate) {
     out.ever_intersected = out.ever_intersected || mesh_self_intersects(sheet.mesh(), x);
     if (contact.update(x) && out.first_active < 0) out.first_active = k;
   }
+  out.searches = contact.broad_phase().searches();
   return out;
 }
 
@@ -84,9 +86,12 @@ TEST(FarCertificate, NeverMissesAnApproachAndChangesNothingAgainstAlwaysSweeping
     EXPECT_EQ(certified.steps[k], reference.steps[k]) << "step " << k;
     EXPECT_TRUE(certified.states[k] == reference.states[k]) << "step " << k;
   }
-  // The certificate did cover the far part of the approach (the skip was exercised), and
-  // once contact is on, steps shrink (the barrier's CCD holds the layers apart).
-  EXPECT_GT(certified.certified, 10);
+  // The certificates did cover the far part of the approach: the clearance skip was
+  // exercised, and with the relative-motion tree keeping the lists (the upper sheet moves
+  // rigidly) nearly every pair search of the reference was spared. Once contact is on,
+  // steps shrink (the barrier's CCD holds the layers apart).
+  EXPECT_GT(certified.certified, 0);
+  EXPECT_LT(10 * certified.searches, reference.searches);
   EXPECT_LT(certified.steps.back(), 1.0);
 }
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "core/contact/self_contact_potential.h"
-#include "core/mesh/mesh_topology.h"
 #include "support/finite_difference.h"
+#include "support/contact_meshes.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -26,9 +26,7 @@ std::mt19937& rng() {
   return generator;
 }
 
-ContactMesh contact_mesh(const TriangleMesh& mesh) {
-  return make_contact_mesh(mesh.vertex_count(), mesh.faces, build_topology(mesh).edges);
-}
+using testing::contact_mesh;
 
 Eigen::VectorXd positions(const TriangleMesh& mesh) { return flatten(mesh.vertices); }
 

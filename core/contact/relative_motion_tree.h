@@ -1,0 +1,78 @@
+#pragma once
+/// Which pairs a kept candidate list can miss after the sheet has moved. The broad phase's
+/// lists (broad_phase.h) hold every pair within a radius r at their build state x_b; a pair
+/// left out was farther than r there. At a later state x_b + u its distance is at least r
+/// minus the largest relative displacement |u_p − u_q| of a vertex p of one primitive against
+/// a vertex q of the other (every point of a primitive is a convex combination of its
+/// vertices). A sheet that bends smoothly moves neighbouring primitives nearly together,
+/// however far it moves as a whole, so their relative displacement stays far below the
+/// uniform bound 2 max |u| that makes the broad phase search again. The lists then still hold
+/// every pair within ξ, except pairs whose relative displacement reaches r − ξ and that were
+/// within ξ plus it at x_b: this tree finds those.
+///
+/// Along a straight path u(t) = u0 + t (u1 − u0), t in [0, 1], a relative displacement is
+/// affine in t and peaks at an end, so bounds over both ends hold on the whole path.
+/// Distances see no rigid motion, so the displacements are taken after turning the state back
+/// by the rotation that best fits it to x_b (one for the whole path, which keeps them affine):
+/// a sheet that turns as a whole uses up no slack.
+///
+/// The tree: clusters of faces by median splits of the face centroids at construction (so
+/// that nodes stay patches of the sheet however it folds), each point and edge owned by the
+/// lowest-numbered face of its star, so that every pair of primitives belongs to one pair of
+/// leaves. A node carries the box of its vertices at x_b and the boxes of their displacements
+/// at each end of the path. A pair of nodes (or a node with itself) is dropped when the
+/// displacement boxes bound the relative displacement below r − ξ, or when the gap of the
+/// reference boxes exceeds ξ plus that bound; the leaves left are tested per primitive pair
+/// with the same two bounds, and last with the pair's exact distance at x_b.
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "core/contact/broad_phase.h"
+
+namespace modalfold {
+
+class RelativeMotionTree {
+ public:
+  RelativeMotionTree() = default;
+  /// Clusters the faces by their centroids at x (3 #V).
+  RelativeMotionTree(const ContactMesh& mesh, const Eigen::VectorXd& x);
+
+  /// False when some edge lies on no face (it would belong to no leaf): pairs_beyond() then
+  /// always returns nullopt.
+  bool available() const { return available_; }
+
+  /// The state x_b the displacements are measured from: refits the reference boxes.
+  void set_reference(const ContactMesh& mesh, const Eigen::VectorXd& reference);
+
+  /// Pairs sharing no vertex that can be within `distance` at x (dx == nullptr) or anywhere
+  /// on x + t dx, t in [0, 1], unless they were farther than `radius` at the reference: every
+  /// pair farther than `radius` there that comes within `distance` is listed (others may be).
+  /// nullopt when the search would take more than `max_visits` node or primitive pair tests
+  /// (a motion too far from rigid for the tree to pay), or when the tree is not available.
+  std::optional<ContactCandidates> pairs_beyond(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                                const Eigen::VectorXd* dx, double radius,
+                                                double distance, size_t max_visits) const;
+
+ private:
+  struct Node {
+    Aabb reference;  ///< vertices at the reference state
+    int left = -1, right = -1;
+    int face_begin = 0, face_end = 0;    ///< into faces_
+    int point_begin = 0, point_end = 0;  ///< into points_
+    int edge_begin = 0, edge_end = 0;    ///< into edges_
+    bool leaf() const { return left < 0; }
+  };
+  int build(int begin, int end, const std::vector<Eigen::Vector3d>& centroids,
+            const std::vector<std::vector<int>>& owned_points,
+            const std::vector<std::vector<int>>& owned_edges);
+
+  bool available_ = false;
+  std::vector<Node> nodes_;  ///< a parent before its children
+  std::vector<int> faces_, points_, edges_;
+  Eigen::VectorXd reference_;
+  mutable std::vector<Eigen::Vector3d> start_, end_;  ///< scratch: displacements per vertex
+};
+
+}  // namespace modalfold
