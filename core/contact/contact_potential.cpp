@@ -66,7 +66,10 @@ SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOpti
       broad_(contact_mesh_of(sheet), kActivationBand * dhat_,
              (options.mode == ContactMode::kOn ? kCandidateMargin : kOffCandidateMargin) * dhat_),
       height_field_(broad_.mesh()),
-      relative_tree_(broad_.mesh(), sheet.reference_positions()),
+      // Only kAuto asks it (while off).
+      relative_tree_(options.mode == ContactMode::kAuto
+                         ? RelativeMotionTree(broad_.mesh(), sheet.reference_positions())
+                         : RelativeMotionTree()),
       mirror_(sheet),
       kappa_(characteristic_barrier_stiffness(sheet.force_scale(), dhat_)),
       kappa_max_(kMaxStiffnessGrowth * kappa_),
@@ -218,7 +221,7 @@ std::optional<ContactCandidates> SelfContactPotential::pairs_left_by_height_fiel
 bool SelfContactPotential::lists_hold_by_relative_motion(const Eigen::VectorXd& x,
                                                          const Eigen::VectorXd* dx,
                                                          double distance) const {
-  if (!far_certificate_ || active_ || !broad_.built()) return false;
+  if (!far_certificate_ || active_ || !broad_.built() || !relative_tree_.available()) return false;
   const ContactMesh& mesh = broad_.mesh();
   if (relative_tree_build_ != broad_.builds()) {
     relative_tree_.set_reference(mesh, broad_.build_state());
