@@ -10,8 +10,8 @@
 #include <string>
 
 #include "core/contact/self_contact_potential.h"
-#include "support/finite_difference.h"
 #include "support/contact_meshes.h"
+#include "support/finite_difference.h"
 #include "support/sheets.h"
 
 namespace modalfold {

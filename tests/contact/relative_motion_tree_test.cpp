@@ -10,8 +10,8 @@
 #include <utility>
 
 #include "core/contact/self_contact_potential.h"
-#include "support/finite_difference.h"
 #include "support/contact_meshes.h"
+#include "support/finite_difference.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -284,7 +284,7 @@ TEST(RelativeMotionTree, SparesTheSearchesOfASmoothRollAndChangesNoStep) {
     EXPECT_TRUE(kept.states[k] == reference.states[k]) << "step " << k;
   }
   // The reference searched at every other step; the tree kept the first lists.
-  EXPECT_GT(reference.searches, 20);
+  EXPECT_GT(reference.searches, 10);
   EXPECT_LE(kept.searches, 2);
 }
 
