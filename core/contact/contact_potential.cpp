@@ -36,6 +36,13 @@ double offset_from_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, con
   return std::sqrt(offset2);
 }
 
+/// Whether y lies on the path x + t dx up to rounding: every pair's distance at y within
+/// `slack` of its distance at the path point nearest y.
+bool on_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, const Eigen::VectorXd& y,
+             double slack) {
+  return y.size() == x.size() && 2.0 * offset_from_path(x, dx, y) < slack;
+}
+
 double activation_distance_of(const Sheet& sheet, const ContactOptions& options) {
   return options.activation_distance > 0.0 ? options.activation_distance
                                            : default_activation_distance(sheet);
@@ -83,6 +90,12 @@ SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOpti
 }
 
 bool SelfContactPotential::update(const Eigen::VectorXd& x) {
+  // Off and asked again at the state of the last update (a solve starting where the last
+  // one ended): the same answer, and nothing to measure again.
+  if (mode_ == ContactMode::kAuto && updated_ && !active_ && x.size() == x_update_.size() &&
+      x == x_update_) {
+    return false;
+  }
   exact_hessian_ = hessian_ == ContactHessian::kExact;
   if (hessian_ == ContactHessian::kAdaptive && updated_ && x.size() == x_update_.size()) {
     double motion2 = 0.0;
@@ -98,8 +111,8 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
     // max_step certified at the band (for the line search's states, on it up to rounding),
     // or by the height-field certificate and the distances of the pairs it leaves.
     const bool on_certified_step =
-        certified_step_.valid && x.size() == certified_step_.x.size() &&
-        2.0 * offset_from_path(certified_step_.x, certified_step_.dx, x) < kStepCertificateSlack * dhat_;
+        certified_step_.valid &&
+        on_path(certified_step_.x, certified_step_.dx, x, kStepCertificateSlack * dhat_);
     const double mirror_gap = mirror_.min_gap(x);
     if (mirror_gap >= band_) {
       double closest = kInfinity;
@@ -121,7 +134,14 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
       }
     }
   }
-  if (!broad_.covers(x, band_) && !lists_hold_by_relative_motion(x, nullptr, band_)) {
+  // The lists hold every pair within the band at x by the uniform motion bound, on a step
+  // the relative-motion tree cleared at the band (for the line search's states, on it up to
+  // rounding), or by the tree at x.
+  const bool on_held_step =
+      held_step_.valid && held_step_.build == broad_.builds() &&
+      on_path(held_step_.x, held_step_.dx, x, kStepCertificateSlack * dhat_);
+  if (!broad_.covers(x, band_) && !on_held_step &&
+      !lists_hold_by_relative_motion(x, nullptr, band_)) {
     const double coverage = path_coverage(x);
     if (coverage >= band_ + 0.5 * broad_.margin()) {
       broad_.adopt(path_.candidates, x, coverage);
@@ -268,10 +288,17 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   // off the path); otherwise one swept search, grown by the broad phase's radius, serves
   // the CCD, the line search and the next update.
   const double needed = active_ ? 2.0 * dhat_ : dhat_;
-  // Off, the lists may also hold by the relative-motion tree; no path search is then kept,
-  // and the update at the step's end asks the tree again at the band.
-  if (!broad_.covers_path(x, dx, needed) && lists_hold_by_relative_motion(x, &dx, needed)) {
-    return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
+  // Off, the lists may also hold by the relative-motion tree. Asked at the band (with the
+  // slack), a step it clears spares the update at its end its own question; at d̂, only the
+  // step's search.
+  if (!broad_.covers_path(x, dx, needed)) {
+    if (lists_hold_by_relative_motion(x, &dx, band_ + kStepCertificateSlack * dhat_)) {
+      held_step_ = {true, x, dx, broad_.builds()};
+      return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
+    }
+    if (lists_hold_by_relative_motion(x, &dx, needed)) {
+      return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
+    }
   }
   const double inflation = band_ + broad_.margin();
   ContactCandidates storage;

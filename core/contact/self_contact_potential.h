@@ -31,9 +31,11 @@
 ///    motions (a common translation removed) above the margin / 2. While off, unless the
 ///    relative-motion tree (relative_motion_tree.h) shows that no pair left out can have
 ///    come within the distance needed (the sheet bent smoothly, moving neighbours nearly
-///    together): then the lists serve on. A step too long for the kept lists (and for that
-///    tree) gets one swept search grown by R, which serves its CCD, its line search and
-///    (adopted) the next update, so that each Newton iteration costs at most one search.
+///    together): then the lists serve on. A step the tree clears at the band (with
+///    kStepCertificateSlack) spares the update at its end the question. A step too long for
+///    the kept lists (and for that tree) gets one swept search grown by R, which serves its
+///    CCD, its line search and (adopted) the next update, so that each Newton iteration
+///    costs at most one search.
 /// max_step: kStepSafety times the smallest CCD time of impact (ccd.h), 1 when no pair can
 /// reach contact on the step. Fixed DOFs are not special: they just do not move.
 ///
@@ -190,6 +192,14 @@ class SelfContactPotential final : public ExtraPotential {
     Eigen::VectorXd x, dx;
   };
   mutable CertifiedStep certified_step_;
+  /// The last step the relative-motion tree cleared at band + kStepCertificateSlack d̂ for
+  /// the lists of broad phase build `build` (a cache, like path_).
+  struct HeldStep {
+    bool valid = false;
+    Eigen::VectorXd x, dx;
+    int build = 0;
+  };
+  mutable HeldStep held_step_;
   /// Moving bounding spheres of the faces and edges on the path time_of_impact is checking.
   mutable MovingSphereCache<3> face_spheres_;
   mutable MovingSphereCache<2> edge_spheres_;
