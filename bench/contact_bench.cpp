@@ -160,6 +160,30 @@ struct ContactShare {
   double overhead() const { return total > contact ? contact / (total - contact) : 0.0; }
 };
 
+/// A whole extrapolation without contact and with kAuto, timed in alternation.
+struct WholeRuns {
+  double seconds_off = 0.0, seconds_auto = 0.0;
+  int iterations_off = 0, iterations_auto = 0;
+  ContactShare share;  ///< of the kAuto runs
+};
+
+WholeRuns whole_runs(const Sheet& sheet, const LinearModes& modes, ExtrapolationRequest request) {
+  WholeRuns out;
+  ExtrapolationRequest with_auto = request;
+  request.contact.mode = ContactMode::kOff;
+  with_auto.contact.mode = ContactMode::kAuto;
+  std::tie(out.seconds_off, out.seconds_auto) = interleaved(
+      [&] { return timed([&] { out.iterations_off = extrapolate(sheet, modes, request)->total_newton_iterations; }); },
+      [&] {
+        return timed([&] {
+          const auto run = extrapolate(sheet, modes, with_auto);
+          out.iterations_auto = run->total_newton_iterations;
+          out.share.add(*run);
+        });
+      });
+  return out;
+}
+
 }  // namespace
 
 int main() {
@@ -204,21 +228,7 @@ int main() {
   const auto [far_off, far_auto] = iteration_seconds(sheet, far, ContactMode::kAuto);
 
   // Whole extrapolation with nothing near: kOff against kAuto.
-  ExtrapolationRequest whole = open;
-  double t_off = 0.0, t_auto = 0.0;
-  int n_off = 0, n_auto = 0;
-  ContactShare share_whole, share_gentle;
-  ExtrapolationRequest whole_auto = whole;
-  whole_auto.contact.mode = ContactMode::kAuto;
-  std::tie(t_off, t_auto) = interleaved(
-      [&] { return timed([&] { n_off = extrapolate(sheet, modes, whole)->total_newton_iterations; }); },
-      [&] {
-        return timed([&] {
-          const auto run = extrapolate(sheet, modes, whole_auto);
-          n_auto = run->total_newton_iterations;
-          share_whole.add(*run);
-        });
-      });
+  const WholeRuns whole = whole_runs(sheet, modes, open);
 
   // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
   // the sheet less, so the far certificate spares more of them a pair search.
@@ -233,21 +243,7 @@ int main() {
   const State gentle_end = state_of(sheet, *extrapolate(sheet, modes, gentle));
   const auto [gentle_iteration_off, gentle_iteration_auto] =
       iteration_seconds(sheet, gentle_end, ContactMode::kAuto);
-  double t_gentle_off = 0.0, t_gentle_auto = 0.0;
-  int n_gentle_off = 0, n_gentle_auto = 0;
-  ExtrapolationRequest gentle_auto = gentle;
-  gentle_auto.contact.mode = ContactMode::kAuto;
-  std::tie(t_gentle_off, t_gentle_auto) = interleaved(
-      [&] {
-        return timed([&] { n_gentle_off = extrapolate(sheet, modes, gentle)->total_newton_iterations; });
-      },
-      [&] {
-        return timed([&] {
-          const auto run = extrapolate(sheet, modes, gentle_auto);
-          n_gentle_auto = run->total_newton_iterations;
-          share_gentle.add(*run);
-        });
-      });
+  const WholeRuns gentle_whole = whole_runs(sheet, modes, gentle);
 
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
@@ -269,12 +265,13 @@ int main() {
       "| extrapolation mode 30 to 60° (4 steps, %d / %d iterations), kAuto | %.0f ms | %.0f ms | "
       "%+.1f%% | "
       "<= 5%% |\n",
-      n_off, n_auto, 1e3 * t_off, 1e3 * t_auto, 100.0 * (t_auto / t_off - 1.0));
+      whole.iterations_off, whole.iterations_auto, 1e3 * whole.seconds_off, 1e3 * whole.seconds_auto,
+      100.0 * (whole.seconds_auto / whole.seconds_off - 1.0));
   std::printf(
       "| extrapolation mode 10 to c = 1 (10 steps, %d / %d iterations; issue #3's task), kAuto | "
       "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
-      n_gentle_off, n_gentle_auto, 1e3 * t_gentle_off, 1e3 * t_gentle_auto,
-      100.0 * (t_gentle_auto / t_gentle_off - 1.0));
+      gentle_whole.iterations_off, gentle_whole.iterations_auto, 1e3 * gentle_whole.seconds_off,
+      1e3 * gentle_whole.seconds_auto, 100.0 * (gentle_whole.seconds_auto / gentle_whole.seconds_off - 1.0));
   std::printf("\n(min of %d runs each, the two of a row taken in alternation)\n", kRepetitions);
   std::printf(
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
@@ -285,8 +282,8 @@ int main() {
       "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
       "mode 30 to 60° %.1f%% (overhead %+.1f%%), mode 10 to c = 1 %.1f%% (overhead %+.1f%%) "
       "(target <= 5%%)\n",
-      100.0 * share_whole.share(), 100.0 * share_whole.overhead(), 100.0 * share_gentle.share(),
-      100.0 * share_gentle.overhead());
+      100.0 * whole.share.share(), 100.0 * whole.share.overhead(), 100.0 * gentle_whole.share.share(),
+      100.0 * gentle_whole.share.overhead());
 
   // One Newton iteration at the compacted state by parts, the same linear algebra on both
   // sides (the whole-solve rows above also differ in how many shifted factorizations each

@@ -137,10 +137,11 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
   // The lists hold every pair within the band at x by the uniform motion bound, on a step
   // the relative-motion tree cleared at the band (for the line search's states, on it up to
   // rounding), or by the tree at x.
-  const bool on_held_step =
-      held_step_.valid && held_step_.build == broad_.builds() &&
-      on_path(held_step_.x, held_step_.dx, x, kStepCertificateSlack * dhat_);
-  if (!broad_.covers(x, band_) && !on_held_step &&
+  auto on_held_step = [&] {
+    return held_step_.valid && held_step_.build == broad_.builds() &&
+           on_path(held_step_.x, held_step_.dx, x, kStepCertificateSlack * dhat_);
+  };
+  if (!broad_.covers(x, band_) && !on_held_step() &&
       !lists_hold_by_relative_motion(x, nullptr, band_)) {
     const double coverage = path_coverage(x);
     if (coverage >= band_ + 0.5 * broad_.margin()) {
@@ -292,11 +293,10 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   // slack), a step it clears spares the update at its end its own question; at d̂, only the
   // step's search.
   if (!broad_.covers_path(x, dx, needed)) {
-    if (lists_hold_by_relative_motion(x, &dx, band_ + kStepCertificateSlack * dhat_)) {
-      held_step_ = {true, x, dx, broad_.builds()};
-      return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
-    }
-    if (lists_hold_by_relative_motion(x, &dx, needed)) {
+    const bool held_at_band =
+        lists_hold_by_relative_motion(x, &dx, band_ + kStepCertificateSlack * dhat_);
+    if (held_at_band) held_step_ = {true, x, dx, broad_.builds()};
+    if (held_at_band || lists_hold_by_relative_motion(x, &dx, needed)) {
       return std::min(mirror_step, time_of_impact(x, dx, xi, broad_.candidates()));
     }
   }
