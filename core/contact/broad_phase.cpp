@@ -43,16 +43,15 @@ struct Grid {
 };
 
 Grid make_grid(const std::vector<Aabb>& a, const std::vector<Aabb>& b) {
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+  Aabb all = Aabb::empty();
   double extent_sum = 0.0;
   for (const auto* list : {&a, &b}) {
     for (const Aabb& box : *list) {
-      lo = lo.cwiseMin(box.min);
-      hi = hi.cwiseMax(box.max);
+      all.grow(box);
       extent_sum += (box.max - box.min).maxCoeff();
     }
   }
+  const Eigen::Vector3d lo = all.min, hi = all.max;
   Grid grid;
   grid.origin = lo;
   const double span = (hi - lo).maxCoeff();
@@ -166,10 +165,7 @@ Eigen::Vector3d vertex(const Eigen::VectorXd& x, int v) { return x.segment<3>(3 
 template <int N>
 Aabb box_of(const Eigen::VectorXd& x, const std::array<int, N>& vertices, double half_inflation) {
   Aabb box{vertex(x, vertices[0]), vertex(x, vertices[0])};
-  for (int i = 1; i < N; ++i) {
-    box.min = box.min.cwiseMin(vertex(x, vertices[i]));
-    box.max = box.max.cwiseMax(vertex(x, vertices[i]));
-  }
+  for (int i = 1; i < N; ++i) box.grow(vertex(x, vertices[i]));
   box.min.array() -= half_inflation;
   box.max.array() += half_inflation;
   return box;
@@ -179,9 +175,7 @@ template <int N>
 Aabb swept_box_of(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                   const std::array<int, N>& vertices, double half_inflation) {
   Aabb a = box_of<N>(x, vertices, half_inflation);
-  const Aabb b = box_of<N>(y, vertices, half_inflation);
-  a.min = a.min.cwiseMin(b.min);
-  a.max = a.max.cwiseMax(b.max);
+  a.grow(box_of<N>(y, vertices, half_inflation));
   return a;
 }
 
@@ -288,15 +282,12 @@ namespace {
 /// makes the largest remaining motion at most the box's half diagonal).
 Eigen::Vector3d translation_of(const Eigen::VectorXd& y, const Eigen::VectorXd* x,
                                int vertex_count) {
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+  Aabb box = Aabb::empty();
   for (int v = 0; v < vertex_count; ++v) {
-    const Eigen::Vector3d u = x ? Eigen::Vector3d(y.segment<3>(3 * v) - x->segment<3>(3 * v))
-                                : Eigen::Vector3d(y.segment<3>(3 * v));
-    lo = lo.cwiseMin(u);
-    hi = hi.cwiseMax(u);
+    box.grow(x ? Eigen::Vector3d(y.segment<3>(3 * v) - x->segment<3>(3 * v))
+               : Eigen::Vector3d(y.segment<3>(3 * v)));
   }
-  return vertex_count > 0 ? Eigen::Vector3d(0.5 * (lo + hi)) : Eigen::Vector3d::Zero();
+  return vertex_count > 0 ? Eigen::Vector3d(0.5 * (box.min + box.max)) : Eigen::Vector3d::Zero();
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -39,6 +40,19 @@ namespace modalfold {
 struct Aabb {
   Eigen::Vector3d min;
   Eigen::Vector3d max;
+  /// The box that any grow() replaces (min above max).
+  static Aabb empty() {
+    const double inf = std::numeric_limits<double>::infinity();
+    return {Eigen::Vector3d::Constant(inf), Eigen::Vector3d::Constant(-inf)};
+  }
+  void grow(const Eigen::Vector3d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void grow(const Aabb& other) {
+    min = min.cwiseMin(other.min);
+    max = max.cwiseMax(other.max);
+  }
   bool overlaps(const Aabb& other) const {
     return (min.array() <= other.max.array()).all() && (other.min.array() <= max.array()).all();
   }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <unordered_map>
 
 namespace modalfold {
@@ -14,21 +13,6 @@ namespace {
 /// Faces per leaf: a leaf pair then holds a few dozen primitive pairs, and a node's
 /// displacement box stays tight enough to drop its neighbours well above the leaves.
 constexpr int kLeafFaces = 4;
-
-Aabb empty_box() {
-  const double inf = std::numeric_limits<double>::infinity();
-  return {Eigen::Vector3d::Constant(inf), Eigen::Vector3d::Constant(-inf)};
-}
-
-void grow(Aabb& box, const Eigen::Vector3d& p) {
-  box.min = box.min.cwiseMin(p);
-  box.max = box.max.cwiseMax(p);
-}
-
-void grow(Aabb& box, const Aabb& other) {
-  box.min = box.min.cwiseMin(other.min);
-  box.max = box.max.cwiseMax(other.max);
-}
 
 /// Largest |a − b| over a in box A and b in box B (per axis the larger of the two spans).
 double largest_difference(const Aabb& a, const Aabb& b) {
@@ -125,8 +109,8 @@ int RelativeMotionTree::build(int begin, int end, const std::vector<Eigen::Vecto
       edges_.insert(edges_.end(), owned_edges[f].begin(), owned_edges[f].end());
     }
   } else {
-    Aabb box = empty_box();
-    for (int i = begin; i < end; ++i) grow(box, centroids[static_cast<size_t>(faces_[static_cast<size_t>(i)])]);
+    Aabb box = Aabb::empty();
+    for (int i = begin; i < end; ++i) box.grow(centroids[static_cast<size_t>(faces_[static_cast<size_t>(i)])]);
     int axis = 0;
     (box.max - box.min).maxCoeff(&axis);
     const int middle = begin + (end - begin) / 2;
@@ -147,19 +131,29 @@ int RelativeMotionTree::build(int begin, int end, const std::vector<Eigen::Vecto
   return index;
 }
 
-void RelativeMotionTree::set_reference(const ContactMesh& mesh, const Eigen::VectorXd& reference) {
-  reference_ = reference;
+template <typename Value>
+void RelativeMotionTree::fit_boxes(const ContactMesh& mesh, Value&& value,
+                                   std::vector<Aabb>& boxes) const {
+  boxes.resize(nodes_.size());
+  // Children come after their parent: backwards, each node after its children.
   for (size_t n = nodes_.size(); n-- > 0;) {
-    Node& node = nodes_[n];
-    node.reference = empty_box();
+    const Node& node = nodes_[n];
+    Aabb& box = boxes[n];
+    box = Aabb::empty();
     if (node.leaf()) {
       for (int i = node.face_begin; i < node.face_end; ++i)
-        for (int k = 0; k < 3; ++k) grow(node.reference, reference.segment<3>(3 * mesh.faces(faces_[static_cast<size_t>(i)], k)));
+        for (int k = 0; k < 3; ++k) box.grow(value(mesh.faces(faces_[static_cast<size_t>(i)], k)));
     } else {
-      grow(node.reference, nodes_[static_cast<size_t>(node.left)].reference);
-      grow(node.reference, nodes_[static_cast<size_t>(node.right)].reference);
+      box.grow(boxes[static_cast<size_t>(node.left)]);
+      box.grow(boxes[static_cast<size_t>(node.right)]);
     }
   }
+}
+
+void RelativeMotionTree::set_reference(const ContactMesh& mesh, const Eigen::VectorXd& reference) {
+  reference_ = reference;
+  fit_boxes(mesh, [&](int v) -> Eigen::Vector3d { return reference.segment<3>(3 * v); },
+            reference_boxes_);
 }
 
 std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
@@ -179,32 +173,14 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
     start_[v] = back * x.segment<3>(i) - reference_.segment<3>(i);
     end_[v] = dx != nullptr ? Eigen::Vector3d(start_[v] + back * dx->segment<3>(i)) : start_[v];
   }
-  // Displacement boxes at each end of the path, children before parents. The ends stay
-  // apart: the relative displacement peaks at one end or the other, and a box over both
-  // would mix the start of one vertex with the end of another.
-  std::vector<Aabb> at_start(nodes_.size()), at_end(nodes_.size());
-  for (size_t n = nodes_.size(); n-- > 0;) {
-    const Node& node = nodes_[n];
-    at_start[n] = empty_box();
-    at_end[n] = empty_box();
-    if (node.leaf()) {
-      for (int i = node.face_begin; i < node.face_end; ++i) {
-        for (int k = 0; k < 3; ++k) {
-          const auto v = static_cast<size_t>(mesh.faces(faces_[static_cast<size_t>(i)], k));
-          grow(at_start[n], start_[v]);
-          grow(at_end[n], end_[v]);
-        }
-      }
-    } else {
-      for (const int child : {node.left, node.right}) {
-        grow(at_start[n], at_start[static_cast<size_t>(child)]);
-        grow(at_end[n], at_end[static_cast<size_t>(child)]);
-      }
-    }
-  }
+  // Displacement boxes at each end of the path. The ends stay apart: the relative
+  // displacement peaks at one end or the other, and a box over both would mix the start of
+  // one vertex with the end of another.
+  fit_boxes(mesh, [&](int v) -> const Eigen::Vector3d& { return start_[static_cast<size_t>(v)]; }, start_boxes_);
+  fit_boxes(mesh, [&](int v) -> const Eigen::Vector3d& { return end_[static_cast<size_t>(v)]; }, end_boxes_);
   auto node_relative = [&](size_t a, size_t b) {
-    return std::max(largest_difference(at_start[a], at_start[b]),
-                    largest_difference(at_end[a], at_end[b]));
+    return std::max(largest_difference(start_boxes_[a], start_boxes_[b]),
+                    largest_difference(end_boxes_[a], end_boxes_[b]));
   };
   // A pair left out of the lists stays beyond `distance` when its relative displacement is
   // below `slack` (it started beyond `radius`), or when its reference gap exceeds `distance`
@@ -225,8 +201,8 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
     return std::sqrt(largest2);
   };
   auto reference_box = [&](const int* p, int np) {
-    Aabb box = empty_box();
-    for (int i = 0; i < np; ++i) grow(box, reference_.segment<3>(3 * p[i]));
+    Aabb box = Aabb::empty();
+    for (int i = 0; i < np; ++i) box.grow(reference_.segment<3>(3 * p[i]));
     return box;
   };
   ContactCandidates out;
@@ -284,7 +260,7 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
       }
       continue;
     }
-    if (dropped(relative, gap(a.reference, b.reference))) continue;
+    if (dropped(relative, gap(reference_boxes_[static_cast<size_t>(ia)], reference_boxes_[static_cast<size_t>(ib)]))) continue;
     if (a.leaf() && b.leaf()) {
       leaf_pairs(a, b, false);
       continue;

@@ -57,7 +57,6 @@ class RelativeMotionTree {
 
  private:
   struct Node {
-    Aabb reference;  ///< vertices at the reference state
     int left = -1, right = -1;
     int face_begin = 0, face_end = 0;    ///< into faces_
     int point_begin = 0, point_end = 0;  ///< into points_
@@ -71,8 +70,15 @@ class RelativeMotionTree {
   bool available_ = false;
   std::vector<Node> nodes_;  ///< a parent before its children
   std::vector<int> faces_, points_, edges_;
+  /// Per node, the box of value(v) over the vertices of its faces (value: vertex → point).
+  template <typename Value>
+  void fit_boxes(const ContactMesh& mesh, Value&& value, std::vector<Aabb>& boxes) const;
+
   Eigen::VectorXd reference_;
-  mutable std::vector<Eigen::Vector3d> start_, end_;  ///< scratch: displacements per vertex
+  std::vector<Aabb> reference_boxes_;  ///< per node, its vertices at the reference state
+  /// Scratch of pairs_beyond: displacements per vertex and their boxes per node, at each end.
+  mutable std::vector<Eigen::Vector3d> start_, end_;
+  mutable std::vector<Aabb> start_boxes_, end_boxes_;
 };
 
 }  // namespace modalfold
