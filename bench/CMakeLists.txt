@@ -2,6 +2,12 @@ add_executable(modalfold_bench core_bench.cpp)
 target_link_libraries(modalfold_bench PRIVATE modalfold_core modalfold_warnings)
 target_compile_definitions(modalfold_bench PRIVATE MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
+# Folds on a nonconvex path (issue #23): first steps off the flat sheet, the main job's
+# snap-throughs, with --long the 40×40 fold of mode 6 to 90° (fold_bench.cpp).
+add_executable(fold_bench fold_bench.cpp)
+target_link_libraries(fold_bench PRIVATE modalfold_core modalfold_warnings)
+target_compile_definitions(fold_bench PRIVATE MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
 # Inverse design: sphere fit on the 20×20 sheet (design_bench.cpp).
 add_executable(design_bench design_bench.cpp)
 target_link_libraries(design_bench PRIVATE modalfold_core modalfold_warnings)
