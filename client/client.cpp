@@ -455,6 +455,16 @@ StatusOr<v1::Job> Client::cancel_job(const std::string& job_id) {
   return job;
 }
 
+Status Client::delete_job(const std::string& job_id) {
+  v1::DeleteJobRequest request;
+  request.set_job_id(job_id);
+  v1::DeleteJobResponse response;
+  // Not retried: a retry after a lost reply would answer NOT_FOUND for a deleted job.
+  return impl_->unary_once(impl_->session_of_job(job_id), [&](grpc::ClientContext& context) {
+    return impl_->stub->DeleteJob(&context, request, &response);
+  });
+}
+
 StatusOr<v1::Job> Client::watch_job(const std::string& job_id, const JobCallback& on_update) {
   v1::WatchJobRequest request;
   request.set_job_id(job_id);

@@ -150,6 +150,8 @@ class Client {
   /// Every job (of one session when `session_id` is not empty), all pages.
   StatusOr<std::vector<v1::Job>> list_jobs(const std::string& session_id = {});
   StatusOr<v1::Job> cancel_job(const std::string& job_id);
+  /// Removes the job's record on the server (a job not done is cancelled first).
+  Status delete_job(const std::string& job_id);
   /// Calls `on_update` with the latest state, then with every change, and returns the final
   /// (done) job. Reconnects and resumes when the stream breaks with UNAVAILABLE or times out
   /// (WatchJob always sends the latest state first), giving up after RetryPolicy::max_attempts

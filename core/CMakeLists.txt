@@ -1,7 +1,8 @@
 # modalfold_core: pure numerics (Eigen, CHOLMOD, Spectra, spdlog). No Protobuf or gRPC here.
-# modalfold_common: Status and StatusOr alone, for code that reports errors without numerics
-# (the server's runtime: worker pool, job runner, durable files).
-add_library(modalfold_common STATIC common/status.cpp)
+# modalfold_common: Status and StatusOr, and the escaping of wire text for messages and logs,
+# for code that reports errors without numerics (the server's runtime: worker pool, job
+# runner, durable files).
+add_library(modalfold_common STATIC common/log_escape.cpp common/status.cpp)
 target_include_directories(modalfold_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(modalfold_common PRIVATE modalfold_warnings)
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/common/log_escape.h"
 #include "scene/field_error.h"
 
 namespace modalfold::scene {
@@ -124,7 +125,8 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
         if (letter == "z" || letter == "Z") axis = 2;
         if (axis < 0) {
           return field_error(indexed(path + ".axes", a),
-                             fmt::format("must be \"x\", \"y\" or \"z\", got \"{}\"", letter));
+                             fmt::format("must be \"x\", \"y\" or \"z\", got \"{}\"",
+                                         escape_for_log(letter)));
         }
         if (pin.axis[axis]) {
           return field_error(indexed(path + ".axes", a),

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "core/common/log_escape.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_io.h"
 #include "scene/field_error.h"
@@ -100,7 +101,7 @@ StatusOr<TriangleMesh> build_rectangle(const v1::RectangleGenerator& r, int max_
     return field_error("mesh.rectangle.pattern",
                        fmt::format("must be one of \"uniform\", \"alternating\", \"rotational\", "
                                    "\"cross\", got \"{}\"",
-                                   r.pattern()));
+                                   escape_for_log(r.pattern())));
   }
   // Grid corners, plus one centre per cell for the cross pattern (mesh_generators.h).
   const std::int64_t cells = std::int64_t{r.nx()} * r.ny();

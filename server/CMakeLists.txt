@@ -16,6 +16,7 @@ add_library(modalfold_server_runtime STATIC
   durable_file.cpp
   ids.cpp
   job_runner.cpp
+  touch_log.cpp
   worker_pool.cpp)
 target_link_libraries(modalfold_server_runtime
   PUBLIC modalfold_common modalfold_proto spdlog::spdlog
@@ -27,6 +28,7 @@ target_sources(modalfold_server PRIVATE
   convert.cpp
   design_task.cpp
   embedded_server.cpp
+  listen_policy.cpp
   logging.cpp
   modalfold_server.cpp
   modalfold_service.cpp
@@ -38,7 +40,8 @@ target_sources(modalfold_server PRIVATE
   session_store.cpp
   shutdown_signal.cpp
   status_mapping.cpp
-  stored_modes.cpp)
+  stored_modes.cpp
+  tenants.cpp)
 # The default health-check service is part of grpc++ itself (EnableDefaultHealthCheckService);
 # reflection is its own library, registered explicitly (InitProtoReflectionServerBuilderPlugin).
 target_link_libraries(modalfold_server

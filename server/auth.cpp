@@ -3,11 +3,16 @@
 #include <fmt/format.h>
 
 #include "server/durable_file.h"
+#include "server/ids.h"
+#include "server/tenants.h"
 
 namespace modalfold::server {
 namespace {
 
 constexpr std::string_view kBearer = "Bearer ";
+constexpr std::string_view kAuthorizationKey = "authorization";
+/// Calls to this prefix need a token; health and reflection do not.
+constexpr std::string_view kGuardedPathPrefix = "/modalfold.v1.ModalFold/";
 
 std::string trim(const std::string& text) {
   const auto begin = text.find_first_not_of(" \t\r\n");
@@ -35,19 +40,68 @@ StatusOr<TokenAuthenticator> TokenAuthenticator::from_file(const std::string& pa
   if (!text.ok()) return not_found(fmt::format("--auth-token-file: cannot read '{}'", path));
   std::string token = trim(*text);
   if (token.empty()) return invalid_argument(fmt::format("--auth-token-file: '{}' is empty", path));
-  return TokenAuthenticator(std::move(token));
+  return TokenAuthenticator({TenantToken{kDefaultTenant, std::move(token)}});
 }
 
-grpc::Status TokenAuthenticator::check(const grpc::ServerContext& context) const {
-  if (!enabled()) return grpc::Status::OK;
+StatusOr<TokenAuthenticator> TokenAuthenticator::from_files(const std::string& token_file,
+                                                            const std::string& tenants_file) {
+  std::vector<TenantToken> tokens;
+  if (!token_file.empty()) {
+    auto single = from_file(token_file);
+    if (!single.ok()) return single.status();
+    tokens = std::move(single->tokens_);
+  }
+  if (!tenants_file.empty()) {
+    auto text = read_whole_file(tenants_file);
+    if (!text.ok()) return not_found(fmt::format("--auth-tokens: cannot read '{}'", tenants_file));
+    auto parsed = parse_tenant_tokens(*text, tenants_file, tokens);
+    if (!parsed.ok()) return parsed.status();
+    tokens = std::move(parsed).value();
+  }
+  return TokenAuthenticator(std::move(tokens));
+}
+
+const std::string* TokenAuthenticator::tenant_of(std::string_view authorization) const {
+  if (authorization.substr(0, kBearer.size()) != kBearer) return nullptr;
+  const std::string_view token = authorization.substr(kBearer.size());
+  const std::string* found = nullptr;
+  for (const TenantToken& entry : tokens_) {
+    // No early exit: the time does not tell which token (if any) matched.
+    const bool match = constant_time_equal(token, entry.token);
+    if (match) found = &entry.tenant;
+  }
+  return found;
+}
+
+grpc::Status TokenAuthenticator::authenticate(const grpc::ServerContext& context,
+                                              std::string* tenant) const {
+  if (!enabled()) {
+    *tenant = kDefaultTenant;
+    return grpc::Status::OK;
+  }
   const auto& metadata = context.client_metadata();
-  const auto it = metadata.find("authorization");
+  const auto it = metadata.find(std::string(kAuthorizationKey));
   if (it == metadata.end()) {
     return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
   }
-  const std::string_view value(it->second.data(), it->second.size());
-  if (value.substr(0, kBearer.size()) != kBearer ||
-      !constant_time_equal(value.substr(kBearer.size()), token_)) {
+  const std::string* found = tenant_of(std::string_view(it->second.data(), it->second.size()));
+  if (found == nullptr) return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};
+  *tenant = *found;
+  return grpc::Status::OK;
+}
+
+grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata, grpc::AuthContext*,
+                                             OutputMetadata*, OutputMetadata*) {
+  const auto path = metadata.find(":path");
+  // Without the path the call cannot be told apart from a probe; the handler still checks.
+  if (path == metadata.end()) return grpc::Status::OK;
+  const std::string_view method(path->second.data(), path->second.size());
+  if (method.substr(0, kGuardedPathPrefix.size()) != kGuardedPathPrefix) return grpc::Status::OK;
+  const auto it = metadata.find(kAuthorizationKey.data());
+  if (it == metadata.end()) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
+  }
+  if (auth_->tenant_of(std::string_view(it->second.data(), it->second.size())) == nullptr) {
     return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};
   }
   return grpc::Status::OK;

@@ -1,34 +1,73 @@
 #pragma once
-/// Optional bearer-token authentication. When a token is configured, every modalfold RPC
-/// must carry metadata `authorization: Bearer <token>`; anything else is UNAUTHENTICATED.
-/// The check runs at the top of each handler (so it works the same over TCP, TLS and the
-/// in-process channel); the token is compared in constant time. The standard health service
-/// (grpc.health.v1) and server reflection stay open, so probes need no secret.
+/// Bearer-token authentication, one token per tenant. When tokens are configured, every
+/// modalfold RPC must carry metadata `authorization: Bearer <token>`; the token names the
+/// caller's tenant (tenants.h), anything else is UNAUTHENTICATED. Without tokens every call
+/// belongs to kDefaultTenant. Tokens are compared in constant time.
+///
+/// Checked twice over TLS: first by TokenMetadataProcessor, gRPC's auth hook, which runs on
+/// the call's metadata before its message is read or parsed; then at the top of each
+/// handler, which maps the token to its tenant. gRPC runs auth hooks on secure transports
+/// only, so over plaintext (and the in-process channel) the handler's check is the one: the
+/// message is parsed first, within the server's receive limit. gRPC has no per-call receive
+/// limit to give unauthenticated calls a smaller one. The standard health service (grpc.health.v1) and server
+/// reflection stay open, so probes need no secret.
 
+#include <grpcpp/security/auth_metadata_processor.h>
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/status.h>
 
+#include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/common/status.h"
 
 namespace modalfold::server {
 
+struct TenantToken {
+  std::string tenant;
+  std::string token;
+};
+
 class TokenAuthenticator {
  public:
-  /// No token: every call is accepted.
+  /// No token: every call is accepted, as kDefaultTenant.
   TokenAuthenticator() = default;
-  explicit TokenAuthenticator(std::string token) : token_(std::move(token)) {}
-  /// Reads the token from a file (surrounding whitespace trimmed). An unreadable or empty
-  /// file is an error: a server told to authenticate must not silently run open.
+  explicit TokenAuthenticator(std::vector<TenantToken> tokens) : tokens_(std::move(tokens)) {}
+  /// Reads the token from a file (surrounding whitespace trimmed): one tenant, kDefaultTenant.
+  /// An unreadable or empty file is an error: a server told to authenticate must not
+  /// silently run open.
   static StatusOr<TokenAuthenticator> from_file(const std::string& path);
+  /// --auth-token-file and --auth-tokens together (either may be empty; tenants.h).
+  static StatusOr<TokenAuthenticator> from_files(const std::string& token_file,
+                                                 const std::string& tenants_file);
 
-  bool enabled() const { return !token_.empty(); }
-  grpc::Status check(const grpc::ServerContext& context) const;
+  bool enabled() const { return !tokens_.empty(); }
+  int tenant_count() const { return static_cast<int>(tokens_.size()); }
+  /// The caller's tenant, or UNAUTHENTICATED naming what is missing.
+  grpc::Status authenticate(const grpc::ServerContext& context, std::string* tenant) const;
+  /// The tenant whose token `authorization` ("Bearer <token>") carries, or null. Every
+  /// configured token is compared, each in constant time, whichever matches.
+  const std::string* tenant_of(std::string_view authorization) const;
 
  private:
-  std::string token_;
+  std::vector<TenantToken> tokens_;
+};
+
+/// gRPC's auth hook (ServerCredentials::SetAuthMetadataProcessor): refuses a ModalFold call
+/// without a valid token from its metadata alone, before its message is received, so an
+/// unauthenticated caller never gets a request body parsed. Other services pass.
+class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
+ public:
+  explicit TokenMetadataProcessor(std::shared_ptr<const TokenAuthenticator> auth)
+      : auth_(std::move(auth)) {}
+  bool IsBlocking() const override { return false; }  // a table lookup; no I/O
+  grpc::Status Process(const InputMetadata& metadata, grpc::AuthContext* context,
+                       OutputMetadata* consumed, OutputMetadata* response) override;
+
+ private:
+  std::shared_ptr<const TokenAuthenticator> auth_;
 };
 
 /// Equal contents, in time that depends only on the lengths.

@@ -10,11 +10,18 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <climits>
+#include <vector>
 
 namespace modalfold::server {
 namespace {
 
 constexpr std::string_view kTempMarker = ".tmp-";
+constexpr std::string_view kCorruptMarker = ".corrupt";
+/// Distinct names tried for a moved-aside file before giving up.
+constexpr int kMaxAsideNames = 1000;
 
 Status io_error(std::string_view what, const std::filesystem::path& path, int error) {
   const StatusCode code = error == ENOSPC || error == EDQUOT ? StatusCode::kResourceExhausted
@@ -77,6 +84,46 @@ Status write_file_atomically(const std::filesystem::path& path, const std::strin
   return fsync_directory(dir.empty() ? std::filesystem::path(".") : dir);
 }
 
+StatusOr<std::string> serialize_message(const google::protobuf::MessageLite& message) {
+  if (message.ByteSizeLong() > static_cast<std::size_t>(INT_MAX)) {
+    return internal_error(fmt::format("cannot serialize a {} of {} bytes (over 2 GiB)",
+                                      message.GetTypeName(), message.ByteSizeLong()));
+  }
+  std::string bytes;
+  if (!message.SerializeToString(&bytes)) {
+    return internal_error(fmt::format("cannot serialize a {}", message.GetTypeName()));
+  }
+  return bytes;
+}
+
+Status write_message_atomically(const std::filesystem::path& path,
+                                const google::protobuf::MessageLite& message,
+                                const MessageSerializer& serialize) {
+  auto bytes = serialize(message);
+  if (!bytes.ok()) {
+    return {bytes.status().code(),
+            fmt::format("{}; '{}' left as it was", bytes.status().message(), path.string())};
+  }
+  return write_file_atomically(path, *bytes);
+}
+
+std::filesystem::path move_aside(const std::filesystem::path& path, std::string_view why) {
+  std::error_code error;
+  for (int n = 0; n < kMaxAsideNames; ++n) {
+    std::filesystem::path aside = path;
+    aside += n == 0 ? std::string(kCorruptMarker) : fmt::format("{}-{}", kCorruptMarker, n);
+    if (std::filesystem::exists(aside, error)) continue;
+    if (::rename(path.c_str(), aside.c_str()) != 0) break;
+    const std::filesystem::path dir = path.parent_path();
+    (void)fsync_directory(dir.empty() ? std::filesystem::path(".") : dir);
+    spdlog::error("cannot load {} ({}); moved it aside to {}", path.string(), why, aside.string());
+    return aside;
+  }
+  spdlog::error("cannot load {} ({}), nor move it aside: {}", path.string(), why,
+                std::strerror(errno));
+  return {};
+}
+
 StatusOr<std::string> read_whole_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return not_found(fmt::format("cannot open '{}'", path.string()));
@@ -94,10 +141,21 @@ Status remove_file_durably(const std::filesystem::path& path) {
 
 Status ensure_directory(const std::filesystem::path& dir) {
   std::error_code error;
+  // The missing part of the path, outermost first.
+  std::vector<std::filesystem::path> missing;
+  for (std::filesystem::path p = dir; !p.empty() && !std::filesystem::exists(p, error);
+       p = p.parent_path()) {
+    missing.insert(missing.begin(), p);
+    if (p == p.parent_path()) break;
+  }
   std::filesystem::create_directories(dir, error);
   if (error) {
     return internal_error(fmt::format("cannot create directory '{}': {}", dir.string(),
                                       error.message()));
+  }
+  for (const auto& created : missing) {
+    const std::filesystem::path parent = created.parent_path();
+    MODALFOLD_RETURN_IF_ERROR(fsync_directory(parent.empty() ? std::filesystem::path(".") : parent));
   }
   return {};
 }

@@ -32,6 +32,10 @@ bool is_valid_job_id(std::string_view id);
 /// The session id a job id starts with; empty when `job_id` is not a valid job id.
 std::string_view session_of_job_id(std::string_view job_id);
 
+/// The tenant of every call when no token is configured, and of --auth-token-file's token
+/// (tenants.h); also the owner of records stored before records named their tenant.
+inline constexpr char kDefaultTenant[] = "default";
+
 /// Milliseconds since the Unix epoch, now.
 std::int64_t unix_ms_now();
 

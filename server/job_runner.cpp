@@ -5,14 +5,16 @@
 
 #include <algorithm>
 #include <exception>
+#include <set>
 
-#include "server/durable_file.h"
-#include "server/ids.h"
+#include "modalfold/v1/storage.pb.h"
+#include "core/common/log_escape.h"
 
 namespace modalfold::server {
 
 struct JobEntry {
   v1::Job job;
+  std::string tenant = kDefaultTenant;
   CancelTokenPtr token = make_cancel_token();
   std::uint64_t version = 1;
   std::uint64_t persisted_version = 0;
@@ -23,6 +25,10 @@ namespace {
 
 constexpr int kDefaultPageSize = 50;
 constexpr int kMaxPageSize = 1000;
+
+Status no_job(const std::string& id) {
+  return not_found(fmt::format("job_id: no job \"{}\"", escape_for_log(id)));
+}
 
 bool is_done(v1::JobState state) {
   return state == v1::JOB_STATE_SUCCEEDED || state == v1::JOB_STATE_FAILED ||
@@ -84,9 +90,30 @@ std::filesystem::path JobRunner::file_of(const std::string& id) const {
   return jobs_dir_ / (id + ".pb");
 }
 
+StatusOr<std::shared_ptr<JobEntry>> JobRunner::load_one(const std::filesystem::path& file) const {
+  auto bytes = read_whole_file(file);
+  if (!bytes.ok()) return bytes.status();
+  // Bare 32-digit ids are jobs stored before job ids named their session; still loaded.
+  const auto fits = [&](const v1::Job& job) {
+    return (is_valid_job_id(job.id()) || is_valid_id(job.id())) && file.stem().string() == job.id();
+  };
+  auto entry = std::make_shared<JobEntry>();
+  v1::StoredJob stored;
+  if (stored.ParseFromString(*bytes) && fits(stored.job())) {
+    entry->job = std::move(*stored.mutable_job());
+    if (!stored.tenant().empty()) entry->tenant = stored.tenant();
+    return entry;
+  }
+  // A file written before records named their tenant holds a bare Job (storage.proto).
+  if (entry->job.ParseFromString(*bytes) && fits(entry->job)) return entry;
+  return invalid_argument("not a job record of this name (truncated or corrupt)");
+}
+
 void JobRunner::load_all() {
   std::error_code error;
   std::vector<std::shared_ptr<JobEntry>> interrupted;
+  std::vector<std::filesystem::path> expired;
+  const auto now = std::filesystem::file_time_type::clock::now();
   for (const auto& item : std::filesystem::directory_iterator(jobs_dir_, error)) {
     const std::filesystem::path& file = item.path();
     if (is_temp_file(file)) {
@@ -94,15 +121,20 @@ void JobRunner::load_all() {
       continue;
     }
     if (file.extension() != ".pb") continue;
-    auto bytes = read_whole_file(file);
-    auto entry = std::make_shared<JobEntry>();
-    // Bare 32-digit ids are jobs stored before job ids named their session; still loaded.
-    if (!bytes.ok() || !entry->job.ParseFromString(*bytes) ||
-        !(is_valid_job_id(entry->job.id()) || is_valid_id(entry->job.id())) ||
-        file.stem().string() != entry->job.id()) {
-      spdlog::error("job runner: skipping unreadable job file {}", file.string());
+    // A file is written at every change of its job: one older than the TTL holds a job
+    // that has not changed for that long (done, or interrupted by a restart that long ago).
+    std::error_code time_error;
+    const auto written = std::filesystem::last_write_time(file, time_error);
+    if (options_.job_ttl.count() > 0 && !time_error && now - written > options_.job_ttl) {
+      expired.push_back(file);
       continue;
     }
+    auto loaded = load_one(file);
+    if (!loaded.ok()) {
+      move_aside(file, fmt::format("job runner: {}", loaded.status().message()));
+      continue;
+    }
+    std::shared_ptr<JobEntry> entry = std::move(loaded).value();
     if (!is_done(entry->job.state())) {
       finish(entry->job, v1::JOB_STATE_FAILED, "server restarted",
              status_code_name(StatusCode::kUnavailable));
@@ -114,9 +146,74 @@ void JobRunner::load_all() {
     jobs_.emplace(entry->job.id(), entry);
   }
   if (error) spdlog::error("job runner: cannot list {}: {}", jobs_dir_.string(), error.message());
+  for (const auto& file : expired) (void)remove_file_durably(file);
+  std::vector<std::string> dropped = drop_locked("", -1);
+  std::set<std::string> tenants;
+  for (const auto& [id, entry] : jobs_) tenants.insert(entry->tenant);
+  for (const auto& tenant : tenants) {
+    const int keep = options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant : -1;
+    for (auto& id : drop_locked(tenant, keep)) dropped.push_back(std::move(id));
+  }
+  delete_files(dropped);
   for (const auto& entry : interrupted) persist(*entry);
-  spdlog::info("job runner: {} jobs loaded ({} interrupted by a restart)", jobs_.size(),
-               interrupted.size());
+  spdlog::info("job runner: {} jobs loaded ({} interrupted by a restart, {} expired)", jobs_.size(),
+               interrupted.size(), expired.size() + dropped.size());
+}
+
+std::vector<std::string> JobRunner::drop_locked(const std::string& tenant, int keep) {
+  std::vector<std::string> dropped;
+  const std::int64_t now = unix_ms_now();
+  const std::int64_t ttl = options_.job_ttl.count();
+  for (auto it = jobs_.begin(); it != jobs_.end();) {
+    const v1::Job& job = it->second->job;
+    if (ttl > 0 && is_done(job.state()) && now - job.updated_unix_ms() > ttl) {
+      dropped.push_back(it->first);
+      it = jobs_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  if (tenant.empty() || keep < 0) return dropped;
+  std::vector<std::map<std::string, std::shared_ptr<JobEntry>>::iterator> done;
+  int held = 0;
+  for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
+    if (it->second->tenant != tenant) continue;
+    ++held;
+    if (is_done(it->second->job.state())) done.push_back(it);
+  }
+  // Oldest change first: the records a tenant is least likely to look at again.
+  std::sort(done.begin(), done.end(), [](const auto& a, const auto& b) {
+    return a->second->job.updated_unix_ms() != b->second->job.updated_unix_ms()
+               ? a->second->job.updated_unix_ms() < b->second->job.updated_unix_ms()
+               : a->first < b->first;
+  });
+  for (const auto& it : done) {
+    if (held <= keep) break;
+    dropped.push_back(it->first);
+    jobs_.erase(it);
+    --held;
+  }
+  return dropped;
+}
+
+void JobRunner::delete_files(const std::vector<std::string>& ids) {
+  if (!durable() || ids.empty()) return;
+  std::lock_guard persist_lock(persist_mutex_);
+  for (const auto& id : ids) {
+    if (Status status = remove_file_durably(file_of(id)); !status.ok()) {
+      spdlog::error("job runner: {}", status.to_string());
+    }
+  }
+}
+
+int JobRunner::expire() {
+  std::vector<std::string> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    dropped = drop_locked("", -1);
+  }
+  delete_files(dropped);
+  return static_cast<int>(dropped.size());
 }
 
 void JobRunner::changed_locked(JobEntry& entry) {
@@ -128,18 +225,20 @@ void JobRunner::changed_locked(JobEntry& entry) {
 void JobRunner::persist(JobEntry& entry) {
   if (!durable()) return;
   std::lock_guard persist_lock(persist_mutex_);
-  v1::Job snapshot;
+  v1::StoredJob snapshot;
   std::uint64_t version = 0;
   {
     std::lock_guard lock(mutex_);
     if (entry.version <= entry.persisted_version) return;  // a newer state is on disk already
-    snapshot = entry.job;
+    const auto it = jobs_.find(entry.job.id());
+    if (it == jobs_.end() || it->second.get() != &entry) return;  // removed meanwhile
+    *snapshot.mutable_job() = entry.job;
+    snapshot.set_tenant(entry.tenant);
     version = entry.version;
   }
-  std::string bytes;
-  snapshot.SerializeToString(&bytes);
-  if (Status status = write_file_atomically(file_of(snapshot.id()), bytes); !status.ok()) {
-    spdlog::error("job runner: persisting job {}: {}", snapshot.id(), status.to_string());
+  const std::filesystem::path file = file_of(snapshot.job().id());
+  if (Status status = write_message_atomically(file, snapshot, options_.serialize); !status.ok()) {
+    spdlog::error("job runner: persisting job {}: {}", snapshot.job().id(), status.to_string());
     return;
   }
   std::lock_guard lock(mutex_);
@@ -147,8 +246,9 @@ void JobRunner::persist(JobEntry& entry) {
 }
 
 StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::DesignSpec& spec,
-                                   JobTask task) {
+                                   JobTask task, const std::string& tenant) {
   auto entry = std::make_shared<JobEntry>();
+  entry->tenant = tenant;
   entry->job.set_id(new_job_id(session_id));
   entry->job.set_session_id(session_id);
   entry->job.set_state(v1::JOB_STATE_QUEUED);
@@ -156,10 +256,28 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
   entry->job.set_created_unix_ms(unix_ms_now());
   entry->job.set_updated_unix_ms(entry->job.created_unix_ms());
   v1::Job snapshot = entry->job;
+  std::vector<std::string> dropped;
   {
     std::lock_guard lock(mutex_);
+    const int active = static_cast<int>(std::count_if(jobs_.begin(), jobs_.end(), [&](const auto& item) {
+      return item.second->tenant == tenant && !is_done(item.second->job.state());
+    }));
+    if (options_.max_active_jobs_per_tenant > 0 && active >= options_.max_active_jobs_per_tenant) {
+      return Status(StatusCode::kResourceExhausted,
+                    fmt::format("tenant {} has {} jobs queued or running, its limit; wait for one "
+                                "to finish or cancel one",
+                                tenant, active));
+    }
+    // Room for the new record within the tenant's cap (its oldest done jobs go).
+    dropped = drop_locked(tenant, options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant - 1 : -1);
+    if (options_.max_jobs_per_tenant > 0 && active >= options_.max_jobs_per_tenant) {
+      return Status(StatusCode::kResourceExhausted,
+                    fmt::format("tenant {} holds {} jobs not done, as many as it may keep",
+                                tenant, active));
+    }
     jobs_.emplace(entry->job.id(), entry);
   }
+  delete_files(dropped);
   persist(*entry);
   Status submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
   if (!submitted.ok()) {
@@ -214,21 +332,24 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
   spdlog::info("job {} {}", entry->job.id(), v1::JobState_Name(entry->job.state()));
 }
 
-StatusOr<v1::Job> JobRunner::get(const std::string& id) const {
+StatusOr<v1::Job> JobRunner::get(const std::string& id, const std::string& tenant) {
+  expire();
   std::lock_guard lock(mutex_);
   const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return not_found(fmt::format("job_id: no job \"{}\"", id));
+  if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
   return it->second->job;
 }
 
 std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_size,
                                      const std::string& page_token_in,
-                                     std::string* next_page_token) const {
+                                     std::string* next_page_token, const std::string& tenant) {
   const std::string page_token = page_token_in;  // may alias *next_page_token
   page_size = page_size <= 0 ? kDefaultPageSize : std::min(page_size, kMaxPageSize);
+  expire();
   std::vector<const v1::Job*> matching;
   std::lock_guard lock(mutex_);
   for (const auto& [id, entry] : jobs_) {
+    if (entry->tenant != tenant) continue;
     if (session_id.empty() || entry->job.session_id() == session_id) matching.push_back(&entry->job);
   }
   std::sort(matching.begin(), matching.end(), [](const v1::Job* a, const v1::Job* b) {
@@ -250,13 +371,13 @@ std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_siz
   return page;
 }
 
-StatusOr<v1::Job> JobRunner::cancel(const std::string& id) {
+StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& tenant) {
   std::shared_ptr<JobEntry> entry;
   v1::Job snapshot;
   {
     std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return not_found(fmt::format("job_id: no job \"{}\"", id));
+    if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
     entry = it->second;
     if (entry->job.state() == v1::JOB_STATE_QUEUED) {
       finish(entry->job, v1::JOB_STATE_CANCELLED, "cancelled before it started");
@@ -269,6 +390,25 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id) {
   }
   persist(*entry);
   return snapshot;
+}
+
+Status JobRunner::remove(const std::string& id, const std::string& tenant) {
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
+    JobEntry& entry = *it->second;
+    if (!is_done(entry.job.state())) {
+      if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
+      entry.token->cancel();
+      // Watchers see it end; the record is gone for every later call.
+      finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
+      changed_locked(entry);
+    }
+    jobs_.erase(it);
+  }
+  delete_files({id});
+  return {};
 }
 
 void JobRunner::cancel_all(const std::string& reason) { cancel_session("", reason); }
@@ -294,13 +434,19 @@ void JobRunner::cancel_session(const std::string& session_id, const std::string&
 
 StatusOr<JobRunner::Watch> JobRunner::wait_for_change(const std::string& id,
                                                       std::uint64_t seen_version,
-                                                      std::chrono::milliseconds timeout) const {
+                                                      std::chrono::milliseconds timeout,
+                                                      const std::string& tenant) const {
   std::unique_lock lock(mutex_);
   const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return not_found(fmt::format("job_id: no job \"{}\"", id));
+  if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
   const std::shared_ptr<JobEntry> entry = it->second;
   changed_.wait_for(lock, timeout, [&] { return entry->version != seen_version; });
   return Watch{entry->job, entry->version};
+}
+
+int JobRunner::size() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(jobs_.size());
 }
 
 int JobRunner::active_count() const {

@@ -8,9 +8,20 @@
 /// core's callbacks (so a running job stops within one iteration).
 /// Exceptions never cross threads: a task that throws becomes a FAILED job with the message.
 ///
-/// Durability (with a data dir): DIR/jobs/<id>.pb holds the v1::Job, written atomically on
-/// every state transition (not on every iteration; the final write has the whole history).
-/// On open, jobs found QUEUED or RUNNING are marked FAILED with error "server restarted".
+/// Durability (with a data dir): DIR/jobs/<id>.pb holds a v1::StoredJob (the job and its
+/// tenant), written atomically on every state transition (not on every iteration; the final
+/// write has the whole history); a write whose serialization fails leaves the previous file.
+/// On open, jobs found QUEUED or RUNNING are marked FAILED with error "server restarted";
+/// a file that cannot be read is moved aside (`.corrupt`) and logged.
+///
+/// Tenants: every job belongs to the tenant that started it; every call names the caller's
+/// tenant, and another tenant's job is NOT_FOUND (and absent from lists). At most
+/// `max_active_jobs_per_tenant` of a tenant's jobs are not done at once.
+///
+/// Retention: a done job expires `job_ttl` after its last change, and a tenant keeps at most
+/// `max_jobs_per_tenant` records (starting one more drops its oldest done job). Expired and
+/// dropped records lose their file too; on open, files older than the TTL are removed
+/// unread, so a restart reads at most what is retained, however long the history.
 
 #include <chrono>
 #include <condition_variable>
@@ -26,6 +37,8 @@
 #include "core/common/status.h"
 #include "modalfold/v1/service.pb.h"
 #include "server/cancel_token.h"
+#include "server/durable_file.h"
+#include "server/ids.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -51,21 +64,34 @@ using JobTask = std::function<StatusOr<v1::DesignResult>(JobContext&)>;
 
 struct JobRunnerOptions {
   std::string data_dir;  ///< "" = memory only
+  std::chrono::milliseconds job_ttl{std::chrono::hours(7 * 24)};  ///< 0 = never expire
+  int max_jobs_per_tenant = 100;        ///< records kept per tenant; 0 = no cap
+  int max_active_jobs_per_tenant = 0;   ///< queued or running per tenant; 0 = no cap
+  /// How records become bytes (tests inject a failure here).
+  MessageSerializer serialize = serialize_message;
 };
 
 class JobRunner {
  public:
   static StatusOr<std::unique_ptr<JobRunner>> open(WorkerPool& pool, JobRunnerOptions options);
 
-  /// Creates a QUEUED job and queues `task`; RESOURCE_EXHAUSTED if the pool's queue is full.
-  StatusOr<v1::Job> start(const std::string& session_id, const v1::DesignSpec& spec, JobTask task);
-  StatusOr<v1::Job> get(const std::string& id) const;
-  /// Jobs (of `session_id`, or all when empty) in creation order, after `page_token`.
+  /// Creates a QUEUED job of `tenant` and queues `task`; RESOURCE_EXHAUSTED if the pool's
+  /// queue is full or the tenant has its cap of jobs not done.
+  StatusOr<v1::Job> start(const std::string& session_id, const v1::DesignSpec& spec, JobTask task,
+                          const std::string& tenant = kDefaultTenant);
+  StatusOr<v1::Job> get(const std::string& id, const std::string& tenant = kDefaultTenant);
+  /// `tenant`'s jobs (of `session_id`, or all when empty) in creation order, after `page_token`.
   std::vector<v1::Job> list(const std::string& session_id, int page_size,
-                            const std::string& page_token, std::string* next_page_token) const;
+                            const std::string& page_token, std::string* next_page_token,
+                            const std::string& tenant = kDefaultTenant);
   /// A queued job is CANCELLED at once; a running one is asked to stop (its state changes when
   /// the task returns). Done jobs are returned unchanged.
-  StatusOr<v1::Job> cancel(const std::string& id);
+  StatusOr<v1::Job> cancel(const std::string& id, const std::string& tenant = kDefaultTenant);
+  /// Removes the record and its file at once; a job not done is cancelled (a running task
+  /// stops within one iteration, and its end is no longer recorded).
+  Status remove(const std::string& id, const std::string& tenant = kDefaultTenant);
+  /// Removes the done jobs older than job_ttl; returns how many.
+  int expire();
   /// Cancels every job not done (shutdown, or a deleted session), with `reason` as error.
   void cancel_all(const std::string& reason);
   void cancel_session(const std::string& session_id, const std::string& reason);
@@ -77,14 +103,24 @@ class JobRunner {
   /// Returns as soon as the job's version differs from `seen_version` (0: at once), or after
   /// `timeout` with the unchanged state. NOT_FOUND for unknown ids.
   StatusOr<Watch> wait_for_change(const std::string& id, std::uint64_t seen_version,
-                                  std::chrono::milliseconds timeout) const;
+                                  std::chrono::milliseconds timeout,
+                                  const std::string& tenant = kDefaultTenant) const;
 
   int active_count() const;  ///< jobs not done
+  int size() const;          ///< records held
 
  private:
   friend class JobContext;
   JobRunner(WorkerPool& pool, JobRunnerOptions options);
   void load_all();
+  /// The stored record in `file`, or why it cannot be used.
+  StatusOr<std::shared_ptr<JobEntry>> load_one(const std::filesystem::path& file) const;
+  /// Caller holds mutex_: takes out of jobs_ the done jobs past the TTL and, for `tenant`
+  /// (unless empty or `keep` < 0), the oldest done ones beyond `keep` records; returns
+  /// their ids.
+  std::vector<std::string> drop_locked(const std::string& tenant, int keep);
+  /// Removes the files of dropped jobs (takes persist_mutex_).
+  void delete_files(const std::vector<std::string>& ids);
   void run(const std::shared_ptr<JobEntry>& entry, const JobTask& task);
   /// Caller holds mutex_: stamps, bumps the version, wakes watchers.
   void changed_locked(JobEntry& entry);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "server/listen_policy.h"
 #include "server/logging.h"
 #include "server/modalfold_server.h"
 #include "server/server_options.h"
@@ -22,6 +23,10 @@ int main(int argc, char** argv) {
   if (parsed->help) {
     std::cout << server_usage();
     return 0;
+  }
+  if (modalfold::Status refused = check_listen_policy(parsed->options); !refused.ok()) {
+    std::cerr << "modalfoldd: " << refused.message() << "\n";
+    return 2;
   }
   configure_logging(parsed->options.log_level);
   ShutdownSignal signals;  // before any thread exists

@@ -13,6 +13,7 @@
 #include "server/auth.h"
 #include "server/durable_file.h"
 #include "server/job_runner.h"
+#include "server/listen_policy.h"
 #include "server/modalfold_service.h"
 #include "server/session_store.h"
 #include "server/worker_pool.h"
@@ -55,19 +56,23 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   std::unique_ptr<ModalFoldServer> self(new ModalFoldServer());
   self->options_ = options;
 
-  TokenAuthenticator auth;
-  if (!s.auth_token_file.empty()) {
-    auto loaded = TokenAuthenticator::from_file(s.auth_token_file);
-    if (!loaded.ok()) return loaded.status();
-    auth = std::move(loaded).value();
-  }
+  MODALFOLD_RETURN_IF_ERROR(check_listen_policy(options));
+  auto auth = TokenAuthenticator::from_files(s.auth_token_file, s.auth_tokens_file);
+  if (!auth.ok()) return auth.status();
   auto creds = credentials(options);
   if (!creds.ok()) return creds.status();
+  if (auth->enabled() && !options.tls_cert_file.empty()) {
+    // Refuses unauthenticated ModalFold calls before their message is read (auth.h). gRPC
+    // runs auth processors on secure transports only (InsecureServerCredentials aborts).
+    (*creds)->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(
+        std::make_shared<const TokenAuthenticator>(*auth)));
+  }
 
   SessionStoreOptions store;
   store.data_dir = s.data_dir;
   store.max_sessions = s.max_sessions;
   store.max_vertices = s.max_vertices;
+  store.max_sessions_per_tenant = s.max_sessions_per_tenant;
   store.ttl = s.session_ttl;
   store.allow_mesh_paths = s.allow_mesh_paths;
   store.mesh_base_dir = s.mesh_base_dir;
@@ -75,11 +80,18 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   if (!sessions.ok()) return sessions.status();
   self->sessions_ = std::move(sessions).value();
   self->pool_ = std::make_unique<WorkerPool>(s.workers, s.max_queued_jobs);
-  auto jobs = JobRunner::open(*self->pool_, JobRunnerOptions{s.data_dir});
+  JobRunnerOptions job_options;
+  job_options.data_dir = s.data_dir;
+  job_options.job_ttl = s.job_ttl;
+  job_options.max_jobs_per_tenant = s.max_jobs_per_tenant;
+  job_options.max_active_jobs_per_tenant = s.max_queued_jobs_per_tenant;
+  auto jobs = JobRunner::open(*self->pool_, std::move(job_options));
   if (!jobs.ok()) return jobs.status();
   self->jobs_ = std::move(jobs).value();
+  const int tenants = auth->tenant_count();
   self->service_ = std::make_unique<ModalFoldService>(*self->sessions_, *self->jobs_, *self->pool_,
-                                                      std::move(auth));
+                                                      std::move(auth).value(),
+                                                      s.max_computations_per_tenant);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -96,6 +108,8 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
     return invalid_argument(fmt::format("--listen: cannot listen on \"{}\"", options.listen));
   }
   set_health(*self->server_, true);
+  for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
+  if (tenants > 1) spdlog::info("modalfoldd: {} tenants", tenants);
   spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {})",
                options.listen.empty() ? "in-process only" : options.listen, self->port_,
                options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,

@@ -44,8 +44,12 @@ grpc::Status invalid(const Status& status) { return to_grpc_status(status); }
 }  // namespace
 
 ModalFoldService::ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
-                                   TokenAuthenticator auth)
-    : sessions_(sessions), jobs_(jobs), pool_(pool), auth_(std::move(auth)) {}
+                                   TokenAuthenticator auth, int max_computations_per_tenant)
+    : sessions_(sessions),
+      jobs_(jobs),
+      pool_(pool),
+      auth_(std::move(auth)),
+      tenant_computations_(max_computations_per_tenant) {}
 
 void ModalFoldService::refuse_new_calls() { shutting_down_.store(true); }
 
@@ -65,7 +69,9 @@ grpc::Status ModalFoldService::handle(const char* method, grpc::ServerContext* c
   if (shutting_down_.load()) {
     return log.finish({grpc::StatusCode::UNAVAILABLE, "the server is shutting down"});
   }
-  if (grpc::Status auth = auth_.check(*context); !auth.ok()) return log.finish(auth);
+  std::string tenant;
+  if (grpc::Status auth = auth_.authenticate(*context, &tenant); !auth.ok()) return log.finish(auth);
+  log.set_tenant(std::move(tenant));
   try {
     return log.finish(body(log));
   } catch (const std::exception& e) {
@@ -75,9 +81,10 @@ grpc::Status ModalFoldService::handle(const char* method, grpc::ServerContext* c
   }
 }
 
-StatusOr<std::shared_ptr<SessionState>> ModalFoldService::find_session(const std::string& id) {
+StatusOr<std::shared_ptr<SessionState>> ModalFoldService::find_session(const std::string& id,
+                                                                      const std::string& tenant) {
   MODALFOLD_RETURN_IF_ERROR(check_id_given("session_id", id));
-  return sessions_.get(id);
+  return sessions_.get(id, tenant);
 }
 
 // ---- sessions ----
@@ -98,7 +105,7 @@ grpc::Status ModalFoldService::CreateSession(grpc::ServerContext* context,
             kSessionMetadataKey)));
       }
     }
-    auto session = sessions_.create(request->scene(), proposed_id);
+    auto session = sessions_.create(request->scene(), proposed_id, log.tenant());
     if (!session.ok()) return to_grpc_status(session.status());
     log.set_id((*session)->id());
     *response = (*session)->snapshot();
@@ -109,8 +116,8 @@ grpc::Status ModalFoldService::CreateSession(grpc::ServerContext* context,
 grpc::Status ModalFoldService::GetSession(grpc::ServerContext* context,
                                           const v1::GetSessionRequest* request,
                                           v1::Session* response) {
-  return handle("GetSession", context, request->session_id(), [&](RpcLog&) {
-    auto session = find_session(request->session_id());
+  return handle("GetSession", context, request->session_id(), [&](RpcLog& log) {
+    auto session = find_session(request->session_id(), log.tenant());
     if (!session.ok()) return to_grpc_status(session.status());
     *response = (*session)->snapshot();
     return grpc::Status::OK;
@@ -120,10 +127,11 @@ grpc::Status ModalFoldService::GetSession(grpc::ServerContext* context,
 grpc::Status ModalFoldService::ListSessions(grpc::ServerContext* context,
                                             const v1::ListSessionsRequest* request,
                                             v1::ListSessionsResponse* response) {
-  return handle("ListSessions", context, "", [&](RpcLog&) {
+  return handle("ListSessions", context, "", [&](RpcLog& log) {
     if (Status s = check_page_size("page_size", request->page_size()); !s.ok()) return invalid(s);
     std::string next;
-    for (auto& session : sessions_.list(request->page_size(), request->page_token(), &next)) {
+    for (auto& session :
+         sessions_.list(request->page_size(), request->page_token(), &next, log.tenant())) {
       *response->add_sessions() = std::move(session);
     }
     response->set_next_page_token(next);
@@ -134,9 +142,11 @@ grpc::Status ModalFoldService::ListSessions(grpc::ServerContext* context,
 grpc::Status ModalFoldService::DeleteSession(grpc::ServerContext* context,
                                              const v1::DeleteSessionRequest* request,
                                              v1::DeleteSessionResponse*) {
-  return handle("DeleteSession", context, request->session_id(), [&](RpcLog&) {
+  return handle("DeleteSession", context, request->session_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("session_id", request->session_id()); !s.ok()) return invalid(s);
-    if (Status s = sessions_.remove(request->session_id()); !s.ok()) return to_grpc_status(s);
+    if (Status s = sessions_.remove(request->session_id(), log.tenant()); !s.ok()) {
+      return to_grpc_status(s);
+    }
     jobs_.cancel_session(request->session_id(), "the session was deleted");
     return grpc::Status::OK;
   });
@@ -147,9 +157,12 @@ grpc::Status ModalFoldService::DeleteSession(grpc::ServerContext* context,
 grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
                                             const v1::ComputeModesRequest* request,
                                             grpc::ServerWriter<v1::ComputeModesEvent>* writer) {
-  return handle("ComputeModes", context, request->session_id(), [&](RpcLog&) {
-    auto found = find_session(request->session_id());
+  return handle("ComputeModes", context, request->session_id(), [&](RpcLog& log) {
+    auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
+    // Held until the computation ends (run_streaming_call waits for it).
+    auto slot = tenant_computations_.acquire(log.tenant());
+    if (!slot.ok()) return to_grpc_status(slot.status());
     std::shared_ptr<SessionState> session = *found;
     auto plan = plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
     if (!plan.ok()) return to_grpc_status(plan.status());
@@ -176,7 +189,7 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
                                                      modes->cached ? 0.0 : seconds_since(start));
           result.set_iterations(modes->modes->restarts);
           sink.emit(std::move(result));
-          session->touch();
+          sessions_.touch(*session);
           return Status{};
         });
   });
@@ -185,8 +198,8 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
 grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
                                        const v1::GetModeRequest* request,
                                        grpc::ServerWriter<v1::ArrayChunk>* writer) {
-  return handle("GetMode", context, request->session_id(), [&](RpcLog&) {
-    auto session = find_session(request->session_id());
+  return handle("GetMode", context, request->session_id(), [&](RpcLog& log) {
+    auto session = find_session(request->session_id(), log.tenant());
     if (!session.ok()) return to_grpc_status(session.status());
     const Sheet& sheet = *(*session)->sheet();
     auto plan = plan_get_mode(*request, (*session)->snapshot().scene(), mode_limit(sheet));
@@ -217,9 +230,11 @@ grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
 grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
                                            const v1::ExtrapolateRequest* request,
                                            grpc::ServerWriter<v1::ExtrapolateEvent>* writer) {
-  return handle("Extrapolate", context, request->session_id(), [&](RpcLog&) {
-    auto found = find_session(request->session_id());
+  return handle("Extrapolate", context, request->session_id(), [&](RpcLog& log) {
+    auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
+    auto slot = tenant_computations_.acquire(log.tenant());  // held as in ComputeModes
+    if (!slot.ok()) return to_grpc_status(slot.status());
     std::shared_ptr<SessionState> session = *found;
     auto planned =
         plan_extrapolation(*request, session->snapshot().scene(), *session->sheet());
@@ -271,7 +286,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
           Event summary;
           *summary.mutable_summary() = to_summary(*result, seconds_since(start));
           sink.emit(std::move(summary));
-          session->touch();
+          sessions_.touch(*session);
           return Status{};
         });
   });
@@ -283,16 +298,20 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
                                               const v1::StartDesignJobRequest* request,
                                               v1::Job* response) {
   return handle("StartDesignJob", context, request->session_id(), [&](RpcLog& log) {
-    auto found = find_session(request->session_id());
+    auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
     std::shared_ptr<SessionState> session = *found;
     auto planned = plan_design(request->spec(), session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
+    // The task holds the slot: released when the pool drops it (run, or cancelled queued).
+    auto slot = tenant_computations_.acquire(log.tenant());
+    if (!slot.ok()) return to_grpc_status(slot.status());
     auto started = jobs_.start(
         session->id(), request->spec(),
-        [this, session, plan = std::move(planned).value()](JobContext& job) {
+        [this, session, plan = std::move(planned).value(), slot = *slot](JobContext& job) {
           return run_design_task(sessions_, *session, plan, job);
-        });
+        },
+        log.tenant());
     if (!started.ok()) return to_grpc_status(started.status());
     log.set_id(fmt::format("{} job={}", session->id(), started->id()));
     *response = std::move(started).value();
@@ -302,9 +321,9 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
 
 grpc::Status ModalFoldService::GetJob(grpc::ServerContext* context,
                                       const v1::GetJobRequest* request, v1::Job* response) {
-  return handle("GetJob", context, request->job_id(), [&](RpcLog&) {
+  return handle("GetJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
-    auto job = jobs_.get(request->job_id());
+    auto job = jobs_.get(request->job_id(), log.tenant());
     if (!job.ok()) return to_grpc_status(job.status());
     *response = std::move(job).value();
     return grpc::Status::OK;
@@ -314,11 +333,11 @@ grpc::Status ModalFoldService::GetJob(grpc::ServerContext* context,
 grpc::Status ModalFoldService::ListJobs(grpc::ServerContext* context,
                                         const v1::ListJobsRequest* request,
                                         v1::ListJobsResponse* response) {
-  return handle("ListJobs", context, request->session_id(), [&](RpcLog&) {
+  return handle("ListJobs", context, request->session_id(), [&](RpcLog& log) {
     if (Status s = check_page_size("page_size", request->page_size()); !s.ok()) return invalid(s);
     std::string next;
     for (auto& job : jobs_.list(request->session_id(), request->page_size(), request->page_token(),
-                                &next)) {
+                                &next, log.tenant())) {
       *response->add_jobs() = std::move(job);
     }
     response->set_next_page_token(next);
@@ -328,24 +347,33 @@ grpc::Status ModalFoldService::ListJobs(grpc::ServerContext* context,
 
 grpc::Status ModalFoldService::CancelJob(grpc::ServerContext* context,
                                          const v1::CancelJobRequest* request, v1::Job* response) {
-  return handle("CancelJob", context, request->job_id(), [&](RpcLog&) {
+  return handle("CancelJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
-    auto job = jobs_.cancel(request->job_id());
+    auto job = jobs_.cancel(request->job_id(), log.tenant());
     if (!job.ok()) return to_grpc_status(job.status());
     *response = std::move(job).value();
     return grpc::Status::OK;
   });
 }
 
+grpc::Status ModalFoldService::DeleteJob(grpc::ServerContext* context,
+                                         const v1::DeleteJobRequest* request,
+                                         v1::DeleteJobResponse*) {
+  return handle("DeleteJob", context, request->job_id(), [&](RpcLog& log) {
+    if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
+    return to_grpc_status(jobs_.remove(request->job_id(), log.tenant()));
+  });
+}
+
 grpc::Status ModalFoldService::WatchJob(grpc::ServerContext* context,
                                         const v1::WatchJobRequest* request,
                                         grpc::ServerWriter<v1::Job>* writer) {
-  return handle("WatchJob", context, request->job_id(), [&](RpcLog&) {
+  return handle("WatchJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
     std::uint64_t seen = 0;
     for (;;) {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      auto watch = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval);
+      auto watch = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval, log.tenant());
       if (!watch.ok()) return to_grpc_status(watch.status());
       if (watch->version == seen) continue;
       seen = watch->version;

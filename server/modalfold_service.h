@@ -19,6 +19,7 @@
 #include "server/computation_registry.h"
 #include "server/job_runner.h"
 #include "server/session_store.h"
+#include "server/tenants.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -27,8 +28,10 @@ class RpcLog;
 
 class ModalFoldService final : public v1::ModalFold::Service {
  public:
+  /// `max_computations_per_tenant`: streaming computations and design jobs in flight per
+  /// tenant (0 = no per-tenant cap; tenants.h).
   ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
-                   TokenAuthenticator auth);
+                   TokenAuthenticator auth, int max_computations_per_tenant = 0);
 
   /// New calls get UNAVAILABLE from now on; calls in flight go on.
   void refuse_new_calls();
@@ -61,22 +64,28 @@ class ModalFoldService final : public v1::ModalFold::Service {
                         v1::ListJobsResponse* response) override;
   grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* request,
                          v1::Job* response) override;
+  grpc::Status DeleteJob(grpc::ServerContext* context, const v1::DeleteJobRequest* request,
+                         v1::DeleteJobResponse* response) override;
   grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* request,
                         grpc::ServerWriter<v1::Job>* writer) override;
 
  private:
-  /// Auth, shutdown check, exception barrier and the log line around `body`.
+  /// Auth (the tenant goes to RpcLog::tenant()), shutdown check, exception barrier and the
+  /// log line around `body`.
   template <class Body>
   grpc::Status handle(const char* method, grpc::ServerContext* context, const std::string& id,
                       Body&& body);
-  /// Looks the session up (INVALID_ARGUMENT if the id is empty, NOT_FOUND if unknown).
-  StatusOr<std::shared_ptr<SessionState>> find_session(const std::string& id);
+  /// Looks the session up (INVALID_ARGUMENT if the id is empty, NOT_FOUND if unknown or
+  /// another tenant's).
+  StatusOr<std::shared_ptr<SessionState>> find_session(const std::string& id,
+                                                       const std::string& tenant);
 
   SessionStore& sessions_;
   JobRunner& jobs_;
   WorkerPool& pool_;
   const TokenAuthenticator auth_;
   ComputationRegistry computations_;
+  TenantComputations tenant_computations_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<int> calls_in_flight_{0};
 };

@@ -106,6 +106,19 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       {"--tls-cert", text(o.tls_cert_file)},
       {"--tls-key", text(o.tls_key_file)},
       {"--auth-token-file", text(s.auth_token_file)},
+      // Tenants, quotas and retention (tenants.h, job_runner.h).
+      {"--auth-tokens", text(s.auth_tokens_file)},
+      {"--max-sessions-per-tenant", count(s.max_sessions_per_tenant, 0)},
+      {"--max-queued-jobs-per-tenant", count(s.max_queued_jobs_per_tenant, 0)},
+      {"--max-computations-per-tenant", count(s.max_computations_per_tenant, 0)},
+      {"--max-jobs-per-tenant", count(s.max_jobs_per_tenant, 0)},
+      {"--job-ttl",
+       [&s](const std::string& flag, const std::string& value) -> Status {
+         auto ttl = parse_duration(value);
+         if (!ttl.ok()) return invalid_argument(fmt::format("{}: {}", flag, ttl.status().message()));
+         s.job_ttl = *ttl;
+         return {};
+       }},
       {"--log-level",
        [&o](const std::string& flag, const std::string& value) -> Status {
          if (value != "trace" && value != "debug" && value != "info" && value != "warn" &&
@@ -121,6 +134,10 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
     std::string flag = args[i];
     if (flag == "--help" || flag == "-h") {
       parsed.help = true;
+      continue;
+    }
+    if (flag == "--insecure") {  // the one flag without a value
+      o.insecure = true;
       continue;
     }
     std::optional<std::string> value;
@@ -157,6 +174,14 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
                            (default 24h)
   --tls-cert F --tls-key F serve TLS with this PEM certificate chain and private key
   --auth-token-file F      require "authorization: Bearer <token>", token read from F
+  --auth-tokens F          tenants: one "tenant-name token" pair per line of F; each
+                           tenant sees only its own sessions and jobs
+  --max-sessions-per-tenant N      sessions one tenant may hold (default 0 = no own cap)
+  --max-queued-jobs-per-tenant N   design jobs one tenant may have queued or running (0)
+  --max-computations-per-tenant N  computations one tenant may have in flight (0)
+  --job-ttl DURATION       done jobs expire this long after their last change (168h)
+  --max-jobs-per-tenant N  job records kept per tenant, oldest done dropped (default 100)
+  --insecure               serve a non-loopback --listen without tokens (refused otherwise)
   --log-level LEVEL        trace | debug | info | warn | error (default info)
   --help                   print this help and exit
 

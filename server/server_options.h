@@ -11,6 +11,12 @@
 ///                           (default 24h)
 ///   --tls-cert F --tls-key F  serve TLS with this PEM certificate chain and key (both or neither)
 ///   --auth-token-file F     require "authorization: Bearer <token>" with the token in F
+///   --auth-tokens F         one "tenant-name token" pair per line: tenants (tenants.h)
+///   --max-sessions-per-tenant N, --max-queued-jobs-per-tenant N,
+///   --max-computations-per-tenant N   per-tenant quotas (default 0 = only the server's)
+///   --job-ttl DURATION      done jobs expire this long after their last change (168h)
+///   --max-jobs-per-tenant N job records kept per tenant (default 100; 0 = no cap)
+///   --insecure              allow a non-loopback --listen without tokens (listen_policy.h)
 ///   --log-level L           trace | debug | info | warn | error (default info)
 ///   --help                  print this and exit
 ///
@@ -33,6 +39,14 @@ struct ServiceOptions {
   int max_queued_jobs = 16;
   std::chrono::milliseconds session_ttl{std::chrono::hours(24)};  ///< 0 = never
   std::string auth_token_file;  ///< "" = no authentication
+  std::string auth_tokens_file;  ///< "tenant token" lines; "" = none (tenants.h)
+  // Per-tenant quotas; 0 = only the server-wide limit.
+  int max_sessions_per_tenant = 0;
+  int max_queued_jobs_per_tenant = 0;  ///< design jobs queued or running
+  int max_computations_per_tenant = 0;  ///< streaming computations and design jobs in flight
+  // Job retention (job_runner.h).
+  std::chrono::milliseconds job_ttl{std::chrono::hours(7 * 24)};  ///< 0 = never
+  int max_jobs_per_tenant = 100;  ///< 0 = no cap
   /// Whether CreateSession may read `mesh.path` files (relative to mesh_base_dir, "" = the
   /// working directory). Off for modalfoldd: a remote client must not make the server read
   /// its files; the embedded server turns it on (same process, same user).
@@ -51,6 +65,8 @@ struct ServerOptions {
   std::string tls_cert_file;
   std::string tls_key_file;
   std::string log_level = "info";
+  /// Serve a non-loopback --listen without tokens (refused otherwise; listen_policy.h).
+  bool insecure = false;
   ServiceOptions service;
 };
 

@@ -1,13 +1,16 @@
 #include "server/session_state.h"
 
+#include <algorithm>
+
 #include "scene/solver_settings.h"
 #include "server/ids.h"
 
 namespace modalfold::server {
 
 SessionState::SessionState(v1::Session session, v1::InlineMesh resolved_mesh,
-                           std::shared_ptr<const Sheet> sheet)
+                           std::shared_ptr<const Sheet> sheet, std::string tenant)
     : id_(session.id()),
+      tenant_(std::move(tenant)),
       resolved_mesh_(std::move(resolved_mesh)),
       sheet_(std::move(sheet)),
       session_(std::move(session)),
@@ -43,10 +46,21 @@ void SessionState::set_modes(std::shared_ptr<const LinearModes> modes) {
   dirty_ = true;
 }
 
-void SessionState::touch() {
+std::int64_t SessionState::touch() {
   std::lock_guard lock(data_mutex_);
   last_used_ = std::chrono::steady_clock::now();
   session_.set_last_used_unix_ms(unix_ms_now());
+  dirty_ = true;
+  return session_.last_used_unix_ms();
+}
+
+void SessionState::restore_last_used(std::int64_t unix_ms) {
+  std::lock_guard lock(data_mutex_);
+  const std::int64_t now = unix_ms_now();
+  unix_ms = std::min(unix_ms, now);
+  if (unix_ms <= session_.last_used_unix_ms()) return;
+  last_used_ = std::chrono::steady_clock::now() - std::chrono::milliseconds(now - unix_ms);
+  session_.set_last_used_unix_ms(unix_ms);
   dirty_ = true;
 }
 

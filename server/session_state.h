@@ -7,6 +7,7 @@
 /// computation_mutex(), so two requests never compute the same modes twice.
 
 #include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -21,9 +22,11 @@ namespace modalfold::server {
 class SessionState {
  public:
   SessionState(v1::Session session, v1::InlineMesh resolved_mesh,
-               std::shared_ptr<const Sheet> sheet);
+               std::shared_ptr<const Sheet> sheet, std::string tenant);
 
   const std::string& id() const { return id_; }
+  /// The tenant that created the session (tenants.h): the only one that sees it.
+  const std::string& tenant() const { return tenant_; }
   const std::shared_ptr<const Sheet>& sheet() const { return sheet_; }
   /// The reference mesh after loading, scaling and validation (what the Sheet was built on).
   const v1::InlineMesh& resolved_mesh() const { return resolved_mesh_; }
@@ -37,8 +40,12 @@ class SessionState {
   /// Replaces the cached set of modes->mass.
   void set_modes(std::shared_ptr<const LinearModes> modes);
 
-  /// Marks the session used now (TTL eviction counts from the last use).
-  void touch();
+  /// Marks the session used now (TTL eviction counts from the last use); returns the
+  /// wall-clock stamp recorded (Unix ms).
+  std::int64_t touch();
+  /// A later last use than the stored one, learnt at load time (touch_log.h): idle time
+  /// counts from `unix_ms` (not after now) if that is newer than what the session holds.
+  void restore_last_used(std::int64_t unix_ms);
   std::chrono::steady_clock::time_point last_used() const;
   /// True if touch() (or a modes change) happened since the last mark_persisted().
   bool dirty() const;
@@ -49,6 +56,7 @@ class SessionState {
 
  private:
   const std::string id_;
+  const std::string tenant_;
   const v1::InlineMesh resolved_mesh_;
   const std::shared_ptr<const Sheet> sheet_;
   mutable std::mutex data_mutex_;

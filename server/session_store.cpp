@@ -11,6 +11,7 @@
 #include "server/convert.h"
 #include "server/durable_file.h"
 #include "server/ids.h"
+#include "core/common/log_escape.h"
 #include "server/stored_modes.h"
 
 namespace modalfold::server {
@@ -18,6 +19,13 @@ namespace {
 
 constexpr int kDefaultPageSize = 50;
 constexpr int kMaxPageSize = 1000;
+/// The touch log records a session's use at most once per TTL / kTouchesPerTtl.
+constexpr int kTouchesPerTtl = 10;
+constexpr char kTouchLogName[] = "touch.log";
+
+Status no_session(const std::string& id) {
+  return not_found(fmt::format("session_id: no session \"{}\"", escape_for_log(id)));
+}
 
 Status resource_exhausted(std::string message) {
   return {StatusCode::kResourceExhausted, std::move(message)};
@@ -47,6 +55,12 @@ StatusOr<std::unique_ptr<SessionStore>> SessionStore::open(SessionStoreOptions o
   std::unique_ptr<SessionStore> store(new SessionStore(std::move(options)));
   if (store->durable()) {
     MODALFOLD_RETURN_IF_ERROR(ensure_directory(store->sessions_dir_));
+    if (store->options_.ttl.count() > 0) {
+      const auto interval = std::max(std::chrono::milliseconds(1), store->options_.ttl / kTouchesPerTtl);
+      auto log = TouchLog::open(store->sessions_dir_ / kTouchLogName, interval);
+      if (!log.ok()) return log.status();
+      store->touch_log_ = std::move(log).value();
+    }
     store->load_all();
   }
   return store;
@@ -68,14 +82,24 @@ void SessionStore::load_all() {
     if (file.extension() != ".pb") continue;
     auto session = load_one(file);
     if (!session.ok()) {
-      spdlog::error("session store: skipping {}: {}", file.string(), session.status().to_string());
+      move_aside(file, fmt::format("session store: {}", session.status().to_string()));
       continue;
     }
     sessions_.emplace((*session)->id(), std::move(session).value());
   }
   if (error) spdlog::error("session store: cannot list {}: {}", sessions_dir_.string(), error.message());
   spdlog::info("session store: {} sessions loaded from {}", sessions_.size(), sessions_dir_.string());
+  recover_last_use();
   delete_files(evict_locked(std::chrono::steady_clock::now()));
+}
+
+void SessionStore::recover_last_use() {
+  if (!touch_log_) return;
+  for (const auto& [id, unix_ms] : touch_log_->recovered()) {
+    const auto it = sessions_.find(id);
+    // The use after the last line may have gone unrecorded: count from one interval later.
+    if (it != sessions_.end()) it->second->restore_last_used(unix_ms + touch_log_->interval().count());
+  }
 }
 
 StatusOr<std::shared_ptr<SessionState>> SessionStore::load_one(const std::filesystem::path& file) {
@@ -85,14 +109,17 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::load_one(const std::filesy
   if (!stored.ParseFromString(*bytes)) return invalid_argument("not a StoredSession message");
   const std::string& id = stored.session().id();
   if (!is_valid_id(id) || file.stem().string() != id) {
-    return invalid_argument(fmt::format("session id \"{}\" does not match the file name", id));
+    return invalid_argument(
+        fmt::format("session id \"{}\" does not match the file name", escape_for_log(id)));
   }
   auto converted =
       scene::to_sheet_spec(with_resolved_mesh(stored.session().scene(), stored.resolved_mesh()), "");
   if (!converted.ok()) return converted.status();
   auto sheet = build_sheet(std::move(converted->spec));
   if (!sheet.ok()) return sheet.status();
-  auto state = std::make_shared<SessionState>(stored.session(), stored.resolved_mesh(), *sheet);
+  auto state = std::make_shared<SessionState>(
+      stored.session(), stored.resolved_mesh(), *sheet,
+      stored.tenant().empty() ? std::string(kDefaultTenant) : stored.tenant());
   for (const auto& stored_modes : stored.modes()) {
     auto modes = from_stored_modes(stored_modes, (*sheet)->dof_count());
     if (!modes.ok()) return modes.status();
@@ -115,18 +142,18 @@ Status SessionStore::persist(SessionState& session) {
   session.mark_persisted();
   *stored.mutable_session() = session.snapshot();
   *stored.mutable_resolved_mesh() = session.resolved_mesh();
+  stored.set_tenant(session.tenant());
   for (const auto& [mass, modes] : session.all_modes()) {
     *stored.add_modes() = to_stored_modes(*modes);
   }
-  std::string bytes;
-  if (!stored.SerializeToString(&bytes)) return internal_error("cannot serialize session");
-  return write_file_atomically(file_of(session.id()), bytes);
+  return write_message_atomically(file_of(session.id()), stored);
 }
 
 void SessionStore::delete_files(const std::vector<std::string>& ids) {
   if (!durable() || ids.empty()) return;
   std::lock_guard persist_lock(persist_mutex_);
   for (const auto& id : ids) {
+    if (touch_log_) touch_log_->forget(id);
     if (Status status = remove_file_durably(file_of(id)); !status.ok()) {
       spdlog::error("session store: {}", status.to_string());
     }
@@ -134,12 +161,12 @@ void SessionStore::delete_files(const std::vector<std::string>& ids) {
 }
 
 StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& scene,
-                                                             const std::string& proposed_id) {
-  constexpr std::size_t kShownIdChars = 40;  // enough to recognise a bad id in a message
+                                                             const std::string& proposed_id,
+                                                             const std::string& tenant) {
   if (!proposed_id.empty() && !is_valid_id(proposed_id)) {
     return invalid_argument(fmt::format(
-        "{}: \"{:.{}}\" is not a session id (32 lower-case hex digits)", kSessionMetadataKey,
-        proposed_id, kShownIdChars));
+        "{}: \"{}\" is not a session id (32 lower-case hex digits)", kSessionMetadataKey,
+        escape_for_log(proposed_id)));
   }
   const auto taken = [](const std::string& id) {
     return Status(StatusCode::kAlreadyExists,
@@ -151,16 +178,31 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
         "session limit reached ({} sessions); delete one or wait for idle ones to expire",
         options_.max_sessions));
   };
+  const auto tenant_limit_reached = [this, &tenant] {
+    return resource_exhausted(fmt::format(
+        "tenant {} has {} sessions, its limit; delete one or wait for idle ones to expire",
+        tenant, options_.max_sessions_per_tenant));
+  };
+  // Caller holds mutex_.
+  const auto tenant_full = [this, &tenant] {
+    return options_.max_sessions_per_tenant > 0 &&
+           std::count_if(sessions_.begin(), sessions_.end(), [&](const auto& entry) {
+             return entry.second->tenant() == tenant;
+           }) >= options_.max_sessions_per_tenant;
+  };
   {
     std::vector<std::string> evicted;
     bool full = false;
+    bool full_for_tenant = false;
     {
       std::unique_lock lock(mutex_);
       evicted = evict_locked(std::chrono::steady_clock::now());
       full = static_cast<int>(sessions_.size()) >= options_.max_sessions;
+      full_for_tenant = tenant_full();
     }
     delete_files(evicted);
     if (full) return limit_reached();
+    if (full_for_tenant) return tenant_limit_reached();
   }
   if (!proposed_id.empty()) {
     std::shared_lock lock(mutex_);
@@ -188,10 +230,12 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   session.set_created_unix_ms(unix_ms_now());
   session.set_last_used_unix_ms(session.created_unix_ms());
   session.set_routing_key(session.id());
-  auto state = std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet);
+  auto state =
+      std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet, tenant);
   {
     std::unique_lock lock(mutex_);
     if (static_cast<int>(sessions_.size()) >= options_.max_sessions) return limit_reached();
+    if (tenant_full()) return tenant_limit_reached();
     if (!sessions_.emplace(state->id(), state).second) return taken(state->id());
   }
   if (Status status = persist(*state); !status.ok()) {
@@ -199,15 +243,17 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
     sessions_.erase(state->id());
     return status;
   }
+  if (touch_log_) touch_log_->record(state->id(), state->snapshot().last_used_unix_ms());
   return state;
 }
 
-StatusOr<std::shared_ptr<SessionState>> SessionStore::get(const std::string& id) {
+StatusOr<std::shared_ptr<SessionState>> SessionStore::get(const std::string& id,
+                                                          const std::string& tenant) {
   std::shared_ptr<SessionState> state;
   {
     std::shared_lock lock(mutex_);
     const auto it = sessions_.find(id);
-    if (it != sessions_.end()) state = it->second;
+    if (it != sessions_.end() && it->second->tenant() == tenant) state = it->second;
   }
   if (state && expired(*state, std::chrono::steady_clock::now())) {
     std::vector<std::string> evicted;
@@ -218,13 +264,19 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::get(const std::string& id)
     }
     delete_files(evicted);
   }
-  if (!state) return not_found(fmt::format("session_id: no session \"{}\"", id));
-  state->touch();
+  if (!state) return no_session(id);
+  touch(*state);
   return state;
 }
 
+void SessionStore::touch(SessionState& session) {
+  const std::int64_t unix_ms = session.touch();
+  if (touch_log_) touch_log_->record(session.id(), unix_ms);
+}
+
 std::vector<v1::Session> SessionStore::list(int page_size, const std::string& page_token_in,
-                                            std::string* next_page_token) {
+                                            std::string* next_page_token,
+                                            const std::string& tenant) {
   const std::string page_token = page_token_in;  // may alias *next_page_token
   page_size = page_size <= 0 ? kDefaultPageSize : std::min(page_size, kMaxPageSize);
   std::vector<v1::Session> page;
@@ -234,7 +286,11 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
     std::unique_lock lock(mutex_);
     evicted = evict_locked(std::chrono::steady_clock::now());
     auto it = page_token.empty() ? sessions_.begin() : sessions_.upper_bound(page_token);
-    for (; it != sessions_.end() && static_cast<int>(page.size()) < page_size; ++it) {
+    const auto next_of_tenant = [&] {
+      while (it != sessions_.end() && it->second->tenant() != tenant) ++it;
+    };
+    for (next_of_tenant(); it != sessions_.end() && static_cast<int>(page.size()) < page_size;
+         ++it, next_of_tenant()) {
       page.push_back(it->second->snapshot());
     }
     if (it != sessions_.end() && !page.empty()) *next_page_token = page.back().id();
@@ -243,13 +299,16 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
   return page;
 }
 
-Status SessionStore::remove(const std::string& id) {
+Status SessionStore::remove(const std::string& id, const std::string& tenant) {
   {
     std::unique_lock lock(mutex_);
-    if (sessions_.erase(id) == 0) return not_found(fmt::format("session_id: no session \"{}\"", id));
+    const auto it = sessions_.find(id);
+    if (it == sessions_.end() || it->second->tenant() != tenant) return no_session(id);
+    sessions_.erase(it);
   }
   if (!durable()) return {};
   std::lock_guard persist_lock(persist_mutex_);
+  if (touch_log_) touch_log_->forget(id);
   return remove_file_durably(file_of(id));
 }
 

@@ -1,20 +1,25 @@
 #pragma once
 /// Sessions in memory, and — with a data directory — on disk, one file per session:
 /// DIR/sessions/<id>.pb holds a v1::StoredSession (scene, summary, resolved mesh, cached
-/// modes), replaced atomically on every change (see durable_file.h). On open, every file
-/// is loaded and its Sheet rebuilt from the resolved mesh; an unreadable or inconsistent
-/// file is logged and skipped (left in place for inspection), never fatal.
+/// modes, its tenant), replaced atomically on every change (see durable_file.h). On open,
+/// every file is loaded and its Sheet rebuilt from the resolved mesh; an unreadable or
+/// inconsistent file is moved aside to `<id>.pb.corrupt` and logged, never fatal.
+///
+/// Tenants: a session belongs to the tenant that created it; every lookup names the
+/// caller's tenant, and another tenant's session is NOT_FOUND (and absent from lists).
 ///
 /// Concurrency: the session map is guarded by a std::shared_mutex (lookups shared, create /
 /// delete / evict exclusive); each SessionState guards itself — reads concurrent,
 /// computations serialized per session (SessionState::computation_mutex()).
 ///
-/// Limits: at most `max_sessions` sessions (RESOURCE_EXHAUSTED beyond), meshes of at most
-/// `max_vertices` vertices (INVALID_ARGUMENT naming the mesh source).
+/// Limits: at most `max_sessions` sessions (RESOURCE_EXHAUSTED beyond), and at most
+/// `max_sessions_per_tenant` of one tenant; meshes of at most `max_vertices` vertices
+/// (INVALID_ARGUMENT naming the mesh source).
 /// TTL: a session idle for longer than `ttl` (0 = never) is evicted, lazily: every create(),
 /// list() and evict_expired() sweeps the map, get() checks the session asked for. A session
-/// whose computation is running is never evicted. The last-use stamp is written to disk on
-/// changes and on flush() (shutdown), so a restart keeps idle sessions' age approximately.
+/// whose computation is running is never evicted. Every use goes to the touch log
+/// (touch_log.h, at most one line per session per TTL/10), so a restart after a crash
+/// counts idle time from the last use, not from the last time the session file was written.
 
 #include <chrono>
 #include <filesystem>
@@ -27,7 +32,9 @@
 
 #include "core/common/status.h"
 #include "modalfold/v1/service.pb.h"
+#include "server/ids.h"
 #include "server/session_state.h"
+#include "server/touch_log.h"
 
 namespace modalfold::server {
 
@@ -35,6 +42,7 @@ struct SessionStoreOptions {
   std::string data_dir;  ///< "" = memory only
   int max_sessions = 64;
   int max_vertices = 100000;
+  int max_sessions_per_tenant = 0;  ///< 0 = only max_sessions
   std::chrono::milliseconds ttl{std::chrono::hours(24)};
   /// Resolve relative `mesh.path` against this folder; paths are refused when false
   /// (a remote client must not make the server read its files).
@@ -50,15 +58,22 @@ class SessionStore {
   /// Validates and converts the scene, builds the Sheet, stores (and persists) the session
   /// under `proposed_id` (the client's choice: INVALID_ARGUMENT unless it is a well-formed id,
   /// ALREADY_EXISTS if taken) or, when that is empty, under a fresh id.
+  /// The session belongs to `tenant`.
   StatusOr<std::shared_ptr<SessionState>> create(const v1::Scene& scene,
-                                                 const std::string& proposed_id = {});
-  /// NOT_FOUND for unknown (or expired) ids. Marks the session used.
-  StatusOr<std::shared_ptr<SessionState>> get(const std::string& id);
-  /// Sessions ordered by id, after `page_token` (the last id of the previous page).
+                                                 const std::string& proposed_id = {},
+                                                 const std::string& tenant = kDefaultTenant);
+  /// NOT_FOUND for unknown (or expired) ids and for other tenants' sessions. Marks the
+  /// session used.
+  StatusOr<std::shared_ptr<SessionState>> get(const std::string& id,
+                                              const std::string& tenant = kDefaultTenant);
+  /// `tenant`'s sessions ordered by id, after `page_token` (the last id of the previous page).
   std::vector<v1::Session> list(int page_size, const std::string& page_token,
-                                std::string* next_page_token);
-  /// NOT_FOUND for unknown ids; removes the file too.
-  Status remove(const std::string& id);
+                                std::string* next_page_token,
+                                const std::string& tenant = kDefaultTenant);
+  /// NOT_FOUND for unknown ids and other tenants' sessions; removes the file too.
+  Status remove(const std::string& id, const std::string& tenant = kDefaultTenant);
+  /// Marks the session used now (in memory and in the touch log).
+  void touch(SessionState& session);
 
   /// Caches `modes` in the session and persists it (unless the session was removed meanwhile).
   Status store_modes(SessionState& session, std::shared_ptr<const LinearModes> modes);
@@ -83,6 +98,9 @@ class SessionStore {
   /// exclusively, then calls delete_files() on the result after unlocking.
   std::vector<std::string> evict_locked(std::chrono::steady_clock::time_point now);
   void delete_files(const std::vector<std::string>& ids);
+  /// Applies the touch log's stamps to the sessions just loaded (caller holds mutex_ or is
+  /// open()).
+  void recover_last_use();
 
   const SessionStoreOptions options_;
   std::filesystem::path sessions_dir_;
@@ -91,6 +109,7 @@ class SessionStore {
   /// resurrect a deleted session's file. Lock order: persist_mutex_, then mutex_.
   std::mutex persist_mutex_;
   std::map<std::string, std::shared_ptr<SessionState>> sessions_;
+  std::unique_ptr<TouchLog> touch_log_;  ///< with a data dir and a TTL
 };
 
 }  // namespace modalfold::server

@@ -1,4 +1,5 @@
-// modalfold sessions list|show ID|delete ID, modalfold jobs list|watch ID|cancel ID|result ID,
+// modalfold sessions list|show ID|delete ID,
+// modalfold jobs list|watch ID|cancel ID|result ID|delete ID,
 // modalfold health.
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
@@ -103,7 +104,8 @@ Command add_sessions_command(CLI::App& app) {
 
 Command add_jobs_command(CLI::App& app) {
   auto flags = std::make_shared<AdminFlags>();
-  CLI::App* command = app.add_subcommand("jobs", "List, watch, cancel design jobs or get a result");
+  CLI::App* command =
+      app.add_subcommand("jobs", "List, watch, cancel, delete design jobs or get a result");
   command->require_subcommand(1);
   add_connection_flags(*command, flags->connection, /*scene_command=*/false);
   CLI::App* list = add_action(*command, "list", "One job per line: id, session, state, progress");
@@ -115,9 +117,12 @@ Command add_jobs_command(CLI::App& app) {
   cancel->add_option("id", flags->id, "Job id")->required();
   CLI::App* result = add_action(*command, "result", "The final summary of a done job as JSON");
   result->add_option("id", flags->id, "Job id")->required();
+  CLI::App* remove =
+      add_action(*command, "delete", "Delete a job's record (cancelling it if not done)");
+  remove->add_option("id", flags->id, "Job id")->required();
 
   return {
-      command, [flags, list, watch, cancel, result]() -> int {
+      command, [flags, list, watch, cancel, result, remove]() -> int {
         StatusOr<Client> client = connect(flags->connection);
         if (!client.ok()) return fail(client.status());
         if (list->parsed()) {
@@ -149,7 +154,13 @@ Command add_jobs_command(CLI::App& app) {
           std::cout << final_json(*job).dump() << std::endl;
           return report_job_outcome(*job);
         }
-        return fail(invalid_argument("jobs: expected list, watch, cancel or result"));
+        if (remove->parsed()) {
+          const Status deleted = client->delete_job(flags->id);
+          if (!deleted.ok()) return fail(deleted);
+          std::cout << "deleted " << flags->id << std::endl;
+          return kExitOk;
+        }
+        return fail(invalid_argument("jobs: expected list, watch, cancel, result or delete"));
       }};
 }
 

@@ -353,6 +353,22 @@ TEST_F(Cli, AdminCommandsWorkOnTheEmbeddedServer) {
   expect_error(modalfold({"jobs", "watch", "no-such-job"}), 2);
 }
 
+TEST_F(Cli, JobsDeleteRemovesTheRecord) {
+  const std::string data = (dir_ / "data").string();
+  // The job's outcome does not matter here (a numerical failure is exit 1), only its record.
+  const ProcessResult design = modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0,0.09",
+                                          "--max-iterations", "1", "--json", "--data-dir", data, "-q"});
+  ASSERT_NE(design.exit_code, 2) << design.err;
+  const std::vector<std::string> jobs = lines_of(modalfold({"jobs", "list", "--data-dir", data}).out);
+  ASSERT_EQ(jobs.size(), 1u);
+  const std::string id = jobs[0].substr(0, jobs[0].find('\t'));
+  ProcessResult deleted = modalfold({"jobs", "delete", id, "--data-dir", data});
+  EXPECT_EQ(deleted.exit_code, 0) << deleted.err;
+  EXPECT_EQ(lines_of(deleted.out), std::vector<std::string>{"deleted " + id});
+  EXPECT_TRUE(lines_of(modalfold({"jobs", "list", "--data-dir", data}).out).empty());
+  expect_error(modalfold({"jobs", "delete", id, "--data-dir", data}), 2);  // NOT_FOUND
+}
+
 TEST_F(Cli, SessionsPersistInADataDir) {
   const std::string data = (dir_ / "data").string();
   ASSERT_EQ(modalfold({"modes", scene_, "--count", "8", "--data-dir", data, "-q"}).exit_code, 0);

@@ -13,8 +13,11 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
   SOURCES
     durable_file_test.cpp
     event_queue_test.cpp
+    job_retention_test.cpp
     job_runner_test.cpp
+    log_escape_test.cpp
     test_support.cpp
+    touch_log_test.cpp
     worker_pool_test.cpp
   LIBS modalfold_server_runtime)
 
@@ -27,6 +30,7 @@ modalfold_add_test(server_test
     service_flow_test.cpp
     service_persistence_test.cpp
     service_security_test.cpp
+    service_tenants_test.cpp
     service_validation_test.cpp
     session_store_test.cpp
     status_mapping_test.cpp

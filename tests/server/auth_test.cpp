@@ -1,5 +1,8 @@
 #include "server/auth.h"
 
+#include "server/ids.h"
+#include "server/tenants.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -29,6 +32,42 @@ TEST(Auth, TokenFile) {
   EXPECT_EQ(TokenAuthenticator::from_file((dir.path() / "none").string()).status().code(),
             StatusCode::kNotFound);
   EXPECT_FALSE(TokenAuthenticator().enabled());
+}
+
+TEST(Auth, TenantsFile) {
+  auto parsed = parse_tenant_tokens("# tenants\n\nalice  a-token\n  bob\tb-token  \n", "t", {});
+  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
+  ASSERT_EQ(parsed->size(), 2u);
+  const TokenAuthenticator auth(*parsed);
+  ASSERT_NE(auth.tenant_of("Bearer a-token"), nullptr);
+  EXPECT_EQ(*auth.tenant_of("Bearer a-token"), "alice");
+  EXPECT_EQ(*auth.tenant_of("Bearer b-token"), "bob");
+  EXPECT_EQ(auth.tenant_of("Bearer a-tokem"), nullptr);
+  EXPECT_EQ(auth.tenant_of("a-token"), nullptr);
+  EXPECT_EQ(auth.tenant_of("Bearer "), nullptr);
+  // --auth-token-file's token is the default tenant, next to the file's tenants.
+  auto both = parse_tenant_tokens("alice a\n", "t", {{kDefaultTenant, "d"}});
+  ASSERT_TRUE(both.ok());
+  EXPECT_EQ(*TokenAuthenticator(*both).tenant_of("Bearer d"), kDefaultTenant);
+
+  const std::pair<const char*, const char*> bad[] = {
+      {"alice\n", "'t' line 1: expected \"tenant-name token\""},
+      {"alice a b\n", "line 1: expected"},
+      {"al ice a\n", "line 1: expected"},
+      {"al\x1b[2Jice a\n", "line 1: tenant name \"al\\x1b[2Jice\" must be"},
+      {"alice a\nalice b\n", "line 2: tenant \"alice\" is given twice"},
+      {"alice a\nbob a\n", "line 2: tenant \"bob\" has the token of \"alice\""},
+      {"# nobody\n", "names no tenant"},
+  };
+  for (const auto& [text, message] : bad) {
+    auto result = parse_tenant_tokens(text, "t", {});
+    ASSERT_FALSE(result.ok()) << text;
+    EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(result.status().message().find(message), std::string::npos) << result.status().message();
+  }
+  EXPECT_TRUE(is_valid_tenant_name("team-a.prod_1"));
+  EXPECT_FALSE(is_valid_tenant_name(std::string(65, 'a')));
+  EXPECT_FALSE(is_valid_tenant_name(""));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "modalfold/v1/storage.pb.h"
 #include "server/durable_file.h"
 #include "server/ids.h"
 #include "test_support.h"
@@ -223,7 +224,7 @@ TEST(JobRunner, RestartMarksUnfinishedJobsFailed) {
     ASSERT_TRUE(write_file_atomically(dir.path() / "jobs" / (running_id + ".pb"),
                                       running.SerializeAsString())
                     .ok());
-    // And a corrupt file, which must be skipped.
+    // And a corrupt file, which must be moved aside (JobRetention.UnreadableFilesAreMovedAside).
     ASSERT_TRUE(write_file_atomically(dir.path() / "jobs" / "fedcba9876543210fedcba9876543210.pb",
                                       "\xff\xff garbage")
                     .ok());
@@ -242,10 +243,12 @@ TEST(JobRunner, RestartMarksUnfinishedJobsFailed) {
   EXPECT_EQ(interrupted->error_code(), "UNAVAILABLE");
   EXPECT_TRUE(interrupted->done());
   EXPECT_EQ(runner->get("fedcba9876543210fedcba9876543210").status().code(), StatusCode::kNotFound);
-  // The FAILED state was written back.
-  v1::Job on_disk;
+  // The FAILED state was written back, as a record with its tenant (the bare Job of an
+  // older build was read as the default tenant's).
+  v1::StoredJob on_disk;
   ASSERT_TRUE(on_disk.ParseFromString(*read_whole_file(dir.path() / "jobs" / (running_id + ".pb"))));
-  EXPECT_EQ(on_disk.state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(on_disk.job().state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(on_disk.tenant(), kDefaultTenant);
   pool.stop();
 }
 

@@ -1,5 +1,7 @@
 #include "server/server_options.h"
 
+#include "server/listen_policy.h"
+
 #include <gtest/gtest.h>
 
 namespace modalfold::server {
@@ -38,6 +40,51 @@ TEST(ServerOptions, EveryFlag) {
   EXPECT_EQ(o.log_level, "debug");
   EXPECT_TRUE(parse_server_flags({"--help"})->help);
   EXPECT_FALSE(server_usage().empty());
+}
+
+TEST(ServerOptions, TenantRetentionAndInsecureFlags) {
+  auto parsed = parse_server_flags({"--auth-tokens", "tenants.txt", "--max-sessions-per-tenant", "3",
+                                    "--max-queued-jobs-per-tenant=2", "--max-computations-per-tenant",
+                                    "1", "--job-ttl", "48h", "--max-jobs-per-tenant", "0", "--insecure"});
+  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
+  const ServiceOptions& s = parsed->options.service;
+  EXPECT_EQ(s.auth_tokens_file, "tenants.txt");
+  EXPECT_EQ(s.max_sessions_per_tenant, 3);
+  EXPECT_EQ(s.max_queued_jobs_per_tenant, 2);
+  EXPECT_EQ(s.max_computations_per_tenant, 1);
+  EXPECT_EQ(s.job_ttl, 48h);
+  EXPECT_EQ(s.max_jobs_per_tenant, 0);
+  EXPECT_TRUE(parsed->options.insecure);
+  auto defaults = parse_server_flags({});
+  EXPECT_EQ(defaults->options.service.job_ttl, 168h);
+  EXPECT_EQ(defaults->options.service.max_jobs_per_tenant, 100);
+  EXPECT_FALSE(defaults->options.insecure);
+  EXPECT_EQ(parse_server_flags({"--max-jobs-per-tenant", "-1"}).status().message(),
+            "--max-jobs-per-tenant: expected an integer >= 0, got \"-1\"");
+}
+
+TEST(ListenPolicy, OnlyLoopbackMayRunWithoutTokens) {
+  for (const char* local : {"127.0.0.1:50051", "127.1.2.3:0", "[::1]:50051", "localhost:1", "unix:/tmp/s", ""}) {
+    EXPECT_TRUE(is_loopback_listen(local)) << local;
+  }
+  for (const char* remote : {"0.0.0.0:50051", "[::]:50051", "10.0.0.5:50051", "example.org:1", ":50051"}) {
+    EXPECT_FALSE(is_loopback_listen(remote)) << remote;
+  }
+  ServerOptions o;
+  o.listen = "0.0.0.0:50051";
+  EXPECT_EQ(check_listen_policy(o).code(), StatusCode::kFailedPrecondition);
+  o.insecure = true;
+  EXPECT_TRUE(check_listen_policy(o).ok());
+  ASSERT_EQ(listen_warnings(o).size(), 1u);
+  EXPECT_NE(listen_warnings(o)[0].find("without authentication"), std::string::npos);
+  o.insecure = false;
+  o.service.auth_tokens_file = "tenants";
+  EXPECT_TRUE(check_listen_policy(o).ok());
+  ASSERT_EQ(listen_warnings(o).size(), 1u);
+  EXPECT_NE(listen_warnings(o)[0].find("plaintext"), std::string::npos);
+  o.tls_cert_file = "c";
+  o.tls_key_file = "k";
+  EXPECT_TRUE(listen_warnings(o).empty());
 }
 
 TEST(ServerOptions, Durations) {

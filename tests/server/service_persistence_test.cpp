@@ -1,10 +1,18 @@
 // The data directory: a restarted server keeps its sessions and cached modes bit for bit,
-// skips corrupt files, and reports jobs interrupted by a crash.
+// moves corrupt files aside, reports jobs interrupted by a crash, and — after kill -9 —
+// still has every session used within its TTL.
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <fstream>
+#include <regex>
 
 #include "server/durable_file.h"
 #include "test_server.h"
@@ -71,7 +79,7 @@ TEST(ServicePersistence, RestartKeepsSessionsAndModesBitIdentical) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / (id + ".pb")));
 }
 
-TEST(ServicePersistence, CorruptFilesAreSkipped) {
+TEST(ServicePersistence, CorruptFilesAreMovedAsideAndLogged) {
   testing::TempDir dir;
   std::string good;
   {
@@ -88,13 +96,26 @@ TEST(ServicePersistence, CorruptFilesAreSkipped) {
   std::filesystem::copy_file(dir.path() / "sessions" / (good + ".pb"),
                              dir.path() / "sessions" / "33333333333333333333333333333333.pb");
 
+  auto log = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  spdlog::default_logger()->sinks().push_back(log);
   auto server = testing::TestServer::start(durable_options(dir));
+  spdlog::default_logger()->sinks().pop_back();
   ASSERT_NE(server, nullptr);
   auto stub = server->stub();
   v1::ListSessionsResponse list;
   ASSERT_TRUE(stub->ListSessions(context().get(), {}, &list).ok());
   ASSERT_EQ(list.sessions_size(), 1);
   EXPECT_EQ(list.sessions(0).id(), good);
+  std::string logged;
+  for (const std::string& line : log->last_formatted()) logged += line;
+  for (const char* bad : {"11111111111111111111111111111111", "22222222222222222222222222222222",
+                          "33333333333333333333333333333333"}) {
+    const auto file = dir.path() / "sessions" / (std::string(bad) + ".pb");
+    EXPECT_FALSE(std::filesystem::exists(file)) << bad;
+    EXPECT_TRUE(std::filesystem::exists(file.string() + ".corrupt")) << bad;
+    EXPECT_NE(logged.find(file.string() + " ("), std::string::npos) << bad << "\n" << logged;
+  }
+  EXPECT_NE(logged.find("moved it aside"), std::string::npos) << logged;
 }
 
 TEST(ServicePersistence, JobsInterruptedByACrashAreFailed) {
@@ -113,6 +134,90 @@ TEST(ServicePersistence, JobsInterruptedByACrashAreFailed) {
   ASSERT_TRUE(stub->GetJob(context().get(), request, &fetched).ok());
   EXPECT_EQ(fetched.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(fetched.error(), "server restarted");
+}
+
+std::string text_of(const std::filesystem::path& file) {
+  auto text = read_whole_file(file);
+  return text.ok() ? *text : std::string();
+}
+
+/// modalfoldd as a child process, its stderr in a file.
+class Daemon {
+ public:
+  Daemon(const std::vector<std::string>& args, const std::filesystem::path& log) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      ::dup2(fd, STDERR_FILENO);
+      std::vector<char*> argv{const_cast<char*>(MODALFOLDD_PATH)};
+      for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+      argv.push_back(nullptr);
+      ::execv(MODALFOLDD_PATH, argv.data());
+      ::_exit(127);
+    }
+    // The bound port, from the start line "... (port N, ...".
+    const std::regex port_line(R"(\(port (\d+),)");
+    testing::eventually(
+        [&] {
+          std::smatch match;
+          const std::string text = text_of(log);
+          if (std::regex_search(text, match, port_line)) port_ = std::stoi(match[1]);
+          return port_ != 0;
+        },
+        std::chrono::seconds(10));
+  }
+  ~Daemon() { kill(SIGKILL); }
+  int port() const { return port_; }
+  void kill(int signal) {
+    if (pid_ <= 0) return;
+    ::kill(pid_, signal);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+grpc::StatusCode get_code(v1::ModalFold::Stub& stub, const std::string& id) {
+  v1::GetSessionRequest request;
+  request.set_session_id(id);
+  v1::Session session;
+  return stub.GetSession(context().get(), request, &session).error_code();
+}
+
+TEST(ServicePersistence, KillNineNeverEvictsASessionUsedWithinItsTtl) {
+  using namespace std::chrono_literals;
+  testing::TempDir dir;
+  constexpr auto kTtl = 3s;
+  const std::vector<std::string> args = {"--listen", "127.0.0.1:0", "--data-dir", dir.str(),
+                                         "--workers", "1", "--session-ttl", "3s"};
+  std::vector<std::string> used;
+  std::string idle;
+  {
+    Daemon daemon(args, dir.path() / "first.log");
+    ASSERT_NE(daemon.port(), 0) << text_of(dir.path() / "first.log");
+    auto stub = v1::ModalFold::NewStub(grpc::CreateChannel(
+        "127.0.0.1:" + std::to_string(daemon.port()), grpc::InsecureChannelCredentials()));
+    for (int i = 0; i < 2; ++i) used.push_back(testing::create_session(*stub, testing::small_scene(3)).id());
+    idle = testing::create_session(*stub, testing::small_scene(3)).id();
+    // Use two sessions for longer than the TTL, then kill the daemon mid-loop.
+    const auto end = std::chrono::steady_clock::now() + kTtl + 1s;
+    while (std::chrono::steady_clock::now() < end) {
+      for (const auto& id : used) ASSERT_EQ(get_code(*stub, id), grpc::StatusCode::OK);
+      std::this_thread::sleep_for(50ms);
+    }
+    daemon.kill(SIGKILL);
+  }
+  Daemon daemon(args, dir.path() / "second.log");
+  ASSERT_NE(daemon.port(), 0) << text_of(dir.path() / "second.log");
+  auto stub = v1::ModalFold::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(daemon.port()), grpc::InsecureChannelCredentials()));
+  for (const auto& id : used) EXPECT_EQ(get_code(*stub, id), grpc::StatusCode::OK) << id;
+  // Unused for longer than the TTL: evicted by the restart, as it should be.
+  EXPECT_EQ(get_code(*stub, idle), grpc::StatusCode::NOT_FOUND);
 }
 
 }  // namespace

@@ -55,6 +55,15 @@ TEST(ServiceSecurity, BearerToken) {
   EXPECT_TRUE(health->Check(context().get(), {}, &response).ok());
 }
 
+/// A big CreateSession: a mesh of `bytes` of coordinates.
+v1::CreateSessionRequest oversized_request(std::size_t bytes) {
+  v1::CreateSessionRequest request;
+  *request.mutable_scene() = testing::small_scene();
+  auto* vertices = request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
+  vertices->Resize(static_cast<int>(bytes / sizeof(double)), 0.0);
+  return request;
+}
+
 TEST(ServiceSecurity, MissingTokenFileRefusesToStart) {
   ServerOptions options = testing::test_options();
   options.service.auth_token_file = "/nonexistent/token";
@@ -108,6 +117,59 @@ TEST(ServiceSecurity, Tls) {
   EXPECT_FALSE(ModalFoldServer::BuildAndStart(broken).ok());
 }
 
+TEST(ServiceSecurity, OverTlsTheTokenIsCheckedBeforeTheMessageIsRead) {
+  if (std::string(MODALFOLD_OPENSSL).empty()) GTEST_SKIP() << "openssl not found";
+  testing::TempDir dir;
+  ASSERT_TRUE(make_certificate(dir, "server"));
+  std::ofstream(dir.path() / "tenants") << "alice alice-secret\n";
+  ServerOptions options = testing::test_options();
+  options.tls_cert_file = (dir.path() / "server.crt").string();
+  options.tls_key_file = (dir.path() / "server.key").string();
+  options.service.auth_tokens_file = (dir.path() / "tenants").string();
+  constexpr int kLimit = 1 << 20;
+  options.service.max_message_bytes = kLimit;
+  auto started = ModalFoldServer::BuildAndStart(options);
+  ASSERT_TRUE(started.ok()) << started.status().to_string();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = slurp(dir.path() / "server.crt");
+  grpc::ChannelArguments args;
+  args.SetSslTargetNameOverride("localhost");
+  args.SetMaxSendMessageSize(4 * kLimit);
+  auto channel = grpc::CreateCustomChannel("127.0.0.1:" + std::to_string((*started)->port()),
+                                           grpc::SslCredentials(ssl), args);
+  auto stub = v1::ModalFold::NewStub(channel);
+  // Twice the receive limit: a server that read the message first would answer
+  // RESOURCE_EXHAUSTED; the token check answers first.
+  const v1::CreateSessionRequest big = oversized_request(2 * kLimit);
+  for (const char* authorization : {static_cast<const char*>(nullptr), "Bearer wrong"}) {
+    auto ctx = context();
+    if (authorization != nullptr) ctx->AddMetadata("authorization", authorization);
+    v1::Session session;
+    const grpc::Status status = stub->CreateSession(ctx.get(), big, &session);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
+  }
+  // With the token the same call reaches the limit; small calls work; health stays open.
+  auto ctx = context();
+  ctx->AddMetadata("authorization", "Bearer alice-secret");
+  v1::Session session;
+  EXPECT_EQ(stub->CreateSession(ctx.get(), big, &session).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(list_sessions(*stub, "Bearer alice-secret").ok());
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  grpc::health::v1::HealthCheckResponse response;
+  EXPECT_TRUE(health->Check(context().get(), {}, &response).ok());
+}
+
+TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "dup") << "alice one\nalice two\n";
+  ServerOptions options = testing::test_options();
+  options.service.auth_tokens_file = (dir.path() / "dup").string();
+  auto started = ModalFoldServer::BuildAndStart(options);
+  ASSERT_FALSE(started.ok());
+  EXPECT_NE(started.status().message().find("line 2"), std::string::npos) << started.status().message();
+}
+
 /// Runs the daemon with `args`; returns its exit status and stderr.
 std::pair<int, std::string> run_daemon(const std::vector<std::string>& args,
                                        std::chrono::milliseconds sigterm_after = 0ms) {
@@ -143,6 +205,41 @@ TEST(Daemon, BadFlagExitsTwoWithOneLine) {
   EXPECT_EQ(code, 2);
   EXPECT_EQ(output, "modalfoldd: --workers: expected an integer in [1, 1024], got \"zero\" (see --help)\n");
   EXPECT_EQ(run_daemon({"--help"}).first, 0);
+}
+
+TEST(Daemon, NonLoopbackPlaintextWithoutATokenRefusesToStart) {
+  const auto [code, output] = run_daemon({"--listen", "0.0.0.0:0"});
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+  EXPECT_EQ(output.rfind("modalfoldd: --listen 0.0.0.0:0: other hosts can connect and no token is "
+                         "configured", 0),
+            0u)
+      << output;
+  EXPECT_NE(output.find("--insecure"), std::string::npos) << output;
+  // The library refuses the same options.
+  ServerOptions options = testing::test_options();
+  options.listen = "0.0.0.0:0";
+  EXPECT_EQ(ModalFoldServer::BuildAndStart(options).status().code(), StatusCode::kFailedPrecondition);
+}
+
+TEST(Daemon, InsecureStartsWithAWarningAndPlaintextTokensWarn) {
+  {
+    const auto [code, output] = run_daemon({"--listen", "0.0.0.0:0", "--insecure"}, 700ms);
+    EXPECT_EQ(code, 0) << output;
+    EXPECT_NE(output.find("modalfoldd serving"), std::string::npos) << output;
+    EXPECT_NE(output.find("--insecure: serving 0.0.0.0:0 without authentication"), std::string::npos)
+        << output;
+  }
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "token") << "t0k3n\n";
+  const auto [code, output] = run_daemon(
+      {"--listen", "0.0.0.0:0", "--auth-token-file", (dir.path() / "token").string()}, 700ms);
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_NE(output.find("bearer tokens reach 0.0.0.0:0 in plaintext"), std::string::npos) << output;
+  // Loopback needs neither.
+  const auto [loopback_code, loopback] = run_daemon({"--listen", "127.0.0.1:0"}, 700ms);
+  EXPECT_EQ(loopback_code, 0) << loopback;
+  EXPECT_EQ(loopback.find(" warning "), std::string::npos) << loopback;
 }
 
 TEST(Daemon, SigtermShutsDownGracefully) {

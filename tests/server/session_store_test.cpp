@@ -143,7 +143,7 @@ TEST(SessionStore, IdleSessionsExpire) {
   EXPECT_EQ(store->get(busy_id).status().code(), StatusCode::kNotFound);
 }
 
-TEST(SessionStore, PersistsAndReloadsSkippingCorruptFiles) {
+TEST(SessionStore, PersistsAndReloadsMovingCorruptFilesAside) {
   testing::TempDir dir;
   SessionStoreOptions options;
   options.data_dir = dir.str();
@@ -174,6 +174,9 @@ TEST(SessionStore, PersistsAndReloadsSkippingCorruptFiles) {
   EXPECT_EQ((*loaded)->snapshot().cached_modes().at("lumped"), 2);
   EXPECT_EQ((*loaded)->modes(MassModel::kLumped)->vectors.cols(), 2);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / "x.pb.tmp-1234"));
+  // The unreadable file is kept for inspection, out of the way of the next start.
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / "00000000000000000000000000000000.pb"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "sessions" / "00000000000000000000000000000000.pb.corrupt"));
 
   ASSERT_TRUE(store->remove(id).ok());
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / (id + ".pb")));

@@ -1,0 +1,277 @@
+// Tenants end to end (--auth-tokens): neither of two tenants sees or touches the other's
+// sessions and jobs, and each tenant's quotas hold for it alone.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <thread>
+
+#include "test_server.h"
+
+namespace modalfold::server {
+namespace {
+
+using namespace std::chrono_literals;
+using grpc::StatusCode;
+
+constexpr char kAlice[] = "Bearer alice-token-0123456789";
+constexpr char kBob[] = "Bearer bob-token-9876543210";
+constexpr char kCarol[] = "Bearer carol-token-5555555555";
+
+std::unique_ptr<grpc::ClientContext> as(const char* authorization,
+                                        std::chrono::milliseconds timeout = 30s) {
+  auto ctx = testing::context(timeout);
+  ctx->AddMetadata("authorization", authorization);
+  return ctx;
+}
+
+class ServiceTenants : public ::testing::Test {
+ protected:
+  ServerOptions options(const testing::TempDir& dir) {
+    std::ofstream(dir.path() / "tenants") << "# name token\n"
+                                          << "alice alice-token-0123456789\n\n"
+                                          << "bob   bob-token-9876543210\n"
+                                          << "carol carol-token-5555555555\n";
+    ServerOptions o = testing::test_options();
+    o.service.auth_tokens_file = (dir.path() / "tenants").string();
+    // One worker, which Busy below occupies: the design jobs started meanwhile stay queued
+    // (in flight, not done) for as long as a test needs them to.
+    o.service.workers = 1;
+    return o;
+  }
+
+  /// Carol's long extrapolation on the one worker, cancelled when the object goes.
+  class Busy {
+   public:
+    Busy(ServiceTenants& test, testing::TestServer& server, v1::ModalFold::Stub& stub)
+        : ctx_(as(kCarol, 120s)) {
+      const std::string session = test.create(stub, kCarol).id();
+      reader_ = std::thread([this, &stub, session] {
+        auto stream = stub.Extrapolate(ctx_.get(), testing::extrapolate_request(session, 6, 90, 5000));
+        v1::ExtrapolateEvent event;
+        while (stream->Read(&event)) {
+        }
+        stream->Finish();
+      });
+      EXPECT_TRUE(testing::eventually([&] { return server.server().running_computations() == 1; }, 10s));
+    }
+    ~Busy() { stop(); }
+    void stop() {
+      if (!reader_.joinable()) return;
+      ctx_->TryCancel();
+      reader_.join();
+    }
+
+   private:
+    std::unique_ptr<grpc::ClientContext> ctx_;
+    std::thread reader_;
+  };
+
+  v1::Session create(v1::ModalFold::Stub& stub, const char* who, grpc::Status* status = nullptr) {
+    v1::CreateSessionRequest request;
+    *request.mutable_scene() = testing::small_scene(3);
+    v1::Session session;
+    const grpc::Status s = stub.CreateSession(as(who).get(), request, &session);
+    if (status != nullptr) {
+      *status = s;
+    } else {
+      EXPECT_TRUE(s.ok()) << s.error_message();
+    }
+    return session;
+  }
+
+  /// A design job that runs far longer than the test unless cancelled.
+  grpc::Status start_job(v1::ModalFold::Stub& stub, const char* who, const std::string& session,
+                         v1::Job* job) {
+    v1::StartDesignJobRequest request;
+    request.set_session_id(session);
+    request.mutable_spec()->add_modes(6);
+    v1::SphereTarget* sphere = request.mutable_spec()->mutable_objective()->mutable_sphere();
+    for (int a = 0; a < 3; ++a) sphere->add_center(0);
+    sphere->set_radius(0.05);
+    request.mutable_spec()->set_max_iterations(100000);
+    return stub.StartDesignJob(as(who).get(), request, job);
+  }
+
+  grpc::Status compute_modes(v1::ModalFold::Stub& stub, const char* who, const std::string& id) {
+    v1::ComputeModesRequest request;
+    request.set_session_id(id);
+    request.set_count(8);
+    auto ctx = as(who);
+    return testing::read_all(*stub.ComputeModes(ctx.get(), request)).status;
+  }
+};
+
+TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
+  testing::TempDir dir;
+  auto server = testing::TestServer::start(options(dir));
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session session = create(*stub, kAlice);
+  Busy busy(*this, *server, *stub);
+  v1::Job job;
+  ASSERT_TRUE(start_job(*stub, kAlice, session.id(), &job).ok());
+
+  // Bob: every call naming alice's session or job is NOT_FOUND; lists are empty.
+  v1::GetSessionRequest get_session;
+  get_session.set_session_id(session.id());
+  v1::Session fetched;
+  EXPECT_EQ(stub->GetSession(as(kBob).get(), get_session, &fetched).error_code(), StatusCode::NOT_FOUND);
+  v1::ListSessionsResponse sessions;
+  ASSERT_TRUE(stub->ListSessions(as(kBob).get(), {}, &sessions).ok());
+  EXPECT_EQ(sessions.sessions_size(), 0);
+  v1::DeleteSessionRequest delete_session;
+  delete_session.set_session_id(session.id());
+  v1::DeleteSessionResponse deleted;
+  EXPECT_EQ(stub->DeleteSession(as(kBob).get(), delete_session, &deleted).error_code(),
+            StatusCode::NOT_FOUND);
+  EXPECT_EQ(compute_modes(*stub, kBob, session.id()).error_code(), StatusCode::NOT_FOUND);
+  v1::Job bobs_job;
+  EXPECT_EQ(start_job(*stub, kBob, session.id(), &bobs_job).error_code(), StatusCode::NOT_FOUND);
+
+  v1::GetJobRequest get_job;
+  get_job.set_job_id(job.id());
+  v1::Job seen;
+  EXPECT_EQ(stub->GetJob(as(kBob).get(), get_job, &seen).error_code(), StatusCode::NOT_FOUND);
+  for (const std::string& of_session : {std::string(), session.id()}) {
+    v1::ListJobsRequest list;
+    list.set_session_id(of_session);
+    v1::ListJobsResponse jobs;
+    ASSERT_TRUE(stub->ListJobs(as(kBob).get(), list, &jobs).ok());
+    EXPECT_EQ(jobs.jobs_size(), 0);
+  }
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(job.id());
+  EXPECT_EQ(stub->CancelJob(as(kBob).get(), cancel, &seen).error_code(), StatusCode::NOT_FOUND);
+  v1::WatchJobRequest watch;
+  watch.set_job_id(job.id());
+  auto watch_ctx = as(kBob);
+  EXPECT_EQ(testing::read_all(*stub->WatchJob(watch_ctx.get(), watch)).status.error_code(),
+            StatusCode::NOT_FOUND);
+  v1::DeleteJobRequest delete_job;
+  delete_job.set_job_id(job.id());
+  v1::DeleteJobResponse job_deleted;
+  EXPECT_EQ(stub->DeleteJob(as(kBob).get(), delete_job, &job_deleted).error_code(),
+            StatusCode::NOT_FOUND);
+
+  // Alice still has both, untouched; a token that is no tenant's gets nothing.
+  ASSERT_TRUE(stub->GetSession(as(kAlice).get(), get_session, &fetched).ok());
+  ASSERT_TRUE(stub->GetJob(as(kAlice).get(), get_job, &seen).ok());
+  EXPECT_EQ(seen.state(), v1::JOB_STATE_QUEUED) << seen.error();
+  ASSERT_TRUE(stub->ListSessions(as(kAlice).get(), {}, &sessions).ok());
+  EXPECT_EQ(sessions.sessions_size(), 1);
+  EXPECT_EQ(stub->GetSession(as("Bearer carol").get(), get_session, &fetched).error_code(),
+            StatusCode::UNAUTHENTICATED);
+  // Alice deletes her job: cancelled and gone.
+  ASSERT_TRUE(stub->DeleteJob(as(kAlice).get(), delete_job, &job_deleted).ok());
+  EXPECT_EQ(stub->GetJob(as(kAlice).get(), get_job, &seen).error_code(), StatusCode::NOT_FOUND);
+}
+
+TEST_F(ServiceTenants, SessionQuotaIsPerTenant) {
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  o.service.max_sessions_per_tenant = 2;
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  create(*stub, kAlice);
+  create(*stub, kAlice);
+  grpc::Status third;
+  create(*stub, kAlice, &third);
+  EXPECT_EQ(third.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(third.error_message().find("tenant alice"), std::string::npos) << third.error_message();
+  create(*stub, kBob);
+  create(*stub, kBob);
+}
+
+TEST_F(ServiceTenants, JobAndComputationQuotasArePerTenant) {
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  o.service.max_queued_jobs_per_tenant = 1;
+  o.service.max_computations_per_tenant = 1;
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session alices = create(*stub, kAlice);
+  const v1::Session bobs = create(*stub, kBob);
+  Busy busy(*this, *server, *stub);
+  v1::Job job;
+  ASSERT_TRUE(start_job(*stub, kAlice, alices.id(), &job).ok());
+  // Alice's one computation is in flight: a second job and a modes call are refused...
+  v1::Job second;
+  const grpc::Status refused_job = start_job(*stub, kAlice, alices.id(), &second);
+  EXPECT_EQ(refused_job.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused_job.error_message().find("alice"), std::string::npos);
+  const grpc::Status refused_modes = compute_modes(*stub, kAlice, alices.id());
+  EXPECT_EQ(refused_modes.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused_modes.error_message().find("computations in flight"), std::string::npos)
+      << refused_modes.error_message();
+  // ...while Bob's quota is his own.
+  v1::Job bobs_job;
+  ASSERT_TRUE(start_job(*stub, kBob, bobs.id(), &bobs_job).ok());
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(bobs_job.id());
+  ASSERT_TRUE(stub->CancelJob(as(kBob).get(), cancel, &bobs_job).ok());
+  // Once alice's job is cancelled and the worker has dropped it, her slot is free again.
+  cancel.set_job_id(job.id());
+  ASSERT_TRUE(stub->CancelJob(as(kAlice).get(), cancel, &job).ok());
+  busy.stop();
+  EXPECT_TRUE(testing::eventually(
+      [&] { return compute_modes(*stub, kAlice, alices.id()).ok(); }, 20s));
+  EXPECT_TRUE(compute_modes(*stub, kBob, bobs.id()).ok());
+}
+
+TEST_F(ServiceTenants, StartCancelCyclesKeepRecordsAndDiskUnderTheCap) {
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  o.service.data_dir = dir.str();
+  o.service.max_jobs_per_tenant = 3;
+  constexpr int kCycles = 12;
+  const auto job_files = [&] {
+    std::size_t n = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path() / "jobs")) {
+      n += entry.path().extension() == ".pb";
+    }
+    return n;
+  };
+  std::string session_id;
+  {
+    auto server = testing::TestServer::start(o);
+    ASSERT_NE(server, nullptr);
+    auto stub = server->stub();
+    session_id = create(*stub, kAlice).id();
+    for (int i = 0; i < kCycles; ++i) {
+      v1::Job job;
+      ASSERT_TRUE(start_job(*stub, kAlice, session_id, &job).ok()) << i;
+      v1::CancelJobRequest cancel;
+      cancel.set_job_id(job.id());
+      ASSERT_TRUE(stub->CancelJob(as(kAlice).get(), cancel, &job).ok());
+      v1::WatchJobRequest watch;
+      watch.set_job_id(job.id());
+      auto ctx = as(kAlice);
+      ASSERT_TRUE(testing::read_all(*stub->WatchJob(ctx.get(), watch)).status.ok());
+      v1::ListJobsResponse jobs;
+      ASSERT_TRUE(stub->ListJobs(as(kAlice).get(), {}, &jobs).ok());
+      EXPECT_LE(jobs.jobs_size(), 3) << i;
+      EXPECT_LE(job_files(), 3u) << i;
+    }
+  }
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(stub->ListJobs(as(kAlice).get(), {}, &jobs).ok());
+  EXPECT_EQ(jobs.jobs_size(), 3);
+  EXPECT_EQ(job_files(), 3u);
+  // The owner survived the restart: bob still sees none of them, nor the session.
+  ASSERT_TRUE(stub->ListJobs(as(kBob).get(), {}, &jobs).ok());
+  EXPECT_EQ(jobs.jobs_size(), 0);
+  v1::GetSessionRequest get;
+  get.set_session_id(session_id);
+  v1::Session session;
+  EXPECT_EQ(stub->GetSession(as(kBob).get(), get, &session).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_TRUE(stub->GetSession(as(kAlice).get(), get, &session).ok());
+}
+
+}  // namespace
+}  // namespace modalfold::server
