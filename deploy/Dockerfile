@@ -47,12 +47,17 @@ USER 10001:10001
 EXPOSE 50051
 VOLUME /var/lib/modalfold
 
-# Plaintext and without a token: this default suits `docker run` without
-# --auth-token-file; deploy/compose.yaml overrides it with the token.
+# TLS and a token by default: the daemon reads them from /run/secrets/modalfold/, the
+# files of deploy/make-secrets.sh (token, tls.crt, tls.key, ca.crt), e.g.
+#   bash deploy/make-secrets.sh && sudo chown -R 10001:10001 deploy/secrets
+#   docker run -v "$PWD/deploy/secrets:/run/secrets/modalfold:ro" -p 127.0.0.1:50051:50051 modalfold:dev
+# Without them it does not start. Health needs no token, only the CA.
 HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
-  CMD ["modalfold", "health", "--server", "127.0.0.1:50051"]
+  CMD ["modalfold", "health", "--server", "127.0.0.1:50051", "--tls-ca", "/run/secrets/modalfold/ca.crt"]
 
-# Container defaults; further flags (--workers, --auth-token-file, ...) are appended
+# Container defaults; further flags (--workers, --auth-tokens, ...) are appended
 # by `docker run IMAGE ...` or compose's `command:`. Kubernetes replaces the whole
 # command line from its ConfigMap (deploy/k8s/statefulset.yaml).
-ENTRYPOINT ["modalfoldd", "--listen", "0.0.0.0:50051", "--data-dir", "/var/lib/modalfold"]
+ENTRYPOINT ["modalfoldd", "--listen", "0.0.0.0:50051", "--data-dir", "/var/lib/modalfold", \
+            "--auth-token-file", "/run/secrets/modalfold/token", \
+            "--tls-cert", "/run/secrets/modalfold/tls.crt", "--tls-key", "/run/secrets/modalfold/tls.key"]

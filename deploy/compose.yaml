@@ -1,9 +1,11 @@
-# One modalfold daemon for a workstation or a single host.
+# One modalfold daemon for a workstation or a single host, with TLS and a token.
 #
-#   mkdir -p deploy/secrets && umask 077 && openssl rand -hex 32 > deploy/secrets/modalfold-token
-#   sudo chown 10001:10001 deploy/secrets/modalfold-token   # the container's user reads it
+#   bash deploy/make-secrets.sh                        # deploy/secrets/: token, TLS, CA
+#   sudo chown 10001:10001 deploy/secrets/token deploy/secrets/tls.key   # the container's user
 #   docker compose -f deploy/compose.yaml up -d --build
-#   modalfold health --server 127.0.0.1:50051 --token-file deploy/secrets/modalfold-token
+#   modalfold health --server 127.0.0.1:50051 --tls-ca deploy/secrets/ca.crt
+#   modalfold sessions list --server 127.0.0.1:50051 --tls-ca deploy/secrets/ca.crt \
+#     --token-file deploy/secrets/token
 #
 # deploy/secrets/ is git-ignored and kept out of the image build context.
 name: modalfold
@@ -14,8 +16,9 @@ services:
     build:
       context: ..
       dockerfile: deploy/Dockerfile
-    # Appended to the image's ENTRYPOINT, which already sets --listen 0.0.0.0:50051
-    # and --data-dir /var/lib/modalfold.
+    # Appended to the image's ENTRYPOINT, which already sets --listen 0.0.0.0:50051,
+    # --data-dir /var/lib/modalfold, and the token and TLS files of /run/secrets/modalfold/
+    # (mounted below from deploy/secrets/).
     command:
       - --workers
       - "2"
@@ -29,18 +32,23 @@ services:
       - 24h
       - --log-level
       - info
-      - --auth-token-file
-      - /run/secrets/modalfold_token
-    # Loopback only: the token travels in plaintext until --tls-cert/--tls-key are set.
+    # Loopback only by choice: with TLS and a token the port may be published more widely.
     ports:
       - "127.0.0.1:50051:50051"
     volumes:
       - modalfold-data:/var/lib/modalfold
     secrets:
-      - modalfold_token
+      - source: modalfold_token
+        target: /run/secrets/modalfold/token
+      - source: modalfold_tls_cert
+        target: /run/secrets/modalfold/tls.crt
+      - source: modalfold_tls_key
+        target: /run/secrets/modalfold/tls.key
+      - source: modalfold_ca
+        target: /run/secrets/modalfold/ca.crt
     healthcheck:
       test: ["CMD", "modalfold", "health", "--server", "127.0.0.1:50051",
-             "--token-file", "/run/secrets/modalfold_token"]
+             "--tls-ca", "/run/secrets/modalfold/ca.crt"]
       interval: 30s
       timeout: 5s
       retries: 3
@@ -60,6 +68,13 @@ services:
 volumes:
   modalfold-data: {}
 
+# Written by deploy/make-secrets.sh (MODALFOLD_SECRETS: another directory of the same files).
 secrets:
   modalfold_token:
-    file: ${MODALFOLD_TOKEN_FILE:-./secrets/modalfold-token}
+    file: ${MODALFOLD_SECRETS:-./secrets}/token
+  modalfold_tls_cert:
+    file: ${MODALFOLD_SECRETS:-./secrets}/tls.crt
+  modalfold_tls_key:
+    file: ${MODALFOLD_SECRETS:-./secrets}/tls.key
+  modalfold_ca:
+    file: ${MODALFOLD_SECRETS:-./secrets}/ca.crt

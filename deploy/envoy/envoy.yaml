@@ -1,7 +1,13 @@
 # Envoy in front of the modalfoldd replicas: every call that carries the gRPC metadata
 # key x-modalfold-session is sent to the replica owning that session, chosen by a
 # consistent hash (ring hash) of the session id. Clients connect to Envoy exactly as
-# they would to one daemon (plaintext HTTP/2, port 50051).
+# they would to one daemon (TLS, port 50051, a bearer token): Envoy terminates TLS with the
+# certificate of deploy/make-secrets.sh and opens TLS again to the daemons, checking that
+# they present a certificate of the same CA for a pod name of the headless Service. The
+# token passes through; the daemons check it.
+#
+# Files (Kubernetes mounts the Secret modalfold-tls there): /etc/envoy-tls/tls.crt,
+# tls.key, ca.crt. Outside Kubernetes put deploy/secrets/ there, or edit the paths.
 #
 # Placement caveat, see deploy/README.md "Scale-out": a call without the header
 # (Health, reflection, and CreateSession unless the client sends the id it wants in
@@ -20,7 +26,16 @@ static_resources:
       address:
         socket_address: {address: 0.0.0.0, port_value: 50051}
       filter_chains:
-        - filters:
+        - transport_socket:
+            name: envoy.transport_sockets.tls
+            typed_config:
+              "@type": type.googleapis.com/envoy.extensions.transport_sockets.tls.v3.DownstreamTlsContext
+              common_tls_context:
+                alpn_protocols: ["h2"]
+                tls_certificates:
+                  - certificate_chain: {filename: /etc/envoy-tls/tls.crt}
+                    private_key: {filename: /etc/envoy-tls/tls.key}
+          filters:
             - name: envoy.filters.network.http_connection_manager
               typed_config:
                 "@type": type.googleapis.com/envoy.extensions.filters.network.http_connection_manager.v3.HttpConnectionManager
@@ -84,10 +99,23 @@ static_resources:
       typed_extension_protocol_options:
         envoy.extensions.upstreams.http.v3.HttpProtocolOptions:
           "@type": type.googleapis.com/envoy.extensions.upstreams.http.v3.HttpProtocolOptions
-          # Plaintext HTTP/2 to the daemons. No connection_keepalive: gRPC servers close
+          # HTTP/2 over TLS to the daemons. No connection_keepalive: gRPC servers close
           # connections that ping more often than every 5 minutes without calls.
           explicit_http_config:
             http2_protocol_options: {}
+      # The daemons serve TLS only (and refuse plaintext): verify them against the CA.
+      # Health checks use this transport too.
+      transport_socket:
+        name: envoy.transport_sockets.tls
+        typed_config:
+          "@type": type.googleapis.com/envoy.extensions.transport_sockets.tls.v3.UpstreamTlsContext
+          common_tls_context:
+            alpn_protocols: ["h2"]
+            validation_context:
+              trusted_ca: {filename: /etc/envoy-tls/ca.crt}
+              match_typed_subject_alt_names:
+                - san_type: DNS
+                  matcher: {suffix: ".modalfoldd-headless.modalfold.svc.cluster.local"}
       health_checks:
         - timeout: 2s
           interval: 5s

@@ -20,4 +20,7 @@ data:
   max-queued-jobs: "16"
   session-ttl: 24h
   log-level: info
+  # The Secrets of deploy/kustomization.yaml, projected into one directory.
   auth-token-file: /run/secrets/modalfold/token
+  tls-cert: /run/secrets/modalfold/tls.crt
+  tls-key: /run/secrets/modalfold/tls.key

@@ -1,12 +1,12 @@
-# kubectl apply -k deploy/k8s
 # Daemon replicas, their Services and flags, and the Envoy front (deploy/envoy/).
+# Applied through deploy/kustomization.yaml (`kubectl apply -k deploy`), which adds the
+# Secrets these reference (modalfoldd-token, modalfold-tls) from deploy/make-secrets.sh.
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
 namespace: modalfold
 resources:
   - namespace.yaml
   - configmap.yaml
-  - secret.yaml
   - statefulset.yaml
   - services.yaml
   - pdb.yaml

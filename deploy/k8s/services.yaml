@@ -21,7 +21,8 @@ spec:
       targetPort: grpc
       protocol: TCP
 ---
-# What clients connect to: modalfold.modalfold.svc.cluster.local:50051. It fronts the
+# What clients connect to: modalfold.modalfold.svc.cluster.local:50051, over TLS (Envoy
+# presents the certificate of deploy/make-secrets.sh; clients pass --tls-ca ca.crt). It fronts the
 # Envoy pods (deploy/envoy/), which send every call of a session to the replica that
 # holds it. Pointing it straight at the daemon pods is only correct with replicas: 1.
 apiVersion: v1
@@ -40,4 +41,3 @@ spec:
       port: 50051
       targetPort: grpc
       protocol: TCP
-      appProtocol: kubernetes.io/h2c

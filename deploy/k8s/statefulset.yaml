@@ -68,6 +68,10 @@ spec:
             - $(MODALFOLD_LOG_LEVEL)
             - --auth-token-file
             - $(MODALFOLD_AUTH_TOKEN_FILE)
+            - --tls-cert
+            - $(MODALFOLD_TLS_CERT)
+            - --tls-key
+            - $(MODALFOLD_TLS_KEY)
           env:
             - name: MODALFOLD_LISTEN
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: listen}}
@@ -87,6 +91,10 @@ spec:
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: log-level}}
             - name: MODALFOLD_AUTH_TOKEN_FILE
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: auth-token-file}}
+            - name: MODALFOLD_TLS_CERT
+              valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: tls-cert}}
+            - name: MODALFOLD_TLS_KEY
+              valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: tls-key}}
             # OpenMP and OpenBLAS size their thread pools from the node's cores, not from
             # the CPU limit; with one thread each, `workers` jobs fill the limit exactly.
             - name: OMP_NUM_THREADS
@@ -97,24 +105,29 @@ spec:
             - name: grpc
               containerPort: 50051
               protocol: TCP
-          # Native gRPC probes (grpc.health.v1.Health). They send no token and no TLS,
-          # so the daemon must answer Health without either.
+          # The daemon serves TLS only, which the kubelet's native gRPC probes cannot speak:
+          # the probes run the image's CLI against grpc.health.v1.Health over TLS (no token:
+          # Health stays open), trusting the CA of the mounted Secret.
           startupProbe:
             # Reloading many sessions from the volume may take a while after a restart.
-            grpc:
-              port: 50051
+            exec:
+              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
+                        "--tls-ca", "/run/secrets/modalfold/ca.crt"]
             periodSeconds: 5
+            timeoutSeconds: 5
             failureThreshold: 36
           livenessProbe:
-            grpc:
-              port: 50051
+            exec:
+              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
+                        "--tls-ca", "/run/secrets/modalfold/ca.crt"]
             periodSeconds: 10
             timeoutSeconds: 5
             failureThreshold: 3
           readinessProbe:
-            grpc:
-              port: 50051
-              service: modalfold.v1.ModalFold
+            exec:
+              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
+                        "--tls-ca", "/run/secrets/modalfold/ca.crt",
+                        "--service", "modalfold.v1.ModalFold"]
             periodSeconds: 5
             timeoutSeconds: 3
             failureThreshold: 2
@@ -138,17 +151,23 @@ spec:
           volumeMounts:
             - name: data
               mountPath: /var/lib/modalfold
-            - name: token
+            - name: secrets
               mountPath: /run/secrets/modalfold
               readOnly: true
             - name: tmp
               mountPath: /tmp
       volumes:
-        - name: token
-          secret:
-            secretName: modalfoldd-token
+        # token, tls.crt, tls.key, ca.crt in one directory, from the two Secrets that
+        # deploy/kustomization.yaml generates from deploy/make-secrets.sh's files.
+        - name: secrets
+          projected:
             # Owned by root, group fsGroup (10001): group-readable only.
             defaultMode: 0440
+            sources:
+              - secret:
+                  name: modalfoldd-token
+              - secret:
+                  name: modalfold-tls
         - name: tmp
           emptyDir:
             medium: Memory

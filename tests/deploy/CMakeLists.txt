@@ -17,7 +17,11 @@ add_test(NAME deploy_manifests_parse
          COMMAND ${MODALFOLD_PYTHON3} ${check_deploy} ${check_deploy_repo} manifests)
 add_test(NAME deploy_envoy_session_key
          COMMAND ${MODALFOLD_PYTHON3} ${check_deploy} ${check_deploy_repo} envoy-session-key)
+# No manifest holds a literal secret; deploy/make-secrets.sh makes working ones.
+add_test(NAME deploy_no_literal_secrets
+         COMMAND ${MODALFOLD_PYTHON3} ${check_deploy} ${check_deploy_repo} secrets)
 set_tests_properties(deploy_dockerfile_matches_ci deploy_manifests_parse deploy_envoy_session_key
+                     deploy_no_literal_secrets
                      PROPERTIES LABELS deploy TIMEOUT 60)
 
 if(TARGET modalfoldd AND TARGET modalfold)

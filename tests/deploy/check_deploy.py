@@ -7,17 +7,20 @@ Subcommands (each one CTest test, see tests/deploy/CMakeLists.txt):
   envoy-session-key      Envoy hashes on the client's session metadata key
   daemon-flags           the daemon starts, serves health and stops on SIGTERM
                          with the ConfigMap's and the systemd unit's flags
+  secrets                no manifest holds a literal secret; deploy/make-secrets.sh
+                         makes the token and a CA-signed certificate the setups use
 
 Needs python3 with python3-yaml (both from deploy/install-deps.sh), nothing else.
 Exit status 0 when every check holds, 1 with one line per problem otherwise.
 """
 
 import argparse
+import base64
 import json
 import os
 import re
-import secrets
 import shlex
+import shutil
 import signal
 import socket
 import subprocess
@@ -47,8 +50,19 @@ DAEMON_FLAGS = {
     "tls-cert": re.compile(r"^\S+$"),
     "tls-key": re.compile(r"^\S+$"),
     "auth-token-file": re.compile(r"^\S+$"),
+    "auth-tokens": re.compile(r"^\S+$"),
+    "max-sessions-per-tenant": re.compile(r"^\d+$"),
+    "max-queued-jobs-per-tenant": re.compile(r"^\d+$"),
+    "max-computations-per-tenant": re.compile(r"^\d+$"),
+    "max-jobs-per-tenant": re.compile(r"^\d+$"),
+    "job-ttl": re.compile(r"^\d+(h|m|s)$"),
     "log-level": re.compile(r"^(info|debug|warn|error)$"),
 }
+# The daemon's files that hold secrets: each must come from a secret mount.
+SECRET_FLAGS = ("auth-token-file", "tls-cert", "tls-key")
+# Where every shipped setup mounts the files of deploy/make-secrets.sh.
+SECRETS_DIR = "/run/secrets/modalfold"
+SECRET_FILES = ("token", "tls.crt", "tls.key", "ca.crt", "ca.key")
 
 
 class Problems:
@@ -77,6 +91,8 @@ class Repo:
         self.ci_run = self.root / ".ci" / "run"
         self.compose = self.deploy / "compose.yaml"
         self.k8s = self.deploy / "k8s"
+        self.root_kustomization = self.deploy / "kustomization.yaml"
+        self.make_secrets = self.deploy / "make-secrets.sh"
         self.envoy = self.deploy / "envoy" / "envoy.yaml"
         self.unit = self.deploy / "modalfoldd.service"
         self.session_header = self.root / "server" / "ids.h"
@@ -422,10 +438,18 @@ def check_statefulset(statefulset, configmap, by_kind, problems):
 
     ports = [p.get("containerPort") for p in container.get("ports", [])]
     problems.expect(ports == [PORT], where, f"container ports {ports}, expected [{PORT}]")
+    mounts = {m["mountPath"]: m["name"] for m in container.get("volumeMounts", [])}
     for probe in ("startupProbe", "livenessProbe", "readinessProbe"):
-        grpc = (container.get(probe) or {}).get("grpc")
-        if problems.expect(grpc is not None, where, f"{probe} is not a native grpc probe"):
-            problems.expect(grpc.get("port") == PORT, where, f"{probe} grpc.port {grpc.get('port')}, expected {PORT}")
+        # The kubelet's native gRPC probes speak no TLS: the CLI probes over TLS instead.
+        command = [str(w) for w in ((container.get(probe) or {}).get("exec") or {}).get("command", [])]
+        if problems.expect(command[:2] == ["modalfold", "health"], where,
+                           f"{probe} must exec `modalfold health` (the daemon serves TLS only)"):
+            joined = " ".join(command)
+            problems.expect(f"--server 127.0.0.1:{PORT}" in joined, where, f"{probe} must probe 127.0.0.1:{PORT}")
+            ca = command[command.index("--tls-ca") + 1] if "--tls-ca" in command[:-1] else None
+            problems.expect(ca is not None and ca.rpartition("/")[0] in mounts, where,
+                            f"{probe} must pass --tls-ca with the CA of a mounted Secret")
+            problems.expect("--token-file" not in command, where, f"{probe}: health needs no token")
 
     pod_security = pod.get("securityContext", {})
     container_security = container.get("securityContext", {})
@@ -440,22 +464,41 @@ def check_statefulset(statefulset, configmap, by_kind, problems):
         for resource in ("cpu", "memory"):
             problems.expect(resource in resources.get(part, {}), where, f"resources.{part}.{resource} missing")
 
-    mounts = {m["mountPath"]: m["name"] for m in container.get("volumeMounts", [])}
     claims = [c["metadata"]["name"] for c in spec.get("volumeClaimTemplates", [])]
     data_dir = flags.get("data-dir")
     problems.expect(mounts.get(data_dir) in claims, where,
                     f"--data-dir {data_dir} is not a mount of a volumeClaimTemplate ({claims})")
-    token_file = flags.get("auth-token-file")
-    if token_file:
-        directory, _, key = token_file.rpartition("/")
+    generated = generated_secret_keys(by_kind.get("__root_kustomization__"))
+    for flag in SECRET_FLAGS:
+        path = flags.get(flag)
+        if not problems.expect(bool(path), where, f"--{flag} missing: the daemons run with TLS and a token"):
+            continue
+        directory, _, key = path.rpartition("/")
         volume = next((v for v in pod.get("volumes", []) if v["name"] == mounts.get(directory)), None)
-        secret_name = ((volume or {}).get("secret") or {}).get("secretName")
-        if problems.expect(secret_name is not None, where,
-                           f"--auth-token-file {token_file}: {directory} is not a Secret volume mount"):
-            secret = k8s_one(by_kind, "Secret", problems, secret_name)
-            if secret is not None:
-                data = {**(secret.get("data") or {}), **(secret.get("stringData") or {})}
-                problems.expect(key in data, secret["__file__"], f"Secret {secret_name} has no key {key!r}")
+        names = volume_secret_names(volume)
+        if problems.expect(bool(names), where, f"--{flag} {path}: {directory} is not a Secret volume mount"):
+            problems.expect(any(key in generated.get(name, ()) for name in names), where,
+                            f"--{flag} {path}: no Secret of {names} generated by deploy/kustomization.yaml "
+                            f"has key {key!r}")
+
+
+def volume_secret_names(volume):
+    """Names of the Secrets a volume mounts (a secret volume, or a projected one)."""
+    if not volume:
+        return []
+    if "secret" in volume:
+        return [volume["secret"].get("secretName")]
+    return [(source.get("secret") or {}).get("name")
+            for source in (volume.get("projected") or {}).get("sources", []) if "secret" in source]
+
+
+def generated_secret_keys(kustomization):
+    """{Secret name: [keys]} of a kustomization's secretGenerator (files: KEY=PATH or PATH)."""
+    keys = {}
+    for generator in (kustomization or {}).get("secretGenerator", []):
+        keys[generator.get("name")] = [f.split("=")[0] if "=" in f else f.rpartition("/")[2]
+                                       for f in generator.get("files", [])]
+    return keys
 
 
 def pod_ports(by_kind, selector, extra_workloads):
@@ -510,6 +553,24 @@ def check_kustomization(directory, repo, problems):
     return kustomization
 
 
+def check_root_kustomization(repo, problems):
+    """deploy/kustomization.yaml: the k8s folder plus Secrets generated from git-ignored files."""
+    where = repo.rel(repo.root_kustomization)
+    documents = load_yaml_documents(repo.root_kustomization, problems, where)
+    if not documents:
+        return {}
+    kustomization = documents[0]
+    problems.expect("k8s" in kustomization.get("resources", []), where, "must include the k8s folder")
+    for generator in kustomization.get("secretGenerator", []):
+        for file in generator.get("files", []):
+            path = file.split("=")[-1]
+            problems.expect(path.startswith("secrets/"), where,
+                            f"secretGenerator file {path!r} must come from secrets/ (deploy/make-secrets.sh)")
+        problems.expect(not generator.get("literals"), where,
+                        f"secretGenerator {generator.get('name')!r} must not hold literals")
+    return kustomization
+
+
 def envoy_config(repo, problems):
     documents = load_yaml_documents(repo.envoy, problems, repo.rel(repo.envoy))
     return documents[0] if documents else None
@@ -535,6 +596,11 @@ def check_envoy(repo, statefulset, namespace, problems):
     listeners = config.get("static_resources", {}).get("listeners", [])
     ports = [l["address"]["socket_address"]["port_value"] for l in listeners]
     problems.expect(ports == [PORT], where, f"listener ports {ports}, expected [{PORT}]")
+    for listener in listeners:
+        for chain in listener.get("filter_chains", []):
+            tls = ((chain.get("transport_socket") or {}).get("typed_config") or {}).get("@type", "")
+            problems.expect(tls.endswith("DownstreamTlsContext"), where,
+                            "every listener filter chain must terminate TLS (DownstreamTlsContext)")
     cluster = envoy_cluster(config, problems, where)
     if cluster is None:
         return
@@ -543,6 +609,10 @@ def check_envoy(repo, statefulset, namespace, problems):
             .get("envoy.extensions.upstreams.http.v3.HttpProtocolOptions", {}))
     problems.expect("http2_protocol_options" in http.get("explicit_http_config", {}), where,
                     "upstream is not explicitly HTTP/2 (gRPC needs it)")
+    upstream = (cluster.get("transport_socket") or {}).get("typed_config") or {}
+    problems.expect(upstream.get("@type", "").endswith("UpstreamTlsContext") and
+                    "trusted_ca" in (upstream.get("common_tls_context") or {}).get("validation_context", {}),
+                    where, "the cluster must speak TLS to the daemons and verify them (trusted_ca)")
     checks = cluster.get("health_checks", [])
     problems.expect(any("grpc_health_check" in c for c in checks), where, "no gRPC health check")
     endpoints = envoy_endpoints(cluster)
@@ -574,6 +644,8 @@ def check_dockerfile_runtime(repo, problems):
     if problems.expect(len(health) == 1, where, "expected one HEALTHCHECK"):
         problems.expect(f"127.0.0.1:{PORT}" in health[0] and "health" in health[0], where,
                         f"HEALTHCHECK must run `modalfold health --server 127.0.0.1:{PORT}`")
+        problems.expect(f"{SECRETS_DIR}/ca.crt" in health[0], where,
+                        f"HEALTHCHECK must trust {SECRETS_DIR}/ca.crt (the daemon serves TLS)")
     entrypoint = [exec_form(a) for k, a in runtime if k == "ENTRYPOINT"]
     if problems.expect(len(entrypoint) == 1 and entrypoint[0], where, "expected one exec-form ENTRYPOINT"):
         argv = entrypoint[0]
@@ -583,6 +655,9 @@ def check_dockerfile_runtime(repo, problems):
         problems.expect(listen_port(flags) == ("0.0.0.0", PORT), where,
                         f"ENTRYPOINT must --listen 0.0.0.0:{PORT}, has {listen_port(flags)}")
         problems.expect(("data-dir", DATA_DIR) in flags, where, f"ENTRYPOINT must set --data-dir {DATA_DIR}")
+        for flag in SECRET_FLAGS:
+            problems.expect(dict(flags).get(flag, "").startswith(SECRETS_DIR + "/"), where,
+                            f"ENTRYPOINT must set --{flag} to a file of {SECRETS_DIR}: TLS and a token by default")
 
 
 def check_compose(repo, entrypoint_flags, problems):
@@ -608,14 +683,21 @@ def check_compose(repo, entrypoint_flags, problems):
     volumes = [str(v).split(":") for v in service.get("volumes", [])]
     problems.expect(any(v[-1] == DATA_DIR and v[0] in (compose.get("volumes") or {}) for v in volumes), where,
                     f"{DATA_DIR} is not a named volume declared under volumes:")
-    token = dict(flags).get("auth-token-file", "")
-    secret_names = [s if isinstance(s, str) else s.get("source") for s in service.get("secrets", [])]
-    if problems.expect(token.startswith("/run/secrets/"), where, "--auth-token-file must be a compose secret"):
-        name = token[len("/run/secrets/"):]
-        problems.expect(name in secret_names and name in (compose.get("secrets") or {}), where,
-                        f"secret {name!r} is not declared and mounted")
-        problems.expect(f"--token-file {token}" in test, where,
-                        "healthcheck must pass --token-file since the daemon requires the token")
+    # Where each mounted secret lands in the container (short syntax: /run/secrets/NAME).
+    targets = {}
+    for entry in service.get("secrets", []):
+        source = entry if isinstance(entry, str) else entry.get("source")
+        target = f"/run/secrets/{source}" if isinstance(entry, str) else entry.get("target", f"/run/secrets/{source}")
+        problems.expect(source in (compose.get("secrets") or {}), where, f"secret {source!r} is not declared")
+        targets[target] = source
+    effective = dict(entrypoint_flags + flags)
+    for flag in SECRET_FLAGS:
+        path = effective.get(flag, "")
+        problems.expect(path in targets, where,
+                        f"--{flag} {path!r} is not a mounted compose secret (TLS and a token by default)")
+    ca = re.search(r"--tls-ca (\S+)", test)
+    problems.expect(ca is not None and ca.group(1) in targets, where,
+                    "healthcheck must pass --tls-ca with the mounted CA (the daemon serves TLS)")
 
 
 def check_unit(repo, problems):
@@ -641,6 +723,7 @@ def check_manifests(repo):
         load_yaml_documents(path, problems, repo.rel(path))
 
     by_kind = k8s_documents(repo, problems)
+    by_kind["__root_kustomization__"] = check_root_kustomization(repo, problems)
     kustomization = check_kustomization(repo.k8s, repo, problems)
     check_kustomization(repo.envoy.parent, repo, problems)
     namespace = kustomization.get("namespace", "default")
@@ -725,9 +808,21 @@ def free_loopback_port():
         return probe.getsockname()[1]
 
 
-def rewrite_for_loopback(flags, port, scratch):
-    """The flags with everything host-specific pointed into `scratch` on loopback."""
+def make_secrets(repo, directory):
+    """Runs deploy/make-secrets.sh into `directory`; raises RuntimeError when it fails."""
+    result = subprocess.run(["bash", str(repo.make_secrets), str(directory)], stdin=subprocess.DEVNULL,
+                            capture_output=True, text=True, timeout=120)
+    if result.returncode != 0:
+        raise RuntimeError(f"deploy/make-secrets.sh failed ({result.returncode}): {result.stderr.strip()}")
+
+
+def rewrite_for_loopback(repo, flags, port, scratch):
+    """The flags with everything host-specific pointed into `scratch` on loopback; the
+    token and TLS files are the ones deploy/make-secrets.sh makes there."""
     rewritten = []
+    generated = scratch / "secrets"
+    if any(name in SECRET_FLAGS for name, _ in flags):
+        make_secrets(repo, generated)
     for name, value in flags:
         if name == "listen":
             value = f"127.0.0.1:{port}"
@@ -735,21 +830,22 @@ def rewrite_for_loopback(flags, port, scratch):
             value = str(scratch / "data")
             os.makedirs(value, exist_ok=True)
         elif name == "auth-token-file":
-            value = str(scratch / "token")
-            Path(value).write_text(secrets.token_hex(16) + "\n")
-            os.chmod(value, 0o600)
-        elif name in ("tls-cert", "tls-key"):
-            raise RuntimeError(f"--{name}: this check does not make certificates; keep TLS out of "
-                               "the shipped defaults or teach the check to make a test CA")
+            value = str(generated / "token")
+        elif name == "tls-cert":
+            value = str(generated / "tls.crt")
+        elif name == "tls-key":
+            value = str(generated / "tls.key")
         rewritten.append((name, value))
     return rewritten
 
 
-def probe_health(cli, port, token_file, timeout):
+def probe_health(cli, port, token_file, timeout, ca_file=None):
     """Exit status of `modalfold health`, or None if it did not finish in time."""
     argv = [cli, "health", "--server", f"127.0.0.1:{port}"]
     if token_file:
         argv += ["--token-file", token_file]
+    if ca_file:
+        argv += ["--tls-ca", ca_file]
     try:
         return subprocess.run(argv, stdin=subprocess.DEVNULL, capture_output=True, timeout=timeout).returncode
     except subprocess.TimeoutExpired:
@@ -763,21 +859,22 @@ def log_tail(path, lines=20):
         return "(no log)"
 
 
-def run_daemon(label, daemon, cli, flags, probe_with_token, args, problems):
+def run_daemon(repo, label, daemon, cli, flags, probe_with_token, args, problems):
     """Starts the daemon with `flags` on a free loopback port, probes, stops it."""
     with tempfile.TemporaryDirectory(prefix="modalfold-deploy-check-") as scratch_name:
         scratch = Path(scratch_name)
         port = free_loopback_port()
         try:
-            flags = rewrite_for_loopback(flags, port, scratch)
-        except RuntimeError as error:
+            flags = rewrite_for_loopback(repo, flags, port, scratch)
+        except (RuntimeError, subprocess.TimeoutExpired) as error:
             problems.add(label, str(error))
             return
         token_file = dict(flags).get("auth-token-file")
+        ca_file = str(scratch / "secrets" / "ca.crt") if "tls-cert" in dict(flags) else None
         argv = [daemon] + [w for name, value in flags for w in (f"--{name}", value)]
 
         # Nothing listens yet: a probe that passes now would prove nothing later.
-        if probe_health(cli, port, token_file, args.probe_timeout) == 0:
+        if probe_health(cli, port, token_file, args.probe_timeout, ca_file) == 0:
             problems.add(label, f"`modalfold health` exits 0 with nothing listening on 127.0.0.1:{port}")
             return
 
@@ -795,7 +892,7 @@ def run_daemon(label, daemon, cli, flags, probe_with_token, args, problems):
             while time.monotonic() < deadline and process.poll() is None:
                 remaining = max(0.5, deadline - time.monotonic())
                 if probe_health(cli, port, token_file if probe_with_token else None,
-                                min(args.probe_timeout, remaining)) == 0:
+                                min(args.probe_timeout, remaining), ca_file) == 0:
                     healthy = True
                     break
                 time.sleep(0.2)
@@ -804,8 +901,8 @@ def run_daemon(label, daemon, cli, flags, probe_with_token, args, problems):
                     problems.add(label, f"daemon exited with status {process.returncode} before serving health\n"
                                         f"  command: {shlex.join(argv)}\n  log:\n    {log_tail(log_path)}")
                 elif not probe_with_token and token_file and probe_health(cli, port, token_file,
-                                                                          args.probe_timeout) == 0:
-                    problems.add(label, "health answers only with the token; Kubernetes' grpc probes send "
+                                                                          args.probe_timeout, ca_file) == 0:
+                    problems.add(label, "health answers only with the token; the Kubernetes probes send "
                                         "none, so pods would never become Ready: serve grpc.health.v1.Health "
                                         "without authentication")
                 else:
@@ -840,15 +937,133 @@ def check_daemon_flags(repo, args):
     if configmap is not None:
         flags = configmap_flags(configmap)
         check_flags(flags, configmap["__file__"], problems)
-        # Probed without the token, as the kubelet's grpc probes are.
-        run_daemon(f"{configmap['__file__']} flags", args.daemon, args.cli, flags, False, args, problems)
+        # Probed without the token, as the Kubernetes probes are.
+        run_daemon(repo, f"{configmap['__file__']} flags", args.daemon, args.cli, flags, False, args, problems)
 
     argv, _ = unit_exec_start(repo, problems)
     if argv is not None:
         where = f"{repo.rel(repo.unit)} ExecStart flags"
         flags = parse_flags(argv[1:], where, problems)
         check_flags(flags, where, problems)
-        run_daemon(where, args.daemon, args.cli, flags, True, args, problems)
+        run_daemon(repo, where, args.daemon, args.cli, flags, True, args, problems)
+    return problems
+
+
+# --------------------------------------------------------------------------------
+# (e) secrets
+
+# What a committed secret looks like: a PEM block, the old placeholder, a long run of hex or
+# base64 (a token, a key), a Secret's literal data.
+LITERAL_SECRETS = (
+    (re.compile(r"-----BEGIN [A-Z ]*(PRIVATE KEY|CERTIFICATE)-----"), "a PEM block"),
+    (re.compile(r"replace-me", re.IGNORECASE), "a placeholder secret"),
+    (re.compile(r"(?<![0-9A-Za-z])[0-9a-fA-F]{32,}(?![0-9A-Za-z])"), "a long hex string (a token?)"),
+    (re.compile(r"(?<![0-9A-Za-z+/])[0-9A-Za-z+/]{40,}={0,2}(?![0-9A-Za-z+/=])"), "a long base64 string"),
+)
+
+
+def shipped_files(repo):
+    """Every file under deploy/ that a setup applies or runs (not the generated secrets)."""
+    for path in sorted(repo.deploy.rglob("*")):
+        relative = path.relative_to(repo.deploy)
+        if path.is_file() and relative.parts[0] != "secrets" and path.suffix != ".md":
+            yield path
+
+
+def check_no_literal_secrets(repo, problems):
+    for path in shipped_files(repo):
+        where = repo.rel(path)
+        text = path.read_text(errors="replace")
+        for number, line in enumerate(text.splitlines(), 1):
+            for pattern, what in LITERAL_SECRETS:
+                if pattern.search(line):
+                    problems.add(f"{where}:{number}", f"holds {what}; secrets come from deploy/make-secrets.sh")
+            if re.search(r"(^|\s|\[|\")--insecure\b", line) and path.suffix in (".yaml", ".service", ""):
+                problems.add(f"{where}:{number}", "a shipped setup must not run --insecure")
+        if path.suffix == ".yaml":
+            for document in load_yaml_documents(path, problems, where):
+                if isinstance(document, dict) and document.get("kind") == "Secret":
+                    problems.add(where, f"Secret {document.get('metadata', {}).get('name')!r} is written in a "
+                                        "manifest; generate it (deploy/kustomization.yaml secretGenerator)")
+                if isinstance(document, dict):
+                    for generator in document.get("secretGenerator", []) or []:
+                        problems.expect(not generator.get("literals"), where,
+                                        f"secretGenerator {generator.get('name')!r} holds literals")
+
+
+def openssl(*args):
+    return subprocess.run(["openssl", *args], stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                          timeout=60)
+
+
+def check_make_secrets(repo, problems):
+    where = repo.rel(repo.make_secrets)
+    with tempfile.TemporaryDirectory(prefix="modalfold-secrets-check-") as scratch_name:
+        target = Path(scratch_name) / "secrets"
+        try:
+            make_secrets(repo, target)
+        except (RuntimeError, subprocess.TimeoutExpired) as error:
+            problems.add(where, str(error))
+            return
+        for name in SECRET_FILES:
+            problems.expect((target / name).is_file(), where, f"did not write {name}")
+        if problems.items:
+            return
+        for name in ("token", "tls.key", "ca.key"):
+            mode = (target / name).stat().st_mode & 0o777
+            problems.expect(mode == 0o600, where, f"{name} has mode {mode:o}, expected 600")
+        token = (target / "token").read_text().strip()
+        problems.expect(re.fullmatch(r"[0-9a-f]{64}", token) is not None, where,
+                        "token is not 256 random bits in hex")
+        verified = openssl("verify", "-CAfile", str(target / "ca.crt"), str(target / "tls.crt"))
+        problems.expect(verified.returncode == 0, where, f"tls.crt does not verify against ca.crt: {verified.stderr}")
+        names = openssl("x509", "-in", str(target / "tls.crt"), "-noout", "-ext", "subjectAltName").stdout
+        for name in ("DNS:localhost", "IP Address:127.0.0.1", "DNS:modalfold.modalfold.svc.cluster.local",
+                     "DNS:*.modalfoldd-headless.modalfold.svc.cluster.local"):
+            problems.expect(name in names, where, f"tls.crt does not name {name} (has: {names.strip()})")
+        # A second run keeps what exists (rotating would lock every client out); --force replaces.
+        make_secrets(repo, target)
+        problems.expect((target / "token").read_text().strip() == token, where, "a second run replaced the token")
+        forced = subprocess.run(["bash", str(repo.make_secrets), "--force", str(target)],
+                                stdin=subprocess.DEVNULL, capture_output=True, timeout=120)
+        problems.expect(forced.returncode == 0 and (target / "token").read_text().strip() != token, where,
+                        "--force did not make a new token")
+
+
+def check_kustomize_render(repo, problems):
+    """With kubectl: deploy/ renders only with generated secrets, which then reach the pods."""
+    kubectl = shutil.which("kubectl")
+    if kubectl is None:
+        print("check_deploy secrets: kubectl not found; the kustomize rendering was not checked")
+        return
+    where = repo.rel(repo.root_kustomization)
+    with tempfile.TemporaryDirectory(prefix="modalfold-kustomize-check-") as scratch_name:
+        copy = Path(scratch_name) / "deploy"
+        shutil.copytree(repo.deploy, copy, ignore=shutil.ignore_patterns("secrets"))
+        bare = subprocess.run([kubectl, "kustomize", str(copy)], capture_output=True, text=True, timeout=120)
+        problems.expect(bare.returncode != 0, where,
+                        "renders without deploy/make-secrets.sh's files: some Secret comes from elsewhere")
+        make_secrets(repo, copy / "secrets")
+        rendered = subprocess.run([kubectl, "kustomize", str(copy)], capture_output=True, text=True, timeout=120)
+        if not problems.expect(rendered.returncode == 0, where, f"kubectl kustomize failed: {rendered.stderr}"):
+            return
+        documents = [d for d in yaml.safe_load_all(rendered.stdout) if isinstance(d, dict)]
+        secrets_made = {d["metadata"]["name"]: d for d in documents if d.get("kind") == "Secret"}
+        token = (copy / "secrets" / "token").read_text()
+        data = [base64.b64decode(v).decode(errors="replace") for d in secrets_made.values()
+                for v in (d.get("data") or {}).values()]
+        problems.expect(token in data, where, "the rendered Secrets do not carry make-secrets.sh's token")
+        referenced = set(re.findall(r"(?:secretName|name): (modalfold\S*-[a-z0-9]{10})\b", rendered.stdout))
+        problems.expect(referenced >= set(secrets_made), where,
+                        f"generated Secrets {sorted(secrets_made)} are not all mounted ({sorted(referenced)})")
+
+
+def check_secrets(repo):
+    problems = Problems()
+    check_no_literal_secrets(repo, problems)
+    check_make_secrets(repo, problems)
+    if not problems.items:
+        check_kustomize_render(repo, problems)
     return problems
 
 
@@ -863,6 +1078,7 @@ def main():
     commands.add_parser("dockerfile-matches-ci", help="Dockerfile and .ci/run call the same scripts")
     commands.add_parser("manifests", help="YAML parses; ports, flags and names agree")
     commands.add_parser("envoy-session-key", help="Envoy hashes on the client's session key")
+    commands.add_parser("secrets", help="no literal secret in deploy/; make-secrets.sh works")
     daemon = commands.add_parser("daemon-flags", help="daemon runs with the shipped flags")
     daemon.add_argument("--daemon", required=True, help="path of modalfoldd")
     daemon.add_argument("--cli", required=True, help="path of modalfold")
@@ -878,6 +1094,8 @@ def main():
         problems = check_manifests(repo)
     elif args.command == "envoy-session-key":
         problems = check_envoy_session_key(repo)
+    elif args.command == "secrets":
+        problems = check_secrets(repo)
     else:
         problems = check_daemon_flags(repo, args)
 
