@@ -268,13 +268,13 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
                                 "to finish or cancel one",
                                 tenant, active));
     }
-    // Room for the new record within the tenant's cap (its oldest done jobs go).
-    dropped = drop_locked(tenant, options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant - 1 : -1);
     if (options_.max_jobs_per_tenant > 0 && active >= options_.max_jobs_per_tenant) {
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("tenant {} holds {} jobs not done, as many as it may keep",
                                 tenant, active));
     }
+    // Room for the new record within the tenant's cap (its oldest done jobs go).
+    dropped = drop_locked(tenant, options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant - 1 : -1);
     jobs_.emplace(entry->job.id(), entry);
   }
   delete_files(dropped);

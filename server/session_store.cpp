@@ -97,8 +97,12 @@ void SessionStore::recover_last_use() {
   if (!touch_log_) return;
   for (const auto& [id, unix_ms] : touch_log_->recovered()) {
     const auto it = sessions_.find(id);
+    if (it == sessions_.end()) {
+      touch_log_->forget(id);  // deleted before the restart: its lines go at the next rewrite
+      continue;
+    }
     // The use after the last line may have gone unrecorded: count from one interval later.
-    if (it != sessions_.end()) it->second->restore_last_used(unix_ms + touch_log_->interval().count());
+    it->second->restore_last_used(unix_ms + touch_log_->interval().count());
   }
 }
 

@@ -45,7 +45,8 @@ class ServiceTenants : public ::testing::Test {
    public:
     Busy(ServiceTenants& test, testing::TestServer& server, v1::ModalFold::Stub& stub)
         : ctx_(as(kCarol, 120s)) {
-      const std::string session = test.create(stub, kCarol).id();
+      // The sheet of ServiceFlow's cancellation tests: 5000 steps run for many seconds.
+      const std::string session = test.create(stub, kCarol, nullptr, 6).id();
       reader_ = std::thread([this, &stub, session] {
         auto stream = stub.Extrapolate(ctx_.get(), testing::extrapolate_request(session, 6, 90, 5000));
         v1::ExtrapolateEvent event;
@@ -67,9 +68,10 @@ class ServiceTenants : public ::testing::Test {
     std::thread reader_;
   };
 
-  v1::Session create(v1::ModalFold::Stub& stub, const char* who, grpc::Status* status = nullptr) {
+  v1::Session create(v1::ModalFold::Stub& stub, const char* who, grpc::Status* status = nullptr,
+                     int cells = 3) {
     v1::CreateSessionRequest request;
-    *request.mutable_scene() = testing::small_scene(3);
+    *request.mutable_scene() = testing::small_scene(cells);
     v1::Session session;
     const grpc::Status s = stub.CreateSession(as(who).get(), request, &session);
     if (status != nullptr) {
