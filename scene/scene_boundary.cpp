@@ -22,24 +22,51 @@ double mean_edge_length(const TriangleMesh& mesh) {
   return mesh.face_count() > 0 ? sum / (3.0 * mesh.face_count()) : 0.0;
 }
 
-/// Adds the clamped edge's vertices to `pins` (vertex -> axes held).
-Status add_clamped_edge(const v1::BoundaryConditions& b, const TriangleMesh& mesh,
-                        std::map<int, VertexPin>& pins) {
-  if (b.clamped_edge_from().empty() && b.clamped_edge_to().empty()) {
-    if (b.clamp_tolerance() != 0) {
-      return field_error("boundary.clamp_tolerance",
-                         fmt::format("set without clamped_edge_from/to, got {}",
-                                     b.clamp_tolerance()));
-    }
-    return {};
-  }
-  auto from = field_vector3("boundary.clamped_edge_from", b.clamped_edge_from());
+/// The vertices within the tolerance of the line `prefix`_from → `prefix`_to ("clamped_edge"
+/// or "hinged_edge"); empty when neither field is set.
+StatusOr<std::vector<int>> vertices_on_line(const std::string& prefix,
+                                            const google::protobuf::RepeatedField<double>& from_field,
+                                            const google::protobuf::RepeatedField<double>& to_field,
+                                            double tolerance, const TriangleMesh& mesh) {
+  if (from_field.empty() && to_field.empty()) return std::vector<int>{};
+  const std::string from_name = "boundary." + prefix + "_from", to_name = "boundary." + prefix + "_to";
+  auto from = field_vector3(from_name, from_field);
   if (!from.ok()) return from.status();
-  auto to = field_vector3("boundary.clamped_edge_to", b.clamped_edge_to());
+  auto to = field_vector3(to_name, to_field);
   if (!to.ok()) return to.status();
   const Eigen::Vector3d direction = *to - *from;
   if (direction.norm() == 0) {
-    return field_error("boundary.clamped_edge_to", "must differ from clamped_edge_from");
+    return field_error(to_name, fmt::format("must differ from {}_from", prefix));
+  }
+  const Eigen::Vector3d axis = direction.normalized();
+  std::vector<int> vertices;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const Eigen::Vector3d offset = mesh.vertices.row(v).transpose() - *from;
+    if (offset.cross(axis).norm() <= tolerance) vertices.push_back(v);
+  }
+  if (vertices.empty()) {
+    return field_error(from_name,
+                       fmt::format("no vertex lies within {} m of the line from ({}, {}, {}) to "
+                                   "({}, {}, {})",
+                                   tolerance, (*from)[0], (*from)[1], (*from)[2], (*to)[0],
+                                   (*to)[1], (*to)[2]));
+  }
+  return vertices;
+}
+
+/// The hinged edge's vertices become pins on all axes (`pins`: vertex -> axes held); the
+/// clamped edge's, a core ClampedEdge (held on all axes, and the rotation about the edge).
+Status add_supported_edges(const v1::BoundaryConditions& b, const TriangleMesh& mesh,
+                           std::map<int, VertexPin>& pins, BoundaryConditions& out) {
+  const bool any = !b.clamped_edge_from().empty() || !b.clamped_edge_to().empty() ||
+                   !b.hinged_edge_from().empty() || !b.hinged_edge_to().empty();
+  if (!any) {
+    if (b.clamp_tolerance() != 0) {
+      return field_error("boundary.clamp_tolerance",
+                         fmt::format("set without clamped_edge_from/to or hinged_edge_from/to, got {}",
+                                     b.clamp_tolerance()));
+    }
+    return {};
   }
   if (!std::isfinite(b.clamp_tolerance()) || b.clamp_tolerance() < 0) {
     return field_error("boundary.clamp_tolerance",
@@ -47,24 +74,16 @@ Status add_clamped_edge(const v1::BoundaryConditions& b, const TriangleMesh& mes
   }
   const double tolerance = b.clamp_tolerance() > 0 ? b.clamp_tolerance()
                                                    : kDefaultClampFraction * mean_edge_length(mesh);
-  const Eigen::Vector3d axis = direction.normalized();
-  int clamped = 0;
-  for (int v = 0; v < mesh.vertex_count(); ++v) {
-    const Eigen::Vector3d offset = mesh.vertices.row(v).transpose() - *from;
-    if (offset.cross(axis).norm() <= tolerance) {
-      VertexPin& pin = pins[v];
-      pin.vertex = v;
-      pin.axis[0] = pin.axis[1] = pin.axis[2] = true;
-      ++clamped;
-    }
+  auto hinged = vertices_on_line("hinged_edge", b.hinged_edge_from(), b.hinged_edge_to(), tolerance, mesh);
+  if (!hinged.ok()) return hinged.status();
+  for (int v : *hinged) {
+    VertexPin& pin = pins[v];
+    pin.vertex = v;
+    pin.axis[0] = pin.axis[1] = pin.axis[2] = true;
   }
-  if (clamped == 0) {
-    return field_error("boundary.clamped_edge_from",
-                       fmt::format("no vertex lies within {} m of the line from ({}, {}, {}) to "
-                                   "({}, {}, {})",
-                                   tolerance, (*from)[0], (*from)[1], (*from)[2], (*to)[0],
-                                   (*to)[1], (*to)[2]));
-  }
+  auto clamped = vertices_on_line("clamped_edge", b.clamped_edge_from(), b.clamped_edge_to(), tolerance, mesh);
+  if (!clamped.ok()) return clamped.status();
+  if (!clamped->empty()) out.clamped_edges.push_back(ClampedEdge{*clamped});
   return {};
 }
 
@@ -135,7 +154,7 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
     }
     pins[pin.vertex] = pin;
   }
-  MODALFOLD_RETURN_IF_ERROR(add_clamped_edge(b, mesh, pins));
+  MODALFOLD_RETURN_IF_ERROR(add_supported_edges(b, mesh, pins, out));
 
   out.pins.reserve(pins.size());
   for (const auto& [vertex, pin] : pins) out.pins.push_back(pin);

@@ -1,8 +1,10 @@
 #pragma once
 /// Scene boundary conditions → core. Vertex pins (axes "x", "y", "z"; none listed = all
-/// three), a clamped edge (every vertex within `clamp_tolerance` of the line through
-/// `clamped_edge_from` and `clamped_edge_to` pinned on all axes), a periodic cell (two lattice
-/// vectors) and mirror planes (point + axis normal); core validates the geometry.
+/// three), a hinged edge (every vertex within `clamp_tolerance` of the line through
+/// `hinged_edge_from` and `hinged_edge_to` pinned on all axes), a clamped edge (the same
+/// vertices of `clamped_edge_from/to`, and the rotation about the line held: a core
+/// ClampedEdge), a periodic cell (two lattice vectors) and mirror planes (point + axis
+/// normal); core validates the geometry.
 
 #include "core/common/status.h"
 #include "core/mesh/triangle_mesh.h"

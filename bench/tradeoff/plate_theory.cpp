@@ -14,6 +14,8 @@ constexpr int kZ = 2;  ///< out-of-plane axis
 /// Analytic eigenvalues closer than this (relative) are one degenerate group: they are
 /// equal in exact arithmetic ((m, n) and (n, m) on a square), so only round-off separates them.
 constexpr double kAnalyticTieGap = 1e-12;
+/// A vertex is on the clamped edge within this fraction of the mesh's size (grid round-off).
+constexpr double kOnEdgeTolerance = 1e-9;
 
 double mac_with_span(const Eigen::VectorXd& u, const Eigen::MatrixXd& span) {
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(span);
@@ -53,6 +55,27 @@ BoundaryConditions simple_support(const TriangleMesh& mesh) {
       boundary.pins.push_back(pin);
     }
   }
+  return boundary;
+}
+
+std::vector<double> square_cantilever_frequency_parameters() { return {3.492, 8.525, 21.43, 27.33, 31.11}; }
+
+double frequency_parameter(double eigenvalue, double side, const IsotropicMaterial& material) {
+  const double h = material.thickness;
+  const double nu = material.poisson_ratio;
+  const double flexural_rigidity = material.youngs_modulus * h * h * h / (12.0 * (1.0 - nu * nu));
+  return std::sqrt(eigenvalue) * side * side * std::sqrt(material.density * h / flexural_rigidity);
+}
+
+BoundaryConditions clamped_left_edge(const TriangleMesh& mesh) {
+  const double left = mesh.vertices.col(0).minCoeff();
+  const double tolerance = kOnEdgeTolerance * mesh.bounding_box_diagonal();
+  ClampedEdge clamp;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    if (mesh.vertices(v, 0) <= left + tolerance) clamp.vertices.push_back(v);
+  }
+  BoundaryConditions boundary;
+  boundary.clamped_edges.push_back(clamp);
   return boundary;
 }
 

@@ -62,6 +62,20 @@ PlateComparison compare_with_plate(const TriangleMesh& mesh, const Eigen::Vector
                                    const Eigen::MatrixXd& vectors, int rigid_count,
                                    const std::vector<PlateMode>& plate);
 
+/// The square cantilever plate (one edge clamped, three free, ν = 0.3): its first five
+/// frequency parameters ω a² √(ρ h / D), ascending (Leissa, NASA SP-160, 1969, the square
+/// cantilever; Code_Aster's benchmark SDLS01 uses the same figures). No closed form exists:
+/// these are converged series solutions, given to 4 digits.
+std::vector<double> square_cantilever_frequency_parameters();
+/// The Poisson ratio those figures hold for.
+inline constexpr double kCantileverPoissonRatio = 0.3;
+
+/// ω a² √(ρ h / D) of an eigenvalue ω² [s⁻²] of an a × a plate of `material`.
+double frequency_parameter(double eigenvalue, double side, const IsotropicMaterial& material);
+
+/// The vertices on the mesh's edge x = min x (up to round-off), as a clamped edge.
+BoundaryConditions clamped_left_edge(const TriangleMesh& mesh);
+
 /// Index groups of equal analytic eigenvalues (relative gap below 1e-12).
 std::vector<std::vector<int>> plate_degenerate_groups(const std::vector<PlateMode>& plate);
 

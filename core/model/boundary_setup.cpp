@@ -247,6 +247,75 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
   return {};
 }
 
+/// The reflection across the plane through edge a→b that holds the normal of its face (a, b,
+/// flap) at rest: the clamp's mirror (see boundary_setup.h).
+std::pair<Eigen::Matrix3d, Eigen::Vector3d> clamp_reflection(const TriangleMesh& mesh, const BoundaryEdge& e) {
+  const Eigen::Vector3d a = position(mesh, e.a), along = position(mesh, e.b) - a;
+  const Eigen::Vector3d normal = along.cross(position(mesh, e.flap) - a);
+  const Eigen::Vector3d across = along.cross(normal).normalized();
+  return {Eigen::Matrix3d::Identity() - 2.0 * across * across.transpose(), 2.0 * across.dot(a) * across};
+}
+
+Status setup_clamp(const TriangleMesh& mesh, const MeshTopology& topology, const ClampedEdge& clamp, int index,
+                   const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+  // The scene has one clamped edge (boundary.clamped_edge_from/to); further ones are numbered.
+  const std::string field =
+      "boundary.clamped_edge_from/to" + (index > 0 ? " (clamp " + std::to_string(index) + ")" : std::string());
+  const int n = mesh.vertex_count();
+  std::vector<bool> on_edge(n, false);
+  for (int v : clamp.vertices) {
+    if (v < 0 || v >= n) {
+      return invalid_argument(field + ": vertex " + std::to_string(v) + " out of range (" + std::to_string(n) +
+                              " vertices)");
+    }
+    on_edge[v] = true;
+    for (int a = 0; a < 3; ++a) out.fixed_dofs.push_back(3 * v + a);
+  }
+  for (size_t k = 0; k < topology.edges.size(); ++k) {
+    const auto& edge = topology.edges[k];
+    if (on_edge[edge[0]] && on_edge[edge[1]] && topology.edge_faces[k][0] >= 0 && topology.edge_faces[k][1] >= 0) {
+      return invalid_argument(field + ": edge (" + std::to_string(edge[0]) + ", " + std::to_string(edge[1]) +
+                              ") has faces on both sides; a clamp holds a boundary edge of the sheet");
+    }
+  }
+  // Reflections of a straight edge on a flat sheet agree up to round-off: one image for them.
+  constexpr double kSameReflection = 1e-12;
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> reflections;
+  std::vector<int> reflection_images;
+  int held = 0;
+  for (const auto& e : edges) {
+    if (!on_edge[e.a] || !on_edge[e.b]) continue;
+    if (out.face_flaps[e.face][e.corner] >= 0) {
+      return invalid_argument(field + ": edge (" + std::to_string(e.a) + ", " + std::to_string(e.b) +
+                              ") lies on a periodic seam or a mirror plane");
+    }
+    const auto reflection = clamp_reflection(mesh, e);
+    int image = -1;
+    for (size_t r = 0; r < reflections.size() && image < 0; ++r) {
+      const double scale = 1.0 + reflection.second.norm();
+      if ((reflections[r].first - reflection.first).norm() <= kSameReflection &&
+          (reflections[r].second - reflection.second).norm() <= kSameReflection * scale) {
+        image = reflection_images[r];
+      }
+    }
+    if (image < 0) {
+      image = add_image(out.images, reflection.first, reflection.second);
+      reflections.push_back(reflection);
+      reflection_images.push_back(image);
+    }
+    out.extra_hinges.push_back({e.a, e.b, e.flap, e.flap + n * image});
+    out.extra_hinge_shares.push_back(kMirrorShare);
+    out.face_flaps[e.face][e.corner] = e.flap + n * image;
+    ++held;
+  }
+  if (held == 0) {
+    return invalid_argument(field + ": no boundary edge of the sheet joins two of its " +
+                            std::to_string(clamp.vertices.size()) +
+                            " vertices (a clamp holds the rotation about an edge; pins hold points)");
+  }
+  return {};
+}
+
 /// A free lattice moves every seam vertex with it: a mirror plane or a pin there would fight it.
 Status check_free_lattice(const BoundaryConditions& boundary, const BoundarySetup& out) {
   if (!boundary.mirror_planes.empty()) {
@@ -257,8 +326,10 @@ Status check_free_lattice(const BoundaryConditions& boundary, const BoundarySetu
   std::vector<int> class_size(out.lattice_offset.size(), 0);
   for (size_t v = 0; v < out.lattice_offset.size(); ++v)
     ++class_size[out.representative[3 * v] / 3];
-  for (size_t i = 0; i < boundary.pins.size(); ++i) {
-    const int v = boundary.pins[i].vertex;
+  std::vector<int> held;
+  for (const VertexPin& pin : boundary.pins) held.push_back(pin.vertex);
+  for (const ClampedEdge& clamp : boundary.clamped_edges) held.insert(held.end(), clamp.vertices.begin(), clamp.vertices.end());
+  for (const int v : held) {
     if (class_size[out.representative[3 * v] / 3] > 1) {
       return invalid_argument(
           "boundary.periodic.free_lattice: pinned vertex " + std::to_string(v) +
@@ -311,6 +382,10 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
   for (size_t k = 0; k < boundary.mirror_planes.size(); ++k) {
     MODALFOLD_RETURN_IF_ERROR(
         setup_mirror(mesh, boundary.mirror_planes[k], static_cast<int>(k), mean_edge_length, edges, out));
+  }
+  // After the seams and planes: a clamp's edge must not be one of theirs.
+  for (size_t k = 0; k < boundary.clamped_edges.size(); ++k) {
+    MODALFOLD_RETURN_IF_ERROR(setup_clamp(mesh, topology, boundary.clamped_edges[k], static_cast<int>(k), edges, out));
   }
   std::sort(out.fixed_dofs.begin(), out.fixed_dofs.end());
   out.fixed_dofs.erase(std::unique(out.fixed_dofs.begin(), out.fixed_dofs.end()), out.fixed_dofs.end());

@@ -42,11 +42,23 @@ struct MirrorPlane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
 };
 
+/// A clamped edge: its vertices are held on every axis and so is the sheet's rotation about
+/// the edge, which pins alone leave free (a hinged support). `vertices` are the vertices on
+/// the edge's line; the mesh edges between two of them must be boundary edges of the sheet
+/// (neither periodic seams nor on mirror planes), and there must be at least one.
+/// boundary_setup.h says how the rotation is held.
+struct ClampedEdge {
+  std::vector<int> vertices;
+};
+
 struct BoundaryConditions {
   std::vector<VertexPin> pins;
   std::optional<PeriodicBoundary> periodic;
   std::vector<MirrorPlane> mirror_planes;  ///< at most 4
-  bool empty() const { return pins.empty() && !periodic && mirror_planes.empty(); }
+  std::vector<ClampedEdge> clamped_edges;
+  bool empty() const {
+    return pins.empty() && !periodic && mirror_planes.empty() && clamped_edges.empty();
+  }
 };
 
 using Material = std::variant<IsotropicMaterial, OrthotropicMaterial>;

@@ -149,7 +149,7 @@ TEST(SceneConvert, IsotropicAndOrthotropicMaterials) {
   EXPECT_EQ(converted->spec.bending, BendingModel::kShapeOperator);
 }
 
-TEST(SceneConvert, PinsAndClampedEdge) {
+TEST(SceneConvert, PinsAndHingedEdge) {
   v1::Scene scene = testing::small_scene();
   v1::VertexPin* pin = scene.mutable_boundary()->add_pins();
   pin->set_vertex(12);
@@ -157,8 +157,8 @@ TEST(SceneConvert, PinsAndClampedEdge) {
   pin->add_axes(std::string("X"));
   scene.mutable_boundary()->add_pins()->set_vertex(24);
   // The bottom edge y = -0.1 holds vertices 0..4.
-  for (double v : {-0.1, -0.1, 0.}) scene.mutable_boundary()->add_clamped_edge_from(v);
-  for (double v : {0.1, -0.1, 0.}) scene.mutable_boundary()->add_clamped_edge_to(v);
+  for (double v : {-0.1, -0.1, 0.}) scene.mutable_boundary()->add_hinged_edge_from(v);
+  for (double v : {0.1, -0.1, 0.}) scene.mutable_boundary()->add_hinged_edge_to(v);
   auto converted = to_sheet_spec(scene, "");
   ASSERT_TRUE(converted.ok()) << converted.status().to_string();
   const auto& pins = converted->spec.boundary.pins;
@@ -173,6 +173,21 @@ TEST(SceneConvert, PinsAndClampedEdge) {
   EXPECT_TRUE(pins[5].axis[2]);
   EXPECT_EQ(pins[6].vertex, 24);
   EXPECT_TRUE(pins[6].axis[0] && pins[6].axis[1] && pins[6].axis[2]);
+  EXPECT_TRUE(converted->spec.boundary.clamped_edges.empty());
+}
+
+TEST(SceneConvert, ClampedEdgeIsACoreClampNotPins) {
+  v1::Scene scene = testing::small_scene();
+  scene.mutable_boundary()->add_pins()->set_vertex(24);
+  // The bottom edge y = -0.1 holds vertices 0..4.
+  for (double v : {-0.1, -0.1, 0.}) scene.mutable_boundary()->add_clamped_edge_from(v);
+  for (double v : {0.1, -0.1, 0.}) scene.mutable_boundary()->add_clamped_edge_to(v);
+  auto converted = to_sheet_spec(scene, "");
+  ASSERT_TRUE(converted.ok()) << converted.status().to_string();
+  ASSERT_EQ(converted->spec.boundary.pins.size(), 1u);
+  EXPECT_EQ(converted->spec.boundary.pins[0].vertex, 24);
+  ASSERT_EQ(converted->spec.boundary.clamped_edges.size(), 1u);
+  EXPECT_EQ(converted->spec.boundary.clamped_edges[0].vertices, (std::vector<int>{0, 1, 2, 3, 4}));
 }
 
 TEST(SceneConvert, FreeLatticeBuildsASheetWithLatticeUnknowns) {

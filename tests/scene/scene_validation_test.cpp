@@ -203,7 +203,20 @@ std::vector<Rule> rules() {
        "boundary.clamped_edge_from: no vertex lies within", true},
       {"clamp tolerance alone",
        [](v1::Scene& s) { s.mutable_boundary()->set_clamp_tolerance(0.1); },
-       "boundary.clamp_tolerance: set without clamped_edge_from/to, got 0.1"},
+       "boundary.clamp_tolerance: set without clamped_edge_from/to or hinged_edge_from/to, got 0.1"},
+      {"hinged edge degenerate",
+       [](v1::Scene& s) {
+         for (double v : {0.1, 0., 0.}) s.mutable_boundary()->add_hinged_edge_from(v);
+         for (double v : {0.1, 0., 0.}) s.mutable_boundary()->add_hinged_edge_to(v);
+       },
+       "boundary.hinged_edge_to: must differ from hinged_edge_from"},
+      {"hinged edge misses the mesh",
+       [](v1::Scene& s) {
+         for (double v : {0., 0., 1.}) s.mutable_boundary()->add_hinged_edge_from(v);
+         for (double v : {1., 0., 1.}) s.mutable_boundary()->add_hinged_edge_to(v);
+       },
+       "boundary.hinged_edge_from: no vertex lies within", true},
+
       {"periodic without lattice", [](v1::Scene& s) { s.mutable_boundary()->mutable_periodic(); },
        "boundary.periodic.lattice_vector_0: must have 3 numbers, got 0"},
       {"mirror without point", [](v1::Scene& s) { s.mutable_boundary()->add_mirror_planes(); },
