@@ -12,15 +12,20 @@
 ///     shared machine (measured here before they alternated, runs of the same code gave +14%
 ///     to +33% for the mode-30 row and +4% to +23% for the mode-10 row, and -20% to +112%
 ///     while other work ran); the in-run shares are the figures to compare.
-/// Prints markdown tables.
+///  3. Contact with periodic images: a free-lattice cell's fold with the cell's self-contact
+///     alone against the cell with its 8 neighbours' images, whole and by parts.
+/// Prints markdown tables; `--periodic` prints only those of 3.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <string_view>
 #include <tuple>
 #include <utility>
 
+#include "core/contact/periodic_image_contact.h"
 #include "core/contact/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
@@ -184,9 +189,90 @@ WholeRuns whole_runs(const Sheet& sheet, const LinearModes& modes, Extrapolation
   return out;
 }
 
+/// The cost of contact with a periodic cell's images (periodic_image_contact.h): the
+/// example free-lattice cell (examples/scenes/periodic_cell_free_lattice.json) folded in
+/// mode 3 to 170° (linearised) in 10 steps with contact on, the cell's self-contact alone
+/// against the cell with its 8 neighbours' images, and the contact term's parts at the
+/// fold's last state.
+void periodic_image_rows() {
+  SheetSpec spec;
+  spec.mesh = std::move(rectangle_sheet(0.1, 0.1, 10, 10, TriangulationPattern::kUniform)).value();
+  spec.material = IsotropicMaterial{4e6, 0.2, 5e-4, 500.0};
+  PeriodicBoundary periodic;
+  periodic.lattice_vector_0 = Eigen::Vector3d(0.1, 0, 0);
+  periodic.lattice_vector_1 = Eigen::Vector3d(0, 0.1, 0);
+  periodic.free_lattice = true;
+  spec.boundary.periodic = periodic;
+  const Sheet cell = std::move(Sheet::create(std::move(spec))).value();
+  ModeOptions mode_options;
+  mode_options.count = 12;
+  const LinearModes modes = std::move(compute_linear_modes(cell, mode_options)).value();
+  ExtrapolationRequest fold;
+  fold.modes = {{3, 1.0}};
+  fold.max_fold_angle_deg = 170.0;
+  fold.steps = 10;
+  fold.contact.mode = ContactMode::kOn;
+  ExtrapolationRequest with_images = fold;
+  fold.contact.periodic_images = false;
+  int iterations_cell = 0, iterations_images = 0;
+  ContactShare share_cell, share_images;
+  Eigen::VectorXd last;
+  const auto [cell_seconds, images_seconds] = interleaved(
+      [&] {
+        return timed([&] {
+          const auto run = extrapolate(cell, modes, fold);
+          iterations_cell = run->total_newton_iterations;
+          share_cell.add(*run);
+        });
+      },
+      [&] {
+        return timed([&] {
+          const auto run = extrapolate(cell, modes, with_images);
+          iterations_images = run->total_newton_iterations;
+          share_images.add(*run);
+          last = run->steps.back().positions;
+        });
+      });
+  SelfContactPotential alone(cell, fold.contact);
+  PeriodicImageContact patch(cell, with_images.contact);
+  alone.update(last);
+  patch.update(last);
+  auto parts = [&](ExtraPotential& term) {
+    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(last.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    const Eigen::VectorXd step = Eigen::VectorXd::Constant(last.size(), 1e-3 * cell.mean_edge_length());
+    return std::array<double, 3>{seconds([&] { term.update(last); }), seconds([&] {
+                                   gradient.setZero();
+                                   entries.clear();
+                                   term.add_derivatives(last, gradient, entries);
+                                 }),
+                                 seconds([&] { (void)term.max_step(last, step); })};
+  };
+  const auto alone_parts = parts(alone);
+  const auto patch_parts = parts(patch);
+  std::printf("\n## Contact with periodic images (%d-vertex free-lattice cell, patch of %d vertices)\n\n",
+              cell.vertex_count(), patch.patch().mesh.vertex_count);
+  std::printf("| measurement | cell alone | cell and its 8 images | ratio |\n|---|---|---|---|\n");
+  std::printf("| extrapolation mode 3 to 170°, 10 steps, kOn (%d / %d iterations) | %.0f ms | %.0f ms | %.2fx |\n",
+              iterations_cell, iterations_images, 1e3 * cell_seconds, 1e3 * images_seconds,
+              images_seconds / cell_seconds);
+  std::printf("| share of those steps inside the contact term | %.1f%% | %.1f%% | |\n",
+              100.0 * share_cell.share(), 100.0 * share_images.share());
+  const char* names[] = {"update (pair search, constraints)", "gradient and Hessian", "max_step (CCD) of a small step"};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("| %s at the last state | %.3f ms | %.3f ms | %.2fx |\n", names[k], 1e3 * alone_parts[k],
+                1e3 * patch_parts[k], patch_parts[k] / alone_parts[k]);
+  }
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  // `--periodic`: only the periodic-image rows (seconds, where the rest takes minutes).
+  if (argc > 1 && std::string_view(argv[1]) == "--periodic") {
+    periodic_image_rows();
+    return 0;
+  }
   const int cells = 40;
   const Sheet sheet = square_sheet(cells);
   ModeOptions mode_options;
@@ -389,5 +475,6 @@ int main() {
       "\n(max_step for a smooth deforming step of up to h/2, which needs a swept search: %.3f "
       "ms)\n",
       1e3 * seconds([&] { (void)contact.max_step(dense.x, big); }));
+  periodic_image_rows();
   return 0;
 }

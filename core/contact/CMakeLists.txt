@@ -10,6 +10,8 @@ target_sources(modalfold_core PRIVATE
   relative_motion_tree.cpp
   height_field_certificate.cpp
   ccd.cpp
+  periodic_patch.cpp
+  periodic_image_contact.cpp
   triangle_intersection.cpp
   contact_constraints.cpp
   mirror_plane_contact.cpp

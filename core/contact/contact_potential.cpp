@@ -8,6 +8,7 @@
 #include "core/contact/bounding_sphere.h"
 #include "core/contact/ccd.h"
 #include "core/contact/edge_edge_distance.h"
+#include "core/contact/periodic_image_contact.h"
 #include "core/contact/point_triangle_distance.h"
 #include "core/contact/separating_axis.h"
 #include "core/contact/self_contact_potential.h"
@@ -17,10 +18,6 @@ namespace modalfold {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-ContactMesh contact_mesh_of(const Sheet& sheet) {
-  return make_contact_mesh(sheet.vertex_count(), sheet.mesh().faces, sheet.topology().edges);
-}
 
 /// Largest vertex distance of y from the point x + t dx of the straight path that its
 /// projection picks (t clamped to [0, 1]): every pair's distance at y is within twice this
@@ -43,46 +40,65 @@ bool on_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, const Eigen::V
   return y.size() == x.size() && 2.0 * offset_from_path(x, dx, y) < slack;
 }
 
-double activation_distance_of(const Sheet& sheet, const ContactOptions& options) {
-  return options.activation_distance > 0.0 ? options.activation_distance
-                                           : default_activation_distance(sheet);
-}
-
-}  // namespace
-
-double rest_clearance(const Sheet& sheet, double radius) {
-  const ContactMesh mesh = contact_mesh_of(sheet);
-  const Eigen::VectorXd& X = sheet.reference_positions();
+/// The clearance at rest of a body (rest_clearance's rule).
+double body_rest_clearance(const ContactMesh& mesh, const Eigen::VectorXd& X, double radius) {
   const ContactCandidates near = box_candidates(mesh, X, radius);
   return std::sqrt(std::min(radius * radius, smallest_squared_distance(mesh, X, near)));
 }
 
-double default_activation_distance(const Sheet& sheet, double edge_fraction) {
-  const double by_edges = edge_fraction * sheet.mean_edge_length();
+}  // namespace
+
+ContactBody sheet_contact_body(const Sheet& sheet) {
+  return {make_contact_mesh(sheet.vertex_count(), sheet.mesh().faces, sheet.topology().edges),
+          sheet.reference_positions(), std::nullopt};
+}
+
+double rest_clearance(const Sheet& sheet, double radius) {
+  const ContactBody body = sheet_contact_body(sheet);
+  return body_rest_clearance(body.mesh, body.rest_positions, radius);
+}
+
+double default_activation_distance(const ContactBody& body, double mean_edge_length,
+                                   double edge_fraction) {
+  const double by_edges = edge_fraction * mean_edge_length;
   // Only a clearance below by_edges / kRestClearanceFraction can lower d̂.
-  return std::min(by_edges,
-                  kRestClearanceFraction * rest_clearance(sheet, by_edges / kRestClearanceFraction));
+  return std::min(by_edges, kRestClearanceFraction *
+                                body_rest_clearance(body.mesh, body.rest_positions,
+                                                    by_edges / kRestClearanceFraction));
+}
+
+double default_activation_distance(const Sheet& sheet, double edge_fraction) {
+  return default_activation_distance(sheet_contact_body(sheet), sheet.mean_edge_length(), edge_fraction);
 }
 
 SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOptions& options,
                                            ContactHessian hessian)
-    : mode_(options.mode),
+    : SelfContactPotential(sheet, sheet_contact_body(sheet),
+                           options.activation_distance > 0.0 ? options.activation_distance
+                                                             : default_activation_distance(sheet),
+                           options.mode, hessian) {}
+
+SelfContactPotential::SelfContactPotential(const Sheet& sheet, ContactBody body,
+                                           double activation_distance, ContactMode mode,
+                                           ContactHessian hessian)
+    : mode_(mode),
       hessian_(hessian),
-      dhat_(activation_distance_of(sheet, options)),
+      dhat_(activation_distance),
       band_(kActivationBand * dhat_),
-      broad_(contact_mesh_of(sheet), kActivationBand * dhat_,
-             (options.mode == ContactMode::kOn ? kCandidateMargin : kOffCandidateMargin) * dhat_),
+      broad_(std::move(body.mesh), kActivationBand * dhat_,
+             (mode == ContactMode::kOn ? kCandidateMargin : kOffCandidateMargin) * dhat_),
       height_field_(broad_.mesh()),
       // Only kAuto asks it (while off).
-      relative_tree_(options.mode == ContactMode::kAuto
-                         ? RelativeMotionTree(broad_.mesh(), sheet.reference_positions())
+      relative_tree_(mode == ContactMode::kAuto
+                         ? RelativeMotionTree(broad_.mesh(), body.rest_positions)
                          : RelativeMotionTree()),
       mirror_(sheet),
+      selection_(std::move(body.selection)),
       kappa_(characteristic_barrier_stiffness(sheet.force_scale(), dhat_)),
       kappa_max_(kMaxStiffnessGrowth * kappa_),
       min_distance_(kInfinity),
       previous_min_distance_(kInfinity) {
-  const Eigen::VectorXd& X = sheet.reference_positions();
+  const Eigen::VectorXd& X = body.rest_positions;
   rest_edge_length2_.reserve(broad_.mesh().edges.size());
   for (const auto& e : broad_.mesh().edges) {
     rest_edge_length2_.push_back((X.segment<3>(3 * e[1]) - X.segment<3>(3 * e[0])).squaredNorm());
@@ -150,8 +166,7 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
       broad_.update(x);
     }
   }
-  constraints_ = build_contact_constraints(broad_.mesh(), broad_.candidates(), x, dhat_ * dhat_,
-                                           rest_edge_length2_, min_distance_);
+  constraints_ = constraints_of(broad_.candidates(), x, min_distance_);
   min_distance_ = std::min(min_distance_, mirror_.min_gap(x));
   x_update_ = x;
   updated_ = true;
@@ -170,17 +185,24 @@ const std::vector<ContactConstraint>& SelfContactPotential::constraints_at(
   if (updated_ && x.size() == x_update_.size() && x == x_update_) return constraints_;
   double ignored = 0.0;
   if (broad_.covers(x, dhat_)) {
-    storage = build_contact_constraints(broad_.mesh(), broad_.candidates(), x, dhat_ * dhat_,
-                                        rest_edge_length2_, ignored);
+    storage = constraints_of(broad_.candidates(), x, ignored);
   } else if (path_coverage(x) >= dhat_) {
-    storage = build_contact_constraints(broad_.mesh(), path_.candidates, x, dhat_ * dhat_,
-                                        rest_edge_length2_, ignored);
+    storage = constraints_of(path_.candidates, x, ignored);
   } else {
-    const ContactCandidates fresh = box_candidates(broad_.mesh(), x, dhat_);
-    storage = build_contact_constraints(broad_.mesh(), fresh, x, dhat_ * dhat_, rest_edge_length2_,
-                                        ignored);
+    storage = constraints_of(box_candidates(broad_.mesh(), x, dhat_), x, ignored);
   }
   return storage;
+}
+
+std::vector<ContactConstraint> SelfContactPotential::constraints_of(
+    const ContactCandidates& candidates, const Eigen::VectorXd& x, double& min_distance) const {
+  const double s_hat = dhat_ * dhat_;
+  if (!selection_) {
+    return build_contact_constraints(broad_.mesh(), candidates, x, s_hat, rest_edge_length2_,
+                                     min_distance);
+  }
+  return build_contact_constraints(broad_.mesh(), selection_->select(candidates), x, s_hat,
+                                   rest_edge_length2_, min_distance);
 }
 
 double SelfContactPotential::energy(const Eigen::VectorXd& x) const {
@@ -374,6 +396,9 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
 std::unique_ptr<ExtraPotential> make_contact_potential(const Sheet& sheet,
                                                        const ContactOptions& options) {
   if (options.mode == ContactMode::kOff) return nullptr;
+  if (sheet.spec().boundary.periodic && options.periodic_images) {
+    return std::make_unique<PeriodicImageContact>(sheet, options);
+  }
   return std::make_unique<SelfContactPotential>(sheet, options);
 }
 

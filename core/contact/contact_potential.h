@@ -24,6 +24,10 @@ struct ContactOptions {
   ContactMode mode = ContactMode::kAuto;
   /// d̂ [m]; 0 = derived from the mesh (a fraction of the mean edge length).
   double activation_distance = 0.0;
+  /// A periodic cell also meets its translated images (periodic_image_contact.h); off leaves
+  /// only the cell's self-contact, which lets it pass through its neighbours (for tests and
+  /// benchmarks that compare the two).
+  bool periodic_images = true;
 };
 
 /// Fraction of the sheet's own clearance at rest (the smallest distance between primitives
@@ -45,7 +49,8 @@ double rest_clearance(const Sheet& sheet, double radius);
 /// means this with kActivationFraction.
 double default_activation_distance(const Sheet& sheet, double edge_fraction = kActivationFraction);
 
-/// nullptr for kOff; otherwise the contact term for this sheet.
+/// nullptr for kOff; otherwise the contact term for this sheet: self-contact, and for a
+/// periodic sheet contact with its images too (unless options.periodic_images is off).
 std::unique_ptr<ExtraPotential> make_contact_potential(const Sheet& sheet, const ContactOptions& options);
 
 }  // namespace modalfold

@@ -41,8 +41,12 @@
 ///
 /// Mirror planes (mirror_plane_contact.h): the gaps of the vertices to the sheet's mirror
 /// planes are barrier terms like the pairs' distances, with the same d̂, κ, bands and step
-/// bound, and count in min_distance. Periodic images are not modelled (a sheet may pass
-/// through the translated copies of its neighbouring cells).
+/// bound, and count in min_distance.
+///
+/// Periodic images: the term acts on a ContactBody, the sheet's own mesh or a periodic cell's
+/// patch of images (periodic_image_contact.h), whose selection says which candidate pairs
+/// carry barrier terms (one of each translation class); every candidate still bounds the
+/// steps (CCD) and the certificates, the others being translates of selected pairs.
 
 #include <Eigen/Core>
 #include <optional>
@@ -54,6 +58,7 @@
 #include "core/contact/contact_potential.h"
 #include "core/contact/height_field_certificate.h"
 #include "core/contact/mirror_plane_contact.h"
+#include "core/contact/periodic_patch.h"
 #include "core/contact/relative_motion_tree.h"
 
 namespace modalfold {
@@ -103,10 +108,31 @@ enum class ContactHessian { kProjected, kExact, kAdaptive };
 /// residual between 1e-1 and 1e-2).
 inline constexpr double kExactHessianMotion = 0.3;
 
+/// The primitives a contact term acts on, with their rest positions, and which candidate
+/// pairs carry barrier terms (all when no selection is set).
+struct ContactBody {
+  ContactMesh mesh;
+  Eigen::VectorXd rest_positions;
+  std::optional<PeriodicPairSelection> selection;
+};
+
+/// The sheet's own mesh as a body.
+ContactBody sheet_contact_body(const Sheet& sheet);
+
+/// default_activation_distance's rule (contact_potential.h) for a body of a sheet with this
+/// mean edge length: the edge fraction, lowered by the body's clearance at rest.
+double default_activation_distance(const ContactBody& body, double mean_edge_length,
+                                   double edge_fraction = kActivationFraction);
+
 class SelfContactPotential final : public ExtraPotential {
  public:
+  /// On the sheet's own mesh.
   SelfContactPotential(const Sheet& sheet, const ContactOptions& options,
                        ContactHessian hessian = ContactHessian::kAdaptive);
+  /// On `body`, with the sheet's stiffness scale (κ) and mirror planes (on the body's first
+  /// vertices, which must be the sheet's own).
+  SelfContactPotential(const Sheet& sheet, ContactBody body, double activation_distance,
+                       ContactMode mode, ContactHessian hessian = ContactHessian::kAdaptive);
 
   bool update(const Eigen::VectorXd& x) override;
   bool active() const override { return active_; }
@@ -158,6 +184,11 @@ class SelfContactPotential final : public ExtraPotential {
   /// too large for the uniform bound (only asked while kAuto has the term off).
   bool lists_hold_by_relative_motion(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
                                      double distance) const;
+  /// The constraints of `candidates` at x (those the selection keeps) and, in
+  /// `min_distance`, their smallest distance.
+  std::vector<ContactConstraint> constraints_of(const ContactCandidates& candidates,
+                                                const Eigen::VectorXd& x,
+                                                double& min_distance) const;
   /// kStepSafety times the smallest CCD time over the candidates (1 if none is reached).
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi,
                         const ContactCandidates& candidates) const;
@@ -172,6 +203,7 @@ class SelfContactPotential final : public ExtraPotential {
   mutable RelativeMotionTree relative_tree_;
   mutable int relative_tree_build_ = 0;  ///< the broad phase build it refers to (0: none)
   MirrorPlaneContact mirror_;
+  std::optional<PeriodicPairSelection> selection_;
   std::vector<double> rest_edge_length2_;
   double kappa_;
   double kappa_max_;

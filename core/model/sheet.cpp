@@ -240,6 +240,9 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   elements->vertex_count = mesh.vertex_count();
   elements->images = boundary->images;
   elements->free_lattice = boundary->free_lattice;
+  elements->periodic_representative.resize(mesh.vertex_count());
+  for (int v = 0; v < mesh.vertex_count(); ++v) elements->periodic_representative[v] = boundary->representative[3 * v] / 3;
+  elements->lattice_offset = boundary->lattice_offset;
   elements->membrane_stiffness = mc.thickness * mc.plane_stress;
   elements->bending_stiffness = mc.plane_stress;
   sheet.lumped_mass_ = Eigen::VectorXd::Zero(sheet.dof_count());

@@ -48,6 +48,11 @@ struct SheetElements {
   std::vector<VertexImage> images = {VertexImage{}};
   /// Set when the periodic lattice is free: how images read the current lattice.
   std::optional<FreeLattice> free_lattice;
+  /// Per vertex: the vertex it is identified with across periodic seams (itself if none) and
+  /// its lattice offset (i, j) from it, x_v = x_r + i a0 + j a1 ((0, 0) without periodic
+  /// conditions).
+  std::vector<int> periodic_representative;
+  std::vector<std::array<int, 2>> lattice_offset;
   std::vector<MembraneElement> membrane;
   /// Always built: fold angles are reported for both models; energy only for the hinge model.
   std::vector<HingeElement> hinges;

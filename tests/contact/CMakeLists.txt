@@ -9,4 +9,5 @@ modalfold_add_test(contact_test SOURCES
   far_certificate_test.cpp
   height_field_certificate_test.cpp
   relative_motion_tree_test.cpp
-  pair_filter_test.cpp)
+  pair_filter_test.cpp
+  periodic_image_contact_test.cpp)
