@@ -23,7 +23,7 @@ if(TARGET modalfold_client AND TARGET modalfold AND TARGET modalfoldd)
   add_dependencies(client_test modalfoldd)
 
   modalfold_add_test(cli_test
-    SOURCES cli_test.cpp cli_tile_test.cpp
+    SOURCES cli_test.cpp cli_tile_test.cpp cli_support_test.cpp
     LIBS modalfold_export nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_test PRIVATE
     MODALFOLD_CLI_PATH="$<TARGET_FILE:modalfold>"

@@ -3,9 +3,12 @@
 // one-line errors with exit 2.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <nlohmann/json.hpp>
 
 #include "client_test_support.h"
+#include "core/contact/triangle_intersection.h"
 #include "core/mesh/mesh_io.h"
 
 namespace modalfold {
@@ -112,6 +115,25 @@ TEST_F(CliTile, PeriodicStepMeshesAreTheTiledPatchOfTheCell) {
             << "copy " << i << "," << j << " vertex " << v;
       }
     }
+  }
+}
+
+TEST_F(CliTile, FoldedCellDoesNotPassThroughItsNeighbours) {
+  // Issue #25's fold: contact now includes the cell's images, so the tiled 3 x 3 patch is
+  // intersection-free at every step (without images, step 10 had 476 intersecting pairs;
+  // tests/contact/periodic_image_contact_test.cpp compares the two).
+  constexpr int kSteps = 10;
+  const ProcessResult run =
+      modalfold({"extrapolate", scene("periodic_cell_free_lattice.json"), "--mode", "3", "--max-fold-angle", "170",
+                 "--steps", std::to_string(kSteps), "--contact", "on", "--tile", "3x3", "--out",
+                 (dir_ / "tiled").string(), "-q"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (int k = 1; k <= kSteps; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "step_%03d.obj", k);
+    const TriangleMesh patch = read((dir_ / "tiled" / name).string());
+    ASSERT_EQ(patch.face_count(), 9 * 2 * kCellQuads * kCellQuads) << name;
+    EXPECT_FALSE(mesh_self_intersects(patch, flatten(patch.vertices))) << name;
   }
 }
 
