@@ -167,31 +167,43 @@ bool tiling_intersects(const Sheet& cell, const StepRecord& step) {
 }
 
 TEST(PeriodicImageContact, FoldedCellStaysOutOfItsNeighbours) {
-  // The fold: mode 3 to 170° (linearised) in 10 steps, contact on. The cell alone
-  // never meets itself, but without its images it folds through its neighbours.
+  // The fold: mode 3 to 170° (linearised) in 10 steps. The cell alone never meets
+  // itself, but without its images it folds through its neighbours; with them, contact on
+  // and auto (which must switch itself on) keep every tiled step intersection-free.
   const Sheet cell = example_free_cell();
   ModeOptions mode_options;
   mode_options.count = 12;
   auto modes = compute_linear_modes(cell, mode_options);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
-  ExtrapolationRequest request;
-  request.modes = {ModeWeight{3, 1.0}};
-  request.max_fold_angle_deg = 170.0;
-  request.steps = 10;
-  request.contact.mode = ContactMode::kOn;
-  bool intersected[2] = {false, false};
-  for (const bool images : {false, true}) {
-    request.contact.periodic_images = images;
+  struct Case {
+    const char* name;
+    ContactMode mode;
+    bool images;
+  };
+  const Case cases[] = {{"on, cell only", ContactMode::kOn, false},
+                        {"on, with images", ContactMode::kOn, true},
+                        {"auto, with images", ContactMode::kAuto, true}};
+  for (const Case& c : cases) {
+    ExtrapolationRequest request;
+    request.modes = {ModeWeight{3, 1.0}};
+    request.max_fold_angle_deg = 170.0;
+    request.steps = 10;
+    request.contact.mode = c.mode;
+    request.contact.periodic_images = c.images;
     const auto start = std::chrono::steady_clock::now();
     auto result = extrapolate(cell, *modes, request);
     ASSERT_TRUE(result.ok()) << result.status().to_string();
-    ASSERT_TRUE(result->completed) << images << ": " << result->failure.to_string();
-    for (const StepRecord& step : result->steps) intersected[images] |= tiling_intersects(cell, step);
-    std::printf("images %s: %d Newton iterations, %.2f s\n", images ? "on " : "off", result->total_newton_iterations,
+    ASSERT_TRUE(result->completed) << c.name << ": " << result->failure.to_string();
+    bool intersected = false, active = false;
+    for (const StepRecord& step : result->steps) {
+      intersected |= tiling_intersects(cell, step);
+      active |= step.contact_active;
+    }
+    std::printf("%-18s %d Newton iterations, %.2f s\n", c.name, result->total_newton_iterations,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    EXPECT_EQ(intersected, !c.images) << c.name;
+    EXPECT_TRUE(active) << c.name;
   }
-  EXPECT_TRUE(intersected[0]) << "premise: without images the fold passes through its neighbours";
-  EXPECT_FALSE(intersected[1]);
 }
 
 }  // namespace

@@ -162,7 +162,7 @@ TEST(SupportedEdge, HingedEdgeKeepsExactlyOneRigidModeTheRotationAboutIt) {
   }
 }
 
-TEST(SupportedEdge, ClampOnAnInteriorLineOrWithoutAnEdgeIsRejected) {
+TEST(SupportedEdge, ClampOnAnInteriorLineASeamOrWithoutAnEdgeIsRejected) {
   const TriangleMesh mesh = testing::square_mesh(4, TriangulationPattern::kUniform, kSide);
   auto clamped = [&](ClampedEdge clamp) {
     SheetSpec spec;
@@ -180,6 +180,17 @@ TEST(SupportedEdge, ClampOnAnInteriorLineOrWithoutAnEdgeIsRejected) {
   sheet = clamped(ClampedEdge{{0}});  // one corner: no edge to hold
   ASSERT_FALSE(sheet.ok());
   EXPECT_NE(sheet.status().message().find("no boundary edge"), std::string::npos) << sheet.status().message();
+  // A periodic seam is no boundary: the cell continues across it.
+  SheetSpec cell;
+  cell.mesh = mesh;
+  cell.boundary = bench::clamped_left_edge(mesh);
+  PeriodicBoundary periodic;
+  periodic.lattice_vector_0 = Eigen::Vector3d(kSide, 0, 0);
+  periodic.lattice_vector_1 = Eigen::Vector3d(0, kSide, 0);
+  cell.boundary.periodic = periodic;
+  sheet = Sheet::create(std::move(cell));
+  ASSERT_FALSE(sheet.ok());
+  EXPECT_NE(sheet.status().message().find("periodic seam"), std::string::npos) << sheet.status().message();
 }
 
 }  // namespace
