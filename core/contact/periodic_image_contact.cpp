@@ -7,15 +7,18 @@ namespace modalfold {
 namespace {
 
 LatticeVectors rest_lattice(const Sheet& sheet) {
-  return {sheet.spec().boundary.periodic->lattice_vector_0, sheet.spec().boundary.periodic->lattice_vector_1};
+  return {sheet.spec().boundary.periodic->lattice_vector_0,
+          sheet.spec().boundary.periodic->lattice_vector_1};
 }
 
 PeriodicPatch patch_of(const Sheet& sheet) {
-  return make_periodic_patch(sheet.mesh().faces, sheet.reference_positions(), sheet.elements().periodic_representative,
+  return make_periodic_patch(sheet.mesh().faces, sheet.reference_positions(),
+                             sheet.elements().periodic_representative,
                              sheet.elements().lattice_offset, rest_lattice(sheet));
 }
 
-double activation_distance_of(const Sheet& sheet, const PeriodicPatch& patch, const ContactOptions& options) {
+double activation_distance_of(const Sheet& sheet, const PeriodicPatch& patch,
+                              const ContactOptions& options) {
   if (options.activation_distance > 0.0) return options.activation_distance;
   return default_activation_distance(ContactBody{patch.mesh, patch.rest_positions, std::nullopt},
                                      sheet.mean_edge_length());
@@ -54,7 +57,8 @@ PeriodicImageContact::PeriodicImageContact(const Sheet& sheet, const ContactOpti
 Eigen::VectorXd PeriodicImageContact::patch_displacement(const Eigen::VectorXd& dx) const {
   Eigen::VectorXd out = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(sources_.size()));
   for (size_t p = 0; p < sources_.size(); ++p) {
-    for (const Source& s : sources_[p]) out.segment<3>(3 * p) += s.weight * dx.segment<3>(3 * s.vertex);
+    for (const Source& s : sources_[p])
+      out.segment<3>(3 * p) += s.weight * dx.segment<3>(3 * s.vertex);
   }
   return out;
 }
@@ -68,18 +72,21 @@ Eigen::VectorXd PeriodicImageContact::patch_positions(const Eigen::VectorXd& x) 
 void PeriodicImageContact::add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                                            std::vector<Eigen::Triplet<double>>& hessian) const {
   if (!active()) return;
-  Eigen::VectorXd patch_gradient = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(sources_.size()));
+  Eigen::VectorXd patch_gradient =
+      Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(sources_.size()));
   std::vector<Eigen::Triplet<double>> patch_hessian;
   patch_contact_.add_derivatives(patch_positions(x), patch_gradient, patch_hessian);
   // Tᵀ g and Tᵀ H T, block row by block row (T acts alike on the three axes).
   for (size_t p = 0; p < sources_.size(); ++p) {
-    for (const Source& s : sources_[p]) gradient.segment<3>(3 * s.vertex) += s.weight * patch_gradient.segment<3>(3 * p);
+    for (const Source& s : sources_[p])
+      gradient.segment<3>(3 * s.vertex) += s.weight * patch_gradient.segment<3>(3 * p);
   }
   for (const auto& t : patch_hessian) {
     const int row_axis = t.row() % 3, col_axis = t.col() % 3;
     for (const Source& r : sources_[static_cast<size_t>(t.row() / 3)]) {
       for (const Source& c : sources_[static_cast<size_t>(t.col() / 3)]) {
-        hessian.emplace_back(3 * r.vertex + row_axis, 3 * c.vertex + col_axis, r.weight * c.weight * t.value());
+        hessian.emplace_back(3 * r.vertex + row_axis, 3 * c.vertex + col_axis,
+                             r.weight * c.weight * t.value());
       }
     }
   }

@@ -37,7 +37,9 @@ class PeriodicImageContact final : public ExtraPotential {
   PeriodicImageContact(const Sheet& sheet, const ContactOptions& options,
                        ContactHessian hessian = ContactHessian::kAdaptive);
 
-  bool update(const Eigen::VectorXd& x) override { return patch_contact_.update(patch_positions(x)); }
+  bool update(const Eigen::VectorXd& x) override {
+    return patch_contact_.update(patch_positions(x));
+  }
   bool active() const override { return patch_contact_.active(); }
   double energy(const Eigen::VectorXd& x) const override {
     return patch_contact_.energy(patch_positions(x));

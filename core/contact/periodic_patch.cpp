@@ -11,8 +11,8 @@ namespace modalfold {
 namespace {
 
 /// The cell first, then its 8 neighbours.
-constexpr LatticeCopy kCopies[] = {{0, 0},  {-1, -1}, {0, -1}, {1, -1}, {-1, 0},
-                                   {1, 0},  {-1, 1},  {0, 1},  {1, 1}};
+constexpr LatticeCopy kCopies[] = {{0, 0}, {-1, -1}, {0, -1}, {1, -1}, {-1, 0},
+                                   {1, 0}, {-1, 1},  {0, 1},  {1, 1}};
 
 LatticeCopy plus(const LatticeCopy& a, const LatticeCopy& b) { return {a[0] + b[0], a[1] + b[1]}; }
 LatticeCopy minus(const LatticeCopy& a, const LatticeCopy& b) { return {a[0] - b[0], a[1] - b[1]}; }
@@ -26,7 +26,8 @@ using TilingVertex = std::pair<int, LatticeCopy>;
 /// An edge's class under translation (endpoints in (representative, position) order: the
 /// first's representative, the second's, the second's position relative to the first) and
 /// the first endpoint's position.
-std::pair<std::tuple<int, int, LatticeCopy>, LatticeCopy> edge_class(TilingVertex a, TilingVertex b) {
+std::pair<std::tuple<int, int, LatticeCopy>, LatticeCopy> edge_class(TilingVertex a,
+                                                                     TilingVertex b) {
   if (b < a) std::swap(a, b);
   return {{a.first, b.first, minus(b.second, a.second)}, a.second};
 }
@@ -89,7 +90,8 @@ PeriodicPatch make_periodic_patch(const FaceMatrix& faces, const Eigen::VectorXd
   for (size_t c = 0; c < std::size(kCopies); ++c) {
     for (Eigen::Index k = 0; k < f; ++k) {
       for (int corner = 0; corner < 3; ++corner) {
-        mesh.faces(static_cast<Eigen::Index>(c) * f + k, corner) = cell_to_patch[c * n + faces(k, corner)];
+        mesh.faces(static_cast<Eigen::Index>(c) * f + k, corner) =
+            cell_to_patch[c * n + faces(k, corner)];
       }
     }
   }
@@ -103,7 +105,8 @@ PeriodicPatch make_periodic_patch(const FaceMatrix& faces, const Eigen::VectorXd
     return build_topology(cell);
   }();
   auto tiling_vertex = [&](int p) {
-    return TilingVertex{representative[patch.source[p]], plus(lattice_offset[patch.source[p]], patch.copy[p])};
+    return TilingVertex{representative[patch.source[p]],
+                        plus(lattice_offset[patch.source[p]], patch.copy[p])};
   };
   std::map<std::tuple<int, int, LatticeCopy>, LatticeCopy> class_anchor;
   for (const auto& e : cell_topology.edges) {

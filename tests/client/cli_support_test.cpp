@@ -16,7 +16,9 @@ using client_test::ProcessResult;
 using client_test::TempDir;
 using nlohmann::json;
 
-std::string scene(const std::string& name) { return std::string(MODALFOLD_EXAMPLES_DIR) + "/scenes/" + name; }
+std::string scene(const std::string& name) {
+  return std::string(MODALFOLD_EXAMPLES_DIR) + "/scenes/" + name;
+}
 
 // cantilever.json: 0.2 m square, Y = 4 MPa, ν = 0.3, h = 1 mm, ρ = 500 kg/m³.
 constexpr double kSide = 0.2, kYoungs = 4e6, kPoisson = 0.3, kThickness = 1e-3, kDensity = 500;
@@ -37,8 +39,8 @@ class CliSupport : public ::testing::Test {
   }
   /// Folds mode 0 in two steps; the steps' JSON lines.
   std::vector<json> fold(const std::string& name) {
-    const ProcessResult result = modalfold({"extrapolate", scene(name), "--mode", "0", "--max-fold-angle", "20",
-                                            "--steps", "2", "--json"});
+    const ProcessResult result = modalfold({"extrapolate", scene(name), "--mode", "0",
+                                            "--max-fold-angle", "20", "--steps", "2", "--json"});
     EXPECT_EQ(result.exit_code, 0) << result.err;
     std::vector<json> steps;
     for (const std::string& line : lines_of(result.out)) steps.push_back(json::parse(line));
@@ -51,8 +53,8 @@ TEST_F(CliSupport, CantileverHasNoRigidModeAndPlateTheorysLowestFrequency) {
   const json result = modes("cantilever.json");
   ASSERT_EQ(result["rigid_mode_count"].get<int>(), 0);
   const double D = kYoungs * std::pow(kThickness, 3) / (12.0 * (1.0 - kPoisson * kPoisson));
-  const double parameter =
-      std::sqrt(result["eigenvalues"][0].get<double>()) * kSide * kSide * std::sqrt(kDensity * kThickness / D);
+  const double parameter = std::sqrt(result["eigenvalues"][0].get<double>()) * kSide * kSide *
+                           std::sqrt(kDensity * kThickness / D);
   EXPECT_NEAR(parameter / kLeissaFirst, 1.0, kFirstModeTolerance) << parameter;
   const std::vector<json> steps = fold("cantilever.json");
   ASSERT_EQ(steps.size(), 2u);

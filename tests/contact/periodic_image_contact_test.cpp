@@ -2,6 +2,8 @@
 // welding and the energy's count of pair classes (against plain tilings of the cell), the
 // gradient and Hessian against finite differences (fixed and free lattice), and folds that
 // pass through their neighbours without the term and stay intersection-free with it.
+#include "core/contact/periodic_image_contact.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -9,7 +11,6 @@
 #include <cstdio>
 
 #include "contact_test_util.h"
-#include "core/contact/periodic_image_contact.h"
 #include "core/contact/triangle_intersection.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet_elements.h"
@@ -26,20 +27,23 @@ constexpr double kCellSize = 0.03;  // [m]: edges of 1 cm
 
 /// A state of the cell with every vertex moved by a periodic random displacement (partners
 /// alike) and, under a free lattice, the lattice changed in its plane: x_v = x_r + i a0 + j a1.
-Eigen::VectorXd periodic_state(const Sheet& sheet, double amplitude, const LatticeVectors& lattice) {
+Eigen::VectorXd periodic_state(const Sheet& sheet, double amplitude,
+                               const LatticeVectors& lattice) {
   const Eigen::VectorXd& X = sheet.reference_positions();
   const Eigen::VectorXd noise = testing::random_vector(X.size(), amplitude, testing::test_rng());
   Eigen::VectorXd x = X;
   for (int v = 0; v < sheet.vertex_count(); ++v) {
     const int r = sheet.elements().periodic_representative[v];
     const auto& o = sheet.elements().lattice_offset[v];
-    x.segment<3>(3 * v) = X.segment<3>(3 * r) + noise.segment<3>(3 * r) + o[0] * lattice[0] + o[1] * lattice[1];
+    x.segment<3>(3 * v) =
+        X.segment<3>(3 * r) + noise.segment<3>(3 * r) + o[0] * lattice[0] + o[1] * lattice[1];
   }
   return x;
 }
 
 LatticeVectors rest_lattice(const Sheet& sheet) {
-  return {sheet.spec().boundary.periodic->lattice_vector_0, sheet.spec().boundary.periodic->lattice_vector_1};
+  return {sheet.spec().boundary.periodic->lattice_vector_0,
+          sheet.spec().boundary.periodic->lattice_vector_1};
 }
 
 /// The cell's m × m plain tiling at positions x (lattice `lattice`), welded at rest.
@@ -47,7 +51,8 @@ struct Tiling {
   Sheet sheet;
   Eigen::VectorXd x;
 };
-Tiling plain_tiling(const Sheet& cell, const Eigen::VectorXd& x, const LatticeVectors& lattice, int m) {
+Tiling plain_tiling(const Sheet& cell, const Eigen::VectorXd& x, const LatticeVectors& lattice,
+                    int m) {
   PeriodicBoundary at_rest = *cell.spec().boundary.periodic, now = at_rest;
   now.lattice_vector_0 = lattice[0];
   now.lattice_vector_1 = lattice[1];
@@ -59,9 +64,9 @@ Tiling plain_tiling(const Sheet& cell, const Eigen::VectorXd& x, const LatticeVe
 
 TEST(PeriodicPatch, WeldsTheNineCopiesAtTheirSeams) {
   const Sheet cell = testing::periodic_cell(kCellQuads, kCellSize, false);
-  const PeriodicPatch patch = make_periodic_patch(cell.mesh().faces, cell.reference_positions(),
-                                                  cell.elements().periodic_representative, cell.elements().lattice_offset,
-                                                  rest_lattice(cell));
+  const PeriodicPatch patch = make_periodic_patch(
+      cell.mesh().faces, cell.reference_positions(), cell.elements().periodic_representative,
+      cell.elements().lattice_offset, rest_lattice(cell));
   const int side = 3 * kCellQuads + 1;
   EXPECT_EQ(patch.mesh.vertex_count, side * side);
   EXPECT_EQ(patch.mesh.faces.rows(), 9 * cell.mesh().face_count());
@@ -73,8 +78,9 @@ TEST(PeriodicPatch, WeldsTheNineCopiesAtTheirSeams) {
   // Welded: no two patch vertices at one place.
   for (int p = 0; p < patch.mesh.vertex_count; ++p) {
     for (int q = p + 1; q < patch.mesh.vertex_count; ++q) {
-      ASSERT_GT((patch.rest_positions.segment<3>(3 * p) - patch.rest_positions.segment<3>(3 * q)).norm(),
-                0.1 * kCellSize / kCellQuads);
+      ASSERT_GT(
+          (patch.rest_positions.segment<3>(3 * p) - patch.rest_positions.segment<3>(3 * q)).norm(),
+          0.1 * kCellSize / kCellQuads);
     }
   }
 }
@@ -82,11 +88,13 @@ TEST(PeriodicPatch, WeldsTheNineCopiesAtTheirSeams) {
 TEST(PeriodicImageContact, EnergyCountsEachPairClassOnceAsThePlainTilingsDo) {
   // Pairs within d̂ join neighbouring copies at most, so the m x m plain tiling's barrier sum
   // is E(m) = m² A + m (m − 1) B + (m − 1)² C (A: pairs in a cell, B: across an edge of the
-  // lattice, C: across a corner), and the periodic cell's is A + B + C = (E(3) − 2 E(2) + E(1)) / 2.
+  // lattice, C: across a corner), and the periodic cell's is
+  // A + B + C = (E(3) − 2 E(2) + E(1)) / 2.
   const Sheet cell = testing::periodic_cell(kCellQuads, kCellSize, false);
   const double dhat = 0.7 * kCellSize / kCellQuads;  // well inside a cell, beyond the clearance
   const Eigen::VectorXd x = periodic_state(cell, 0.15 * kCellSize / kCellQuads, rest_lattice(cell));
-  PeriodicImageContact periodic(cell, ContactOptions{ContactMode::kOn, dhat}, ContactHessian::kExact);
+  PeriodicImageContact periodic(cell, ContactOptions{ContactMode::kOn, dhat},
+                                ContactHessian::kExact);
   ASSERT_TRUE(periodic.update(x));
   const double per_cell = periodic.energy(x) / periodic.patch_contact().stiffness();
   double E[4];
@@ -112,7 +120,8 @@ TEST_P(PeriodicImageDerivatives, GradientAndHessianMatchFiniteDifferences) {
     lattice[1] += Eigen::Vector3d(0.04 * kCellSize, 0.0, 0.0);
   }
   const Eigen::VectorXd x = periodic_state(cell, 0.15 * kCellSize / kCellQuads, lattice);
-  PeriodicImageContact contact(cell, ContactOptions{ContactMode::kOn, dhat}, ContactHessian::kExact);
+  PeriodicImageContact contact(cell, ContactOptions{ContactMode::kOn, dhat},
+                               ContactHessian::kExact);
   ASSERT_TRUE(contact.update(x));
   int image_terms = 0;
   for (const auto& c : contact.patch_contact().constraints()) {
@@ -160,7 +169,8 @@ bool tiling_intersects(const Sheet& cell, const StepRecord& step) {
   PeriodicBoundary now = *cell.spec().boundary.periodic;
   now.lattice_vector_0 = (*step.lattice_vectors)[0];
   now.lattice_vector_1 = (*step.lattice_vectors)[1];
-  const TriangleMesh rest = tile_periodic(cell.mesh(), cell.reference_positions(), *cell.spec().boundary.periodic, 3, 3);
+  const TriangleMesh rest =
+      tile_periodic(cell.mesh(), cell.reference_positions(), *cell.spec().boundary.periodic, 3, 3);
   const std::vector<int> map = weld_map(rest, 1e-9 * cell.mean_edge_length());
   const TriangleMesh tiled = welded(tile_periodic(cell.mesh(), step.positions, now, 3, 3), map);
   return mesh_self_intersects(tiled, flatten(tiled.vertices));

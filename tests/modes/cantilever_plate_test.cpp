@@ -2,13 +2,14 @@
 // frequency parameters ω a² √(ρh/D) = 3.492, 8.525, 21.43, 27.33, 31.11
 // (bench/tradeoff/plate_theory.h), and the difference between a clamped and a hinged edge.
 //
-// Measured (frequency parameter, error against Leissa; uniform-diagonal grids):
-//   shape operator 10x10  3.454 (−1.10 %)  8.573 (+0.57 %)  20.555 (−4.08 %)  26.391 (−3.44 %)  30.467 (−2.07 %)
-//                  20x20  3.471 (−0.60 %)  8.594 (+0.81 %)  21.148 (−1.31 %)  27.133 (−0.72 %)  31.087 (−0.07 %)
-//                  40x40  3.473 (−0.53 %)  8.565 (+0.46 %)  21.278 (−0.71 %)  27.255 (−0.28 %)  31.128 (+0.06 %)
-//   hinge          10x10  5.631 (+61 %)   23.000 (+170 %)  35.325 (+65 %)   53.249 (+95 %)   73.879 (+137 %)
-//                  20x20  5.677 (+63 %)   23.313 (+173 %)  36.537 (+70 %)   54.677 (+100 %)  76.323 (+145 %)
-//                  40x40  5.690 (+63 %)   23.409 (+175 %)  36.875 (+72 %)   55.069 (+102 %)  77.017 (+148 %)
+// Measured errors of the first five frequency parameters against Leissa's (uniform-diagonal
+// grids; the test prints the parameters):
+//   shape operator 10x10  −1.10  +0.57  −4.08  −3.44  −2.07 %
+//                  20x20  −0.60  +0.81  −1.31  −0.72  −0.07 %
+//                  40x40  −0.53  +0.46  −0.71  −0.28  +0.06 %  (3.473 8.565 21.28 27.26 31.13)
+//   hinge          10x10  +61    +170   +65    +95    +137 %
+//                  20x20  +63    +173   +70    +100   +145 %
+//                  40x40  +63    +175   +72    +102   +148 %  (5.690 23.41 36.88 55.07 77.02)
 // The shape-operator model's largest error halves per refinement (4.1, 1.3, 0.71 %); its
 // lowest mode settles 0.5 % below Leissa's 3.492, which comes from a Rayleigh–Ritz series
 // (an upper bound on each frequency), so part of that gap is the reference's. The hinge
@@ -31,8 +32,8 @@ namespace {
 
 constexpr double kSide = 0.2;  // [m]
 constexpr int kResolutions[] = {10, 20, 40};
-constexpr int kCompared = 5;   // Leissa's five
-constexpr int kModeCount = 8;  // computed: a few beyond the compared ones
+constexpr int kCompared = 5;            // Leissa's five
+constexpr int kModeCount = 8;           // computed: a few beyond the compared ones
 constexpr double kMaxErrorAt40 = 0.03;  // the bound (measured 0.71 %)
 
 IsotropicMaterial cantilever_material() {
@@ -69,8 +70,8 @@ Measured measure(int cells, BendingModel bending) {
   m.parameter.resize(kCompared);
   m.error.resize(kCompared);
   for (int k = 0; k < kCompared; ++k) {
-    m.parameter[k] = bench::frequency_parameter(modes.eigenvalues[modes.rigid_mode_count + k], kSide,
-                                                cantilever_material());
+    m.parameter[k] = bench::frequency_parameter(modes.eigenvalues[modes.rigid_mode_count + k],
+                                                kSide, cantilever_material());
     m.error[k] = m.parameter[k] / leissa[static_cast<size_t>(k)] - 1.0;
   }
   return m;
@@ -81,21 +82,25 @@ class Cantilever : public ::testing::Test {
   static void SetUpTestSuite() {
     runs_ = new std::map<std::pair<int, BendingModel>, Measured>;
     for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
-      for (int cells : kResolutions) runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
+      for (int cells : kResolutions)
+        runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
     }
     // The figures beside Leissa's, for the record (ctest --output-on-failure -V shows them).
     for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
       for (int cells : kResolutions) {
         const Measured& m = runs_->at({cells, bending});
-        std::printf("%-14s %2dx%-2d", bending == BendingModel::kHinge ? "hinge" : "shape operator", cells,
-                    cells);
-        for (int k = 0; k < kCompared; ++k) std::printf("  %7.3f (%+6.2f %%)", m.parameter[k], 100.0 * m.error[k]);
+        std::printf("%-14s %2dx%-2d", bending == BendingModel::kHinge ? "hinge" : "shape operator",
+                    cells, cells);
+        for (int k = 0; k < kCompared; ++k)
+          std::printf("  %7.3f (%+6.2f %%)", m.parameter[k], 100.0 * m.error[k]);
         std::printf("\n");
       }
     }
   }
   static void TearDownTestSuite() { delete runs_; }
-  static const Measured& measured(int cells, BendingModel bending) { return runs_->at({cells, bending}); }
+  static const Measured& measured(int cells, BendingModel bending) {
+    return runs_->at({cells, bending});
+  }
   static std::map<std::pair<int, BendingModel>, Measured>* runs_;
 };
 std::map<std::pair<int, BendingModel>, Measured>* Cantilever::runs_ = nullptr;
@@ -115,14 +120,17 @@ constexpr double kMaxHingeChangeRatio = 0.5;
 
 TEST_F(Cantilever, HingeModelConvergesToAStifferLimitThanThePlate) {
   for (int cells : kResolutions) {
-    EXPECT_GT(measured(cells, BendingModel::kHinge).error.minCoeff(), kMinHingeStiffening - 1.0) << cells;
+    EXPECT_GT(measured(cells, BendingModel::kHinge).error.minCoeff(), kMinHingeStiffening - 1.0)
+        << cells;
   }
-  const double coarse = (measured(20, BendingModel::kHinge).parameter - measured(10, BendingModel::kHinge).parameter)
-                            .cwiseAbs()
-                            .maxCoeff();
-  const double fine = (measured(40, BendingModel::kHinge).parameter - measured(20, BendingModel::kHinge).parameter)
-                          .cwiseAbs()
-                          .maxCoeff();
+  const double coarse =
+      (measured(20, BendingModel::kHinge).parameter - measured(10, BendingModel::kHinge).parameter)
+          .cwiseAbs()
+          .maxCoeff();
+  const double fine =
+      (measured(40, BendingModel::kHinge).parameter - measured(20, BendingModel::kHinge).parameter)
+          .cwiseAbs()
+          .maxCoeff();
   EXPECT_LT(fine, kMaxHingeChangeRatio * coarse);
 }
 
@@ -144,7 +152,8 @@ constexpr int kStripCells = 20;
 constexpr double kMinRotationMac = 1.0 - 1e-6;
 
 TEST(SupportedEdge, HingedEdgeKeepsExactlyOneRigidModeTheRotationAboutIt) {
-  auto mesh = rectangle_sheet(kStripLength, kStripWidth, kStripCells, kStripCells / 2, TriangulationPattern::kUniform);
+  auto mesh = rectangle_sheet(kStripLength, kStripWidth, kStripCells, kStripCells / 2,
+                              TriangulationPattern::kUniform);
   ASSERT_TRUE(mesh.ok());
   const BoundaryConditions clamp = bench::clamped_left_edge(*mesh);
   BoundaryConditions hinge;
@@ -156,7 +165,8 @@ TEST(SupportedEdge, HingedEdgeKeepsExactlyOneRigidModeTheRotationAboutIt) {
   for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
     const LinearModes hinged = testing::modes_of(sheet_with(*mesh, hinge, bending), 4);
     ASSERT_EQ(hinged.rigid_mode_count, 1);
-    const double mac = std::pow(hinged.vectors.col(0).dot(rotation), 2) / hinged.vectors.col(0).squaredNorm();
+    const double mac =
+        std::pow(hinged.vectors.col(0).dot(rotation), 2) / hinged.vectors.col(0).squaredNorm();
     EXPECT_GT(mac, kMinRotationMac);
     EXPECT_EQ(testing::modes_of(sheet_with(*mesh, clamp, bending), 4).rigid_mode_count, 0);
   }
@@ -176,10 +186,12 @@ TEST(SupportedEdge, ClampOnAnInteriorLineASeamOrWithoutAnEdgeIsRejected) {
   }
   auto sheet = clamped(middle);
   ASSERT_FALSE(sheet.ok());
-  EXPECT_NE(sheet.status().message().find("faces on both sides"), std::string::npos) << sheet.status().message();
+  EXPECT_NE(sheet.status().message().find("faces on both sides"), std::string::npos)
+      << sheet.status().message();
   sheet = clamped(ClampedEdge{{0}});  // one corner: no edge to hold
   ASSERT_FALSE(sheet.ok());
-  EXPECT_NE(sheet.status().message().find("no boundary edge"), std::string::npos) << sheet.status().message();
+  EXPECT_NE(sheet.status().message().find("no boundary edge"), std::string::npos)
+      << sheet.status().message();
   // A periodic seam is no boundary: the cell continues across it.
   SheetSpec cell;
   cell.mesh = mesh;
@@ -190,7 +202,8 @@ TEST(SupportedEdge, ClampOnAnInteriorLineASeamOrWithoutAnEdgeIsRejected) {
   cell.boundary.periodic = periodic;
   sheet = Sheet::create(std::move(cell));
   ASSERT_FALSE(sheet.ok());
-  EXPECT_NE(sheet.status().message().find("periodic seam"), std::string::npos) << sheet.status().message();
+  EXPECT_NE(sheet.status().message().find("periodic seam"), std::string::npos)
+      << sheet.status().message();
 }
 
 }  // namespace
