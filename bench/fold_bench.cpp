@@ -68,9 +68,12 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int ste
   return figures;
 }
 
-void row(const std::string& label, const FoldFigures& f) {
-  std::printf("| %-34s | %2d | %5d | %7.2f s | %6.1f° | %d | %s |\n", label.c_str(), f.steps, f.iterations, f.seconds,
-              f.last_fold_deg, f.snapped, f.all_stable ? "yes" : "no");
+/// `fold`: the last step's fold angle (a sum over several folds has none).
+void row(const std::string& label, const FoldFigures& f, bool fold = true) {
+  char last_fold[32] = "–";
+  if (fold) std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
+  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %d | %s |\n", label.c_str(), f.steps, f.iterations, f.seconds,
+              last_fold, f.snapped, f.all_stable ? "yes" : "no");
 }
 
 }  // namespace
@@ -103,7 +106,7 @@ int main(int argc, char** argv) {
     main_job.snapped += f.snapped;
     main_job.all_stable = main_job.all_stable && f.all_stable;
   }
-  row("20x20 main job, all four modes", main_job);
+  row("20x20 main job, all four modes", main_job, false);
 
   if (long_rows) row("40x40 mode 6 to 90°", fold(s40, m40, 6, kScheduleSteps));
   return 0;
