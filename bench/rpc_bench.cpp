@@ -10,7 +10,9 @@
 /// round trips: GetSession of a 2×2 sheet (core column: the session store's lookup and
 /// snapshot, which is the handler's work) and Health (no core work). Contact is off: the
 /// fold stays far from itself, and a contact-free fold keeps the repetitions' work equal,
-/// so the columns differ by the service alone.
+/// so the columns differ by the service alone. One more row: the admission check a
+/// ComputeModes passes before it runs (plan, caps, memory estimate, reservation and release),
+/// per call and as a share of core's ComputeModes.
 #include <fmt/format.h>
 
 #include <sys/resource.h>
@@ -31,6 +33,7 @@
 #include "core/modes/linear_modes.h"
 #include "scene/scene_convert.h"
 #include "scene/scene_json.h"
+#include "server/admission.h"
 #include "server/modalfold_server.h"
 #include "server/request_plans.h"
 #include "server/session_store.h"
@@ -278,6 +281,30 @@ void print_row(const char* name, const std::array<Cost, kColumns>& cost, double 
 
 }  // namespace
 
+/// Admission's cost per ComputeModes on `scene`'s sheet: its plan, the caps, the memory
+/// estimate and a reservation taken and released, averaged over many checks.
+double admission_check_seconds(const v1::Scene& scene) {
+  constexpr int kChecks = 20000;
+  const auto converted = must(scene::to_sheet_spec(scene, ""), "scene conversion");
+  const Sheet sheet = must(Sheet::create(converted.spec), "sheet");
+  server::MemoryBudget budget(std::int64_t{1} << 40);
+  const server::Admission admission(server::AdmissionLimits{}, budget);
+  v1::ComputeModesRequest request;
+  request.set_count(kModeCount);
+  std::int64_t total = 0;  // keeps the work observable
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kChecks; ++i) {
+    auto plan = must(server::plan_compute_modes(request, scene, server::mode_limit(sheet)), "plan");
+    (void)must(admission.cap(plan), "caps");
+    const std::int64_t bytes = server::mode_solve_bytes(server::sheet_size(sheet), plan.options);
+    auto reservation = must(budget.reserve(bytes, "ComputeModes", std::chrono::steady_clock::now()), "reserve");
+    total += reservation->bytes();
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (total <= 0) std::fprintf(stderr, "rpc_bench: admission estimated nothing\n");
+  return seconds / kChecks;
+}
+
 int main() {
   const v1::Scene scene = square_scene(kSheetCells);
   CoreCaller core(scene);
@@ -341,6 +368,10 @@ int main() {
               ms(get_session[2].p50).c_str(), ms(get_session[2].p99).c_str());
   std::printf("| Health p50 / p99 | — | %s / %s | %s / %s | | |\n", ms(health[1].p50).c_str(),
               ms(health[1].p99).c_str(), ms(health[2].p50).c_str(), ms(health[2].p99).c_str());
+  const double admission = admission_check_seconds(scene);
+  std::printf("| Admission check per ComputeModes (plan, caps, estimate, reservation) | %s | "
+              "%.4f%% of core's ComputeModes | | | |\n",
+              fmt::format("{:.1f} us", 1e6 * admission).c_str(), 100.0 * admission / mode_cost[0].wall);
   server->shutdown();
   return 0;
 }

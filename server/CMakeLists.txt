@@ -16,6 +16,7 @@ add_library(modalfold_server_runtime STATIC
   durable_file.cpp
   ids.cpp
   job_runner.cpp
+  memory_budget.cpp
   worker_pool.cpp)
 target_link_libraries(modalfold_server_runtime
   PUBLIC modalfold_common modalfold_proto spdlog::spdlog
@@ -23,11 +24,13 @@ target_link_libraries(modalfold_server_runtime
 
 add_library(modalfold_server STATIC)
 target_sources(modalfold_server PRIVATE
+  admission.cpp
   auth.cpp
   convert.cpp
   design_task.cpp
   embedded_server.cpp
   logging.cpp
+  memory_estimate.cpp
   modalfold_server.cpp
   modalfold_service.cpp
   request_plans.cpp
@@ -38,7 +41,8 @@ target_sources(modalfold_server PRIVATE
   session_store.cpp
   shutdown_signal.cpp
   status_mapping.cpp
-  stored_modes.cpp)
+  stored_modes.cpp
+  stream_watchdog.cpp)
 # The default health-check service is part of grpc++ itself (EnableDefaultHealthCheckService);
 # reflection is its own library, registered explicitly (InitProtoReflectionServerBuilderPlugin).
 target_link_libraries(modalfold_server

@@ -9,8 +9,15 @@
 namespace modalfold::server {
 
 StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& session,
-                                           const DesignPlan& plan, JobContext& job) {
-  std::lock_guard lock(session.computation_mutex());
+                                           const DesignPlan& plan, JobContext& job,
+                                           Admission& admission, std::int64_t memory_bytes) {
+  const auto give_up = [&job] { return job.cancelled(); };
+  auto lease = session.computation_mutex().acquire(give_up);
+  if (!lease.ok()) return lease.status();
+  auto memory = admission.reserve(
+      memory_bytes, "StartDesignJob",
+      AdmissionWait{std::chrono::steady_clock::now() + kMaxAdmissionWait, give_up});
+  if (!memory.ok()) return memory.status();
   auto modes = ensure_modes(store, session, plan.mode_options,
                             [&](const ModeProgress&) { return !job.cancelled(); });
   if (!modes.ok()) return modes.status();

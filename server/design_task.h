@@ -2,10 +2,12 @@
 /// The body of an inverse-design job: modes on demand, then core's run_design with every
 /// iteration reported to the job (and cancellation polled from the job's token).
 
+#include <cstdint>
 #include <memory>
 
 #include "core/common/status.h"
 #include "modalfold/v1/service.pb.h"
+#include "server/admission.h"
 #include "server/job_runner.h"
 #include "server/request_plans.h"
 #include "server/session_state.h"
@@ -13,8 +15,10 @@
 
 namespace modalfold::server {
 
-/// Runs on a worker; takes the session's computation lock for its whole duration.
+/// Runs on a worker: waits (cancellably) for the session's computation lease, then for
+/// `memory_bytes` of the budget, and holds both for its whole duration.
 StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& session,
-                                           const DesignPlan& plan, JobContext& job);
+                                           const DesignPlan& plan, JobContext& job,
+                                           Admission& admission, std::int64_t memory_bytes);
 
 }  // namespace modalfold::server

@@ -2,8 +2,11 @@
 /// The hand-off between a computation on a worker (producer) and the RPC handler thread
 /// that writes its events to the stream (consumer). Bounded: a full queue blocks the
 /// producer (back-pressure from a slow client), except for droppable events (progress),
-/// which are dropped instead. Either side can leave: the producer finish()es with a status;
-/// the consumer abandon()s (client gone), which wakes a blocked producer.
+/// which never block: they are coalesced, the newest replacing a droppable one still
+/// waiting at the back, so a slow reader sees the latest state. (A reader that stalls is
+/// cancelled by the StreamWatchdog, which abandons the queue and so frees the producer.)
+/// Either side can leave: the producer finish()es with a status; the consumer abandon()s
+/// (client gone), which wakes a blocked producer.
 
 #include <chrono>
 #include <condition_variable>
@@ -33,10 +36,20 @@ class EventQueue {
   /// false once the consumer has left: the producer should stop.
   bool push(Event event, bool droppable = false) {
     std::unique_lock lock(mutex_);
-    if (droppable && queue_.size() >= capacity_) return !abandoned_;
+    if (abandoned_) return false;
+    if (droppable) {
+      // At most one droppable event beyond the capacity, so progress never blocks.
+      if (!queue_.empty() && queue_.back().droppable) {
+        queue_.back().event = std::move(event);
+      } else {
+        queue_.push_back({std::move(event), true});
+      }
+      ready_.notify_one();
+      return true;
+    }
     space_.wait(lock, [&] { return abandoned_ || queue_.size() < capacity_; });
     if (abandoned_) return false;
-    queue_.push_back(std::move(event));
+    queue_.push_back({std::move(event), false});
     ready_.notify_one();
     return true;
   }
@@ -56,7 +69,7 @@ class EventQueue {
     std::unique_lock lock(mutex_);
     ready_.wait_for(lock, timeout, [&] { return finished_ || !queue_.empty(); });
     if (!queue_.empty()) {
-      out = std::move(queue_.front());
+      out = std::move(queue_.front().event);
       queue_.pop_front();
       space_.notify_one();
       return Next::kEvent;
@@ -81,11 +94,15 @@ class EventQueue {
   }
 
  private:
+  struct Entry {
+    Event event;
+    bool droppable = false;
+  };
   const std::size_t capacity_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;  ///< consumer waits: an event or the end
   std::condition_variable space_;  ///< producer waits: room in the queue or the consumer gone
-  std::deque<Event> queue_;
+  std::deque<Entry> queue_;
   bool started_ = false;
   bool finished_ = false;
   bool abandoned_ = false;

@@ -22,6 +22,8 @@ struct JobEntry {
 namespace {
 
 constexpr int kDefaultPageSize = 50;
+/// error_code of a job stopped by --max-job-seconds (as gRPC names the code).
+constexpr const char* kDeadlineExceededCode = "DEADLINE_EXCEEDED";
 constexpr int kMaxPageSize = 1000;
 
 bool is_done(v1::JobState state) {
@@ -182,6 +184,7 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
     if (entry->job.state() != v1::JOB_STATE_QUEUED) return;  // cancelled while queued
     entry->job.set_state(v1::JOB_STATE_RUNNING);
     changed_locked(*entry);
+    entry->token->set_time_limit(options_.max_duration);
   }
   persist(*entry);
   StatusOr<v1::DesignResult> result = internal_error("job task did not run");
@@ -199,6 +202,14 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
     if (result.ok()) {
       *job.mutable_result() = std::move(result).value();
       finish(job, v1::JOB_STATE_SUCCEEDED, "");
+    } else if (result.status().code() == StatusCode::kCancelled && entry->cancel_reason.empty() &&
+               entry->token->deadline_passed()) {
+      keep_last_iterate(job, "deadline exceeded");
+      finish(job, v1::JOB_STATE_FAILED,
+             fmt::format("the job ran past the server's limit of {} s (--max-job-seconds); the "
+                         "result holds its last iterate",
+                         std::chrono::duration<double>(options_.max_duration).count()),
+             kDeadlineExceededCode);
     } else if (result.status().code() == StatusCode::kCancelled) {
       keep_last_iterate(job, "cancelled");
       finish(job, v1::JOB_STATE_CANCELLED,

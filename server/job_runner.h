@@ -51,6 +51,9 @@ using JobTask = std::function<StatusOr<v1::DesignResult>(JobContext&)>;
 
 struct JobRunnerOptions {
   std::string data_dir;  ///< "" = memory only
+  /// A job running longer is stopped and ends FAILED with error_code DEADLINE_EXCEEDED,
+  /// keeping its last iterate as its result (--max-job-seconds); 0 = no limit.
+  std::chrono::milliseconds max_duration{0};
 };
 
 class JobRunner {

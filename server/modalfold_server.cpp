@@ -10,11 +10,16 @@
 
 #include <thread>
 
+#include <grpcpp/resource_quota.h>
+
+#include "server/admission.h"
 #include "server/auth.h"
 #include "server/durable_file.h"
 #include "server/job_runner.h"
 #include "server/modalfold_service.h"
+#include "server/memory_budget.h"
 #include "server/session_store.h"
+#include "server/stream_watchdog.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -25,6 +30,32 @@ constexpr const char* kServiceName = "modalfold.v1.ModalFold";
 constexpr std::chrono::seconds kCancelledCallsGrace{1};
 /// How often the drain looks whether calls are still in flight.
 constexpr std::chrono::milliseconds kDrainPollInterval{10};
+/// gRPC's own buffers (requests being received, responses being sent) may use this share
+/// of the memory budget, on top of it: a 64 MiB request is 1/32 of a 2 GiB budget.
+constexpr double kRpcMemoryShare = 0.25;
+/// Keepalive: the server pings a connection idle this long and drops it if the ping is not
+/// answered within the timeout; a client may ping no more often than kMinClientPingInterval
+/// (a few strikes and its connection is closed), so pings cannot be used to flood.
+constexpr std::chrono::minutes kKeepaliveTime{2};
+constexpr std::chrono::seconds kKeepaliveTimeout{20};
+constexpr std::chrono::seconds kMinClientPingInterval{10};
+constexpr int kMaxPingStrikes = 2;
+
+void apply_grpc_limits(const ServiceOptions& s, std::int64_t budget, grpc::ServerBuilder& builder) {
+  grpc::ResourceQuota quota("modalfoldd");
+  quota.Resize(static_cast<std::size_t>(kRpcMemoryShare * static_cast<double>(budget)));
+  quota.SetMaxThreads(s.max_rpc_threads);
+  builder.SetResourceQuota(quota);
+  builder.SetMaxReceiveMessageSize(s.max_receive_bytes);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, s.max_concurrent_streams);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
+                             static_cast<int>(std::chrono::milliseconds(kKeepaliveTime).count()));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                             static_cast<int>(std::chrono::milliseconds(kKeepaliveTimeout).count()));
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             static_cast<int>(std::chrono::milliseconds(kMinClientPingInterval).count()));
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
+}
 
 StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials(const ServerOptions& options) {
   if (options.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
@@ -49,8 +80,12 @@ void set_health(grpc::Server& server, bool serving) {
 StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
     const ServerOptions& options) {
   const ServiceOptions& s = options.service;
-  if (s.workers < 1 || s.max_sessions < 1 || s.max_vertices < 3 || s.max_queued_jobs < 1) {
-    return invalid_argument("workers, max_sessions, max_queued_jobs must be >= 1, max_vertices >= 3");
+  if (s.workers < 1 || s.max_sessions < 1 || s.max_vertices < 3 || s.max_queued_jobs < 1 ||
+      s.max_memory_bytes < 0 || s.max_receive_bytes < 1 || s.max_concurrent_streams < 1 ||
+      s.max_rpc_threads < 1) {
+    return invalid_argument(
+        "workers, max_sessions, max_queued_jobs, max_receive_bytes, max_concurrent_streams and "
+        "max_rpc_threads must be >= 1, max_vertices >= 3, max_memory_bytes >= 0");
   }
   std::unique_ptr<ModalFoldServer> self(new ModalFoldServer());
   self->options_ = options;
@@ -64,6 +99,11 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   auto creds = credentials(options);
   if (!creds.ok()) return creds.status();
 
+  self->budget_ = std::make_unique<MemoryBudget>(
+      s.max_memory_bytes > 0 ? s.max_memory_bytes : default_memory_budget());
+  self->admission_ = std::make_unique<Admission>(s.limits, *self->budget_);
+  self->watchdog_ = std::make_unique<StreamWatchdog>(s.stream_idle_timeout);
+
   SessionStoreOptions store;
   store.data_dir = s.data_dir;
   store.max_sessions = s.max_sessions;
@@ -75,17 +115,18 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   if (!sessions.ok()) return sessions.status();
   self->sessions_ = std::move(sessions).value();
   self->pool_ = std::make_unique<WorkerPool>(s.workers, s.max_queued_jobs);
-  auto jobs = JobRunner::open(*self->pool_, JobRunnerOptions{s.data_dir});
+  auto jobs = JobRunner::open(*self->pool_, JobRunnerOptions{s.data_dir, s.limits.max_job_duration});
   if (!jobs.ok()) return jobs.status();
   self->jobs_ = std::move(jobs).value();
   self->service_ = std::make_unique<ModalFoldService>(*self->sessions_, *self->jobs_, *self->pool_,
-                                                      std::move(auth));
+                                                      std::move(auth), *self->admission_,
+                                                      *self->watchdog_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.SetMaxReceiveMessageSize(s.max_message_bytes);
   builder.SetMaxSendMessageSize(s.max_message_bytes);
+  apply_grpc_limits(s, self->budget_->total(), builder);
   builder.RegisterService(self->service_.get());
   if (!options.listen.empty()) builder.AddListeningPort(options.listen, *creds, &self->port_);
   self->server_ = builder.BuildAndStart();
@@ -96,10 +137,12 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
     return invalid_argument(fmt::format("--listen: cannot listen on \"{}\"", options.listen));
   }
   set_health(*self->server_, true);
-  spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {})",
+  spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
+               "{} threads per job)",
                options.listen.empty() ? "in-process only" : options.listen, self->port_,
                options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,
-               s.data_dir.empty() ? "none" : s.data_dir);
+               s.data_dir.empty() ? "none" : s.data_dir, format_bytes(self->budget_->total()),
+               self->admission_->limits().max_threads_per_job);
   return self;
 }
 
@@ -144,5 +187,7 @@ void ModalFoldServer::shutdown() {
 }
 
 int ModalFoldServer::running_computations() const { return service_->running_computations(); }
+
+int ModalFoldServer::calls_in_flight() const { return service_->calls_in_flight(); }
 
 }  // namespace modalfold::server

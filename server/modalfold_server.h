@@ -9,6 +9,13 @@
 /// computations and jobs still running are cancelled, grpc::Server::Shutdown gives their
 /// calls a second to end, the pool is drained and joined, and sessions'
 /// last-use stamps are flushed.
+///
+/// gRPC limits (docs/operations.md): a ResourceQuota caps the threads serving calls
+/// (max_rpc_threads) and gRPC's buffer memory (kRpcMemoryShare of the budget), each
+/// connection carries at most max_concurrent_streams calls, client keepalive pings more
+/// often than kMinClientPingInterval are refused (the connection is closed after a few), idle
+/// connections are pinged and dropped when they do not answer, and requests above
+/// max_receive_bytes are refused before they are parsed.
 
 #include <grpcpp/channel.h>
 #include <grpcpp/server.h>
@@ -22,6 +29,9 @@
 namespace modalfold::server {
 
 class SessionStore;
+class MemoryBudget;
+class Admission;
+class StreamWatchdog;
 class WorkerPool;
 class JobRunner;
 class ModalFoldService;
@@ -48,12 +58,19 @@ class ModalFoldServer {
 
   /// For tests: streaming computations still in flight.
   int running_computations() const;
+  /// For tests: calls inside a handler (a call waiting for its session counts).
+  int calls_in_flight() const;
   SessionStore& sessions() { return *sessions_; }
+  MemoryBudget& memory_budget() { return *budget_; }
 
  private:
   ModalFoldServer() = default;
 
   ServerOptions options_;
+  // Before the pool and the jobs: queued tasks hold reservations against the budget.
+  std::unique_ptr<MemoryBudget> budget_;
+  std::unique_ptr<Admission> admission_;
+  std::unique_ptr<StreamWatchdog> watchdog_;
   std::unique_ptr<SessionStore> sessions_;
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<JobRunner> jobs_;

@@ -13,6 +13,7 @@
 #include "scene/solver_settings.h"
 #include "server/convert.h"
 #include "server/design_task.h"
+#include "server/memory_estimate.h"
 #include "server/ids.h"
 #include "server/request_plans.h"
 #include "server/rpc_log.h"
@@ -41,11 +42,37 @@ const char* phase_name(ModePhase phase) {
 
 grpc::Status invalid(const Status& status) { return to_grpc_status(status); }
 
+/// A call waits for admission until its deadline (kMaxAdmissionWait at most) or its cancel.
+AdmissionWait wait_of(grpc::ServerContext& context) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto left = context.deadline() - std::chrono::system_clock::now();
+  const auto until = left > kMaxAdmissionWait ? now + kMaxAdmissionWait
+                                              : now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(left);
+  return AdmissionWait{until, [&context] { return context.IsCancelled(); }};
+}
+
+void set_limits(const AppliedLimits& applied, v1::AppliedLimits& out) {
+  out.set_threads(applied.threads);
+  out.set_threads_requested(applied.threads_requested);
+  out.set_threads_clamped(applied.threads_clamped());
+}
+
+bool modes_cached(const SessionState& session, const ModeOptions& options) {
+  const auto modes = session.modes(options.mass);
+  return modes && modes->vectors.cols() >= options.count;
+}
+
 }  // namespace
 
 ModalFoldService::ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
-                                   TokenAuthenticator auth)
-    : sessions_(sessions), jobs_(jobs), pool_(pool), auth_(std::move(auth)) {}
+                                   TokenAuthenticator auth, Admission& admission,
+                                   StreamWatchdog& watchdog)
+    : sessions_(sessions),
+      jobs_(jobs),
+      pool_(pool),
+      auth_(std::move(auth)),
+      admission_(admission),
+      watchdog_(watchdog) {}
 
 void ModalFoldService::refuse_new_calls() { shutting_down_.store(true); }
 
@@ -75,6 +102,10 @@ grpc::Status ModalFoldService::handle(const char* method, grpc::ServerContext* c
   }
 }
 
+StreamLimits ModalFoldService::stream_limits() {
+  return StreamLimits{admission_.limits().max_job_duration, &watchdog_};
+}
+
 StatusOr<std::shared_ptr<SessionState>> ModalFoldService::find_session(const std::string& id) {
   MODALFOLD_RETURN_IF_ERROR(check_id_given("session_id", id));
   return sessions_.get(id);
@@ -98,6 +129,9 @@ grpc::Status ModalFoldService::CreateSession(grpc::ServerContext* context,
             kSessionMetadataKey)));
       }
     }
+    if (Status s = admission_.check_scene(request->scene()); !s.ok()) return to_grpc_status(s);
+    auto building = admission_.reserve_session(request->scene(), wait_of(*context));
+    if (!building.ok()) return to_grpc_status(building.status());
     auto session = sessions_.create(request->scene(), proposed_id);
     if (!session.ok()) return to_grpc_status(session.status());
     log.set_id((*session)->id());
@@ -153,11 +187,22 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
     std::shared_ptr<SessionState> session = *found;
     auto plan = plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
     if (!plan.ok()) return to_grpc_status(plan.status());
+    auto applied = admission_.cap(*plan);
+    if (!applied.ok()) return to_grpc_status(applied.status());
     const ModeOptions options = plan->options;
+    const auto bytes = [&] {
+      return modes_cached(*session, options) ? 0 : mode_solve_bytes(sheet_size(*session->sheet()), options);
+    };
+    if (Status s = admission_.budget().fits(bytes(), "ComputeModes"); !s.ok()) return to_grpc_status(s);
+    const AdmissionWait wait = wait_of(*context);
+    auto lease = session->computation_mutex().acquire(wait.give_up);
+    if (!lease.ok()) return to_grpc_status(lease.status());
+    auto memory = admission_.reserve(bytes(), "ComputeModes", wait);
+    if (!memory.ok()) return to_grpc_status(memory.status());
     using Event = v1::ComputeModesEvent;
     return run_streaming_call<Event>(
-        *context, *writer, pool_, computations_, [this, session, options](StreamSink<Event>& sink) {
-          std::lock_guard lock(session->computation_mutex());
+        *context, *writer, pool_, computations_, stream_limits(),
+        [this, session, options, limits = *applied, lease = *lease, memory = *memory](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           std::optional<ModePhase> last_phase;
           const ModeCallback progress = [&](const ModeProgress& p) {
@@ -174,6 +219,7 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
           Event result;
           *result.mutable_result() = to_modes_result(*modes->modes, options.count, modes->cached,
                                                      modes->cached ? 0.0 : seconds_since(start));
+          set_limits(limits, *result.mutable_result()->mutable_limits());
           result.set_iterations(modes->modes->restarts);
           sink.emit(std::move(result));
           session->touch();
@@ -224,11 +270,23 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     auto planned =
         plan_extrapolation(*request, session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
+    auto applied = admission_.cap(*planned);
+    if (!applied.ok()) return to_grpc_status(applied.status());
+    const auto bytes = [&] {
+      return extrapolation_bytes(sheet_size(*session->sheet()), *planned,
+                                 modes_cached(*session, planned->mode_options), kStreamQueueCapacity);
+    };
+    if (Status s = admission_.budget().fits(bytes(), "Extrapolate"); !s.ok()) return to_grpc_status(s);
+    const AdmissionWait wait = wait_of(*context);
+    auto lease = session->computation_mutex().acquire(wait.give_up);
+    if (!lease.ok()) return to_grpc_status(lease.status());
+    auto memory = admission_.reserve(bytes(), "Extrapolate", wait);
+    if (!memory.ok()) return to_grpc_status(memory.status());
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
-        *context, *writer, pool_, computations_,
-        [this, session, plan = std::move(planned).value()](StreamSink<Event>& sink) {
-          std::lock_guard lock(session->computation_mutex());
+        *context, *writer, pool_, computations_, stream_limits(),
+        [this, session, plan = std::move(planned).value(), limits = *applied, lease = *lease,
+         memory = *memory](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           auto modes = ensure_modes(sessions_, *session, plan.mode_options,
                                     [&](const ModeProgress&) { return sink.keep_going(); });
@@ -270,6 +328,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
           if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
           Event summary;
           *summary.mutable_summary() = to_summary(*result, seconds_since(start));
+          set_limits(limits, *summary.mutable_summary()->mutable_limits());
           sink.emit(std::move(summary));
           session->touch();
           return Status{};
@@ -288,14 +347,22 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
     std::shared_ptr<SessionState> session = *found;
     auto planned = plan_design(request->spec(), session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
+    auto applied = admission_.cap(*planned);
+    if (!applied.ok()) return to_grpc_status(applied.status());
+    const std::int64_t bytes = design_bytes(sheet_size(*session->sheet()), *planned,
+                                            modes_cached(*session, planned->mode_options));
+    if (Status s = admission_.budget().fits(bytes, "StartDesignJob"); !s.ok()) return to_grpc_status(s);
+    v1::DesignSpec spec = request->spec();
+    if (applied->threads_clamped()) spec.mutable_solver()->set_threads(applied->threads);
     auto started = jobs_.start(
-        session->id(), request->spec(),
-        [this, session, plan = std::move(planned).value()](JobContext& job) {
-          return run_design_task(sessions_, *session, plan, job);
+        session->id(), spec,
+        [this, session, bytes, plan = std::move(planned).value()](JobContext& job) {
+          return run_design_task(sessions_, *session, plan, job, admission_, bytes);
         });
     if (!started.ok()) return to_grpc_status(started.status());
     log.set_id(fmt::format("{} job={}", session->id(), started->id()));
     *response = std::move(started).value();
+    set_limits(*applied, *response->mutable_limits());
     return grpc::Status::OK;
   });
 }

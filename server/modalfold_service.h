@@ -10,15 +10,21 @@
 /// as a job (job_runner.h). Extrapolate and StartDesignJob compute modes on demand when the
 /// session's cache does not cover the highest mode asked for (at least 20).
 /// The mode cache is per mass model; solver overrides only apply when modes are computed.
+/// Before a computation: the server's caps (admission.h), then the session's computation
+/// lease and the computation's memory reservation, both waited for on the RPC thread (a
+/// stream) or in the job (a design), cancellably, and held until the computation ends.
 
 #include <atomic>
 #include <memory>
 
 #include "modalfold/v1/service.grpc.pb.h"
+#include "server/admission.h"
 #include "server/auth.h"
 #include "server/computation_registry.h"
 #include "server/job_runner.h"
 #include "server/session_store.h"
+#include "server/streaming_call.h"
+#include "server/stream_watchdog.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -28,7 +34,7 @@ class RpcLog;
 class ModalFoldService final : public v1::ModalFold::Service {
  public:
   ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
-                   TokenAuthenticator auth);
+                   TokenAuthenticator auth, Admission& admission, StreamWatchdog& watchdog);
 
   /// New calls get UNAVAILABLE from now on; calls in flight go on.
   void refuse_new_calls();
@@ -71,11 +77,15 @@ class ModalFoldService final : public v1::ModalFold::Service {
                       Body&& body);
   /// Looks the session up (INVALID_ARGUMENT if the id is empty, NOT_FOUND if unknown).
   StatusOr<std::shared_ptr<SessionState>> find_session(const std::string& id);
+  /// --max-job-seconds and the idle-stream watchdog, for run_streaming_call.
+  StreamLimits stream_limits();
 
   SessionStore& sessions_;
   JobRunner& jobs_;
   WorkerPool& pool_;
   const TokenAuthenticator auth_;
+  Admission& admission_;
+  StreamWatchdog& watchdog_;
   ComputationRegistry computations_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<int> calls_in_flight_{0};

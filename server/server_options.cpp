@@ -14,6 +14,10 @@ namespace {
 /// Largest --workers: each worker is a thread that may hold a factorization of its own, and
 /// past a few per core they only add memory (the machines this serves have tens of cores).
 constexpr int kMaxWorkers = 1024;
+/// Smallest --max-receive-bytes: room for a small scene and the metadata of any call.
+constexpr int kMinReceiveBytes = 4096;
+/// Smallest --max-rpc-threads: a stream holds a thread, and health checks need one more.
+constexpr int kMinRpcThreads = 4;
 /// Largest TCP port.
 constexpr int kMaxPort = 65535;
 
@@ -44,6 +48,22 @@ Status check_listen_address(const std::string& flag, const std::string& address)
         fmt::format("{}: expected HOST:PORT with a port in [0, {}] (or unix:PATH), got \"{}\"", flag, kMaxPort, address));
   }
   return {};
+}
+
+/// "4G", "512M", "1536MiB", "2000000000": a byte count with an optional binary suffix.
+StatusOr<std::int64_t> parse_size(const std::string& flag, const std::string& text) {
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  const std::string unit(end, text.data() + text.size());
+  static const std::map<std::string, int> kShift = {
+      {"", 0}, {"K", 10}, {"KiB", 10}, {"M", 20}, {"MiB", 20}, {"G", 30}, {"GiB", 30}, {"T", 40}, {"TiB", 40}};
+  const auto it = kShift.find(unit);
+  if (error != std::errc() || end == text.data() || value <= 0 || it == kShift.end() ||
+      value > (std::numeric_limits<std::int64_t>::max() >> it->second)) {
+    return invalid_argument(
+        fmt::format("{}: expected a size like 4G, 512M or a byte count, got \"{}\"", flag, text));
+  }
+  return value << it->second;
 }
 
 }  // namespace
@@ -84,7 +104,36 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       return {};
     };
   };
+  const auto duration = [](std::chrono::milliseconds& target) -> Setter {
+    return [&target](const std::string& flag, const std::string& value) -> Status {
+      auto span = parse_duration(value);
+      if (!span.ok()) return invalid_argument(fmt::format("{}: {}", flag, span.status().message()));
+      target = *span;
+      return {};
+    };
+  };
+  AdmissionLimits& caps = s.limits;
+  int max_job_seconds = -1;
   const std::map<std::string, Setter> flags = {
+      // Admission, time and gRPC limits (docs/operations.md).
+      {"--max-memory",
+       [&s](const std::string& flag, const std::string& value) -> Status {
+         auto size = parse_size(flag, value);
+         if (!size.ok()) return size.status();
+         s.max_memory_bytes = *size;
+         return {};
+       }},
+      {"--max-threads-per-job", count(caps.max_threads_per_job, 1, kMaxWorkers)},
+      {"--max-modes", count(caps.max_modes, 1)},
+      {"--max-steps", count(caps.max_steps, 1)},
+      {"--max-newton-iterations", count(caps.max_newton_iterations, 1)},
+      {"--max-design-iterations", count(caps.max_design_iterations, 1)},
+      {"--max-faces", count(caps.max_faces, 1)},
+      {"--max-job-seconds", count(max_job_seconds, 0)},
+      {"--stream-idle-timeout", duration(s.stream_idle_timeout)},
+      {"--max-receive-bytes", count(s.max_receive_bytes, kMinReceiveBytes)},
+      {"--max-concurrent-streams", count(s.max_concurrent_streams, 1)},
+      {"--max-rpc-threads", count(s.max_rpc_threads, kMinRpcThreads)},
       {"--listen",
        [&o](const std::string& flag, const std::string& value) -> Status {
          MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
@@ -136,6 +185,7 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
     }
     MODALFOLD_RETURN_IF_ERROR(it->second(flag, *value));
   }
+  if (max_job_seconds >= 0) caps.max_job_duration = std::chrono::seconds(max_job_seconds);
   if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
     return invalid_argument("--tls-cert and --tls-key must be given together");
   }
@@ -151,13 +201,32 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
   --data-dir DIR           keep sessions and jobs in DIR (default: memory only)
   --workers N              computation threads, 1 to 1024 (default 2)
   --max-sessions N         sessions held at once (default 64)
-  --max-vertices N         largest mesh accepted, in vertices (default 100000)
+  --max-vertices N         largest mesh accepted, in vertices (default 4000000); the
+                           memory budget is the real gate
   --max-queued-jobs N      computations waiting for a worker (default 16)
   --session-ttl DURATION   evict sessions idle this long: 24h, 30m, 90s, 500ms, 0 = never
                            (default 24h)
   --tls-cert F --tls-key F serve TLS with this PEM certificate chain and private key
   --auth-token-file F      require "authorization: Bearer <token>", token read from F
   --log-level LEVEL        trace | debug | info | warn | error (default info)
+
+Admission control and limits (docs/operations.md):
+  --max-memory SIZE        memory budget of the computations in flight, e.g. 4G, 512M
+                           (default: the smaller of the cgroup limit and physical memory,
+                           less 15 %, at least 256 MiB)
+  --max-threads-per-job N  threads one computation may use; more are clamped (default:
+                           the machine's hardware threads)
+  --max-modes N            modes one call may compute (default 1000)
+  --max-steps N            extrapolation steps (default 10000)
+  --max-newton-iterations N  Newton iterations per solve (default 1000)
+  --max-design-iterations N  design job iterations (default 10000)
+  --max-faces N            largest mesh accepted, in faces (default 8000000)
+  --max-job-seconds N      a computation running longer ends DEADLINE_EXCEEDED, keeping
+                           what it produced so far; 0 = no limit (default 0)
+  --stream-idle-timeout D  cancel a stream its client has not read for D (default 60s)
+  --max-receive-bytes N    largest request message (default 67108864)
+  --max-concurrent-streams N  concurrent calls per connection (default 100)
+  --max-rpc-threads N      gRPC threads serving calls (default 64)
   --help                   print this help and exit
 
 SIGTERM or SIGINT shuts down gracefully: health NOT_SERVING and new calls refused while the

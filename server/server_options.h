@@ -5,22 +5,28 @@
 ///   --data-dir DIR          keep sessions and jobs in DIR (default: memory only)
 ///   --workers N             computation threads (default 2)
 ///   --max-sessions N        sessions held at once (default 64)
-///   --max-vertices N        largest mesh accepted (default 100000)
+///   --max-vertices N        largest mesh accepted (default 4000000)
 ///   --max-queued-jobs N     computations waiting for a worker (default 16)
 ///   --session-ttl DURATION  evict sessions idle this long: 24h, 30m, 90s, 500ms; 0 = never
 ///                           (default 24h)
 ///   --tls-cert F --tls-key F  serve TLS with this PEM certificate chain and key (both or neither)
 ///   --auth-token-file F     require "authorization: Bearer <token>" with the token in F
 ///   --log-level L           trace | debug | info | warn | error (default info)
+///   Admission, time and gRPC limits (docs/operations.md): --max-memory SIZE,
+///   --max-threads-per-job N, --max-modes N, --max-steps N, --max-newton-iterations N,
+///   --max-design-iterations N, --max-faces N, --max-job-seconds N, --stream-idle-timeout D,
+///   --max-receive-bytes N, --max-concurrent-streams N, --max-rpc-threads N
 ///   --help                  print this and exit
 ///
 /// Flags take their value as the next argument or after '=' (--workers=4).
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "core/common/status.h"
+#include "server/admission_limits.h"
 
 namespace modalfold::server {
 
@@ -29,7 +35,9 @@ struct ServiceOptions {
   std::string data_dir;  ///< "" = memory only
   int workers = 2;
   int max_sessions = 64;
-  int max_vertices = 100000;
+  /// A sanity bound only: the memory budget decides what fits (a 320×320 sheet, 103k
+  /// vertices, is admitted where memory allows).
+  int max_vertices = 4'000'000;
   int max_queued_jobs = 16;
   std::chrono::milliseconds session_ttl{std::chrono::hours(24)};  ///< 0 = never
   std::string auth_token_file;  ///< "" = no authentication
@@ -44,6 +52,15 @@ struct ServiceOptions {
   /// How long shutdown drains (health NOT_SERVING) waiting for in-flight calls to finish
   /// before cancelling them.
   std::chrono::milliseconds shutdown_grace{std::chrono::seconds(5)};
+
+  // ---- admission, time and gRPC limits (docs/operations.md) ----
+  std::int64_t max_memory_bytes = 0;  ///< the computations' budget; 0 = default_memory_budget()
+  AdmissionLimits limits;
+  /// A stream whose client has not taken a message for this long is cancelled; 0 = never.
+  std::chrono::milliseconds stream_idle_timeout{std::chrono::seconds(60)};
+  int max_receive_bytes = 64 * 1024 * 1024;  ///< largest request message
+  int max_concurrent_streams = 100;          ///< per HTTP/2 connection
+  int max_rpc_threads = 64;                  ///< gRPC's ResourceQuota thread cap
 };
 
 struct ServerOptions {

@@ -15,6 +15,7 @@
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
 #include "modalfold/v1/service.pb.h"
+#include "server/computation_lease.h"
 
 namespace modalfold::server {
 
@@ -45,7 +46,7 @@ class SessionState {
   void mark_persisted();
 
   /// Held for the whole of a computation on this session (modes, extrapolation, design).
-  std::mutex& computation_mutex() { return computation_mutex_; }
+  ComputationLease& computation_mutex() { return computation_mutex_; }
 
  private:
   const std::string id_;
@@ -56,7 +57,7 @@ class SessionState {
   std::map<MassModel, std::shared_ptr<const LinearModes>> modes_;
   std::chrono::steady_clock::time_point last_used_;
   bool dirty_ = false;
-  std::mutex computation_mutex_;
+  ComputationLease computation_mutex_;
 };
 
 }  // namespace modalfold::server

@@ -5,6 +5,10 @@
 /// (client cancel, deadline, shutdown) and, if so, cancels the computation's token, which
 /// core's callbacks poll — so the computation stops within one Newton/Lanczos iteration, and
 /// the handler waits for that before returning.
+/// Limits (StreamLimits): a computation running longer than max_duration (--max-job-seconds)
+/// stops the same way and the call ends DEADLINE_EXCEEDED, after the events it produced so
+/// far (an extrapolation's steps: its partial result); a write the client does not read
+/// for the watchdog's idle timeout (--stream-idle-timeout) cancels the call.
 
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/sync_stream.h>
@@ -20,6 +24,7 @@
 #include "server/computation_registry.h"
 #include "server/event_queue.h"
 #include "server/status_mapping.h"
+#include "server/stream_watchdog.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -51,17 +56,24 @@ class StreamSink {
 inline constexpr std::size_t kStreamQueueCapacity = 64;
 inline constexpr std::chrono::milliseconds kCancelPollInterval{50};
 
+struct StreamLimits {
+  std::chrono::milliseconds max_duration{0};  ///< of the computation once started; 0 = none
+  StreamWatchdog* watchdog = nullptr;         ///< null = writes are not watched
+};
+
 /// Runs `work` on `pool` and streams what it emits; returns the status to finish the RPC with.
 template <class Event>
 grpc::Status run_streaming_call(grpc::ServerContext& context,
                                 grpc::ServerWriterInterface<Event>& writer, WorkerPool& pool,
-                                ComputationRegistry& registry,
+                                ComputationRegistry& registry, const StreamLimits& limits,
                                 std::function<Status(StreamSink<Event>&)> work) {
   auto queue = std::make_shared<EventQueue<Event>>(kStreamQueueCapacity);
   auto token = make_cancel_token();
   auto registration = registry.add(token);
-  Status submitted = pool.submit([queue, token, registration, work = std::move(work)] {
+  const auto max_duration = limits.max_duration;
+  Status submitted = pool.submit([queue, token, registration, max_duration, work = std::move(work)] {
     if (!queue->mark_started()) return;  // the client left while the task was queued
+    token->set_time_limit(max_duration);
     Status status;
     try {
       StreamSink<Event> sink(queue, token);
@@ -81,15 +93,36 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
     if (queue->abandon()) queue->wait_finished();
     return why;
   };
+  std::unique_ptr<StreamWatchdog::Watch> watch;
+  if (limits.watchdog != nullptr) watch = limits.watchdog->watch(context);
   for (;;) {
     Event event;
     switch (queue->next(event, kCancelPollInterval)) {
-      case EventQueue<Event>::Next::kEvent:
-        if (!writer.Write(event)) {
-          return stop(grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed"));
+      case EventQueue<Event>::Next::kEvent: {
+        if (watch) watch->begin_write();
+        const bool written = writer.Write(event);
+        if (watch) watch->end_write();
+        if (!written) {
+          return stop(watch && watch->timed_out()
+                          ? grpc::Status(grpc::StatusCode::CANCELLED,
+                                         fmt::format("the client did not read its stream for {} ms "
+                                                     "(--stream-idle-timeout)",
+                                                     limits.watchdog->idle_timeout().count()))
+                          : grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed"));
         }
         break;
-      case EventQueue<Event>::Next::kFinished: return to_grpc_status(queue->status());
+      }
+      case EventQueue<Event>::Next::kFinished: {
+        const Status status = queue->status();
+        if (status.code() == StatusCode::kCancelled && token->deadline_passed()) {
+          return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                              fmt::format("the computation ran past the server's limit of {} s "
+                                          "(--max-job-seconds); the events sent so far are its "
+                                          "partial result",
+                                          std::chrono::duration<double>(max_duration).count()));
+        }
+        return to_grpc_status(status);
+      }
       case EventQueue<Event>::Next::kTimeout:
         if (context.IsCancelled()) {
           const bool late = context.deadline() <= std::chrono::system_clock::now();

@@ -14,16 +14,20 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
     durable_file_test.cpp
     event_queue_test.cpp
     job_runner_test.cpp
+    memory_budget_test.cpp
     test_support.cpp
     worker_pool_test.cpp
   LIBS modalfold_server_runtime)
 
 modalfold_add_test(server_test
   SOURCES
+    admission_test.cpp
     auth_test.cpp
     convert_test.cpp
+    memory_estimate_test.cpp
     request_plans_test.cpp
     server_options_test.cpp
+    service_admission_test.cpp
     service_flow_test.cpp
     service_persistence_test.cpp
     service_security_test.cpp

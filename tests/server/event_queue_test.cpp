@@ -31,14 +31,25 @@ TEST(EventQueue, TimesOutWhenIdle) {
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kTimeout);
 }
 
-TEST(EventQueue, DropsDroppableEventsWhenFull) {
+TEST(EventQueue, CoalescesDroppableEventsNewestWins) {
   Queue queue(1);
   EXPECT_TRUE(queue.push(1));
-  EXPECT_TRUE(queue.push(2, /*droppable=*/true));  // dropped, not blocking
+  // The queue is full: progress neither blocks nor piles up; the newest replaces the older.
+  EXPECT_TRUE(queue.push(2, /*droppable=*/true));
+  EXPECT_TRUE(queue.push(3, /*droppable=*/true));
   int event = 0;
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
   EXPECT_EQ(event, 1);
+  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
+  EXPECT_EQ(event, 3);
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kTimeout);
+  // A kept event is never replaced: progress after it is queued behind it.
+  EXPECT_TRUE(queue.push(4));
+  EXPECT_TRUE(queue.push(5, /*droppable=*/true));
+  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
+  EXPECT_EQ(event, 4);
+  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
+  EXPECT_EQ(event, 5);
 }
 
 TEST(EventQueue, AbandonWakesABlockedProducer) {

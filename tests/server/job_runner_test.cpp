@@ -114,6 +114,25 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   pool.stop();
 }
 
+TEST(JobRunner, TimeLimitEndsAJobDeadlineExceededKeepingItsLastIterate) {
+  WorkerPool pool(1, 4);
+  JobRunnerOptions options;
+  options.max_duration = 100ms;
+  auto runner = JobRunner::open(pool, options);
+  ASSERT_TRUE(runner.ok());
+  const auto start = std::chrono::steady_clock::now();
+  auto job = (*runner)->start("s1", v1::DesignSpec(), counting_task(100000, 5ms));
+  ASSERT_TRUE(job.ok());
+  const v1::Job done = wait_done(**runner, job->id());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_EQ(done.state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(done.error_code(), "DEADLINE_EXCEEDED");
+  EXPECT_NE(done.error().find("--max-job-seconds"), std::string::npos) << done.error();
+  ASSERT_GT(done.history_size(), 0);
+  EXPECT_EQ(done.result().stop_reason(), "deadline exceeded");
+  EXPECT_EQ(done.result().iterations(), done.history(done.history_size() - 1).iteration());
+}
+
 TEST(JobRunner, FailuresAndExceptionsBecomeFailedJobs) {
   WorkerPool pool(1, 4);
   auto runner = std::move(JobRunner::open(pool, {})).value();

@@ -40,6 +40,46 @@ TEST(ServerOptions, EveryFlag) {
   EXPECT_FALSE(server_usage().empty());
 }
 
+TEST(ServerOptions, AdmissionAndLimitFlags) {
+  auto defaults = parse_server_flags({});
+  ASSERT_TRUE(defaults.ok());
+  const ServiceOptions& d = defaults->options.service;
+  EXPECT_GE(d.max_vertices, 320 * 320);  // the memory budget, not this, gates big meshes
+  EXPECT_EQ(d.max_memory_bytes, 0);       // 0 = from the cgroup / physical memory
+  EXPECT_EQ(d.limits.max_job_duration, 0ms);
+  EXPECT_EQ(d.stream_idle_timeout, 60s);
+
+  auto parsed = parse_server_flags(
+      {"--max-memory", "1536M", "--max-threads-per-job", "3", "--max-modes", "400", "--max-steps",
+       "900", "--max-newton-iterations", "77", "--max-design-iterations", "55", "--max-faces",
+       "12345", "--max-job-seconds", "90", "--stream-idle-timeout", "15s", "--max-receive-bytes",
+       "1048576", "--max-concurrent-streams", "8", "--max-rpc-threads", "16"});
+  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
+  const ServiceOptions& s = parsed->options.service;
+  EXPECT_EQ(s.max_memory_bytes, std::int64_t{1536} << 20);
+  EXPECT_EQ(s.limits.max_threads_per_job, 3);
+  EXPECT_EQ(s.limits.max_modes, 400);
+  EXPECT_EQ(s.limits.max_steps, 900);
+  EXPECT_EQ(s.limits.max_newton_iterations, 77);
+  EXPECT_EQ(s.limits.max_design_iterations, 55);
+  EXPECT_EQ(s.limits.max_faces, 12345);
+  EXPECT_EQ(s.limits.max_job_duration, 90s);
+  EXPECT_EQ(s.stream_idle_timeout, 15s);
+  EXPECT_EQ(s.max_receive_bytes, 1048576);
+  EXPECT_EQ(s.max_concurrent_streams, 8);
+  EXPECT_EQ(s.max_rpc_threads, 16);
+  EXPECT_EQ(parse_server_flags({"--max-memory", "4G"})->options.service.max_memory_bytes, std::int64_t{4} << 30);
+  EXPECT_EQ(parse_server_flags({"--max-memory", "2GiB"})->options.service.max_memory_bytes, std::int64_t{2} << 30);
+  for (const char* bad : {"0", "-1G", "4X", "G", "1.5G"}) {
+    auto refused = parse_server_flags({"--max-memory", bad});
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(refused.status().message().find("--max-memory"), std::string::npos);
+  }
+  EXPECT_FALSE(parse_server_flags({"--max-threads-per-job", "0"}).ok());
+  EXPECT_FALSE(parse_server_flags({"--max-receive-bytes", "10"}).ok());
+  EXPECT_NE(server_usage().find("--max-memory"), std::string::npos);
+}
+
 TEST(ServerOptions, Durations) {
   EXPECT_EQ(*parse_duration("24h"), 24h);
   EXPECT_EQ(*parse_duration("30m"), 30min);

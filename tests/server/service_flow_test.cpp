@@ -372,12 +372,12 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
   // The modes task lets go of its registration just after its stream ends; until it has,
   // "one computation running" below could be that task and not the extrapolation.
   ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 5s));
-  // Holding the session's computation lock keeps the extrapolation below in flight until we
-  // let it go, whatever the machine's speed.
+  // Holding the session's computation lease keeps the extrapolation below in flight (waiting
+  // for the session on its RPC thread) until we let it go, whatever the machine's speed.
   std::unique_lock hold((*state)->computation_mutex());
   grpc::ClientContext ctx;
   auto reader = stub_->Extrapolate(&ctx, testing::extrapolate_request(session.id()));
-  ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 5s));
+  ASSERT_TRUE(testing::eventually([&] { return server_->server().calls_in_flight() == 1; }, 5s));
 
   server_->server().begin_drain();
   expect_health(server_->channel(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
@@ -386,7 +386,7 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
   v1::Session fetched;
   EXPECT_EQ(stub_->GetSession(context().get(), get, &fetched).error_code(),
             grpc::StatusCode::UNAVAILABLE);  // new calls are refused
-  EXPECT_EQ(server_->server().running_computations(), 1);
+  EXPECT_EQ(server_->server().calls_in_flight(), 1);
 
   hold.unlock();
   const auto result = read_all(*reader);

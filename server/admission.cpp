@@ -1,0 +1,144 @@
+#include "server/admission.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <thread>
+
+namespace modalfold::server {
+namespace {
+
+Status over_cap(std::string_view field, std::string_view what, std::int64_t value, int cap,
+                std::string_view flag) {
+  return {StatusCode::kResourceExhausted,
+          fmt::format("{}: {} {} exceed the server's limit of {} ({})", field, value, what, cap, flag)};
+}
+
+/// Vertices and faces a scene's mesh will have, known without building it (0 for files).
+struct MeshCounts {
+  std::int64_t vertices = 0;
+  std::int64_t faces = 0;
+};
+
+MeshCounts mesh_counts(const v1::Mesh& mesh) {
+  // Per cell: 2 triangles, or 4 around a centre vertex for the cross pattern.
+  constexpr std::int64_t kFacesPerCell = 2;
+  constexpr std::int64_t kFacesPerCrossCell = 4;
+  // A disk of r rings: 1 + 3 r (r + 1) vertices, 6 r² triangles.
+  constexpr std::int64_t kDiskFacesPerRingSquared = 6;
+  MeshCounts counts;
+  switch (mesh.source_case()) {
+    case v1::Mesh::kInlineMesh:
+      counts.vertices = mesh.inline_mesh().vertices_size() / 3;
+      counts.faces = mesh.inline_mesh().faces_size() / 3;
+      break;
+    case v1::Mesh::kRectangle: {
+      const auto& r = mesh.rectangle();
+      const std::int64_t nx = std::max(r.nx(), 0), ny = std::max(r.ny(), 0);
+      const bool cross = r.pattern() == "cross";
+      counts.vertices = (nx + 1) * (ny + 1) + (cross ? nx * ny : 0);
+      counts.faces = nx * ny * (cross ? kFacesPerCrossCell : kFacesPerCell);
+      break;
+    }
+    case v1::Mesh::kDisk: {
+      const std::int64_t rings = std::max(mesh.disk().resolution(), 0);
+      counts.vertices = 1 + 3 * rings * (rings + 1);
+      counts.faces = kDiskFacesPerRingSquared * rings * rings;
+      break;
+    }
+    case v1::Mesh::kPath:
+    case v1::Mesh::SOURCE_NOT_SET: break;
+  }
+  return counts;
+}
+
+}  // namespace
+
+Admission::Admission(AdmissionLimits limits, MemoryBudget& budget)
+    : limits_(limits), budget_(budget) {
+  if (limits_.max_threads_per_job <= 0) {
+    limits_.max_threads_per_job = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  }
+}
+
+int Admission::clamp_threads(int requested) const {
+  return std::clamp(requested, 1, limits_.max_threads_per_job);
+}
+
+StatusOr<AppliedLimits> Admission::cap(ModesPlan& plan) const {
+  ModeOptions& options = plan.options;
+  if (options.count > limits_.max_modes) {
+    return over_cap("count", "modes", options.count, limits_.max_modes, "--max-modes");
+  }
+  AppliedLimits applied{options.threads, clamp_threads(options.threads)};
+  options.threads = applied.threads;
+  return applied;
+}
+
+StatusOr<AppliedLimits> Admission::cap(ExtrapolationPlan& plan) const {
+  ExtrapolationRequest& request = plan.request;
+  if (plan.mode_options.count > limits_.max_modes) {
+    return over_cap("modes", "modes (to reach the highest index asked for)", plan.mode_options.count,
+                    limits_.max_modes, "--max-modes");
+  }
+  if (request.steps > limits_.max_steps) {
+    return over_cap("schedule.steps", "steps", request.steps, limits_.max_steps, "--max-steps");
+  }
+  if (request.newton.max_iterations > limits_.max_newton_iterations) {
+    return over_cap("solver.newton_max_iterations", "iterations", request.newton.max_iterations,
+                    limits_.max_newton_iterations, "--max-newton-iterations");
+  }
+  AppliedLimits applied{request.newton.threads, clamp_threads(request.newton.threads)};
+  request.newton.threads = applied.threads;
+  plan.mode_options.threads = clamp_threads(plan.mode_options.threads);
+  return applied;
+}
+
+StatusOr<AppliedLimits> Admission::cap(DesignPlan& plan) const {
+  DesignOptions& options = plan.options;
+  if (plan.mode_options.count > limits_.max_modes) {
+    return over_cap("spec.modes", "modes (to reach the highest index asked for)", plan.mode_options.count,
+                    limits_.max_modes, "--max-modes");
+  }
+  if (options.max_iterations > limits_.max_design_iterations) {
+    return over_cap("spec.max_iterations", "iterations", options.max_iterations,
+                    limits_.max_design_iterations, "--max-design-iterations");
+  }
+  if (options.newton.max_iterations > limits_.max_newton_iterations) {
+    return over_cap("spec.solver.newton_max_iterations", "iterations", options.newton.max_iterations,
+                    limits_.max_newton_iterations, "--max-newton-iterations");
+  }
+  AppliedLimits applied{options.newton.threads, clamp_threads(options.newton.threads)};
+  options.newton.threads = applied.threads;
+  plan.mode_options.threads = clamp_threads(plan.mode_options.threads);
+  return applied;
+}
+
+Status Admission::check_scene(const v1::Scene& scene) const {
+  const MeshCounts counts = mesh_counts(scene.mesh());
+  if (counts.faces > limits_.max_faces) {
+    return over_cap("mesh", "faces", counts.faces, limits_.max_faces, "--max-faces");
+  }
+  const std::int64_t bytes = session_bytes(counts.vertices, counts.faces);
+  if (bytes > budget_.total()) {
+    return {StatusCode::kResourceExhausted,
+            fmt::format("mesh: a session of {} vertices and {} faces needs an estimated {}; the "
+                        "server's budget is {} (--max-memory)",
+                        counts.vertices, counts.faces, format_bytes(bytes), format_bytes(budget_.total()))};
+  }
+  return {};
+}
+
+StatusOr<MemoryReservationPtr> Admission::reserve_session(const v1::Scene& scene,
+                                                          const AdmissionWait& wait) {
+  const MeshCounts counts = mesh_counts(scene.mesh());
+  return reserve(session_bytes(counts.vertices, counts.faces), "CreateSession", wait);
+}
+
+StatusOr<MemoryReservationPtr> Admission::reserve(std::int64_t bytes, const std::string& what,
+                                                  const AdmissionWait& wait) {
+  const auto until = std::min(wait.until, std::chrono::steady_clock::now() + kMaxAdmissionWait);
+  return budget_.reserve(bytes, what, until, wait.give_up);
+}
+
+}  // namespace modalfold::server

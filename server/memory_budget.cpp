@@ -1,0 +1,122 @@
+#include "server/memory_budget.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+#include <string>
+
+namespace modalfold::server {
+namespace {
+
+/// How often a waiting reservation polls give_up() (client cancel, deadline).
+constexpr std::chrono::milliseconds kGiveUpPollInterval{50};
+/// The default budget leaves this fraction of the memory to the rest of the process...
+constexpr double kMarginFraction = 0.15;
+/// ...and at least this much (sessions, gRPC's buffers and threads, the allocator's slack).
+constexpr std::int64_t kMinMargin = std::int64_t{256} << 20;
+/// Without any known limit (no cgroup, no sysconf): a budget a small machine can hold.
+constexpr std::int64_t kFallbackMemory = std::int64_t{2} << 30;
+/// cgroup v1 reports "no limit" as a number near 2^63 rounded to pages; anything above
+/// this is no limit.
+constexpr std::int64_t kUnlimited = std::int64_t{1} << 60;
+
+std::optional<std::int64_t> read_limit(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string text;
+  if (!(in >> text) || text == "max") return std::nullopt;
+  try {
+    const long long value = std::stoll(text);
+    if (value <= 0 || value >= kUnlimited) return std::nullopt;
+    return value;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+MemoryReservation::~MemoryReservation() { budget_.release(bytes_); }
+
+StatusOr<MemoryReservationPtr> MemoryBudget::reserve(std::int64_t bytes, const std::string& what,
+                                                     std::chrono::steady_clock::time_point wait_until,
+                                                     const std::function<bool()>& give_up) {
+  bytes = std::max<std::int64_t>(bytes, 0);
+  MODALFOLD_RETURN_IF_ERROR(fits(bytes, what));
+  std::unique_lock lock(mutex_);
+  while (reserved_ + bytes > total_) {
+    if (give_up && give_up()) return cancelled(fmt::format("{}: cancelled while waiting for memory", what));
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= wait_until) {
+      return Status(StatusCode::kResourceExhausted,
+                    fmt::format("{} needs an estimated {} of memory and the computations in flight "
+                                "hold {} of the server's {} (--max-memory); retry later",
+                                what, format_bytes(bytes), format_bytes(reserved_), format_bytes(total_)));
+    }
+    released_.wait_for(lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
+  }
+  reserved_ += bytes;
+  ++count_;
+  return std::make_shared<const MemoryReservation>(*this, bytes);
+}
+
+Status MemoryBudget::fits(std::int64_t bytes, const std::string& what) const {
+  if (bytes <= total_) return {};
+  return {StatusCode::kResourceExhausted,
+          fmt::format("{} needs an estimated {} of memory; the server's budget is {} "
+                      "(--max-memory): make the request smaller (fewer modes, threads, kept "
+                      "positions, Krylov vectors or vertices)",
+                      what, format_bytes(bytes), format_bytes(total_))};
+}
+
+void MemoryBudget::release(std::int64_t bytes) {
+  {
+    std::lock_guard lock(mutex_);
+    reserved_ -= bytes;
+    --count_;
+  }
+  released_.notify_all();
+}
+
+std::int64_t MemoryBudget::reserved() const {
+  std::lock_guard lock(mutex_);
+  return reserved_;
+}
+
+int MemoryBudget::reservations() const {
+  std::lock_guard lock(mutex_);
+  return count_;
+}
+
+std::optional<std::int64_t> cgroup_memory_limit(const std::filesystem::path& cgroup_root) {
+  if (auto v2 = read_limit(cgroup_root / "memory.max")) return v2;
+  return read_limit(cgroup_root / "memory" / "memory.limit_in_bytes");
+}
+
+std::optional<std::int64_t> physical_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_size = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page_size <= 0) return std::nullopt;
+  return std::int64_t{pages} * page_size;
+}
+
+std::int64_t default_memory_budget() {
+  std::int64_t memory = physical_memory().value_or(kFallbackMemory);
+  if (const auto limit = cgroup_memory_limit()) memory = std::min(memory, *limit);
+  const auto margin = std::max(kMinMargin, static_cast<std::int64_t>(kMarginFraction * static_cast<double>(memory)));
+  return std::max(memory - margin, memory / 2);
+}
+
+std::string format_bytes(std::int64_t bytes) {
+  constexpr const char* kUnits[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  double value = static_cast<double>(bytes);
+  int unit = 0;
+  while (value >= 1024.0 && unit < 4) {
+    value /= 1024.0;
+    ++unit;
+  }
+  return unit == 0 ? fmt::format("{} B", bytes) : fmt::format("{:.3g} {}", value, kUnits[unit]);
+}
+
+}  // namespace modalfold::server

@@ -1,0 +1,162 @@
+#include "server/memory_estimate.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/model/sheet.h"
+
+namespace modalfold::server {
+namespace {
+
+constexpr std::int64_t kValueBytes = 8;   ///< a double
+constexpr std::int64_t kIndexBytes = 4;   ///< an int index (CHOLMOD, Eigen's sparse storage)
+constexpr std::int64_t kVectorBytesPerVertex = 3 * kValueBytes;
+/// Vertex pairs coupled per face: hinge bending adds the pair across each edge to the
+/// face's edges (3 per face in all); a shape operator couples its face with its three
+/// neighbours' far vertices (at most 6 per face).
+constexpr std::int64_t kHingePairsPerFace = 3;
+constexpr std::int64_t kShapeOperatorPairsPerFace = 6;
+/// A vertex pair's 3×3 block, and a vertex's own block's upper triangle.
+constexpr std::int64_t kValuesPerPair = 9;
+constexpr std::int64_t kDiagonalValuesPerVertex = 6;
+/// Local Hessian entries of a membrane element (9 DOFs), a hinge (12), a shape operator
+/// (18): the upper triangle L (L + 1) / 2, each with a 2-byte local and a 4-byte value slot.
+constexpr std::int64_t kSlotBytes = 2 + 4;
+constexpr std::int64_t upper_entries(std::int64_t local) { return local * (local + 1) / 2; }
+/// Bending elements per face: hinges live on interior edges (≤ 1.5 per face), shape
+/// operators one per face.
+constexpr double kHingesPerFace = 1.5;
+/// Each assembler thread accumulates membrane and bending in two buffers of its own.
+constexpr std::int64_t kAccumulatorsPerThread = 2;
+/// Cholesky fill: nonzeros of the factor per Hessian nonzero, per log2(vertices) (nested
+/// dissection on a 2-D mesh gives n log n), never below kMinFill. Measured with CHOLMOD's
+/// supernodal factor on square sheets (tests/server/memory_estimate_test.cpp checks it).
+constexpr double kFillPerLog2Vertices = 0.6;
+constexpr double kMinFill = 4.0;
+/// A supernodal factor stores its values and, per supernode, its row indices; CHOLMOD's
+/// workspace is a few vectors of the order's size.
+constexpr std::int64_t kFactorBytesPerNonzero = kValueBytes + kIndexBytes;
+constexpr std::int64_t kFactorWorkspaceVectors = 16;
+/// compute_linear_modes computes this many more pairs than asked (kGuardModes in
+/// linear_modes.cpp) and solves densely up to kDenseMaxDofs DOFs per block.
+constexpr std::int64_t kLanczosGuardModes = 4;
+constexpr std::int64_t kDenseMaxDofs = 4000;
+/// A dense eigensolve holds the full matrix, its scaled copy, the eigenvectors and the
+/// solver's workspace: about 4 n² doubles.
+constexpr std::int64_t kDenseMatrices = 4;
+/// Vectors of the free DOFs an equilibrium solve keeps (Newton step, gradient, line search,
+/// predictor, saddle escape, rest strains...).
+constexpr std::int64_t kNewtonVectors = 32;
+/// Contact's broad-phase trees, candidate and active pair lists, per face.
+constexpr std::int64_t kContactBytesPerFace = 2048;
+/// Per computation: the task's stack, the allocator's slack, small bookkeeping.
+constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
+/// Per assembler thread beyond its buffers: an OpenMP worker's stack and arena slack.
+constexpr std::int64_t kPerThreadOverhead = std::int64_t{1} << 20;
+/// A design job's record: per iteration its coefficients (and rigid parameters) and fields.
+constexpr std::int64_t kDesignIterationBytes = 256;
+/// A session: the request and the resolved mesh (each 24 bytes per vertex and 12 per face
+/// inline), the Sheet's topology, elements, frames and DOF maps, measured at 1.2 KiB per
+/// face on the square sheets (memory_estimate_test), with room.
+constexpr std::int64_t kSessionBytesPerFace = 2048;
+constexpr std::int64_t kSessionBytesPerVertex = 512;
+
+std::int64_t sparse_matrix_bytes(std::int64_t nonzeros, std::int64_t columns) {
+  return nonzeros * (kValueBytes + kIndexBytes) + (columns + 1) * kIndexBytes;
+}
+
+std::int64_t factor_bytes(const SheetSize& size) {
+  const double log2_vertices = std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
+  const double fill = std::max(kMinFill, kFillPerLog2Vertices * log2_vertices);
+  const auto nonzeros = static_cast<std::int64_t>(fill * static_cast<double>(hessian_nonzeros(size)));
+  return nonzeros * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
+}
+
+/// The assembler: pattern, value slots, per-thread accumulators, the assembled Hessian.
+std::int64_t assembly_bytes(const SheetSize& size, int threads) {
+  const std::int64_t nonzeros = hessian_nonzeros(size);
+  const std::int64_t n = size.free_dofs;
+  const std::int64_t t = std::max(threads, 1);
+  const std::int64_t bending_slots =
+      size.shape_operator_bending
+          ? size.faces * upper_entries(18)
+          : static_cast<std::int64_t>(kHingesPerFace * static_cast<double>(size.faces)) * upper_entries(12);
+  const std::int64_t slots = (size.faces * upper_entries(9) + bending_slots) * kSlotBytes;
+  const std::int64_t accumulators = t * kAccumulatorsPerThread * (nonzeros + n) * kValueBytes;
+  return 2 * sparse_matrix_bytes(nonzeros, n) + slots + accumulators + t * kPerThreadOverhead;
+}
+
+}  // namespace
+
+SheetSize sheet_size(const Sheet& sheet) {
+  SheetSize size;
+  size.vertices = sheet.vertex_count();
+  size.faces = sheet.mesh().face_count();
+  size.free_dofs = sheet.mode_dofs().free_count();
+  size.shape_operator_bending = sheet.bending() != BendingModel::kHinge;
+  return size;
+}
+
+std::int64_t hessian_nonzeros(const SheetSize& size) {
+  const std::int64_t pairs =
+      size.faces * (size.shape_operator_bending ? kShapeOperatorPairsPerFace : kHingePairsPerFace);
+  return kValuesPerPair * pairs + kDiagonalValuesPerVertex * size.vertices;
+}
+
+std::int64_t mode_result_bytes(const SheetSize& size, int count) {
+  return std::int64_t{count} * size.vertices * kVectorBytesPerVertex;
+}
+
+std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options) {
+  const std::int64_t n = std::max<std::int64_t>(size.free_dofs, 3);
+  const std::int64_t count = std::max(options.count, 1);
+  const std::int64_t wanted = std::min(count + kLanczosGuardModes, n - 2);
+  const std::int64_t krylov = std::min(
+      n, options.krylov_size > 0 ? std::max<std::int64_t>(options.krylov_size, wanted + 2)
+                                 : std::max(2 * wanted + 1, wanted + 20));
+  // The basis, its Ritz vectors and the block's copy of them; the projected matrices.
+  const std::int64_t lanczos = (krylov + 2 * wanted) * n * kValueBytes + 3 * krylov * krylov * kValueBytes;
+  const bool dense = count + kLanczosGuardModes > n - 2 && n <= kDenseMaxDofs;
+  const std::int64_t eigensolve = dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size);
+  // The blocks' own stiffness copies (split_decoupled) sit beside the assembled Hessian.
+  const std::int64_t blocks = sparse_matrix_bytes(hessian_nonzeros(size), n);
+  return kComputationOverhead + assembly_bytes(size, options.threads) + blocks + eigensolve +
+         mode_result_bytes(size, options.count);
+}
+
+std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
+  return assembly_bytes(size, threads) + factor_bytes(size) +
+         kNewtonVectors * 3 * size.vertices * kValueBytes +
+         (contact ? kContactBytesPerFace * size.faces : 0);
+}
+
+std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                                 bool modes_cached, int stream_buffer_events) {
+  const ExtrapolationRequest& request = plan.request;
+  const std::int64_t per_step = size.vertices * kVectorBytesPerVertex;
+  const std::int64_t kept = request.keep_positions ? std::int64_t{request.steps} * per_step : 0;
+  const std::int64_t buffered = plan.positions_every > 0 ? std::int64_t{stream_buffer_events} * per_step : 0;
+  const std::int64_t solve =
+      equilibrium_bytes(size, request.newton.threads, request.contact.mode != ContactMode::kOff) +
+      std::int64_t(request.modes.size()) * per_step + kept + buffered;
+  const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+  return kComputationOverhead + std::max(solve, modes) + mode_result_bytes(size, plan.mode_options.count);
+}
+
+std::int64_t design_bytes(const SheetSize& size, const DesignPlan& plan, bool modes_cached) {
+  const DesignOptions& options = plan.options;
+  const std::int64_t per_vertex_vectors = 4 * size.vertices * kVectorBytesPerVertex;  // target, result, adjoint
+  const std::int64_t history = std::int64_t{options.max_iterations} *
+                               (kDesignIterationBytes + 2 * std::int64_t(options.modes.size()) * kValueBytes);
+  const std::int64_t solve = 2 * equilibrium_bytes(size, options.newton.threads, false) +
+                             std::int64_t(options.modes.size()) * size.vertices * kVectorBytesPerVertex +
+                             per_vertex_vectors + history;
+  const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+  return kComputationOverhead + std::max(solve, modes) + mode_result_bytes(size, plan.mode_options.count);
+}
+
+std::int64_t session_bytes(std::int64_t vertices, std::int64_t faces) {
+  return kSessionBytesPerFace * faces + kSessionBytesPerVertex * vertices;
+}
+
+}  // namespace modalfold::server

@@ -1,0 +1,55 @@
+#pragma once
+/// Conservative estimates of the memory a computation will allocate, from the sheet's size
+/// and the request's plan, before anything is allocated (admission.h checks them against the
+/// budget). Each term follows what core allocates:
+///   * the Hessian's upper triangle: at most 9 values per coupled vertex pair (hinge bending
+///     couples at most 3 pairs per face, shape-operator bending 6) and 6 per vertex;
+///   * the assembler: its value slots, and 2 accumulators of the Hessian's values per thread
+///     (SheetAssembler sums one copy per thread, so memory grows linearly with threads);
+///   * the sparse Cholesky factor: the Hessian's nonzeros times a fill that grows with
+///     log2(vertices), as nested dissection on a 2-D mesh does;
+///   * the Lanczos basis (Krylov size × free DOFs), its Ritz vectors and the modes kept;
+///   * a dense eigensolve's n² matrices where compute_linear_modes must solve densely;
+///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps;
+///   * contact lists, per face, when contact is not off.
+/// Estimates err high: a request admitted must fit; the test measures one against the peak.
+
+#include <cstdint>
+
+#include "core/modes/linear_modes.h"
+#include "server/request_plans.h"
+
+namespace modalfold {
+class Sheet;
+}
+
+namespace modalfold::server {
+
+/// What the estimates need to know of a sheet (or of a mesh about to become one).
+struct SheetSize {
+  std::int64_t vertices = 0;
+  std::int64_t faces = 0;
+  std::int64_t free_dofs = 0;        ///< of the modes' DOF map (≤ 3 × vertices)
+  bool shape_operator_bending = false;  ///< 6-vertex bending stencils instead of 4-vertex hinges
+};
+SheetSize sheet_size(const Sheet& sheet);
+
+/// Upper bound of the nonzeros of the Hessian's upper triangle.
+std::int64_t hessian_nonzeros(const SheetSize& size);
+
+/// compute_linear_modes with `options` (count, Krylov size, threads), its result included.
+std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options);
+/// The modes' vectors as kept in the session's cache.
+std::int64_t mode_result_bytes(const SheetSize& size, int count);
+/// One equilibrium solver (assembler, factor, Newton's vectors, contact lists).
+std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact);
+/// Extrapolate, computing modes first unless `modes_cached`; `stream_buffer_events` steps
+/// may wait in the stream's queue.
+std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                                 bool modes_cached, int stream_buffer_events);
+/// A design job, computing modes first unless `modes_cached`.
+std::int64_t design_bytes(const SheetSize& size, const DesignPlan& plan, bool modes_cached);
+/// Building a session's Sheet (the request, the mesh, topology, elements, DOF maps).
+std::int64_t session_bytes(std::int64_t vertices, std::int64_t faces);
+
+}  // namespace modalfold::server

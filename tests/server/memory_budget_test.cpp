@@ -1,0 +1,184 @@
+#include "server/memory_budget.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <future>
+#include <stdexcept>
+#include <thread>
+
+#include "server/cancel_token.h"
+#include "server/computation_lease.h"
+#include "server/worker_pool.h"
+#include "test_support.h"
+
+namespace modalfold::server {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::int64_t kMiB = std::int64_t{1} << 20;
+
+TEST(MemoryBudget, ConcurrentReservationsAddUpAndRelease) {
+  MemoryBudget budget(100 * kMiB);
+  auto a = budget.reserve(40 * kMiB, "a", Clock::now());
+  auto b = budget.reserve(50 * kMiB, "b", Clock::now());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(budget.reserved(), 90 * kMiB);
+  EXPECT_EQ(budget.reservations(), 2);
+  // 20 more would overcommit: not granted while a and b hold theirs.
+  const auto c = budget.reserve(20 * kMiB, "c", Clock::now());
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(c.status().message().find("retry later"), std::string::npos) << c.status().message();
+  a = Status(cancelled("dropped"));  // the last holder lets go
+  EXPECT_EQ(budget.reserved(), 50 * kMiB);
+  EXPECT_TRUE(budget.reserve(20 * kMiB, "c", Clock::now()).ok());  // released again at once
+  EXPECT_EQ(budget.reserved(), 50 * kMiB);
+}
+
+TEST(MemoryBudget, RefusesWhatCanNeverFitNamingEstimateAndBudget) {
+  MemoryBudget budget(64 * kMiB);
+  const auto start = Clock::now();
+  const auto too_big = budget.reserve(3 * (std::int64_t{1} << 30), "ComputeModes", start + 10s);
+  ASSERT_FALSE(too_big.ok());
+  EXPECT_LT(Clock::now() - start, 1s);  // no waiting for what cannot fit
+  EXPECT_EQ(too_big.status().code(), StatusCode::kResourceExhausted);
+  const std::string& message = too_big.status().message();
+  EXPECT_NE(message.find("ComputeModes"), std::string::npos) << message;
+  EXPECT_NE(message.find("3 GiB"), std::string::npos) << message;
+  EXPECT_NE(message.find("64 MiB"), std::string::npos) << message;
+  EXPECT_NE(message.find("--max-memory"), std::string::npos) << message;
+  EXPECT_EQ(budget.reserved(), 0);
+}
+
+TEST(MemoryBudget, AWaitingReservationIsGrantedWhenRoomIsMade) {
+  MemoryBudget budget(100 * kMiB);
+  auto held = budget.reserve(80 * kMiB, "first", Clock::now());
+  ASSERT_TRUE(held.ok());
+  std::promise<void> waiting;
+  auto second = std::async(std::launch::async, [&] {
+    waiting.set_value();
+    return budget.reserve(50 * kMiB, "second", Clock::now() + 10s);
+  });
+  waiting.get_future().wait();
+  EXPECT_EQ(second.wait_for(100ms), std::future_status::timeout);  // still waiting
+  held = Status(cancelled("done"));
+  auto granted = second.get();
+  ASSERT_TRUE(granted.ok()) << granted.status().message();
+  EXPECT_EQ(budget.reserved(), 50 * kMiB);
+}
+
+TEST(MemoryBudget, WaitingGivesUpWhenCancelled) {
+  MemoryBudget budget(10 * kMiB);
+  auto held = budget.reserve(10 * kMiB, "first", Clock::now());
+  ASSERT_TRUE(held.ok());
+  std::atomic<bool> give_up{false};
+  auto second = std::async(std::launch::async, [&] {
+    return budget.reserve(kMiB, "second", Clock::now() + 30s, [&] { return give_up.load(); });
+  });
+  std::this_thread::sleep_for(50ms);
+  give_up = true;
+  ASSERT_EQ(second.wait_for(2s), std::future_status::ready);
+  EXPECT_EQ(second.get().status().code(), StatusCode::kCancelled);
+  EXPECT_EQ(budget.reserved(), 10 * kMiB);
+}
+
+TEST(MemoryBudget, ReleasedWhenTheTaskHoldingItThrowsOrNeverRuns) {
+  MemoryBudget budget(10 * kMiB);
+  {
+    WorkerPool pool(1, 4);
+    auto reservation = budget.reserve(6 * kMiB, "throws", Clock::now());
+    ASSERT_TRUE(reservation.ok());
+    ASSERT_TRUE(pool.submit([held = *reservation] { throw std::runtime_error("boom"); }).ok());
+    reservation = Status(cancelled("handed over"));
+    pool.stop();
+  }
+  EXPECT_EQ(budget.reserved(), 0);
+  {
+    WorkerPool pool(1, 1);
+    std::promise<void> gate, started;
+    std::shared_future<void> open = gate.get_future().share();
+    ASSERT_TRUE(pool.submit([open, &started] {
+      started.set_value();
+      open.wait();
+    }).ok());
+    started.get_future().wait();
+    ASSERT_TRUE(pool.submit([] {}).ok());  // the queue is full now
+    auto reservation = budget.reserve(6 * kMiB, "refused", Clock::now());
+    ASSERT_TRUE(reservation.ok());
+    EXPECT_FALSE(pool.submit([held = *reservation] {}).ok());  // never queued
+    reservation = Status(cancelled("refused"));
+    EXPECT_EQ(budget.reserved(), 0);
+    gate.set_value();
+  }
+}
+
+TEST(MemoryBudget, ReadsCgroupLimits) {
+  testing::TempDir dir;
+  const auto write = [](const std::filesystem::path& file, const std::string& text) {
+    std::filesystem::create_directories(file.parent_path());
+    std::ofstream(file) << text << "\n";
+  };
+  EXPECT_FALSE(cgroup_memory_limit(dir.path()).has_value());
+  write(dir.path() / "memory" / "memory.limit_in_bytes", "9223372036854771712");  // v1: none
+  EXPECT_FALSE(cgroup_memory_limit(dir.path()).has_value());
+  write(dir.path() / "memory" / "memory.limit_in_bytes", "1073741824");
+  EXPECT_EQ(cgroup_memory_limit(dir.path()), std::int64_t{1} << 30);
+  write(dir.path() / "memory.max", "max");  // v2, unlimited: v1's file is not consulted
+  EXPECT_EQ(cgroup_memory_limit(dir.path()), std::int64_t{1} << 30);
+  write(dir.path() / "memory.max", "2147483648");
+  EXPECT_EQ(cgroup_memory_limit(dir.path()), std::int64_t{2} << 30);
+  // The default leaves a margin below what the machine (or cgroup) has.
+  const std::int64_t budget = default_memory_budget();
+  EXPECT_GT(budget, 0);
+  if (const auto physical = physical_memory()) {
+    EXPECT_LT(budget, *physical);
+  }
+}
+
+TEST(MemoryBudget, FormatsBytes) {
+  EXPECT_EQ(format_bytes(100), "100 B");
+  EXPECT_EQ(format_bytes(3 * (std::int64_t{1} << 30)), "3 GiB");
+  EXPECT_EQ(format_bytes(1536 * kMiB), "1.5 GiB");
+}
+
+TEST(CancelToken, TimeLimitReadsAsCancelledAndIsToldApart) {
+  CancelToken token;
+  token.set_time_limit(0ms);  // none
+  EXPECT_FALSE(token.cancelled());
+  token.set_time_limit(30ms);
+  EXPECT_FALSE(token.cancelled());
+  std::this_thread::sleep_for(40ms);
+  EXPECT_TRUE(token.cancelled());
+  EXPECT_TRUE(token.deadline_passed());
+  CancelToken other;
+  other.cancel();
+  EXPECT_TRUE(other.cancelled());
+  EXPECT_FALSE(other.deadline_passed());
+}
+
+TEST(ComputationLease, OneHolderAtATimeAndWaitingIsCancellable) {
+  ComputationLease lease;
+  auto first = lease.acquire({});
+  ASSERT_TRUE(first.ok());
+  EXPECT_FALSE(lease.try_lock());
+  std::atomic<bool> give_up{false};
+  auto waiter = std::async(std::launch::async, [&] { return lease.acquire([&] { return give_up.load(); }); });
+  EXPECT_EQ(waiter.wait_for(100ms), std::future_status::timeout);
+  give_up = true;
+  ASSERT_EQ(waiter.wait_for(2s), std::future_status::ready);
+  EXPECT_EQ(waiter.get().status().code(), StatusCode::kCancelled);
+  // Released from another thread than the one that took it (the worker task's).
+  auto next = std::async(std::launch::async, [&] { return lease.acquire({}); });
+  std::thread([held = std::move(first).value()]() mutable { held.reset(); }).join();
+  ASSERT_EQ(next.wait_for(2s), std::future_status::ready);
+  EXPECT_TRUE(next.get().ok());
+  EXPECT_TRUE(lease.try_lock());  // the last holder (next's result) is gone
+  lease.unlock();
+}
+
+}  // namespace
+}  // namespace modalfold::server

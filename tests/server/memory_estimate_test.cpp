@@ -1,0 +1,140 @@
+/// The memory estimates admission control checks: monotone where the allocations grow, a
+/// bound of the real Hessian pattern, and not below the peak a real computation reaches
+/// (RSS measured in a child process, so that nothing else this test allocated counts).
+
+#include "server/memory_estimate.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "core/model/sheet_assembler.h"
+#include "tests/support/sheets.h"
+
+namespace modalfold::server {
+namespace {
+
+constexpr std::int64_t kMiB = std::int64_t{1} << 20;
+
+SheetSize square(int cells) {
+  const std::int64_t vertices = std::int64_t{cells + 1} * (cells + 1);
+  return SheetSize{vertices, 2 * std::int64_t{cells} * cells, 3 * vertices, false};
+}
+
+ModeOptions modes(int count, int threads = 1, int krylov = 0) {
+  ModeOptions options;
+  options.count = count;
+  options.threads = threads;
+  options.krylov_size = krylov;
+  return options;
+}
+
+TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
+  for (int cells : {10, 40, 100}) {
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(2 * cells), modes(20)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(40)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(20, 8)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(20, 1, 200)));
+  }
+  // The cases of the issue: 1024 threads on a 100×100 sheet cost gigabytes (one Hessian per
+  // thread), 15000 modes of a 70×70 sheet or a 100000-vector Krylov basis even more.
+  EXPECT_GT(mode_solve_bytes(square(100), modes(10, 1024)), 8 * (std::int64_t{1} << 30));
+  EXPECT_GT(mode_solve_bytes(square(70), modes(15000)), 2 * (std::int64_t{1} << 30));
+  EXPECT_GT(mode_solve_bytes(square(70), modes(20, 1, 100000)), std::int64_t{1} << 30);
+  // ...while a 320×320 sheet's 20 modes fit a 2 GiB budget.
+  EXPECT_LT(mode_solve_bytes(square(320), modes(20)), 2 * (std::int64_t{1} << 30));
+  EXPECT_LT(session_bytes(square(320).vertices, square(320).faces), 1024 * kMiB);
+
+  ExtrapolationPlan plan;
+  plan.mode_options = modes(20);
+  plan.request.steps = 10;
+  const std::int64_t without = extrapolation_bytes(square(40), plan, true, 64);
+  plan.request.keep_positions = true;
+  plan.positions_every = 1;
+  plan.request.steps = 1000;
+  EXPECT_GT(extrapolation_bytes(square(40), plan, true, 64), without + 1000 * 24 * square(40).vertices);
+  plan.request.keep_positions = false;
+  plan.positions_every = 0;
+  plan.request.steps = 10;
+  plan.mode_options = modes(200);  // computing many modes first costs more than the fold
+  EXPECT_GT(extrapolation_bytes(square(40), plan, false, 64), extrapolation_bytes(square(40), plan, true, 64));
+}
+
+TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {
+  for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
+    for (int cells : {4, 20}) {
+      const Sheet sheet = testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
+      const SheetAssembler assembler(sheet, sheet.mode_dofs());
+      const std::int64_t actual = assembler.pattern().nonZeros();
+      const std::int64_t bound = hessian_nonzeros(sheet_size(sheet));
+      EXPECT_GE(bound, actual) << cells;
+      EXPECT_LE(bound, 2 * actual) << cells;  // tight enough not to refuse what fits
+    }
+  }
+}
+
+std::int64_t status_kib(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(field + ":", 0) == 0) return std::stoll(line.substr(field.size() + 1));
+  }
+  return -1;
+}
+
+/// Peak resident memory `work` adds, measured in a forked child: after `setup`, the peak
+/// (VmHWM) is reset to the current RSS, then `work` runs. -1 if it cannot be measured.
+std::int64_t peak_growth_bytes(const std::function<void()>& setup, const std::function<void()>& work) {
+  int pipe_fds[2];
+  if (::pipe(pipe_fds) != 0) return -1;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    setup();
+    std::ofstream("/proc/self/clear_refs") << "5";  // VmHWM := VmRSS
+    const std::int64_t before = status_kib("VmHWM");
+    work();
+    const std::int64_t growth = (status_kib("VmHWM") - before) * 1024;
+    (void)!::write(pipe_fds[1], &growth, sizeof growth);
+    ::_exit(0);
+  }
+  ::close(pipe_fds[1]);
+  std::int64_t growth = -1;
+  if (::read(pipe_fds[0], &growth, sizeof growth) != sizeof growth) growth = -1;
+  ::close(pipe_fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return growth;
+}
+
+TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
+  for (int threads : {1, 2}) {
+    std::unique_ptr<Sheet> sheet;
+    const ModeOptions options = modes(20, threads);
+    const std::int64_t growth = peak_growth_bytes(
+        [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(40))); },
+        [&] { ASSERT_TRUE(compute_linear_modes(*sheet, options).ok()); });
+    ASSERT_GT(growth, 0) << "peak RSS not measurable";
+    const Sheet reference = testing::make_sheet(testing::square_mesh(40));
+    const std::int64_t estimate = mode_solve_bytes(sheet_size(reference), options);
+    RecordProperty("peak_growth_bytes", std::to_string(growth));
+    RecordProperty("estimate_bytes", std::to_string(estimate));
+    EXPECT_GE(estimate, growth) << "threads " << threads;
+    EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
+  }
+}
+
+TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
+  std::unique_ptr<Sheet> sheet;
+  const std::int64_t growth = peak_growth_bytes(
+      [] {}, [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(100))); });
+  ASSERT_GT(growth, 0);
+  const std::int64_t estimate = session_bytes(101 * 101, 2 * 100 * 100);
+  EXPECT_GE(estimate, growth);
+  EXPECT_LE(estimate, 8 * growth + 16 * kMiB) << growth;
+}
+
+}  // namespace
+}  // namespace modalfold::server

@@ -1,0 +1,428 @@
+/// Admission control and limits end to end: hostile requests against the real daemon under
+/// an address-space cap, threads clamped and reported, --max-job-seconds, waiting for a
+/// busy session, and a client that stops reading.
+
+#include <fcntl.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+
+#include <fmt/format.h>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server/session_store.h"
+#include "tests/server/test_server.h"
+
+namespace modalfold::server {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::context;
+
+constexpr std::int64_t kGiB = std::int64_t{1} << 30;
+/// The catalogue daemon's --max-receive-bytes and --max-faces.
+constexpr int kReceiveLimit = 8 << 20;
+constexpr int kMaxFaces = 1'000'000;
+
+v1::Scene square_scene(int cells) { return testing::small_scene(cells); }
+
+/// modalfoldd in a child process, its address space capped, serving on a unix socket.
+class CappedDaemon {
+ public:
+  CappedDaemon(std::int64_t address_space, const std::vector<std::string>& flags)
+      : socket_(dir_.path() / "modalfoldd.sock") {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const rlimit cap{static_cast<rlim_t>(address_space), static_cast<rlim_t>(address_space)};
+      ::setrlimit(RLIMIT_AS, &cap);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDOUT_FILENO);
+      std::vector<std::string> args{MODALFOLDD_PATH, "--listen", "unix:" + socket_.string(), "--log-level", "error"};
+      args.insert(args.end(), flags.begin(), flags.end());
+      std::vector<char*> argv;
+      for (auto& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      ::execv(MODALFOLDD_PATH, argv.data());
+      ::_exit(127);
+    }
+    channel_ = grpc::CreateChannel("unix:" + socket_.string(), grpc::InsecureChannelCredentials());
+    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + 20s)) << "daemon did not start";
+  }
+  ~CappedDaemon() {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  bool alive() const { return ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+
+ private:
+  testing::TempDir dir_;
+  std::filesystem::path socket_;
+  pid_t pid_ = -1;
+  std::shared_ptr<grpc::Channel> channel_;
+};
+
+struct Hostile {
+  std::string name;
+  std::function<grpc::Status(v1::ModalFold::Stub&)> call;
+};
+
+grpc::Status modes_call(v1::ModalFold::Stub& stub, v1::ComputeModesRequest request) {
+  auto ctx = context(20s);
+  auto reader = stub.ComputeModes(ctx.get(), request);
+  return testing::read_all(*reader).status;
+}
+
+grpc::Status extrapolate_call(v1::ModalFold::Stub& stub, v1::ExtrapolateRequest request) {
+  auto ctx = context(20s);
+  auto reader = stub.Extrapolate(ctx.get(), request);
+  return testing::read_all(*reader).status;
+}
+
+grpc::Status design_call(v1::ModalFold::Stub& stub, v1::StartDesignJobRequest request) {
+  v1::Job job;
+  return stub.StartDesignJob(context(20s).get(), request, &job);
+}
+
+grpc::Status create_call(v1::ModalFold::Stub& stub, const v1::Scene& scene) {
+  v1::CreateSessionRequest request;
+  *request.mutable_scene() = scene;
+  v1::Session session;
+  return stub.CreateSession(context(20s).get(), request, &session);
+}
+
+v1::ComputeModesRequest modes_request(const std::string& session, int count) {
+  v1::ComputeModesRequest request;
+  request.set_session_id(session);
+  request.set_count(count);
+  return request;
+}
+
+v1::StartDesignJobRequest design_request(const std::string& session, std::vector<int> modes) {
+  v1::StartDesignJobRequest request;
+  request.set_session_id(session);
+  for (int mode : modes) request.mutable_spec()->add_modes(mode);
+  v1::SphereTarget* sphere = request.mutable_spec()->mutable_objective()->mutable_sphere();
+  for (int a = 0; a < 3; ++a) sphere->add_center(a == 2 ? 0.05 : 0.1);
+  sphere->set_radius(0.1);
+  return request;
+}
+
+std::vector<Hostile> catalogue(const std::string& s20, const std::string& s70, const std::string& s100) {
+  std::vector<Hostile> cases;
+  const auto add = [&](std::string name, std::function<grpc::Status(v1::ModalFold::Stub&)> call) {
+    cases.push_back({std::move(name), std::move(call)});
+  };
+  add("1024 threads on 100x100", [=](auto& stub) {
+    auto request = modes_request(s100, 10);
+    request.mutable_solver()->set_threads(1024);
+    return modes_call(stub, request);
+  });
+  add("15000 modes of 70x70", [=](auto& stub) { return modes_call(stub, modes_request(s70, 15000)); });
+  add("1000 modes of 100x100", [=](auto& stub) { return modes_call(stub, modes_request(s100, 1000)); });
+  add("Krylov 100000 on 70x70", [=](auto& stub) {
+    auto request = modes_request(s70, 20);
+    request.mutable_solver()->set_krylov_size(100000);
+    return modes_call(stub, request);
+  });
+  add("Krylov 30000 on 100x100", [=](auto& stub) {
+    auto request = modes_request(s100, 20);
+    request.mutable_solver()->set_krylov_size(30000);
+    return modes_call(stub, request);
+  });
+  add("threads beyond the wire's bound", [=](auto& stub) {
+    auto request = modes_request(s20, 20);
+    request.mutable_solver()->set_threads(5000);
+    return modes_call(stub, request);
+  });
+  add("no modes", [=](auto& stub) { return modes_call(stub, modes_request(s20, 0)); });
+  add("Extrapolate mode 14999 of 70x70",
+      [=](auto& stub) { return extrapolate_call(stub, testing::extrapolate_request(s70, 14999)); });
+  add("Extrapolate 1024 threads on 100x100", [=](auto& stub) {
+    auto request = testing::extrapolate_request(s100, 6);
+    request.mutable_solver()->set_threads(1024);
+    return extrapolate_call(stub, request);
+  });
+  add("100 blended high modes of 100x100", [=](auto& stub) {
+    v1::ExtrapolateRequest request = testing::extrapolate_request(s100, 900);
+    for (int mode = 901; mode < 1000; ++mode) request.add_modes()->set_mode(mode);
+    return extrapolate_call(stub, request);
+  });
+  add("positions every step of 10000 on 100x100", [=](auto& stub) {
+    auto request = testing::extrapolate_request(s100, 6, 90, 10000);
+    request.set_positions_every(1);
+    return extrapolate_call(stub, request);
+  });
+  add("positions every step of 10000 on 70x70", [=](auto& stub) {
+    auto request = testing::extrapolate_request(s70, 6, 90, 10000);
+    request.set_positions_every(1);
+    return extrapolate_call(stub, request);
+  });
+  add("10000 steps x 100000 Newton iterations", [=](auto& stub) {
+    auto request = testing::extrapolate_request(s20, 6, 90, 10000);
+    request.mutable_solver()->set_newton_max_iterations(100000);
+    return extrapolate_call(stub, request);
+  });
+  add("100000 steps", [=](auto& stub) {
+    return extrapolate_call(stub, testing::extrapolate_request(s20, 6, 90, 100000));
+  });
+  add("design on mode 14999 of 70x70", [=](auto& stub) { return design_call(stub, design_request(s70, {14999})); });
+  add("design on mode 999 of 100x100", [=](auto& stub) { return design_call(stub, design_request(s100, {999})); });
+  add("design with 1024 threads on 100x100", [=](auto& stub) {
+    auto request = design_request(s100, {6});
+    request.mutable_spec()->mutable_solver()->set_threads(1024);
+    return design_call(stub, request);
+  });
+  add("design with 100000 iterations", [=](auto& stub) {
+    auto request = design_request(s20, {6});
+    request.mutable_spec()->set_max_iterations(100000);
+    return design_call(stub, request);
+  });
+  add("design with 10^7 iterations", [=](auto& stub) {
+    auto request = design_request(s20, {6});
+    request.mutable_spec()->set_max_iterations(10000000);
+    return design_call(stub, request);
+  });
+  add("design Newton 100000 iterations", [=](auto& stub) {
+    auto request = design_request(s20, {6});
+    request.mutable_spec()->mutable_solver()->set_newton_max_iterations(100000);
+    return design_call(stub, request);
+  });
+  add("rectangle 100000x100000", [](auto& stub) {
+    v1::Scene scene = square_scene(1);
+    scene.mutable_mesh()->mutable_rectangle()->set_nx(100000);
+    scene.mutable_mesh()->mutable_rectangle()->set_ny(100000);
+    return create_call(stub, scene);
+  });
+  add("rectangle 10000x10000", [](auto& stub) { return create_call(stub, square_scene(10000)); });
+  add("disk of 10000 rings", [](auto& stub) {
+    v1::Scene scene;
+    scene.mutable_mesh()->mutable_disk()->set_radius(0.1);
+    scene.mutable_mesh()->mutable_disk()->set_resolution(10000);
+    return create_call(stub, scene);
+  });
+  // Built here, outside the timed calls: one-byte face indices just under and just over the
+  // daemon's --max-receive-bytes (kReceiveLimit), far over its --max-faces.
+  const auto faces_request = [](int faces) {
+    auto request = std::make_shared<v1::CreateSessionRequest>();
+    v1::InlineMesh* mesh = request->mutable_scene()->mutable_mesh()->mutable_inline_mesh();
+    for (double value : {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0}) mesh->add_vertices(value);
+    mesh->mutable_faces()->Resize(3 * faces, 0);
+    for (int i = 0; i < 3 * faces; ++i) mesh->set_faces(i, i % 3);
+    return request;
+  };
+  constexpr int kBytesPerFace = 3;
+  for (const int faces : {kReceiveLimit / kBytesPerFace - kReceiveLimit / 64, kReceiveLimit / kBytesPerFace + 1}) {
+    const auto request = faces_request(faces);
+    add(fmt::format("{} faces, {} bytes against a limit of {}", faces, request->ByteSizeLong(), kReceiveLimit),
+        [request](auto& stub) {
+          v1::Session session;
+          return stub.CreateSession(context(20s).get(), *request, &session);
+        });
+  }
+  add("page of a million sessions", [](auto& stub) {
+    v1::ListSessionsRequest request;
+    request.set_page_size(1000000);
+    v1::ListSessionsResponse response;
+    return stub.ListSessions(context(20s).get(), request, &response);
+  });
+  return cases;
+}
+
+TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
+  // 1 GiB of budget under a 3 GiB address space: today's daemon (no admission) meets
+  // bad_alloc or a failed thread start on the first cases, or computes for minutes.
+  CappedDaemon daemon(3 * kGiB, {"--workers", "2", "--max-memory", "1G", "--max-threads-per-job", "1024",
+                                 "--max-receive-bytes", std::to_string(kReceiveLimit), "--max-faces",
+                                 std::to_string(kMaxFaces)});
+  auto stub = v1::ModalFold::NewStub(daemon.channel());
+  std::vector<std::string> ids;
+  for (int cells : {20, 70, 100}) {
+    v1::CreateSessionRequest request;
+    *request.mutable_scene() = square_scene(cells);
+    v1::Session session;
+    const grpc::Status created = stub->CreateSession(context().get(), request, &session);
+    ASSERT_TRUE(created.ok()) << created.error_message();
+    ids.push_back(session.id());
+  }
+  const auto cases = catalogue(ids[0], ids[1], ids[2]);
+  ASSERT_GE(cases.size(), 20u);
+  for (const Hostile& hostile : cases) {
+    const auto start = std::chrono::steady_clock::now();
+    const grpc::Status status = hostile.call(*stub);
+    const auto elapsed = std::chrono::steady_clock::now() - start;
+    EXPECT_TRUE(status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED ||
+                status.error_code() == grpc::StatusCode::INVALID_ARGUMENT)
+        << hostile.name << ": " << status.error_code() << " " << status.error_message();
+    EXPECT_FALSE(status.error_message().empty()) << hostile.name;
+    EXPECT_LT(elapsed, 1s) << hostile.name;
+    ASSERT_TRUE(daemon.alive()) << "the daemon died on: " << hostile.name;
+  }
+  // A refusal names the estimate and the budget.
+  auto request = modes_request(ids[2], 10);
+  request.mutable_solver()->set_threads(1024);
+  const grpc::Status refused = modes_call(*stub, request);
+  EXPECT_NE(refused.error_message().find("estimated"), std::string::npos) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("1 GiB"), std::string::npos) << refused.error_message();
+
+  auto health = grpc::health::v1::Health::NewStub(daemon.channel());
+  grpc::health::v1::HealthCheckRequest check;
+  grpc::health::v1::HealthCheckResponse serving;
+  ASSERT_TRUE(health->Check(context().get(), check, &serving).ok());
+  EXPECT_EQ(serving.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  // Normal requests still work, nothing is left reserved.
+  EXPECT_TRUE(modes_call(*stub, modes_request(ids[0], 20)).ok());
+  EXPECT_TRUE(extrapolate_call(*stub, testing::extrapolate_request(ids[0])).ok());
+  EXPECT_TRUE(daemon.alive());
+}
+
+class AdmissionService : public ::testing::Test {
+ protected:
+  void start(ServerOptions options) {
+    server_ = testing::TestServer::start(options);
+    ASSERT_TRUE(server_);
+    stub_ = server_->stub();
+  }
+  std::unique_ptr<testing::TestServer> server_;
+  std::unique_ptr<v1::ModalFold::Stub> stub_;
+};
+
+TEST_F(AdmissionService, ThreadsAreClampedAndTheResponseSaysSo) {
+  ServerOptions options = testing::test_options();
+  options.service.limits.max_threads_per_job = 1;
+  start(options);
+  const v1::Session session = testing::create_session(*stub_);
+  auto request = modes_request(session.id(), 20);
+  request.mutable_solver()->set_threads(64);
+  auto ctx = context();
+  auto reader = stub_->ComputeModes(ctx.get(), request);
+  auto modes = testing::read_all(*reader);
+  ASSERT_TRUE(modes.status.ok()) << modes.status.error_message();
+  ASSERT_TRUE(modes.events.back().has_result());
+  const v1::AppliedLimits& limits = modes.events.back().result().limits();
+  EXPECT_EQ(limits.threads(), 1);
+  EXPECT_EQ(limits.threads_requested(), 64);
+  EXPECT_TRUE(limits.threads_clamped());
+
+  auto fold = testing::extrapolate_request(session.id());
+  fold.mutable_solver()->set_threads(8);
+  auto fold_ctx = context();
+  auto fold_reader = stub_->Extrapolate(fold_ctx.get(), fold);
+  auto folded = testing::read_all(*fold_reader);
+  ASSERT_TRUE(folded.status.ok()) << folded.status.error_message();
+  EXPECT_TRUE(folded.events.back().summary().limits().threads_clamped());
+  EXPECT_EQ(folded.events.back().summary().limits().threads(), 1);
+
+  auto design = design_request(session.id(), {6});
+  design.mutable_spec()->mutable_solver()->set_threads(4);
+  design.mutable_spec()->set_max_iterations(2);
+  v1::Job job;
+  ASSERT_TRUE(stub_->StartDesignJob(context().get(), design, &job).ok());
+  EXPECT_TRUE(job.limits().threads_clamped());
+  EXPECT_EQ(job.spec().solver().threads(), 1);  // what the job runs with
+
+  // Within the cap: not clamped.
+  auto fine = modes_request(session.id(), 20);
+  fine.mutable_solver()->set_threads(1);
+  auto fine_ctx = context();
+  auto fine_reader = stub_->ComputeModes(fine_ctx.get(), fine);
+  auto fine_modes = testing::read_all(*fine_reader);
+  ASSERT_TRUE(fine_modes.status.ok());
+  EXPECT_FALSE(fine_modes.events.back().result().limits().threads_clamped());
+}
+
+TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) {
+  ServerOptions options = testing::test_options();
+  options.service.limits.max_job_duration = 400ms;
+  start(options);
+  const v1::Session session = testing::create_session(*stub_, square_scene(24));
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
+  const auto start_time = std::chrono::steady_clock::now();
+  auto ctx = context();
+  auto reader = stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6, 170, 5000));
+  auto result = testing::read_all(*reader);
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 10s);
+  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << result.status.error_message();
+  EXPECT_NE(result.status.error_message().find("--max-job-seconds"), std::string::npos);
+  int steps = 0;
+  for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
+  EXPECT_GT(steps, 0);      // the steps so far reached the client
+  EXPECT_LT(steps, 5000);   // and it did stop
+}
+
+TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
+  start(testing::test_options());
+  const v1::Session session = testing::create_session(*stub_);
+  auto state = server_->server().sessions().get(session.id());
+  ASSERT_TRUE(state.ok());
+  std::unique_lock busy((*state)->computation_mutex());  // another computation on the session
+  const auto start_time = std::chrono::steady_clock::now();
+  auto ctx = context(300ms);
+  auto reader = stub_->ComputeModes(ctx.get(), modes_request(session.id(), 20));
+  const auto result = testing::read_all(*reader);
+  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 2s);
+  // The waiting call never took a worker, and leaves nothing behind once its deadline passed.
+  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
+  busy.unlock();
+  EXPECT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
+}
+
+TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {
+  ServerOptions options = testing::test_options();
+  options.service.workers = 2;
+  options.service.stream_idle_timeout = 500ms;
+  start(options);
+  // Two clients fold big sheets, positions at every step, and never read: without the
+  // watchdog their streams fill, their workers block for good and the pool is stuck.
+  // Each on a connection of its own (HTTP/2 flow control is per connection too).
+  struct Stalled {
+    grpc::ClientContext context;
+    std::unique_ptr<v1::ModalFold::Stub> stub;
+    std::unique_ptr<grpc::ClientReader<v1::ExtrapolateEvent>> reader;
+  };
+  std::vector<std::unique_ptr<Stalled>> stalled;
+  for (int i = 0; i < 2; ++i) {
+    const v1::Session session = testing::create_session(*stub_, square_scene(60));
+    ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
+    auto request = testing::extrapolate_request(session.id(), 6, 90, 5000);
+    request.set_method(v1::EXTRAPOLATION_METHOD_LINEAR);
+    request.set_positions_every(1);
+    auto call = std::make_unique<Stalled>();
+    grpc::ChannelArguments own_connection;
+    own_connection.SetInt("modalfold.test.connection", i);
+    call->stub = v1::ModalFold::NewStub(grpc::CreateCustomChannel(
+        server_->target(), grpc::InsecureChannelCredentials(), own_connection));
+    call->reader = call->stub->Extrapolate(&call->context, request);
+    stalled.push_back(std::move(call));
+  }
+  std::this_thread::sleep_for(200ms);  // both are streaming into full windows now
+  const v1::Session other = testing::create_session(*stub_);
+  const auto start_time = std::chrono::steady_clock::now();
+  auto ctx = context(15s);
+  auto reader = stub_->ComputeModes(ctx.get(), modes_request(other.id(), 20));
+  const auto result = testing::read_all(*reader);
+  EXPECT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
+  // The server gives up on both: their computations stop though nobody cancelled them.
+  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 10s));
+  for (auto& call : stalled) {
+    v1::ExtrapolateEvent event;
+    bool completed = false;
+    while (call->reader->Read(&event)) completed = completed || event.has_summary();
+    EXPECT_FALSE(completed);
+    EXPECT_EQ(call->reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+}
+
+}  // namespace
+}  // namespace modalfold::server
