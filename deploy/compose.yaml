@@ -23,6 +23,8 @@ services:
       - "8"
       - --max-vertices
       - "20000"
+      - --max-memory
+      - 1536M
       - --max-queued-jobs
       - "16"
       - --session-ttl

@@ -247,9 +247,10 @@ grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
     const Eigen::VectorXd u = modes->vectors.col(plan->mode);
     const Eigen::VectorXd values = plan->strain_space ? strain_space_mode(sheet, u) : u;
     std::int64_t offset = 0;
+    const auto watch = watchdog_.watch(*context);
     do {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      if (!writer->Write(pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
+      if (!write_watched(*watch, *writer, pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed");
       }
       offset += plan->chunk_values;
@@ -410,16 +411,17 @@ grpc::Status ModalFoldService::WatchJob(grpc::ServerContext* context,
   return handle("WatchJob", context, request->job_id(), [&](RpcLog&) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
     std::uint64_t seen = 0;
+    const auto watch = watchdog_.watch(*context);
     for (;;) {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      auto watch = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval);
-      if (!watch.ok()) return to_grpc_status(watch.status());
-      if (watch->version == seen) continue;
-      seen = watch->version;
-      if (!writer->Write(watch->job)) {
+      auto change = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval);
+      if (!change.ok()) return to_grpc_status(change.status());
+      if (change->version == seen) continue;
+      seen = change->version;
+      if (!write_watched(*watch, *writer, change->job)) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed");
       }
-      if (watch->job.done()) return grpc::Status::OK;
+      if (change->job.done()) return grpc::Status::OK;
     }
   });
 }

@@ -63,4 +63,13 @@ class StreamWatchdog {
   std::thread thread_;
 };
 
+/// writer.Write(message) with the watchdog timing it.
+template <class Writer, class Message>
+bool write_watched(StreamWatchdog::Watch& watch, Writer& writer, const Message& message) {
+  watch.begin_write();
+  const bool written = writer.Write(message);
+  watch.end_write();
+  return written;
+}
+
 }  // namespace modalfold::server

@@ -99,10 +99,7 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
     Event event;
     switch (queue->next(event, kCancelPollInterval)) {
       case EventQueue<Event>::Next::kEvent: {
-        if (watch) watch->begin_write();
-        const bool written = writer.Write(event);
-        if (watch) watch->end_write();
-        if (!written) {
+        if (!(watch ? write_watched(*watch, writer, event) : writer.Write(event))) {
           return stop(watch && watch->timed_out()
                           ? grpc::Status(grpc::StatusCode::CANCELLED,
                                          fmt::format("the client did not read its stream for {} ms "

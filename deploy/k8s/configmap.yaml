@@ -17,6 +17,9 @@ data:
   workers: "2"
   max-sessions: "8"
   max-vertices: "20000"
+  # The computations' memory budget (docs/operations.md): the pod's 2 GiB limit less room
+  # for the sessions, gRPC's buffers and the allocator.
+  max-memory: 1536M
   max-queued-jobs: "16"
   session-ttl: 24h
   log-level: info

@@ -60,6 +60,8 @@ spec:
             - $(MODALFOLD_MAX_SESSIONS)
             - --max-vertices
             - $(MODALFOLD_MAX_VERTICES)
+            - --max-memory
+            - $(MODALFOLD_MAX_MEMORY)
             - --max-queued-jobs
             - $(MODALFOLD_MAX_QUEUED_JOBS)
             - --session-ttl
@@ -79,6 +81,8 @@ spec:
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: max-sessions}}
             - name: MODALFOLD_MAX_VERTICES
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: max-vertices}}
+            - name: MODALFOLD_MAX_MEMORY
+              valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: max-memory}}
             - name: MODALFOLD_MAX_QUEUED_JOBS
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: max-queued-jobs}}
             - name: MODALFOLD_SESSION_TTL

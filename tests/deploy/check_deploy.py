@@ -43,6 +43,7 @@ DAEMON_FLAGS = {
     "max-sessions": re.compile(r"^[1-9]\d*$"),
     "max-vertices": re.compile(r"^[1-9]\d*$"),
     "max-queued-jobs": re.compile(r"^[1-9]\d*$"),
+    "max-memory": re.compile(r"^[1-9]\d*(K|M|G|T|KiB|MiB|GiB|TiB)?$"),
     "session-ttl": re.compile(r"^\d+(h|m|s)$"),
     "tls-cert": re.compile(r"^\S+$"),
     "tls-key": re.compile(r"^\S+$"),

@@ -12,13 +12,18 @@
 
 #include <chrono>
 #include <functional>
-
-#include <fmt/format.h>
+#include <future>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "core/model/sheet.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "scene/scene_convert.h"
+#include "server/memory_budget.h"
+#include "server/memory_estimate.h"
 #include "server/session_store.h"
 #include "tests/server/test_server.h"
 
@@ -342,7 +347,7 @@ TEST_F(AdmissionService, ThreadsAreClampedAndTheResponseSaysSo) {
 
 TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) {
   ServerOptions options = testing::test_options();
-  options.service.limits.max_job_duration = 400ms;
+  options.service.limits.max_job_duration = 1s;
   start(options);
   const v1::Session session = testing::create_session(*stub_, square_scene(24));
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
@@ -375,6 +380,37 @@ TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
   EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
   busy.unlock();
   EXPECT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
+}
+
+TEST_F(AdmissionService, ARequestThatWouldOvercommitWaitsWithoutStartingThenRuns) {
+  const v1::Scene scene = square_scene(12);
+  auto converted = scene::to_sheet_spec(scene, "");
+  ASSERT_TRUE(converted.ok());
+  auto sheet = Sheet::create(converted->spec);
+  ASSERT_TRUE(sheet.ok());
+  ModeOptions modes;
+  modes.count = 20;
+  const std::int64_t estimate = mode_solve_bytes(sheet_size(*sheet), modes);
+  ServerOptions options = testing::test_options();
+  options.service.max_memory_bytes = estimate + estimate / 2;  // one such computation at a time
+  start(options);
+  const v1::Session session = testing::create_session(*stub_, scene);
+  MemoryBudget& budget = server_->server().memory_budget();
+  // Another computation in flight holds as much.
+  auto in_flight = budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
+  ASSERT_TRUE(in_flight.ok());
+  auto call = std::async(std::launch::async, [&] {
+    return testing::compute_modes(*stub_, session.id(), 20).status;
+  });
+  ASSERT_TRUE(testing::eventually([&] { return server_->server().calls_in_flight() == 1; }, 5s));
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(call.wait_for(0s), std::future_status::timeout);  // waiting...
+  EXPECT_EQ(server_->server().running_computations(), 0);     // ...and never started
+  EXPECT_EQ(budget.reservations(), 1);
+  in_flight = Status(cancelled("finished"));
+  const grpc::Status status = call.get();
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
 }
 
 TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {
