@@ -57,6 +57,14 @@ void set_limits(const AppliedLimits& applied, v1::AppliedLimits& out) {
   out.set_threads_clamped(applied.threads_clamped());
 }
 
+/// What a streaming computation holds while it lives. The session is declared first, so it is
+/// destroyed last: its lease must not outlive it (a closure's captures have no such order).
+struct Admitted {
+  std::shared_ptr<SessionState> session;
+  ComputationLease::HeldPtr lease;
+  MemoryReservationPtr memory;
+};
+
 bool modes_cached(const SessionState& session, const ModeOptions& options) {
   const auto modes = session.modes(options.mass);
   return modes && modes->vectors.cols() >= options.count;
@@ -202,7 +210,8 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
     using Event = v1::ComputeModesEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
-        [this, session, options, limits = *applied, lease = *lease, memory = *memory](StreamSink<Event>& sink) {
+        [this, options, limits = *applied,
+         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           std::optional<ModePhase> last_phase;
           const ModeCallback progress = [&](const ModeProgress& p) {
@@ -214,7 +223,7 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
             last_phase = p.phase;
             return sink.emit(std::move(event), repeat);
           };
-          auto modes = ensure_modes(sessions_, *session, options, progress);
+          auto modes = ensure_modes(sessions_, *admitted.session, options, progress);
           if (!modes.ok()) return modes.status();
           Event result;
           *result.mutable_result() = to_modes_result(*modes->modes, options.count, modes->cached,
@@ -222,7 +231,7 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
           set_limits(limits, *result.mutable_result()->mutable_limits());
           result.set_iterations(modes->modes->restarts);
           sink.emit(std::move(result));
-          session->touch();
+          admitted.session->touch();
           return Status{};
         });
   });
@@ -286,10 +295,10 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
-        [this, session, plan = std::move(planned).value(), limits = *applied, lease = *lease,
-         memory = *memory](StreamSink<Event>& sink) {
+        [this, plan = std::move(planned).value(), limits = *applied,
+         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
-          auto modes = ensure_modes(sessions_, *session, plan.mode_options,
+          auto modes = ensure_modes(sessions_, *admitted.session, plan.mode_options,
                                     [&](const ModeProgress&) { return sink.keep_going(); });
           if (!modes.ok()) return modes.status();
 
@@ -324,14 +333,14 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
             held = record;
             return sink.keep_going();
           };
-          auto result = extrapolate(*session->sheet(), *modes->modes, plan.request, callbacks);
+          auto result = extrapolate(*admitted.session->sheet(), *modes->modes, plan.request, callbacks);
           if (!result.ok()) return result.status();
           if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
           Event summary;
           *summary.mutable_summary() = to_summary(*result, seconds_since(start));
           set_limits(limits, *summary.mutable_summary()->mutable_limits());
           sink.emit(std::move(summary));
-          session->touch();
+          admitted.session->touch();
           return Status{};
         });
   });
