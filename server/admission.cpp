@@ -116,8 +116,10 @@ StatusOr<AppliedLimits> Admission::cap(DesignPlan& plan) const {
 
 Status Admission::check_scene(const v1::Scene& scene) const {
   const MeshCounts counts = mesh_counts(scene.mesh());
+  // A mesh over a size limit is bad input, as one over --max-vertices is.
   if (counts.faces > limits_.max_faces) {
-    return over_cap("mesh", "faces", counts.faces, limits_.max_faces, "--max-faces");
+    return invalid_argument(fmt::format("mesh: {} faces exceed the limit of {} (--max-faces)",
+                                        counts.faces, limits_.max_faces));
   }
   const std::int64_t bytes = session_bytes(counts.vertices, counts.faces);
   if (bytes > budget_.total()) {

@@ -1,8 +1,9 @@
 #pragma once
 /// Admission control: what the server lets a computation ask for, decided before anything
 /// is allocated. Server caps override the client (--max-threads-per-job clamps, and the
-/// response says so; --max-modes, --max-steps, --max-newton-iterations,
-/// --max-design-iterations and --max-faces refuse with RESOURCE_EXHAUSTED naming the flag);
+/// response says so; --max-modes, --max-steps, --max-newton-iterations and
+/// --max-design-iterations refuse with RESOURCE_EXHAUSTED naming the flag; a mesh over
+/// --max-faces is INVALID_ARGUMENT, as one over --max-vertices);
 /// then the request's memory estimate (memory_estimate.h) is reserved against the server's
 /// budget (memory_budget.h): refused at once if it can never fit, else waiting, cancellably
 /// and no longer than the caller's deadline or kMaxAdmissionWait, for the computations in

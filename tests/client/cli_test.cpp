@@ -227,13 +227,14 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   client_test::write_file(dir_ / "broken.json", "{\"mesh\": {\"rectangle\": {\"nx\": 0}}}");
   expect_error(modalfold({"modes", (dir_ / "broken.json").string()}), 2);
   expect_error(modalfold({"bogus-command"}), 2);
-  // Nine million vertices: refused by the (embedded) server's limit before anything is built
-  // (the CLI used to build the sheet locally first, for minutes and gigabytes).
+  // Nine million vertices, 18 million faces: refused by the (embedded) server's limit before
+  // anything is built (the CLI used to build the sheet locally first, for minutes and
+  // gigabytes).
   client_test::write_file(dir_ / "huge.json",
                           "{\"mesh\": {\"rectangle\": {\"width\": 0.1, \"height\": 0.1, \"nx\": 3000, \"ny\": 3000}}}");
   const ProcessResult huge = modalfold({"modes", (dir_ / "huge.json").string(), "--quiet"});
   expect_error(huge, 2);
-  EXPECT_NE(huge.err.find("exceed the limit of 100000"), std::string::npos) << huge.err;
+  EXPECT_NE(huge.err.find("faces exceed the limit of 8000000 (--max-faces)"), std::string::npos) << huge.err;
   const ProcessResult limited = modalfold({"modes", scene_, "--max-vertices", "10", "--quiet"});
   expect_error(limited, 2);
   EXPECT_NE(limited.err.find("exceed the limit of 10"), std::string::npos) << limited.err;

@@ -107,10 +107,12 @@ TEST(Admission, ScenesAreCheckedBeforeTheyAreBuilt) {
   MemoryBudget budget(kGiB);
   const Admission admission(small_limits(), budget);
   EXPECT_TRUE(admission.check_scene(testing::small_scene(20)).ok());  // 800 faces
-  expect_over_cap(admission.check_scene(testing::small_scene(23)), "mesh", "--max-faces");
+  const Status too_many = admission.check_scene(testing::small_scene(23));  // 1058 faces
+  EXPECT_EQ(too_many.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(too_many.message(), "mesh: 1058 faces exceed the limit of 1000 (--max-faces)");
   v1::Scene cross = testing::small_scene(16);  // 4 faces per cell: 1024
   cross.mutable_mesh()->mutable_rectangle()->set_pattern("cross");
-  expect_over_cap(admission.check_scene(cross), "mesh", "--max-faces");
+  EXPECT_EQ(admission.check_scene(cross).code(), StatusCode::kInvalidArgument);
 
   AdmissionLimits roomy;
   roomy.max_faces = 1'000'000'000;
