@@ -16,6 +16,7 @@ add_library(modalfold_server_runtime STATIC
   durable_file.cpp
   ids.cpp
   job_runner.cpp
+  memory_budget.cpp
   touch_log.cpp
   worker_pool.cpp)
 target_link_libraries(modalfold_server_runtime
@@ -24,12 +25,14 @@ target_link_libraries(modalfold_server_runtime
 
 add_library(modalfold_server STATIC)
 target_sources(modalfold_server PRIVATE
+  admission.cpp
   auth.cpp
   convert.cpp
   design_task.cpp
   embedded_server.cpp
   listen_policy.cpp
   logging.cpp
+  memory_estimate.cpp
   modalfold_server.cpp
   modalfold_service.cpp
   request_plans.cpp
@@ -41,6 +44,7 @@ target_sources(modalfold_server PRIVATE
   shutdown_signal.cpp
   status_mapping.cpp
   stored_modes.cpp
+  stream_watchdog.cpp
   tenants.cpp)
 # The default health-check service is part of grpc++ itself (EnableDefaultHealthCheckService);
 # reflection is its own library, registered explicitly (InitProtoReflectionServerBuilderPlugin).

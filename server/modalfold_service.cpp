@@ -13,6 +13,7 @@
 #include "scene/solver_settings.h"
 #include "server/convert.h"
 #include "server/design_task.h"
+#include "server/memory_estimate.h"
 #include "server/ids.h"
 #include "server/request_plans.h"
 #include "server/rpc_log.h"
@@ -41,14 +42,45 @@ const char* phase_name(ModePhase phase) {
 
 grpc::Status invalid(const Status& status) { return to_grpc_status(status); }
 
+/// A call waits for admission until its deadline (kMaxAdmissionWait at most) or its cancel.
+AdmissionWait wait_of(grpc::ServerContext& context) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto left = context.deadline() - std::chrono::system_clock::now();
+  const auto until = left > kMaxAdmissionWait ? now + kMaxAdmissionWait
+                                              : now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(left);
+  return AdmissionWait{until, [&context] { return context.IsCancelled(); }};
+}
+
+void set_limits(const AppliedLimits& applied, v1::AppliedLimits& out) {
+  out.set_threads(applied.threads);
+  out.set_threads_requested(applied.threads_requested);
+  out.set_threads_clamped(applied.threads_clamped());
+}
+
+/// What a streaming computation holds while it lives. The session is declared first, so it is
+/// destroyed last: its lease must not outlive it (a closure's captures have no such order).
+struct Admitted {
+  std::shared_ptr<SessionState> session;
+  ComputationLease::HeldPtr lease;
+  MemoryReservationPtr memory;
+};
+
+bool modes_cached(const SessionState& session, const ModeOptions& options) {
+  const auto modes = session.modes(options.mass);
+  return modes && modes->vectors.cols() >= options.count;
+}
+
 }  // namespace
 
 ModalFoldService::ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
-                                   TokenAuthenticator auth, int max_computations_per_tenant)
+                                   TokenAuthenticator auth, Admission& admission,
+                                   StreamWatchdog& watchdog, int max_computations_per_tenant)
     : sessions_(sessions),
       jobs_(jobs),
       pool_(pool),
       auth_(std::move(auth)),
+      admission_(admission),
+      watchdog_(watchdog),
       tenant_computations_(max_computations_per_tenant) {}
 
 void ModalFoldService::refuse_new_calls() { shutting_down_.store(true); }
@@ -81,6 +113,10 @@ grpc::Status ModalFoldService::handle(const char* method, grpc::ServerContext* c
   }
 }
 
+StreamLimits ModalFoldService::stream_limits() {
+  return StreamLimits{admission_.limits().max_job_duration, &watchdog_};
+}
+
 StatusOr<std::shared_ptr<SessionState>> ModalFoldService::find_session(const std::string& id,
                                                                       const std::string& tenant) {
   MODALFOLD_RETURN_IF_ERROR(check_id_given("session_id", id));
@@ -105,6 +141,9 @@ grpc::Status ModalFoldService::CreateSession(grpc::ServerContext* context,
             kSessionMetadataKey)));
       }
     }
+    if (Status s = admission_.check_scene(request->scene()); !s.ok()) return to_grpc_status(s);
+    auto building = admission_.reserve_session(request->scene(), wait_of(*context));
+    if (!building.ok()) return to_grpc_status(building.status());
     auto session = sessions_.create(request->scene(), proposed_id, log.tenant());
     if (!session.ok()) return to_grpc_status(session.status());
     log.set_id((*session)->id());
@@ -160,17 +199,29 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
   return handle("ComputeModes", context, request->session_id(), [&](RpcLog& log) {
     auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
-    // Held until the computation ends (run_streaming_call waits for it).
-    auto slot = tenant_computations_.acquire(log.tenant());
-    if (!slot.ok()) return to_grpc_status(slot.status());
     std::shared_ptr<SessionState> session = *found;
     auto plan = plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
     if (!plan.ok()) return to_grpc_status(plan.status());
+    auto applied = admission_.cap(*plan);
+    if (!applied.ok()) return to_grpc_status(applied.status());
     const ModeOptions options = plan->options;
+    const auto bytes = [&] {
+      return modes_cached(*session, options) ? 0 : mode_solve_bytes(sheet_size(*session->sheet()), options);
+    };
+    if (Status s = admission_.budget().fits(bytes(), "ComputeModes"); !s.ok()) return to_grpc_status(s);
+    // Held until the computation ends (run_streaming_call waits for it), waits included.
+    auto slot = tenant_computations_.acquire(log.tenant());
+    if (!slot.ok()) return to_grpc_status(slot.status());
+    const AdmissionWait wait = wait_of(*context);
+    auto lease = session->computation_mutex().acquire(wait.give_up);
+    if (!lease.ok()) return to_grpc_status(lease.status());
+    auto memory = admission_.reserve(bytes(), "ComputeModes", wait);
+    if (!memory.ok()) return to_grpc_status(memory.status());
     using Event = v1::ComputeModesEvent;
     return run_streaming_call<Event>(
-        *context, *writer, pool_, computations_, [this, session, options](StreamSink<Event>& sink) {
-          std::lock_guard lock(session->computation_mutex());
+        *context, *writer, pool_, computations_, stream_limits(),
+        [this, options, limits = *applied,
+         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           std::optional<ModePhase> last_phase;
           const ModeCallback progress = [&](const ModeProgress& p) {
@@ -182,14 +233,15 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
             last_phase = p.phase;
             return sink.emit(std::move(event), repeat);
           };
-          auto modes = ensure_modes(sessions_, *session, options, progress);
+          auto modes = ensure_modes(sessions_, *admitted.session, options, progress);
           if (!modes.ok()) return modes.status();
           Event result;
           *result.mutable_result() = to_modes_result(*modes->modes, options.count, modes->cached,
                                                      modes->cached ? 0.0 : seconds_since(start));
+          set_limits(limits, *result.mutable_result()->mutable_limits());
           result.set_iterations(modes->modes->restarts);
           sink.emit(std::move(result));
-          sessions_.touch(*session);
+          sessions_.touch(*admitted.session);
           return Status{};
         });
   });
@@ -214,9 +266,10 @@ grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
     const Eigen::VectorXd u = modes->vectors.col(plan->mode);
     const Eigen::VectorXd values = plan->strain_space ? strain_space_mode(sheet, u) : u;
     std::int64_t offset = 0;
+    const auto watch = watchdog_.watch(*context);
     do {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      if (!writer->Write(pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
+      if (!write_watched(*watch, *writer, pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed");
       }
       offset += plan->chunk_values;
@@ -233,19 +286,31 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
   return handle("Extrapolate", context, request->session_id(), [&](RpcLog& log) {
     auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
-    auto slot = tenant_computations_.acquire(log.tenant());  // held as in ComputeModes
-    if (!slot.ok()) return to_grpc_status(slot.status());
     std::shared_ptr<SessionState> session = *found;
     auto planned =
         plan_extrapolation(*request, session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
+    auto applied = admission_.cap(*planned);
+    if (!applied.ok()) return to_grpc_status(applied.status());
+    const auto bytes = [&] {
+      return extrapolation_bytes(sheet_size(*session->sheet()), *planned,
+                                 modes_cached(*session, planned->mode_options), kStreamQueueCapacity);
+    };
+    if (Status s = admission_.budget().fits(bytes(), "Extrapolate"); !s.ok()) return to_grpc_status(s);
+    auto slot = tenant_computations_.acquire(log.tenant());  // held as in ComputeModes
+    if (!slot.ok()) return to_grpc_status(slot.status());
+    const AdmissionWait wait = wait_of(*context);
+    auto lease = session->computation_mutex().acquire(wait.give_up);
+    if (!lease.ok()) return to_grpc_status(lease.status());
+    auto memory = admission_.reserve(bytes(), "Extrapolate", wait);
+    if (!memory.ok()) return to_grpc_status(memory.status());
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
-        *context, *writer, pool_, computations_,
-        [this, session, plan = std::move(planned).value()](StreamSink<Event>& sink) {
-          std::lock_guard lock(session->computation_mutex());
+        *context, *writer, pool_, computations_, stream_limits(),
+        [this, plan = std::move(planned).value(), limits = *applied,
+         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
-          auto modes = ensure_modes(sessions_, *session, plan.mode_options,
+          auto modes = ensure_modes(sessions_, *admitted.session, plan.mode_options,
                                     [&](const ModeProgress&) { return sink.keep_going(); });
           if (!modes.ok()) return modes.status();
 
@@ -280,13 +345,14 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
             held = record;
             return sink.keep_going();
           };
-          auto result = extrapolate(*session->sheet(), *modes->modes, plan.request, callbacks);
+          auto result = extrapolate(*admitted.session->sheet(), *modes->modes, plan.request, callbacks);
           if (!result.ok()) return result.status();
           if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
           Event summary;
           *summary.mutable_summary() = to_summary(*result, seconds_since(start));
+          set_limits(limits, *summary.mutable_summary()->mutable_limits());
           sink.emit(std::move(summary));
-          sessions_.touch(*session);
+          sessions_.touch(*admitted.session);
           return Status{};
         });
   });
@@ -303,18 +369,26 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
     std::shared_ptr<SessionState> session = *found;
     auto planned = plan_design(request->spec(), session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
+    auto applied = admission_.cap(*planned);
+    if (!applied.ok()) return to_grpc_status(applied.status());
+    const std::int64_t bytes = design_bytes(sheet_size(*session->sheet()), *planned,
+                                            modes_cached(*session, planned->mode_options));
+    if (Status s = admission_.budget().fits(bytes, "StartDesignJob"); !s.ok()) return to_grpc_status(s);
+    v1::DesignSpec spec = request->spec();
+    if (applied->threads_clamped()) spec.mutable_solver()->set_threads(applied->threads);
     // The task holds the slot: released when the pool drops it (run, or cancelled queued).
     auto slot = tenant_computations_.acquire(log.tenant());
     if (!slot.ok()) return to_grpc_status(slot.status());
     auto started = jobs_.start(
-        session->id(), request->spec(),
-        [this, session, plan = std::move(planned).value(), slot = *slot](JobContext& job) {
-          return run_design_task(sessions_, *session, plan, job);
+        session->id(), spec,
+        [this, session, bytes, plan = std::move(planned).value(), slot = *slot](JobContext& job) {
+          return run_design_task(sessions_, *session, plan, job, admission_, bytes);
         },
         log.tenant());
     if (!started.ok()) return to_grpc_status(started.status());
     log.set_id(fmt::format("{} job={}", session->id(), started->id()));
     *response = std::move(started).value();
+    set_limits(*applied, *response->mutable_limits());
     return grpc::Status::OK;
   });
 }
@@ -371,16 +445,17 @@ grpc::Status ModalFoldService::WatchJob(grpc::ServerContext* context,
   return handle("WatchJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
     std::uint64_t seen = 0;
+    const auto watch = watchdog_.watch(*context);
     for (;;) {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      auto watch = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval, log.tenant());
-      if (!watch.ok()) return to_grpc_status(watch.status());
-      if (watch->version == seen) continue;
-      seen = watch->version;
-      if (!writer->Write(watch->job)) {
+      auto change = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval, log.tenant());
+      if (!change.ok()) return to_grpc_status(change.status());
+      if (change->version == seen) continue;
+      seen = change->version;
+      if (!write_watched(*watch, *writer, change->job)) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed");
       }
-      if (watch->job.done()) return grpc::Status::OK;
+      if (change->job.done()) return grpc::Status::OK;
     }
   });
 }

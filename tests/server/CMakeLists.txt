@@ -16,6 +16,7 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
     job_retention_test.cpp
     job_runner_test.cpp
     log_escape_test.cpp
+    memory_budget_test.cpp
     test_support.cpp
     touch_log_test.cpp
     worker_pool_test.cpp
@@ -23,10 +24,13 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
 
 modalfold_add_test(server_test
   SOURCES
+    admission_test.cpp
     auth_test.cpp
     convert_test.cpp
+    memory_estimate_test.cpp
     request_plans_test.cpp
     server_options_test.cpp
+    service_admission_test.cpp
     service_flow_test.cpp
     service_persistence_test.cpp
     service_security_test.cpp

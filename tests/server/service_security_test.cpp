@@ -127,7 +127,7 @@ TEST(ServiceSecurity, OverTlsTheTokenIsCheckedBeforeTheMessageIsRead) {
   options.tls_key_file = (dir.path() / "server.key").string();
   options.service.auth_tokens_file = (dir.path() / "tenants").string();
   constexpr int kLimit = 1 << 20;
-  options.service.max_message_bytes = kLimit;
+  options.service.max_receive_bytes = kLimit;  // --max-receive-bytes
   auto started = ModalFoldServer::BuildAndStart(options);
   ASSERT_TRUE(started.ok()) << started.status().to_string();
   grpc::SslCredentialsOptions ssl;

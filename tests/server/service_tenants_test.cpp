@@ -1,11 +1,17 @@
 // Tenants end to end (--auth-tokens): neither of two tenants sees or touches the other's
-// sessions and jobs, and each tenant's quotas hold for it alone.
+// sessions and jobs, and each tenant's quotas hold for it alone, next to the server-wide
+// memory budget of admission control.
 
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <future>
 #include <thread>
 
+#include "core/model/sheet.h"
+#include "scene/scene_convert.h"
+#include "server/memory_budget.h"
+#include "server/memory_estimate.h"
 #include "test_server.h"
 
 namespace modalfold::server {
@@ -17,6 +23,8 @@ using grpc::StatusCode;
 constexpr char kAlice[] = "Bearer alice-token-0123456789";
 constexpr char kBob[] = "Bearer bob-token-9876543210";
 constexpr char kCarol[] = "Bearer carol-token-5555555555";
+/// A design job this long runs far longer than any test unless cancelled.
+constexpr int kEndlessJobIterations = 100000;
 
 std::unique_ptr<grpc::ClientContext> as(const char* authorization,
                                         std::chrono::milliseconds timeout = 30s) {
@@ -37,6 +45,8 @@ class ServiceTenants : public ::testing::Test {
     // One worker, which Busy below occupies: the design jobs started meanwhile stay queued
     // (in flight, not done) for as long as a test needs them to.
     o.service.workers = 1;
+    // Above the default --max-design-iterations, which would refuse start_job's jobs.
+    o.service.limits.max_design_iterations = kEndlessJobIterations;
     return o;
   }
 
@@ -82,7 +92,7 @@ class ServiceTenants : public ::testing::Test {
     return session;
   }
 
-  /// A design job that runs far longer than the test unless cancelled.
+  /// A design job that runs far longer than the test unless cancelled (kEndlessJobIterations).
   grpc::Status start_job(v1::ModalFold::Stub& stub, const char* who, const std::string& session,
                          v1::Job* job) {
     v1::StartDesignJobRequest request;
@@ -91,7 +101,7 @@ class ServiceTenants : public ::testing::Test {
     v1::SphereTarget* sphere = request.mutable_spec()->mutable_objective()->mutable_sphere();
     for (int a = 0; a < 3; ++a) sphere->add_center(0);
     sphere->set_radius(0.05);
-    request.mutable_spec()->set_max_iterations(100000);
+    request.mutable_spec()->set_max_iterations(kEndlessJobIterations);
     return stub.StartDesignJob(as(who).get(), request, job);
   }
 
@@ -273,6 +283,54 @@ TEST_F(ServiceTenants, StartCancelCyclesKeepRecordsAndDiskUnderTheCap) {
   v1::Session session;
   EXPECT_EQ(stub->GetSession(as(kBob).get(), get, &session).error_code(), StatusCode::NOT_FOUND);
   EXPECT_TRUE(stub->GetSession(as(kAlice).get(), get, &session).ok());
+}
+
+TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
+  constexpr int kCells = 12;
+  constexpr int kModes = 8;  // compute_modes' count
+  auto converted = scene::to_sheet_spec(testing::small_scene(kCells), "");
+  ASSERT_TRUE(converted.ok());
+  auto sheet = Sheet::create(converted->spec);
+  ASSERT_TRUE(sheet.ok());
+  ModeOptions modes;
+  modes.count = kModes;
+  const std::int64_t estimate = mode_solve_bytes(sheet_size(*sheet), modes);
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  o.service.max_computations_per_tenant = 1;
+  o.service.max_memory_bytes = estimate + estimate / 2;  // one such computation at a time
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
+  const v1::Session alices_other = create(*stub, kAlice, nullptr, kCells);
+  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  MemoryBudget& budget = server->server().memory_budget();
+  // Another computation in flight holds the room: alice's call waits for memory...
+  auto in_flight = budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
+  ASSERT_TRUE(in_flight.ok());
+  auto alice_waits =
+      std::async(std::launch::async, [&] { return compute_modes(*stub, kAlice, alices.id()); });
+  ASSERT_TRUE(testing::eventually([&] { return server->server().calls_in_flight() == 1; }, 5s));
+  // ...holding her one slot, so her next call is refused at once, not queued for memory;
+  const grpc::Status refused = compute_modes(*stub, kAlice, alices_other.id());
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.error_message().find("computations in flight"), std::string::npos)
+      << refused.error_message();
+  // bob's slot is his own: his call waits for memory too.
+  auto bob_waits =
+      std::async(std::launch::async, [&] { return compute_modes(*stub, kBob, bobs.id()); });
+  ASSERT_TRUE(testing::eventually([&] { return server->server().calls_in_flight() == 2; }, 5s));
+  EXPECT_EQ(server->server().running_computations(), 0);
+  EXPECT_EQ(alice_waits.wait_for(0s), std::future_status::timeout);
+  in_flight = Status(cancelled("finished"));
+  const grpc::Status alice_done = alice_waits.get();
+  EXPECT_TRUE(alice_done.ok()) << alice_done.error_message();
+  const grpc::Status bob_done = bob_waits.get();
+  EXPECT_TRUE(bob_done.ok()) << bob_done.error_message();
+  // Every reservation and slot is back: alice's other session computes now.
+  EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
+  EXPECT_TRUE(compute_modes(*stub, kAlice, alices_other.id()).ok());
 }
 
 }  // namespace
