@@ -69,6 +69,9 @@ struct JobRunnerOptions {
   int max_active_jobs_per_tenant = 0;   ///< queued or running per tenant; 0 = no cap
   /// How records become bytes (tests inject a failure here).
   MessageSerializer serialize = serialize_message;
+  /// A job running longer is stopped and ends FAILED with error_code DEADLINE_EXCEEDED,
+  /// keeping its last iterate as its result (--max-job-seconds); 0 = no limit.
+  std::chrono::milliseconds max_duration{0};
 };
 
 class JobRunner {
