@@ -13,8 +13,8 @@
 #include "scene/solver_settings.h"
 #include "server/convert.h"
 #include "server/design_task.h"
-#include "server/memory_estimate.h"
 #include "server/ids.h"
+#include "server/memory_estimate.h"
 #include "server/request_plans.h"
 #include "server/rpc_log.h"
 #include "server/session_modes.h"
@@ -46,8 +46,9 @@ grpc::Status invalid(const Status& status) { return to_grpc_status(status); }
 AdmissionWait wait_of(grpc::ServerContext& context) {
   const auto now = std::chrono::steady_clock::now();
   const auto left = context.deadline() - std::chrono::system_clock::now();
+  using Steady = std::chrono::steady_clock;
   const auto until = left > kMaxAdmissionWait ? now + kMaxAdmissionWait
-                                              : now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(left);
+                                              : now + std::chrono::duration_cast<Steady::duration>(left);
   return AdmissionWait{until, [&context] { return context.IsCancelled(); }};
 }
 
