@@ -345,7 +345,12 @@ TEST_F(ServiceFlow, SessionsListAndDelete) {
 }
 
 TEST_F(ServiceFlow, ShutdownDrainsThenCancelsALongStream) {
-  const v1::Session session = testing::create_session(*stub_);
+  // The stream must outlast the drain's grace on any machine: on the default 6x6 sheet the
+  // 5000 steps of long_request() can end within the 2 s grace once step writes no longer
+  // hold the worker (coalesced progress), and did under ctest -j2. A 16x16 sheet's steps
+  // take several times as long, and a Newton iteration stays short enough for the cancel.
+  constexpr int kLongStreamCells = 16;
+  const v1::Session session = testing::create_session(*stub_, testing::small_scene(kLongStreamCells));
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
   grpc::ClientContext ctx;
   auto reader = stub_->Extrapolate(&ctx, long_request(session.id()));
