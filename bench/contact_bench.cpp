@@ -209,7 +209,7 @@ void periodic_image_rows() {
   const LinearModes modes = std::move(compute_linear_modes(cell, mode_options)).value();
   ExtrapolationRequest fold;
   fold.modes = {{3, 1.0}};
-  fold.max_fold_angle_deg = 170.0;
+  fold.max_linearised_fold_angle_deg = 170.0;
   fold.steps = 10;
   fold.contact.mode = ContactMode::kOn;
   ExtrapolationRequest with_images = fold;
@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
   // Compacted: mode 30, 15° per step, 8 steps (the tips meet near step 5).
   ExtrapolationRequest compact;
   compact.modes = {{30, 1.0}};
-  compact.max_fold_angle_deg = 120.0;
+  compact.max_linearised_fold_angle_deg = 120.0;
   compact.steps = 8;
   compact.contact.mode = ContactMode::kOn;
   const auto compacted = extrapolate(sheet, modes, compact);
@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
 
   // Nothing near: mode 30 at 60°.
   ExtrapolationRequest open = compact;
-  open.max_fold_angle_deg = 60.0;
+  open.max_linearised_fold_angle_deg = 60.0;
   open.steps = 4;
   open.contact.mode = ContactMode::kOff;
   const auto opened = extrapolate(sheet, modes, open);
@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
   std::printf(
       "Compacted state: mode 30 at %.0f° (%zu steps%s), contact energy %.3g J, min distance %.3g m "
       "(d̂ %.3g m).\n\n",
-      *compact.max_fold_angle_deg, compacted->steps.size(),
+      *compact.max_linearised_fold_angle_deg, compacted->steps.size(),
       compacted->completed ? "" : ", incomplete", dense.contact_energy, dense.min_distance,
       0.1 * sheet.mean_edge_length());
 

@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
       ExtrapolationRequest request;
       request.modes = {{10, 1.0}};
       request.steps = 10;
-      if (by_angle) request.max_fold_angle_deg = 90.0; else request.max_coefficient = 1.0;
+      if (by_angle) request.max_linearised_fold_angle_deg = 90.0; else request.max_coefficient = 1.0;
       const auto start = std::chrono::steady_clock::now();
       const auto result = extrapolate(*sheet, modes, request);
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -240,7 +240,7 @@ int main(int argc, char** argv) {
     ExtrapolationRequest request;
     request.modes = {{6, 1.0}};
     request.steps = 10;
-    request.max_fold_angle_deg = large_fold_degrees;
+    request.max_linearised_fold_angle_deg = large_fold_degrees;
     request.keep_positions = false;
     request.contact.mode = large_contact;
     // The fold takes hours: each step is logged as it ends, so a stopped run still tells.

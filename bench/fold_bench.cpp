@@ -50,7 +50,7 @@ struct FoldFigures {
 FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int steps_to_run) {
   ExtrapolationRequest request;
   request.modes = {{mode, 1.0}};
-  request.max_fold_angle_deg = kFoldDegrees;
+  request.max_linearised_fold_angle_deg = kFoldDegrees;
   request.steps = kScheduleSteps;
   request.keep_positions = false;
   FoldFigures figures;

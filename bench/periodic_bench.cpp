@@ -93,7 +93,7 @@ Row measure(const std::string& name, const Sheet& sheet, double area, const std:
   if (!fold) return row;
   ExtrapolationRequest request;
   request.modes = {{row.mode, 1.0}};
-  request.max_fold_angle_deg = kFoldAngleDeg;
+  request.max_linearised_fold_angle_deg = kFoldAngleDeg;
   request.steps = kSteps;
   request.keep_positions = false;
   ExtrapolationCallbacks progress;

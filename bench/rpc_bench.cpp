@@ -145,7 +145,7 @@ v1::ExtrapolateRequest fold_request(const std::string& session_id) {
   v1::ModeWeight* weight = request.add_modes();
   weight->set_mode(kFoldMode);
   weight->set_weight(1.0);
-  request.mutable_schedule()->set_max_fold_angle_deg(kFoldDegrees);
+  request.mutable_schedule()->set_max_linearised_fold_angle_deg(kFoldDegrees);
   request.mutable_schedule()->set_steps(kFoldSteps);
   request.set_positions_every(1);
   request.set_positions_precision(v1::PRECISION_DOUBLE);

@@ -35,6 +35,7 @@ StatusOr<StepRecord> to_step_record(const v1::Step& step) {
   record.max_in_plane_strain = step.max_in_plane_strain();
   record.displacement_norm = step.displacement_norm();
   record.max_fold_angle_deg = step.max_fold_angle_deg();
+  record.aimed_fold_angle_deg = step.aimed_fold_angle_deg();
   record.newton_iterations = step.newton_iterations();
   record.residual = step.residual();
   record.gradient_norm = step.gradient_norm();

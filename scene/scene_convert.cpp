@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/modes/strain_space_mode.h"
 #include "scene/field_error.h"
 #include "scene/scene_boundary.h"
 #include "scene/scene_contact.h"
@@ -47,9 +48,25 @@ Status check_run_plan(const v1::RunPlan& run, int dof_count) {
     }
   }
   const double angle = run.max_fold_angle_deg();
-  if (!std::isfinite(angle) || angle < 0 || angle >= 360) {
+  if (!std::isfinite(angle) || angle < 0 || angle >= kMaxMeasuredFoldDeg) {
     return field_error("run.max_fold_angle_deg",
-                       fmt::format("must be in [0, 360) (0 = 90), got {}", angle));
+                       fmt::format("must be in [0, {}) (0 = 90; a measured fold angle), got {}",
+                                   kMaxMeasuredFoldDeg, angle));
+  }
+  const double linearised = run.max_linearised_fold_angle_deg();
+  if (!std::isfinite(linearised) || linearised < 0 || linearised >= kMaxLinearisedFoldDeg) {
+    return field_error("run.max_linearised_fold_angle_deg",
+                       fmt::format("must be in [0, {}) (0 = unset), got {}", kMaxLinearisedFoldDeg,
+                                   linearised));
+  }
+  if (angle > 0 && linearised > 0) {
+    return field_error("run.max_linearised_fold_angle_deg",
+                       "set only one of it and run.max_fold_angle_deg");
+  }
+  if (!std::isfinite(run.fold_angle_tolerance_deg()) || run.fold_angle_tolerance_deg() < 0) {
+    return field_error("run.fold_angle_tolerance_deg",
+                       fmt::format("must be finite and >= 0 (0 = 0.5), got {}",
+                                   run.fold_angle_tolerance_deg()));
   }
   if (run.steps() < 0 || run.steps() > 10000) {
     return field_error("run.steps", fmt::format("must be in [0, 10000] (0 = 10), got {}",

@@ -111,6 +111,7 @@ v1::Step to_step(const StepRecord& r, bool with_positions, v1::Precision precisi
   out.set_max_in_plane_strain(r.max_in_plane_strain);
   out.set_displacement_norm(r.displacement_norm);
   out.set_max_fold_angle_deg(r.max_fold_angle_deg);
+  out.set_aimed_fold_angle_deg(r.aimed_fold_angle_deg);
   out.set_newton_iterations(r.newton_iterations);
   out.set_residual(r.residual);
   out.set_gradient_norm(r.gradient_norm);

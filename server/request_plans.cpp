@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/model/sheet.h"
+#include "core/modes/strain_space_mode.h"
 #include "scene/field_error.h"
 #include "scene/scene_contact.h"
 #include "scene/solver_settings.h"
@@ -23,6 +24,7 @@ constexpr int kMaxSteps = 10000;
 constexpr int kMaxChunkValues = 1 << 22;
 constexpr int kDefaultChunkValues = 65536;
 constexpr double kDefaultFoldAngleDeg = 90.0;  ///< as RunPlan.max_fold_angle_deg = 0
+constexpr double kDefaultFoldAngleToleranceDeg = 0.5;  ///< Schedule.fold_angle_tolerance_deg = 0
 constexpr int kDefaultDesignIterations = 100;
 constexpr int kMaxDesignIterations = 100000;
 
@@ -181,14 +183,35 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
       break;
     case v1::Schedule::kMaxFoldAngleDeg:
       if (!std::isfinite(schedule.max_fold_angle_deg()) || schedule.max_fold_angle_deg() <= 0 ||
-          schedule.max_fold_angle_deg() >= 360) {
+          schedule.max_fold_angle_deg() >= kMaxMeasuredFoldDeg) {
         return field_error("schedule.max_fold_angle_deg",
-                           fmt::format("must be in (0, 360), got {}", schedule.max_fold_angle_deg()));
+                           fmt::format("must be in (0, {}) (a measured fold angle), got {}",
+                                       kMaxMeasuredFoldDeg, schedule.max_fold_angle_deg()));
       }
       core.max_fold_angle_deg = schedule.max_fold_angle_deg();
       break;
+    case v1::Schedule::kMaxLinearisedFoldAngleDeg:
+      if (!std::isfinite(schedule.max_linearised_fold_angle_deg()) ||
+          schedule.max_linearised_fold_angle_deg() <= 0 ||
+          schedule.max_linearised_fold_angle_deg() >= kMaxLinearisedFoldDeg) {
+        return field_error("schedule.max_linearised_fold_angle_deg",
+                           fmt::format("must be in (0, {}), got {}", kMaxLinearisedFoldDeg,
+                                       schedule.max_linearised_fold_angle_deg()));
+      }
+      core.max_linearised_fold_angle_deg = schedule.max_linearised_fold_angle_deg();
+      break;
     case v1::Schedule::END_NOT_SET: core.max_fold_angle_deg = kDefaultFoldAngleDeg; break;
   }
+  if (!std::isfinite(schedule.fold_angle_tolerance_deg()) ||
+      schedule.fold_angle_tolerance_deg() < 0) {
+    return field_error("schedule.fold_angle_tolerance_deg",
+                       fmt::format("must be finite and >= 0 (0 = {}), got {}",
+                                   kDefaultFoldAngleToleranceDeg,
+                                   schedule.fold_angle_tolerance_deg()));
+  }
+  core.fold_angle_tolerance_deg = schedule.fold_angle_tolerance_deg() > 0
+                                      ? schedule.fold_angle_tolerance_deg()
+                                      : kDefaultFoldAngleToleranceDeg;
   if (schedule.steps() < 0 || schedule.steps() > kMaxSteps) {
     return field_error("schedule.steps", fmt::format("must be in [0, {}] (0 = preset), got {}",
                                                      kMaxSteps, schedule.steps()));

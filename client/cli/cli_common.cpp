@@ -12,6 +12,7 @@
 
 #include "client/rpc_status.h"
 #include "core/material/material.h"
+#include "core/modes/strain_space_mode.h"
 #include "scene/scene_json.h"
 
 namespace modalfold::cli {
@@ -105,6 +106,10 @@ const CLI::Validator kPositive =
     number_check([](double v) { return v > 0 && std::isfinite(v); }, "> 0");
 const CLI::Validator kNonNegative =
     number_check([](double v) { return v >= 0 && std::isfinite(v); }, ">= 0");
+const CLI::Validator kMeasuredFoldAngle = number_check(
+    [](double v) { return v > 0 && v < kMaxMeasuredFoldDeg; }, "in (0, 180) (a measured fold angle)");
+const CLI::Validator kLinearisedFoldAngle = number_check(
+    [](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; }, "in (0, 360)");
 
 int exit_code_for(const Status& status) {
   if (status.ok()) return kExitOk;

@@ -52,6 +52,9 @@ void add_connection_flags(CLI::App& command, ConnectionFlags& flags, bool scene_
 /// Flag value checks with short messages ("must be > 0, got -3"); CLI11 prefixes the flag.
 extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
+/// --max-fold-angle (measured, below a half turn) and --max-linearised-angle (below a full turn).
+extern const CLI::Validator kMeasuredFoldAngle;
+extern const CLI::Validator kLinearisedFoldAngle;
 
 /// Opens the remote connection or starts the embedded server.
 StatusOr<Client> connect(const ConnectionFlags& flags);

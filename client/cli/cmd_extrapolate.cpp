@@ -1,5 +1,5 @@
 // modalfold extrapolate SCENE --mode K[:weight] [--mode ...] (--max-fold-angle DEG |
-//   --max-coefficient C) [--steps N] [--method strain-space|linear|compliant] [--out DIR] [--json]
+//   --max-linearised-angle DEG | --max-coefficient C) [--fold-angle-tolerance DEG] [--steps N] [--method strain-space|linear|compliant] [--out DIR] [--json]
 //   [--tile MxN]
 #include <fmt/format.h>
 
@@ -24,7 +24,9 @@ struct ExtrapolateFlags {
   ConnectionFlags connection;
   std::vector<std::string> modes;
   std::optional<double> max_fold_angle;
+  std::optional<double> max_linearised_angle;
   std::optional<double> max_coefficient;
+  double fold_angle_tolerance = 0.0;
   int steps = 0;
   bool fixed_steps = false;
   std::string method = "strain-space";
@@ -51,8 +53,11 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   request.set_mass(parse_mass(flags.mass));
   if (flags.max_fold_angle)
     request.mutable_schedule()->set_max_fold_angle_deg(*flags.max_fold_angle);
+  if (flags.max_linearised_angle)
+    request.mutable_schedule()->set_max_linearised_fold_angle_deg(*flags.max_linearised_angle);
   if (flags.max_coefficient)
     request.mutable_schedule()->set_max_coefficient(*flags.max_coefficient);
+  request.mutable_schedule()->set_fold_angle_tolerance_deg(flags.fold_angle_tolerance);
   request.mutable_schedule()->set_steps(flags.steps);
   request.mutable_schedule()->set_fixed_steps(flags.fixed_steps);
   request.set_positions_every(flags.out.empty() ? 0 : 1);
@@ -140,11 +145,20 @@ Command add_extrapolate_command(CLI::App& app) {
       ->allow_extra_args(false);  // one value per --mode: `--mode 6 scene.json` keeps the scene
   CLI::Option_group* end = command->add_option_group("schedule", "Where the schedule ends");
   end->add_option("--max-fold-angle", flags->max_fold_angle,
-                  "Largest linearised fold angle to reach [deg]")
-      ->check(kPositive);
+                  "Measured largest fold angle of the last step [deg], in (0, 180); steps "
+                  "spread evenly in measured angle")
+      ->check(kMeasuredFoldAngle);
+  end->add_option("--max-linearised-angle", flags->max_linearised_angle,
+                  "Largest linearised fold angle [deg], in (0, 360); steps spread evenly in the "
+                  "coefficient")
+      ->check(kLinearisedFoldAngle);
   end->add_option("--max-coefficient", flags->max_coefficient, "Largest modal coefficient to reach")
       ->check(kPositive);
   end->require_option(1);
+  command
+      ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
+                   "How close the last step must come to --max-fold-angle [deg] (default 0.5)")
+      ->check(kPositive);
   command->add_option("--steps", flags->steps, "Schedule steps (default: the quality preset's)")
       ->check(kPositive);
   command->add_flag("--fixed-steps", flags->fixed_steps,

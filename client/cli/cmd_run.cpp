@@ -1,4 +1,5 @@
-// modalfold run SCENE [--out DIR] [--server ADDR] [--modes K1,K2,..] [--max-fold-angle DEG]
+// modalfold run SCENE [--out DIR] [--server ADDR] [--modes K1,K2,..] [--max-fold-angle DEG |
+//   --max-linearised-angle DEG] [--fold-angle-tolerance DEG]
 //   [--steps N] [--tile MxN]: the main job — modes, strain-space folds with their linear
 //   baselines, files.
 #include <fmt/format.h>
@@ -30,6 +31,8 @@ struct RunFlags {
   std::string out;
   std::string modes;
   std::optional<double> max_fold_angle;
+  std::optional<double> max_linearised_angle;
+  double fold_angle_tolerance = 0.0;
   std::optional<int> steps;
   std::string mass = "lumped";
   std::string tile;
@@ -57,7 +60,10 @@ struct Plan {
   std::vector<int> fold_modes;
   /// Where fold_modes came from, for error messages: the flag or the scene's field.
   std::string fold_modes_origin = "run.fold_modes";
+  /// The fold angle asked: measured (the last step's largest fold angle), or linearised.
   double max_fold_angle_deg = kDefaultMaxFoldAngleDeg;
+  bool linearised = false;
+  double fold_angle_tolerance_deg = 0.0;  ///< 0 = the server's default
   int steps = kDefaultSteps;
   std::string mesh_format = "obj";  ///< of the per-step meshes
 };
@@ -72,12 +78,32 @@ StatusOr<Plan> make_plan(const RunFlags& flags, const v1::RunPlan& run) {
     plan.fold_modes = *modes;
     plan.fold_modes_origin = "--modes";
   }
+  // A flag overrides the scene; the measured flag wins over the linearised one (CLI11 keeps
+  // them exclusive anyway).
   if (run.max_fold_angle_deg() > 0) plan.max_fold_angle_deg = run.max_fold_angle_deg();
-  if (flags.max_fold_angle) plan.max_fold_angle_deg = *flags.max_fold_angle;
+  if (run.max_linearised_fold_angle_deg() > 0) {
+    plan.max_fold_angle_deg = run.max_linearised_fold_angle_deg();
+    plan.linearised = true;
+  }
+  if (flags.max_linearised_angle) {
+    plan.max_fold_angle_deg = *flags.max_linearised_angle;
+    plan.linearised = true;
+  }
+  if (flags.max_fold_angle) {
+    plan.max_fold_angle_deg = *flags.max_fold_angle;
+    plan.linearised = false;
+  }
+  plan.fold_angle_tolerance_deg = flags.fold_angle_tolerance > 0 ? flags.fold_angle_tolerance
+                                                                 : run.fold_angle_tolerance_deg();
   if (run.steps() > 0) plan.steps = run.steps();
   if (flags.steps) plan.steps = *flags.steps;
   plan.mesh_format = flags.mesh_format;
   return plan;
+}
+
+std::string angle_asked(const Plan& plan) {
+  return plan.linearised ? fmt::format("a linearised fold angle of {:.1f} degrees", plan.max_fold_angle_deg)
+                         : fmt::format("a measured fold angle of {:.1f} degrees", plan.max_fold_angle_deg);
 }
 
 v1::ExtrapolateRequest fold_request(const SceneSession& session, const Plan& plan, int mode,
@@ -89,7 +115,12 @@ v1::ExtrapolateRequest fold_request(const SceneSession& session, const Plan& pla
   weight->set_mode(mode);
   weight->set_weight(1.0);
   request.set_method(method);
-  request.mutable_schedule()->set_max_fold_angle_deg(plan.max_fold_angle_deg);
+  if (plan.linearised) {
+    request.mutable_schedule()->set_max_linearised_fold_angle_deg(plan.max_fold_angle_deg);
+  } else {
+    request.mutable_schedule()->set_max_fold_angle_deg(plan.max_fold_angle_deg);
+  }
+  request.mutable_schedule()->set_fold_angle_tolerance_deg(plan.fold_angle_tolerance_deg);
   request.mutable_schedule()->set_steps(plan.steps);
   request.set_mass(mass);
   request.set_positions_every(positions ? 1 : 0);
@@ -103,6 +134,8 @@ StatusOr<ModeRun> run_mode(SceneSession& session, const StepDisplay& display, co
                            int mode, double eigenvalue, v1::MassModel mass,
                            const std::filesystem::path& out_dir, Progress& progress) {
   ModeRun run;
+  run.fold_angle_asked_deg = plan.max_fold_angle_deg;
+  run.linearised = plan.linearised;
   run.mode = mode;
   run.eigenvalue = eigenvalue;
   run.sequence = display.sequence(fmt::format("{} mode {}", session.scene().name(), mode));
@@ -130,8 +163,15 @@ StatusOr<ModeRun> run_mode(SceneSession& session, const StepDisplay& display, co
   run.strain_summary = *strain;
   if (!strain->completed) run.failure = "strain-space: " + strain->failure;
 
+  // Under a measured angle the baseline runs to the fold's last coefficient in even steps
+  // (X + c u has its own angle; the comparison is at equal c, as on a linearised schedule).
+  v1::ExtrapolateRequest linear_request =
+      fold_request(session, plan, mode, v1::EXTRAPOLATION_METHOD_LINEAR, mass, false);
+  if (!plan.linearised && !run.strain_steps.empty()) {
+    linear_request.mutable_schedule()->set_max_coefficient(run.strain_steps.back().coefficient);
+  }
   StatusOr<ExtrapolationSummary> linear = run_extrapolation(
-      session, fold_request(session, plan, mode, v1::EXTRAPOLATION_METHOD_LINEAR, mass, false),
+      session, linear_request,
       fmt::format("mode {} linear", mode), plan.steps, progress,
       [&](const StepRecord& step) -> Status {
         run.linear_steps.push_back(step);
@@ -150,11 +190,12 @@ std::string report_summary(const SceneSession& session, const ModesResult& modes
   const v1::SessionSummary& summary = session.session().summary();
   return fmt::format(
       "Scene {}: {} vertices, {} faces, {} hinges. {} linear modes ({} mass), {} rigid. "
-      "Each mode folded to {:.0f} degrees in {} steps by strain-space extrapolation, "
-      "against the linear baseline X + c u on the same schedule.",
+      "Each mode asked to fold to {} in {} steps by strain-space extrapolation, "
+      "against the linear baseline X + c u {}; each section says the angle reached.",
       session.scene().name(), summary.vertex_count(), summary.face_count(), summary.hinge_count(),
       modes.eigenvalues.size(), mass_name(modes.mass), modes.rigid_mode_count,
-      plan.max_fold_angle_deg, plan.steps);
+      angle_asked(plan), plan.steps,
+      plan.linearised ? "on the same schedule" : "in even steps up to the fold's last coefficient");
 }
 
 int run_run(const RunFlags& flags) {
@@ -203,7 +244,8 @@ int run_run(const RunFlags& flags) {
 
   nlohmann::ordered_json modes_file = modes_json(*modes, session.scene().name());
   modes_file["fold_modes"] = plan.fold_modes;
-  modes_file["max_fold_angle_deg"] = plan.max_fold_angle_deg;
+  modes_file[plan.linearised ? "max_linearised_fold_angle_deg" : "max_fold_angle_deg"] =
+      plan.max_fold_angle_deg;
   modes_file["steps"] = plan.steps;
   if (Status written = write_json_file(out_dir / "modes.json", modes_file); !written.ok()) {
     return fail(written);
@@ -244,9 +286,22 @@ Command add_run_command(CLI::App& app) {
   command->add_option(
       "--modes", flags->modes,
       "Modes to fold, e.g. 6,7,9 (default: the scene's run plan, or the first 4 flexible)");
+  CLI::Option* measured =
+      command
+          ->add_option("--max-fold-angle", flags->max_fold_angle,
+                       "Measured largest fold angle of each fold's last step [deg], in (0, 180) "
+                       "(default: the scene's run plan, or 90)")
+          ->check(kMeasuredFoldAngle);
   command
-      ->add_option("--max-fold-angle", flags->max_fold_angle,
-                   "Largest linearised fold angle [deg] (default 90)")
+      ->add_option("--max-linearised-angle", flags->max_linearised_angle,
+                   "Instead: the largest linearised fold angle [deg], in (0, 360); steps evenly "
+                   "spread in the coefficient")
+      ->check(kLinearisedFoldAngle)
+      ->excludes(measured);
+  command
+      ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
+                   "How close each fold's last step must come to --max-fold-angle [deg] "
+                   "(default: the scene's, or 0.5)")
       ->check(kPositive);
   command->add_option("--steps", flags->steps, "Steps per fold (default 10)")->check(kPositive);
   command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")

@@ -58,6 +58,8 @@ std::vector<std::string> table_row(const StepRecord& step, const StepRecord* lin
   return {std::to_string(step.step),
           fmt::format("{:.4g}", step.coefficient),
           fmt::format("{:.1f}", step.max_fold_angle_deg),
+          step.aimed_fold_angle_deg > 0 ? fmt::format("{:.1f}", step.aimed_fold_angle_deg)
+                                        : std::string("-"),
           fmt::format("{:.4g}", step.energy.total()),
           fmt::format("{:.3g}", step.max_in_plane_strain),
           linear ? fmt::format("{:.3g}", linear->max_in_plane_strain) : std::string("-"),
@@ -100,8 +102,10 @@ Status write_run_report(const std::filesystem::path& out_dir, const std::string&
   spec.summary = summary;
   for (const ModeRun& run : runs) {
     ReportSection section;
-    section.title = fmt::format("Mode {} (eigenvalue {:.6g}){}", run.mode, run.eigenvalue,
-                                run.failure.empty() ? "" : " - stopped early: " + run.failure);
+    section.title = fmt::format(
+        "Mode {} (eigenvalue {:.6g}): fold angle asked {:.1f} degrees ({}), reached {:.1f}{}",
+        run.mode, run.eigenvalue, run.fold_angle_asked_deg, run.linearised ? "linearised" : "measured",
+        run.fold_angle_reached_deg(), run.failure.empty() ? "" : " - stopped early: " + run.failure);
     const std::string folder = run.folder();
     if (!run.sequence.frames.empty()) {
       section.filmstrip_image = folder + "/filmstrip.png";
@@ -110,8 +114,9 @@ Status write_run_report(const std::filesystem::path& out_dir, const std::string&
     section.plot_image = folder + "/plot.png";
     section.steps_csv = folder + "/steps.csv";
     section.table_header = {"step",       "coefficient", "fold angle [deg]",
-                            "energy [J]", "max strain",  "linear max strain",
-                            "Newton",     "converged",   "stable"};
+                            "aimed [deg]", "energy [J]", "max strain",
+                            "linear max strain", "Newton", "converged",
+                            "stable"};
     for (std::size_t i = 0; i < run.strain_steps.size(); ++i) {
       const StepRecord* linear = i < run.linear_steps.size() ? &run.linear_steps[i] : nullptr;
       section.table_rows.push_back(table_row(run.strain_steps[i], linear));
@@ -131,15 +136,17 @@ Status write_json_file(const std::filesystem::path& path, const nlohmann::ordere
 
 std::string run_summary_table(const std::vector<ModeRun>& runs) {
   std::string table =
-      fmt::format("{:>5} {:>14} {:>10} {:>12} {:>12} {:>7} {:>9}\n", "mode", "eigenvalue",
-                  "fold[deg]", "max strain", "linear", "newton", "converged");
+      fmt::format("{:>5} {:>14} {:>10} {:>12} {:>12} {:>12} {:>7} {:>9}\n", "mode", "eigenvalue",
+                  "asked[deg]", "reached[deg]", "max strain", "linear", "newton", "converged");
   for (const ModeRun& run : runs) {
     const bool converged = run.failure.empty() && run.strain_summary.completed &&
                            std::all_of(run.strain_steps.begin(), run.strain_steps.end(),
                                        [](const StepRecord& s) { return s.converged; });
     table += fmt::format(
-        "{:>5} {:>14.6g} {:>10.1f} {:>12.4g} {:>12.4g} {:>7} {:>9}\n", run.mode, run.eigenvalue,
-        max_of(run.strain_steps, [](const StepRecord& s) { return s.max_fold_angle_deg; }),
+        "{:>5} {:>14.6g} {:>10} {:>12.1f} {:>12.4g} {:>12.4g} {:>7} {:>9}\n", run.mode,
+        run.eigenvalue,
+        fmt::format("{:.1f}{}", run.fold_angle_asked_deg, run.linearised ? "L" : ""),
+        run.fold_angle_reached_deg(),
         max_of(run.strain_steps, [](const StepRecord& s) { return s.max_in_plane_strain; }),
         max_of(run.linear_steps, [](const StepRecord& s) { return s.max_in_plane_strain; }),
         run.strain_summary.total_newton_iterations, converged ? "yes" : "NO");

@@ -25,6 +25,13 @@ struct ModeRun {
   ExtrapolationSummary strain_summary;
   ExtrapolationSummary linear_summary;
   std::string failure;  ///< empty when both extrapolations completed
+  double fold_angle_asked_deg = 0.0;  ///< the schedule's end
+  bool linearised = false;            ///< the angle asked is linearised, not measured
+
+  /// The last strain-space step's measured largest fold angle [deg]; 0 without steps.
+  double fold_angle_reached_deg() const {
+    return strain_steps.empty() ? 0.0 : strain_steps.back().max_fold_angle_deg;
+  }
 
   /// Folder name relative to the run's output: "mode_<k>".
   std::string folder() const { return "mode_" + std::to_string(mode); }
@@ -41,8 +48,9 @@ Status write_run_report(const std::filesystem::path& out_dir, const std::string&
 /// Writes `json` (pretty-printed) to `path`.
 Status write_json_file(const std::filesystem::path& path, const nlohmann::ordered_json& json);
 
-/// The stdout summary table: mode, eigenvalue, max fold angle reached, max strain (and the
-/// linear baseline's), Newton iterations, converged.
+/// The stdout summary table: mode, eigenvalue, fold angle asked (an L suffix: linearised) and
+/// reached by the last step, max strain (and the linear baseline's), Newton iterations,
+/// converged.
 std::string run_summary_table(const std::vector<ModeRun>& runs);
 
 }  // namespace modalfold::cli

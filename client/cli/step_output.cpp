@@ -52,6 +52,7 @@ nlohmann::ordered_json step_json(const StepRecord& step) {
   json["step"] = step.step;
   json["coefficient"] = step.coefficient;
   json["max_fold_angle_deg"] = step.max_fold_angle_deg;
+  json["aimed_fold_angle_deg"] = step.aimed_fold_angle_deg;
   json["energy"] = {{"membrane", step.energy.membrane},
                     {"bending", step.energy.bending},
                     {"contact", step.energy.contact},

@@ -13,7 +13,8 @@
 
 namespace modalfold::cli {
 
-/// {"step", "coefficient", "max_fold_angle_deg", "energy": {"membrane", "bending",
+/// {"step", "coefficient", "max_fold_angle_deg", "aimed_fold_angle_deg" (0 unless the
+/// schedule ends at a measured angle), "energy": {"membrane", "bending",
 /// "contact", "total"}, "max_in_plane_strain", "displacement_norm", "newton_iterations",
 /// "residual", "converged", "stable", then "gradient_norm", "escaped_saddle",
 /// "snapped", "contact_active", "min_distance", "seconds", and for a periodic sheet

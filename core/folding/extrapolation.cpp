@@ -1,5 +1,6 @@
 #include "core/folding/extrapolation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "core/folding/compliant_solver.h"
+#include "core/folding/fold_angle_search.h"
 #include "core/folding/step_metrics.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
@@ -34,6 +36,14 @@ constexpr double kSnapStepFraction = 1.0 / 8.0;
 /// Newton budget of a snap-through solve, in units of the request's iteration limit: the
 /// sheet travels far to the next branch, one line-searched descent step at a time.
 constexpr int kSnapIterationFactor = 10;
+/// Intermediate steps of a measured-angle schedule land within this fraction of their angle
+/// step of the aim (or the tolerance, if larger): evenly spread, without paying for the final
+/// step's precision at every step.
+constexpr double kIntermediateToleranceFraction = 0.1;
+/// Trials (each a continuation from the last accepted state) one step's search may take:
+/// the secant search needs 2 to 4 where the angle is smooth in c; a jump (snap-through) is
+/// bisected down to the smallest sub-step, about 10 halvings of a nominal step.
+constexpr int kMaxAngleTrials = 24;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -60,8 +70,12 @@ Status validate(const Sheet& sheet, const LinearModes& modes, const Extrapolatio
     return invalid_argument("modes: computed for a different sheet (" + std::to_string(modes.vectors.rows()) +
                             " DOFs, sheet has " + std::to_string(sheet.dof_count()) + ")");
   }
-  if (request.max_coefficient.has_value() == request.max_fold_angle_deg.has_value()) {
-    return invalid_argument("schedule: give exactly one of max_coefficient and max_fold_angle_deg");
+  const int ends = static_cast<int>(request.max_coefficient.has_value()) +
+                   static_cast<int>(request.max_fold_angle_deg.has_value()) +
+                   static_cast<int>(request.max_linearised_fold_angle_deg.has_value());
+  if (ends != 1) {
+    return invalid_argument(
+        "schedule: give exactly one of max_coefficient, max_fold_angle_deg and max_linearised_fold_angle_deg");
   }
   if (request.max_coefficient && !(std::isfinite(*request.max_coefficient) && *request.max_coefficient != 0.0)) {
     return invalid_argument("schedule.max_coefficient: must be finite and non-zero, got " +
@@ -69,9 +83,23 @@ Status validate(const Sheet& sheet, const LinearModes& modes, const Extrapolatio
   }
   if (request.max_fold_angle_deg &&
       !(std::isfinite(*request.max_fold_angle_deg) && *request.max_fold_angle_deg > 0.0 &&
-        *request.max_fold_angle_deg < kMaxLinearisedFoldDeg)) {
-    return invalid_argument(fmt::format("schedule.max_fold_angle_deg: must be in (0, {}), got {}",
-                                        kMaxLinearisedFoldDeg, *request.max_fold_angle_deg));
+        *request.max_fold_angle_deg < kMaxMeasuredFoldDeg)) {
+    return invalid_argument(fmt::format("schedule.max_fold_angle_deg: must be in (0, {}) (a measured fold angle), got {}",
+                                        kMaxMeasuredFoldDeg, *request.max_fold_angle_deg));
+  }
+  if (request.max_fold_angle_deg && request.method == ExtrapolationMethod::kCompliant) {
+    return invalid_argument("schedule.max_fold_angle_deg: the compliant method takes max_coefficient or "
+                            "max_linearised_fold_angle_deg");
+  }
+  if (!(std::isfinite(request.fold_angle_tolerance_deg) && request.fold_angle_tolerance_deg > 0.0)) {
+    return invalid_argument(
+        fmt::format("fold_angle_tolerance_deg: must be finite and > 0, got {}", request.fold_angle_tolerance_deg));
+  }
+  if (request.max_linearised_fold_angle_deg &&
+      !(std::isfinite(*request.max_linearised_fold_angle_deg) && *request.max_linearised_fold_angle_deg > 0.0 &&
+        *request.max_linearised_fold_angle_deg < kMaxLinearisedFoldDeg)) {
+    return invalid_argument(fmt::format("schedule.max_linearised_fold_angle_deg: must be in (0, {}), got {}",
+                                        kMaxLinearisedFoldDeg, *request.max_linearised_fold_angle_deg));
   }
   if (request.steps < 1) return invalid_argument("schedule.steps: must be >= 1, got " + std::to_string(request.steps));
   if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
@@ -119,6 +147,66 @@ SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Ei
   return result;
 }
 
+/// Step k of a measured-angle schedule from the last accepted angle: the aim spreads the rest
+/// of the way to the end evenly (k DEG / steps while every step lands on its aim).
+struct AngleStep {
+  double aim = 0.0;
+  double tolerance = 0.0;
+  bool last = false;
+};
+
+AngleStep angle_step(const ExtrapolationRequest& request, int k, double angle) {
+  AngleStep step;
+  const double end = *request.max_fold_angle_deg;
+  step.last = k == request.steps;
+  step.aim = angle + (end - angle) / static_cast<double>(request.steps - k + 1);
+  step.tolerance = step.last ? request.fold_angle_tolerance_deg
+                             : std::max(request.fold_angle_tolerance_deg,
+                                        kIntermediateToleranceFraction * (step.aim - angle));
+  return step;
+}
+
+/// Places step k from the accepted state (c, angle) by `trials`, which keep the caller's
+/// coefficient and state; the failure status (with the angle reached) unless placed.
+/// `trial_failure` is read after a trial failed. A jump over an intermediate aim is kept
+/// while it stays short of the end.
+Status place_angle_step(const ExtrapolationRequest& request, int k, double c, double coefficient_per_degree,
+                        double c_limit, const AngleTrials& trials, const std::string& trial_failure, double& angle) {
+  const AngleStep step = angle_step(request, k, angle);
+  FoldAngleSearch search(c, angle, step.aim, coefficient_per_degree, c_limit);
+  const double min_width = std::abs(coefficient_per_degree * *request.max_fold_angle_deg / request.steps) *
+                           request.min_step_fraction;
+  const double end = *request.max_fold_angle_deg;
+  const double reached = search.lower_angle();
+  const bool jump_allowed = !step.last;
+  const AnglePlacement placement =
+      place_at_angle(search, step.aim, step.tolerance, min_width, kMaxAngleTrials, jump_allowed, trials, angle);
+  const std::string asked = fmt::format("the fold reached {:.1f} degrees of the {:.1f} asked", reached, end);
+  switch (placement) {
+    case AnglePlacement::kPlaced: return {};
+    case AnglePlacement::kJumped:
+      if (angle < end - request.fold_angle_tolerance_deg) return {};
+      return numerical_failure(fmt::format("{}: step {} jumps from {:.1f} to {:.1f} degrees near coefficient {:.6g} "
+                                           "(the branch snaps through past the end)",
+                                           asked, k, reached, angle, search.upper_coefficient()));
+    case AnglePlacement::kJumpsOver:
+      return numerical_failure(fmt::format("{}: step {} jumps from {:.1f} to {:.1f} degrees near coefficient {:.6g} "
+                                           "(the branch snaps through past {:.1f} +- {:.2g})",
+                                           asked, k, reached, search.upper_angle(), search.upper_coefficient(),
+                                           step.aim, step.tolerance));
+    case AnglePlacement::kTrialFailed: return numerical_failure(fmt::format("{}: step {}: {}", asked, k, trial_failure));
+    case AnglePlacement::kOutOfReach:
+      return numerical_failure(fmt::format("{}: step {} stays at {:.1f} degrees up to the largest coefficient the "
+                                           "rest angles allow ({:.6g})",
+                                           asked, k, search.lower_angle(), search.lower_coefficient()));
+    case AnglePlacement::kNoLanding: break;
+  }
+  return numerical_failure(fmt::format("{}: step {} found no coefficient putting the fold at {:.1f} +- {:.2g} "
+                                       "degrees in {} trials (last bracket [{:.6g}, {:.6g}])",
+                                       asked, k, step.aim, step.tolerance, kMaxAngleTrials,
+                                       search.lower_coefficient(), search.upper_coefficient()));
+}
+
 }  // namespace
 
 StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes& modes,
@@ -150,12 +238,18 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       !(std::abs(*request.max_coefficient) < kMaxLinearisedFoldDeg * result.coefficient_per_degree)) {
     return invalid_argument(fmt::format(
         "schedule.max_coefficient: {} is a linearised fold angle of {:.4g} degrees; it must be below {} "
-        "degrees (below {:.6g} for this blend), as max_fold_angle_deg must",
+        "degrees (below {:.6g} for this blend), as max_linearised_fold_angle_deg must",
         *request.max_coefficient, std::abs(*request.max_coefficient) / result.coefficient_per_degree,
         kMaxLinearisedFoldDeg, kMaxLinearisedFoldDeg * result.coefficient_per_degree));
   }
-  const double c_end =
-      request.max_coefficient ? *request.max_coefficient : *request.max_fold_angle_deg * result.coefficient_per_degree;
+  // A measured-angle schedule's steps are placed by search; c_end is its linearised estimate,
+  // which sizes the sub-steps.
+  const double c_end = request.max_coefficient ? *request.max_coefficient
+                       : request.max_fold_angle_deg
+                           ? *request.max_fold_angle_deg * result.coefficient_per_degree
+                           : *request.max_linearised_fold_angle_deg * result.coefficient_per_degree;
+  // Beyond it rest angles wrap around (strain space); the linear baseline's angles saturate.
+  const double c_limit = std::nextafter(kMaxLinearisedFoldDeg * result.coefficient_per_degree, 0.0);
   const double nominal = c_end / request.steps;
   const Eigen::VectorXd& rest0 = sheet.reference_rest_strains();
   const Eigen::VectorXd& direction = result.rest_strain_direction;
@@ -170,11 +264,11 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   if (request.method == ExtrapolationMethod::kLinear) {
     StaticSolver probe(sheet, request.newton);
     Evaluation evaluation;
-    for (int k = 1; k <= request.steps; ++k) {
-      const auto start = std::chrono::steady_clock::now();
+    auto linear_step = [&](int k, double coefficient, double aim, std::chrono::steady_clock::time_point start) {
       StepRecord record;
       record.step = k;
-      record.coefficient = nominal * k;
+      record.coefficient = coefficient;
+      record.aimed_fold_angle_deg = aim;
       const Eigen::VectorXd x = X + record.coefficient * u;
       fill_step_metrics(sheet, x, rest0, request.keep_positions, record);
       probe.assembler().evaluate(x, rest0, true, false, evaluation);
@@ -183,7 +277,36 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       record.residual = evaluation.gradient.cwiseAbs().maxCoeff() / sheet.force_scale();
       record.converged = true;
       record.seconds = seconds_since(start);
-      if (!emit(record)) return cancelled("extrapolation cancelled");
+      return emit(record);
+    };
+    double c = 0.0;
+    double c_lower = 0.0;
+    double angle = 0.0;
+    // Trials cost no solve: the shape X + c u is known in closed form.
+    const AngleTrials trials{[&](double trial) -> std::optional<double> {
+                               c = trial;
+                               return max_fold_angle_deg(sheet, X + c * u);
+                             },
+                             [&] { c_lower = c; },
+                             [&] {
+                               c = c_lower;
+                               return true;
+                             }};
+    for (int k = 1; k <= request.steps; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      double aim = 0.0;
+      if (request.max_fold_angle_deg) {
+        c_lower = c;
+        aim = angle_step(request, k, angle).aim;
+        Status placed = place_angle_step(request, k, c, result.coefficient_per_degree, c_limit, trials, "", angle);
+        if (!placed.ok()) {
+          result.failure = placed;
+          return result;
+        }
+      } else {
+        c = nominal * k;
+      }
+      if (!linear_step(k, c, aim, start)) return cancelled("extrapolation cancelled");
     }
     result.completed = true;
     return result;
@@ -247,15 +370,11 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   double c = 0.0;
   double sub_step = nominal;
   const double min_step = std::abs(nominal) * request.min_step_fraction;
-  for (int k = 1; k <= request.steps; ++k) {
-    const auto start = std::chrono::steady_clock::now();
-    const double contact_start = timed_contact ? timed_contact->seconds() : 0.0;
-    const double target = nominal * k;
-    StepRecord record;
-    record.step = k;
-    record.coefficient = target;
-    SolveResult solved;
-    bool escaped_any = false;
+  // Continuation from (c, x) to the target coefficient by sub-steps; false on failure
+  // (`failure` says why; c and x stay at the last converged sub-step) or cancellation.
+  std::string failure;
+  bool was_cancelled = false;
+  auto advance_to = [&](double target, StepRecord& record, SolveResult& solved, bool& escaped_any) -> bool {
     while (std::abs(target - c) > 1e-14 * std::abs(c_end)) {
       const double next = std::abs(target - c) <= std::abs(sub_step) ? target : c + sub_step;
       const Eigen::VectorXd rest = rest0 + next * direction;
@@ -274,13 +393,19 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       bool escaped = false;
       solved = solve_with_escape(solver, sheet, x0, rest, request, callbacks.on_iteration, escaped,
                                  record.newton_iterations);
-      if (solved.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
+      if (solved.status == SolveStatus::kCancelled) {
+        was_cancelled = true;
+        return false;
+      }
       if (request.adaptive && request.snap_through && solved.status == SolveStatus::kMaxIterations &&
           std::abs(sub_step) <= kSnapStepFraction * std::abs(nominal)) {
         // Continue the same descent, from where it ran out of iterations, to the next branch.
         solved = solve_with_escape(solver, sheet, solved.positions, rest, request, callbacks.on_iteration, escaped,
                                    record.newton_iterations, kSnapIterationFactor * request.newton.max_iterations);
-        if (solved.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
+        if (solved.status == SolveStatus::kCancelled) {
+          was_cancelled = true;
+          return false;
+        }
         record.snapped = record.snapped || solved.converged();
       }
       if (solved.converged()) {
@@ -296,14 +421,62 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       SolveResult refresh = solver.solve(x, rest0 + c * direction, callbacks.on_iteration);
       record.newton_iterations += refresh.iterations;
       if (!request.adaptive || std::abs(sub_step) / 2.0 < min_step) {
-        result.failure = numerical_failure("step " + std::to_string(k) + " at coefficient " + std::to_string(next) +
-                                           ": Newton " + solve_status_name(solved.status) + " at residual " +
-                                           fmt::format("{:.3g}", solved.residual) +
-                                           (request.adaptive ? " with the smallest sub-step" : ""));
-        return result;
+        failure = "step " + std::to_string(record.step) + " at coefficient " + std::to_string(next) + ": Newton " +
+                  solve_status_name(solved.status) + " at residual " + fmt::format("{:.3g}", solved.residual) +
+                  (request.adaptive ? " with the smallest sub-step" : "");
+        return false;
       }
       sub_step /= 2.0;
     }
+    return true;
+  };
+  double angle = 0.0;  // of the last accepted step (the reference state is flat)
+  for (int k = 1; k <= request.steps; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    const double contact_start = timed_contact ? timed_contact->seconds() : 0.0;
+    StepRecord record;
+    record.step = k;
+    SolveResult solved = state;
+    bool escaped_any = false;
+    if (request.max_fold_angle_deg) {
+      record.aimed_fold_angle_deg = angle_step(request, k, angle).aim;
+      // Each trial continues from the lower end of the bracket; one above the aim is undone.
+      double c_lower = c;
+      Eigen::VectorXd x_lower = x;
+      SolveResult solved_lower = solved;
+      const AngleTrials trials{[&](double trial) -> std::optional<double> {
+                                 if (!advance_to(trial, record, solved, escaped_any)) return std::nullopt;
+                                 return max_fold_angle_deg(sheet, x);
+                               },
+                               [&] {
+                                 c_lower = c;
+                                 x_lower = x;
+                                 solved_lower = solved;
+                               },
+                               [&] {
+                                 c = c_lower;
+                                 x = x_lower;
+                                 solved = solved_lower;
+                                 // The predictor of the next trial needs the factorization here.
+                                 const SolveResult refresh =
+                                     solver.solve(x, rest0 + c * direction, callbacks.on_iteration);
+                                 record.newton_iterations += refresh.iterations;
+                                 was_cancelled = refresh.status == SolveStatus::kCancelled;
+                                 return !was_cancelled;
+                               }};
+      Status placed = place_angle_step(request, k, c, result.coefficient_per_degree, c_limit, trials, failure, angle);
+      if (was_cancelled) return cancelled("extrapolation cancelled");
+      if (!placed.ok()) {
+        result.total_newton_iterations += record.newton_iterations;
+        result.failure = placed;
+        return result;
+      }
+    } else if (!advance_to(nominal * k, record, solved, escaped_any)) {
+      if (was_cancelled) return cancelled("extrapolation cancelled");
+      result.failure = numerical_failure(failure);
+      return result;
+    }
+    record.coefficient = c;
     fill_step_metrics(sheet, x, rest0 + c * direction, request.keep_positions, record);
     if (contact != nullptr) {
       contact->update(x);

@@ -31,10 +31,17 @@ struct ModeWeight {
 struct ExtrapolationRequest {
   std::vector<ModeWeight> modes;
   ExtrapolationMethod method = ExtrapolationMethod::kStrainSpace;
-  /// Exactly one of the two ends the schedule: the largest coefficient, or the largest
-  /// linearised fold angle max_e |c (grad theta_e . u)| in degrees.
+  /// Exactly one of the three ends the schedule: the largest coefficient; the measured
+  /// largest fold angle max_e |theta_e(x)| of the last step in degrees, in (0, 180), with the
+  /// steps spread evenly in measured angle (each placed by a bracketed secant search on c);
+  /// or the largest linearised fold angle max_e |c (grad theta_e . u)| in degrees, with the
+  /// steps spread evenly in c. The coefficient ends apply to every method; the measured
+  /// angle to the strain-space and linear ones.
   std::optional<double> max_coefficient;
   std::optional<double> max_fold_angle_deg;
+  std::optional<double> max_linearised_fold_angle_deg;
+  /// How close the last step's measured angle must come to max_fold_angle_deg [deg], > 0.
+  double fold_angle_tolerance_deg = 0.5;
   int steps = 10;
   /// Adaptive step control: halve a step whose solve fails, grow after easy steps.
   bool adaptive = true;
@@ -60,6 +67,8 @@ struct StepRecord {
   double max_in_plane_strain = 0.0;
   double displacement_norm = 0.0;  ///< ||x - X|| after both are centred at their centroid [m]
   double max_fold_angle_deg = 0.0; ///< max |theta_e| over hinges of x
+  /// The measured angle this step aimed at (a max_fold_angle_deg schedule); 0 otherwise.
+  double aimed_fold_angle_deg = 0.0;
   int newton_iterations = 0;
   double residual = 0.0;           ///< nondimensional (NewtonOptions), 0 for linear
   double gradient_norm = 0.0;      ///< ||grad W|| on free DOFs [N]

@@ -16,6 +16,11 @@ Eigen::VectorXd centred(const Eigen::VectorXd& x) {
   return y;
 }
 
+double max_fold_angle_deg(const Sheet& sheet, const Eigen::VectorXd& x) {
+  const Eigen::VectorXd angles = sheet.hinge_angles(x);
+  return angles.size() ? angles.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi : 0.0;
+}
+
 void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains,
                        bool keep_positions, StepRecord& record) {
   record.energy = sheet.energy(x, rest_strains);
@@ -23,8 +28,7 @@ void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen
   record.max_in_plane_strain = strain.size() ? strain.maxCoeff() : 0.0;
   const Eigen::VectorXd xc = centred(x);
   record.displacement_norm = (xc - centred(sheet.reference_positions())).norm();
-  const Eigen::VectorXd angles = sheet.hinge_angles(x);
-  record.max_fold_angle_deg = angles.size() ? angles.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi : 0.0;
+  record.max_fold_angle_deg = max_fold_angle_deg(sheet, x);
   if (keep_positions) record.positions = xc;
   record.lattice_vectors = sheet.lattice_vectors(x);
 }

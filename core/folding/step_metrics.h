@@ -14,6 +14,9 @@ class Sheet;
 void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains,
                        bool keep_positions, StepRecord& record);
 
+/// The largest |hinge angle| of state x [deg], as StepRecord::max_fold_angle_deg.
+double max_fold_angle_deg(const Sheet& sheet, const Eigen::VectorXd& x);
+
 /// x with its centroid moved to the origin.
 Eigen::VectorXd centred(const Eigen::VectorXd& x);
 

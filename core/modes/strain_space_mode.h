@@ -21,5 +21,8 @@ Eigen::VectorXd hinge_angle_rate(const Sheet& sheet, const Eigen::VectorXd& u);
 /// max_e |c (grad theta_e . u)| below a full turn per hinge: beyond it rest angles wrap
 /// around and the request has no physical reading (extrapolation schedules, design starts).
 inline constexpr double kMaxLinearisedFoldDeg = 360.0;
+/// A measured fold angle (StepRecord::max_fold_angle_deg) is below a half turn: at 180
+/// degrees the faces lie on each other.
+inline constexpr double kMaxMeasuredFoldDeg = 180.0;
 
 }  // namespace modalfold

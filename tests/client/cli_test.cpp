@@ -1,6 +1,7 @@
 // The `modalfold` binary end to end, on a small scene written into each test's temp folder:
 // the output contracts (modes --json keys, extrapolate --json fields, --out files), exit codes
 // and the one-line error policy, remote vs embedded numbers, and every file `run` promises.
+#include <cmath>
 #include <limits>
 #include <gtest/gtest.h>
 
@@ -26,6 +27,7 @@ using nlohmann::json;
 const std::vector<std::string> kStepFields = {"step",
                                               "coefficient",
                                               "max_fold_angle_deg",
+                                              "aimed_fold_angle_deg",
                                               "energy",
                                               "max_in_plane_strain",
                                               "displacement_norm",
@@ -36,6 +38,7 @@ const std::vector<std::string> kStepFields = {"step",
 const std::vector<std::string> kCsvColumns = {"step",
                                               "coefficient",
                                               "max_fold_angle_deg",
+                                              "aimed_fold_angle_deg",
                                               "energy_membrane",
                                               "energy_bending",
                                               "energy_contact",
@@ -127,7 +130,7 @@ TEST_F(Cli, ModesTableWithoutJson) {
 
 TEST_F(Cli, ExtrapolateJsonLinesHaveEveryContractField) {
   ProcessResult result = modalfold(
-      {"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--steps", "3", "--json"});
+      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30", "--steps", "3", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const std::vector<std::string> lines = lines_of(result.out);
   ASSERT_EQ(lines.size(), 3u) << result.out;
@@ -157,7 +160,7 @@ TEST_F(Cli, ExtrapolateBlendsModesWithWeights) {
 TEST_F(Cli, MeshFormatPlyWritesBinaryPlyStepsThatLoadBack) {
   const std::string out = (dir_ / "ply").string();
   ProcessResult result =
-      modalfold({"extrapolate", scene_, "--mode", "7", "--max-fold-angle", "20", "--steps", "2",
+      modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20", "--steps", "2",
                  "--out", out, "--mesh-format", "ply", "-q"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* name : {"step_001.ply", "step_002.ply"}) {
@@ -167,14 +170,14 @@ TEST_F(Cli, MeshFormatPlyWritesBinaryPlyStepsThatLoadBack) {
     EXPECT_NE(read_file(dir_ / "ply" / name).find("binary_little_endian"), std::string::npos);
   }
   EXPECT_FALSE(std::filesystem::exists(dir_ / "ply" / "step_001.obj"));
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "7", "--max-fold-angle", "20",
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20",
                           "--mesh-format", "stl"}),
                2);
 }
 
 TEST_F(Cli, ExtrapolateOutWritesStepMeshesAndCsv) {
   const std::string out = (dir_ / "fold").string();
-  ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "7", "--max-fold-angle", "20",
+  ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20",
                                     "--steps", "3", "--out", out, "--method", "linear"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* name : {"step_001.obj", "step_002.obj", "step_003.obj"}) {
@@ -208,12 +211,12 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   // A modulus the eigen solver cannot square (it used to end in "eigen decomposition failed").
   expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2);
   expect_error(modalfold({"modes", scene_, "--no-such-flag"}), 2);
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-fold-angle", "30"}), 2);
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-linearised-angle", "30"}), 2);
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6"}), 2);  // no schedule end
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30",
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30",
                           "--max-coefficient", "1"}),
                2);
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-fold-angle", "30"}), 2);
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-linearised-angle", "30"}), 2);
   // A coefficient far past a full turn of fold (it used to hang in the hinge energy).
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2);
   expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2);
@@ -247,7 +250,7 @@ TEST_F(Cli, SmallAndStrayVertexMeshesWork) {
   ASSERT_EQ(modes.exit_code, 0) << modes.err;
   EXPECT_EQ(json::parse(modes.out)["eigenvalues"].size(), 8u);
   const ProcessResult fold = modalfold(
-      {"extrapolate", (dir_ / "triangle.obj").string(), "--mode", "6", "--max-fold-angle", "30", "--quiet"});
+      {"extrapolate", (dir_ / "triangle.obj").string(), "--mode", "6", "--max-linearised-angle", "30", "--quiet"});
   expect_error(fold, 2);
   EXPECT_NE(fold.err.find("no hinge"), std::string::npos) << fold.err;
   const ProcessResult fit = modalfold(
@@ -258,14 +261,14 @@ TEST_F(Cli, SmallAndStrayVertexMeshesWork) {
   client_test::write_file(dir_ / "stray.obj",
                           "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0.05 0.05 0.01\nf 1 2 3\nf 2 4 3\n");
   const ProcessResult stray = modalfold({"extrapolate", (dir_ / "stray.obj").string(), "--mode", "6",
-                                         "--max-fold-angle", "30", "--steps", "2", "--json", "--quiet"});
+                                         "--max-linearised-angle", "30", "--steps", "2", "--json", "--quiet"});
   ASSERT_EQ(stray.exit_code, 0) << stray.err;
   EXPECT_TRUE(json::parse(stray.out.substr(0, stray.out.find('\n')))["converged"].get<bool>());
 }
 
 TEST_F(Cli, RigidModeIsRejectedAsBadInput) {
   ProcessResult result =
-      modalfold({"extrapolate", scene_, "--mode", "2", "--max-fold-angle", "30", "--quiet"});
+      modalfold({"extrapolate", scene_, "--mode", "2", "--max-linearised-angle", "30", "--quiet"});
   expect_error(result, 2);
   EXPECT_NE(result.err.find("rigid"), std::string::npos);
   // run's fold modes: the message names where the rigid mode was given.
@@ -309,7 +312,7 @@ TEST_F(Cli, CtrlCDuringExtrapolateKeepsTheStepsSoFar) {
   const std::filesystem::path out = dir_ / "steps";
   const client_test::Spawned child = client_test::spawn_program(
       MODALFOLD_CLI_PATH,
-      {"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "90", "--steps", "5000", "--out",
+      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "90", "--steps", "5000", "--out",
        out.string(), "--json", "--quiet"},
       dir_.path());
   const ProcessResult result = interrupt_when_written(child, out / "step_002.obj");
@@ -331,7 +334,7 @@ TEST_F(Cli, CtrlCDuringRunKeepsWhatWasWritten) {
   const std::filesystem::path out = dir_ / "run";
   const client_test::Spawned child = client_test::spawn_program(
       MODALFOLD_CLI_PATH,
-      {"run", scene_, "--out", out.string(), "--modes", "6", "--steps", "5000", "--max-fold-angle",
+      {"run", scene_, "--out", out.string(), "--modes", "6", "--steps", "5000", "--max-linearised-angle",
        "90", "--quiet"},
       dir_.path());
   interrupt_when_written(child, out / "mode_6" / "step_002.obj");
@@ -409,7 +412,7 @@ TEST_F(Cli, RemoteAndEmbeddedModesJsonAgree) {
 TEST_F(Cli, RunWritesEveryPromisedFile) {
   const std::filesystem::path out = dir_ / "run";
   ProcessResult result = modalfold({"run", scene_, "--out", out.string(), "--modes", "6,7",
-                                    "--steps", "3", "--max-fold-angle", "40"});
+                                    "--steps", "3", "--max-linearised-angle", "40"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.out.find("converged"), std::string::npos) << result.out;  // the summary table
 
@@ -500,7 +503,7 @@ TEST_F(Cli, DesignTowardAFoldOfTheSameSheetFindsItsMode) {
   // The target is a fold of this very sheet, written by extrapolate: --target must accept a
   // mesh with the sheet's vertices (it was once compared against the mode count instead).
   const std::filesystem::path folded = dir_ / "folded";
-  const ProcessResult fold = modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "20",
+  const ProcessResult fold = modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "20",
                                         "--steps", "2", "--out", folded.string(), "--quiet"});
   ASSERT_EQ(fold.exit_code, 0) << fold.err;
   ProcessResult result = modalfold({"design", scene_, "--modes", "6", "--target", (folded / "step_002.obj").string(),
@@ -508,6 +511,66 @@ TEST_F(Cli, DesignTowardAFoldOfTheSameSheetFindsItsMode) {
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const auto [first, last] = first_and_final_objective(result);
   EXPECT_LT(last, 1e-2 * first);
+}
+
+TEST_F(Cli, MaxFoldAngleIsTheMeasuredAngleReached) {
+  const std::filesystem::path out = dir_ / "measured";
+  const ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--steps",
+                                          "3", "--json", "--out", out.string(), "--quiet"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const std::vector<std::string> lines = lines_of(result.out);
+  ASSERT_EQ(lines.size(), 3u) << result.out;
+  const json last = json::parse(lines.back());
+  EXPECT_NEAR(last["max_fold_angle_deg"].get<double>(), 30.0, 0.5);
+  EXPECT_EQ(last["aimed_fold_angle_deg"].get<double>(), 30.0);
+  const std::vector<std::string> csv = lines_of(read_file(out / "steps.csv"));
+  ASSERT_EQ(csv.size(), 4u);
+  EXPECT_NE(csv[0].find("aimed_fold_angle_deg"), std::string::npos) << csv[0];
+
+  // The linearised schedule: the same coefficient per step as before issue #25, no aim.
+  const ProcessResult linearised = modalfold(
+      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30", "--steps", "3", "--json", "--quiet"});
+  ASSERT_EQ(linearised.exit_code, 0) << linearised.err;
+  const json linear_last = json::parse(lines_of(linearised.out).back());
+  EXPECT_EQ(linear_last["aimed_fold_angle_deg"].get<double>(), 0.0);
+  EXPECT_GT(std::abs(linear_last["max_fold_angle_deg"].get<double>() - 30.0), 0.5)
+      << "the linearised angle is not the angle reached";
+}
+
+TEST_F(Cli, FoldAnglesOutOfRangeExitTwoNamingTheFlag) {
+  for (const char* value : {"180", "200", "0", "-5"}) {
+    for (const char* command : {"extrapolate", "run"}) {
+      std::vector<std::string> args = {command, scene_, "--max-fold-angle", value, "--out",
+                                       (dir_ / "bad").string()};
+      if (std::string(command) == "extrapolate") args.insert(args.end(), {"--mode", "6"});
+      const ProcessResult result = modalfold(args);
+      expect_error(result, 2);
+      EXPECT_NE(result.err.find("--max-fold-angle"), std::string::npos) << command << " " << value << ": "
+                                                                         << result.err;
+    }
+  }
+  const ProcessResult linearised =
+      modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "360"});
+  expect_error(linearised, 2);
+  EXPECT_NE(linearised.err.find("--max-linearised-angle"), std::string::npos) << linearised.err;
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--max-linearised-angle",
+                          "30"}),
+               2);
+}
+
+TEST_F(Cli, RunStatesTheAngleAskedAndReached) {
+  const std::filesystem::path out = dir_ / "run_measured";
+  const ProcessResult result = modalfold(
+      {"run", scene_, "--out", out.string(), "--modes", "6", "--steps", "3", "--max-fold-angle", "30", "--quiet"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("asked[deg]"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("reached[deg]"), std::string::npos) << result.out;
+  const std::string report = read_file(out / "report.html");
+  EXPECT_NE(report.find("a measured fold angle of 30.0 degrees"), std::string::npos);
+  const std::string section = "fold angle asked 30.0 degrees (measured), reached ";
+  const std::size_t at = report.find(section);
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NEAR(std::stod(report.substr(at + section.size(), 5)), 30.0, 0.55) << "tolerance 0.5, printed to 0.1";
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ v1::ExtrapolateRequest fold_request(const std::string& session_id, int mode, int
   v1::ModeWeight* weight = request.add_modes();
   weight->set_mode(mode);
   weight->set_weight(1.0);
-  request.mutable_schedule()->set_max_fold_angle_deg(30.0);
+  request.mutable_schedule()->set_max_linearised_fold_angle_deg(30.0);
   request.mutable_schedule()->set_steps(steps);
   request.set_positions_every(1);
   return request;

@@ -18,7 +18,7 @@ using testing::modes_of;
 ExtrapolationRequest request_for(int mode, double degrees, int steps, ContactMode contact) {
   ExtrapolationRequest request;
   request.modes = {{mode, 1.0}};
-  request.max_fold_angle_deg = degrees;
+  request.max_linearised_fold_angle_deg = degrees;
   request.steps = steps;
   request.contact.mode = contact;
   return request;

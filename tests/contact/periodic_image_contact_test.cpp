@@ -196,7 +196,7 @@ TEST(PeriodicImageContact, FoldedCellStaysOutOfItsNeighbours) {
   for (const Case& c : cases) {
     ExtrapolationRequest request;
     request.modes = {ModeWeight{3, 1.0}};
-    request.max_fold_angle_deg = 170.0;
+    request.max_linearised_fold_angle_deg = 170.0;
     request.steps = 10;
     request.contact.mode = c.mode;
     request.contact.periodic_images = c.images;

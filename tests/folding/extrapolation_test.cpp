@@ -18,7 +18,7 @@ ExtrapolationRequest request_for(int mode, ExtrapolationMethod method, double de
   ExtrapolationRequest request;
   request.modes = {{mode, 1.0}};
   request.method = method;
-  request.max_fold_angle_deg = degrees;
+  request.max_linearised_fold_angle_deg = degrees;
   request.steps = steps;
   return request;
 }
@@ -49,7 +49,7 @@ TEST(Extrapolation, StrainSpaceStretchesTenTimesLessThanLinearAtEqualDisplacemen
     EXPECT_LE(s.residual, 1e-8);
   }
   ExtrapolationRequest linear = request_for(10, ExtrapolationMethod::kLinear, 90.0, 40);
-  linear.max_fold_angle_deg.reset();
+  linear.max_linearised_fold_angle_deg.reset();
   linear.max_coefficient = 4.0 * strain->steps.back().coefficient;  // reach well past the same displacement
   const auto lin = extrapolate(sheet, modes, linear);
   ASSERT_TRUE(lin.ok());
@@ -207,11 +207,11 @@ TEST(Extrapolation, ABarrierBeyondDoublePrecisionFailsWithoutCrashing) {
 }
 
 TEST(Extrapolation, RejectsACoefficientBeyondAFullTurnOfFold) {
-  // It used to hang: rest angles of ~1e300 rad. The bound is that of max_fold_angle_deg.
+  // It used to hang: rest angles of ~1e300 rad. The bound is that of max_linearised_fold_angle_deg.
   const Sheet sheet = make_sheet(testing::square_mesh(4));
   const LinearModes modes = modes_of(sheet, 10);
   auto huge = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2);
-  huge.max_fold_angle_deg.reset();
+  huge.max_linearised_fold_angle_deg.reset();
   huge.max_coefficient = -1e300;
   const auto rejected = extrapolate(sheet, modes, huge);
   ASSERT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);

@@ -50,7 +50,7 @@ void run_case(const Sheet& sheet, int mode, double degrees, int steps = 4) {
   EXPECT_TRUE(modes->eigenvalues.allFinite());
   ExtrapolationRequest request;
   request.modes = {{std::max(mode, modes->rigid_mode_count), 1.0}};
-  request.max_fold_angle_deg = degrees;
+  request.max_linearised_fold_angle_deg = degrees;
   request.steps = steps;
   request.newton.max_iterations = 60;
   request.contact.mode = ContactMode::kOff;
@@ -110,7 +110,7 @@ TEST(Extremes, TwoTriangleSheetFoldsTo179Degrees) {
   EXPECT_EQ(modes->rigid_mode_count, 6);
   ExtrapolationRequest request;
   request.modes = {{6, 1.0}};
-  request.max_fold_angle_deg = 179.0;
+  request.max_linearised_fold_angle_deg = 179.0;
   request.steps = 8;
   request.contact.mode = ContactMode::kOff;
   const auto result = extrapolate(sheet, *modes, request);

@@ -22,7 +22,7 @@ constexpr double kNearlyReached = 0.9;
 ExtrapolationResult fold(const Sheet& sheet, const LinearModes& modes) {
   ExtrapolationRequest request;
   request.modes = {{modes.rigid_mode_count, 1.0}};
-  request.max_fold_angle_deg = kFoldAngleDeg;
+  request.max_linearised_fold_angle_deg = kFoldAngleDeg;
   request.steps = kSteps;
   request.keep_positions = false;
   auto result = extrapolate(sheet, modes, request);

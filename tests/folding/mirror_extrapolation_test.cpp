@@ -135,12 +135,12 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     request.steps = kSteps;
     request.newton.tolerance = kNewtonTolerance;
     request.modes = {{w_mode, 1.0}};
-    request.max_fold_angle_deg = kFoldAngleDeg;
+    request.max_linearised_fold_angle_deg = kFoldAngleDeg;
     const auto whole_run = extrapolate(*whole, whole_modes, request);
     ASSERT_TRUE(whole_run.ok()) << whole_run.status().to_string();
     ASSERT_TRUE(whole_run->completed) << whole_run->failure.to_string();
     request.modes = {{q_mode, 1.0}};
-    request.max_fold_angle_deg.reset();
+    request.max_linearised_fold_angle_deg.reset();
     request.max_coefficient = whole_run->steps.back().coefficient / alpha;
     const auto quarter_run = extrapolate(*quarter, quarter_modes, request);
     ASSERT_TRUE(quarter_run.ok()) << quarter_run.status().to_string();

@@ -28,7 +28,7 @@ struct RolledTube : ::testing::Test {
   ExtrapolationRequest request(bool snap_through) const {
     ExtrapolationRequest r;
     r.modes = {{6, 1.0}};
-    r.max_fold_angle_deg = 90.0;
+    r.max_linearised_fold_angle_deg = 90.0;
     r.steps = 10;
     r.contact.mode = ContactMode::kOn;
     r.snap_through = snap_through;

@@ -249,8 +249,20 @@ std::vector<Rule> rules() {
        "run.mode_count: must be in [0, 75] (0 = 20), got -1"},
       {"run fold mode", [](v1::Scene& s) { s.mutable_run()->add_fold_modes(30); },
        "run.fold_modes[0]: 30 out of range (mode_count 20)"},
-      {"run fold angle", [](v1::Scene& s) { s.mutable_run()->set_max_fold_angle_deg(400); },
-       "run.max_fold_angle_deg: must be in [0, 360) (0 = 90), got 400"},
+      {"run fold angle", [](v1::Scene& s) { s.mutable_run()->set_max_fold_angle_deg(180); },
+       "run.max_fold_angle_deg: must be in [0, 180) (0 = 90; a measured fold angle), got 180"},
+      {"run linearised fold angle",
+       [](v1::Scene& s) { s.mutable_run()->set_max_linearised_fold_angle_deg(400); },
+       "run.max_linearised_fold_angle_deg: must be in [0, 360) (0 = unset), got 400"},
+      {"run both fold angles",
+       [](v1::Scene& s) {
+         s.mutable_run()->set_max_fold_angle_deg(60);
+         s.mutable_run()->set_max_linearised_fold_angle_deg(60);
+       },
+       "run.max_linearised_fold_angle_deg: set only one of it and run.max_fold_angle_deg"},
+      {"run fold angle tolerance",
+       [](v1::Scene& s) { s.mutable_run()->set_fold_angle_tolerance_deg(-1); },
+       "run.fold_angle_tolerance_deg: must be finite and >= 0 (0 = 0.5), got -1"}, 
       {"run steps", [](v1::Scene& s) { s.mutable_run()->set_steps(-1); },
        "run.steps: must be in [0, 10000] (0 = 10), got -1"},
   };

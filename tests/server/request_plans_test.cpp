@@ -18,7 +18,7 @@ v1::ExtrapolateRequest fold_mode_six() {
   v1::ModeWeight* mode = request.add_modes();
   mode->set_mode(6);
   mode->set_weight(1.0);
-  request.mutable_schedule()->set_max_fold_angle_deg(30.0);
+  request.mutable_schedule()->set_max_linearised_fold_angle_deg(30.0);
   return request;
 }
 

@@ -90,7 +90,7 @@ v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mo
   v1::ExtrapolateRequest request;
   request.set_session_id(session_id);
   request.add_modes()->set_mode(mode);
-  request.mutable_schedule()->set_max_fold_angle_deg(degrees);
+  request.mutable_schedule()->set_max_linearised_fold_angle_deg(degrees);
   request.mutable_schedule()->set_steps(steps);
   request.mutable_schedule()->set_fixed_steps(true);
   return request;
