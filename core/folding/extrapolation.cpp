@@ -444,6 +444,9 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       double c_lower = c;
       Eigen::VectorXd x_lower = x;
       SolveResult solved_lower = solved;
+      // What an undone trial went through (a snap, a saddle) is not the accepted state's.
+      bool snapped_lower = false;
+      bool escaped_lower = false;
       const AngleTrials trials{[&](double trial) -> std::optional<double> {
                                  if (!advance_to(trial, record, solved, escaped_any)) return std::nullopt;
                                  return max_fold_angle_deg(sheet, x);
@@ -452,11 +455,15 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
                                  c_lower = c;
                                  x_lower = x;
                                  solved_lower = solved;
+                                 snapped_lower = record.snapped;
+                                 escaped_lower = escaped_any;
                                },
                                [&] {
                                  c = c_lower;
                                  x = x_lower;
                                  solved = solved_lower;
+                                 record.snapped = snapped_lower;
+                                 escaped_any = escaped_lower;
                                  // The predictor of the next trial needs the factorization here.
                                  const SolveResult refresh =
                                      solver.solve(x, rest0 + c * direction, callbacks.on_iteration);

@@ -571,6 +571,13 @@ TEST_F(Cli, RunStatesTheAngleAskedAndReached) {
   const std::size_t at = report.find(section);
   ASSERT_NE(at, std::string::npos);
   EXPECT_NEAR(std::stod(report.substr(at + section.size(), 5)), 30.0, 0.55) << "tolerance 0.5, printed to 0.1";
+
+  const ProcessResult linearised = modalfold({"run", scene_, "--out", (dir_ / "run_linearised").string(), "--modes",
+                                              "6", "--steps", "3", "--max-linearised-angle", "30", "--quiet"});
+  ASSERT_EQ(linearised.exit_code, 0) << linearised.err;
+  EXPECT_NE(linearised.out.find("30.0L"), std::string::npos) << linearised.out;
+  EXPECT_NE(read_file(dir_ / "run_linearised" / "report.html").find("a linearised fold angle of 30.0 degrees"),
+            std::string::npos);
 }
 
 }  // namespace

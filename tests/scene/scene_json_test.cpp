@@ -61,6 +61,15 @@ TEST(SceneJson, AcceptsLowerCamelCaseKeys) {
   EXPECT_EQ(parsed->run().max_fold_angle_deg(), 45);
 }
 
+TEST(SceneJson, RunPlanTakesTheLinearisedAngleAndTheToleranceByName) {
+  auto parsed = parse_scene_json(
+      R"({"mesh": {"rectangle": {"nx": 3}}, "run": {"maxLinearisedFoldAngleDeg": 120, "foldAngleToleranceDeg": 0.2}})");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->run().max_linearised_fold_angle_deg(), 120);
+  EXPECT_EQ(parsed->run().fold_angle_tolerance_deg(), 0.2);
+  EXPECT_EQ(parsed->run().max_fold_angle_deg(), 0) << "unset: the linearised angle ends the schedule";
+}
+
 TEST(SceneJson, RejectsUnknownFieldNamingIt) {
   auto nested = parse_scene_json(R"({"mesh": {"rectangle": {"nx": 3, "colour": "red"}}})");
   ASSERT_FALSE(nested.ok());

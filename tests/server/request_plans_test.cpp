@@ -46,6 +46,34 @@ TEST(RequestPlans, EveryPresetKnobReachesTheExtrapolation) {
   }
 }
 
+TEST(RequestPlans, EachScheduleEndReachesCoreUnderItsOwnName) {
+  v1::Scene scene = testing::small_scene(4);
+  auto converted = scene::to_sheet_spec(scene, "");
+  ASSERT_TRUE(converted.ok()) << converted.status().to_string();
+  auto sheet = Sheet::create(converted->spec);
+  ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
+
+  auto linearised = plan_extrapolation(fold_mode_six(), scene, *sheet);
+  ASSERT_TRUE(linearised.ok()) << linearised.status().to_string();
+  EXPECT_EQ(linearised->request.max_linearised_fold_angle_deg, 30.0);
+  EXPECT_FALSE(linearised->request.max_fold_angle_deg.has_value());
+  EXPECT_EQ(linearised->request.fold_angle_tolerance_deg, 0.5) << "0 = the default";
+
+  v1::ExtrapolateRequest request = fold_mode_six();
+  request.mutable_schedule()->set_max_fold_angle_deg(45.0);
+  request.mutable_schedule()->set_fold_angle_tolerance_deg(0.2);
+  auto measured = plan_extrapolation(request, scene, *sheet);
+  ASSERT_TRUE(measured.ok()) << measured.status().to_string();
+  EXPECT_EQ(measured->request.max_fold_angle_deg, 45.0);
+  EXPECT_FALSE(measured->request.max_linearised_fold_angle_deg.has_value());
+  EXPECT_EQ(measured->request.fold_angle_tolerance_deg, 0.2);
+
+  request.clear_schedule();
+  auto unset = plan_extrapolation(request, scene, *sheet);
+  ASSERT_TRUE(unset.ok()) << unset.status().to_string();
+  EXPECT_EQ(unset->request.max_fold_angle_deg, 90.0) << "no end: a measured 90, as run's default";
+}
+
 TEST(RequestPlans, TheRequestsOwnStepsAndTheScenesContactDistanceWin) {
   v1::Scene scene = testing::small_scene(4);
   scene.mutable_contact()->set_activation_distance(2e-3);
