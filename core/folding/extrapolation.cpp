@@ -44,6 +44,12 @@ constexpr double kIntermediateToleranceFraction = 0.1;
 /// the secant search needs 2 to 4 where the angle is smooth in c; a jump (snap-through) is
 /// bisected down to the smallest sub-step, about 10 halvings of a nominal step.
 constexpr int kMaxAngleTrials = 24;
+/// An intermediate step takes a jump once its bracket is this fraction of a nominal step
+/// wide (the angle rising faster than 32 times its mean rate is a snap-through), or at once
+/// when the trial above the aim snapped: every trial past a snap pays for its long descent
+/// again. Bisecting such a jump to the smallest sub-step cost 4.2x the Newton iterations of
+/// an even-c schedule to the same end on the main job's mode 7; taking it, 1.2x.
+constexpr double kIntermediateJumpWidthFraction = 1.0 / 32.0;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -174,8 +180,9 @@ Status place_angle_step(const ExtrapolationRequest& request, int k, double c, do
                         double c_limit, const AngleTrials& trials, const std::string& trial_failure, double& angle) {
   const AngleStep step = angle_step(request, k, angle);
   FoldAngleSearch search(c, angle, step.aim, coefficient_per_degree, c_limit);
-  const double min_width = std::abs(coefficient_per_degree * *request.max_fold_angle_deg / request.steps) *
-                           request.min_step_fraction;
+  const double nominal = std::abs(coefficient_per_degree * *request.max_fold_angle_deg / request.steps);
+  const double min_width = nominal * (step.last ? request.min_step_fraction
+                                                : std::max(request.min_step_fraction, kIntermediateJumpWidthFraction));
   const double end = *request.max_fold_angle_deg;
   const double reached = search.lower_angle();
   const bool jump_allowed = !step.last;
@@ -291,7 +298,8 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
                              [&] {
                                c = c_lower;
                                return true;
-                             }};
+                             },
+                             {}};
     for (int k = 1; k <= request.steps; ++k) {
       const auto start = std::chrono::steady_clock::now();
       double aim = 0.0;
@@ -374,6 +382,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   // (`failure` says why; c and x stay at the last converged sub-step) or cancellation.
   std::string failure;
   bool was_cancelled = false;
+  int snaps = 0;  // snap-throughs so far, to tell whether a trial snapped
   auto advance_to = [&](double target, StepRecord& record, SolveResult& solved, bool& escaped_any) -> bool {
     while (std::abs(target - c) > 1e-14 * std::abs(c_end)) {
       const double next = std::abs(target - c) <= std::abs(sub_step) ? target : c + sub_step;
@@ -407,6 +416,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
           return false;
         }
         record.snapped = record.snapped || solved.converged();
+        if (solved.converged()) ++snaps;
       }
       if (solved.converged()) {
         escaped_any = escaped_any || escaped;
@@ -447,7 +457,9 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
       // What an undone trial went through (a snap, a saddle) is not the accepted state's.
       bool snapped_lower = false;
       bool escaped_lower = false;
+      int snaps_before_trial = snaps;
       const AngleTrials trials{[&](double trial) -> std::optional<double> {
+                                 snaps_before_trial = snaps;
                                  if (!advance_to(trial, record, solved, escaped_any)) return std::nullopt;
                                  return max_fold_angle_deg(sheet, x);
                                },
@@ -470,7 +482,8 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
                                  record.newton_iterations += refresh.iterations;
                                  was_cancelled = refresh.status == SolveStatus::kCancelled;
                                  return !was_cancelled;
-                               }};
+                               },
+                               [&] { return snaps > snaps_before_trial; }};
       Status placed = place_angle_step(request, k, c, result.coefficient_per_degree, c_limit, trials, failure, angle);
       if (was_cancelled) return cancelled("extrapolation cancelled");
       if (!placed.ok()) {

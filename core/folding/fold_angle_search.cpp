@@ -87,7 +87,9 @@ AnglePlacement place_at_angle(FoldAngleSearch& search, double aim, double tolera
     }
     search.record_above(c, angle);
     const bool narrow = search.upper_coefficient() - search.lower_coefficient() < min_width;
-    if (narrow && jump_allowed) return AnglePlacement::kJumped;
+    // A snap past the aim: narrowing the bracket would pay for the snap's descent each trial.
+    const bool snapped = trials.last_trial_snapped && trials.last_trial_snapped();
+    if ((narrow || snapped) && jump_allowed) return AnglePlacement::kJumped;
     if (!trials.back_to_lower()) return AnglePlacement::kTrialFailed;
     angle = search.lower_angle();
     if (narrow) return AnglePlacement::kJumpsOver;

@@ -66,10 +66,13 @@ struct AngleTrials {
   std::function<std::optional<double>(double)> try_at;
   std::function<void()> keep_lower;
   std::function<bool()> back_to_lower;
+  /// Optional: the last trial's continuation snapped through (its branch ended on the way).
+  std::function<bool()> last_trial_snapped;
 };
 
 /// Searches until a trial lands within `tolerance` of the aim. A bracket narrower than
-/// `min_width` is a jump; it is kept (kJumped) when `jump_allowed`, else the lower end is
+/// `min_width`, or a trial above the aim that snapped through, is a jump; it is kept
+/// (kJumped) when `jump_allowed`, else (narrow brackets only) the lower end is
 /// restored (kJumpsOver). On return the current state is the placed or jumped one, or (out of
 /// reach, no landing) the lower end.
 AnglePlacement place_at_angle(FoldAngleSearch& search, double aim, double tolerance,

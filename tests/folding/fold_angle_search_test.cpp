@@ -37,7 +37,8 @@ Outcome search(const std::function<double(double)>& angle_of, double aim,
                               [&] {
                                 c = c_lower;
                                 return true;
-                              }};
+                              },
+                              {}};
   Outcome out;
   out.placement = place_at_angle(search, aim, kTolerance, kMinWidth, kTrials, jump_allowed,
                                  callbacks, out.angle);
@@ -84,11 +85,30 @@ TEST(FoldAngleSearch, AJumpOverTheAimIsReportedOrKept) {
   EXPECT_NEAR(jumped.c, 10.0, kMinWidth);
 }
 
+TEST(FoldAngleSearch, ATrialThatSnappedPastTheAimIsTakenAtOnceWhereJumpsAreAllowed) {
+  double c = 0.0;
+  int trials = 0;
+  FoldAngleSearch search(0.0, 0.0, 40.0, 1.0, kLimit);
+  const AngleTrials callbacks{[&](double trial) -> std::optional<double> {
+                                ++trials;
+                                c = trial;
+                                return c < 10.0 ? c : 80.0 + c;
+                              },
+                              [] {}, [] { return true; }, [&] { return c >= 10.0; }};
+  double angle = 0.0;
+  EXPECT_EQ(place_at_angle(search, 40.0, kTolerance, kMinWidth, kTrials, true, callbacks, angle),
+            AnglePlacement::kJumped);
+  EXPECT_EQ(trials, 1) << "no bisection across a snap";
+  EXPECT_DOUBLE_EQ(angle, 120.0);
+}
+
 TEST(FoldAngleSearch, FailedTrialEndsTheSearch) {
   double c_lower = 0.0;
   FoldAngleSearch search(0.0, 0.0, 30.0, 1.0, kLimit);
   const AngleTrials callbacks{[](double) -> std::optional<double> { return std::nullopt; },
-                              [&] { c_lower = 1.0; }, [] { return true; }};
+                              [&] { c_lower = 1.0; },
+                              [] { return true; },
+                              {}};
   double angle = -1.0;
   EXPECT_EQ(place_at_angle(search, 30.0, kTolerance, kMinWidth, kTrials, false, callbacks, angle),
             AnglePlacement::kTrialFailed);
