@@ -214,6 +214,139 @@ Status place_angle_step(const ExtrapolationRequest& request, int k, double c, do
                                        search.lower_coefficient(), search.upper_coefficient()));
 }
 
+/// What every method's schedule shares: the blend u, its nominal step and coefficient bound,
+/// and the result being built.
+struct ScheduleContext {
+  const Sheet& sheet;
+  const LinearModes& modes;
+  const ExtrapolationRequest& request;
+  const ExtrapolationCallbacks& callbacks;
+  const Eigen::VectorXd& u;
+  double nominal;  ///< coefficient per schedule step
+  double c_limit;  ///< largest coefficient the rest angles allow
+  ExtrapolationResult& result;
+
+  /// Adds the step to the result and reports it; false when the caller cancels.
+  bool emit(StepRecord& record) const {
+    result.total_newton_iterations += record.newton_iterations;
+    const bool go_on = !callbacks.on_step || callbacks.on_step(record);
+    result.steps.push_back(std::move(record));
+    return go_on;
+  }
+};
+
+/// The linear baseline X + c u on the schedule (no solve; the residual says how far from
+/// equilibrium each shape is).
+StatusOr<ExtrapolationResult> extrapolate_linear(const ScheduleContext& context) {
+  const Sheet& sheet = context.sheet;
+  const ExtrapolationRequest& request = context.request;
+  const Eigen::VectorXd& X = sheet.reference_positions();
+  const Eigen::VectorXd& u = context.u;
+  const Eigen::VectorXd& rest0 = sheet.reference_rest_strains();
+  const double nominal = context.nominal;
+  ExtrapolationResult& result = context.result;
+  const double c_limit = context.c_limit;
+  auto emit = [&](StepRecord& record) { return context.emit(record); };
+  StaticSolver probe(sheet, request.newton);
+  Evaluation evaluation;
+  auto linear_step = [&](int k, double coefficient, double aim, std::chrono::steady_clock::time_point start) {
+    StepRecord record;
+    record.step = k;
+    record.coefficient = coefficient;
+    record.aimed_fold_angle_deg = aim;
+    const Eigen::VectorXd x = X + record.coefficient * u;
+    fill_step_metrics(sheet, x, rest0, request.keep_positions, record);
+    probe.assembler().evaluate(x, rest0, true, false, evaluation);
+    // Not an equilibrium: the residual says how far from one the linear shape is.
+    record.gradient_norm = evaluation.gradient.norm();
+    record.residual = evaluation.gradient.cwiseAbs().maxCoeff() / sheet.force_scale();
+    record.converged = true;
+    record.seconds = seconds_since(start);
+    return emit(record);
+  };
+  double c = 0.0;
+  double c_lower = 0.0;
+  double angle = 0.0;
+  // Trials cost no solve: the shape X + c u is known in closed form.
+  const AngleTrials trials{[&](double trial) -> std::optional<double> {
+                             c = trial;
+                             return max_fold_angle_deg(sheet, X + c * u);
+                           },
+                           [&] { c_lower = c; },
+                           [&] {
+                             c = c_lower;
+                             return true;
+                           },
+                           {}};
+  for (int k = 1; k <= request.steps; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    double aim = 0.0;
+    if (request.max_fold_angle_deg) {
+      c_lower = c;
+      aim = angle_step(request, k, angle).aim;
+      Status placed = place_angle_step(request, k, c, result.coefficient_per_degree, c_limit, trials, "", angle);
+      if (!placed.ok()) {
+        result.failure = placed;
+        return std::move(result);
+      }
+    } else {
+      c = nominal * k;
+    }
+    if (!linear_step(k, c, aim, start)) return cancelled("extrapolation cancelled");
+  }
+  result.completed = true;
+  return std::move(result);
+}
+
+/// Nonlinear compliant modes: min W subject to the M-weighted amplitude of u being c.
+StatusOr<ExtrapolationResult> extrapolate_compliant(const ScheduleContext& context) {
+  const Sheet& sheet = context.sheet;
+  const LinearModes& modes = context.modes;
+  const ExtrapolationCallbacks& callbacks = context.callbacks;
+  const ExtrapolationRequest& request = context.request;
+  const Eigen::VectorXd& X = sheet.reference_positions();
+  const Eigen::VectorXd& u = context.u;
+  const Eigen::VectorXd& rest0 = sheet.reference_rest_strains();
+  const double nominal = context.nominal;
+  ExtrapolationResult& result = context.result;
+  auto emit = [&](StepRecord& record) { return context.emit(record); };
+  // a = M u / (uᵀ M u): then aᵀ(x − X) = c is the M-weighted amplitude of u in x − X, the
+  // same c as the linear baseline's X + c u.
+  Eigen::VectorXd a = (modes.mass == MassModel::kLumped ? sheet.lumped_mass() : Eigen::VectorXd::Ones(X.size()))
+                          .cwiseProduct(u);
+  a /= a.dot(u);
+  CompliantSolver solver(sheet, a, request.newton);
+  Eigen::VectorXd x = X;
+  const double a_dot_u = a.dot(u);
+  for (int k = 1; k <= request.steps; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    StepRecord record;
+    record.step = k;
+    record.coefficient = nominal * k;
+    // Feasible start: move along u until aᵀ(x − X) = c.
+    const Eigen::VectorXd x0 = x + ((record.coefficient - a.dot(x - X)) / a_dot_u) * u;
+    SolveResult solved = solver.solve(x0, callbacks.on_iteration);
+    if (solved.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
+    if (!solved.converged()) {
+      result.failure = numerical_failure("step " + std::to_string(k) + ": compliant solve " +
+                                         solve_status_name(solved.status) + " at residual " +
+                                         fmt::format("{:.3g}", solved.residual));
+      return std::move(result);
+    }
+    x = solved.positions;
+    fill_step_metrics(sheet, x, rest0, request.keep_positions, record);
+    record.newton_iterations = solved.iterations;
+    record.residual = solved.residual;
+    record.gradient_norm = solved.gradient_norm;
+    record.converged = true;
+    record.stable = solved.stable;
+    record.seconds = seconds_since(start);
+    if (!emit(record)) return cancelled("extrapolation cancelled");
+  }
+  result.completed = true;
+  return std::move(result);
+}
+
 }  // namespace
 
 StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes& modes,
@@ -261,102 +394,11 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   const Eigen::VectorXd& rest0 = sheet.reference_rest_strains();
   const Eigen::VectorXd& direction = result.rest_strain_direction;
 
-  auto emit = [&](StepRecord& record) -> bool {
-    result.total_newton_iterations += record.newton_iterations;
-    const bool go_on = !callbacks.on_step || callbacks.on_step(record);
-    result.steps.push_back(std::move(record));
-    return go_on;
-  };
+  const ScheduleContext context{sheet, modes, request, callbacks, u, nominal, c_limit, result};
+  auto emit = [&](StepRecord& record) { return context.emit(record); };
 
-  if (request.method == ExtrapolationMethod::kLinear) {
-    StaticSolver probe(sheet, request.newton);
-    Evaluation evaluation;
-    auto linear_step = [&](int k, double coefficient, double aim, std::chrono::steady_clock::time_point start) {
-      StepRecord record;
-      record.step = k;
-      record.coefficient = coefficient;
-      record.aimed_fold_angle_deg = aim;
-      const Eigen::VectorXd x = X + record.coefficient * u;
-      fill_step_metrics(sheet, x, rest0, request.keep_positions, record);
-      probe.assembler().evaluate(x, rest0, true, false, evaluation);
-      // Not an equilibrium: the residual says how far from one the linear shape is.
-      record.gradient_norm = evaluation.gradient.norm();
-      record.residual = evaluation.gradient.cwiseAbs().maxCoeff() / sheet.force_scale();
-      record.converged = true;
-      record.seconds = seconds_since(start);
-      return emit(record);
-    };
-    double c = 0.0;
-    double c_lower = 0.0;
-    double angle = 0.0;
-    // Trials cost no solve: the shape X + c u is known in closed form.
-    const AngleTrials trials{[&](double trial) -> std::optional<double> {
-                               c = trial;
-                               return max_fold_angle_deg(sheet, X + c * u);
-                             },
-                             [&] { c_lower = c; },
-                             [&] {
-                               c = c_lower;
-                               return true;
-                             },
-                             {}};
-    for (int k = 1; k <= request.steps; ++k) {
-      const auto start = std::chrono::steady_clock::now();
-      double aim = 0.0;
-      if (request.max_fold_angle_deg) {
-        c_lower = c;
-        aim = angle_step(request, k, angle).aim;
-        Status placed = place_angle_step(request, k, c, result.coefficient_per_degree, c_limit, trials, "", angle);
-        if (!placed.ok()) {
-          result.failure = placed;
-          return result;
-        }
-      } else {
-        c = nominal * k;
-      }
-      if (!linear_step(k, c, aim, start)) return cancelled("extrapolation cancelled");
-    }
-    result.completed = true;
-    return result;
-  }
-
-  if (request.method == ExtrapolationMethod::kCompliant) {
-    // a = M u / (uᵀ M u): then aᵀ(x − X) = c is the M-weighted amplitude of u in x − X, the
-    // same c as the linear baseline's X + c u.
-    Eigen::VectorXd a = (modes.mass == MassModel::kLumped ? sheet.lumped_mass() : Eigen::VectorXd::Ones(X.size()))
-                            .cwiseProduct(u);
-    a /= a.dot(u);
-    CompliantSolver solver(sheet, a, request.newton);
-    Eigen::VectorXd x = X;
-    const double a_dot_u = a.dot(u);
-    for (int k = 1; k <= request.steps; ++k) {
-      const auto start = std::chrono::steady_clock::now();
-      StepRecord record;
-      record.step = k;
-      record.coefficient = nominal * k;
-      // Feasible start: move along u until aᵀ(x − X) = c.
-      const Eigen::VectorXd x0 = x + ((record.coefficient - a.dot(x - X)) / a_dot_u) * u;
-      SolveResult solved = solver.solve(x0, callbacks.on_iteration);
-      if (solved.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
-      if (!solved.converged()) {
-        result.failure = numerical_failure("step " + std::to_string(k) + ": compliant solve " +
-                                           solve_status_name(solved.status) + " at residual " +
-                                           fmt::format("{:.3g}", solved.residual));
-        return result;
-      }
-      x = solved.positions;
-      fill_step_metrics(sheet, x, rest0, request.keep_positions, record);
-      record.newton_iterations = solved.iterations;
-      record.residual = solved.residual;
-      record.gradient_norm = solved.gradient_norm;
-      record.converged = true;
-      record.stable = solved.stable;
-      record.seconds = seconds_since(start);
-      if (!emit(record)) return cancelled("extrapolation cancelled");
-    }
-    result.completed = true;
-    return result;
-  }
+  if (request.method == ExtrapolationMethod::kLinear) return extrapolate_linear(context);
+  if (request.method == ExtrapolationMethod::kCompliant) return extrapolate_compliant(context);
 
   // Strain-space extrapolation with continuation.
   StaticSolver solver(sheet, request.newton);
