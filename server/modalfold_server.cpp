@@ -76,6 +76,28 @@ void set_health(grpc::Server& server, bool serving) {
   }
 }
 
+SessionStoreOptions session_store_options(const ServiceOptions& s) {
+  SessionStoreOptions store;
+  store.data_dir = s.data_dir;
+  store.max_sessions = s.max_sessions;
+  store.max_vertices = s.max_vertices;
+  store.max_sessions_per_tenant = s.max_sessions_per_tenant;
+  store.ttl = s.session_ttl;
+  store.allow_mesh_paths = s.allow_mesh_paths;
+  store.mesh_base_dir = s.mesh_base_dir;
+  return store;
+}
+
+JobRunnerOptions job_runner_options(const ServiceOptions& s) {
+  JobRunnerOptions jobs;
+  jobs.data_dir = s.data_dir;
+  jobs.job_ttl = s.job_ttl;
+  jobs.max_jobs_per_tenant = s.max_jobs_per_tenant;
+  jobs.max_active_jobs_per_tenant = s.max_queued_jobs_per_tenant;
+  jobs.max_duration = s.limits.max_job_duration;
+  return jobs;
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
@@ -108,25 +130,11 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   self->admission_ = std::make_unique<Admission>(s.limits, *self->budget_);
   self->watchdog_ = std::make_unique<StreamWatchdog>(s.stream_idle_timeout);
 
-  SessionStoreOptions store;
-  store.data_dir = s.data_dir;
-  store.max_sessions = s.max_sessions;
-  store.max_vertices = s.max_vertices;
-  store.max_sessions_per_tenant = s.max_sessions_per_tenant;
-  store.ttl = s.session_ttl;
-  store.allow_mesh_paths = s.allow_mesh_paths;
-  store.mesh_base_dir = s.mesh_base_dir;
-  auto sessions = SessionStore::open(store);
+  auto sessions = SessionStore::open(session_store_options(s));
   if (!sessions.ok()) return sessions.status();
   self->sessions_ = std::move(sessions).value();
   self->pool_ = std::make_unique<WorkerPool>(s.workers, s.max_queued_jobs);
-  JobRunnerOptions job_options;
-  job_options.data_dir = s.data_dir;
-  job_options.job_ttl = s.job_ttl;
-  job_options.max_jobs_per_tenant = s.max_jobs_per_tenant;
-  job_options.max_active_jobs_per_tenant = s.max_queued_jobs_per_tenant;
-  job_options.max_duration = s.limits.max_job_duration;
-  auto jobs = JobRunner::open(*self->pool_, std::move(job_options));
+  auto jobs = JobRunner::open(*self->pool_, job_runner_options(s));
   if (!jobs.ok()) return jobs.status();
   self->jobs_ = std::move(jobs).value();
   const int tenants = auth->tenant_count();

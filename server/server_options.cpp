@@ -84,34 +84,46 @@ StatusOr<std::chrono::milliseconds> parse_duration(const std::string& text) {
   return std::chrono::milliseconds(value * it->second);
 }
 
+namespace {
+
+/// A flag's parser: stores the value it reads, or says what is wrong with it.
+using Setter = std::function<Status(const std::string& flag, const std::string& value)>;
+
+/// A whole number in [min, max].
+Setter count_setter(int& target, int min, int max = std::numeric_limits<int>::max()) {
+  return [&target, min, max](const std::string& flag, const std::string& value) -> Status {
+    auto n = parse_count(flag, value, min, max);
+    if (!n.ok()) return n.status();
+    target = *n;
+    return {};
+  };
+}
+
+/// A non-empty string.
+Setter text_setter(std::string& target) {
+  return [&target](const std::string& flag, const std::string& value) -> Status {
+    if (value.empty()) return invalid_argument(fmt::format("{}: must not be empty", flag));
+    target = value;
+    return {};
+  };
+}
+
+/// A duration such as 90s, 5m or 168h.
+Setter duration_setter(std::chrono::milliseconds& target) {
+  return [&target](const std::string& flag, const std::string& value) -> Status {
+    auto span = parse_duration(value);
+    if (!span.ok()) return invalid_argument(fmt::format("{}: {}", flag, span.status().message()));
+    target = *span;
+    return {};
+  };
+}
+
+}  // namespace
+
 StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
   ParsedFlags parsed;
   ServerOptions& o = parsed.options;
   ServiceOptions& s = o.service;
-  using Setter = std::function<Status(const std::string& flag, const std::string& value)>;
-  const auto count = [](int& target, int min, int max = std::numeric_limits<int>::max()) -> Setter {
-    return [&target, min, max](const std::string& flag, const std::string& value) -> Status {
-      auto n = parse_count(flag, value, min, max);
-      if (!n.ok()) return n.status();
-      target = *n;
-      return {};
-    };
-  };
-  const auto text = [](std::string& target) -> Setter {
-    return [&target](const std::string& flag, const std::string& value) -> Status {
-      if (value.empty()) return invalid_argument(fmt::format("{}: must not be empty", flag));
-      target = value;
-      return {};
-    };
-  };
-  const auto duration = [](std::chrono::milliseconds& target) -> Setter {
-    return [&target](const std::string& flag, const std::string& value) -> Status {
-      auto span = parse_duration(value);
-      if (!span.ok()) return invalid_argument(fmt::format("{}: {}", flag, span.status().message()));
-      target = *span;
-      return {};
-    };
-  };
   AdmissionLimits& caps = s.limits;
   int max_job_seconds = -1;
   const std::map<std::string, Setter> flags = {
@@ -123,28 +135,28 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
          s.max_memory_bytes = *size;
          return {};
        }},
-      {"--max-threads-per-job", count(caps.max_threads_per_job, 1, kMaxWorkers)},
-      {"--max-modes", count(caps.max_modes, 1)},
-      {"--max-steps", count(caps.max_steps, 1)},
-      {"--max-newton-iterations", count(caps.max_newton_iterations, 1)},
-      {"--max-design-iterations", count(caps.max_design_iterations, 1)},
-      {"--max-faces", count(caps.max_faces, 1)},
-      {"--max-job-seconds", count(max_job_seconds, 0)},
-      {"--stream-idle-timeout", duration(s.stream_idle_timeout)},
-      {"--max-receive-bytes", count(s.max_receive_bytes, kMinReceiveBytes)},
-      {"--max-concurrent-streams", count(s.max_concurrent_streams, 1)},
-      {"--max-rpc-threads", count(s.max_rpc_threads, kMinRpcThreads)},
+      {"--max-threads-per-job", count_setter(caps.max_threads_per_job, 1, kMaxWorkers)},
+      {"--max-modes", count_setter(caps.max_modes, 1)},
+      {"--max-steps", count_setter(caps.max_steps, 1)},
+      {"--max-newton-iterations", count_setter(caps.max_newton_iterations, 1)},
+      {"--max-design-iterations", count_setter(caps.max_design_iterations, 1)},
+      {"--max-faces", count_setter(caps.max_faces, 1)},
+      {"--max-job-seconds", count_setter(max_job_seconds, 0)},
+      {"--stream-idle-timeout", duration_setter(s.stream_idle_timeout)},
+      {"--max-receive-bytes", count_setter(s.max_receive_bytes, kMinReceiveBytes)},
+      {"--max-concurrent-streams", count_setter(s.max_concurrent_streams, 1)},
+      {"--max-rpc-threads", count_setter(s.max_rpc_threads, kMinRpcThreads)},
       {"--listen",
        [&o](const std::string& flag, const std::string& value) -> Status {
          MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
          o.listen = value;
          return {};
        }},
-      {"--data-dir", text(s.data_dir)},
-      {"--workers", count(s.workers, 1, kMaxWorkers)},
-      {"--max-sessions", count(s.max_sessions, 1)},
-      {"--max-vertices", count(s.max_vertices, 3)},
-      {"--max-queued-jobs", count(s.max_queued_jobs, 1)},
+      {"--data-dir", text_setter(s.data_dir)},
+      {"--workers", count_setter(s.workers, 1, kMaxWorkers)},
+      {"--max-sessions", count_setter(s.max_sessions, 1)},
+      {"--max-vertices", count_setter(s.max_vertices, 3)},
+      {"--max-queued-jobs", count_setter(s.max_queued_jobs, 1)},
       {"--session-ttl",
        [&s](const std::string& flag, const std::string& value) -> Status {
          auto ttl = parse_duration(value);
@@ -152,15 +164,15 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
          s.session_ttl = *ttl;
          return {};
        }},
-      {"--tls-cert", text(o.tls_cert_file)},
-      {"--tls-key", text(o.tls_key_file)},
-      {"--auth-token-file", text(s.auth_token_file)},
+      {"--tls-cert", text_setter(o.tls_cert_file)},
+      {"--tls-key", text_setter(o.tls_key_file)},
+      {"--auth-token-file", text_setter(s.auth_token_file)},
       // Tenants, quotas and retention (tenants.h, job_runner.h).
-      {"--auth-tokens", text(s.auth_tokens_file)},
-      {"--max-sessions-per-tenant", count(s.max_sessions_per_tenant, 0)},
-      {"--max-queued-jobs-per-tenant", count(s.max_queued_jobs_per_tenant, 0)},
-      {"--max-computations-per-tenant", count(s.max_computations_per_tenant, 0)},
-      {"--max-jobs-per-tenant", count(s.max_jobs_per_tenant, 0)},
+      {"--auth-tokens", text_setter(s.auth_tokens_file)},
+      {"--max-sessions-per-tenant", count_setter(s.max_sessions_per_tenant, 0)},
+      {"--max-queued-jobs-per-tenant", count_setter(s.max_queued_jobs_per_tenant, 0)},
+      {"--max-computations-per-tenant", count_setter(s.max_computations_per_tenant, 0)},
+      {"--max-jobs-per-tenant", count_setter(s.max_jobs_per_tenant, 0)},
       {"--job-ttl",
        [&s](const std::string& flag, const std::string& value) -> Status {
          auto ttl = parse_duration(value);
