@@ -42,7 +42,7 @@ endif()
 # and over loopback TCP (rpc_bench.cpp). Needs the service build; CI builds it, never runs it.
 if(TARGET modalfold_client)
   add_executable(rpc_bench rpc_bench.cpp)
-  target_link_libraries(rpc_bench PRIVATE modalfold_client modalfold_server modalfold_scene
+  target_link_libraries(rpc_bench PRIVATE modalfold_client_core modalfold_embedded modalfold_server
                                           modalfold_warnings)
   target_compile_definitions(rpc_bench PRIVATE MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 endif()

@@ -28,6 +28,8 @@
 #include <vector>
 
 #include "client/client.h"
+#include "client/core_convert.h"
+#include "client/embedded_client.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
@@ -237,8 +239,9 @@ class ClientCaller : public Caller {
     double steps = 0.0;
     Cost cost = cost_of([&] {
       const ExtrapolationSummary summary =
-          must(client_.extrapolate(fold_request(session_id_), [&](const StepRecord& step) {
-                 steps += step.seconds;
+          must(client_.extrapolate(fold_request(session_id_), [&](const v1::Step& wire) {
+                 // Decoded as the CLI does, so the column keeps the cost of the positions.
+                 steps += must(to_step_record(wire), "step").seconds;
                  return true;
                }),
                "fold");
@@ -308,7 +311,7 @@ double admission_check_seconds(const v1::Scene& scene) {
 int main() {
   const v1::Scene scene = square_scene(kSheetCells);
   CoreCaller core(scene);
-  Client embedded = must(Client::start_embedded(), "embedded server");
+  Client embedded = must(start_embedded_client(), "embedded server");
   ClientCaller in_process(embedded, scene);
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";

@@ -1,5 +1,7 @@
-# modalfold_client: the client library (typed calls over a remote channel or an embedded
-# in-process server); modalfold: the CLI on top of it, with the export library for files.
+# modalfold_client: the client library, remote calls only (gRPC, the generated proto code and
+# its own code; installed as modalfold::client). modalfold_client_core: wire messages to core's
+# types and mesh files to inline meshes. modalfold_embedded: a Client on an in-process server
+# (links the whole service). modalfold: the CLI on all three, with the export library for files.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
@@ -17,9 +19,22 @@ target_sources(modalfold_client PRIVATE
   client.cpp
   rpc_status.cpp
   wire_convert.cpp)
+target_include_directories(modalfold_client PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/modalfold>)
 target_link_libraries(modalfold_client
-  PUBLIC modalfold_proto modalfold_scene modalfold_core
-  PRIVATE modalfold_server modalfold_health_proto modalfold_warnings)
+  PUBLIC modalfold_proto modalfold_common
+  PRIVATE modalfold_ids modalfold_health_proto $<BUILD_INTERFACE:modalfold_warnings>)
+add_library(modalfold::client ALIAS modalfold_client)
+
+add_library(modalfold_client_core STATIC core_convert.cpp mesh_upload.cpp)
+target_link_libraries(modalfold_client_core
+  PUBLIC modalfold_client modalfold_scene modalfold_core
+  PRIVATE modalfold_warnings)
+
+add_library(modalfold_embedded STATIC embedded_client.cpp)
+target_link_libraries(modalfold_embedded
+  PUBLIC modalfold_client
+  PRIVATE modalfold_server modalfold_warnings)
 
 add_executable(modalfold)
 target_sources(modalfold PRIVATE
@@ -39,5 +54,5 @@ target_sources(modalfold PRIVATE
   cli/step_display.cpp
   cli/step_output.cpp)
 target_link_libraries(modalfold PRIVATE
-  modalfold_client modalfold_export CLI11::CLI11 nlohmann_json::nlohmann_json modalfold_warnings)
+  modalfold_client_core modalfold_embedded modalfold_export CLI11::CLI11 nlohmann_json::nlohmann_json modalfold_warnings)
 set_target_properties(modalfold PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/client)

@@ -58,15 +58,14 @@ Status place_chunk(const v1::ArrayChunk& chunk, std::vector<double>& array, bool
   return Status::ok_status();
 }
 
-StatusOr<Eigen::VectorXd> decode_array(const v1::ArrayChunk& chunk) {
+StatusOr<std::vector<double>> decode_array(const v1::ArrayChunk& chunk) {
   std::vector<double> values;
   MODALFOLD_RETURN_IF_ERROR(place_chunk(chunk, values, /*first=*/true));
   if (chunk_value_count(chunk) != values.size()) {
     return internal_error("array chunk holds " + std::to_string(chunk_value_count(chunk)) + " of " +
                           std::to_string(values.size()) + " values");
   }
-  return Eigen::VectorXd(
-      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size())));
+  return values;
 }
 
 }  // namespace modalfold

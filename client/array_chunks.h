@@ -3,7 +3,6 @@
 /// doubles: one chunk at a time into a growing array (GetMode), or a whole array sent in one
 /// chunk (Step.positions, DesignResult.positions).
 
-#include <Eigen/Core>
 #include <vector>
 
 #include "core/common/status.h"
@@ -20,6 +19,6 @@ Status place_chunk(const v1::ArrayChunk& chunk, std::vector<double>& array, bool
 std::size_t chunk_value_count(const v1::ArrayChunk& chunk);
 
 /// A whole array in one chunk; an empty chunk gives an empty vector.
-StatusOr<Eigen::VectorXd> decode_array(const v1::ArrayChunk& chunk);
+StatusOr<std::vector<double>> decode_array(const v1::ArrayChunk& chunk);
 
 }  // namespace modalfold

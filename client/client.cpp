@@ -20,13 +20,10 @@
 #include "client/wire_convert.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "modalfold/v1/service.grpc.pb.h"
-#include "scene/scene_mesh.h"
-#include "server/embedded_server.h"
+#include "server/ids.h"
 
 namespace modalfold {
 namespace {
-
-constexpr char kEmbeddedTarget[] = "embedded";
 
 StatusOr<std::string> read_text_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
@@ -62,7 +59,8 @@ const char* health_status_name(HealthStatus status) {
 
 struct Client::Impl {
   std::string target;
-  std::shared_ptr<server::EmbeddedServer> embedded;  // keeps the in-process server alive
+  std::shared_ptr<void> owner;  // what the channel needs alive (an in-process server)
+  bool in_process = false;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::ModalFold::Stub> stub;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_stub;
@@ -188,42 +186,28 @@ StatusOr<Client> Client::connect_remote(const RemoteOptions& options) {
   return Client(std::move(impl));
 }
 
-StatusOr<Client> Client::start_embedded(const EmbeddedOptions& options) {
+StatusOr<Client> Client::over_channel(ChannelOptions options) {
+  if (!options.channel) return invalid_argument("no channel to call over");
   auto impl = std::make_unique<Impl>();
-  impl->target = kEmbeddedTarget;
+  impl->target = std::move(options.target);
+  impl->owner = std::move(options.owner);
+  impl->in_process = options.in_process;
   impl->deadlines = options.deadlines;
   impl->retry = options.retry;
-
-  server::EmbeddedServerOptions server_options = server::EmbeddedServer::default_options();
-  server_options.data_dir = options.data_dir;
-  if (options.worker_threads > 0) server_options.workers = options.worker_threads;
-  if (options.max_vertices > 0) server_options.max_vertices = options.max_vertices;
-  StatusOr<std::unique_ptr<server::EmbeddedServer>> embedded =
-      server::EmbeddedServer::start(server_options);
-  if (!embedded.ok()) return embedded.status();
-  impl->embedded = std::move(*embedded);
-  impl->channel = impl->embedded->channel();
+  impl->channel = std::move(options.channel);
   impl->stub = v1::ModalFold::NewStub(impl->channel);
   impl->health_stub = grpc::health::v1::Health::NewStub(impl->channel);
   return Client(std::move(impl));
 }
 
 const std::string& Client::target() const { return impl_->target; }
-bool Client::is_embedded() const { return impl_->embedded != nullptr; }
+bool Client::is_embedded() const { return impl_->in_process; }
 
 // ---- sessions ----
 
 StatusOr<v1::Session> Client::create_session(const v1::Scene& scene) {
   v1::CreateSessionRequest request;
   *request.mutable_scene() = scene;
-  if (!is_embedded() && scene.mesh().source_case() == v1::Mesh::kPath) {
-    // The server refuses paths from remote clients: send the file's content instead.
-    StatusOr<TriangleMesh> mesh = scene::build_scene_mesh(scene.mesh(), /*base_dir=*/"");
-    if (!mesh.ok()) return mesh.status();
-    v1::Mesh* wire_mesh = request.mutable_scene()->mutable_mesh();
-    *wire_mesh->mutable_inline_mesh() = scene::to_inline_mesh(*mesh);
-    wire_mesh->set_scale(0.0);  // build_scene_mesh applied it already
-  }
   // The id is chosen here and sent as the routing key, so a proxy hashing on that key places
   // the session on the replica that every later call of it reaches (server/ids.h).
   const std::string proposed_id = server::new_id();
@@ -357,24 +341,16 @@ StatusOr<ExtrapolationSummary> Client::extrapolate(
   v1::ExtrapolateEvent event;
   std::optional<ExtrapolationSummary> summary;
   bool cancelled_by_caller = false;
-  Status conversion;
   const auto cancel = [&] {
     cancelled_by_caller = true;
     context.TryCancel();
   };
   while (reader->Read(&event)) {
-    if (cancelled_by_caller || !conversion.ok()) continue;
+    if (cancelled_by_caller) continue;
     switch (event.event_case()) {
-      case v1::ExtrapolateEvent::kStep: {
-        StatusOr<StepRecord> record = to_step_record(event.step());
-        if (!record.ok()) {
-          conversion = record.status();
-          context.TryCancel();
-        } else if (on_step && !on_step(*record)) {
-          cancel();
-        }
+      case v1::ExtrapolateEvent::kStep:
+        if (on_step && !on_step(event.step())) cancel();
         break;
-      }
       case v1::ExtrapolateEvent::kProgress:
         if (on_progress) {
           const v1::NewtonProgress& wire = event.progress();
@@ -391,7 +367,6 @@ StatusOr<ExtrapolationSummary> Client::extrapolate(
     }
   }
   const grpc::Status status = reader->Finish();
-  MODALFOLD_RETURN_IF_ERROR(conversion);
   if (cancelled_by_caller) return cancelled("extrapolation cancelled by the caller");
   MODALFOLD_RETURN_IF_ERROR(from_grpc_status(status, impl_->target));
   if (!summary) return internal_error("Extrapolate ended without a summary");

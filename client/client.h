@@ -1,8 +1,11 @@
 #pragma once
 /// Client of the modalfold.v1.ModalFold service: one typed method per RPC, over a remote
-/// channel (host:port, optional TLS and bearer token) or an in-process embedded server that
-/// runs the same service code. Blocking calls; streams report through callbacks that return
-/// false to cancel. Errors come back as modalfold::Status (see rpc_status.h). Prints nothing.
+/// channel (host:port, optional TLS and bearer token) or a channel the caller opened (the
+/// CLI's in-process server, client/embedded_client.h). Blocking calls; streams report through
+/// callbacks that return false to cancel. Errors come back as modalfold::Status (see
+/// rpc_status.h). Prints nothing. Needs only gRPC and the generated proto code: this header
+/// and the library are what `cmake --install` ships (find_package(modalfold) ->
+/// modalfold::client).
 
 #include <chrono>
 #include <functional>
@@ -11,8 +14,11 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/folding/extrapolation.h"
 #include "modalfold/v1/service.pb.h"
+
+namespace grpc {
+class Channel;
+}
 
 namespace modalfold {
 
@@ -41,10 +47,14 @@ struct RemoteOptions {
   RetryPolicy retry;
 };
 
-struct EmbeddedOptions {
-  std::string data_dir;    ///< durable session store; empty = in memory
-  int worker_threads = 0;  ///< job workers; 0 = the server's default
-  int max_vertices = 0;    ///< largest mesh accepted; 0 = the server's default
+/// A channel opened by the caller, e.g. to a server in this process.
+struct ChannelOptions {
+  std::shared_ptr<grpc::Channel> channel;
+  std::string target;  ///< names the server in messages
+  /// Kept alive as long as the client: whatever the channel needs (the in-process server).
+  std::shared_ptr<void> owner;
+  /// The server runs in this process, so it reads mesh files by path (is_embedded()).
+  bool in_process = false;
   CallDeadlines deadlines;
   RetryPolicy retry;
 };
@@ -90,9 +100,9 @@ const char* health_status_name(HealthStatus status);
 
 /// Callbacks return false to cancel the call (the method then returns kCancelled).
 using ModesProgressCallback = std::function<bool(const ModesProgress&)>;
-/// Step records use core's type; `positions` is filled (3n, centred) when the request asked
-/// for positions in that step, else empty.
-using StepCallback = std::function<bool(const StepRecord&)>;
+/// Steps as they come off the wire; `positions` is set (3n, centred) when the request asked
+/// for positions in that step. client/core_convert.h turns a step into core's StepRecord.
+using StepCallback = std::function<bool(const v1::Step&)>;
 using ExtrapolationProgressCallback = std::function<bool(const ExtrapolationProgress&)>;
 using JobCallback = std::function<bool(const v1::Job&)>;
 
@@ -101,20 +111,21 @@ class Client {
   /// Opens a channel to a server (no connection attempt yet: the first call connects).
   /// Fails with kNotFound / kInvalidArgument when the CA or token file is unreadable or empty.
   static StatusOr<Client> connect_remote(const RemoteOptions& options);
-  /// Starts the service in this process, reached through an in-process channel (no port).
-  static StatusOr<Client> start_embedded(const EmbeddedOptions& options = {});
+  /// Calls over `options.channel`; kInvalidArgument when it is null.
+  static StatusOr<Client> over_channel(ChannelOptions options);
 
   Client(Client&&) noexcept;
   Client& operator=(Client&&) noexcept;
   ~Client();
 
-  /// "host:port" or "embedded", for messages.
+  /// "host:port" or the ChannelOptions target ("embedded" for the CLI's server), for messages.
   const std::string& target() const;
+  /// The server runs in this process (ChannelOptions::in_process).
   bool is_embedded() const;
 
   // ---- sessions ----
-  /// Sends the scene as it is, except for a remote server: a mesh given by file path is read
-  /// here and sent inline (the server cannot see this machine's files). The session id is
+  /// Sends the scene as it is. A remote server refuses a mesh given by file path (it cannot
+  /// see this machine's files): send it inline (client/mesh_upload.h). The session id is
   /// chosen here (random) and sent as the routing key, so behind a proxy that hashes on it the
   /// session is created where its later calls go (server/ids.h). Every session call carries
   /// the session's routing key: the one the server returned, else the id itself.

@@ -12,15 +12,20 @@ endif()
 # modalfold_server_runtime: the service's concurrency and storage parts that need neither
 # core nor gRPC (worker pool, job runner, durable files, ids), so CI can build and run their
 # tests under ThreadSanitizer in minutes (deploy/tsan.sh --runtime).
+# modalfold_ids: the session and job id formats, shared with the client library (which
+# proposes session ids and routes job calls by them); the standard library only.
+add_library(modalfold_ids STATIC ids.cpp)
+target_include_directories(modalfold_ids PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(modalfold_ids PRIVATE $<BUILD_INTERFACE:modalfold_warnings>)
+
 add_library(modalfold_server_runtime STATIC
   durable_file.cpp
-  ids.cpp
   job_runner.cpp
   memory_budget.cpp
   touch_log.cpp
   worker_pool.cpp)
 target_link_libraries(modalfold_server_runtime
-  PUBLIC modalfold_common modalfold_proto spdlog::spdlog
+  PUBLIC modalfold_common modalfold_ids modalfold_proto spdlog::spdlog
   PRIVATE modalfold_warnings)
 
 add_library(modalfold_server STATIC)

@@ -1,8 +1,7 @@
 #include "server/ids.h"
 
-#include <fmt/format.h>
-
 #include <chrono>
+#include <cstdint>
 #include <random>
 
 namespace modalfold::server {
@@ -10,12 +9,26 @@ namespace {
 
 constexpr std::size_t kIdLength = 32;  // hex digits: 128 bits
 constexpr char kJobIdSeparator = '-';
+constexpr char kHexDigits[] = "0123456789abcdef";
+constexpr int kBitsPerHexDigit = 4;
+constexpr std::uint32_t kHexDigitMask = (1u << kBitsPerHexDigit) - 1;
 
 }  // namespace
 
+// Formatted by hand rather than with fmt so that the client library, which shares the id
+// format, depends on nothing beyond the standard library.
 std::string new_id() {
   std::random_device device;  // non-deterministic; a few calls per session or job
-  return fmt::format("{:08x}{:08x}{:08x}{:08x}", device(), device(), device(), device());
+  constexpr int kDigitsPerDraw = 32 / kBitsPerHexDigit;  // random_device yields 32 bits
+  std::string id;
+  id.reserve(kIdLength);
+  while (id.size() < kIdLength) {
+    const std::uint32_t bits = static_cast<std::uint32_t>(device());
+    for (int digit = kDigitsPerDraw - 1; digit >= 0; --digit) {
+      id.push_back(kHexDigits[(bits >> (digit * kBitsPerHexDigit)) & kHexDigitMask]);
+    }
+  }
+  return id;
 }
 
 bool is_valid_id(std::string_view id) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "client/embedded_client.h"
 #include "client/rpc_status.h"
 #include "core/material/material.h"
 #include "core/modes/strain_space_mode.h"
@@ -167,7 +168,7 @@ StatusOr<Client> connect(const ConnectionFlags& flags) {
     EmbeddedOptions options;
     options.data_dir = flags.data_dir;
     options.max_vertices = flags.max_vertices;
-    return Client::start_embedded(options);
+    return start_embedded_client(options);
   }
   RemoteOptions options;
   options.address = flags.server;

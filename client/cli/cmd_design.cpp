@@ -9,7 +9,7 @@
 #include <iostream>
 #include <memory>
 
-#include "client/array_chunks.h"
+#include "client/core_convert.h"
 #include "client/cli/commands.h"
 #include "client/cli/job_output.h"
 #include "client/cli/scene_session.h"
@@ -115,7 +115,7 @@ Status write_outputs(const DesignFlags& flags, const SceneSession& session, cons
   if (!out)
     return invalid_argument(fmt::format("'{}': cannot write", (dir / "design.json").string()));
   if (job.result().has_positions() && job.result().positions().total() > 0) {
-    StatusOr<Eigen::VectorXd> positions = decode_array(job.result().positions());
+    StatusOr<Eigen::VectorXd> positions = decode_vector(job.result().positions());
     if (!positions.ok()) return positions.status();
     if (positions->size() != session.sheet().dof_count()) {
       return internal_error("design result positions do not match the sheet");

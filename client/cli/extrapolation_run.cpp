@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "client/core_convert.h"
 #include "scene/solver_settings.h"
 
 namespace modalfold::cli {
@@ -67,7 +68,13 @@ StatusOr<ExtrapolationSummary> run_extrapolation(SceneSession& session,
   Status handler_status;
   StatusOr<ExtrapolationSummary> summary = session.client().extrapolate(
       request,
-      [&](const StepRecord& step) {
+      [&](const v1::Step& wire) {
+        StatusOr<StepRecord> record = to_step_record(wire);
+        if (!record.ok()) {
+          handler_status = record.status();
+          return false;
+        }
+        const StepRecord& step = *record;
         if (on_step) handler_status = on_step(step);
         progress.advance(std::min(step.step, expected),
                          fmt::format("c = {:.4g}, fold {:.1f} deg, E = {:.4g} J, strain {:.3g}, "

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "client/mesh_upload.h"
+
 namespace modalfold::cli {
 
 SceneSession::SceneSession(v1::Scene scene, LocalSheet sheet, Client client, v1::Session session,
@@ -25,7 +27,9 @@ StatusOr<std::unique_ptr<SceneSession>> SceneSession::open(const SceneFlags& sce
   // built, where a local build of a huge generated mesh would run out of memory first.
   StatusOr<Client> client = connect(connection);
   if (!client.ok()) return client.status();
-  StatusOr<v1::Session> session = client->create_session(*scene);
+  StatusOr<v1::Scene> sent = client->is_embedded() ? *scene : with_inline_mesh(*scene);
+  if (!sent.ok()) return sent.status();
+  StatusOr<v1::Session> session = client->create_session(*sent);
   if (!session.ok()) return session.status();
   StatusOr<LocalSheet> sheet = LocalSheet::build(*scene);
   if (!sheet.ok()) {

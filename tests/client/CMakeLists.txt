@@ -18,7 +18,7 @@ if(TARGET modalfold_client AND TARGET modalfold AND TARGET modalfoldd)
   find_package(nlohmann_json 3.10 REQUIRED)
   modalfold_add_test(client_test
     SOURCES client_test.cpp
-    LIBS modalfold_client modalfold_server)
+    LIBS modalfold_client_core modalfold_embedded modalfold_server)
   target_compile_definitions(client_test PRIVATE MODALFOLDD_PATH="$<TARGET_FILE:modalfoldd>")
   add_dependencies(client_test modalfoldd)
 

@@ -13,6 +13,9 @@
 
 #include "client/rpc_status.h"
 #include "client/session_metadata.h"
+#include "client/core_convert.h"
+#include "client/embedded_client.h"
+#include "client/mesh_upload.h"
 #include "client/wire_convert.h"
 #include "client_test_support.h"
 #include "core/modes/linear_modes.h"
@@ -46,7 +49,7 @@ v1::ExtrapolateRequest fold_request(const std::string& session_id, int mode, int
 }
 
 Client embedded_client() {
-  StatusOr<Client> client = Client::start_embedded();
+  StatusOr<Client> client = start_embedded_client();
   EXPECT_TRUE(client.ok()) << client.status().to_string();
   return std::move(*client);
 }
@@ -231,8 +234,10 @@ TEST(EmbeddedClient, SessionModesExtrapolation) {
   int newton_updates = 0;
   StatusOr<ExtrapolationSummary> summary = client.extrapolate(
       fold_request(id, 6, 3),
-      [&](const StepRecord& step) {
-        steps.push_back(step);
+      [&](const v1::Step& wire) {
+        StatusOr<StepRecord> step = to_step_record(wire);
+        EXPECT_TRUE(step.ok()) << step.status().to_string();
+        if (step.ok()) steps.push_back(std::move(*step));
         return true;
       },
       [&](const ExtrapolationProgress&) {
@@ -259,7 +264,7 @@ TEST(EmbeddedClient, CallbackReturningFalseCancels) {
   ASSERT_TRUE(session.ok());
   int seen = 0;
   StatusOr<ExtrapolationSummary> summary =
-      client.extrapolate(fold_request(session->id(), 6, 5), [&](const StepRecord&) {
+      client.extrapolate(fold_request(session->id(), 6, 5), [&](const v1::Step&) {
         ++seen;
         return false;
       });
@@ -688,7 +693,7 @@ TEST(RemoteClient, SameModesAsEmbedded) {
   EXPECT_TRUE(remote->delete_session(remote_session->id()).ok());
 }
 
-TEST(RemoteClient, MeshFilesAreSentInline) {
+TEST(RemoteClient, MeshFilesGoInlineAndPathsAreRefused) {
   TempDir dir;
   Daemon daemon(MODALFOLDD_PATH, dir.path());
   ASSERT_TRUE(daemon.running()) << daemon.log();
@@ -699,7 +704,16 @@ TEST(RemoteClient, MeshFilesAreSentInline) {
   v1::Scene scene;
   scene.set_name("from file");
   scene.mutable_mesh()->set_path(std::string(MODALFOLD_EXAMPLES_DIR) + "/meshes/square20x20.obj");
-  StatusOr<v1::Session> session = remote->create_session(scene);
+  // The daemon cannot read this machine's files: a path is refused, its content accepted.
+  StatusOr<v1::Session> refused = remote->create_session(scene);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("mesh.path"), std::string::npos)
+      << refused.status().to_string();
+  StatusOr<v1::Scene> sent = with_inline_mesh(scene);
+  ASSERT_TRUE(sent.ok()) << sent.status().to_string();
+  ASSERT_EQ(sent->mesh().source_case(), v1::Mesh::kInlineMesh);
+  StatusOr<v1::Session> session = remote->create_session(*sent);
   ASSERT_TRUE(session.ok()) << session.status().to_string();
   EXPECT_EQ(session->summary().vertex_count(), 441);
 }
