@@ -52,6 +52,8 @@ if(MODALFOLD_BUILD_SERVICE)
   add_subdirectory(scene)
   add_subdirectory(server)
   add_subdirectory(client)
+  include(cmake/install.cmake)
+  include(cmake/package.cmake)
 endif()
 
 if(MODALFOLD_BUILD_TESTS)

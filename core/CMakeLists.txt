@@ -3,8 +3,10 @@
 # for code that reports errors without numerics (the server's runtime: worker pool, job
 # runner, durable files).
 add_library(modalfold_common STATIC common/log_escape.cpp common/status.cpp)
-target_include_directories(modalfold_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(modalfold_common PRIVATE modalfold_warnings)
+target_include_directories(modalfold_common PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/modalfold>)
+# Installed with the client library (cmake/install.cmake): the warning policy is build-only.
+target_link_libraries(modalfold_common PRIVATE $<BUILD_INTERFACE:modalfold_warnings>)
 
 add_library(modalfold_core STATIC)
 target_include_directories(modalfold_core PUBLIC ${PROJECT_SOURCE_DIR})

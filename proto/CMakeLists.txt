@@ -21,6 +21,8 @@ set(MODALFOLD_PROTO_MESSAGES modalfold/v1/scene.proto modalfold/v1/storage.proto
 set(MODALFOLD_PROTO_SERVICES modalfold/v1/service.proto)
 
 set(MODALFOLD_PROTO_SOURCES)
+set(MODALFOLD_PROTO_HEADERS)
+set(MODALFOLD_PROTO_FILES)
 foreach(proto IN LISTS MODALFOLD_PROTO_MESSAGES MODALFOLD_PROTO_SERVICES)
   get_filename_component(dir ${proto} DIRECTORY)
   get_filename_component(stem ${proto} NAME_WE)
@@ -38,8 +40,15 @@ foreach(proto IN LISTS MODALFOLD_PROTO_MESSAGES MODALFOLD_PROTO_SERVICES)
     COMMENT "protoc ${proto}"
     VERBATIM)
   list(APPEND MODALFOLD_PROTO_SOURCES ${outputs})
+  list(FILTER outputs INCLUDE REGEX "\\.h$")
+  list(APPEND MODALFOLD_PROTO_HEADERS ${outputs})
+  list(APPEND MODALFOLD_PROTO_FILES ${MODALFOLD_PROTO_ROOT}/${proto})
 endforeach()
+# For cmake/install.cmake: the generated headers and the .proto files they come from.
+set(MODALFOLD_PROTO_HEADERS ${MODALFOLD_PROTO_HEADERS} PARENT_SCOPE)
+set(MODALFOLD_PROTO_FILES ${MODALFOLD_PROTO_FILES} PARENT_SCOPE)
 
 add_library(modalfold_proto STATIC ${MODALFOLD_PROTO_SOURCES})
-target_include_directories(modalfold_proto SYSTEM PUBLIC ${MODALFOLD_PROTO_OUT})
+target_include_directories(modalfold_proto SYSTEM PUBLIC
+  $<BUILD_INTERFACE:${MODALFOLD_PROTO_OUT}> $<INSTALL_INTERFACE:include/modalfold>)
 target_link_libraries(modalfold_proto PUBLIC protobuf::libprotobuf ${MODALFOLD_GRPCPP_TARGET})

@@ -41,5 +41,6 @@ add_custom_command(
   VERBATIM)
 
 add_library(modalfold_health_proto STATIC ${_health_outputs})
-target_include_directories(modalfold_health_proto SYSTEM PUBLIC ${_health_gen})
+# Private to the client library's sources: no installed header includes these.
+target_include_directories(modalfold_health_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${_health_gen}>)
 target_link_libraries(modalfold_health_proto PUBLIC protobuf::libprotobuf ${_health_grpcpp})

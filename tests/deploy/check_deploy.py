@@ -280,6 +280,16 @@ def unit_exec_start(repo, problems):
     if not problems.expect(bool(exec_start), repo.rel(repo.unit), "no ExecStart= in [Service]"):
         return None, service
     argv = shlex.split(exec_start.lstrip("-@:+!"))
+    # A bare $NAME word is systemd's expansion of a variable from EnvironmentFile= (site flags,
+    # deploy/modalfoldd.default): it must be defined there, and adds no flag by default.
+    settings = repo.deploy / "modalfoldd.default"
+    defined = set(re.findall(r"^([A-Z_]+)=", settings.read_text(), re.M)) if settings.exists() else set()
+    for word in argv:
+        name = re.fullmatch(r"\$([A-Z_]+)", word)
+        if name:
+            problems.expect(name.group(1) in defined, repo.rel(repo.unit),
+                            f"ExecStart uses ${name.group(1)}, which {repo.rel(settings)} does not define")
+    argv = [word for word in argv if not re.fullmatch(r"\$[A-Z_]+", word)]
     return argv, service
 
 
