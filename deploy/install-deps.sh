@@ -15,6 +15,10 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libpng-dev
   python3 python3-yaml
   openssl  # the TLS tests generate their certificates with it
+  # tests/grpc calls the daemon through server reflection as a generic gRPC client would,
+  # with none of our generated code: Debian's gRPC and protobuf runtimes for Python do that
+  # in a short script (grpcurl, the usual tool, is not packaged by Debian).
+  python3-grpcio python3-protobuf
 )
 
 SUDO=""
