@@ -25,7 +25,7 @@ install(TARGETS modalfold_client modalfold_proto modalfold_health_proto modalfol
         EXPORT modalfoldTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
         INCLUDES DESTINATION ${MODALFOLD_INCLUDE_DIR})
-install(FILES ${PROJECT_SOURCE_DIR}/client/client.h
+install(FILES ${PROJECT_SOURCE_DIR}/client/client.h ${PROJECT_SOURCE_DIR}/client/rpc_status.h
         DESTINATION ${MODALFOLD_INCLUDE_DIR}/client COMPONENT Development)
 install(FILES ${PROJECT_SOURCE_DIR}/core/common/status.h
         DESTINATION ${MODALFOLD_INCLUDE_DIR}/core/common COMPONENT Development)

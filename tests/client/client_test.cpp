@@ -191,6 +191,12 @@ TEST(WireConvert, ModesResultAndSummaryRoundTrip) {
   EXPECT_EQ(summary.coefficient_per_degree, 0.0125);
 }
 
+TEST(ChannelClient, NeedsAChannel) {
+  StatusOr<Client> client = Client::over_channel(ChannelOptions{});
+  ASSERT_FALSE(client.ok());
+  EXPECT_EQ(client.status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(EmbeddedClient, SessionModesExtrapolation) {
   Client client = embedded_client();
   EXPECT_TRUE(client.is_embedded());

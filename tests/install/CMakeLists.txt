@@ -21,3 +21,5 @@ add_test(NAME install_consumer
 add_test(NAME install_deb
          COMMAND ${MODALFOLD_PYTHON3} ${check_install} deb --build-dir ${CMAKE_BINARY_DIR})
 set_tests_properties(install_consumer install_deb PROPERTIES LABELS install TIMEOUT 600)
+# The consumer's compile loads both cores: alone, so that it skews no timed test beside it.
+set_tests_properties(install_consumer PROPERTIES RUN_SERIAL TRUE)

@@ -3,9 +3,10 @@
 
   install   `cmake --install` into a temporary prefix; checks the layout, the systemd unit's
             paths, pkg-config's answer; builds tests/install/consumer (find_package(modalfold
-            CONFIG), modalfold::client) against that prefix only, starts the installed
-            modalfoldd on loopback and runs the consumer against it (CreateSession +
-            ComputeModes, checked in consumer.cpp).
+            CONFIG), modalfold::client) against that prefix only, links its object again
+            with pkg-config's flags alone, starts the installed modalfoldd on loopback and
+            runs both consumers against it (CreateSession + ComputeModes, checked in
+            consumer.cpp).
   deb       cpack into a temporary folder; checks both .debs with dpkg-deb -I / -c.
 
 Exit 0 when everything holds; else 1, every problem on stderr.
@@ -56,6 +57,7 @@ def one(pattern):
 
 def check_layout(prefix, problems):
     for relative in ("bin/modalfoldd", "bin/modalfold", "include/modalfold/client/client.h",
+                     "include/modalfold/client/rpc_status.h",
                      "include/modalfold/core/common/status.h",
                      "include/modalfold/modalfold/v1/service.pb.h",
                      "include/modalfold/modalfold/v1/service.grpc.pb.h",
@@ -76,14 +78,15 @@ def check_layout(prefix, problems):
 
 
 def check_pkg_config(prefix, problems):
+    """pkg-config's flags for modalfold, checked against the installed files; None if it fails."""
     pc = one(f"{prefix}/lib*/pkgconfig/modalfold.pc") or one(f"{prefix}/lib*/*/pkgconfig/modalfold.pc")
     if not problems.expect(pc is not None, "not installed: modalfold.pc"):
-        return
+        return None
     env = dict(os.environ, PKG_CONFIG_PATH=str(pc.parent))
     flags = run(["pkg-config", "--cflags", "--libs", "modalfold"], problems, "pkg-config modalfold",
                 env=env)
     if flags is None:
-        return
+        return None
     words = flags.split()
     includes = [w[2:] for w in words if w.startswith("-I")]
     libdirs = [w[2:] for w in words if w.startswith("-L")]
@@ -93,6 +96,7 @@ def check_pkg_config(prefix, problems):
                     f"pkg-config's -L does not hold libmodalfold_client.a: {flags.strip()}")
     problems.expect("-lmodalfold_client" in words and "-lgrpc++" in words,
                     f"pkg-config's libraries lack the client or grpc++: {flags.strip()}")
+    return words
 
 
 def check_install(args, problems):
@@ -103,7 +107,7 @@ def check_install(args, problems):
                "cmake --install") is None:
             return
         check_layout(prefix, problems)
-        check_pkg_config(prefix, problems)
+        pkg_config_flags = check_pkg_config(prefix, problems)
 
         consumer_build = scratch / "consumer"
         configure = ["cmake", "-S", args.consumer, "-B", str(consumer_build), "-G", "Ninja",
@@ -116,16 +120,27 @@ def check_install(args, problems):
             return
         if run(["cmake", "--build", str(consumer_build)], problems, "build the consumer") is None:
             return
+        consumers = [consumer_build / "consumer"]
+        # The same object linked by pkg-config's library list alone: for static libraries the
+        # list must be complete and in order, which only a link shows.
+        if pkg_config_flags is not None:
+            linked = consumer_build / "consumer_by_pkg_config"
+            objects = glob.glob(f"{consumer_build}/**/consumer.cpp.o", recursive=True)
+            if problems.expect(len(objects) == 1, f"consumer objects: {objects}") and run(
+                    [args.cxx_compiler or "c++", objects[0], "-o", str(linked), *pkg_config_flags],
+                    problems, "link the consumer with pkg-config's flags") is not None:
+                consumers.append(linked)
 
         problems.expect(run([str(prefix / "bin/modalfold"), "--help"], problems,
                             "the installed CLI", timeout=RUN_SECONDS) is not None,
                         "the installed modalfold does not run")
         try:
             with LoopbackDaemon(prefix / "bin/modalfoldd", scratch) as daemon:
-                output = run([str(consumer_build / "consumer"), daemon.address], problems,
-                             "the consumer against the installed modalfoldd", timeout=RUN_SECONDS)
-                if output is not None:
-                    print(output, end="")
+                for consumer in consumers:
+                    output = run([str(consumer), daemon.address], problems,
+                                 f"{consumer.name} against the installed modalfoldd", timeout=RUN_SECONDS)
+                    if output is not None:
+                        print(f"{consumer.name}: {output}", end="")
         except RuntimeError as error:
             problems.expect(False, str(error))
 
