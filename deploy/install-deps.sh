@@ -15,6 +15,9 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libpng-dev
   python3 python3-yaml
   openssl  # the TLS tests generate their certificates with it
+  # The Python client (client/python): gRPC and protobuf runtimes matching protoc's stubs
+  # (grpc_python_plugin comes with protobuf-compiler-grpc), numpy for its arrays.
+  python3-grpcio python3-protobuf python3-numpy
 )
 
 SUDO=""
