@@ -18,6 +18,8 @@ PACKAGES=(
   # The Python client (client/python): gRPC and protobuf runtimes matching protoc's stubs
   # (grpc_python_plugin comes with protobuf-compiler-grpc), numpy for its arrays.
   python3-grpcio python3-protobuf python3-numpy
+  # The report's browser test: a real Chromium, driven through its DevTools protocol.
+  chromium python3-websocket
 )
 
 SUDO=""

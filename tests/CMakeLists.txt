@@ -21,7 +21,7 @@ function(modalfold_add_test name)
 endfunction()
 
 # Test areas to build; narrow it while working on one part (-DMODALFOLD_TEST_AREAS=energy).
-set(MODALFOLD_TEST_AREAS "mesh;material;energy;model;solve;modes;folding;contact;design;scene;server;client;python;deploy;bench"
+set(MODALFOLD_TEST_AREAS "mesh;material;energy;model;solve;modes;folding;contact;design;scene;server;client;python;browser;deploy;bench"
     CACHE STRING "Test folders under tests/ to build")
 foreach(area ${MODALFOLD_TEST_AREAS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
