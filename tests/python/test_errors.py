@@ -3,15 +3,18 @@
 import os
 import subprocess
 import tempfile
+import threading
 import unittest
 
 import grpc
 
 import modalfold
 from modalfold.errors import field_path_of
-from test_support import Daemon, grid_sheet, serve_small_sheet, small_scene_dict, stop_serving
+from test_support import Daemon, free_loopback_port, grid_sheet, serve_small_sheet, small_scene_dict, stop_serving
 
 TOKEN = "python-client-test-token"
+START_DELAY_S = 0.5
+PATIENT_ATTEMPTS = 9  # about 21 s of backoff in all: a daemon starting on a loaded machine
 
 
 def setUpModule():
@@ -64,6 +67,25 @@ class ServerErrors(unittest.TestCase):
         self.assertIsNone(field_path_of(grpc.StatusCode.INVALID_ARGUMENT, "scene dict: bad JSON"))
         self.assertEqual(field_path_of(grpc.StatusCode.INVALID_ARGUMENT, "boundary.pins[0].vertex: 900 out of range"),
                          "boundary.pins[0].vertex")
+
+
+class Retries(unittest.TestCase):
+    def test_idempotent_calls_wait_for_a_starting_server(self):
+        port = free_loopback_port()
+        started = []
+        # The daemon comes up while the client is backing off (0.2 s, 0.4 s, ... up to 5 s).
+        starter = threading.Timer(START_DELAY_S, lambda: started.append(Daemon(listen=f"127.0.0.1:{port}")))
+        with modalfold.Client(f"127.0.0.1:{port}", retry_attempts=PATIENT_ATTEMPTS) as early:
+            with self.assertRaises(modalfold.ModalfoldError) as raised:
+                early.create_session(small_scene_dict(*grid_sheet(2, 2, 0.05, 0.05)))
+            self.assertEqual(raised.exception.code, grpc.StatusCode.UNAVAILABLE)  # never repeated
+            starter.start()
+            try:
+                self.assertEqual(early.sessions(), [])
+            finally:
+                starter.join()
+                for daemon_started in started:
+                    daemon_started.stop()
 
 
 class Authentication(unittest.TestCase):

@@ -5,6 +5,7 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import tempfile
 import time
@@ -22,14 +23,15 @@ _SERVING = re.compile(r"serving on .*\(port (\d+)")
 
 
 class Daemon:
-    """modalfoldd --listen 127.0.0.1:0 with `flags`; `address` once it serves. A context manager."""
+    """modalfoldd with `flags` on `listen` (default: a loopback port it chooses); `address`
+    once it serves. A context manager."""
 
-    def __init__(self, *flags):
+    def __init__(self, *flags, listen="127.0.0.1:0"):
         self._dir = tempfile.TemporaryDirectory(prefix="modalfold-python-test-")
         self.dir = self._dir.name
         self.log_path = os.path.join(self.dir, "modalfoldd.log")
         with open(self.log_path, "wb") as log:
-            self._process = subprocess.Popen([DAEMON, "--listen", "127.0.0.1:0", "--workers", "2", *flags],
+            self._process = subprocess.Popen([DAEMON, "--listen", listen, "--workers", "2", *flags],
                                              stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + START_TIMEOUT_S
         while True:
@@ -61,6 +63,12 @@ class Daemon:
 
     def __exit__(self, *exc):
         self.stop()
+
+
+def free_loopback_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
 
 
 def run_cli(*args):

@@ -2,6 +2,7 @@
 bearer token and session routing metadata on every call, a proposed session id on
 CreateSession, mesh files read here and sent inline. Streams are iterated as they arrive."""
 
+import time
 import uuid
 
 import grpc
@@ -18,6 +19,14 @@ SESSION_METADATA_KEY = "x-modalfold-session"
 # Deadlines as the C++ client's CallDeadlines [s].
 UNARY_TIMEOUT_S = 30.0
 STREAM_TIMEOUT_S = 600.0
+# Retries of idempotent unary calls (and WatchJob reconnects) on UNAVAILABLE, as the C++
+# client's RetryPolicy: attempts including the first, then exponential backoff [s].
+RETRY_ATTEMPTS = 4
+INITIAL_BACKOFF_S = 0.2
+BACKOFF_MULTIPLIER = 2.0
+MAX_BACKOFF_S = 5.0
+# WatchJob streams that break with these are resumed: the server sends the latest state first.
+_RESUMABLE = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED)
 # Mode vectors and step positions of big sheets exceed gRPC's 4 MB default (-1 = no limit).
 _CHANNEL_OPTIONS = [("grpc.max_receive_message_length", -1)]
 
@@ -52,8 +61,9 @@ class Client:
     to verify the server with, else plaintext."""
 
     def __init__(self, address, token=None, tls_ca=None, timeout=UNARY_TIMEOUT_S,
-                 stream_timeout=STREAM_TIMEOUT_S):
+                 stream_timeout=STREAM_TIMEOUT_S, retry_attempts=RETRY_ATTEMPTS):
         self.address = address
+        self.retry_attempts = max(1, retry_attempts)
         self.timeout = timeout
         self.stream_timeout = stream_timeout
         self._token = token.strip() if token else None
@@ -90,13 +100,14 @@ class Client:
     def session(self, session_id):
         """An existing session."""
         return Session(self, self._unary(self._stub.GetSession,
-                                         service_pb2.GetSessionRequest(session_id=session_id), session_id))
+                                         service_pb2.GetSessionRequest(session_id=session_id), session_id,
+                                         idempotent=True))
 
     def sessions(self):
         """Every session, all pages."""
         sessions, request = [], service_pb2.ListSessionsRequest()
         while True:
-            response = self._unary(self._stub.ListSessions, request, None)
+            response = self._unary(self._stub.ListSessions, request, None, idempotent=True)
             sessions.extend(Session(self, s) for s in response.sessions)
             if not response.next_page_token:
                 return sessions
@@ -105,7 +116,7 @@ class Client:
     def job(self, job_id):
         """An existing design job, to watch or cancel."""
         return DesignJob(self, self._unary(self._stub.GetJob, service_pb2.GetJobRequest(job_id=job_id),
-                                           self._session_of_job(job_id)))
+                                           self._session_of_job(job_id), idempotent=True))
 
     # ---- plumbing ----
 
@@ -121,11 +132,21 @@ class Client:
         # A job id is "<session id>-<32 hex digits>" (server/ids.h).
         return job_id.rsplit("-", 1)[0] if "-" in job_id else None
 
-    def _unary(self, method, request, session_id):
-        try:
-            return method(request, metadata=self._metadata(session_id), timeout=self.timeout)
-        except grpc.RpcError as error:
-            raise ModalfoldError.from_rpc_error(error, self.address) from None
+    def _unary(self, method, request, session_id, idempotent=False):
+        """One call; an idempotent one is retried on UNAVAILABLE. Calls that create or delete
+        are not: a repeat after a lost reply would create twice or report NOT_FOUND."""
+        attempts = self.retry_attempts if idempotent else 1
+        for attempt in range(1, attempts + 1):
+            try:
+                return method(request, metadata=self._metadata(session_id), timeout=self.timeout)
+            except grpc.RpcError as error:
+                if error.code() != grpc.StatusCode.UNAVAILABLE or attempt == attempts:
+                    raise ModalfoldError.from_rpc_error(error, self.address) from None
+            time.sleep(self.backoff_s(attempt))
+
+    def backoff_s(self, attempt):
+        """The pause after failed attempt `attempt` (1-based)."""
+        return min(INITIAL_BACKOFF_S * BACKOFF_MULTIPLIER ** (attempt - 1), MAX_BACKOFF_S)
 
     def _stream(self, method, request, session_id):
         return method(request, metadata=self._metadata(session_id), timeout=self.stream_timeout)
@@ -291,21 +312,37 @@ class DesignJob:
         return self.job.result
 
     def __iter__(self):
-        seen = 0
-        call = self._client._stream(self._client._stub.WatchJob,
-                                    service_pb2.WatchJobRequest(job_id=self.id), self.job.session_id)
-        try:
-            for job in call:
-                self.job = job
-                for iteration in job.history[seen:]:
-                    yield DesignIteration.from_wire(iteration)
-                seen = len(job.history)
-                if job.done:
-                    break
-        except grpc.RpcError as error:
-            raise self._client._error(error) from None
-        finally:
-            call.cancel()
+        seen, failed_connections = 0, 0
+        if self.job.done:  # a finished job (client.job(id)): its history as it stands
+            yield from (DesignIteration.from_wire(i) for i in self.job.history)
+        while not self.job.done:
+            call = self._client._stream(self._client._stub.WatchJob,
+                                        service_pb2.WatchJobRequest(job_id=self.id), self.job.session_id)
+            received, broken = False, None
+            try:
+                for job in call:
+                    received, failed_connections = True, 0
+                    self.job = job
+                    for iteration in job.history[seen:]:
+                        yield DesignIteration.from_wire(iteration)
+                    seen = len(job.history)
+                    if job.done:
+                        break
+            except grpc.RpcError as error:
+                if error.code() not in _RESUMABLE:
+                    raise self._client._error(error) from None
+                broken = error
+            finally:
+                call.cancel()
+            if self.job.done:
+                break
+            # The stream broke or ended before the job was done: resume, as the C++ client.
+            if not received:
+                failed_connections += 1
+            if failed_connections >= self._client.retry_attempts:
+                raise (self._client._error(broken) if broken else
+                       ModalfoldError(grpc.StatusCode.UNAVAILABLE, f"job {self.id}: watch keeps ending early"))
+            time.sleep(self._client.backoff_s(max(1, failed_connections)))
         if self.job.state == service_pb2.JOB_STATE_FAILED:
             name = self.job.error_code
             code = grpc.StatusCode[name] if name in grpc.StatusCode.__members__ else grpc.StatusCode.ABORTED
@@ -318,8 +355,10 @@ class DesignJob:
         return self.job
 
     def cancel(self):
+        # Idempotent: cancelling a cancelled (or finished) job returns it unchanged.
         self.job = self._client._unary(self._client._stub.CancelJob,
-                                       service_pb2.CancelJobRequest(job_id=self.id), self.job.session_id)
+                                       service_pb2.CancelJobRequest(job_id=self.id), self.job.session_id,
+                                       idempotent=True)
         return self.job
 
 
