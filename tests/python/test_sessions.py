@@ -3,6 +3,7 @@
 import os
 import unittest
 
+import grpc
 import numpy as np
 
 import modalfold
@@ -69,6 +70,14 @@ class SessionInputs(unittest.TestCase):
         with self.assertRaises(modalfold.ModalfoldError) as raised:
             client.create_session(vertices=vertices, faces=faces.astype(float))
         self.assertEqual(raised.exception.field, "mesh.inline_mesh.faces")
+
+    def test_missing_files(self):
+        with self.assertRaises(modalfold.ModalfoldError) as raised:
+            client.create_session("no/such/scene.json")
+        self.assertEqual(raised.exception.code, grpc.StatusCode.NOT_FOUND)
+        with self.assertRaises(modalfold.ModalfoldError) as raised:
+            client.create_session({"mesh": {"path": "no/such/mesh.obj"}})
+        self.assertEqual((raised.exception.code, raised.exception.field), (grpc.StatusCode.NOT_FOUND, "mesh.path"))
 
     def test_unknown_dict_field_is_refused_before_sending(self):
         with self.assertRaises(modalfold.ModalfoldError) as raised:

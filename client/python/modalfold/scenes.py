@@ -8,6 +8,7 @@ folder (against the working directory for a dict)."""
 import json
 import os
 
+import grpc
 import numpy as np
 from google.protobuf import json_format
 
@@ -60,7 +61,8 @@ def read_obj(path):
         with open(path, encoding="utf-8") as stream:
             lines = stream.readlines()
     except OSError as error:
-        raise ModalfoldError.invalid("mesh.path", f"'{path}': {error.strerror}") from None
+        raise ModalfoldError(grpc.StatusCode.NOT_FOUND, f"mesh.path: '{path}': {error.strerror}",
+                             "mesh.path") from None
     vertices, faces = [], []
     for number, line in enumerate(lines, start=1):
         tokens = line.split()
@@ -101,23 +103,22 @@ def _parse(document, what):
 
 
 def _read_file(path):
-    try:
-        with open(path, encoding="utf-8") as stream:
-            text = stream.read()
-    except OSError as error:
-        raise ModalfoldError.invalid(None, f"scene file '{path}': {error.strerror}") from None
     base_dir = os.path.dirname(os.path.abspath(path))
-    if path.lower().endswith(".obj"):
-        message = scene_pb2.Scene(name=os.path.splitext(os.path.basename(path))[0])
+    name = os.path.splitext(os.path.basename(path))[0]
+    if path.lower().endswith(".obj"):  # a bare mesh, as the CLI takes one
+        message = scene_pb2.Scene(name=name)
         message.mesh.path = os.path.abspath(path)
         return message, base_dir
     try:
-        document = json.loads(text)
+        with open(path, encoding="utf-8") as stream:
+            document = json.load(stream)
+    except OSError as error:
+        raise ModalfoldError(grpc.StatusCode.NOT_FOUND, f"scene file '{path}': {error.strerror}") from None
     except ValueError as error:
         raise ModalfoldError.invalid(None, f"scene file '{path}': {error}") from None
     message = _parse(document, f"scene file '{path}'")
     if not message.name:
-        message.name = os.path.splitext(os.path.basename(path))[0]
+        message.name = name
     return message, base_dir
 
 
