@@ -71,9 +71,10 @@ class DevTools:
                 return message.get("result", {})
         raise Failure(f"{method}: no answer within {PROTOCOL_TIMEOUT_S} s")
 
-    def wait_for(self, method):
+    def wait_for(self, method, since=0):
+        """Until event `method` has arrived, counting only events from index `since` on."""
         deadline = time.monotonic() + PROTOCOL_TIMEOUT_S
-        while not any(e["method"] == method for e in self.events):
+        while not any(e["method"] == method for e in self.events[since:]):
             if time.monotonic() > deadline:
                 raise Failure(f"no {method} within {PROTOCOL_TIMEOUT_S} s")
             self._receive()
@@ -227,8 +228,9 @@ def local_target(report, href):
 def check_report(page, report, artefacts):
     for domain in ("Page", "Runtime", "Log", "Network"):
         page.call(f"{domain}.enable")
+    navigated = len(page.events)
     page.call("Page.navigate", url=report.as_uri())
-    page.wait_for("Page.loadEventFired")
+    page.wait_for("Page.loadEventFired", since=navigated)
     page.evaluate(NEXT_FRAMES)
     state = page.evaluate(PAGE_STATE)
     if state["viewers"] < 1 or not state["canvas"]:
