@@ -16,9 +16,12 @@ PACKAGES=(
   python3 python3-yaml
   openssl  # the TLS tests generate their certificates with it
   # tests/grpc calls the daemon through server reflection as a generic gRPC client would,
-  # with none of our generated code: Debian's gRPC and protobuf runtimes for Python do that
-  # in a short script (grpcurl, the usual tool, is not packaged by Debian).
-  python3-grpcio python3-protobuf
+  # with none of our generated code; the Python client (client/python) uses the same gRPC and
+  # protobuf runtimes for its stubs (grpc_python_plugin comes with protobuf-compiler-grpc), and
+  # numpy for its arrays (grpcurl, the usual generic tool, is not packaged by Debian).
+  python3-grpcio python3-protobuf python3-numpy
+  # The report's browser test: a real Chromium, driven through its DevTools protocol.
+  chromium python3-websocket
 )
 
 SUDO=""
