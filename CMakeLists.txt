@@ -52,6 +52,12 @@ if(MODALFOLD_BUILD_SERVICE)
   add_subdirectory(scene)
   add_subdirectory(server)
   add_subdirectory(client)
+  # The generated sections of docs/reliability.md (bench/soak, and the fault tests in
+  # tests/server): text between named markers, the rest of the document kept. Defined here
+  # because both the tests and the benchmarks use it, each may be built without the other.
+  add_library(modalfold_doc_section STATIC bench/doc_section.cpp)
+  target_link_libraries(modalfold_doc_section PUBLIC modalfold_common
+                                              PRIVATE modalfold_server_runtime modalfold_warnings)
 endif()
 
 if(MODALFOLD_BUILD_TESTS)

@@ -23,12 +23,26 @@ constexpr std::string_view kCorruptMarker = ".corrupt";
 /// Distinct names tried for a moved-aside file before giving up.
 constexpr int kMaxAsideNames = 1000;
 
-Status io_error(std::string_view what, const std::filesystem::path& path, int error) {
-  const StatusCode code = error == ENOSPC || error == EDQUOT ? StatusCode::kResourceExhausted
-                          : error == ENOENT                ? StatusCode::kNotFound
-                                                           : StatusCode::kInternal;
-  return {code, fmt::format("{} '{}': {}", what, path.string(), std::strerror(error))};
+/// The caller's view of a failed file operation: no room (a full disk, a quota, a file-size
+/// limit) is RESOURCE_EXHAUSTED, a directory the server may not write (read-only mount,
+/// immutable, permissions) is FAILED_PRECONDITION: both are the operator's to fix.
+StatusCode io_status_code(int error) {
+  switch (error) {
+    case ENOSPC:
+    case EDQUOT:
+    case EFBIG:
+      return StatusCode::kResourceExhausted;
+    case EROFS:
+    case EACCES:
+    case EPERM:
+      return StatusCode::kFailedPrecondition;
+    case ENOENT:
+      return StatusCode::kNotFound;
+    default:
+      return StatusCode::kInternal;
+  }
 }
+
 
 Status fsync_directory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -46,6 +60,10 @@ std::string random_suffix() {
 }
 
 }  // namespace
+
+Status io_error(std::string_view what, const std::filesystem::path& path, int error) {
+  return {io_status_code(error), fmt::format("{} '{}': {}", what, path.string(), std::strerror(error))};
+}
 
 Status write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
   const std::filesystem::path dir = path.parent_path();
@@ -149,10 +167,7 @@ Status ensure_directory(const std::filesystem::path& dir) {
     if (p == p.parent_path()) break;
   }
   std::filesystem::create_directories(dir, error);
-  if (error) {
-    return internal_error(fmt::format("cannot create directory '{}': {}", dir.string(),
-                                      error.message()));
-  }
+  if (error) return io_error("create directory", dir, error.value());
   for (const auto& created : missing) {
     const std::filesystem::path parent = created.parent_path();
     MODALFOLD_RETURN_IF_ERROR(fsync_directory(parent.empty() ? std::filesystem::path(".") : parent));

@@ -14,6 +14,11 @@
 
 namespace modalfold::server {
 
+/// `what` failed on `path` with errno `error`: RESOURCE_EXHAUSTED when there is no room (a
+/// full disk, a quota, a file-size limit), FAILED_PRECONDITION when the directory may not be
+/// written (read-only, immutable, permissions), NOT_FOUND, else INTERNAL.
+Status io_error(std::string_view what, const std::filesystem::path& path, int error);
+
 Status write_file_atomically(const std::filesystem::path& path, const std::string& bytes);
 
 /// A message's bytes, or INTERNAL when protobuf cannot serialize it (over 2 GiB): a failed

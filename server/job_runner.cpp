@@ -119,7 +119,10 @@ void JobRunner::load_all() {
   for (const auto& item : std::filesystem::directory_iterator(jobs_dir_, error)) {
     const std::filesystem::path& file = item.path();
     if (is_temp_file(file)) {
-      std::filesystem::remove(file, error);
+      std::error_code removal;  // not `error`, which reports the listing
+      if (!std::filesystem::remove(file, removal) && removal) {
+        spdlog::error("job runner: cannot remove unfinished write {}: {}", file.string(), removal.message());
+      }
       continue;
     }
     if (file.extension() != ".pb") continue;
@@ -157,7 +160,7 @@ void JobRunner::load_all() {
     for (auto& id : drop_locked(tenant, keep)) dropped.push_back(std::move(id));
   }
   delete_files(dropped);
-  for (const auto& entry : interrupted) persist(*entry);
+  for (const auto& entry : interrupted) (void)persist(*entry);
   spdlog::info("job runner: {} jobs loaded ({} interrupted by a restart, {} expired)", jobs_.size(),
                interrupted.size(), expired.size() + dropped.size());
 }
@@ -224,16 +227,16 @@ void JobRunner::changed_locked(JobEntry& entry) {
   changed_.notify_all();
 }
 
-void JobRunner::persist(JobEntry& entry) {
-  if (!durable()) return;
+Status JobRunner::persist(JobEntry& entry) {
+  if (!durable()) return {};
   std::lock_guard persist_lock(persist_mutex_);
   v1::StoredJob snapshot;
   std::uint64_t version = 0;
   {
     std::lock_guard lock(mutex_);
-    if (entry.version <= entry.persisted_version) return;  // a newer state is on disk already
+    if (entry.version <= entry.persisted_version) return {};  // a newer state is on disk already
     const auto it = jobs_.find(entry.job.id());
-    if (it == jobs_.end() || it->second.get() != &entry) return;  // removed meanwhile
+    if (it == jobs_.end() || it->second.get() != &entry) return {};  // removed meanwhile
     *snapshot.mutable_job() = entry.job;
     snapshot.set_tenant(entry.tenant);
     version = entry.version;
@@ -241,10 +244,11 @@ void JobRunner::persist(JobEntry& entry) {
   const std::filesystem::path file = file_of(snapshot.job().id());
   if (Status status = write_message_atomically(file, snapshot, options_.serialize); !status.ok()) {
     spdlog::error("job runner: persisting job {}: {}", snapshot.job().id(), status.to_string());
-    return;
+    return status;
   }
   std::lock_guard lock(mutex_);
   entry.persisted_version = std::max(entry.persisted_version, version);
+  return {};
 }
 
 StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::DesignSpec& spec,
@@ -280,8 +284,13 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
     jobs_.emplace(entry->job.id(), entry);
   }
   delete_files(dropped);
-  persist(*entry);
-  Status submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
+  // Not stored, not acknowledged: a restart must never lose a job its caller was told of.
+  Status submitted = persist(*entry);
+  if (!submitted.ok()) {
+    submitted = {submitted.code(), fmt::format("cannot store the job: {}", submitted.message())};
+  } else {
+    submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
+  }
   if (!submitted.ok()) {
     {
       std::lock_guard lock(mutex_);
@@ -304,7 +313,7 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
     changed_locked(*entry);
     entry->token->set_time_limit(options_.max_duration);
   }
-  persist(*entry);
+  (void)persist(*entry);  // logged; the job goes on
   StatusOr<v1::DesignResult> result = internal_error("job task did not run");
   try {
     JobContext context(*this, entry);
@@ -339,7 +348,7 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
     }
     changed_locked(*entry);
   }
-  persist(*entry);
+  (void)persist(*entry);  // logged; the job goes on
   spdlog::info("job {} {}", entry->job.id(), v1::JobState_Name(entry->job.state()));
 }
 
@@ -399,7 +408,7 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& te
     }
     snapshot = entry->job;
   }
-  persist(*entry);
+  (void)persist(*entry);  // logged; the job goes on
   return snapshot;
 }
 
@@ -440,7 +449,7 @@ void JobRunner::cancel_session(const std::string& session_id, const std::string&
       }
     }
   }
-  for (const auto& entry : changed) persist(*entry);
+  for (const auto& entry : changed) (void)persist(*entry);
 }
 
 StatusOr<JobRunner::Watch> JobRunner::wait_for_change(const std::string& id,

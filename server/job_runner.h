@@ -127,7 +127,9 @@ class JobRunner {
   void run(const std::shared_ptr<JobEntry>& entry, const JobTask& task);
   /// Caller holds mutex_: stamps, bumps the version, wakes watchers.
   void changed_locked(JobEntry& entry);
-  void persist(JobEntry& entry);
+  /// Writes the entry's state unless a newer one is on disk; a failure is logged and returned
+  /// (only start() refuses on it: a job is acknowledged only once its record is stored).
+  Status persist(JobEntry& entry);
   std::filesystem::path file_of(const std::string& id) const;
   bool durable() const { return !options_.data_dir.empty(); }
 

@@ -76,7 +76,10 @@ void SessionStore::load_all() {
     const std::filesystem::path& file = entry.path();
     if (is_temp_file(file)) {
       spdlog::warn("session store: removing unfinished write {}", file.string());
-      std::filesystem::remove(file, error);
+      std::error_code removal;  // not `error`, which reports the listing
+      if (!std::filesystem::remove(file, removal) && removal) {
+        spdlog::error("session store: cannot remove {}: {}", file.string(), removal.message());
+      }
       continue;
     }
     if (file.extension() != ".pb") continue;
@@ -245,7 +248,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   if (Status status = persist(*state); !status.ok()) {
     std::unique_lock lock(mutex_);
     sessions_.erase(state->id());
-    return status;
+    return Status(status.code(), fmt::format("cannot store the session: {}", status.message()));
   }
   if (touch_log_) touch_log_->record(state->id(), state->snapshot().last_used_unix_ms());
   return state;
@@ -304,16 +307,30 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
 }
 
 Status SessionStore::remove(const std::string& id, const std::string& tenant) {
-  {
+  const auto owned = [&](const auto& it) { return it != sessions_.end() && it->second->tenant() == tenant; };
+  if (!durable()) {
     std::unique_lock lock(mutex_);
     const auto it = sessions_.find(id);
-    if (it == sessions_.end() || it->second->tenant() != tenant) return no_session(id);
+    if (!owned(it)) return no_session(id);
     sessions_.erase(it);
+    return {};
   }
-  if (!durable()) return {};
+  // The file goes first: a delete that cannot remove it (a read-only data dir) fails and
+  // leaves the session served, instead of reporting an error for a session that is gone
+  // until the next restart brings it back.
   std::lock_guard persist_lock(persist_mutex_);
+  {
+    std::shared_lock lock(mutex_);
+    if (!owned(sessions_.find(id))) return no_session(id);
+  }
+  if (Status removed = remove_file_durably(file_of(id)); !removed.ok()) {
+    return {removed.code(), fmt::format("cannot delete session {}: {}", id, removed.message())};
+  }
   if (touch_log_) touch_log_->forget(id);
-  return remove_file_durably(file_of(id));
+  std::unique_lock lock(mutex_);
+  const auto it = sessions_.find(id);
+  if (owned(it)) sessions_.erase(it);
+  return {};
 }
 
 Status SessionStore::store_modes(SessionState& session, std::shared_ptr<const LinearModes> modes) {

@@ -51,16 +51,18 @@ StatusOr<std::unique_ptr<TouchLog>> TouchLog::open(std::filesystem::path path,
     log->appended_ = log->recovered_;
   }
   std::lock_guard lock(log->mutex_);
-  MODALFOLD_RETURN_IF_ERROR(log->reopen_locked());
+  if (Status opened = log->reopen_locked(); !opened.ok()) {
+    if (opened.code() != StatusCode::kFailedPrecondition) return opened;
+    // A read-only data dir: the stored sessions are still served; their uses go unrecorded.
+    spdlog::error("session store: {}; uses of sessions are not recorded", opened.message());
+  }
   return log;
 }
 
 Status TouchLog::reopen_locked() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
-  if (fd_ < 0) {
-    return internal_error(fmt::format("cannot open '{}': {}", path_.string(), std::strerror(errno)));
-  }
+  if (fd_ < 0) return io_error("open", path_, errno);
   return {};
 }
 
@@ -70,7 +72,8 @@ void TouchLog::record(const std::string& id, std::int64_t unix_ms) {
   if (it != appended_.end() && unix_ms - it->second < interval_.count()) return;
   const std::string line = fmt::format("{} {}\n", id, unix_ms);
   // One write(2) of a short line to an O_APPEND file: whole or (torn by a crash) skipped.
-  if (fd_ < 0 || ::write(fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
+  if (fd_ < 0) return;  // not writable since open(), which logged it
+  if (::write(fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
     spdlog::error("session store: cannot append to {}: {}", path_.string(), std::strerror(errno));
     return;
   }

@@ -27,6 +27,7 @@ modalfold_add_test(server_test
     admission_test.cpp
     auth_test.cpp
     convert_test.cpp
+    daemon_process.cpp
     memory_estimate_test.cpp
     request_plans_test.cpp
     server_options_test.cpp
@@ -49,3 +50,17 @@ target_compile_definitions(server_test PRIVATE
   MODALFOLDD_PATH="$<TARGET_FILE:modalfoldd>")
 add_dependencies(server_test modalfoldd)
 
+
+# server_fault_test: modalfoldd as a child process under faults — kill -9 at seeded moments
+# under load, a full disk (file-size limit) and a read-only data dir (a bind mount in a private
+# mount namespace, or chattr +i). Bounded in count and time (well under a minute).
+modalfold_add_test(server_fault_test
+  SOURCES
+    daemon_process.cpp
+    kill_under_load_test.cpp
+    storage_faults_test.cpp
+    test_server.cpp
+    test_support.cpp
+  LIBS modalfold_server modalfold_doc_section)
+target_compile_definitions(server_fault_test PRIVATE MODALFOLDD_PATH="$<TARGET_FILE:modalfoldd>")
+add_dependencies(server_fault_test modalfoldd)

@@ -6,15 +6,12 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <csignal>
 #include <fstream>
-#include <regex>
 
 #include "server/durable_file.h"
+#include "daemon_process.h"
 #include "test_server.h"
 
 namespace modalfold::server {
@@ -136,50 +133,8 @@ TEST(ServicePersistence, JobsInterruptedByACrashAreFailed) {
   EXPECT_EQ(fetched.error(), "server restarted");
 }
 
-std::string text_of(const std::filesystem::path& file) {
-  auto text = read_whole_file(file);
-  return text.ok() ? *text : std::string();
-}
-
-/// modalfoldd as a child process, its stderr in a file.
-class Daemon {
- public:
-  Daemon(const std::vector<std::string>& args, const std::filesystem::path& log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-      ::dup2(fd, STDERR_FILENO);
-      std::vector<char*> argv{const_cast<char*>(MODALFOLDD_PATH)};
-      for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
-      argv.push_back(nullptr);
-      ::execv(MODALFOLDD_PATH, argv.data());
-      ::_exit(127);
-    }
-    // The bound port, from the start line "... (port N, ...".
-    const std::regex port_line(R"(\(port (\d+),)");
-    testing::eventually(
-        [&] {
-          std::smatch match;
-          const std::string text = text_of(log);
-          if (std::regex_search(text, match, port_line)) port_ = std::stoi(match[1]);
-          return port_ != 0;
-        },
-        std::chrono::seconds(10));
-  }
-  ~Daemon() { kill(SIGKILL); }
-  int port() const { return port_; }
-  void kill(int signal) {
-    if (pid_ <= 0) return;
-    ::kill(pid_, signal);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
+using testing::Daemon;
+using testing::text_of;
 
 grpc::StatusCode get_code(v1::ModalFold::Stub& stub, const std::string& id) {
   v1::GetSessionRequest request;

@@ -96,4 +96,16 @@ v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mo
   return request;
 }
 
+v1::StartDesignJobRequest design_request(const std::string& session_id, int iterations) {
+  v1::StartDesignJobRequest request;
+  request.set_session_id(session_id);
+  request.mutable_spec()->add_modes(6);
+  request.mutable_spec()->add_modes(7);
+  v1::SphereTarget* sphere = request.mutable_spec()->mutable_objective()->mutable_sphere();
+  for (int a = 0; a < 3; ++a) sphere->add_center(0);
+  sphere->set_radius(0.09);
+  request.mutable_spec()->set_max_iterations(iterations);
+  return request;
+}
+
 }  // namespace modalfold::server::testing

@@ -69,4 +69,8 @@ std::string get_mode_bytes(v1::ModalFold::Stub& stub, const std::string& session
 v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mode = 6,
                                            double degrees = 30, int steps = 3);
 
+/// A short design job: modes 6 and 7 fitted to a sphere of radius 0.09 m at the origin (a
+/// sheet of small_scene bends into it), `iterations` L-BFGS iterations at most.
+v1::StartDesignJobRequest design_request(const std::string& session_id, int iterations = 3);
+
 }  // namespace modalfold::server::testing

@@ -1,0 +1,61 @@
+#pragma once
+// modalfoldd as a child process of a test, on the loopback interface: started with its
+// stderr in a file, its port read from the start line, killed (SIGKILL by default) when the
+// object goes. Optional faults of its environment: a file-size limit (RLIMIT_FSIZE, with
+// SIGXFSZ ignored, so that writes past it fail with EFBIG like a full disk) and a private
+// mount namespace in which its data dir is a read-only bind mount. (A running daemon's mount
+// cannot be made read-only: the kernel refuses while its touch log is open for writing.)
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "modalfold/v1/service.grpc.pb.h"
+
+namespace modalfold::server::testing {
+
+std::string text_of(const std::filesystem::path& file);
+
+struct DaemonFaults {
+  /// Bind-mount this directory over itself, read-only, in a mount namespace of the daemon's
+  /// own: the daemon starts on a read-only data dir, the rest of the system sees it writable.
+  /// Empty = none.
+  std::filesystem::path read_only_mount;
+};
+
+class Daemon {
+ public:
+  Daemon(const std::vector<std::string>& args, const std::filesystem::path& log,
+         DaemonFaults faults = {});
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// 0 when the daemon did not print its start line within the start timeout.
+  int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::unique_ptr<v1::ModalFold::Stub> stub() const;
+  /// Sends `signal` and reaps the process.
+  void kill(int signal);
+  /// Limits the size of any file the daemon writes (the soft RLIMIT_FSIZE of the running
+  /// process, at most its hard limit); RLIM_INFINITY lifts it. False when the kernel refuses.
+  bool limit_file_size(unsigned long long bytes);
+  /// Whether the daemon runs in its own mount namespace with its data dir mounted read-only
+  /// (DaemonFaults::read_only; false where the namespace or the mount could not be made).
+  bool has_read_only_mount() const;
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::filesystem::path private_mount_;
+};
+
+/// Sets or clears the immutable attribute of a directory (chattr +i / -i): nothing can be
+/// created, renamed or removed in it, even by root. False where the file system refuses.
+bool set_immutable(const std::filesystem::path& dir, bool immutable);
+
+}  // namespace modalfold::server::testing
