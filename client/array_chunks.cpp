@@ -40,33 +40,49 @@ std::size_t chunk_value_count(const v1::ArrayChunk& chunk) {
   return chunk.values().size() / value_width(chunk);
 }
 
-Status place_chunk(const v1::ArrayChunk& chunk, std::vector<double>& array, bool first) {
-  if (first) {
+Status ArrayAssembly::add(const v1::ArrayChunk& chunk) {
+  if (!started_) {
     if (chunk.total() < 0) return internal_error("array chunk: negative total");
-    array.assign(static_cast<std::size_t>(chunk.total()), 0.0);
-  } else if (static_cast<std::size_t>(chunk.total()) != array.size()) {
+    if (chunk.total() > kMaxArrayValues) {
+      return internal_error("array chunk claims " + std::to_string(chunk.total()) +
+                            " values, more than a client accepts (" +
+                            std::to_string(kMaxArrayValues) + ")");
+    }
+    started_ = true;
+    total_ = chunk.total();
+  } else if (chunk.total() != total_) {
     return internal_error("array chunks disagree on the total size");
   }
   StatusOr<std::vector<double>> values = decode_values(chunk);
   if (!values.ok()) return values.status();
-  if (chunk.offset() < 0 ||
-      static_cast<std::size_t>(chunk.offset()) + values->size() > array.size()) {
+  const auto count = static_cast<std::int64_t>(values->size());
+  if (chunk.offset() < 0 || chunk.offset() > total_ - count) {
     return internal_error("array chunk at offset " + std::to_string(chunk.offset()) +
-                          " overruns the array of " + std::to_string(array.size()) + " values");
+                          " overruns the array of " + std::to_string(total_) + " values");
   }
-  std::copy(values->begin(), values->end(), array.begin() + chunk.offset());
+  const auto end = static_cast<std::size_t>(chunk.offset() + count);
+  if (values_.size() < end) values_.resize(end, 0.0);
+  std::copy(values->begin(), values->end(), values_.begin() + chunk.offset());
+  received_ += count;
   return Status::ok_status();
 }
 
-StatusOr<Eigen::VectorXd> decode_array(const v1::ArrayChunk& chunk) {
-  std::vector<double> values;
-  MODALFOLD_RETURN_IF_ERROR(place_chunk(chunk, values, /*first=*/true));
-  if (chunk_value_count(chunk) != values.size()) {
-    return internal_error("array chunk holds " + std::to_string(chunk_value_count(chunk)) + " of " +
-                          std::to_string(values.size()) + " values");
+StatusOr<std::vector<double>> ArrayAssembly::finish(const std::string& what) && {
+  if (received_ != total_) {
+    return internal_error(what + ": received " + std::to_string(received_) + " of " +
+                          std::to_string(total_) + " values");
   }
+  values_.resize(static_cast<std::size_t>(total_), 0.0);
+  return std::move(values_);
+}
+
+StatusOr<Eigen::VectorXd> decode_array(const v1::ArrayChunk& chunk) {
+  ArrayAssembly assembly;
+  MODALFOLD_RETURN_IF_ERROR(assembly.add(chunk));
+  StatusOr<std::vector<double>> values = std::move(assembly).finish("array chunk");
+  if (!values.ok()) return values.status();
   return Eigen::VectorXd(
-      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size())));
+      Eigen::Map<const Eigen::VectorXd>(values->data(), static_cast<Eigen::Index>(values->size())));
 }
 
 }  // namespace modalfold

@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -43,6 +44,39 @@ std::string trim(std::string text) {
   text.erase(std::find_if(text.rbegin(), text.rend(), not_space).base(), text.end());
   return text;
 }
+
+/// A listing follows next_page_token only while the server makes progress: every page
+/// holds records and names a token not seen before, and there are at most kMaxListPages of
+/// them (the server pages by up to 1000), so a server that pages forever cannot keep a
+/// listing going, nor grow it without bound.
+constexpr int kMaxListPages = 10000;
+
+/// The largest message a remote client takes: a Step or a DesignResult holding the largest
+/// array it accepts as float64, plus room for the rest of the message.
+constexpr std::int64_t kMessageSlackBytes = 1 << 20;
+constexpr int kMaxReceiveBytes =
+    static_cast<int>(kMaxArrayValues * static_cast<std::int64_t>(sizeof(double)) + kMessageSlackBytes);
+
+class PageGuard {
+ public:
+  explicit PageGuard(std::string call) : call_(std::move(call)) {}
+  Status next(int records, const std::string& token) {
+    if (token.empty()) return Status::ok_status();
+    if (records == 0) return broken("an empty page with a next_page_token");
+    if (!tokens_.insert(token).second) return broken("a next_page_token it sent before");
+    if (static_cast<int>(tokens_.size()) >= kMaxListPages) {
+      return broken("more than " + std::to_string(kMaxListPages) + " pages");
+    }
+    return Status::ok_status();
+  }
+
+ private:
+  Status broken(const std::string& what) const {
+    return internal_error(call_ + ": the server sent " + what + "; stopped listing");
+  }
+  std::string call_;
+  std::set<std::string> tokens_;
+};
 
 }  // namespace
 
@@ -180,8 +214,9 @@ StatusOr<Client> Client::connect_remote(const RemoteOptions& options) {
   }
 
   grpc::ChannelArguments arguments;
-  // Mode vectors and positions of big sheets exceed gRPC's 4 MB default.
-  arguments.SetMaxReceiveMessageSize(-1);
+  // Positions of big sheets exceed gRPC's 4 MB default; a server cannot make this client
+  // buffer more than the largest real message needs (mode vectors come in chunks).
+  arguments.SetMaxReceiveMessageSize(kMaxReceiveBytes);
   impl->channel = grpc::CreateCustomChannel(options.address, credentials, arguments);
   impl->stub = v1::ModalFold::NewStub(impl->channel);
   impl->health_stub = grpc::health::v1::Health::NewStub(impl->channel);
@@ -249,6 +284,7 @@ StatusOr<v1::Session> Client::get_session(const std::string& session_id) {
 StatusOr<std::vector<v1::Session>> Client::list_sessions() {
   std::vector<v1::Session> sessions;
   v1::ListSessionsRequest request;
+  PageGuard pages("ListSessions");
   do {
     v1::ListSessionsResponse response;
     MODALFOLD_RETURN_IF_ERROR(impl_->unary_with_retry("", [&](grpc::ClientContext& context) {
@@ -258,6 +294,7 @@ StatusOr<std::vector<v1::Session>> Client::list_sessions() {
       impl_->remember(session);
       sessions.push_back(std::move(session));
     }
+    MODALFOLD_RETURN_IF_ERROR(pages.next(response.sessions_size(), response.next_page_token()));
     request.set_page_token(response.next_page_token());
   } while (!request.page_token().empty());
   return sessions;
@@ -324,25 +361,20 @@ StatusOr<std::vector<double>> Client::get_mode(const std::string& session_id, in
   impl_->prepare(context, Impl::CallKind::kStream, session_id);
   std::unique_ptr<grpc::ClientReader<v1::ArrayChunk>> reader =
       impl_->stub->GetMode(&context, request);
-  std::vector<double> values;
-  std::size_t received = 0;
-  bool first = true;
-  Status assembly;
+  ArrayAssembly assembly;
+  Status assembled;
   v1::ArrayChunk chunk;
   while (reader->Read(&chunk)) {
-    if (!assembly.ok()) continue;  // drain the stream, then report
-    assembly = place_chunk(chunk, values, first);
-    first = false;
-    received += chunk_value_count(chunk);
+    assembled = assembly.add(chunk);
+    if (!assembled.ok()) {
+      context.TryCancel();  // a broken array: stop receiving it
+      break;
+    }
   }
-  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(reader->Finish(), impl_->target));
-  MODALFOLD_RETURN_IF_ERROR(assembly);
-  if (received != values.size()) {
-    return internal_error("mode " + std::to_string(mode) + ": received " +
-                          std::to_string(received) + " of " + std::to_string(values.size()) +
-                          " values");
-  }
-  return values;
+  const grpc::Status status = reader->Finish();
+  MODALFOLD_RETURN_IF_ERROR(assembled);
+  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(status, impl_->target));
+  return std::move(assembly).finish("mode " + std::to_string(mode));
 }
 
 // ---- extrapolation ----
@@ -363,7 +395,7 @@ StatusOr<ExtrapolationSummary> Client::extrapolate(
     context.TryCancel();
   };
   while (reader->Read(&event)) {
-    if (cancelled_by_caller || !conversion.ok()) continue;
+    if (cancelled_by_caller || !conversion.ok()) break;
     switch (event.event_case()) {
       case v1::ExtrapolateEvent::kStep: {
         StatusOr<StepRecord> record = to_step_record(event.step());
@@ -428,6 +460,7 @@ StatusOr<std::vector<v1::Job>> Client::list_jobs(const std::string& session_id) 
   std::vector<v1::Job> jobs;
   v1::ListJobsRequest request;
   request.set_session_id(session_id);
+  PageGuard pages("ListJobs");
   do {
     v1::ListJobsResponse response;
     MODALFOLD_RETURN_IF_ERROR(
@@ -438,6 +471,7 @@ StatusOr<std::vector<v1::Job>> Client::list_jobs(const std::string& session_id) 
       impl_->remember(job);
       jobs.push_back(std::move(job));
     }
+    MODALFOLD_RETURN_IF_ERROR(pages.next(response.jobs_size(), response.next_page_token()));
     request.set_page_token(response.next_page_token());
   } while (!request.page_token().empty());
   return jobs;

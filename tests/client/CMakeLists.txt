@@ -29,4 +29,12 @@ if(TARGET modalfold_client AND TARGET modalfold AND TARGET modalfoldd)
     MODALFOLD_CLI_PATH="$<TARGET_FILE:modalfold>"
     MODALFOLDD_PATH="$<TARGET_FILE:modalfoldd>")
   add_dependencies(cli_test modalfold modalfoldd)
+
+  # client_hostile_server_test: the library and the CLI against a fake server that lies,
+  # pages forever, stalls or cuts streams short.
+  modalfold_add_test(client_hostile_server_test
+    SOURCES hostile_server_test.cpp
+    LIBS modalfold_client)
+  target_compile_definitions(client_hostile_server_test PRIVATE MODALFOLD_CLI_PATH="$<TARGET_FILE:modalfold>")
+  add_dependencies(client_hostile_server_test modalfold)
 endif()
