@@ -241,13 +241,34 @@ Status JobRunner::persist(JobEntry& entry) {
     snapshot.set_tenant(entry.tenant);
     version = entry.version;
   }
-  const std::filesystem::path file = file_of(snapshot.job().id());
-  if (Status status = write_message_atomically(file, snapshot, options_.serialize); !status.ok()) {
-    spdlog::error("job runner: persisting job {}: {}", snapshot.job().id(), status.to_string());
-    return status;
-  }
+  MODALFOLD_RETURN_IF_ERROR(write_record(snapshot));
   std::lock_guard lock(mutex_);
   entry.persisted_version = std::max(entry.persisted_version, version);
+  return {};
+}
+
+Status JobRunner::persist_ending(JobEntry& entry, const v1::Job& ending) {
+  if (!durable()) return {};
+  std::lock_guard persist_lock(persist_mutex_);
+  v1::StoredJob snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(entry.job.id());
+    if (it == jobs_.end() || it->second.get() != &entry) return {};  // removed meanwhile
+    // Ended another way meanwhile (cancelled with its session): that state is written instead.
+    if (entry.job.state() != v1::JOB_STATE_RUNNING) return {};
+    *snapshot.mutable_job() = ending;
+    snapshot.set_tenant(entry.tenant);
+  }
+  return write_record(snapshot);
+}
+
+Status JobRunner::write_record(const v1::StoredJob& record) {
+  const std::filesystem::path file = file_of(record.job().id());
+  if (Status status = write_message_atomically(file, record, options_.serialize); !status.ok()) {
+    spdlog::error("job runner: persisting job {}: {}", record.job().id(), status.to_string());
+    return status;
+  }
   return {};
 }
 
@@ -323,9 +344,10 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
   } catch (...) {
     result = internal_error("job task threw a non-std exception");
   }
+  v1::Job job;
   {
     std::lock_guard lock(mutex_);
-    v1::Job& job = entry->job;
+    job = entry->job;
     if (result.ok()) {
       *job.mutable_result() = std::move(result).value();
       finish(job, v1::JOB_STATE_SUCCEEDED, "");
@@ -346,9 +368,21 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
       finish(job, v1::JOB_STATE_FAILED, result.status().to_string(),
              status_code_name(result.status().code()));
     }
-    changed_locked(*entry);
+    job.set_updated_unix_ms(unix_ms_now());
   }
-  (void)persist(*entry);  // logged; the job goes on
+  // Stored before any watcher sees it, so a client told a job is done finds it done after a
+  // crash. A failed write leaves the running state on disk (a restart reports it interrupted).
+  const bool stored = persist_ending(*entry, job).ok();
+  {
+    std::lock_guard lock(mutex_);
+    if (entry->job.state() == v1::JOB_STATE_RUNNING) {  // not deleted nor ended meanwhile
+      const std::int64_t stamp = job.updated_unix_ms();
+      entry->job = std::move(job);
+      changed_locked(*entry);
+      entry->job.set_updated_unix_ms(stamp);  // as stored
+      if (stored) entry->persisted_version = entry->version;
+    }
+  }
   spdlog::info("job {} {}", entry->job.id(), v1::JobState_Name(entry->job.state()));
 }
 

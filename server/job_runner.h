@@ -36,6 +36,7 @@
 
 #include "core/common/status.h"
 #include "modalfold/v1/service.pb.h"
+#include "modalfold/v1/storage.pb.h"
 #include "server/cancel_token.h"
 #include "server/durable_file.h"
 #include "server/ids.h"
@@ -130,6 +131,10 @@ class JobRunner {
   /// Writes the entry's state unless a newer one is on disk; a failure is logged and returned
   /// (only start() refuses on it: a job is acknowledged only once its record is stored).
   Status persist(JobEntry& entry);
+  /// Writes `ending`, the state a finished task is about to give the entry, unless the entry
+  /// was removed or ended otherwise meanwhile (then its own state is written by its change).
+  Status persist_ending(JobEntry& entry, const v1::Job& ending);
+  Status write_record(const v1::StoredJob& record);  ///< logs a failure
   std::filesystem::path file_of(const std::string& id) const;
   bool durable() const { return !options_.data_dir.empty(); }
 

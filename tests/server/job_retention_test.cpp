@@ -204,6 +204,31 @@ TEST(JobRetention, AFailedSerializationKeepsThePreviousFile) {
   EXPECT_EQ(stored.job().state(), v1::JOB_STATE_QUEUED);
 }
 
+TEST(JobRetention, AJobIsStoredDoneBeforeAWatcherSeesItDone) {
+  // The final write is slowed down: a watcher told "done" before it landed would find the
+  // RUNNING record on disk (and a crash then would turn the reported success into
+  // "server restarted").
+  testing::TempDir dir;
+  JobRunnerOptions options;
+  options.data_dir = dir.str();
+  options.serialize = [](const google::protobuf::MessageLite& message) -> StatusOr<std::string> {
+    const auto& stored = static_cast<const v1::StoredJob&>(message);
+    if (stored.job().done()) std::this_thread::sleep_for(200ms);
+    return serialize_message(message);
+  };
+  WorkerPool pool(1, 4);
+  auto runner = std::move(JobRunner::open(pool, options)).value();
+  auto job = runner->start(new_id(), {}, quick_task());
+  ASSERT_TRUE(job.ok());
+  const v1::Job done = wait_done(*runner, job->id(), kDefaultTenant);
+  ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED);
+  v1::StoredJob stored;
+  ASSERT_TRUE(stored.ParseFromString(*read_whole_file(dir.path() / "jobs" / (job->id() + ".pb"))));
+  EXPECT_EQ(stored.job().state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(stored.job().updated_unix_ms(), done.updated_unix_ms());
+  pool.stop();
+}
+
 TEST(JobRetention, UnreadableFilesAreMovedAside) {
   testing::TempDir dir;
   std::filesystem::create_directories(dir.path() / "jobs");

@@ -3,8 +3,9 @@
 // seeded random moments, then restarted on the same data dir. After every restart everything
 // the daemon acknowledged before a kill must be there: each session answers (with the modes
 // it reported computed), each deleted session stays deleted, each job is done — with its
-// result, or failed "server restarted" with its last stored state — and nothing in the data
-// dir is a temp file or a file moved aside as corrupt.
+// result, or failed "server restarted" with its last stored state; one a client was told is
+// done, in that state — and nothing in the data dir is a temp file or a file moved aside as
+// corrupt.
 //
 // Bounded: kKills rounds of at most kMaxRoundMs of load each, every call under a deadline.
 // With MODALFOLD_RELIABILITY_DOC=FILE the figures go into FILE's "faults" section.
@@ -50,6 +51,8 @@ struct Ledger {
   std::map<std::string, int> sessions;  ///< id -> modes reported computed (0: none yet)
   std::set<std::string> deleted_sessions;
   std::set<std::string> jobs;
+  /// Jobs a client was told are done (by WatchJob or CancelJob): id -> that state.
+  std::map<std::string, v1::JobState> jobs_seen_done;
 };
 
 /// Totals of what the checks after the restarts covered.
@@ -59,6 +62,7 @@ struct Checked {
   int sessions_with_modes = 0;
   int deleted_sessions = 0;
   std::map<std::string, int> jobs_by_outcome;  ///< "SUCCEEDED", "CANCELLED", "interrupted", ...
+  int jobs_seen_done = 0;  ///< of the jobs, those a client was told are done: found as told
   int files = 0;
   int calls_in_flight_at_kills = 0;
 };
@@ -128,13 +132,22 @@ class LoadClient {
       v1::WatchJobRequest watch_request;
       watch_request.set_job_id(job.id());
       auto ctx = testing::context(kCallDeadline);
-      (void)testing::read_all(*stub.WatchJob(ctx.get(), watch_request));
+      const auto updates = testing::read_all(*stub.WatchJob(ctx.get(), watch_request));
+      if (!updates.events.empty() && updates.events.back().done()) seen_done(updates.events.back());
     } else {
       v1::CancelJobRequest cancel;
       cancel.set_job_id(job.id());
       v1::Job cancelled;
-      (void)stub.CancelJob(testing::context(kCallDeadline).get(), cancel, &cancelled);
+      if (stub.CancelJob(testing::context(kCallDeadline).get(), cancel, &cancelled).ok() &&
+          cancelled.done()) {
+        seen_done(cancelled);
+      }
     }
+  }
+
+  void seen_done(const v1::Job& job) {
+    std::lock_guard lock(ledger_.mutex);
+    ledger_.jobs_seen_done[job.id()] = job.state();
   }
 
   void delete_spare(v1::ModalFold::Stub& stub) {
@@ -201,6 +214,12 @@ void check_acknowledged(v1::ModalFold::Stub& stub, Ledger& ledger, Checked& chec
     const grpc::Status status = stub.GetJob(testing::context().get(), request, &job);
     ASSERT_TRUE(status.ok()) << "job " << id << " lost: " << status.error_message();
     ASSERT_TRUE(job.done()) << "job " << id << " not done after a restart: " << job.state();
+    if (const auto seen = ledger.jobs_seen_done.find(id); seen != ledger.jobs_seen_done.end()) {
+      EXPECT_EQ(job.state(), seen->second) << "job " << id << " was reported done as "
+                                           << v1::JobState_Name(seen->second) << ", found "
+                                           << v1::JobState_Name(job.state()) << ": " << job.error();
+      ++checked.jobs_seen_done;
+    }
     std::string outcome = v1::JobState_Name(job.state());
     if (job.state() == v1::JOB_STATE_SUCCEEDED) {
       EXPECT_EQ(job.result().coefficients_size(), 2) << id;
@@ -240,10 +259,11 @@ std::string figures(const Checked& checked) {
       "| of them with their reported modes, GetMode answering | {} |\n"
       "| acknowledged deletes still deleted (checks) | {} |\n"
       "| acknowledged jobs found done (checks) | {} ({}) |\n"
+      "| of them reported done to a client, found in that state | {} |\n"
       "| files checked: no temp file, none moved aside as corrupt | {} |\n",
       kClients, kMinRoundMs, kMaxRoundMs, kSeed, kKills, checked.starts,
       checked.calls_in_flight_at_kills, checked.sessions, checked.sessions_with_modes,
-      checked.deleted_sessions, job_checks, jobs, checked.files);
+      checked.deleted_sessions, job_checks, jobs, checked.jobs_seen_done, checked.files);
 }
 
 TEST(KillUnderLoad, EverythingAcknowledgedSurvivesSigkill) {
