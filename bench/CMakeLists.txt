@@ -46,3 +46,13 @@ if(TARGET modalfold_client)
                                           modalfold_warnings)
   target_compile_definitions(rpc_bench PRIVATE MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 endif()
+
+
+# Soak (issue #26): N clients for T seconds against a modalfoldd child process (soak.cpp);
+# tests/bench runs a short --check version.
+if(TARGET modalfold_server AND TARGET modalfoldd)
+  add_executable(soak soak.cpp)
+  target_link_libraries(soak PRIVATE modalfold_server modalfold_doc_section modalfold_warnings)
+  target_compile_definitions(soak PRIVATE MODALFOLDD_PATH="$<TARGET_FILE:modalfoldd>")
+  add_dependencies(soak modalfoldd)
+endif()
