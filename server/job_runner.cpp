@@ -447,21 +447,32 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& te
 }
 
 Status JobRunner::remove(const std::string& id, const std::string& tenant) {
-  {
-    std::lock_guard lock(mutex_);
-    const auto it = jobs_.find(id);
-    if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
-    JobEntry& entry = *it->second;
-    if (!is_done(entry.job.state())) {
-      if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
-      entry.token->cancel();
-      // Watchers see it end; the record is gone for every later call.
-      finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
-      changed_locked(entry);
+  const auto owned = [&](const auto& it) { return it != jobs_.end() && it->second->tenant == tenant; };
+  // The file goes first: a delete that cannot remove it (a read-only data dir) fails and
+  // leaves the job as it was, instead of a job that comes back at the next restart.
+  std::unique_lock<std::mutex> persist_lock;
+  if (durable()) {
+    persist_lock = std::unique_lock(persist_mutex_);
+    {
+      std::lock_guard lock(mutex_);
+      if (!owned(jobs_.find(id))) return no_job(id);
     }
-    jobs_.erase(it);
+    if (Status removed = remove_file_durably(file_of(id)); !removed.ok()) {
+      return {removed.code(), fmt::format("cannot delete job {}: {}", id, removed.message())};
+    }
   }
-  delete_files({id});
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (!owned(it)) return no_job(id);
+  JobEntry& entry = *it->second;
+  if (!is_done(entry.job.state())) {
+    if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
+    entry.token->cancel();
+    // Watchers see it end; the record is gone for every later call.
+    finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
+    changed_locked(entry);
+  }
+  jobs_.erase(it);
   return {};
 }
 

@@ -203,6 +203,14 @@ TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
       get.set_session_id(stored.spare);
       v1::Session session;
       EXPECT_TRUE(stub->GetSession(testing::context().get(), get, &session).ok());
+      // Likewise a job: DeleteJob fails and the job is still there.
+      v1::DeleteJobRequest remove_job;
+      remove_job.set_job_id(stored.job);
+      v1::DeleteJobResponse removed_job;
+      const grpc::Status job_deleted =
+          stub->DeleteJob(testing::context().get(), remove_job, &removed_job);
+      EXPECT_EQ(job_deleted.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+          << job_deleted.error_message();
     }
     expect_served(*stub, stored);
     expect_modes_served_unstored(*stub, stored.spare);
@@ -230,7 +238,7 @@ TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
                 "permission bits, and the kernel refuses a read-only remount while the daemon "
                 "holds a file open for writing): CreateSession and StartDesignJob "
                 "FAILED_PRECONDITION \"cannot store ...: Operation not permitted\", DeleteSession "
-                "FAILED_PRECONDITION with the session still served. "
+                "and DeleteJob FAILED_PRECONDITION with the session and the job still served. "
               : "chattr +i is not supported here: the running daemon's part asserted only that "
                 "everything stored is served. ";
   text += read_only_start
