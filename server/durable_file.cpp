@@ -43,7 +43,6 @@ StatusCode io_status_code(int error) {
   }
 }
 
-
 Status fsync_directory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) return io_error("open directory", dir, errno);
