@@ -58,6 +58,12 @@ if(MODALFOLD_BUILD_SERVICE)
   if(MODALFOLD_BUILD_PYTHON)
     add_subdirectory(client/python)
   endif()
+  # The generated sections of docs/reliability.md (bench/soak, and the fault tests in
+  # tests/server): text between named markers, the rest of the document kept. Defined here
+  # because both the tests and the benchmarks use it, each may be built without the other.
+  add_library(modalfold_doc_section STATIC bench/doc_section.cpp)
+  target_link_libraries(modalfold_doc_section PUBLIC modalfold_common
+                                              PRIVATE modalfold_server_runtime modalfold_warnings)
 endif()
 
 if(MODALFOLD_BUILD_TESTS)

@@ -119,7 +119,10 @@ void JobRunner::load_all() {
   for (const auto& item : std::filesystem::directory_iterator(jobs_dir_, error)) {
     const std::filesystem::path& file = item.path();
     if (is_temp_file(file)) {
-      std::filesystem::remove(file, error);
+      std::error_code removal;  // not `error`, which reports the listing
+      if (!std::filesystem::remove(file, removal) && removal) {
+        spdlog::error("job runner: cannot remove unfinished write {}: {}", file.string(), removal.message());
+      }
       continue;
     }
     if (file.extension() != ".pb") continue;
@@ -157,7 +160,7 @@ void JobRunner::load_all() {
     for (auto& id : drop_locked(tenant, keep)) dropped.push_back(std::move(id));
   }
   delete_files(dropped);
-  for (const auto& entry : interrupted) persist(*entry);
+  for (const auto& entry : interrupted) (void)persist(*entry);
   spdlog::info("job runner: {} jobs loaded ({} interrupted by a restart, {} expired)", jobs_.size(),
                interrupted.size(), expired.size() + dropped.size());
 }
@@ -224,27 +227,49 @@ void JobRunner::changed_locked(JobEntry& entry) {
   changed_.notify_all();
 }
 
-void JobRunner::persist(JobEntry& entry) {
-  if (!durable()) return;
+Status JobRunner::persist(JobEntry& entry) {
+  if (!durable()) return {};
   std::lock_guard persist_lock(persist_mutex_);
   v1::StoredJob snapshot;
   std::uint64_t version = 0;
   {
     std::lock_guard lock(mutex_);
-    if (entry.version <= entry.persisted_version) return;  // a newer state is on disk already
+    if (entry.version <= entry.persisted_version) return {};  // a newer state is on disk already
     const auto it = jobs_.find(entry.job.id());
-    if (it == jobs_.end() || it->second.get() != &entry) return;  // removed meanwhile
+    if (it == jobs_.end() || it->second.get() != &entry) return {};  // removed meanwhile
     *snapshot.mutable_job() = entry.job;
     snapshot.set_tenant(entry.tenant);
     version = entry.version;
   }
-  const std::filesystem::path file = file_of(snapshot.job().id());
-  if (Status status = write_message_atomically(file, snapshot, options_.serialize); !status.ok()) {
-    spdlog::error("job runner: persisting job {}: {}", snapshot.job().id(), status.to_string());
-    return;
-  }
+  MODALFOLD_RETURN_IF_ERROR(write_record(snapshot));
   std::lock_guard lock(mutex_);
   entry.persisted_version = std::max(entry.persisted_version, version);
+  return {};
+}
+
+Status JobRunner::persist_ending(JobEntry& entry, const v1::Job& ending) {
+  if (!durable()) return {};
+  std::lock_guard persist_lock(persist_mutex_);
+  v1::StoredJob snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(entry.job.id());
+    if (it == jobs_.end() || it->second.get() != &entry) return {};  // removed meanwhile
+    // Ended another way meanwhile (cancelled with its session): that state is written instead.
+    if (entry.job.state() != v1::JOB_STATE_RUNNING) return {};
+    *snapshot.mutable_job() = ending;
+    snapshot.set_tenant(entry.tenant);
+  }
+  return write_record(snapshot);
+}
+
+Status JobRunner::write_record(const v1::StoredJob& record) {
+  const std::filesystem::path file = file_of(record.job().id());
+  if (Status status = write_message_atomically(file, record, options_.serialize); !status.ok()) {
+    spdlog::error("job runner: persisting job {}: {}", record.job().id(), status.to_string());
+    return status;
+  }
+  return {};
 }
 
 StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::DesignSpec& spec,
@@ -280,8 +305,13 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
     jobs_.emplace(entry->job.id(), entry);
   }
   delete_files(dropped);
-  persist(*entry);
-  Status submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
+  // Not stored, not acknowledged: a restart must never lose a job its caller was told of.
+  Status submitted = persist(*entry);
+  if (!submitted.ok()) {
+    submitted = {submitted.code(), fmt::format("cannot store the job: {}", submitted.message())};
+  } else {
+    submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
+  }
   if (!submitted.ok()) {
     {
       std::lock_guard lock(mutex_);
@@ -304,7 +334,7 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
     changed_locked(*entry);
     entry->token->set_time_limit(options_.max_duration);
   }
-  persist(*entry);
+  (void)persist(*entry);  // logged; the job goes on
   StatusOr<v1::DesignResult> result = internal_error("job task did not run");
   try {
     JobContext context(*this, entry);
@@ -314,9 +344,10 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
   } catch (...) {
     result = internal_error("job task threw a non-std exception");
   }
+  v1::Job job;
   {
     std::lock_guard lock(mutex_);
-    v1::Job& job = entry->job;
+    job = entry->job;
     if (result.ok()) {
       *job.mutable_result() = std::move(result).value();
       finish(job, v1::JOB_STATE_SUCCEEDED, "");
@@ -337,9 +368,21 @@ void JobRunner::run(const std::shared_ptr<JobEntry>& entry, const JobTask& task)
       finish(job, v1::JOB_STATE_FAILED, result.status().to_string(),
              status_code_name(result.status().code()));
     }
-    changed_locked(*entry);
+    job.set_updated_unix_ms(unix_ms_now());
   }
-  persist(*entry);
+  // Stored before any watcher sees it, so a client told a job is done finds it done after a
+  // crash. A failed write leaves the running state on disk (a restart reports it interrupted).
+  const bool stored = persist_ending(*entry, job).ok();
+  {
+    std::lock_guard lock(mutex_);
+    if (entry->job.state() == v1::JOB_STATE_RUNNING) {  // not deleted nor ended meanwhile
+      const std::int64_t stamp = job.updated_unix_ms();
+      entry->job = std::move(job);
+      changed_locked(*entry);
+      entry->job.set_updated_unix_ms(stamp);  // as stored
+      if (stored) entry->persisted_version = entry->version;
+    }
+  }
   spdlog::info("job {} {}", entry->job.id(), v1::JobState_Name(entry->job.state()));
 }
 
@@ -399,26 +442,37 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& te
     }
     snapshot = entry->job;
   }
-  persist(*entry);
+  (void)persist(*entry);  // logged; the job goes on
   return snapshot;
 }
 
 Status JobRunner::remove(const std::string& id, const std::string& tenant) {
-  {
-    std::lock_guard lock(mutex_);
-    const auto it = jobs_.find(id);
-    if (it == jobs_.end() || it->second->tenant != tenant) return no_job(id);
-    JobEntry& entry = *it->second;
-    if (!is_done(entry.job.state())) {
-      if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
-      entry.token->cancel();
-      // Watchers see it end; the record is gone for every later call.
-      finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
-      changed_locked(entry);
+  const auto owned = [&](const auto& it) { return it != jobs_.end() && it->second->tenant == tenant; };
+  // The file goes first: a delete that cannot remove it (a read-only data dir) fails and
+  // leaves the job as it was, instead of a job that comes back at the next restart.
+  std::unique_lock<std::mutex> persist_lock;
+  if (durable()) {
+    persist_lock = std::unique_lock(persist_mutex_);
+    {
+      std::lock_guard lock(mutex_);
+      if (!owned(jobs_.find(id))) return no_job(id);
     }
-    jobs_.erase(it);
+    if (Status removed = remove_file_durably(file_of(id)); !removed.ok()) {
+      return {removed.code(), fmt::format("cannot delete job {}: {}", id, removed.message())};
+    }
   }
-  delete_files({id});
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (!owned(it)) return no_job(id);
+  JobEntry& entry = *it->second;
+  if (!is_done(entry.job.state())) {
+    if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
+    entry.token->cancel();
+    // Watchers see it end; the record is gone for every later call.
+    finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
+    changed_locked(entry);
+  }
+  jobs_.erase(it);
   return {};
 }
 
@@ -440,7 +494,7 @@ void JobRunner::cancel_session(const std::string& session_id, const std::string&
       }
     }
   }
-  for (const auto& entry : changed) persist(*entry);
+  for (const auto& entry : changed) (void)persist(*entry);
 }
 
 StatusOr<JobRunner::Watch> JobRunner::wait_for_change(const std::string& id,
