@@ -284,7 +284,7 @@ TEST(HostileServer, StreamsCutShortAreErrors) {
     EXPECT_EQ(modes.status().code(), StatusCode::kInternal);
     EXPECT_NE(modes.status().message().find("without a result"), std::string::npos);
     int steps = 0;
-    auto fold = client.extrapolate(v1::ExtrapolateRequest{}, [&](const StepRecord&) { return ++steps > 0; });
+    auto fold = client.extrapolate(v1::ExtrapolateRequest{}, [&](const v1::Step&) { return ++steps > 0; });
     EXPECT_EQ(fold.status().code(), StatusCode::kInternal);
     EXPECT_NE(fold.status().message().find("without a summary"), std::string::npos);
     EXPECT_EQ(steps, 1);
