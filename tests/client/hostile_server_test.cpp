@@ -227,9 +227,17 @@ TEST(HostileServer, HugeArraysAreRefusedWithoutAllocatingThem) {
   ASSERT_FALSE(mode.ok());
   EXPECT_EQ(mode.status().code(), StatusCode::kInternal);
   EXPECT_NE(mode.status().message().find("claims"), std::string::npos) << mode.status().message();
-  auto fold = client.extrapolate(v1::ExtrapolateRequest{});
-  ASSERT_FALSE(fold.ok());
-  EXPECT_NE(fold.status().message().find("claims"), std::string::npos) << fold.status().message();
+  // Steps reach the caller as wire messages; decoding a step's positions is where the claim
+  // is refused, before anything the size of the claim is allocated.
+  Status positions = Status::ok_status();
+  auto fold = client.extrapolate(v1::ExtrapolateRequest{}, [&](const v1::Step& step) {
+    StatusOr<std::vector<double>> decoded = decode_array(step.positions());
+    if (!decoded.ok()) positions = decoded.status();
+    return decoded.ok();
+  });
+  EXPECT_FALSE(fold.ok());  // the caller stopped the stream at the broken step
+  ASSERT_FALSE(positions.ok());
+  EXPECT_NE(positions.message().find("claims"), std::string::npos) << positions.message();
   EXPECT_LT(since(start), kNoHangSeconds);
 }
 
