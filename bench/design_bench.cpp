@@ -1,7 +1,7 @@
-/// Inverse-design benchmark (MODEL.md §8): fit the 20×20 sheet into a sphere with 4
-/// strain-space modes, with and without the rigid parameters. The sphere is the bounding
-/// sphere (radius +1 %) of a known 4-mode fold, so the answer is reachable. Prints a
-/// markdown table (times on this machine; it may be loaded).
+/// Inverse-design benchmark (docs/model.md#inverse-design): fit the 20×20 sheet into a sphere with
+/// 4 strain-space modes, with and without the rigid parameters. The sphere is the bounding sphere
+/// (radius +1 %) of a known 4-mode fold, so the answer is reachable. Prints a markdown table (times
+/// on this machine; it may be loaded).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

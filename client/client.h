@@ -49,7 +49,7 @@ struct EmbeddedOptions {
   RetryPolicy retry;
 };
 
-/// Outcome of ComputeModes (MODEL.md §3): ascending eigenvalues, rigid ones first.
+/// Outcome of ComputeModes (docs/model.md#linear-modes): ascending eigenvalues, rigid ones first.
 struct ModesResult {
   v1::MassModel mass = v1::MASS_MODEL_LUMPED;
   std::vector<double> eigenvalues;  ///< [s^-2] (lumped mass) or [N/m] (mass-free)

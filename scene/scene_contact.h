@@ -1,5 +1,5 @@
 #pragma once
-/// Scene contact settings → core's ContactOptions (MODEL.md §6). Mode unspecified = auto.
+/// Scene contact settings → core's ContactOptions (docs/model.md#contact). Mode unspecified = auto.
 
 #include "core/common/status.h"
 #include "core/contact/contact_potential.h"

@@ -1,9 +1,9 @@
 #pragma once
 /// What the output files of `run` and `extrapolate` show (--tile MxN): the scene's own mesh,
-/// or for a boundary-condition cell the whole it stands for (MODEL.md §7) — a periodic cell
-/// tiled M×N times, or a mirror part mirrored into its symmetric whole (only 1x1 applies).
-/// The server streams the cell's positions and lattice; the copies are made here with core's
-/// sheet_tiling along the step's lattice (it moves under a free lattice), welded into one
+/// or for a boundary-condition cell the whole it stands for (docs/model.md#boundary-conditions) — a
+/// periodic cell tiled M×N times, or a mirror part mirrored into its symmetric whole (only 1x1
+/// applies). The server streams the cell's positions and lattice; the copies are made here with
+/// core's sheet_tiling along the step's lattice (it moves under a free lattice), welded into one
 /// mesh whose hinges and strains a display Sheet evaluates.
 
 #include <CLI/CLI.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-/// Self-contact of a sheet (MODEL.md §6): incremental-potential-contact log barrier on
+/// Self-contact of a sheet (docs/model.md#contact): incremental-potential-contact log barrier on
 /// point–triangle and edge–edge distances, active below d̂, with continuous collision
 /// detection bounding every line-search step. Plugs into the static solver as an
 /// ExtraPotential.

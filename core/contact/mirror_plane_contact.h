@@ -1,8 +1,8 @@
 #pragma once
-/// Contact of a sheet with its mirror images (MODEL.md §7): a sheet that is one part of a
-/// symmetric whole meets its mirror image exactly on the mirror plane, so "not passing
-/// through the image" is the half-space constraint "every vertex stays on the sheet's side of
-/// the plane" (faces and edges then cannot cross it either: they are convex combinations of
+/// Contact of a sheet with its mirror images (docs/model.md#boundary-conditions): a sheet that is
+/// one part of a symmetric whole meets its mirror image exactly on the mirror plane, so "not
+/// passing through the image" is the half-space constraint "every vertex stays on the sheet's side
+/// of the plane" (faces and edges then cannot cross it either: they are convex combinations of
 /// their vertices). Each vertex whose plane-normal DOF is free carries the log barrier of
 /// barrier.h on its gap g to the plane (signed, positive on the sheet's side), b(g²; d̂²), the
 /// same barrier and d̂ as self-contact; vertices held on the plane by the boundary conditions

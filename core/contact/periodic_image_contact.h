@@ -1,6 +1,6 @@
 #pragma once
-/// Contact of a periodic cell with its translated images (MODEL.md §7), so that a folding
-/// tessellation does not pass through its neighbours: the self-contact term
+/// Contact of a periodic cell with its translated images (docs/model.md#boundary-conditions), so
+/// that a folding tessellation does not pass through its neighbours: the self-contact term
 /// (self_contact_potential.h) on the cell's patch (periodic_patch.h: the cell and its 8
 /// neighbours, welded at the seams, one pair of each translation class carrying a barrier),
 /// whose positions follow the cell's, x_p = x_v + i a0 + j a1 with the current lattice: the

@@ -1,7 +1,7 @@
 #pragma once
-/// The mesh that contact of a periodic cell acts on (MODEL.md §7): the cell and its 8
-/// neighbouring images, welded along the seams by the periodic identification (a seam vertex
-/// is one vertex of the patch however many copies touch it, so primitives that meet across a
+/// The mesh that contact of a periodic cell acts on (docs/model.md#boundary-conditions): the cell
+/// and its 8 neighbouring images, welded along the seams by the periodic identification (a seam
+/// vertex is one vertex of the patch however many copies touch it, so primitives that meet across a
 /// seam share it and are adjacent, never candidates), and the choice of the pairs that carry
 /// barrier terms.
 ///

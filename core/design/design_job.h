@@ -1,6 +1,6 @@
 #pragma once
-/// Inverse design (MODEL.md §8, supplement Sec. 2): find modal coefficients c (and optionally
-/// a rigid transform r = [rotation vector, translation]) so that the folded equilibrium
+/// Inverse design (docs/model.md#inverse-design, supplement Sec. 2): find modal coefficients c (and
+/// optionally a rigid transform r = [rotation vector, translation]) so that the folded equilibrium
 /// x(p) fits a target. Gradient by the adjoint method, optimisation by L-BFGS.
 
 #include <Eigen/Core>

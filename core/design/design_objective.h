@@ -1,7 +1,7 @@
 #pragma once
-/// Design objectives of the inverse-design problem (MODEL.md §8, supplement Sec. 2, Eq. 4):
-/// functions of the placed positions y (3n, y[3 v + a]) only, each returning its value and,
-/// through an optional out-pointer, its gradient dT/dy (3n). Values are unweighted [m^2];
+/// Design objectives of the inverse-design problem (docs/model.md#inverse-design, supplement Sec.
+/// 2, Eq. 4): functions of the placed positions y (3n, y[3 v + a]) only, each returning its value
+/// and, through an optional out-pointer, its gradient dT/dy (3n). Values are unweighted [m^2];
 /// design_objective() sums the weighted terms the options ask for.
 ///
 ///   sphere (kSmooth):  T = sum_i max(0, d_i^2)^2 / r_p^2,  d_i^2 = |y_i - x_s|^2 - r_p^2

@@ -1,10 +1,9 @@
 #pragma once
 /// The design objective as a function of the parameters p = [c (m), r (6, if rigid)]
-/// (MODEL.md §8, supplement Sec. 2, Eqs. 4–7): rest strains rest0 + sum_i c_i eps_i, the
-/// equilibrium x(c) by Newton, the placement y = R(omega)(x_c - x̄_c) + x̄_c + t of the fold x_c
-/// (x centred at the origin on a free sheet, see placement_of; x itself when pins or mirror
-/// planes hold the sheet in place), the objective T(y),
-/// and dT/dp by the adjoint method:
+/// (docs/model.md#inverse-design, supplement Sec. 2, Eqs. 4–7): rest strains rest0 + sum_i c_i
+/// eps_i, the equilibrium x(c) by Newton, the placement y = R(omega)(x_c - x̄_c) + x̄_c + t of the
+/// fold x_c (x centred at the origin on a free sheet, see placement_of; x itself when pins or
+/// mirror planes hold the sheet in place), the objective T(y), and dT/dp by the adjoint method:
 ///
 ///   b = restrict(dT/dx)            (free DOFs; fixed ones do not move with c)
 ///   H lambda = b                   one solve, with the factor Newton left at x(c)

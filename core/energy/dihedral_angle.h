@@ -9,7 +9,7 @@
 ///
 /// zero for a flat pair, negative when a flap turns toward the side its face's normal points
 /// to (the reference implementation's sign). The atan2 form is smooth up to |theta| = π,
-/// where the half-angle form 2 atan(s / (1 + c)) is singular (MODEL.md §2.2).
+/// where the half-angle form 2 atan(s / (1 + c)) is singular (docs/model.md#hinge-bending).
 
 #include <Eigen/Core>
 

@@ -1,5 +1,5 @@
 #pragma once
-/// Dihedral-hinge bending (Grinspun et al. 2003; MODEL.md §2.2):
+/// Dihedral-hinge bending (Grinspun et al. 2003; docs/model.md#hinge-bending):
 ///
 ///   W_H = k (theta − theta_rest)²,   k = 3 k_b |ē|² / (A1 + A2)
 ///

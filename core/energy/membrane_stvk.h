@@ -1,5 +1,5 @@
 #pragma once
-/// St. Venant–Kirchhoff membrane on a constant-strain triangle (MODEL.md §2.1).
+/// St. Venant–Kirchhoff membrane on a constant-strain triangle (docs/model.md#membrane).
 ///
 ///   F = [x1 - x0, x2 - x0] · Dm⁻¹        (3×2; Dm = rest edges in the material frame)
 ///   E = (FᵀF − I) / 2,  e = [E00, E11, 2 E01]

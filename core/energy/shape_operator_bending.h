@@ -1,11 +1,11 @@
 #pragma once
 /// Shape-operator bending (Gingold et al. 2004, Grinspun et al. 2006; orthotropic energy of
-/// Garg et al. 2007; MODEL.md §2.3).
+/// Garg et al. 2007; docs/model.md#shape-operator-bending).
 ///
 /// Per triangle, from its three hinges i (edge i opposite corner i):
 ///   S = Σᵢ thetaᵢ |ēᵢ| / (2 Ā) t̂ᵢ t̂ᵢᵀ            (2×2, material frame, [1/m])
 ///   W_S = (Ā h³ / 24) vᵀ C v,  v = [ΔS00, ΔS11, 2 ΔS01],  ΔS = S − S_rest
-/// which, for the consistent c = η Y⁰Y¹ / (2 (Y⁰Y¹ − (Y⁰¹)²)), is MODEL.md's
+/// which, for the consistent c = η Y⁰Y¹ / (2 (Y⁰Y¹ − (Y⁰¹)²)), is the form in docs/model.md
 /// c (Y⁰ΔS00² + Y¹ΔS11² + 2Y⁰¹ΔS00ΔS11) + 2 η G⁰¹ ΔS01², and in the isotropic case the
 /// Kirchhoff plate energy (D/2) Ā (κ00² + κ11² + 2ν κ00 κ11 + 2(1−ν) κ01²).
 ///

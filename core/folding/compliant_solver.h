@@ -1,5 +1,5 @@
 #pragma once
-/// Nonlinear compliant modes (Duenser et al. 2023), the second baseline of MODEL.md §5:
+/// Nonlinear compliant modes (Duenser et al. 2023), the second baseline of docs/model.md#baselines:
 /// x(c) = argmin W(x) subject to aᵀ(x − X) = c with a = M u. Newton on the constraint's
 /// tangent space: each step solves the KKT system through the Schur complement of the
 /// factored Hessian, so a feasible start stays exactly feasible.

@@ -1,8 +1,8 @@
 #pragma once
-/// Modal folding (MODEL.md §5): change the rest strains along a blend of strain-space modes,
-/// rest(c) = rest0 + c sum_i w_i eps_i, and follow the equilibrium x(c) = argmin W(x; rest(c))
-/// by continuation with a tangent predictor. Baselines on the same schedule: linear
-/// extrapolation X + c u and nonlinear compliant modes (min W s.t. u^T M (x - X) = c).
+/// Modal folding (docs/model.md#extrapolation): change the rest strains along a blend of
+/// strain-space modes, rest(c) = rest0 + c sum_i w_i eps_i, and follow the equilibrium x(c) =
+/// argmin W(x; rest(c)) by continuation with a tangent predictor. Baselines on the same schedule:
+/// linear extrapolation X + c u and nonlinear compliant modes (min W s.t. u^T M (x - X) = c).
 
 #include <Eigen/Core>
 #include <functional>
@@ -24,7 +24,7 @@ struct LinearModes;
 enum class ExtrapolationMethod { kStrainSpace, kLinear, kCompliant };
 
 struct ModeWeight {
-  int mode = 0;         ///< index in the full spectrum, rigid modes included (MODEL.md §3)
+  int mode = 0;  ///< index in the full spectrum, rigid modes included (docs/model.md#linear-modes)
   double weight = 1.0;
 };
 
@@ -47,7 +47,7 @@ struct ExtrapolationRequest {
   bool adaptive = true;
   double min_step_fraction = 1.0 / 1024.0;  ///< smallest step, as a fraction of a nominal step
   bool tangent_predictor = true;
-  /// Escape saddle points along the direction of negative curvature (MODEL.md §5).
+  /// Escape saddle points along the direction of negative curvature (docs/model.md#stability).
   bool escape_saddles = true;
   /// Where the equilibrium branch ends (a limit point: no sub-step, however small, converges
   /// within the iteration limit), follow the descent to the next branch with a larger budget

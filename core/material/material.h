@@ -1,5 +1,5 @@
 #pragma once
-/// Sheet materials (MODEL.md §2): isotropic or orthotropic, with the derived constants
+/// Sheet materials (docs/model.md#sheet): isotropic or orthotropic, with the derived constants
 /// every energy uses computed here, once. Units: Pa, m, kg/m^3, radians.
 
 #include <Eigen/Core>
@@ -37,8 +37,9 @@ inline constexpr double kMaxDirectionAngle = 2.0 * std::numbers::pi;
 /// Plane-stress stiffness in Voigt form, strain vector [e00, e11, 2 e01] in the material
 /// frame: the membrane density is (h/2) e^T C e and the shape-operator bending density is
 /// (h^3/24) dS^T C dS. For the isotropic case C = Y/(1-nu^2) [1 nu 0; nu 1 0; 0 0 (1-nu)/2],
-/// i.e. the plane-stress Lame pair mu = Y/(2(1+nu)), lambda = Y nu/(1-nu^2) of MODEL.md §2.1;
-/// for the orthotropic one it reproduces MODEL.md §2.3 with c = eta Y0 Y1/(2(Y0 Y1 - Y01^2)).
+/// i.e. the plane-stress Lame pair mu = Y/(2(1+nu)), lambda = Y nu/(1-nu^2) of
+/// docs/model.md#membrane; for the orthotropic one it reproduces
+/// docs/model.md#shape-operator-bending with c = eta Y0 Y1/(2(Y0 Y1 - Y01^2)).
 struct MaterialConstants {
   bool isotropic = true;
   double thickness = 0.0;

@@ -1,7 +1,7 @@
 #pragma once
-/// Turns boundary conditions into what the assembly needs (MODEL.md §7): vertex images for
-/// stencils that reach across a periodic or mirror boundary, the extra hinges there, the
-/// shape-operator flaps across them, and the DOF identification / fixing.
+/// Turns boundary conditions into what the assembly needs (docs/model.md#boundary-conditions):
+/// vertex images for stencils that reach across a periodic or mirror boundary, the extra hinges
+/// there, the shape-operator flaps across them, and the DOF identification / fixing.
 ///
 /// A clamped edge holds the rotation about it by the mirror construction: a clamp is the
 /// symmetry plane of a sheet extended by its own reflection (w = 0 and, by symmetry,

@@ -1,6 +1,7 @@
 #pragma once
-/// The free lattice of a periodic cell (MODEL.md §7): the two lattice vectors become unknowns
-/// of the equilibrium solve, so that a tessellation can contract or shear as it folds.
+/// The free lattice of a periodic cell (docs/model.md#boundary-conditions): the two lattice vectors
+/// become unknowns of the equilibrium solve, so that a tessellation can contract or shear as it
+/// folds.
 ///
 /// State: the lattice is not stored apart from the positions. A partner p of representative
 /// r with lattice offset (i, j) sits at x_p = x_r + i a0 + j a1, so the lattice is read from

@@ -52,7 +52,8 @@ class Sheet {
 
   /// DOFs held fixed by the solver: the boundary conditions' (pins, plane-normal DOFs on
   /// mirror planes) plus as many as remove the rigid motions the conditions leave — on a free
-  /// sheet 6 DOFs on the 3 corners of the triangle nearest the centroid (MODEL.md §5).
+  /// sheet 6 DOFs on the 3 corners of the triangle nearest the centroid
+  /// (docs/model.md#equilibrium-solve).
   const std::vector<int>& fixed_dofs() const { return fixed_dofs_; }
   /// Number of DOFs fixed only to remove rigid motion (0 to 6).
   int rigid_dofs_eliminated() const { return rigid_dofs_eliminated_; }

@@ -13,8 +13,9 @@
 namespace modalfold {
 
 enum class BendingModel {
-  kHinge,           ///< dihedral hinges (Grinspun et al. 2003), MODEL.md §2.2
-  kShapeOperator,   ///< discrete shape operators (Gingold et al. 2004), MODEL.md §2.3
+  kHinge,          ///< dihedral hinges (Grinspun et al. 2003), docs/model.md#hinge-bending
+  kShapeOperator,  ///< discrete shape operators (Gingold et al. 2004),
+                   ///< docs/model.md#shape-operator-bending
 };
 
 /// One pinned vertex: the listed axes (x=0, y=1, z=2) are held at their reference values.

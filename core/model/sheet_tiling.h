@@ -1,6 +1,6 @@
 #pragma once
 /// Display and analysis copies of a boundary-condition cell: the periodic cell tiled m×n
-/// times, or the part mirrored into its symmetric whole (MODEL.md §7).
+/// times, or the part mirrored into its symmetric whole (docs/model.md#boundary-conditions).
 
 #include <Eigen/Core>
 #include <vector>

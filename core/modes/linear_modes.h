@@ -1,5 +1,5 @@
 #pragma once
-/// Linear vibration modes of a sheet at its rest state (MODEL.md §3): the smallest
+/// Linear vibration modes of a sheet at its rest state (docs/model.md#linear-modes): the smallest
 /// eigenpairs of K u = lambda M u (lumped mass) or K u = lambda u (mass-free, as the
 /// reference implementation does), by Spectra's shift-invert Lanczos with a CHOLMOD
 /// factorization of K - sigma M. Rigid modes are counted from the spectrum, never assumed.

@@ -1,6 +1,6 @@
 #pragma once
-/// Strain-space modes (MODEL.md §4): a linear mode mapped to per-element bending strains by
-/// the linearised strain map at rest. Hinge model: one angle rate per hinge,
+/// Strain-space modes (docs/model.md#strain-space-modes): a linear mode mapped to per-element
+/// bending strains by the linearised strain map at rest. Hinge model: one angle rate per hinge,
 /// eps_e = grad theta_e(X) . u. Shape-operator model: three numbers per triangle
 /// (dS00, dS11, dS01 in the material frame), dS_t = sum_j dS_t/dx_j (X) u_j.
 

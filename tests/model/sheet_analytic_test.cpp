@@ -30,7 +30,7 @@ double bending_stiffness(const IsotropicMaterial& m) {
 }
 
 TEST(SheetAnalytic, EquibiaxialStretchOfExampleSquare) {
-  // MODEL.md §2.1: 1 % equibiaxial stretch of square20x20 gives 2.020050e-2 J.
+  // docs/model.md#membrane: 1 % equibiaxial stretch of square20x20 gives 2.020050e-2 J.
   const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"));
   const double energy = sheet.energy(1.01 * sheet.reference_positions(), sheet.reference_rest_strains()).membrane;
   EXPECT_NEAR(energy, 2.020050e-2, 0.5e-7);

@@ -14,7 +14,8 @@
 // lowest mode settles 0.5 % below Leissa's 3.492, which comes from a Rayleigh–Ritz series
 // (an upper bound on each frequency), so part of that gap is the reference's. The hinge
 // model converges too, but to a far stiffer limit (the torsion mode 2.75x): its energy on
-// this triangulation is stiffer and anisotropic (MODEL.md §2.2, plate_theory_test.cpp).
+// this triangulation is stiffer and anisotropic (docs/model.md#hinge-bending,
+// plate_theory_test.cpp).
 
 #include <gtest/gtest.h>
 

@@ -14,8 +14,8 @@ namespace {
 
 using testing::make_sheet;
 
-// MODEL.md §3: the reference implementation on square20x20 (hinge, Y = 4 MPa, nu = 0.2,
-// h = 1 mm, rho = 500), modes 6..10.
+// docs/model.md#linear-modes: the reference implementation on square20x20 (hinge, Y = 4 MPa, nu =
+// 0.2, h = 1 mm, rho = 500), modes 6..10.
 constexpr double kReferenceMassFree[] = {1.345626e-2, 2.468501e-2, 4.467634e-2, 8.496954e-2, 1.316644e-1};
 constexpr double kReferenceLumped[] = {340.6170, 613.4902, 1106.014, 2170.770, 3306.554};
 // Issue #3: match to 1e-6 relative (the figures carry 7 significant digits, <= 3.7e-7 rounding).
@@ -79,7 +79,7 @@ TEST_F(ReferenceSquare, FreeSheetHasSixRigidModesOrthogonalEigenvectorsAndSmallR
   // The uniform-diagonal square is symmetric only about its diagonals: its symmetry group
   // has no 2-D representation, so no mode is degenerate.
   EXPECT_TRUE(modes->degenerate_groups.empty());
-  // Modes 6..29 are out of plane (MODEL.md §3).
+  // Modes 6..29 are out of plane (docs/model.md#linear-modes).
   for (int i = 6; i < options.count; ++i) {
     double in_plane = 0.0;
     for (int v = 0; v < sheet_->vertex_count(); ++v) in_plane += U.col(i).segment<2>(3 * v).squaredNorm();

@@ -11,7 +11,7 @@
 //   split 4.1e-2, 1.2e-2, 2.9e-3, 7.3e-4).
 // * hinge: converges, but not to the plate: λ_h/λ of the lowest mode goes 5.11, 5.27, 5.32,
 //   5.33, 5.34 (other modes 3.5–5.3×, pairs split by 16–38 %): the hinge energy on this
-//   triangulation has a stiffer, anisotropic continuum limit (MODEL.md §2.2's 3× for
+//   triangulation has a stiffer, anisotropic continuum limit (docs/model.md#hinge-bending's 3× for
 //   cylinders across the grid lines is the same effect).
 
 #include <gtest/gtest.h>
