@@ -16,9 +16,8 @@ namespace {
 
 /// Swept searches use the grid while no vertex moves (after removing the common translation)
 /// more than this many mean edge lengths, and the trees beyond: the grid's absolute swept
-/// boxes grow with the motion, the trees compare nearby primitives by their relative motion.
-/// Measured on the 40×40 sheet folding (mode 30 at 60°): at 0.3 edge lengths the grid took
-/// 3.0 ms against the trees' 8.7, at 3 edge lengths 6.7 against 5.5.
+/// boxes grow with the motion, the trees compare nearby primitives by their relative motion;
+/// one edge length is about where the two cost the same (docs/contact.md).
 constexpr double kGridSweptMotion = 1.0;
 
 /// Cells per axis are capped so that a key fits 21 bits per axis.

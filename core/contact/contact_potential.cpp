@@ -350,9 +350,8 @@ double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eige
   // it could only stop the step short where the gap shrinks, which matters inside the
   // barrier and is kept there). The moving bounding spheres (cached per primitive) go
   // first, the axis through the centres (separating_axis.h) catches most of the rest,
-  // neighbours side by side in the sheet. Measured on a Newton step of the 40×40 sheet
-  // folding mode 30 (41,847 swept candidates): CCD over all 3.6–4.4 ms, after the spheres
-  // 2.7–3.4 ms, after both 1.5–1.6 ms.
+  // neighbours side by side in the sheet; together they more than halve the CCD time
+  // (docs/contact.md).
   // ξ is 0 (on) or d̂ (off), so the filters' gap is d̂ either way.
   const double filter_gap = dhat_;
   for (const auto& c : candidates.point_triangle) {

@@ -35,8 +35,8 @@ struct ContactOptions {
 /// watches (twice d̂) then stays within half of it, so no pair of the unfolded sheet is
 /// active. A regular mesh's clearance (≈ 0.6 edge lengths) leaves the edge-length rule
 /// (barrier.h) in charge; a mesh of slivers (cells 100 × 1 mm: 1 mm between rows, 34 mm of
-/// mean edge) would otherwise start inside its own barrier (measured: every Newton
-/// iteration 0.5 s on 603 vertices, and no step in five minutes).
+/// mean edge) would otherwise start inside its own barrier, where Newton crawls
+/// (docs/contact.md).
 inline constexpr double kRestClearanceFraction = 0.25;
 
 /// The sheet's clearance at rest: the smallest distance between two primitives that share

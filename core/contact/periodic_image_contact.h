@@ -12,11 +12,7 @@
 /// every state and straight step of the cell is a state and straight step of the patch.
 ///
 /// Cost: the patch has 9 times the cell's primitives, and most pairs it measures or sweeps
-/// are translates of one another (simple before fast). Measured by `contact_bench
-/// --periodic` on the 121-vertex example cell at a folded state: an update 5.8x, gradient
-/// and Hessian 4.8x, the CCD of a step 16x the cell-only term's; issue #25's fold (mode 3,
-/// 10 steps, contact on) 2.0x the time, 78 % of it inside the contact term (33 % without
-/// the images).
+/// are translates of one another: simple before fast (figures in docs/contact.md).
 ///
 /// make_contact_potential (contact_potential.h) builds this term for a periodic sheet unless
 /// ContactOptions::periodic_images is off. Mirror planes keep their half-space barrier on

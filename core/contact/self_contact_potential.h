@@ -10,43 +10,13 @@
 /// benchmarks can see its state (κ, d̂, constraints); the solver only uses the
 /// ExtraPotential interface. Not thread-safe: the const methods refill a cache.
 ///
-/// Distances and bands, all from d̂ (activation distance):
-///  * pairs closer than d̂ carry barrier terms;
-///  * kAuto switches the term on when any pair is closer than kActivationBand d̂ and leaves it
-///    off otherwise. While off, max_step still runs CCD on every step, against the distance
-///    d̂ instead of 0: a step never carries a pair from beyond the band to inside d̂ without the
-///    barrier seeing it (the next update switches the term on with the pair at ≈ d̂, where the
-///    barrier is still zero, so the energy stays continuous);
-///  * while off, a state or step that the height-field certificate (height_field_certificate.h)
-///    clears of every pair within the band (update) or within d̂ on the whole step (max_step)
-///    needs no pair search and no CCD at all: most states of a sheet folding from flat. Where
-///    the projection still embeds the sheet but squeezes a few stars (steep parts), only
-///    the pairs of those thin vertices are queried (box_candidates_involving) and measured
-///    or swept;
-///  * while off, a step is also certified far, and max_step skips every pair search and CCD,
-///    when the broad phase's clearance (every pair's distance at its last build is at least
-///    that) minus twice the path's motion since that build (translation removed) exceeds d̂;
-///  * the broad phase keeps pairs within R = (kActivationBand + kCandidateMargin) d̂
-///    (kOffCandidateMargin while kAuto has the term off) and searches again after vertex
-///    motions (a common translation removed) above the margin / 2. While off, unless the
-///    relative-motion tree (relative_motion_tree.h) shows that no pair left out can have
-///    come within the distance needed (the sheet bent smoothly, moving neighbours nearly
-///    together): then the lists serve on. A step the tree clears at the band (with
-///    kStepCertificateSlack) spares the update at its end the question. A step too long for
-///    the kept lists (and for that tree) gets one swept search grown by R, which serves its
-///    CCD, its line search and (adopted) the next update, so that each Newton iteration
-///    costs at most one search.
-/// max_step: kStepSafety times the smallest CCD time of impact (ccd.h), 1 when no pair can
-/// reach contact on the step. Fixed DOFs are not special: they just do not move.
-///
-/// Mirror planes (mirror_plane_contact.h): the gaps of the vertices to the sheet's mirror
-/// planes are barrier terms like the pairs' distances, with the same d̂, κ, bands and step
-/// bound, and count in min_distance.
-///
-/// Periodic images: the term acts on a ContactBody, the sheet's own mesh or a periodic cell's
-/// patch of images (periodic_image_contact.h), whose selection says which candidate pairs
-/// carry barrier terms (one of each translation class); every candidate still bounds the
-/// steps (CCD) and the certificates, the others being translates of selected pairs.
+/// In kAuto mode the term stays off until some pair comes within kActivationBand d̂. While
+/// off it still bounds every step by CCD against d̂, so that no pair crosses into the barrier
+/// unseen, and it skips pair searches wherever a certificate shows the sheet far from itself
+/// (the height-field certificate, the broad phase's clearance, the relative-motion tree).
+/// Mirror-plane gaps are barrier terms like pair distances; on a periodic cell the term acts on
+/// the patch of images (periodic_image_contact.h). docs/contact.md walks through the bands and
+/// certificates and keeps the measurements behind the constants below.
 
 #include <Eigen/Core>
 #include <optional>
@@ -69,12 +39,8 @@ inline constexpr double kActivationBand = 2.0;
 inline constexpr double kCandidateMargin = 2.0;
 /// The same while kAuto has the term off, larger: it is the slack that lets the
 /// relative-motion tree keep the lists (R − ξ: 5 d̂ for a step swept against d̂, 4 d̂ for an
-/// update at the band). Measured on the 40×40 sheet at mode 30 at 60°, for a Newton step and
-/// the state it ends in: at a margin of 2 d̂ the tree took 16.8k and 72.7k visits, at 4 d̂
-/// under 8k and 16k, at 6 d̂ under 2k and 4k; the lists held no pair at a reach of 4 d̂, 212
-/// at 6 d̂ and 12,560 at 8 d̂ (the second ring of neighbours, each pair measured at every
-/// update). While contact is on, steps are short and the lists measured at every update are
-/// long: README's main job (mode 6, on from step 2) spent 10% more in contact at 4 d̂.
+/// update at the band). Smaller margins make the tree work much harder, larger ones fill the
+/// lists with the second ring of neighbours (docs/contact.md).
 inline constexpr double kOffCandidateMargin = 4.0;
 /// Room (in units of d̂) between the distance a step is certified at and the band an update
 /// needs, for the line search's states, which lie on the step only up to rounding (a state
@@ -100,12 +66,9 @@ inline constexpr double kStepSafety = 0.8;
 enum class ContactHessian { kProjected, kExact, kAdaptive };
 /// kAdaptive: projected, but exact once an update's state is within kExactHessianMotion d̂ of
 /// the previous update's (the Newton iteration has settled; the exact Hessian restores
-/// quadratic convergence where the projection only gives a linear rate). Measured on mode 10
-/// of the 40×40 sheet folded to 90° in 10 steps (contact from step 3 on): 0.01 d̂ took 506
-/// Newton iterations, 0.1 d̂ 402, 0.3 d̂ 374 with every step ending in the same state as at
-/// 0.01; 1 d̂ took 363 but settled step 3 in another minimum, 3 d̂ 419, always exact 601.
-/// At 0.01 d̂ the linear-rate phase is long (step 6: 80 iterations, ~50 of them with the
-/// residual between 1e-1 and 1e-2).
+/// quadratic convergence where the projection only gives a linear rate). The value is the
+/// fewest Newton iterations that still reach the same states as a strict threshold
+/// (docs/contact.md).
 inline constexpr double kExactHessianMotion = 0.3;
 
 /// The primitives a contact term acts on, with their rest positions, and which candidate

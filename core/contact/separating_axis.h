@@ -5,9 +5,7 @@
 /// above min_j n·b_j, so the primitives are at least the difference apart. For the pairs a
 /// broad phase reports on a sheet, neighbours side by side in the surface, this is far
 /// tighter than bounding spheres: two parallel edges one row apart are their row spacing
-/// apart along n, where their spheres overlap (measured on a Newton step of the 40×40 sheet
-/// folding mode 30: of 41,847 swept candidates the axis clears 38,905 for CCD at d̂, the
-/// spheres 30,196).
+/// apart along n, where their spheres overlap (docs/contact.md compares the two filters).
 ///
 /// On a straight path x + t dx with n kept fixed, max_i n·(a_i + t da_i) is convex and
 /// min_j n·(b_j + t db_j) concave in t, so their difference is smallest at t = 0 or t = 1:
