@@ -15,6 +15,7 @@
 #include "core/energy/membrane_stvk.h"
 #include "core/energy/shape_operator_bending.h"
 #include "core/model/boundary_setup.h"
+#include "core/model/sheet_building.h"
 #include "core/model/sheet_assembler.h"
 #include "core/model/sheet_elements.h"
 #include "core/model/stencil_gather.h"
@@ -208,6 +209,91 @@ std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet, const st
 
 }  // namespace
 
+double mean_rest_edge_length(const TriangleMesh& mesh, const MeshTopology& topology) {
+  double total_length = 0.0;
+  for (const auto& edge : topology.edges) {
+    total_length += (vertex(mesh, edge[1]) - vertex(mesh, edge[0])).norm();
+  }
+  return total_length / static_cast<double>(std::max<size_t>(1, topology.edges.size()));
+}
+
+void add_membrane_elements(const TriangleMesh& mesh, const MaterialConstants& material,
+                           SheetElements& elements, Eigen::VectorXd& lumped_mass) {
+  const MaterialConstants& mc = material;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const std::array<int, 3> v = {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
+    const auto frame = material_frame(vertex(mesh, v[0]), vertex(mesh, v[1]), vertex(mesh, v[2]),
+                                      mc.direction_angle);
+    elements.face_frames.push_back(frame);
+    MembraneElement element{v, membrane_rest(vertex(mesh, v[0]), vertex(mesh, v[1]),
+                                             vertex(mesh, v[2]), frame[0], frame[1])};
+    const double vertex_mass = mc.density * mc.thickness * element.rest.area / 3.0;
+    for (int k = 0; k < 3; ++k) lumped_mass.segment<3>(3 * v[k]).array() += vertex_mass;
+    elements.membrane.push_back(element);
+  }
+}
+
+void add_hinge_elements(const TriangleMesh& mesh, const MeshTopology& topology,
+                        const MaterialConstants& material, const BoundarySetup& boundary,
+                        SheetElements& elements) {
+  const MaterialConstants& mc = material;
+  auto face_area = [&](int f) { return elements.membrane[static_cast<size_t>(f)].rest.area; };
+  for (const Hinge& h : topology.hinges) {
+    const double length = (vertex(mesh, h.edge_v1) - vertex(mesh, h.edge_v0)).norm();
+    elements.hinges.push_back(
+        {{h.edge_v0, h.edge_v1, h.flap0, h.flap1},
+         hinge_weight(mc.hinge_stiffness, length, face_area(h.face0), face_area(h.face1))});
+  }
+  // Hinges across periodic or mirror boundaries: the far face is an image of a real face of
+  // the same area.
+  for (size_t extra = 0; extra < boundary.extra_hinges.size(); ++extra) {
+    const auto& codes = boundary.extra_hinges[extra];
+    const double length = (vertex(mesh, codes[1]) - vertex(mesh, codes[0])).norm();
+    const int n = mesh.vertex_count();
+    auto far_face_area = [&]() {
+      // The face of the ghost flap is congruent to a real face: (edge ends' partners, flap).
+      const Eigen::Vector3d a = vertex(mesh, codes[0]), b = vertex(mesh, codes[1]);
+      const int flap = codes[3] % n;
+      const VertexImage& image = elements.images[codes[3] / n];
+      const Eigen::Vector3d f = image.linear * vertex(mesh, flap) + image.offset;
+      return 0.5 * (b - a).cross(f - a).norm();
+    };
+    const double near_area = 0.5 * (vertex(mesh, codes[1]) - vertex(mesh, codes[0]))
+                                       .cross(vertex(mesh, codes[2]) - vertex(mesh, codes[0]))
+                                       .norm();
+    elements.hinges.push_back({codes, boundary.extra_hinge_shares[extra] *
+                                          hinge_weight(mc.hinge_stiffness, length, near_area, far_face_area())});
+  }
+}
+
+void add_shape_operator_elements(const TriangleMesh& mesh, const MaterialConstants& material,
+                                 const BoundarySetup& boundary, SheetElements& elements) {
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    ShapeOperatorElement element;
+    std::array<bool, 3> has_flap;
+    for (int i = 0; i < 3; ++i) {
+      element.vertices[i] = mesh.faces(f, i);
+      element.vertices[3 + i] = boundary.face_flaps[f][i];
+      has_flap[i] = element.vertices[3 + i] >= 0;
+    }
+    const auto& frame = elements.face_frames[f];
+    element.rest = shape_operator_rest(vertex(mesh, element.vertices[0]), vertex(mesh, element.vertices[1]),
+                                       vertex(mesh, element.vertices[2]), frame[0], frame[1],
+                                       material.thickness, has_flap);
+    elements.shape_operators.push_back(element);
+  }
+}
+
+Eigen::VectorXd shape_operator_strains(const SheetElements& elements, const Eigen::VectorXd& x) {
+  Eigen::VectorXd strains(3 * static_cast<Eigen::Index>(elements.shape_operators.size()));
+  for (size_t f = 0; f < elements.shape_operators.size(); ++f) {
+    const auto& e = elements.shape_operators[f];
+    strains.segment<3>(3 * static_cast<Eigen::Index>(f)) =
+        shape_operator(gather_positions<6>(elements, x, e.vertices), e.rest);
+  }
+  return strains;
+}
+
 StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   if (spec.mesh.vertex_count() == 0 || spec.mesh.face_count() == 0) {
     return invalid_argument("mesh: empty (need at least one triangle)");
@@ -226,11 +312,7 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.topology_ = build_topology(mesh);
   sheet.reference_positions_ = flatten(mesh.vertices);
   const MaterialConstants& mc = sheet.material_;
-  double total_length = 0.0;
-  for (const auto& edge : sheet.topology_.edges) {
-    total_length += (vertex(mesh, edge[1]) - vertex(mesh, edge[0])).norm();
-  }
-  sheet.mean_edge_length_ = total_length / static_cast<double>(std::max<size_t>(1, sheet.topology_.edges.size()));
+  sheet.mean_edge_length_ = mean_rest_edge_length(mesh, sheet.topology_);
   const double bending_modulus = std::pow(mc.thickness, 3) / 24.0 *
                                  std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1));
   auto boundary = setup_boundary(mesh, sheet.topology_, sheet.spec_.boundary, sheet.mean_edge_length_);
@@ -246,62 +328,10 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   elements->membrane_stiffness = mc.thickness * mc.plane_stress;
   elements->bending_stiffness = mc.plane_stress;
   sheet.lumped_mass_ = Eigen::VectorXd::Zero(sheet.dof_count());
-  std::vector<double> face_area(mesh.face_count());
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    const std::array<int, 3> v = {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
-    const auto frame = material_frame(vertex(mesh, v[0]), vertex(mesh, v[1]), vertex(mesh, v[2]),
-                                      mc.direction_angle);
-    elements->face_frames.push_back(frame);
-    MembraneElement element{v, membrane_rest(vertex(mesh, v[0]), vertex(mesh, v[1]),
-                                             vertex(mesh, v[2]), frame[0], frame[1])};
-    face_area[f] = element.rest.area;
-    const double vertex_mass = mc.density * mc.thickness * element.rest.area / 3.0;
-    for (int k = 0; k < 3; ++k) sheet.lumped_mass_.segment<3>(3 * v[k]).array() += vertex_mass;
-    elements->membrane.push_back(element);
-  }
-
-  const MeshTopology& topology = sheet.topology_;
-  for (const Hinge& h : topology.hinges) {
-    const double length = (vertex(mesh, h.edge_v1) - vertex(mesh, h.edge_v0)).norm();
-    elements->hinges.push_back(
-        {{h.edge_v0, h.edge_v1, h.flap0, h.flap1},
-         hinge_weight(mc.hinge_stiffness, length, face_area[h.face0], face_area[h.face1])});
-  }
-  // Hinges across periodic or mirror boundaries: the far face is an image of a real face of
-  // the same area.
-  for (size_t extra = 0; extra < boundary->extra_hinges.size(); ++extra) {
-    const auto& codes = boundary->extra_hinges[extra];
-    const double length = (vertex(mesh, codes[1]) - vertex(mesh, codes[0])).norm();
-    const int n = mesh.vertex_count();
-    auto far_face_area = [&]() {
-      // The face of the ghost flap is congruent to a real face: (edge ends' partners, flap).
-      const Eigen::Vector3d a = vertex(mesh, codes[0]), b = vertex(mesh, codes[1]);
-      const int flap = codes[3] % n;
-      const VertexImage& image = elements->images[codes[3] / n];
-      const Eigen::Vector3d f = image.linear * vertex(mesh, flap) + image.offset;
-      return 0.5 * (b - a).cross(f - a).norm();
-    };
-    const double near_area = 0.5 * (vertex(mesh, codes[1]) - vertex(mesh, codes[0]))
-                                       .cross(vertex(mesh, codes[2]) - vertex(mesh, codes[0]))
-                                       .norm();
-    elements->hinges.push_back({codes, boundary->extra_hinge_shares[extra] *
-                                           hinge_weight(mc.hinge_stiffness, length, near_area, far_face_area())});
-  }
+  add_membrane_elements(mesh, mc, *elements, sheet.lumped_mass_);
+  add_hinge_elements(mesh, sheet.topology_, mc, *boundary, *elements);
   if (sheet.spec_.bending == BendingModel::kShapeOperator) {
-    for (int f = 0; f < mesh.face_count(); ++f) {
-      ShapeOperatorElement element;
-      std::array<bool, 3> has_flap;
-      for (int i = 0; i < 3; ++i) {
-        element.vertices[i] = mesh.faces(f, i);
-        element.vertices[3 + i] = boundary->face_flaps[f][i];
-        has_flap[i] = element.vertices[3 + i] >= 0;
-      }
-      const auto& frame = elements->face_frames[f];
-      element.rest = shape_operator_rest(vertex(mesh, element.vertices[0]), vertex(mesh, element.vertices[1]),
-                                         vertex(mesh, element.vertices[2]), frame[0], frame[1],
-                                         mc.thickness, has_flap);
-      elements->shape_operators.push_back(element);
-    }
+    add_shape_operator_elements(mesh, mc, *boundary, *elements);
   }
   sheet.elements_ = elements;
 
@@ -310,11 +340,7 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   if (sheet.spec_.bending == BendingModel::kHinge) {
     sheet.reference_rest_strains_ = sheet.hinge_angles(X);
   } else {
-    sheet.reference_rest_strains_.resize(3 * mesh.face_count());
-    for (int f = 0; f < mesh.face_count(); ++f) {
-      const auto& e = elements->shape_operators[f];
-      sheet.reference_rest_strains_.segment<3>(3 * f) = shape_operator(gather_positions<6>(*elements, X, e.vertices), e.rest);
-    }
+    sheet.reference_rest_strains_ = shape_operator_strains(*elements, X);
   }
 
   sheet.force_scale_ = bending_modulus / sheet.mean_edge_length_;

@@ -1,5 +1,7 @@
 #include "core/modes/linear_modes.h"
 
+#include "core/modes/linear_mode_steps.h"
+
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include <Eigen/Dense>
@@ -188,17 +190,6 @@ double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const Spa
   return best;
 }
 
-/// The smallest eigenpairs of one block of the problem: values ascending, and vectors as
-/// displacements (M^{-1/2} of Spectra's vectors) in the block's own DOF numbering.
-struct BlockModes {
-  Eigen::VectorXd values;
-  Eigen::MatrixXd vectors;
-  double shift = 0.0;
-  int restarts = 0;
-  int factorizations = 0;
-  int operations = 0;
-};
-
 /// All eigenpairs of M^{-1/2} K M^{-1/2}, densely, for blocks too small for Lanczos.
 StatusOr<BlockModes> solve_block_dense(const SparseUpper& K, const Eigen::VectorXd& mass, double shift,
                                        int count) {
@@ -354,15 +345,67 @@ Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
   return numerical_failure(message.str());
 }
 
+/// A block's problem solved at the shift a quotient sets, failures with the thinness hint.
+StatusOr<BlockModes> solve_block_at(const Sheet& sheet, const ModeProblem& problem, const ModeBlock& block,
+                                    double quotient, int count, const ModeOptions& options,
+                                    const ModeCallback& progress, int operations) {
+  const SparseUpper& K = block.stiffness.size() > 0 ? block.stiffness : problem.stiffness;
+  auto solved = solve_block(K, block.mass, quotient, count, options, progress, operations);
+  if (!solved.ok()) return with_thinness_hint(sheet, solved.status());
+  return solved;
+}
+
+/// Rigid eigenvalues of a problem whose first flexible one is below `quotient` lie within this.
+double rigid_bound(const ModeProblem& problem, const ModeOptions& options, double quotient) {
+  return std::max(options.rigid_threshold * quotient, problem.rigid_noise);
+}
+
+/// Solves one block for `count` pairs, once more with the shift taken from the first flexible
+/// eigenvalue when the trial quotient lies far above it (the smooth trial fields stretch a
+/// curved sheet: the shift was so low that rigid and flexible modes look alike to the
+/// inverted operator, and Lanczos can miss copies of the rigid eigenvalue).
+StatusOr<BlockModes> solve_one_block(const Sheet& sheet, const ModeProblem& problem, const ModeBlock& block,
+                                     int count, const ModeOptions& options, const ModeCallback& progress,
+                                     int& operations, LinearModes& modes) {
+  if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations})) {
+    return cancelled("mode computation cancelled");
+  }
+  auto account = [&](const BlockModes& done) {
+    operations += done.operations;
+    modes.restarts += done.restarts;
+    modes.factorizations += done.factorizations;
+  };
+  auto solved = solve_block_at(sheet, problem, block, block.trial, count, options, progress, operations);
+  if (!solved.ok()) return solved.status();
+  account(*solved);
+  const double bound = rigid_bound(problem, options, block.trial);
+  for (double value : solved->values) {
+    if (std::abs(value) <= bound) continue;
+    if (value * kShiftRetryRatio < block.trial) {
+      solved = solve_block_at(sheet, problem, block, value, count, options, progress, operations);
+      if (!solved.ok()) return solved.status();
+      account(*solved);
+    }
+    break;
+  }
+  return solved;
+}
+
 }  // namespace
 
-int max_mode_count(const Sheet& sheet) { return std::max(0, sheet.mode_dofs().free_count() - 1); }
+double symmetric_infinity_norm(const SparseUpper& upper) {
+  Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(upper.rows());
+  for (int c = 0; c < upper.outerSize(); ++c) {
+    for (SparseUpper::InnerIterator it(upper, c); it; ++it) {
+      row_sums[it.row()] += std::abs(it.value());
+      if (it.row() != it.col()) row_sums[it.col()] += std::abs(it.value());
+    }
+  }
+  return row_sums.maxCoeff();
+}
 
-StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,
-                                           const ModeCallback& progress) {
-  // Modes see only the user's pins; rigid-motion elimination is a solver device, not physics.
-  const DofMap& dofs = sheet.mode_dofs();
-  const int n = dofs.free_count();
+Status check_mode_request(const Sheet& sheet, const ModeOptions& options) {
+  const int n = sheet.mode_dofs().free_count();
   if (n < 2) {
     return invalid_argument("boundary: the pins leave " + std::to_string(n) +
                             " free degrees of freedom; modes need at least 2 (is every vertex pinned?)");
@@ -371,112 +414,81 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     return invalid_argument("count: must be in [1, " + std::to_string(max_mode_count(sheet)) + "], got " +
                             std::to_string(options.count));
   }
-  if (progress && !progress(ModeProgress{ModePhase::kAssemble, 0})) return cancelled("mode computation cancelled");
+  return Status();
+}
 
+StatusOr<ModeProblem> assemble_mode_problem(const Sheet& sheet, const ModeOptions& options) {
+  // Modes see only the user's pins; rigid-motion elimination is a solver device, not physics.
+  const DofMap& dofs = sheet.mode_dofs();
+  const int n = dofs.free_count();
   SheetAssembler assembler(sheet, dofs, AssemblyOptions{options.threads, HessianProjection::kNone});
   Evaluation evaluation;
   assembler.evaluate(sheet.reference_positions(), sheet.reference_rest_strains(), false, true, evaluation);
-  const SparseUpper& K = evaluation.hessian;
-  const Eigen::VectorXd mass = options.mass == MassModel::kLumped ? dofs.restrict_sum(sheet.lumped_mass())
-                                                                  : Eigen::VectorXd::Ones(n);
-
-  const double trial = trial_rayleigh_quotient(sheet, dofs, K, mass);
-  if (!std::isfinite(trial)) {
+  ModeProblem problem;
+  problem.stiffness = std::move(evaluation.hessian);
+  problem.mass = options.mass == MassModel::kLumped ? dofs.restrict_sum(sheet.lumped_mass())
+                                                    : Eigen::VectorXd::Ones(n);
+  problem.trial = trial_rayleigh_quotient(sheet, dofs, problem.stiffness, problem.mass);
+  if (!std::isfinite(problem.trial)) {
     return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)"));
   }
-  // Rigid eigenvalues are zero only up to round-off of the largest stiffness, ~ε ‖K‖ / m:
-  // on a very thin sheet that floor rises above rigid_threshold × trial (bending falls as
-  // h² against the membrane), and without it the rigid modes are miscounted as flexible.
-  const double stiffness_norm = [&] {
-    Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(n);
-    for (int c = 0; c < K.outerSize(); ++c) {
-      for (SparseUpper::InnerIterator it(K, c); it; ++it) {
-        row_sums[it.row()] += std::abs(it.value());
-        if (it.row() != it.col()) row_sums[it.col()] += std::abs(it.value());
-      }
-    }
-    return row_sums.maxCoeff();
-  }();
-  const double rigid_noise =
-      kRigidNoiseFactor * std::numeric_limits<double>::epsilon() * stiffness_norm / mass.minCoeff();
-  auto rigid_bound_of = [&](double quotient) { return std::max(options.rigid_threshold * quotient, rigid_noise); };
+  problem.stiffness_norm = symmetric_infinity_norm(problem.stiffness);
+  problem.rigid_noise =
+      kRigidNoiseFactor * std::numeric_limits<double>::epsilon() * problem.stiffness_norm / problem.mass.minCoeff();
+  return problem;
+}
 
-  std::vector<std::vector<int>> blocks;
-  if (options.split_decoupled) blocks = decoupled_blocks(dofs, K, options.count);
-  const bool split = !blocks.empty();
-  if (!split) {
-    blocks.assign(1, std::vector<int>(static_cast<size_t>(n)));
-    std::iota(blocks[0].begin(), blocks[0].end(), 0);
+StatusOr<std::vector<ModeBlock>> mode_blocks(const Sheet& sheet, const ModeProblem& problem,
+                                             const ModeOptions& options) {
+  const DofMap& dofs = sheet.mode_dofs();
+  const int n = dofs.free_count();
+  std::vector<std::vector<int>> rows;
+  if (options.split_decoupled) rows = decoupled_blocks(dofs, problem.stiffness, options.count);
+  std::vector<ModeBlock> blocks;
+  if (rows.empty()) {
+    ModeBlock whole;
+    whole.rows.resize(static_cast<size_t>(n));
+    std::iota(whole.rows.begin(), whole.rows.end(), 0);
+    whole.mass = problem.mass;
+    whole.trial = problem.trial;
+    blocks.push_back(std::move(whole));
+    return blocks;
   }
-  // Each block's problem, built once: a block asked again reuses it.
-  struct BlockProblem {
-    SparseUpper stiffness;  ///< empty when unsplit: K itself is used
-    Eigen::VectorXd mass;
-    double trial = 0.0;
-  };
-  std::vector<BlockProblem> problems(blocks.size());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    BlockProblem& problem = problems[b];
-    if (!split) {
-      problem.mass = mass;
-      problem.trial = trial;
-      continue;
-    }
-    problem.stiffness = principal_submatrix(K, blocks[b]);
-    problem.mass = mass(blocks[b]);
+  for (size_t b = 0; b < rows.size(); ++b) {
+    ModeBlock block;
+    block.stiffness = principal_submatrix(problem.stiffness, rows[b]);
+    block.mass = problem.mass(rows[b]);
     std::vector<char> in_block(static_cast<size_t>(n), 0);
-    for (int r : blocks[b]) in_block[r] = 1;
-    problem.trial = trial_rayleigh_quotient(sheet, dofs, K, mass, &in_block);
-    if (!std::isfinite(problem.trial)) {
+    for (int r : rows[b]) in_block[r] = 1;
+    block.trial = trial_rayleigh_quotient(sheet, dofs, problem.stiffness, problem.mass, &in_block);
+    if (!std::isfinite(block.trial)) {
       return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient in the " +
                                                          std::string(b == 0 ? "out-of-plane" : "in-plane") +
                                                          " block"));
     }
+    block.rows = std::move(rows[b]);
+    blocks.push_back(std::move(block));
   }
-  LinearModes modes;
-  modes.mass = options.mass;
+  return blocks;
+}
+
+StatusOr<std::vector<BlockModes>> solve_mode_blocks(const Sheet& sheet, const ModeProblem& problem,
+                                                    const std::vector<ModeBlock>& blocks,
+                                                    const ModeOptions& options,
+                                                    const ModeCallback& progress,
+                                                    LinearModes& modes) {
+  const bool split = blocks.size() > 1;
   std::vector<BlockModes> solved(blocks.size());
   std::vector<int> asked(blocks.size(), options.count);
   if (split) asked[1] = std::min(options.count, kInPlaneFirstCount);
   int operations = 0;
+  auto solve = [&](size_t b) -> Status {
+    auto block = solve_one_block(sheet, problem, blocks[b], asked[b], options, progress, operations, modes);
+    if (!block.ok()) return block.status();
+    solved[b] = std::move(*block);
+    return Status();
+  };
   try {
-    auto solve = [&](size_t b) -> Status {
-      if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations})) {
-        return cancelled("mode computation cancelled");
-      }
-      const BlockProblem& problem = problems[b];
-      const double block_trial = problem.trial;
-      auto solve_at = [&](double quotient) -> StatusOr<BlockModes> {
-        auto solved_block = solve_block(split ? problem.stiffness : K, problem.mass, quotient, asked[b], options,
-                                        progress, operations);
-        if (!solved_block.ok()) return with_thinness_hint(sheet, solved_block.status());
-        return solved_block;
-      };
-      auto block = solve_at(block_trial);
-      if (!block.ok()) return block.status();
-      auto account = [&](const BlockModes& done) {
-        operations += done.operations;
-        modes.restarts += done.restarts;
-        modes.factorizations += done.factorizations;
-      };
-      account(*block);
-      // A trial quotient far above the first flexible eigenvalue (the smooth trial fields
-      // stretch a curved sheet) put the shift so low that rigid and flexible modes look alike
-      // to the inverted operator, and Lanczos can miss copies of the rigid eigenvalue: solve
-      // again with the shift taken from the eigenvalue found.
-      const double rigid_bound = rigid_bound_of(block_trial);
-      for (double value : block->values) {
-        if (std::abs(value) <= rigid_bound) continue;
-        if (value * kShiftRetryRatio < block_trial) {
-          block = solve_at(value);
-          if (!block.ok()) return block.status();
-          account(*block);
-        }
-        break;
-      }
-      solved[b] = std::move(*block);
-      return Status();
-    };
     for (size_t b = 0; b < blocks.size(); ++b) {
       if (Status status = solve(b); !status.ok()) return status;
     }
@@ -485,7 +497,7 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     while (split) {
       std::vector<double> all;
       for (const BlockModes& block : solved) all.insert(all.end(), block.values.begin(), block.values.end());
-      if (static_cast<int>(all.size()) < options.count) break;  // reported below
+      if (static_cast<int>(all.size()) < options.count) break;  // reported by pick_smallest_modes
       std::nth_element(all.begin(), all.begin() + (options.count - 1), all.end());
       const double threshold = all[options.count - 1];
       bool grew = false;
@@ -503,10 +515,13 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   } catch (const ModeComputationCancelled&) {
     return cancelled("mode computation cancelled");
   }
-  modes.shift = solved[0].shift;
-  modes.blocks = static_cast<int>(blocks.size());
+  return solved;
+}
 
-  // The smallest count pairs over the blocks, ascending (ties: block order).
+Status pick_smallest_modes(const Sheet& sheet, const std::vector<ModeBlock>& blocks,
+                           const std::vector<BlockModes>& solved, int count, LinearModes& modes) {
+  const DofMap& dofs = sheet.mode_dofs();
+  const int n = dofs.free_count();
   struct Pick {
     double value;
     int block, column;
@@ -515,23 +530,23 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   for (size_t b = 0; b < solved.size(); ++b) {
     for (int i = 0; i < solved[b].values.size(); ++i) picks.push_back({solved[b].values[i], static_cast<int>(b), i});
   }
-  if (static_cast<int>(picks.size()) < options.count) {
-    return numerical_failure("modes: only " + std::to_string(picks.size()) + " of " + std::to_string(options.count) +
+  if (static_cast<int>(picks.size()) < count) {
+    return numerical_failure("modes: only " + std::to_string(picks.size()) + " of " + std::to_string(count) +
                              " eigenpairs found (the problem is too small for the count)");
   }
   std::stable_sort(picks.begin(), picks.end(), [](const Pick& a, const Pick& b) { return a.value < b.value; });
-  modes.eigenvalues.resize(options.count);
-  modes.vectors.resize(sheet.dof_count(), options.count);
+  modes.eigenvalues.resize(count);
+  modes.vectors.resize(sheet.dof_count(), count);
   // Sign convention: positive projection on a fixed pseudo-random weight vector. Unlike
   // "largest component positive", it has no ties on symmetric modes, so the sign does not
   // flip with round-off (units, modulus).
   Eigen::VectorXd sign_weights(n);
   for (int k = 0; k < n; ++k) sign_weights[k] = std::sin(1.0 + 12.9898 * static_cast<double>(k));
-  for (int i = 0; i < options.count; ++i) {
+  for (int i = 0; i < count; ++i) {
     const Pick& pick = picks[i];
     modes.eigenvalues[i] = pick.value;
     Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
-    const std::vector<int>& rows = blocks[pick.block];
+    const std::vector<int>& rows = blocks[pick.block].rows;
     const auto column = solved[pick.block].vectors.col(pick.column);
     for (size_t k = 0; k < rows.size(); ++k) u[rows[k]] = column[static_cast<Eigen::Index>(k)];
     double projection = 0.0;
@@ -539,30 +554,38 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
     if (projection < 0.0) u = -u;
     modes.vectors.col(i) = dofs.expand(u.normalized());
   }
+  return Status();
+}
 
-  // Residuals, rigid count and degenerate groups.
+Status check_modes(const Sheet& sheet, const ModeProblem& problem,
+                   const std::vector<ModeBlock>& blocks, const ModeOptions& options,
+                   LinearModes& modes) {
+  const DofMap& dofs = sheet.mode_dofs();
+  const SparseUpper& K = problem.stiffness;
+  const int count = static_cast<int>(modes.eigenvalues.size());
   // Each block's trial quotient bounds its first flexible eigenvalue, so the smallest bounds
   // the sheet's, and tighter than the whole problem's (whose smooth trial fields also stretch
   // the sheet: on a very thin one that quotient is membrane-sized).
-  double flexible_bound = trial;
-  for (const BlockProblem& problem : problems) flexible_bound = std::min(flexible_bound, problem.trial);
-  const double rigid_bound = rigid_bound_of(flexible_bound);
-  modes.residuals.resize(options.count);
-  Eigen::VectorXd residual_floors(options.count);
+  double flexible_bound = problem.trial;
+  for (const ModeBlock& block : blocks) flexible_bound = std::min(flexible_bound, block.trial);
+  const double bound = rigid_bound(problem, options, flexible_bound);
+  modes.rigid_mode_count = 0;
+  modes.residuals.resize(count);
+  Eigen::VectorXd residual_floors(count);
   const SparseUpper absolute_stiffness = K.cwiseAbs();
-  for (int i = 0; i < options.count; ++i) {
+  for (int i = 0; i < count; ++i) {
     const Eigen::VectorXd u = dofs.restrict_vector(modes.vectors.col(i));
     const Eigen::VectorXd Ku = K.selfadjointView<Eigen::Upper>() * u;
     const double lambda = modes.eigenvalues[i];
-    const bool rigid = std::abs(lambda) <= rigid_bound;
+    const bool rigid = std::abs(lambda) <= bound;
     if (rigid) ++modes.rigid_mode_count;
     // A rigid mode has K u ≈ 0: its residual is measured against ‖K‖ ‖u‖ instead.
-    const double scale = rigid ? stiffness_norm * u.norm() : Ku.norm();
-    modes.residuals[i] = (Ku - lambda * mass.cwiseProduct(u)).norm() / scale;
+    const double scale = rigid ? problem.stiffness_norm * u.norm() : Ku.norm();
+    modes.residuals[i] = (Ku - lambda * problem.mass.cwiseProduct(u)).norm() / scale;
     residual_floors[i] = std::numeric_limits<double>::epsilon() *
                          (absolute_stiffness.selfadjointView<Eigen::Upper>() * u.cwiseAbs()).norm() / scale;
   }
-  for (int i = 0; i < options.count; ++i) {
+  for (int i = 0; i < count; ++i) {
     const double allowed = std::max(kMaxEigenResidual, kResidualRoundOffFactor * residual_floors[i]);
     if (!(modes.residuals[i] <= allowed)) {
       std::ostringstream message;
@@ -578,25 +601,52 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   const int max_rigid = kRigidMotionsPerComponent * sheet.topology().component_count;
   if (modes.rigid_mode_count > max_rigid) {
     std::ostringstream message;
-    message << "modes: " << modes.rigid_mode_count << " eigenvalues are within round-off (" << rigid_bound
+    message << "modes: " << modes.rigid_mode_count << " eigenvalues are within round-off (" << bound
             << ") of zero, more than the " << max_rigid << " rigid motions of the sheet: its flexible "
             << "modes are not resolved";
     return with_thinness_hint(sheet, numerical_failure(message.str()));
   }
-  for (int i = modes.rigid_mode_count; i < options.count;) {
+  return Status();
+}
+
+std::vector<std::vector<int>> degenerate_groups(const Eigen::VectorXd& eigenvalues, int first,
+                                                double tolerance) {
+  std::vector<std::vector<int>> groups;
+  const int count = static_cast<int>(eigenvalues.size());
+  for (int i = first; i < count;) {
     int j = i + 1;
-    while (j < options.count &&
-           std::abs(modes.eigenvalues[j] - modes.eigenvalues[j - 1]) <=
-               options.degeneracy_tolerance * std::abs(modes.eigenvalues[j - 1])) {
+    while (j < count && std::abs(eigenvalues[j] - eigenvalues[j - 1]) <= tolerance * std::abs(eigenvalues[j - 1])) {
       ++j;
     }
     if (j - i > 1) {
       std::vector<int> group(j - i);
       std::iota(group.begin(), group.end(), i);
-      modes.degenerate_groups.push_back(group);
+      groups.push_back(group);
     }
     i = j;
   }
+  return groups;
+}
+
+int max_mode_count(const Sheet& sheet) { return std::max(0, sheet.mode_dofs().free_count() - 1); }
+
+StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,
+                                           const ModeCallback& progress) {
+  MODALFOLD_RETURN_IF_ERROR(check_mode_request(sheet, options));
+  if (progress && !progress(ModeProgress{ModePhase::kAssemble, 0})) return cancelled("mode computation cancelled");
+  auto problem = assemble_mode_problem(sheet, options);
+  if (!problem.ok()) return problem.status();
+  auto blocks = mode_blocks(sheet, *problem, options);
+  if (!blocks.ok()) return blocks.status();
+  LinearModes modes;
+  modes.mass = options.mass;
+  auto solved = solve_mode_blocks(sheet, *problem, *blocks, options, progress, modes);
+  if (!solved.ok()) return solved.status();
+  modes.shift = (*solved)[0].shift;
+  modes.blocks = static_cast<int>(blocks->size());
+  MODALFOLD_RETURN_IF_ERROR(pick_smallest_modes(sheet, *blocks, *solved, options.count, modes));
+  MODALFOLD_RETURN_IF_ERROR(check_modes(sheet, *problem, *blocks, options, modes));
+  modes.degenerate_groups = degenerate_groups(modes.eigenvalues, modes.rigid_mode_count, options.degeneracy_tolerance);
   if (progress) progress(ModeProgress{ModePhase::kDone, modes.restarts});
   return modes;
 }

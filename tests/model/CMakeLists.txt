@@ -3,4 +3,5 @@ modalfold_add_test(model_test SOURCES
   sheet_analytic_test.cpp
   material_test.cpp
   boundary_conditions_test.cpp
-  free_lattice_test.cpp)
+  free_lattice_test.cpp
+  sheet_building_test.cpp)
