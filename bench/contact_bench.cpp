@@ -25,8 +25,8 @@
 #include <tuple>
 #include <utility>
 
-#include "core/contact/periodic_image_contact.h"
-#include "core/contact/self_contact_potential.h"
+#include "core/contact/potentials/periodic_image_contact.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"

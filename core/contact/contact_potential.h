@@ -6,7 +6,7 @@
 
 #include <memory>
 
-#include "core/contact/barrier.h"
+#include "core/contact/potentials/barrier.h"
 #include "core/solve/extra_potential.h"
 
 namespace modalfold {

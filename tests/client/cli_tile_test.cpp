@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client_test_support.h"
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "core/mesh/mesh_io.h"
 
 namespace modalfold {

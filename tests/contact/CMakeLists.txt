@@ -10,4 +10,5 @@ modalfold_add_test(contact_test SOURCES
   height_field_certificate_test.cpp
   relative_motion_tree_test.cpp
   pair_filter_test.cpp
-  periodic_image_contact_test.cpp)
+  periodic_image_contact_test.cpp
+  step_memory_test.cpp)

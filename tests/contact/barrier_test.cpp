@@ -1,13 +1,13 @@
-#include "core/contact/barrier.h"
+#include "core/contact/potentials/barrier.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
 #include "contact_test_util.h"
-#include "core/contact/contact_constraints.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/edge_edge_mollifier.h"
+#include "core/contact/potentials/contact_constraints.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/edge_edge_mollifier.h"
 
 namespace modalfold {
 namespace {

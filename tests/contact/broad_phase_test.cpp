@@ -1,4 +1,4 @@
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <set>
 
 #include "contact_test_util.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 #include "support/contact_meshes.h"
 #include "support/sheets.h"
 

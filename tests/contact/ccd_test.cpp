@@ -1,4 +1,4 @@
-#include "core/contact/ccd.h"
+#include "core/contact/ccd/ccd.h"
 
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 
 #include "contact_test_util.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "support/sheets.h"
 
 namespace modalfold {

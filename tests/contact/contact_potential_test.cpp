@@ -7,10 +7,10 @@
 #include <cstdlib>
 
 #include "contact_test_util.h"
-#include "core/contact/barrier.h"
-#include "core/contact/edge_edge_mollifier.h"
-#include "core/contact/self_contact_potential.h"
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/potentials/barrier.h"
+#include "core/contact/distance/edge_edge_mollifier.h"
+#include "core/contact/potentials/self_contact_potential.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet.h"

@@ -4,9 +4,9 @@
 #include <set>
 
 #include "contact_test_util.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 
 namespace modalfold {
 namespace {

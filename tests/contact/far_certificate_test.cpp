@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "core/contact/self_contact_potential.h"
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/potentials/self_contact_potential.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"

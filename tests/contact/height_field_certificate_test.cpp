@@ -1,4 +1,4 @@
-#include "core/contact/height_field_certificate.h"
+#include "core/contact/certificates/height_field_certificate.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "core/contact/self_contact_potential.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "support/contact_meshes.h"
 #include "support/finite_difference.h"
 #include "support/sheets.h"

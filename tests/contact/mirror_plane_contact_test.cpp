@@ -5,9 +5,9 @@
 #include <limits>
 
 #include "contact_test_util.h"
-#include "core/contact/barrier.h"
-#include "core/contact/mirror_plane_contact.h"
-#include "core/contact/self_contact_potential.h"
+#include "core/contact/potentials/barrier.h"
+#include "core/contact/potentials/mirror_plane_contact.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"
 

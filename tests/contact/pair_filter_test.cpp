@@ -5,10 +5,10 @@
 #include <Eigen/Core>
 #include <random>
 
-#include "core/contact/bounding_sphere.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
-#include "core/contact/separating_axis.h"
+#include "core/contact/ccd/bounding_sphere.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
+#include "core/contact/ccd/separating_axis.h"
 
 namespace modalfold {
 namespace {

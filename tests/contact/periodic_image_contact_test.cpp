@@ -2,7 +2,7 @@
 // welding and the energy's count of pair classes (against plain tilings of the cell), the
 // gradient and Hessian against finite differences (fixed and free lattice), and folds that
 // pass through their neighbours without the term and stay intersection-free with it.
-#include "core/contact/periodic_image_contact.h"
+#include "core/contact/potentials/periodic_image_contact.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <cstdio>
 
 #include "contact_test_util.h"
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet_elements.h"
 #include "core/model/sheet_tiling.h"

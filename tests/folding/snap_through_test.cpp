@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/distance/triangle_intersection.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"

@@ -1,7 +1,7 @@
 #pragma once
 /// The contact primitives of a triangle mesh, as the contact term builds them from a sheet.
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/triangle_mesh.h"
 

@@ -32,7 +32,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/contact/motion_bvh.h"
+#include "core/contact/broad_phase/motion_bvh.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace modalfold {

@@ -1,4 +1,4 @@
-#include "core/contact/barrier.h"
+#include "core/contact/potentials/barrier.h"
 
 #include <algorithm>
 #include <cmath>

@@ -22,8 +22,8 @@
 #include <array>
 #include <vector>
 
-#include "core/contact/periodic_patch.h"
-#include "core/contact/self_contact_potential.h"
+#include "core/contact/potentials/periodic_patch.h"
+#include "core/contact/potentials/self_contact_potential.h"
 
 namespace modalfold {
 

@@ -1,4 +1,4 @@
-#include "core/contact/periodic_image_contact.h"
+#include "core/contact/potentials/periodic_image_contact.h"
 
 #include "core/model/sheet.h"
 #include "core/model/sheet_elements.h"

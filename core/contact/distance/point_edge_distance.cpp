@@ -1,6 +1,6 @@
-#include "core/contact/point_edge_distance.h"
+#include "core/contact/distance/point_edge_distance.h"
 
-#include "core/contact/distance_algebra.h"
+#include "core/contact/distance/distance_algebra.h"
 
 namespace modalfold {
 namespace {

@@ -1,14 +1,14 @@
-#include "core/contact/contact_constraints.h"
+#include "core/contact/potentials/contact_constraints.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/contact/barrier.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/edge_edge_mollifier.h"
-#include "core/contact/point_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
+#include "core/contact/potentials/barrier.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/edge_edge_mollifier.h"
+#include "core/contact/distance/point_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 #include "core/energy/psd_projection.h"
 
 namespace modalfold {

@@ -1,4 +1,4 @@
-#include "core/contact/distance_algebra.h"
+#include "core/contact/distance/distance_algebra.h"
 
 #include <Eigen/Geometry>
 

@@ -1,10 +1,10 @@
-#include "core/contact/ccd.h"
+#include "core/contact/ccd/ccd.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 
 namespace modalfold {
 namespace {

@@ -22,14 +22,15 @@
 #include <optional>
 #include <vector>
 
-#include "core/contact/bounding_sphere.h"
-#include "core/contact/broad_phase.h"
-#include "core/contact/contact_constraints.h"
+#include "core/contact/ccd/bounding_sphere.h"
+#include "core/contact/broad_phase/broad_phase.h"
+#include "core/contact/potentials/contact_constraints.h"
 #include "core/contact/contact_potential.h"
-#include "core/contact/height_field_certificate.h"
-#include "core/contact/mirror_plane_contact.h"
-#include "core/contact/periodic_patch.h"
-#include "core/contact/relative_motion_tree.h"
+#include "core/contact/certificates/height_field_certificate.h"
+#include "core/contact/potentials/mirror_plane_contact.h"
+#include "core/contact/potentials/periodic_patch.h"
+#include "core/contact/potentials/step_memory.h"
+#include "core/contact/certificates/relative_motion_tree.h"
 
 namespace modalfold {
 
@@ -124,18 +125,6 @@ class SelfContactPotential final : public ExtraPotential {
   const std::vector<ContactConstraint>& constraints_at(
       const Eigen::VectorXd& x, std::vector<ContactConstraint>& storage) const;
 
-  /// The swept search of the last max_step call that needed one: its candidates hold every
-  /// pair within `inflation` anywhere on the path x + t dx, so they serve the line search's
-  /// states and, adopted by the broad phase, the state the step ends in.
-  struct PathCandidates {
-    bool valid = false;
-    Eigen::VectorXd x, dx;
-    double inflation = 0.0;
-    ContactCandidates candidates;
-  };
-  /// Distance within which the path candidates hold every pair at y (inflation minus twice
-  /// y's largest vertex offset from the path; −1 without a path).
-  double path_coverage(const Eigen::VectorXd& y) const;
   /// The pairs the height-field certificate leaves to check at x (dx == nullptr) or on the
   /// path x + t dx within `distance`: none when it clears everything, those of its thin
   /// vertices when the projection embeds the sheet with few of them, nullopt otherwise.
@@ -179,22 +168,9 @@ class SelfContactPotential final : public ExtraPotential {
   std::vector<ContactConstraint> constraints_;
   double min_distance_;
   double previous_min_distance_;
-  mutable PathCandidates path_;  ///< a cache: the interface's const methods may refill it
-  /// The last step max_step's height-field certificate cleared of every pair within
-  /// band + kStepCertificateSlack d̂ (a cache, like path_).
-  struct CertifiedStep {
-    bool valid = false;
-    Eigen::VectorXd x, dx;
-  };
-  mutable CertifiedStep certified_step_;
-  /// The last step the relative-motion tree cleared at band + kStepCertificateSlack d̂ for
-  /// the lists of broad phase build `build` (a cache, like path_).
-  struct HeldStep {
-    bool valid = false;
-    Eigen::VectorXd x, dx;
-    int build = 0;
-  };
-  mutable HeldStep held_step_;
+  /// The last swept search, and the last steps certified far and held by the tree, at
+  /// band + kStepCertificateSlack d̂ (a cache: the interface's const methods refill it).
+  mutable ContactStepMemory steps_;
   /// Moving bounding spheres of the faces and edges on the path time_of_impact is checking.
   mutable MovingSphereCache<3> face_spheres_;
   mutable MovingSphereCache<2> edge_spheres_;

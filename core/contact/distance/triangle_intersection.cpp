@@ -1,11 +1,12 @@
-#include "core/contact/triangle_intersection.h"
+#include "core/contact/distance/triangle_intersection.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 
 namespace modalfold {
 namespace {

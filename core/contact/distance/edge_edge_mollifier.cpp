@@ -1,8 +1,8 @@
-#include "core/contact/edge_edge_mollifier.h"
+#include "core/contact/distance/edge_edge_mollifier.h"
 
 #include <Eigen/Geometry>
 
-#include "core/contact/distance_algebra.h"
+#include "core/contact/distance/distance_algebra.h"
 
 namespace modalfold {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,10 @@
 #include <limits>
 #include <tuple>
 
-#include "core/contact/bounding_sphere.h"
-#include "core/contact/edge_edge_distance.h"
-#include "core/contact/point_triangle_distance.h"
-#include "core/contact/separating_axis.h"
+#include "core/contact/ccd/bounding_sphere.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
+#include "core/contact/ccd/separating_axis.h"
 
 namespace modalfold {
 namespace {

@@ -29,7 +29,7 @@
 #include <optional>
 #include <vector>
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 
 namespace modalfold {
 

@@ -1,4 +1,4 @@
-#include "core/contact/height_field_certificate.h"
+#include "core/contact/certificates/height_field_certificate.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -1,10 +1,10 @@
-#include "core/contact/point_triangle_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 
 #include <Eigen/Geometry>
 #include <limits>
 
-#include "core/contact/distance_algebra.h"
-#include "core/contact/point_edge_distance.h"
+#include "core/contact/distance/distance_algebra.h"
+#include "core/contact/distance/point_edge_distance.h"
 
 namespace modalfold {
 namespace {

@@ -1,9 +1,9 @@
-#include "core/contact/mirror_plane_contact.h"
+#include "core/contact/potentials/mirror_plane_contact.h"
 
 #include <algorithm>
 #include <limits>
 
-#include "core/contact/barrier.h"
+#include "core/contact/potentials/barrier.h"
 #include "core/model/sheet.h"
 
 namespace modalfold {

@@ -40,7 +40,7 @@
 #include <array>
 #include <vector>
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 
 namespace modalfold {
 

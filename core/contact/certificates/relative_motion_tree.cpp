@@ -1,4 +1,4 @@
-#include "core/contact/relative_motion_tree.h"
+#include "core/contact/certificates/relative_motion_tree.h"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>

@@ -25,7 +25,7 @@
 #include <array>
 #include <vector>
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 #include "core/mesh/triangle_mesh.h"
 #include "core/model/free_lattice.h"
 

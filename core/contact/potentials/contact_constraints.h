@@ -1,7 +1,7 @@
 #pragma once
 /// The active set of self-contact and its barrier terms (kernels: local energy, gradient and
 /// PSD-projected Hessian of one constraint; assembly into global vectors is in
-/// contact_potential.cpp).
+/// self_contact_potential.cpp).
 ///
 /// Every candidate pair closer than d̂ becomes a constraint on its closest features, IPC's
 /// standard treatment of duplicates: a point–triangle pair whose closest feature is an edge
@@ -23,7 +23,7 @@
 #include <array>
 #include <vector>
 
-#include "core/contact/broad_phase.h"
+#include "core/contact/broad_phase/broad_phase.h"
 #include "core/energy/stencil_types.h"
 
 namespace modalfold {

@@ -1,4 +1,4 @@
-#include "core/contact/periodic_patch.h"
+#include "core/contact/potentials/periodic_patch.h"
 
 #include <iterator>
 #include <map>

@@ -1,4 +1,4 @@
-#include "core/contact/motion_bvh.h"
+#include "core/contact/broad_phase/motion_bvh.h"
 
 #include <algorithm>
 

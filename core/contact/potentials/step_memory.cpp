@@ -1,0 +1,62 @@
+#include "core/contact/potentials/step_memory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace modalfold {
+
+double offset_from_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                        const Eigen::VectorXd& y) {
+  const double dx2 = dx.squaredNorm();
+  const double t = dx2 > 0.0 ? std::clamp((y - x).dot(dx) / dx2, 0.0, 1.0) : 0.0;
+  double offset2 = 0.0;
+  for (Eigen::Index v = 0; v < y.size() / 3; ++v) {
+    offset2 = std::max(
+        offset2,
+        (y.segment<3>(3 * v) - x.segment<3>(3 * v) - t * dx.segment<3>(3 * v)).squaredNorm());
+  }
+  return std::sqrt(offset2);
+}
+
+bool on_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, const Eigen::VectorXd& y,
+             double slack) {
+  return y.size() == x.size() && 2.0 * offset_from_path(x, dx, y) < slack;
+}
+
+void ContactStepMemory::remember_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                                      double inflation, ContactCandidates candidates) {
+  path_.valid = true;
+  path_.x = x;
+  path_.dx = dx;
+  path_.inflation = inflation;
+  path_.candidates = std::move(candidates);
+}
+
+double ContactStepMemory::path_coverage(const Eigen::VectorXd& y) const {
+  if (!path_.valid || y.size() != path_.x.size()) return -1.0;
+  // A pair left out is farther than the inflation at the path point nearest y; each vertex
+  // of y is within the offset of that point.
+  return path_.inflation - 2.0 * offset_from_path(path_.x, path_.dx, y);
+}
+
+void ContactStepMemory::remember_certified_step(const Eigen::VectorXd& x,
+                                                const Eigen::VectorXd& dx) {
+  certified_ = {true, x, dx};
+}
+
+bool ContactStepMemory::on_certified_step(const Eigen::VectorXd& y, double slack) const {
+  return certified_.valid && on_path(certified_.x, certified_.dx, y, slack);
+}
+
+void ContactStepMemory::remember_held_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                                           int build) {
+  held_ = {true, x, dx};
+  held_build_ = build;
+}
+
+bool ContactStepMemory::on_held_step(const Eigen::VectorXd& y, double slack, int build) const {
+  return held_.valid && held_build_ == build && on_path(held_.x, held_.dx, y, slack);
+}
+
+}  // namespace modalfold
