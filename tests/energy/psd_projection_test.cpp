@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include "support/finite_difference.h"
 
@@ -18,13 +18,49 @@ TEST(PsdProjection, LeavesSemiDefiniteMatricesUntouched) {
   EXPECT_EQ(H, before);
 }
 
-TEST(PsdProjection, ClampsNegativeEigenvalues) {
+/// A symmetric matrix with the given spectrum in a random orthonormal basis.
+template <int N>
+Eigen::Matrix<double, N, N> with_spectrum(const Eigen::Matrix<double, N, 1>& eigenvalues,
+                                          Eigen::Matrix<double, N, N>& basis) {
   auto& rng = testing::test_rng();
-  const Eigen::MatrixXd A = testing::random_vector(144, 1.0, rng).reshaped(12, 12);
-  Matrix12d H = A + A.transpose();
+  const Eigen::MatrixXd A = testing::random_vector(N * N, 1.0, rng).reshaped(N, N);
+  basis = Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ() * Eigen::MatrixXd::Identity(N, N);
+  return basis * eigenvalues.asDiagonal() * basis.transpose();
+}
+
+/// The projection of an indefinite matrix is the nearest PSD matrix in the Frobenius norm:
+/// the same eigenvectors with the negative eigenvalues set to zero, the others kept.
+template <int N>
+void expect_clamped_spectrum() {
+  Eigen::Matrix<double, N, 1> eigenvalues;
+  for (int i = 0; i < N; ++i) eigenvalues[i] = (i % 3 == 0 ? -1.0 : 1.0) * (1.0 + i);
+  Eigen::Matrix<double, N, N> basis;
+  Eigen::Matrix<double, N, N> H = with_spectrum<N>(eigenvalues, basis);
+  const Eigen::Matrix<double, N, N> expected =
+      basis * eigenvalues.cwiseMax(0.0).asDiagonal() * basis.transpose();
   EXPECT_TRUE(project_to_psd(H));
-  Eigen::SelfAdjointEigenSolver<Matrix12d> eigen(H);
-  EXPECT_GE(eigen.eigenvalues().minCoeff(), -1e-12 * eigen.eigenvalues().cwiseAbs().maxCoeff());
+  EXPECT_LT((H - expected).norm(), 1e-12 * expected.norm()) << N;
+  // Every positive eigenpair survives: H u = lambda u for each kept direction.
+  for (int i = 0; i < N; ++i) {
+    if (eigenvalues[i] > 0.0) {
+      EXPECT_LT((H * basis.col(i) - eigenvalues[i] * basis.col(i)).norm(), 1e-12 * eigenvalues[i])
+          << N << " " << i;
+    }
+  }
+}
+
+TEST(PsdProjection, ClampsNegativeEigenvaluesAndKeepsTheRest) {
+  expect_clamped_spectrum<9>();
+  expect_clamped_spectrum<12>();
+  expect_clamped_spectrum<18>();
+}
+
+TEST(PsdProjection, NegativeDefiniteMatrixProjectsToZero) {
+  Eigen::Matrix<double, 12, 1> eigenvalues = -Eigen::Matrix<double, 12, 1>::LinSpaced(12, 1.0, 12.0);
+  Eigen::Matrix<double, 12, 12> basis;
+  Matrix12d H = with_spectrum<12>(eigenvalues, basis);
+  EXPECT_TRUE(project_to_psd(H));
+  EXPECT_LT(H.norm(), 1e-12 * 12.0);
 }
 
 }  // namespace

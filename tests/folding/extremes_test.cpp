@@ -1,6 +1,7 @@
-// Stability at the extremes (issue #10): every case either converges (and its equilibrium
-// residual is checked independently) or returns a clear numerical-failure status — never a
-// NaN, an infinity, a hang or a silently wrong answer.
+// Stability at the extremes (issue #10): every case computes its modes and folds to the end
+// of its schedule, each step converged with its equilibrium residual checked independently —
+// never a NaN, an infinity, a hang or a silently wrong answer. A numerical failure fails the
+// case (it used to count as a pass).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,21 +14,18 @@
 namespace modalfold {
 namespace {
 
-/// Checks one extrapolation outcome: finite records, and for every step claimed converged an
-/// independent residual evaluation at the reported positions.
+/// Checks one extrapolation outcome: completed, finite records, every step converged and its
+/// residual evaluated independently at the reported positions.
 void expect_sound(const Sheet& sheet, const StatusOr<ExtrapolationResult>& result, const ExtrapolationRequest& request) {
-  if (!result.ok()) {
-    EXPECT_EQ(result.status().code(), StatusCode::kNumericalFailure) << result.status().to_string();
-    return;
-  }
-  if (!result->completed) {
-    EXPECT_EQ(result->failure.code(), StatusCode::kNumericalFailure);
-  }
+  ASSERT_TRUE(result.ok()) << result.status().to_string();
+  EXPECT_TRUE(result->completed) << result->failure.to_string();
+  ASSERT_FALSE(result->steps.empty());
   SheetAssembler assembler(sheet, sheet.solver_dofs());
   for (const StepRecord& s : result->steps) {
     ASSERT_TRUE(std::isfinite(s.energy.total()) && std::isfinite(s.max_in_plane_strain) &&
                 std::isfinite(s.displacement_norm) && std::isfinite(s.max_fold_angle_deg) && std::isfinite(s.residual));
     ASSERT_TRUE(s.positions.allFinite());
+    EXPECT_TRUE(s.converged) << "step " << s.step;
     if (!s.converged) continue;
     // Positions are centred; the energy is translation invariant, so the residual is too.
     Evaluation e;
@@ -43,10 +41,7 @@ void run_case(const Sheet& sheet, int mode, double degrees, int steps = 4) {
   ModeOptions options;
   options.count = std::max(10, mode + 2);
   const auto modes = compute_linear_modes(sheet, options);
-  if (!modes.ok()) {
-    EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure) << modes.status().to_string();
-    return;
-  }
+  ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   EXPECT_TRUE(modes->eigenvalues.allFinite());
   ExtrapolationRequest request;
   request.modes = {{std::max(mode, modes->rigid_mode_count), 1.0}};
