@@ -8,17 +8,18 @@
 namespace modalfold::server {
 
 SessionState::SessionState(v1::Session session, v1::InlineMesh resolved_mesh,
-                           std::shared_ptr<const Sheet> sheet, std::string tenant)
+                           std::shared_ptr<const Sheet> sheet, std::string tenant,
+                           std::chrono::steady_clock::time_point now)
     : id_(session.id()),
       tenant_(std::move(tenant)),
       resolved_mesh_(std::move(resolved_mesh)),
       sheet_(std::move(sheet)),
       session_(std::move(session)),
-      last_used_(std::chrono::steady_clock::now()) {
+      last_used_(now) {
   // A reloaded session keeps its age: count idle time from the stored wall-clock stamp.
   const std::int64_t stored = session_.last_used_unix_ms();
-  const std::int64_t now = unix_ms_now();
-  if (stored > 0 && stored < now) last_used_ -= std::chrono::milliseconds(now - stored);
+  const std::int64_t unix_now = unix_ms_now();
+  if (stored > 0 && stored < unix_now) last_used_ -= std::chrono::milliseconds(unix_now - stored);
 }
 
 v1::Session SessionState::snapshot() const {
@@ -46,20 +47,21 @@ void SessionState::set_modes(std::shared_ptr<const LinearModes> modes) {
   dirty_ = true;
 }
 
-std::int64_t SessionState::touch() {
+std::int64_t SessionState::touch(std::chrono::steady_clock::time_point now) {
   std::lock_guard lock(data_mutex_);
-  last_used_ = std::chrono::steady_clock::now();
+  last_used_ = now;
   session_.set_last_used_unix_ms(unix_ms_now());
   dirty_ = true;
   return session_.last_used_unix_ms();
 }
 
-void SessionState::restore_last_used(std::int64_t unix_ms) {
+void SessionState::restore_last_used(std::int64_t unix_ms,
+                                     std::chrono::steady_clock::time_point now) {
   std::lock_guard lock(data_mutex_);
-  const std::int64_t now = unix_ms_now();
-  unix_ms = std::min(unix_ms, now);
+  const std::int64_t unix_now = unix_ms_now();
+  unix_ms = std::min(unix_ms, unix_now);
   if (unix_ms <= session_.last_used_unix_ms()) return;
-  last_used_ = std::chrono::steady_clock::now() - std::chrono::milliseconds(now - unix_ms);
+  last_used_ = now - std::chrono::milliseconds(unix_now - unix_ms);
   session_.set_last_used_unix_ms(unix_ms);
   dirty_ = true;
 }

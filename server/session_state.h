@@ -22,8 +22,10 @@ namespace modalfold::server {
 
 class SessionState {
  public:
+  /// `now`: the store's clock (SessionStoreOptions::clock) at construction.
   SessionState(v1::Session session, v1::InlineMesh resolved_mesh,
-               std::shared_ptr<const Sheet> sheet, std::string tenant);
+               std::shared_ptr<const Sheet> sheet, std::string tenant,
+               std::chrono::steady_clock::time_point now);
 
   const std::string& id() const { return id_; }
   /// The tenant that created the session (tenants.h): the only one that sees it.
@@ -41,12 +43,12 @@ class SessionState {
   /// Replaces the cached set of modes->mass.
   void set_modes(std::shared_ptr<const LinearModes> modes);
 
-  /// Marks the session used now (TTL eviction counts from the last use); returns the
+  /// Marks the session used at `now` (TTL eviction counts from the last use); returns the
   /// wall-clock stamp recorded (Unix ms).
-  std::int64_t touch();
+  std::int64_t touch(std::chrono::steady_clock::time_point now);
   /// A later last use than the stored one, learnt at load time (touch_log.h): idle time
   /// counts from `unix_ms` (not after now) if that is newer than what the session holds.
-  void restore_last_used(std::int64_t unix_ms);
+  void restore_last_used(std::int64_t unix_ms, std::chrono::steady_clock::time_point now);
   std::chrono::steady_clock::time_point last_used() const;
   /// True if touch() (or a modes change) happened since the last mark_persisted().
   bool dirty() const;

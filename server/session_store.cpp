@@ -90,7 +90,7 @@ void SessionStore::load_all() {
   if (error) spdlog::error("session store: cannot list {}: {}", sessions_dir_.string(), error.message());
   spdlog::info("session store: {} sessions loaded from {}", sessions_.size(), sessions_dir_.string());
   recover_last_use();
-  delete_files(evict_locked(std::chrono::steady_clock::now()));
+  delete_files(evict_locked(clock_now()));
 }
 
 void SessionStore::recover_last_use() {
@@ -102,7 +102,7 @@ void SessionStore::recover_last_use() {
       continue;
     }
     // The use after the last line may have gone unrecorded: count from one interval later.
-    it->second->restore_last_used(unix_ms + touch_log_->interval().count());
+    it->second->restore_last_used(unix_ms + touch_log_->interval().count(), clock_now());
   }
 }
 
@@ -123,7 +123,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::load_one(const std::filesy
   if (!sheet.ok()) return sheet.status();
   auto state = std::make_shared<SessionState>(
       stored.session(), stored.resolved_mesh(), *sheet,
-      stored.tenant().empty() ? std::string(kDefaultTenant) : stored.tenant());
+      stored.tenant().empty() ? std::string(kDefaultTenant) : stored.tenant(), clock_now());
   for (const auto& stored_modes : stored.modes()) {
     auto modes = from_stored_modes(stored_modes, (*sheet)->dof_count());
     if (!modes.ok()) return modes.status();
@@ -200,7 +200,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
     bool full_for_tenant = false;
     {
       std::unique_lock lock(mutex_);
-      evicted = evict_locked(std::chrono::steady_clock::now());
+      evicted = evict_locked(clock_now());
       full = static_cast<int>(sessions_.size()) >= options_.max_sessions;
       full_for_tenant = tenant_full();
     }
@@ -235,7 +235,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   session.set_last_used_unix_ms(session.created_unix_ms());
   session.set_routing_key(session.id());
   auto state =
-      std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet, tenant);
+      std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet, tenant, clock_now());
   {
     std::unique_lock lock(mutex_);
     if (static_cast<int>(sessions_.size()) >= options_.max_sessions) return limit_reached();
@@ -259,11 +259,11 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::get(const std::string& id,
     const auto it = sessions_.find(id);
     if (it != sessions_.end() && it->second->tenant() == tenant) state = it->second;
   }
-  if (state && expired(*state, std::chrono::steady_clock::now())) {
+  if (state && expired(*state, clock_now())) {
     std::vector<std::string> evicted;
     {
       std::unique_lock lock(mutex_);
-      evicted = evict_locked(std::chrono::steady_clock::now());
+      evicted = evict_locked(clock_now());
       if (!sessions_.contains(id)) state.reset();
     }
     delete_files(evicted);
@@ -274,7 +274,7 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::get(const std::string& id,
 }
 
 void SessionStore::touch(SessionState& session) {
-  const std::int64_t unix_ms = session.touch();
+  const std::int64_t unix_ms = session.touch(clock_now());
   if (touch_log_) touch_log_->record(session.id(), unix_ms);
 }
 
@@ -288,7 +288,7 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
   std::vector<std::string> evicted;
   {
     std::unique_lock lock(mutex_);
-    evicted = evict_locked(std::chrono::steady_clock::now());
+    evicted = evict_locked(clock_now());
     auto it = page_token.empty() ? sessions_.begin() : sessions_.upper_bound(page_token);
     const auto next_of_tenant = [&] {
       while (it != sessions_.end() && it->second->tenant() != tenant) ++it;
@@ -321,6 +321,10 @@ Status SessionStore::store_modes(SessionState& session, std::shared_ptr<const Li
   return persist(session);
 }
 
+std::chrono::steady_clock::time_point SessionStore::clock_now() const {
+  return options_.clock ? options_.clock() : std::chrono::steady_clock::now();
+}
+
 bool SessionStore::expired(const SessionState& session,
                            std::chrono::steady_clock::time_point now) const {
   return options_.ttl.count() > 0 && now - session.last_used() > options_.ttl;
@@ -346,7 +350,7 @@ int SessionStore::evict_expired() {
   std::vector<std::string> evicted;
   {
     std::unique_lock lock(mutex_);
-    evicted = evict_locked(std::chrono::steady_clock::now());
+    evicted = evict_locked(clock_now());
   }
   delete_files(evicted);
   return static_cast<int>(evicted.size());

@@ -23,6 +23,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -48,6 +49,9 @@ struct SessionStoreOptions {
   /// (a remote client must not make the server read its files).
   bool allow_mesh_paths = false;
   std::string mesh_base_dir;
+  /// The time idle sessions are measured by; empty = std::chrono::steady_clock::now. Tests
+  /// set it to step through lifetimes without waiting.
+  std::function<std::chrono::steady_clock::time_point()> clock;
 };
 
 class SessionStore {
@@ -93,6 +97,8 @@ class SessionStore {
   Status persist(SessionState& session);
   std::filesystem::path file_of(const std::string& id) const;
   bool durable() const { return !options_.data_dir.empty(); }
+  /// The clock of the options.
+  std::chrono::steady_clock::time_point clock_now() const;
   bool expired(const SessionState& session, std::chrono::steady_clock::time_point now) const;
   /// Removes expired sessions from the map and returns their ids; caller holds mutex_
   /// exclusively, then calls delete_files() on the result after unlocking.

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <thread>
 
 #include "core/model/sheet.h"
 #include "server/durable_file.h"
@@ -11,8 +10,6 @@
 
 namespace modalfold::server {
 namespace {
-
-using namespace std::chrono_literals;
 
 std::unique_ptr<SessionStore> open_store(SessionStoreOptions options) {
   auto store = SessionStore::open(std::move(options));
@@ -122,8 +119,11 @@ TEST(SessionStore, RefusesMeshPathsUnlessAllowed) {
 }
 
 TEST(SessionStore, IdleSessionsExpire) {
+  // The store's clock is stepped by hand: lifetimes are exact, and no test time is slept.
+  auto now = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   SessionStoreOptions options;
-  options.ttl = 150ms;
+  options.ttl = std::chrono::minutes(10);
+  options.clock = [now] { return *now; };
   auto store = open_store(options);
   auto idle = store->create(testing::small_scene(2));
   auto busy = store->create(testing::small_scene(2));
@@ -132,15 +132,19 @@ TEST(SessionStore, IdleSessionsExpire) {
   const std::string idle_id = (*idle)->id(), busy_id = (*busy)->id(), used_id = (*used)->id();
   std::unique_lock computing((*busy)->computation_mutex());  // a computation in progress
   for (int i = 0; i < 5; ++i) {
-    std::this_thread::sleep_for(50ms);
-    ASSERT_TRUE(store->get(used_id).ok());  // keeps it alive
+    *now += std::chrono::minutes(3);
+    ASSERT_TRUE(store->get(used_id).ok()) << i;  // keeps it alive
   }
   EXPECT_EQ(store->get(idle_id).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(store->evict_expired(), 0);  // busy is locked, used was just touched
   computing.unlock();
-  std::this_thread::sleep_for(200ms);
-  EXPECT_GE(store->evict_expired(), 1);
+  EXPECT_EQ(store->evict_expired(), 1);  // busy, idle since it was made, once it is free
   EXPECT_EQ(store->get(busy_id).status().code(), StatusCode::kNotFound);
+  *now += options.ttl;  // used, idle for exactly the lifetime: not longer than it
+  EXPECT_EQ(store->evict_expired(), 0);
+  *now += std::chrono::milliseconds(1);
+  EXPECT_EQ(store->evict_expired(), 1);
+  EXPECT_EQ(store->get(used_id).status().code(), StatusCode::kNotFound);
 }
 
 TEST(SessionStore, PersistsAndReloadsMovingCorruptFilesAside) {
