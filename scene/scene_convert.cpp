@@ -4,6 +4,7 @@
 
 #include "core/modes/strain_space_mode.h"
 #include "scene/field_error.h"
+#include "scene/run_defaults.h"
 #include "scene/scene_boundary.h"
 #include "scene/scene_contact.h"
 #include "scene/scene_material.h"
@@ -12,8 +13,6 @@
 
 namespace modalfold::scene {
 namespace {
-
-constexpr int kDefaultRunModeCount = 20;  ///< RunPlan.mode_count = 0 (scene.proto)
 
 StatusOr<BendingModel> to_bending(const v1::Scene& scene) {
   switch (scene.bending()) {
@@ -35,11 +34,11 @@ StatusOr<BendingModel> to_bending(const v1::Scene& scene) {
 Status check_run_plan(const v1::RunPlan& run, int dof_count) {
   if (run.mode_count() < 0 || run.mode_count() > dof_count) {
     return field_error("run.mode_count", fmt::format("must be in [0, {}] (0 = {}), got {}",
-                                                     dof_count, kDefaultRunModeCount,
+                                                     dof_count, kDefaultModeCount,
                                                      run.mode_count()));
   }
   const int mode_count = run.mode_count() > 0 ? run.mode_count()
-                                              : std::min(kDefaultRunModeCount, dof_count);
+                                              : std::min(kDefaultModeCount, dof_count);
   for (int i = 0; i < run.fold_modes_size(); ++i) {
     const int mode = run.fold_modes(i);
     if (mode < 0 || mode >= mode_count) {
@@ -50,8 +49,8 @@ Status check_run_plan(const v1::RunPlan& run, int dof_count) {
   const double angle = run.max_fold_angle_deg();
   if (!std::isfinite(angle) || angle < 0 || angle >= kMaxMeasuredFoldDeg) {
     return field_error("run.max_fold_angle_deg",
-                       fmt::format("must be in [0, {}) (0 = 90; a measured fold angle), got {}",
-                                   kMaxMeasuredFoldDeg, angle));
+                       fmt::format("must be in [0, {}) (0 = {}; a measured fold angle), got {}",
+                                   kMaxMeasuredFoldDeg, kDefaultMaxFoldAngleDeg, angle));
   }
   const double linearised = run.max_linearised_fold_angle_deg();
   if (!std::isfinite(linearised) || linearised < 0 || linearised >= kMaxLinearisedFoldDeg) {
@@ -65,12 +64,12 @@ Status check_run_plan(const v1::RunPlan& run, int dof_count) {
   }
   if (!std::isfinite(run.fold_angle_tolerance_deg()) || run.fold_angle_tolerance_deg() < 0) {
     return field_error("run.fold_angle_tolerance_deg",
-                       fmt::format("must be finite and >= 0 (0 = 0.5), got {}",
-                                   run.fold_angle_tolerance_deg()));
+                       fmt::format("must be finite and >= 0 (0 = {}), got {}",
+                                   kDefaultFoldAngleToleranceDeg, run.fold_angle_tolerance_deg()));
   }
-  if (run.steps() < 0 || run.steps() > 10000) {
-    return field_error("run.steps", fmt::format("must be in [0, 10000] (0 = 10), got {}",
-                                                run.steps()));
+  if (run.steps() < 0 || run.steps() > kMaxSteps) {
+    return field_error("run.steps", fmt::format("must be in [0, {}] (0 = {}), got {}", kMaxSteps,
+                                                kDefaultRunSteps, run.steps()));
   }
   return {};
 }

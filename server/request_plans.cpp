@@ -9,6 +9,7 @@
 #include "core/model/sheet.h"
 #include "core/modes/strain_space_mode.h"
 #include "scene/field_error.h"
+#include "scene/run_defaults.h"
 #include "scene/scene_contact.h"
 #include "scene/solver_settings.h"
 
@@ -20,13 +21,8 @@ using scene::field_vector3;
 using scene::indexed;
 
 constexpr int kMaxPageSize = 1000;
-constexpr int kMaxSteps = 10000;
 constexpr int kMaxChunkValues = 1 << 22;
 constexpr int kDefaultChunkValues = 65536;
-constexpr double kDefaultFoldAngleDeg = 90.0;  ///< as RunPlan.max_fold_angle_deg = 0
-constexpr double kDefaultFoldAngleToleranceDeg = 0.5;  ///< Schedule.fold_angle_tolerance_deg = 0
-constexpr int kDefaultDesignIterations = 100;
-constexpr int kMaxDesignIterations = 100000;
 
 struct CallSettings {
   scene::QualitySettings quality;
@@ -200,21 +196,21 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
       }
       core.max_linearised_fold_angle_deg = schedule.max_linearised_fold_angle_deg();
       break;
-    case v1::Schedule::END_NOT_SET: core.max_fold_angle_deg = kDefaultFoldAngleDeg; break;
+    case v1::Schedule::END_NOT_SET: core.max_fold_angle_deg = scene::kDefaultMaxFoldAngleDeg; break;
   }
   if (!std::isfinite(schedule.fold_angle_tolerance_deg()) ||
       schedule.fold_angle_tolerance_deg() < 0) {
     return field_error("schedule.fold_angle_tolerance_deg",
                        fmt::format("must be finite and >= 0 (0 = {}), got {}",
-                                   kDefaultFoldAngleToleranceDeg,
+                                   scene::kDefaultFoldAngleToleranceDeg,
                                    schedule.fold_angle_tolerance_deg()));
   }
   core.fold_angle_tolerance_deg = schedule.fold_angle_tolerance_deg() > 0
                                       ? schedule.fold_angle_tolerance_deg()
-                                      : kDefaultFoldAngleToleranceDeg;
-  if (schedule.steps() < 0 || schedule.steps() > kMaxSteps) {
+                                      : scene::kDefaultFoldAngleToleranceDeg;
+  if (schedule.steps() < 0 || schedule.steps() > scene::kMaxSteps) {
     return field_error("schedule.steps", fmt::format("must be in [0, {}] (0 = preset), got {}",
-                                                     kMaxSteps, schedule.steps()));
+                                                     scene::kMaxSteps, schedule.steps()));
   }
   scene::apply_quality(settings->quality, core);
   if (schedule.steps() > 0) core.steps = schedule.steps();
@@ -326,12 +322,12 @@ StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& sc
   }
 
   options.rigid_parameters = spec.rigid_parameters();
-  if (spec.max_iterations() < 0 || spec.max_iterations() > kMaxDesignIterations) {
+  if (spec.max_iterations() < 0 || spec.max_iterations() > scene::kMaxDesignIterations) {
     return field_error("spec.max_iterations",
-                       fmt::format("must be in [0, {}] (0 = {}), got {}", kMaxDesignIterations,
-                                   kDefaultDesignIterations, spec.max_iterations()));
+                       fmt::format("must be in [0, {}] (0 = {}), got {}", scene::kMaxDesignIterations,
+                                   scene::kDefaultDesignIterations, spec.max_iterations()));
   }
-  options.max_iterations = spec.max_iterations() > 0 ? spec.max_iterations() : kDefaultDesignIterations;
+  options.max_iterations = spec.max_iterations() > 0 ? spec.max_iterations() : scene::kDefaultDesignIterations;
   if (spec.initial_coefficients_size() > 0) {
     if (spec.initial_coefficients_size() != spec.modes_size()) {
       return field_error("spec.initial_coefficients",

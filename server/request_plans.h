@@ -17,6 +17,7 @@
 #include "core/folding/extrapolation.h"
 #include "core/modes/linear_modes.h"
 #include "modalfold/v1/service.pb.h"
+#include "scene/run_defaults.h"
 
 namespace modalfold {
 class Sheet;
@@ -31,7 +32,7 @@ Status check_page_size(std::string_view field, int page_size);
 
 /// Modes computed on demand (Extrapolate, StartDesignJob) when the cache does not cover the
 /// highest mode index asked for: at least this many.
-inline constexpr int kMinOnDemandModes = 20;
+inline constexpr int kMinOnDemandModes = scene::kDefaultModeCount;
 
 /// How many modes a sheet has to ask for: its free modal DOFs (pins, mirror planes and
 /// vertices no face uses fixed) less one, as a Krylov eigensolver cannot return them all.

@@ -1,6 +1,8 @@
 #include <limits>
 #include "client/cli/cli_common.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -13,6 +15,7 @@
 #include "client/rpc_status.h"
 #include "core/material/material.h"
 #include "core/modes/strain_space_mode.h"
+#include "scene/run_defaults.h"
 #include "scene/scene_json.h"
 
 namespace modalfold::cli {
@@ -87,14 +90,14 @@ Status apply_overrides(const SceneFlags& flags, v1::Scene& scene) {
 }
 
 /// A check on the number in `text`; empty result = accepted.
-CLI::Validator number_check(bool (*accept)(double), const char* requirement) {
+CLI::Validator number_check(bool (*accept)(double), const std::string& requirement) {
   return CLI::Validator(
       [accept, requirement](std::string& text) -> std::string {
         double value = 0;
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(text.data(), end, value);
         if (ec != std::errc() || ptr != end) return "expected a number, got '" + text + "'";
-        if (!accept(value)) return std::string("must be ") + requirement + ", got " + text;
+        if (!accept(value)) return "must be " + requirement + ", got " + text;
         return {};
       },
       requirement);
@@ -107,9 +110,16 @@ const CLI::Validator kPositive =
 const CLI::Validator kNonNegative =
     number_check([](double v) { return v >= 0 && std::isfinite(v); }, ">= 0");
 const CLI::Validator kMeasuredFoldAngle = number_check(
-    [](double v) { return v > 0 && v < kMaxMeasuredFoldDeg; }, "in (0, 180) (a measured fold angle)");
+    [](double v) { return v > 0 && v < kMaxMeasuredFoldDeg; },
+    fmt::format("in (0, {}) (a measured fold angle)", kMaxMeasuredFoldDeg));
 const CLI::Validator kLinearisedFoldAngle = number_check(
-    [](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; }, "in (0, 360)");
+    [](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; },
+    fmt::format("in (0, {})", kMaxLinearisedFoldDeg));
+
+int modes_to_fold(int available, int highest, int plan_count) {
+  return std::min(available,
+                  std::max(highest + 1, plan_count > 0 ? plan_count : scene::kDefaultModeCount));
+}
 
 int exit_code_for(const Status& status) {
   if (status.ok()) return kExitOk;

@@ -56,6 +56,10 @@ extern const CLI::Validator kNonNegative;
 extern const CLI::Validator kMeasuredFoldAngle;
 extern const CLI::Validator kLinearisedFoldAngle;
 
+/// Modes a command computes before it folds mode `highest`: the scene's RunPlan.mode_count
+/// (`plan_count`, 0 = scene::kDefaultModeCount), at least highest + 1, at most `available`.
+int modes_to_fold(int available, int highest, int plan_count);
+
 /// Opens the remote connection or starts the embedded server.
 StatusOr<Client> connect(const ConnectionFlags& flags);
 

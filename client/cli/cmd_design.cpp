@@ -14,12 +14,12 @@
 #include "client/cli/job_output.h"
 #include "client/cli/scene_session.h"
 #include "core/mesh/mesh_io.h"
+#include "scene/run_defaults.h"
 #include "scene/scene_mesh.h"
 
 namespace modalfold::cli {
 namespace {
 
-constexpr int kDefaultModeCount = 20;  // RunPlan.mode_count's documented default
 /// Start of each coefficient without --initial. Not 0: the flat sheet is a stationary point of
 /// the sphere and box objectives (core/design/design_job.h), so L-BFGS would stop at once.
 /// 0.1 of a unit-norm mode is a fold of a few degrees on the example meshes.
@@ -148,9 +148,7 @@ int run_design(const DesignFlags& flags) {
   }
 
   Progress progress(Progress::detect(flags.connection.quiet));
-  const int plan_count = session.scene().run().mode_count();
-  const int count =
-      std::min(mode_count, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
+  const int count = modes_to_fold(mode_count, highest, session.scene().run().mode_count());
   StatusOr<ModesResult> modes = compute_modes(session, count, spec->mass(), progress);
   if (!modes.ok()) return fail(modes.status());
   for (int mode : spec->modes()) {
@@ -187,7 +185,9 @@ Command add_design_command(CLI::App& app) {
       "--initial", flags->initial,
       "Starting coefficients, one per mode (default 0.1 each; 0 is a stationary point)");
   command->add_flag("--rigid", flags->rigid, "Optimise a rigid transform too");
-  command->add_option("--max-iterations", flags->max_iterations, "L-BFGS iterations (default 100)")
+  command
+      ->add_option("--max-iterations", flags->max_iterations,
+                   fmt::format("L-BFGS iterations (default {})", scene::kDefaultDesignIterations))
       ->check(kPositive);
   command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")
       ->check(CLI::IsMember({"lumped", "none"}));

@@ -13,11 +13,11 @@
 #include "client/cli/extrapolation_run.h"
 #include "client/cli/step_display.h"
 #include "client/cli/step_output.h"
+#include "scene/run_defaults.h"
 
 namespace modalfold::cli {
 namespace {
 
-constexpr int kDefaultModeCount = 20;  // RunPlan.mode_count's documented default
 
 struct ExtrapolateFlags {
   SceneFlags scene;
@@ -92,9 +92,7 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   }
 
   Progress progress(Progress::detect(flags.connection.quiet));
-  const int plan_count = session.scene().run().mode_count();
-  const int count =
-      std::min(mode_count, std::max(highest + 1, plan_count > 0 ? plan_count : kDefaultModeCount));
+  const int count = modes_to_fold(mode_count, highest, session.scene().run().mode_count());
   StatusOr<ModesResult> modes = compute_modes(session, count, request.mass(), progress);
   if (!modes.ok()) return fail(modes.status());
   for (const v1::ModeWeight& mode : request.modes()) {
@@ -145,19 +143,22 @@ Command add_extrapolate_command(CLI::App& app) {
       ->allow_extra_args(false);  // one value per --mode: `--mode 6 scene.json` keeps the scene
   CLI::Option_group* end = command->add_option_group("schedule", "Where the schedule ends");
   end->add_option("--max-fold-angle", flags->max_fold_angle,
-                  "Measured largest fold angle of the last step [deg], in (0, 180); steps "
-                  "spread evenly in measured angle")
+                  fmt::format("Measured largest fold angle of the last step [deg], in (0, {}); steps "
+                              "spread evenly in measured angle",
+                              kMaxMeasuredFoldDeg))
       ->check(kMeasuredFoldAngle);
   end->add_option("--max-linearised-angle", flags->max_linearised_angle,
-                  "Largest linearised fold angle [deg], in (0, 360); steps spread evenly in the "
-                  "coefficient")
+                  fmt::format("Largest linearised fold angle [deg], in (0, {}); steps spread evenly in "
+                              "the coefficient",
+                              kMaxLinearisedFoldDeg))
       ->check(kLinearisedFoldAngle);
   end->add_option("--max-coefficient", flags->max_coefficient, "Largest modal coefficient to reach")
       ->check(kPositive);
   end->require_option(1);
   command
       ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
-                   "How close the last step must come to --max-fold-angle [deg] (default 0.5)")
+                   fmt::format("How close the last step must come to --max-fold-angle [deg] (default {})",
+                               scene::kDefaultFoldAngleToleranceDeg))
       ->check(kPositive);
   command->add_option("--steps", flags->steps, "Schedule steps (default: the quality preset's)")
       ->check(kPositive);

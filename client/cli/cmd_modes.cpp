@@ -8,11 +8,11 @@
 
 #include "client/cli/commands.h"
 #include "client/cli/scene_session.h"
+#include "scene/run_defaults.h"
 
 namespace modalfold::cli {
 namespace {
 
-constexpr int kDefaultModeCount = 20;  // RunPlan.mode_count's documented default
 
 struct ModesFlags {
   SceneFlags scene;
@@ -51,7 +51,7 @@ int run_modes(const ModesFlags& flags) {
   const int plan_count = s.scene().run().mode_count();
   // A count nobody asked for (the scene's or the default) shrinks to what a small sheet has.
   const int count = flags.count > 0 ? flags.count
-                                    : std::min(plan_count > 0 ? plan_count : kDefaultModeCount,
+                                    : std::min(plan_count > 0 ? plan_count : scene::kDefaultModeCount,
                                                std::max(1, s.sheet().mode_count()));
   if (count > s.sheet().mode_count()) {
     const Status bad =
@@ -83,7 +83,8 @@ Command add_modes_command(CLI::App& app) {
   add_scene_flags(*command, flags->scene);
   command
       ->add_option("--count", flags->count,
-                   "Modes to compute, rigid ones included (default: the scene's run plan, or 20)")
+                   fmt::format("Modes to compute, rigid ones included (default: the scene's run plan, or {})",
+                               scene::kDefaultModeCount))
       ->check(kPositive);
   command
       ->add_option("--mass", flags->mass,

@@ -15,15 +15,10 @@
 #include "client/cli/run_outputs.h"
 #include "client/cli/step_display.h"
 #include "client/cli/step_output.h"
+#include "scene/run_defaults.h"
 
 namespace modalfold::cli {
 namespace {
-
-// RunPlan's documented defaults (scene.proto).
-constexpr int kDefaultModeCount = 20;
-constexpr int kDefaultFoldModes = 4;
-constexpr double kDefaultMaxFoldAngleDeg = 90.0;
-constexpr int kDefaultSteps = 10;
 
 struct RunFlags {
   SceneFlags scene;
@@ -56,15 +51,15 @@ int fail(const Status& status) {
 /// The scene's run plan with the flags on top (fold modes may still be empty: the first
 /// flexible ones, known once the modes are computed).
 struct Plan {
-  int mode_count = kDefaultModeCount;
+  int mode_count = scene::kDefaultModeCount;
   std::vector<int> fold_modes;
   /// Where fold_modes came from, for error messages: the flag or the scene's field.
   std::string fold_modes_origin = "run.fold_modes";
   /// The fold angle asked: measured (the last step's largest fold angle), or linearised.
-  double max_fold_angle_deg = kDefaultMaxFoldAngleDeg;
+  double max_fold_angle_deg = scene::kDefaultMaxFoldAngleDeg;
   bool linearised = false;
   double fold_angle_tolerance_deg = 0.0;  ///< 0 = the server's default
-  int steps = kDefaultSteps;
+  int steps = scene::kDefaultRunSteps;
   std::string mesh_format = "obj";  ///< of the per-step meshes
 };
 
@@ -230,7 +225,7 @@ int run_run(const RunFlags& flags) {
   const int rigid = modes->rigid_mode_count;
   if (plan.fold_modes.empty()) {
     const int available = static_cast<int>(modes->eigenvalues.size()) - rigid;
-    for (int k = 0; k < std::min(kDefaultFoldModes, available); ++k)
+    for (int k = 0; k < std::min(scene::kDefaultFoldModes, available); ++k)
       plan.fold_modes.push_back(rigid + k);
     if (plan.fold_modes.empty()) {
       return fail(invalid_argument(fmt::format(
@@ -289,21 +284,27 @@ Command add_run_command(CLI::App& app) {
   CLI::Option* measured =
       command
           ->add_option("--max-fold-angle", flags->max_fold_angle,
-                       "Measured largest fold angle of each fold's last step [deg], in (0, 180) "
-                       "(default: the scene's run plan, or 90)")
+                       fmt::format("Measured largest fold angle of each fold's last step [deg], in (0, {}) "
+                                   "(default: the scene's run plan, or {})",
+                                   kMaxMeasuredFoldDeg, scene::kDefaultMaxFoldAngleDeg))
           ->check(kMeasuredFoldAngle);
   command
       ->add_option("--max-linearised-angle", flags->max_linearised_angle,
-                   "Instead: the largest linearised fold angle [deg], in (0, 360); steps evenly "
-                   "spread in the coefficient")
+                   fmt::format("Instead: the largest linearised fold angle [deg], in (0, {}); steps "
+                               "evenly spread in the coefficient",
+                               kMaxLinearisedFoldDeg))
       ->check(kLinearisedFoldAngle)
       ->excludes(measured);
   command
       ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
-                   "How close each fold's last step must come to --max-fold-angle [deg] "
-                   "(default: the scene's, or 0.5)")
+                   fmt::format("How close each fold's last step must come to --max-fold-angle [deg] "
+                               "(default: the scene's, or {})",
+                               scene::kDefaultFoldAngleToleranceDeg))
       ->check(kPositive);
-  command->add_option("--steps", flags->steps, "Steps per fold (default 10)")->check(kPositive);
+  command
+      ->add_option("--steps", flags->steps,
+                   fmt::format("Steps per fold (default {})", scene::kDefaultRunSteps))
+      ->check(kPositive);
   command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")
       ->check(CLI::IsMember({"lumped", "none"}));
   add_tile_flag(*command, flags->tile);
