@@ -59,12 +59,14 @@ class Cli : public ::testing::Test {
   ProcessResult modalfold(const std::vector<std::string>& args) {
     return client_test::run_program(MODALFOLD_CLI_PATH, args, dir_.path());
   }
-  /// Asserts the error policy: the exit code and exactly one stderr line "modalfold: ...".
-  void expect_error(const ProcessResult& result, int exit_code) {
+  /// Asserts the error policy: the exit code and exactly one stderr line "modalfold: ...",
+  /// which names `what` (the field or flag at fault, and what is wrong with it) when given.
+  void expect_error(const ProcessResult& result, int exit_code, const std::string& what = {}) {
     EXPECT_EQ(result.exit_code, exit_code) << result.err;
     const std::vector<std::string> lines = lines_of(result.err);
     ASSERT_EQ(lines.size(), 1u) << result.err;
     EXPECT_EQ(lines[0].rfind("modalfold: ", 0), 0u) << lines[0];
+    EXPECT_NE(lines[0].find(what), std::string::npos) << "expected '" << what << "' in: " << lines[0];
   }
 
   TempDir dir_;
@@ -204,32 +206,41 @@ TEST_F(Cli, MeshFileBecomesADefaultScene) {
 }
 
 TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
-  expect_error(modalfold({"modes", (dir_ / "missing.json").string()}), 2);
-  expect_error(modalfold({"modes", scene_, "--mass", "heavy"}), 2);
-  expect_error(modalfold({"modes", scene_, "--count", "-3"}), 2);
-  expect_error(modalfold({"modes", scene_, "--thickness", "-0.001"}), 2);
+  expect_error(modalfold({"modes", (dir_ / "missing.json").string()}), 2, "missing.json': no such file");
+  expect_error(modalfold({"modes", scene_, "--mass", "heavy"}), 2, "--mass: heavy not in {lumped,none}");
+  expect_error(modalfold({"modes", scene_, "--count", "-3"}), 2, "--count: must be > 0, got -3");
+  expect_error(modalfold({"modes", scene_, "--thickness", "-0.001"}), 2,
+               "material.isotropic.thickness: must be > 0 [m], got -0.001");
   // A modulus the eigen solver cannot square (it used to end in "eigen decomposition failed").
-  expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2);
-  expect_error(modalfold({"modes", scene_, "--no-such-flag"}), 2);
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-linearised-angle", "30"}), 2);
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "6"}), 2);  // no schedule end
+  expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2, "material: the membrane stiffness");
+  expect_error(modalfold({"modes", scene_, "--no-such-flag"}), 2, "not expected: --no-such-flag");
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-linearised-angle", "30"}), 2,
+               "--mode 9999: out of range");
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6"}), 2,  // no schedule end
+               "[--max-fold-angle,--max-linearised-angle,--max-coefficient] is required");
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30",
                           "--max-coefficient", "1"}),
-               2);
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-linearised-angle", "30"}), 2);
+               2, "is required and 2 were given");
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-linearised-angle", "30"}), 2,
+               "--mode 'six': expected K or K:weight");
   // A coefficient far past a full turn of fold (it used to hang in the hinge energy).
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2);
-  expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2);
-  expect_error(modalfold({"design", scene_, "--modes", "6"}), 2);  // no target at all
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2,
+               "schedule.max_coefficient: 1e+300 is a linearised fold angle");
+  expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2,
+               "--sphere: expected 4 comma-separated numbers, got 3");
+  expect_error(modalfold({"design", scene_, "--modes", "6"}), 2,  // no target at all
+               "give a target: --sphere, --box or --target");
   // A start past a full turn of fold: found inside the job, once the modes exist, and still
   // bad input (it used to end as a numerical failure, exit 1).
   expect_error(modalfold({"design", scene_, "--modes", "6,7", "--sphere", "0,0,0,0.05", "--initial", "1e300,0",
                           "--quiet"}),
-               2);
-  expect_error(modalfold({"sessions", "show", "no-such-session"}), 2);
+               2, "initial_coefficients: a linearised fold angle");
+  expect_error(modalfold({"sessions", "show", "no-such-session"}), 2,
+               "session_id: no session \"no-such-session\"");
   client_test::write_file(dir_ / "broken.json", "{\"mesh\": {\"rectangle\": {\"nx\": 0}}}");
-  expect_error(modalfold({"modes", (dir_ / "broken.json").string()}), 2);
-  expect_error(modalfold({"bogus-command"}), 2);
+  expect_error(modalfold({"modes", (dir_ / "broken.json").string()}), 2,
+               "mesh.rectangle.width: must be > 0 [m], got 0");
+  expect_error(modalfold({"bogus-command"}), 2, "A subcommand is required");
   // Nine million vertices, 18 million faces: refused by the (embedded) server's limit before
   // anything is built (the CLI used to build the sheet locally first, for minutes and
   // gigabytes).
@@ -303,7 +314,7 @@ TEST_F(Cli, RefusedTokenIsExitTwoWithOneLine) {
   EXPECT_NE(none.err.find("not authenticated"), std::string::npos) << none.err;
   expect_error(modalfold({"sessions", "list", "--server", daemon.address(), "--token-file",
                           (dir_ / "wrong").string()}),
-               2);
+               2, "invalid bearer token");
   const ProcessResult right = modalfold({"sessions", "list", "--server", daemon.address(),
                                          "--token-file", (dir_ / "token").string()});
   EXPECT_EQ(right.exit_code, 0) << right.err;
@@ -354,7 +365,7 @@ TEST_F(Cli, AdminCommandsWorkOnTheEmbeddedServer) {
   EXPECT_EQ(sessions.exit_code, 0) << sessions.err;
   ProcessResult jobs = modalfold({"jobs", "list"});
   EXPECT_EQ(jobs.exit_code, 0) << jobs.err;
-  expect_error(modalfold({"jobs", "watch", "no-such-job"}), 2);
+  expect_error(modalfold({"jobs", "watch", "no-such-job"}), 2, "job_id: no job \"no-such-job\"");
 }
 
 TEST_F(Cli, JobsDeleteRemovesTheRecord) {
@@ -370,7 +381,8 @@ TEST_F(Cli, JobsDeleteRemovesTheRecord) {
   EXPECT_EQ(deleted.exit_code, 0) << deleted.err;
   EXPECT_EQ(lines_of(deleted.out), std::vector<std::string>{"deleted " + id});
   EXPECT_TRUE(lines_of(modalfold({"jobs", "list", "--data-dir", data}).out).empty());
-  expect_error(modalfold({"jobs", "delete", id, "--data-dir", data}), 2);  // NOT_FOUND
+  expect_error(modalfold({"jobs", "delete", id, "--data-dir", data}), 2,  // NOT_FOUND
+               "job_id: no job");
 }
 
 TEST_F(Cli, SessionsPersistInADataDir) {
@@ -556,7 +568,7 @@ TEST_F(Cli, FoldAnglesOutOfRangeExitTwoNamingTheFlag) {
   EXPECT_NE(linearised.err.find("--max-linearised-angle"), std::string::npos) << linearised.err;
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--max-linearised-angle",
                           "30"}),
-               2);
+               2, "is required and 2 were given");
 }
 
 TEST_F(Cli, RunStatesTheAngleAskedAndReached) {
