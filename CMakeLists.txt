@@ -37,17 +37,31 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+
+# CHOLMOD and Spectra ship no CMake package on Debian: imported targets of our own, so that
+# every user links a target rather than a path.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(modalfold::cholmod UNKNOWN IMPORTED)
+set_target_properties(modalfold::cholmod PROPERTIES
+  IMPORTED_LOCATION ${CHOLMOD_LIBRARY}
+  INTERFACE_INCLUDE_DIRECTORIES ${CHOLMOD_INCLUDE_DIR}
+  INTERFACE_LINK_LIBRARIES "${SUITESPARSECONFIG_LIBRARY};$<LINK_ONLY:PkgConfig::OPENBLAS>")
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
+add_library(modalfold::spectra INTERFACE IMPORTED)
+set_target_properties(modalfold::spectra PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES ${SPECTRA_INCLUDE_DIR}
+  INTERFACE_LINK_LIBRARIES Eigen3::Eigen)
 
 add_subdirectory(core)
 add_subdirectory(client/export)
 if(MODALFOLD_BUILD_SERVICE)
+  include(cmake/modalfold_grpc.cmake)
   add_subdirectory(proto)
   add_subdirectory(scene)
   add_subdirectory(server)

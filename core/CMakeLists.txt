@@ -8,14 +8,14 @@ target_link_libraries(modalfold_common PRIVATE modalfold_warnings)
 
 add_library(modalfold_core STATIC)
 target_include_directories(modalfold_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(modalfold_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 target_link_libraries(modalfold_core
-  PUBLIC modalfold_common Eigen3::Eigen spdlog::spdlog OpenMP::OpenMP_CXX
-  PRIVATE modalfold_warnings ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} PkgConfig::OPENBLAS)
+  PUBLIC modalfold::cholmod modalfold::spectra modalfold_common Eigen3::Eigen fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX
+  PRIVATE modalfold_warnings PkgConfig::OPENBLAS)
 
-# Each concept folder lists its own sources (explicit lists, no GLOB).
+# Each concept folder lists its own sources (explicit lists, no GLOB); all must be there.
 foreach(concept mesh material energy model solve modes folding contact design)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${concept}/CMakeLists.txt)
-    add_subdirectory(${concept})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${concept}/CMakeLists.txt)
+    message(FATAL_ERROR "core/${concept}/CMakeLists.txt is missing")
   endif()
+  add_subdirectory(${concept})
 endforeach()

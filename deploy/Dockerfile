@@ -28,7 +28,7 @@ RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 \
       libcholmod3 libsuitesparseconfig5 libopenblas0-pthread \
-      libspdlog1.10 libfmt9 libpng16-16 liblbfgs0 libgomp1 \
+      libspdlog1.10 libfmt9 libpng16-16 libgomp1 \
  && rm -rf /var/lib/apt/lists/*
 
 # Fixed ids so volumes, Kubernetes securityContext and file ownership agree.

@@ -11,7 +11,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libgrpc++-dev protobuf-compiler-grpc
   libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev
   libcli11-dev nlohmann-json3-dev libpng-dev
   python3 python3-yaml
   openssl  # the TLS tests generate their certificates with it

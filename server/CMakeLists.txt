@@ -1,14 +1,5 @@
 # modalfold_server: the gRPC service (thin adapters over core), session store, job runner;
 # modalfoldd: the daemon, which only parses flags and wires them.
-find_package(gRPC CONFIG QUIET)
-if(gRPC_FOUND)
-  set(MODALFOLD_GRPC_LIBS gRPC::grpc++ gRPC::grpc++_reflection)
-else()
-  pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
-  find_library(GRPCPP_REFLECTION_LIBRARY grpc++_reflection REQUIRED)
-  set(MODALFOLD_GRPC_LIBS PkgConfig::GRPCPP ${GRPCPP_REFLECTION_LIBRARY})
-endif()
-
 # modalfold_server_runtime: the service's concurrency and storage parts that need neither
 # core nor gRPC (worker pool, job runner, durable files, ids), so CI can build and run their
 # tests under ThreadSanitizer in minutes (deploy/tsan.sh --runtime).
@@ -49,7 +40,7 @@ target_sources(modalfold_server PRIVATE
 # The default health-check service is part of grpc++ itself (EnableDefaultHealthCheckService);
 # reflection is its own library, registered explicitly (InitProtoReflectionServerBuilderPlugin).
 target_link_libraries(modalfold_server
-  PUBLIC modalfold_server_runtime modalfold_scene modalfold_proto ${MODALFOLD_GRPC_LIBS}
+  PUBLIC modalfold_server_runtime modalfold_scene modalfold_proto modalfold::grpcpp modalfold::grpcpp_reflection
   PRIVATE modalfold_warnings)
 
 add_executable(modalfoldd main.cpp)

@@ -21,10 +21,15 @@ function(modalfold_add_test name)
 endfunction()
 
 # Test areas to build; narrow it while working on one part (-DMODALFOLD_TEST_AREAS=energy).
-set(MODALFOLD_TEST_AREAS "mesh;material;energy;model;solve;modes;folding;contact;design;scene;server;client;deploy;bench"
+# Every area named must have a folder: a misspelt or removed one is an error, not a skip.
+set(MODALFOLD_TEST_AREAS "mesh;energy;model;solve;modes;folding;contact;design;scene;server;client;deploy;bench"
     CACHE STRING "Test folders under tests/ to build")
+# Build trees configured before `material` left the list (it never had a folder: material
+# tests are in model/) still hold it in their cache.
+list(REMOVE_ITEM MODALFOLD_TEST_AREAS material)
 foreach(area ${MODALFOLD_TEST_AREAS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    message(FATAL_ERROR "MODALFOLD_TEST_AREAS names '${area}', but tests/${area}/CMakeLists.txt does not exist")
   endif()
+  add_subdirectory(${area})
 endforeach()
