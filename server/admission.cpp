@@ -132,15 +132,23 @@ Status Admission::check_scene(const v1::Scene& scene) const {
 }
 
 StatusOr<MemoryReservationPtr> Admission::reserve_session(const v1::Scene& scene,
+                                                          const std::string& tenant,
                                                           const AdmissionWait& wait) {
   const MeshCounts counts = mesh_counts(scene.mesh());
-  return reserve(session_bytes(counts.vertices, counts.faces), "CreateSession", wait);
+  return reserve(session_bytes(counts.vertices, counts.faces), {"CreateSession", tenant}, wait);
 }
 
-StatusOr<MemoryReservationPtr> Admission::reserve(std::int64_t bytes, const std::string& what,
+StatusOr<MemoryReservationPtr> Admission::reserve(std::int64_t bytes, const MemoryClaim& claim,
                                                   const AdmissionWait& wait) {
+  auto parts = reserve_parts({bytes}, claim, wait);
+  if (!parts.ok()) return parts.status();
+  return parts->front();
+}
+
+StatusOr<std::vector<MemoryReservationPtr>> Admission::reserve_parts(
+    const std::vector<std::int64_t>& parts, const MemoryClaim& claim, const AdmissionWait& wait) {
   const auto until = std::min(wait.until, std::chrono::steady_clock::now() + kMaxAdmissionWait);
-  return budget_.reserve(bytes, what, until, wait.give_up);
+  return budget_.reserve_parts(parts, claim, until, wait.give_up);
 }
 
 }  // namespace modalfold::server

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/common/status.h"
 #include "modalfold/v1/scene.pb.h"
@@ -54,12 +55,18 @@ class Admission {
   /// CreateSession, before the mesh is built: the face cap, and the Sheet's estimate
   /// against the whole budget. Meshes read from files are counted once read (max_vertices).
   Status check_scene(const v1::Scene& scene) const;
-  /// The memory of CreateSession's build (the session's estimate), while it builds.
-  StatusOr<MemoryReservationPtr> reserve_session(const v1::Scene& scene, const AdmissionWait& wait);
+  /// The memory of CreateSession's build (the session's estimate), while it builds, counted
+  /// against `tenant`'s share.
+  StatusOr<MemoryReservationPtr> reserve_session(const v1::Scene& scene, const std::string& tenant,
+                                                 const AdmissionWait& wait);
 
-  /// Reserves `bytes` for `what` (see MemoryBudget::reserve).
-  StatusOr<MemoryReservationPtr> reserve(std::int64_t bytes, const std::string& what,
+  /// Reserves `bytes` for `claim` (see MemoryBudget::reserve).
+  StatusOr<MemoryReservationPtr> reserve(std::int64_t bytes, const MemoryClaim& claim,
                                          const AdmissionWait& wait);
+  /// Reserves the parts of one claim together (see MemoryBudget::reserve_parts).
+  StatusOr<std::vector<MemoryReservationPtr>> reserve_parts(const std::vector<std::int64_t>& parts,
+                                                            const MemoryClaim& claim,
+                                                            const AdmissionWait& wait);
 
  private:
   int clamp_threads(int requested) const;

@@ -10,12 +10,13 @@ namespace modalfold::server {
 
 StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& session,
                                            const DesignPlan& plan, JobContext& job,
-                                           Admission& admission, std::int64_t memory_bytes) {
+                                           Admission& admission, std::int64_t memory_bytes,
+                                           const std::string& tenant) {
   const auto give_up = [&job] { return job.cancelled(); };
   auto lease = session.computation_mutex().acquire(give_up);
   if (!lease.ok()) return lease.status();
   auto memory = admission.reserve(
-      memory_bytes, "StartDesignJob",
+      memory_bytes, MemoryClaim{"StartDesignJob", tenant},
       AdmissionWait{std::chrono::steady_clock::now() + kMaxAdmissionWait, give_up});
   if (!memory.ok()) return memory.status();
   auto modes = ensure_modes(store, session, plan.mode_options,

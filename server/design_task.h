@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "core/common/status.h"
 #include "modalfold/v1/service.pb.h"
@@ -16,9 +17,11 @@
 namespace modalfold::server {
 
 /// Runs on a worker: waits (cancellably) for the session's computation lease, then for
-/// `memory_bytes` of the budget, and holds both for its whole duration.
+/// `memory_bytes` of the budget (and of `tenant`'s share), and holds both for its whole
+/// duration.
 StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& session,
                                            const DesignPlan& plan, JobContext& job,
-                                           Admission& admission, std::int64_t memory_bytes);
+                                           Admission& admission, std::int64_t memory_bytes,
+                                           const std::string& tenant);
 
 }  // namespace modalfold::server

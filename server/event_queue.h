@@ -1,27 +1,48 @@
 #pragma once
 /// The hand-off between a computation on a worker (producer) and the RPC handler thread
-/// that writes its events to the stream (consumer). Bounded: a full queue blocks the
-/// producer (back-pressure from a slow client), except for droppable events (progress),
-/// which never block: they are coalesced, the newest replacing a droppable one still
-/// waiting at the back, so a slow reader sees the latest state. (A reader that stalls is
-/// cancelled by the StreamWatchdog, which abandons the queue and so frees the producer.)
+/// that writes its events to the stream (consumer). The producer never waits on the
+/// consumer, so a slow or stalled reader never holds a worker:
+///   * progress (Delivery::kLatest) is coalesced: the newest replaces a progress event still
+///     waiting at the back, so a slow reader sees the latest state, never a backlog;
+///   * records (Delivery::kEvery: steps, results) are all delivered, in order. The producer's
+///     own bounds (steps ≤ --max-steps, a few phases) bound their number. Their bulky part
+///     (a payload: a step's positions) is bounded too: at most `max_payloads` wait at once,
+///     and one more sheds the payload of the oldest one waiting (PayloadShedding::shed, which
+///     marks the event so its reader knows). The newest record keeps its payload, so the
+///     last step's positions and the final result always arrive.
+/// (A reader that stalls altogether is cancelled by the StreamWatchdog.)
 /// Either side can leave: the producer finish()es with a status; the consumer abandon()s
-/// (client gone), which wakes a blocked producer.
+/// (client gone), after which push() returns false so the producer stops.
 
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <mutex>
 
 #include "core/common/status.h"
 
 namespace modalfold::server {
 
+/// How an event reaches a slow reader.
+enum class Delivery {
+  kLatest,  ///< coalesced: only the newest of a run of such events is kept
+  kEvery,   ///< always delivered, in order (its payload may be shed, see EventQueue)
+};
+
+/// Which events carry a payload, and how to shed one (none: no event has a payload).
+template <class Event>
+struct PayloadShedding {
+  std::function<bool(const Event&)> has;
+  std::function<void(Event&)> shed;  ///< drops the payload and marks the event as shed
+};
+
 template <class Event>
 class EventQueue {
  public:
-  explicit EventQueue(std::size_t capacity) : capacity_(capacity) {}
+  explicit EventQueue(std::size_t max_payloads, PayloadShedding<Event> shedding = {})
+      : max_payloads_(max_payloads), shedding_(std::move(shedding)) {}
 
   // ---- producer ----
 
@@ -32,24 +53,19 @@ class EventQueue {
     started_ = true;
     return true;
   }
-  /// Queues an event. Blocks while full (droppable events are dropped instead). Returns
-  /// false once the consumer has left: the producer should stop.
-  bool push(Event event, bool droppable = false) {
-    std::unique_lock lock(mutex_);
+  /// Queues an event; never blocks. Returns false once the consumer has left: the producer
+  /// should stop.
+  bool push(Event event, Delivery delivery = Delivery::kEvery) {
+    std::lock_guard lock(mutex_);
     if (abandoned_) return false;
-    if (droppable) {
-      // At most one droppable event beyond the capacity, so progress never blocks.
-      if (!queue_.empty() && queue_.back().droppable) {
-        queue_.back().event = std::move(event);
-      } else {
-        queue_.push_back({std::move(event), true});
-      }
-      ready_.notify_one();
-      return true;
+    if (delivery == Delivery::kLatest && !queue_.empty() && queue_.back().delivery == Delivery::kLatest) {
+      queue_.back().event = std::move(event);
+    } else {
+      const bool payload = shedding_.has && shedding_.has(event);
+      if (payload && payloads_ >= max_payloads_) shed_oldest_payload();
+      queue_.push_back({std::move(event), delivery, payload});
+      if (payload) ++payloads_;
     }
-    space_.wait(lock, [&] { return abandoned_ || queue_.size() < capacity_; });
-    if (abandoned_) return false;
-    queue_.push_back({std::move(event), false});
     ready_.notify_one();
     return true;
   }
@@ -69,9 +85,9 @@ class EventQueue {
     std::unique_lock lock(mutex_);
     ready_.wait_for(lock, timeout, [&] { return finished_ || !queue_.empty(); });
     if (!queue_.empty()) {
+      if (queue_.front().payload) --payloads_;
       out = std::move(queue_.front().event);
       queue_.pop_front();
-      space_.notify_one();
       return Next::kEvent;
     }
     return finished_ ? Next::kFinished : Next::kTimeout;
@@ -81,7 +97,7 @@ class EventQueue {
     std::lock_guard lock(mutex_);
     abandoned_ = true;
     queue_.clear();
-    space_.notify_all();
+    payloads_ = 0;
     return started_;
   }
   void wait_finished() {
@@ -92,17 +108,36 @@ class EventQueue {
     std::lock_guard lock(mutex_);
     return status_;
   }
+  /// How many payloads were shed so far (a slow reader's loss, for the log).
+  std::size_t shed_count() const {
+    std::lock_guard lock(mutex_);
+    return shed_count_;
+  }
 
  private:
   struct Entry {
     Event event;
-    bool droppable = false;
+    Delivery delivery = Delivery::kEvery;
+    bool payload = false;
   };
-  const std::size_t capacity_;
+  void shed_oldest_payload() {
+    for (Entry& entry : queue_) {
+      if (!entry.payload) continue;
+      shedding_.shed(entry.event);
+      entry.payload = false;
+      --payloads_;
+      ++shed_count_;
+      return;
+    }
+  }
+
+  const std::size_t max_payloads_;
+  const PayloadShedding<Event> shedding_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;  ///< consumer waits: an event or the end
-  std::condition_variable space_;  ///< producer waits: room in the queue or the consumer gone
   std::deque<Entry> queue_;
+  std::size_t payloads_ = 0;  ///< entries in queue_ holding a payload
+  std::size_t shed_count_ = 0;
   bool started_ = false;
   bool finished_ = false;
   bool abandoned_ = false;

@@ -37,44 +37,89 @@ std::optional<std::int64_t> read_limit(const std::filesystem::path& file) {
 
 }  // namespace
 
-MemoryReservation::~MemoryReservation() { budget_.release(bytes_); }
+MemoryReservation::~MemoryReservation() { budget_.release(bytes_, tenant_); }
 
-StatusOr<MemoryReservationPtr> MemoryBudget::reserve(std::int64_t bytes, const std::string& what,
+StatusOr<MemoryReservationPtr> MemoryBudget::reserve(std::int64_t bytes, const MemoryClaim& claim,
                                                      std::chrono::steady_clock::time_point wait_until,
                                                      const std::function<bool()>& give_up) {
-  bytes = std::max<std::int64_t>(bytes, 0);
-  MODALFOLD_RETURN_IF_ERROR(fits(bytes, what));
+  auto parts = reserve_parts({bytes}, claim, wait_until, give_up);
+  if (!parts.ok()) return parts.status();
+  return parts->front();
+}
+
+StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
+    const std::vector<std::int64_t>& parts, const MemoryClaim& claim,
+    std::chrono::steady_clock::time_point wait_until, const std::function<bool()>& give_up) {
+  std::int64_t bytes = 0;
+  for (const std::int64_t part : parts) bytes += std::max<std::int64_t>(part, 0);
+  MODALFOLD_RETURN_IF_ERROR(fits(bytes, claim));
+  const bool counted = shared(claim.tenant);
   std::unique_lock lock(mutex_);
-  while (reserved_ + bytes > total_) {
-    if (give_up && give_up()) return cancelled(fmt::format("{}: cancelled while waiting for memory", what));
+  const auto tenant_holds = [&] {
+    const auto it = reserved_by_tenant_.find(claim.tenant);
+    return it == reserved_by_tenant_.end() ? std::int64_t{0} : it->second;
+  };
+  const auto over_share = [&] { return counted && tenant_holds() + bytes > tenant_share_; };
+  while (reserved_ + bytes > total_ || over_share()) {
+    if (give_up && give_up()) {
+      return cancelled(fmt::format("{}: cancelled while waiting for memory", claim.what));
+    }
     const auto now = std::chrono::steady_clock::now();
     if (now >= wait_until) {
+      if (over_share()) {
+        return Status(StatusCode::kResourceExhausted,
+                      fmt::format("{} needs an estimated {} of memory and tenant {}'s computations "
+                                  "in flight hold {} of its share of {} (--tenant-memory-share) of "
+                                  "the server's {}; retry later",
+                                  claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_holds()),
+                                  format_bytes(tenant_share_), format_bytes(total_)));
+      }
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("{} needs an estimated {} of memory and the computations in flight "
                                 "hold {} of the server's {} (--max-memory); retry later",
-                                what, format_bytes(bytes), format_bytes(reserved_), format_bytes(total_)));
+                                claim.what, format_bytes(bytes), format_bytes(reserved_), format_bytes(total_)));
     }
     released_.wait_for(lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
   }
   reserved_ += bytes;
-  ++count_;
-  return std::make_shared<const MemoryReservation>(*this, bytes);
+  if (counted) reserved_by_tenant_[claim.tenant] += bytes;
+  std::vector<MemoryReservationPtr> reservations;
+  for (const std::int64_t part : parts) {
+    ++count_;
+    reservations.push_back(std::make_shared<const MemoryReservation>(
+        *this, std::max<std::int64_t>(part, 0), counted ? claim.tenant : std::string()));
+  }
+  return reservations;
 }
 
-Status MemoryBudget::fits(std::int64_t bytes, const std::string& what) const {
-  if (bytes <= total_) return {};
-  return {StatusCode::kResourceExhausted,
-          fmt::format("{} needs an estimated {} of memory; the server's budget is {} "
-                      "(--max-memory): make the request smaller (fewer modes, threads, kept "
-                      "positions, Krylov vectors or vertices)",
-                      what, format_bytes(bytes), format_bytes(total_))};
+Status MemoryBudget::fits(std::int64_t bytes, const MemoryClaim& claim) const {
+  if (bytes > total_) {
+    return {StatusCode::kResourceExhausted,
+            fmt::format("{} needs an estimated {} of memory; the server's budget is {} "
+                        "(--max-memory): make the request smaller (fewer modes, threads, kept "
+                        "positions, Krylov vectors or vertices)",
+                        claim.what, format_bytes(bytes), format_bytes(total_))};
+  }
+  if (shared(claim.tenant) && bytes > tenant_share_) {
+    return {StatusCode::kResourceExhausted,
+            fmt::format("{} needs an estimated {} of memory; tenant {}'s share is {} "
+                        "(--tenant-memory-share) of the server's budget of {}: make the request "
+                        "smaller (fewer modes, threads, kept positions, Krylov vectors or vertices)",
+                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_share_),
+                        format_bytes(total_))};
+  }
+  return {};
 }
 
-void MemoryBudget::release(std::int64_t bytes) {
+void MemoryBudget::release(std::int64_t bytes, const std::string& tenant) {
   {
     std::lock_guard lock(mutex_);
     reserved_ -= bytes;
     --count_;
+    if (!tenant.empty()) {
+      const auto it = reserved_by_tenant_.find(tenant);
+      if (it != reserved_by_tenant_.end() && (it->second -= bytes) <= 0) reserved_by_tenant_.erase(it);
+    }
   }
   released_.notify_all();
 }
@@ -82,6 +127,12 @@ void MemoryBudget::release(std::int64_t bytes) {
 std::int64_t MemoryBudget::reserved() const {
   std::lock_guard lock(mutex_);
   return reserved_;
+}
+
+std::int64_t MemoryBudget::reserved_by(const std::string& tenant) const {
+  std::lock_guard lock(mutex_);
+  const auto it = reserved_by_tenant_.find(tenant);
+  return it == reserved_by_tenant_.end() ? 0 : it->second;
 }
 
 int MemoryBudget::reservations() const {

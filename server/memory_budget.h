@@ -4,7 +4,11 @@
 /// allocated and holds the reservation for its whole life; the last holder's release (the
 /// task finishing, failing, being cancelled or never starting) gives the bytes back and wakes
 /// the requests waiting for room. A request larger than the whole budget is refused at once.
+/// Per tenant (--tenant-memory-share): the reservations of one tenant together stay within
+/// its share of the budget; a request over what its tenant has left waits as for the budget
+/// (another tenant's request is granted meanwhile), and one over the whole share is refused.
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -12,7 +16,10 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <map>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "core/common/status.h"
 
@@ -24,7 +31,8 @@ class MemoryBudget;
 /// computation alive: the queued task, then the running one).
 class MemoryReservation {
  public:
-  MemoryReservation(MemoryBudget& budget, std::int64_t bytes) : budget_(budget), bytes_(bytes) {}
+  MemoryReservation(MemoryBudget& budget, std::int64_t bytes, std::string tenant)
+      : budget_(budget), bytes_(bytes), tenant_(std::move(tenant)) {}
   ~MemoryReservation();
   MemoryReservation(const MemoryReservation&) = delete;
   MemoryReservation& operator=(const MemoryReservation&) = delete;
@@ -33,39 +41,66 @@ class MemoryReservation {
  private:
   MemoryBudget& budget_;
   const std::int64_t bytes_;
+  const std::string tenant_;
 };
 using MemoryReservationPtr = std::shared_ptr<const MemoryReservation>;
 
+/// Who asks for memory: named in the messages, and counted against its tenant's share.
+struct MemoryClaim {
+  std::string what;    ///< the request, e.g. "ComputeModes"
+  std::string tenant;  ///< "" = no tenant's share (only the budget)
+};
+
 class MemoryBudget {
  public:
-  explicit MemoryBudget(std::int64_t total_bytes) : total_(total_bytes) {}
+  /// `tenant_share_bytes`: what one tenant's reservations may hold together; 0 = the budget.
+  explicit MemoryBudget(std::int64_t total_bytes, std::int64_t tenant_share_bytes = 0)
+      : total_(total_bytes), tenant_share_(tenant_share_bytes) {}
   MemoryBudget(const MemoryBudget&) = delete;
   MemoryBudget& operator=(const MemoryBudget&) = delete;
 
-  /// Reserves `bytes`, waiting while the computations in flight leave too little room.
-  /// RESOURCE_EXHAUSTED at once when `bytes` exceeds the whole budget, or when no room
-  /// was made by `wait_until`; CANCELLED as soon as `give_up()` holds (polled while waiting).
-  /// `what` names the request in the messages ("ComputeModes").
-  StatusOr<MemoryReservationPtr> reserve(std::int64_t bytes, const std::string& what,
+  /// Reserves `bytes`, waiting while the computations in flight (or the tenant's own) leave
+  /// too little room. RESOURCE_EXHAUSTED at once when `bytes` exceeds the whole budget or
+  /// the tenant's share, or when no room was made by `wait_until`; CANCELLED as soon as
+  /// `give_up()` holds (polled while waiting).
+  StatusOr<MemoryReservationPtr> reserve(std::int64_t bytes, const MemoryClaim& claim,
                                          std::chrono::steady_clock::time_point wait_until,
                                          const std::function<bool()>& give_up = {});
+  /// As reserve(), for a claim of several parts granted together, each released by its
+  /// own holder (a computation's and its stream buffer's).
+  StatusOr<std::vector<MemoryReservationPtr>> reserve_parts(
+      const std::vector<std::int64_t>& parts, const MemoryClaim& claim,
+      std::chrono::steady_clock::time_point wait_until, const std::function<bool()>& give_up = {});
+  /// A claim of no tenant, named `what` ("ComputeModes").
+  StatusOr<MemoryReservationPtr> reserve(std::int64_t bytes, const std::string& what,
+                                         std::chrono::steady_clock::time_point wait_until,
+                                         const std::function<bool()>& give_up = {}) {
+    return reserve(bytes, MemoryClaim{what, ""}, wait_until, give_up);
+  }
 
-  /// RESOURCE_EXHAUSTED, naming the estimate and the budget, when `bytes` exceeds the whole
-  /// budget: such a request could never run.
-  Status fits(std::int64_t bytes, const std::string& what) const;
+  /// RESOURCE_EXHAUSTED, naming the estimate, the tenant's share and the budget, when `bytes`
+  /// exceeds the whole budget or the tenant's share: such a request could never run.
+  Status fits(std::int64_t bytes, const MemoryClaim& claim) const;
+  Status fits(std::int64_t bytes, const std::string& what) const { return fits(bytes, MemoryClaim{what, ""}); }
 
   std::int64_t total() const { return total_; }
+  /// One tenant's share of the budget (the budget when no share is set).
+  std::int64_t tenant_share() const { return tenant_share_ > 0 ? std::min(tenant_share_, total_) : total_; }
   std::int64_t reserved() const;
+  std::int64_t reserved_by(const std::string& tenant) const;
   int reservations() const;
 
  private:
   friend class MemoryReservation;
-  void release(std::int64_t bytes);
+  void release(std::int64_t bytes, const std::string& tenant);
+  bool shared(const std::string& tenant) const { return tenant_share_ > 0 && !tenant.empty(); }
 
   const std::int64_t total_;
+  const std::int64_t tenant_share_;
   mutable std::mutex mutex_;
   std::condition_variable released_;
   std::int64_t reserved_ = 0;
+  std::map<std::string, std::int64_t> reserved_by_tenant_;
   int count_ = 0;
 };
 

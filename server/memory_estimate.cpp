@@ -53,6 +53,9 @@ constexpr std::int64_t kContactBytesPerFace = 2048;
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
 /// Per assembler thread beyond its buffers: an OpenMP worker's stack and arena slack.
 constexpr std::int64_t kPerThreadOverhead = std::int64_t{1} << 20;
+/// An Extrapolate step event waiting in the stream's queue, positions aside: the message
+/// (about 20 scalar fields, two lattice vectors) and its queue entry, with room.
+constexpr std::int64_t kStepEventBytes = 512;
 /// A design job's record: per iteration its coefficients (and rigid parameters) and fields.
 constexpr std::int64_t kDesignIterationBytes = 256;
 /// A session: the request and the resolved mesh (each 24 bytes per vertex and 12 per face
@@ -131,16 +134,23 @@ std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact)
 }
 
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
-                                 bool modes_cached, int stream_buffer_events) {
+                                 bool modes_cached) {
   const ExtrapolationRequest& request = plan.request;
   const std::int64_t per_step = size.vertices * kVectorBytesPerVertex;
   const std::int64_t kept = request.keep_positions ? std::int64_t{request.steps} * per_step : 0;
-  const std::int64_t buffered = plan.positions_every > 0 ? std::int64_t{stream_buffer_events} * per_step : 0;
   const std::int64_t solve =
       equilibrium_bytes(size, request.newton.threads, request.contact.mode != ContactMode::kOff) +
-      std::int64_t(request.modes.size()) * per_step + kept + buffered;
+      std::int64_t(request.modes.size()) * per_step + kept;
   const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
   return kComputationOverhead + std::max(solve, modes) + mode_result_bytes(size, plan.mode_options.count);
+}
+
+std::int64_t extrapolation_stream_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                                        int payload_capacity) {
+  const std::int64_t steps = plan.request.steps;
+  const std::int64_t with_positions =
+      plan.positions_every > 0 ? std::min<std::int64_t>(payload_capacity, steps) : 0;
+  return steps * kStepEventBytes + with_positions * size.vertices * kVectorBytesPerVertex;
 }
 
 std::int64_t design_bytes(const SheetSize& size, const DesignPlan& plan, bool modes_cached) {

@@ -10,7 +10,8 @@
 ///     log2(vertices), as nested dissection on a 2-D mesh does;
 ///   * the Lanczos basis (Krylov size × free DOFs), its Ritz vectors and the modes kept;
 ///   * a dense eigensolve's n² matrices where compute_linear_modes must solve densely;
-///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps;
+///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps (every
+///     step's record, and the positions of as many steps as the stream buffers);
 ///   * contact lists, per face, when contact is not off.
 /// Estimates err high: a request admitted must fit; the test measures one against the peak.
 
@@ -43,10 +44,14 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
 std::int64_t mode_result_bytes(const SheetSize& size, int count);
 /// One equilibrium solver (assembler, factor, Newton's vectors, contact lists).
 std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact);
-/// Extrapolate, computing modes first unless `modes_cached`; `stream_buffer_events` steps
-/// may wait in the stream's queue.
+/// Extrapolate's computation, computing modes first unless `modes_cached`.
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
-                                 bool modes_cached, int stream_buffer_events);
+                                 bool modes_cached);
+/// Extrapolate's events waiting for a slow reader (event_queue.h): every step's record, and
+/// positions of at most `payload_capacity` steps. Held until the stream ends, which may be
+/// after the computation.
+std::int64_t extrapolation_stream_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                                        int payload_capacity);
 /// A design job, computing modes first unless `modes_cached`.
 std::int64_t design_bytes(const SheetSize& size, const DesignPlan& plan, bool modes_cached);
 /// Building a session's Sheet (the request, the mesh, topology, elements, DOF maps).

@@ -125,8 +125,12 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
         std::make_shared<const TokenAuthenticator>(*auth)));
   }
 
-  self->budget_ = std::make_unique<MemoryBudget>(
-      s.max_memory_bytes > 0 ? s.max_memory_bytes : default_memory_budget());
+  const std::int64_t budget = s.max_memory_bytes > 0 ? s.max_memory_bytes : default_memory_budget();
+  const std::int64_t tenant_share =
+      s.tenant_memory_share_bytes > 0
+          ? s.tenant_memory_share_bytes
+          : static_cast<std::int64_t>(s.tenant_memory_share_fraction * static_cast<double>(budget));
+  self->budget_ = std::make_unique<MemoryBudget>(budget, tenant_share);
   self->admission_ = std::make_unique<Admission>(s.limits, *self->budget_);
   self->watchdog_ = std::make_unique<StreamWatchdog>(s.stream_idle_timeout);
 
@@ -159,6 +163,10 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   set_health(*self->server_, true);
   for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
   if (tenants > 1) spdlog::info("modalfoldd: {} tenants", tenants);
+  if (tenant_share > 0) {
+    spdlog::info("modalfoldd: each tenant's computations may reserve {} of the memory budget",
+                 format_bytes(self->budget_->tenant_share()));
+  }
   spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
                "{} threads per job)",
                options.listen.empty() ? "in-process only" : options.listen, self->port_,

@@ -58,13 +58,24 @@ void set_limits(const AppliedLimits& applied, v1::AppliedLimits& out) {
   out.set_threads_clamped(applied.threads_clamped());
 }
 
-/// What a streaming computation holds while it lives. The session is declared first, so it is
-/// destroyed last: its lease must not outlive it (a closure's captures have no such order).
+/// What a streaming computation's task holds while it lives, and gives back when it ends
+/// (however slowly its stream is read). The session is declared first, so it is destroyed
+/// last: its lease must not outlive it (a closure's captures have no such order).
 struct Admitted {
   std::shared_ptr<SessionState> session;
   ComputationLease::HeldPtr lease;
+  std::shared_ptr<TenantComputations::Slot> slot;
   MemoryReservationPtr memory;
 };
+
+/// A slow reader of Extrapolate may lose an intermediate step's positions (event_queue.h).
+PayloadShedding<v1::ExtrapolateEvent> step_positions_shedding() {
+  return {[](const v1::ExtrapolateEvent& event) { return event.has_step() && event.step().has_positions(); },
+          [](v1::ExtrapolateEvent& event) {
+            event.mutable_step()->clear_positions();
+            event.mutable_step()->set_positions_dropped(true);
+          }};
+}
 
 bool modes_cached(const SessionState& session, const ModeOptions& options) {
   const auto modes = session.modes(options.mass);
@@ -143,7 +154,7 @@ grpc::Status ModalFoldService::CreateSession(grpc::ServerContext* context,
       }
     }
     if (Status s = admission_.check_scene(request->scene()); !s.ok()) return to_grpc_status(s);
-    auto building = admission_.reserve_session(request->scene(), wait_of(*context));
+    auto building = admission_.reserve_session(request->scene(), log.tenant(), wait_of(*context));
     if (!building.ok()) return to_grpc_status(building.status());
     auto session = sessions_.create(request->scene(), proposed_id, log.tenant());
     if (!session.ok()) return to_grpc_status(session.status());
@@ -209,20 +220,22 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
     const auto bytes = [&] {
       return modes_cached(*session, options) ? 0 : mode_solve_bytes(sheet_size(*session->sheet()), options);
     };
-    if (Status s = admission_.budget().fits(bytes(), "ComputeModes"); !s.ok()) return to_grpc_status(s);
-    // Held until the computation ends (run_streaming_call waits for it), waits included.
+    const MemoryClaim claim{"ComputeModes", log.tenant()};
+    if (Status s = admission_.budget().fits(bytes(), claim); !s.ok()) return to_grpc_status(s);
+    // Held from here until the computation's task ends, waits included.
     auto slot = tenant_computations_.acquire(log.tenant());
     if (!slot.ok()) return to_grpc_status(slot.status());
     const AdmissionWait wait = wait_of(*context);
     auto lease = session->computation_mutex().acquire(wait.give_up);
     if (!lease.ok()) return to_grpc_status(lease.status());
-    auto memory = admission_.reserve(bytes(), "ComputeModes", wait);
+    auto memory = admission_.reserve(bytes(), claim, wait);
     if (!memory.ok()) return to_grpc_status(memory.status());
     using Event = v1::ComputeModesEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
         [this, options, limits = *applied,
-         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
+         admitted = Admitted{session, std::move(*lease), std::move(*slot), std::move(*memory)}](
+            StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           std::optional<ModePhase> last_phase;
           const ModeCallback progress = [&](const ModeProgress& p) {
@@ -230,9 +243,10 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
             Event event;
             event.set_phase(phase_name(p.phase));
             event.set_iterations(p.iterations);
-            const bool repeat = last_phase == p.phase;  // iteration updates may be dropped
+            // A phase's first event is kept; its iteration updates are coalesced.
+            const bool repeat = last_phase == p.phase;
             last_phase = p.phase;
-            return sink.emit(std::move(event), repeat);
+            return sink.emit(std::move(event), repeat ? Delivery::kLatest : Delivery::kEvery);
           };
           auto modes = ensure_modes(sessions_, *admitted.session, options, progress);
           if (!modes.ok()) return modes.status();
@@ -293,23 +307,29 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     if (!planned.ok()) return to_grpc_status(planned.status());
     auto applied = admission_.cap(*planned);
     if (!applied.ok()) return to_grpc_status(applied.status());
+    const SheetSize size = sheet_size(*session->sheet());
     const auto bytes = [&] {
-      return extrapolation_bytes(sheet_size(*session->sheet()), *planned,
-                                 modes_cached(*session, planned->mode_options), kStreamQueueCapacity);
+      return extrapolation_bytes(size, *planned, modes_cached(*session, planned->mode_options));
     };
-    if (Status s = admission_.budget().fits(bytes(), "Extrapolate"); !s.ok()) return to_grpc_status(s);
+    // The stream's buffer is held by this handler until the last event is written, which
+    // may be after the computation (and its reservation) ended.
+    const std::int64_t buffer_bytes = extrapolation_stream_bytes(size, *planned, kStreamPayloadCapacity);
+    const MemoryClaim claim{"Extrapolate", log.tenant()};
+    if (Status s = admission_.budget().fits(bytes() + buffer_bytes, claim); !s.ok()) return to_grpc_status(s);
     auto slot = tenant_computations_.acquire(log.tenant());  // held as in ComputeModes
     if (!slot.ok()) return to_grpc_status(slot.status());
     const AdmissionWait wait = wait_of(*context);
     auto lease = session->computation_mutex().acquire(wait.give_up);
     if (!lease.ok()) return to_grpc_status(lease.status());
-    auto memory = admission_.reserve(bytes(), "Extrapolate", wait);
+    auto memory = admission_.reserve_parts({bytes(), buffer_bytes}, claim, wait);
     if (!memory.ok()) return to_grpc_status(memory.status());
+    const MemoryReservationPtr buffer = (*memory)[1];
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
         [this, plan = std::move(planned).value(), limits = *applied,
-         admitted = Admitted{session, *lease, *memory}](StreamSink<Event>& sink) {
+         admitted = Admitted{session, std::move(*lease), std::move(*slot), std::move((*memory)[0])}](
+            StreamSink<Event>& sink) {
           const auto start = std::chrono::steady_clock::now();
           auto modes = ensure_modes(sessions_, *admitted.session, plan.mode_options,
                                     [&](const ModeProgress&) { return sink.keep_going(); });
@@ -332,7 +352,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
             progress->set_iteration(info.iteration);
             progress->set_energy(info.energy);
             progress->set_residual(info.residual);
-            sink.emit(std::move(event), /*droppable=*/true);
+            sink.emit(std::move(event), Delivery::kLatest);
             return sink.keep_going();
           };
           callbacks.on_step = [&](const StepRecord& record) {
@@ -355,7 +375,8 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
           sink.emit(std::move(summary));
           sessions_.touch(*admitted.session);
           return Status{};
-        });
+        },
+        step_positions_shedding());
   });
 }
 
@@ -374,7 +395,9 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
     if (!applied.ok()) return to_grpc_status(applied.status());
     const std::int64_t bytes = design_bytes(sheet_size(*session->sheet()), *planned,
                                             modes_cached(*session, planned->mode_options));
-    if (Status s = admission_.budget().fits(bytes, "StartDesignJob"); !s.ok()) return to_grpc_status(s);
+    if (Status s = admission_.budget().fits(bytes, MemoryClaim{"StartDesignJob", log.tenant()}); !s.ok()) {
+      return to_grpc_status(s);
+    }
     v1::DesignSpec spec = request->spec();
     if (applied->threads_clamped()) spec.mutable_solver()->set_threads(applied->threads);
     // The task holds the slot: released when the pool drops it (run, or cancelled queued).
@@ -382,8 +405,9 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
     if (!slot.ok()) return to_grpc_status(slot.status());
     auto started = jobs_.start(
         session->id(), spec,
-        [this, session, bytes, plan = std::move(planned).value(), slot = *slot](JobContext& job) {
-          return run_design_task(sessions_, *session, plan, job, admission_, bytes);
+        [this, session, bytes, plan = std::move(planned).value(), slot = *slot,
+         tenant = log.tenant()](JobContext& job) {
+          return run_design_task(sessions_, *session, plan, job, admission_, bytes, tenant);
         },
         log.tenant());
     if (!started.ok()) return to_grpc_status(started.status());

@@ -172,6 +172,28 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       {"--max-sessions-per-tenant", count_setter(s.max_sessions_per_tenant, 0)},
       {"--max-queued-jobs-per-tenant", count_setter(s.max_queued_jobs_per_tenant, 0)},
       {"--max-computations-per-tenant", count_setter(s.max_computations_per_tenant, 0)},
+      {"--tenant-memory-share",
+       [&s](const std::string& flag, const std::string& value) -> Status {
+         double fraction = 0;
+         const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), fraction);
+         if (error == std::errc() && end == value.data() + value.size() && fraction <= 1.0) {
+           if (!(fraction > 0.0)) {
+             return invalid_argument(fmt::format("{}: a fraction must be in (0, 1], got \"{}\"", flag, value));
+           }
+           s.tenant_memory_share_fraction = fraction;
+           s.tenant_memory_share_bytes = 0;
+           return {};
+         }
+         auto size = parse_size(flag, value);
+         if (!size.ok()) {
+           return invalid_argument(fmt::format(
+               "{}: expected a fraction of --max-memory in (0, 1] like 0.25, or a size like 512M, "
+               "got \"{}\"", flag, value));
+         }
+         s.tenant_memory_share_bytes = *size;
+         s.tenant_memory_share_fraction = 0;
+         return {};
+       }},
       {"--max-jobs-per-tenant", count_setter(s.max_jobs_per_tenant, 0)},
       {"--job-ttl",
        [&s](const std::string& flag, const std::string& value) -> Status {
@@ -242,6 +264,9 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
   --max-sessions-per-tenant N      sessions one tenant may hold (default 0 = no own cap)
   --max-queued-jobs-per-tenant N   design jobs one tenant may have queued or running (0)
   --max-computations-per-tenant N  computations one tenant may have in flight (0)
+  --tenant-memory-share F|SIZE     memory one tenant's computations in flight may reserve
+                           together: a fraction of --max-memory (0.25) or a size (512M);
+                           default all of the budget
   --job-ttl DURATION       done jobs expire this long after their last change (168h)
   --max-jobs-per-tenant N  job records kept per tenant, oldest done dropped (default 100)
   --insecure               serve a non-loopback --listen without tokens (refused otherwise)

@@ -14,6 +14,7 @@
 ///   --auth-tokens F         one "tenant-name token" pair per line: tenants (tenants.h)
 ///   --max-sessions-per-tenant N, --max-queued-jobs-per-tenant N,
 ///   --max-computations-per-tenant N   per-tenant quotas (default 0 = only the server's)
+///   --tenant-memory-share F|SIZE      one tenant's share of --max-memory (default: all of it)
 ///   --job-ttl DURATION      done jobs expire this long after their last change (168h)
 ///   --max-jobs-per-tenant N job records kept per tenant (default 100; 0 = no cap)
 ///   --insecure              allow a non-loopback --listen without tokens (listen_policy.h)
@@ -52,6 +53,10 @@ struct ServiceOptions {
   int max_sessions_per_tenant = 0;
   int max_queued_jobs_per_tenant = 0;  ///< design jobs queued or running
   int max_computations_per_tenant = 0;  ///< streaming computations and design jobs in flight
+  /// What one tenant's computations in flight may reserve of the memory budget together: a
+  /// fraction of it in (0, 1], or bytes when tenant_memory_share_bytes > 0; 0 = all of it.
+  double tenant_memory_share_fraction = 0;
+  std::int64_t tenant_memory_share_bytes = 0;
   // Job retention (job_runner.h).
   std::chrono::milliseconds job_ttl{std::chrono::hours(7 * 24)};  ///< 0 = never
   int max_jobs_per_tenant = 100;  ///< 0 = no cap

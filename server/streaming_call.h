@@ -1,7 +1,9 @@
 #pragma once
 /// Server-streaming RPCs whose events come from a computation: the computation runs on the
 /// WorkerPool, never on the RPC thread; the handler thread blocks on the EventQueue and
-/// writes what arrives. Every 50 ms without an event it checks context->IsCancelled()
+/// writes what arrives. The computation never waits for the writes (event_queue.h: progress
+/// coalesced, records kept, payloads beyond kStreamPayloadCapacity shed), so it runs to its
+/// end however slowly its client reads, and frees its worker. Every 50 ms without an event it checks context->IsCancelled()
 /// (client cancel, deadline, shutdown) and, if so, cancels the computation's token, which
 /// core's callbacks poll — so the computation stops within one Newton/Lanczos iteration, and
 /// the handler waits for that before returning.
@@ -19,6 +21,7 @@
 #include <memory>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "server/cancel_token.h"
 #include "server/computation_registry.h"
@@ -36,9 +39,9 @@ class StreamSink {
   StreamSink(std::shared_ptr<EventQueue<Event>> queue, CancelTokenPtr token)
       : queue_(std::move(queue)), token_(std::move(token)) {}
   /// False once the stream is gone or cancelled: the computation should stop.
-  bool emit(Event event, bool droppable = false) {
+  bool emit(Event event, Delivery delivery = Delivery::kEvery) {
     if (token_->cancelled()) return false;
-    if (!queue_->push(std::move(event), droppable)) {
+    if (!queue_->push(std::move(event), delivery)) {
       token_->cancel();
       return false;
     }
@@ -53,7 +56,9 @@ class StreamSink {
   CancelTokenPtr token_;
 };
 
-inline constexpr std::size_t kStreamQueueCapacity = 64;
+/// Events with a payload (an extrapolation step's positions) that may wait for a slow
+/// reader; the memory estimate reserves as many (extrapolation_stream_bytes).
+inline constexpr int kStreamPayloadCapacity = 64;
 inline constexpr std::chrono::milliseconds kCancelPollInterval{50};
 
 struct StreamLimits {
@@ -62,12 +67,14 @@ struct StreamLimits {
 };
 
 /// Runs `work` on `pool` and streams what it emits; returns the status to finish the RPC with.
+/// `shedding` says which events carry a payload a slow reader may lose (see EventQueue).
 template <class Event>
 grpc::Status run_streaming_call(grpc::ServerContext& context,
                                 grpc::ServerWriterInterface<Event>& writer, WorkerPool& pool,
                                 ComputationRegistry& registry, const StreamLimits& limits,
-                                std::function<Status(StreamSink<Event>&)> work) {
-  auto queue = std::make_shared<EventQueue<Event>>(kStreamQueueCapacity);
+                                std::function<Status(StreamSink<Event>&)> work,
+                                PayloadShedding<Event> shedding = {}) {
+  auto queue = std::make_shared<EventQueue<Event>>(kStreamPayloadCapacity, std::move(shedding));
   auto token = make_cancel_token();
   auto registration = registry.add(token);
   const auto max_duration = limits.max_duration;
@@ -110,6 +117,10 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
         break;
       }
       case EventQueue<Event>::Next::kFinished: {
+        if (const std::size_t shed = queue->shed_count(); shed > 0) {
+          spdlog::warn("a slow reader was sent {} events without their payload (more than {} waited)",
+                       shed, kStreamPayloadCapacity);
+        }
         const Status status = queue->status();
         if (status.code() == StatusCode::kCancelled && token->deadline_passed()) {
           return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,

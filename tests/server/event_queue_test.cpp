@@ -31,12 +31,12 @@ TEST(EventQueue, TimesOutWhenIdle) {
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kTimeout);
 }
 
-TEST(EventQueue, CoalescesDroppableEventsNewestWins) {
+TEST(EventQueue, CoalescesProgressNewestWins) {
   Queue queue(1);
   EXPECT_TRUE(queue.push(1));
-  // The queue is full: progress neither blocks nor piles up; the newest replaces the older.
-  EXPECT_TRUE(queue.push(2, /*droppable=*/true));
-  EXPECT_TRUE(queue.push(3, /*droppable=*/true));
+  // Progress neither blocks nor piles up: the newest replaces the older one still waiting.
+  EXPECT_TRUE(queue.push(2, Delivery::kLatest));
+  EXPECT_TRUE(queue.push(3, Delivery::kLatest));
   int event = 0;
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
   EXPECT_EQ(event, 1);
@@ -45,25 +45,88 @@ TEST(EventQueue, CoalescesDroppableEventsNewestWins) {
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kTimeout);
   // A kept event is never replaced: progress after it is queued behind it.
   EXPECT_TRUE(queue.push(4));
-  EXPECT_TRUE(queue.push(5, /*droppable=*/true));
+  EXPECT_TRUE(queue.push(5, Delivery::kLatest));
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
   EXPECT_EQ(event, 4);
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
   EXPECT_EQ(event, 5);
 }
 
-TEST(EventQueue, AbandonWakesABlockedProducer) {
+TEST(EventQueue, NeverBlocksTheProducerAndKeepsEveryRecord) {
+  Queue queue(1);
+  ASSERT_TRUE(queue.mark_started());
+  // Nobody reads: a producer of many records runs to its end at once (the old queue
+  // blocked it on its capacity until the reader took some).
+  constexpr int kRecords = 10000;
+  std::thread producer([&] {
+    for (int i = 0; i < kRecords; ++i) {
+      ASSERT_TRUE(queue.push(i));
+      ASSERT_TRUE(queue.push(-i, Delivery::kLatest));
+    }
+    queue.finish(Status{});
+  });
+  producer.join();
+  int event = 0;
+  for (int i = 0; i < kRecords; ++i) {
+    ASSERT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
+    EXPECT_EQ(event, i);
+    ASSERT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);  // each record's newest progress
+    EXPECT_EQ(event, -i);
+  }
+  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kFinished);
+}
+
+/// A record that may carry a payload (as a step its positions).
+struct Record {
+  int id = 0;
+  bool payload = false;
+  bool shed = false;
+};
+
+PayloadShedding<Record> record_shedding() {
+  return {[](const Record& r) { return r.payload; },
+          [](Record& r) {
+            r.payload = false;
+            r.shed = true;
+          }};
+}
+
+TEST(EventQueue, ShedsTheOldestWaitingPayloadBeyondItsCapacityAndKeepsTheNewest) {
+  EventQueue<Record> queue(2, record_shedding());
+  for (int id = 0; id < 5; ++id) ASSERT_TRUE(queue.push({id, true}));
+  ASSERT_TRUE(queue.push({5, false}));  // a record without payload sheds nothing
+  queue.finish(Status{});
+  EXPECT_EQ(queue.shed_count(), 3u);
+  Record record;
+  for (int id = 0; id < 6; ++id) {
+    ASSERT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kEvent);
+    EXPECT_EQ(record.id, id);  // every record arrives, in order...
+    EXPECT_EQ(record.shed, id < 3) << id;  // ...the oldest ones without their payload
+    EXPECT_EQ(record.payload, id == 3 || id == 4) << id;
+  }
+  EXPECT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kFinished);
+}
+
+TEST(EventQueue, ATakenPayloadFreesItsPlace) {
+  EventQueue<Record> queue(1, record_shedding());
+  Record record;
+  for (int id = 0; id < 3; ++id) {
+    ASSERT_TRUE(queue.push({id, true}));
+    ASSERT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kEvent);
+    EXPECT_TRUE(record.payload);  // a reader that keeps up loses nothing
+  }
+  EXPECT_EQ(queue.shed_count(), 0u);
+}
+
+TEST(EventQueue, AbandonStopsTheProducer) {
   Queue queue(1);
   ASSERT_TRUE(queue.mark_started());
   ASSERT_TRUE(queue.push(1));
-  std::thread producer([&] {
-    EXPECT_FALSE(queue.push(2));  // blocks on the full queue until abandoned
-    queue.finish(cancelled("consumer left"));
-  });
-  std::this_thread::sleep_for(20ms);
   EXPECT_TRUE(queue.abandon());  // had started
+  EXPECT_FALSE(queue.push(2));   // the producer is told to stop
+  EXPECT_FALSE(queue.push(3, Delivery::kLatest));
+  queue.finish(cancelled("consumer left"));
   queue.wait_finished();
-  producer.join();
 }
 
 TEST(EventQueue, AbandonedBeforeStartNeverRuns) {

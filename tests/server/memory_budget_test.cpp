@@ -116,6 +116,70 @@ TEST(MemoryBudget, ReleasedWhenTheTaskHoldingItThrowsOrNeverRuns) {
   }
 }
 
+TEST(MemoryBudget, ATenantOverItsShareWaitsWhileAnotherTenantIsGranted) {
+  MemoryBudget budget(100 * kMiB, 40 * kMiB);
+  EXPECT_EQ(budget.tenant_share(), 40 * kMiB);
+  auto alice = budget.reserve(30 * kMiB, MemoryClaim{"a", "alice"}, Clock::now());
+  ASSERT_TRUE(alice.ok());
+  EXPECT_EQ(budget.reserved_by("alice"), 30 * kMiB);
+  // The budget has room, alice's share has not: refused when her wait ends...
+  const auto over = budget.reserve(20 * kMiB, MemoryClaim{"ComputeModes", "alice"}, Clock::now());
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.status().code(), StatusCode::kResourceExhausted);
+  const std::string& message = over.status().message();
+  for (const char* part : {"alice", "20 MiB", "30 MiB", "40 MiB", "100 MiB", "--tenant-memory-share", "retry later"}) {
+    EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
+  }
+  // ...while bob's share is his own.
+  auto bob = budget.reserve(35 * kMiB, MemoryClaim{"b", "bob"}, Clock::now());
+  ASSERT_TRUE(bob.ok());
+  // A waiting request of alice's is granted once her own computation ends.
+  auto waiting = std::async(std::launch::async, [&] {
+    return budget.reserve(20 * kMiB, MemoryClaim{"c", "alice"}, Clock::now() + 10s).ok();
+  });
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(waiting.wait_for(0s), std::future_status::timeout);
+  alice = Status(cancelled("done"));
+  EXPECT_TRUE(waiting.get());
+  EXPECT_EQ(budget.reserved_by("alice"), 0);  // the waiter's reservation was dropped with it
+  EXPECT_EQ(budget.reserved_by("bob"), 35 * kMiB);
+}
+
+TEST(MemoryBudget, RefusesAtOnceWhatExceedsATenantsWholeShare) {
+  MemoryBudget budget(100 * kMiB, 40 * kMiB);
+  const auto start = Clock::now();
+  const auto too_big = budget.reserve(50 * kMiB, MemoryClaim{"Extrapolate", "alice"}, start + 10s);
+  ASSERT_FALSE(too_big.ok());
+  EXPECT_LT(Clock::now() - start, 1s);
+  const std::string& message = too_big.status().message();
+  for (const char* part : {"Extrapolate", "50 MiB", "alice", "40 MiB", "100 MiB"}) {
+    EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
+  }
+  // Without a tenant (or without a share) only the budget counts.
+  EXPECT_TRUE(budget.reserve(50 * kMiB, "no tenant", Clock::now()).ok());
+  MemoryBudget unshared(100 * kMiB);
+  EXPECT_EQ(unshared.tenant_share(), 100 * kMiB);
+  EXPECT_TRUE(unshared.reserve(90 * kMiB, MemoryClaim{"a", "alice"}, Clock::now()).ok());
+}
+
+TEST(MemoryBudget, PartsAreGrantedTogetherAndReleasedEachByItsHolder) {
+  MemoryBudget budget(100 * kMiB, 60 * kMiB);
+  auto parts = budget.reserve_parts({30 * kMiB, 20 * kMiB}, MemoryClaim{"Extrapolate", "alice"}, Clock::now());
+  ASSERT_TRUE(parts.ok());
+  ASSERT_EQ(parts->size(), 2u);
+  EXPECT_EQ(budget.reserved(), 50 * kMiB);
+  EXPECT_EQ(budget.reservations(), 2);
+  // Together over the share: neither part is granted.
+  EXPECT_FALSE(budget.reserve_parts({5 * kMiB, 10 * kMiB}, MemoryClaim{"x", "alice"}, Clock::now()).ok());
+  EXPECT_EQ(budget.reserved(), 50 * kMiB);
+  (*parts)[0].reset();  // the computation ends; its stream's buffer is still held
+  EXPECT_EQ(budget.reserved(), 20 * kMiB);
+  EXPECT_EQ(budget.reserved_by("alice"), 20 * kMiB);
+  parts->clear();
+  EXPECT_EQ(budget.reserved(), 0);
+  EXPECT_EQ(budget.reserved_by("alice"), 0);
+}
+
 TEST(MemoryBudget, ReadsCgroupLimits) {
   testing::TempDir dir;
   const auto write = [](const std::filesystem::path& file, const std::string& text) {

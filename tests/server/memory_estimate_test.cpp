@@ -52,16 +52,20 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
   ExtrapolationPlan plan;
   plan.mode_options = modes(20);
   plan.request.steps = 10;
-  const std::int64_t without = extrapolation_bytes(square(40), plan, true, 64);
+  const std::int64_t without = extrapolation_bytes(square(40), plan, true);
   plan.request.keep_positions = true;
   plan.positions_every = 1;
   plan.request.steps = 1000;
-  EXPECT_GT(extrapolation_bytes(square(40), plan, true, 64), without + 1000 * 24 * square(40).vertices);
+  // A slow reader's buffer: every step's record, positions of at most the buffered steps.
+  const std::int64_t buffered = extrapolation_stream_bytes(square(40), plan, 64);
+  EXPECT_GT(extrapolation_bytes(square(40), plan, true) + buffered, without + 1000 * 24 * square(40).vertices);
+  EXPECT_GE(buffered, 1000 * 100 + 64 * 24 * square(40).vertices);
+  EXPECT_LT(buffered, 1000 * 1024 + 65 * 24 * square(40).vertices);
   plan.request.keep_positions = false;
   plan.positions_every = 0;
   plan.request.steps = 10;
   plan.mode_options = modes(200);  // computing many modes first costs more than the fold
-  EXPECT_GT(extrapolation_bytes(square(40), plan, false, 64), extrapolation_bytes(square(40), plan, true, 64));
+  EXPECT_GT(extrapolation_bytes(square(40), plan, false), extrapolation_bytes(square(40), plan, true));
 }
 
 TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {

@@ -127,6 +127,28 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
   EXPECT_NE(server_usage().find("--max-memory"), std::string::npos);
 }
 
+TEST(ServerOptions, TenantMemoryShareIsAFractionOrASize) {
+  const auto share = [](const char* value) { return parse_server_flags({"--tenant-memory-share", value}); };
+  auto defaults = parse_server_flags({});
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->options.service.tenant_memory_share_fraction, 0.0);
+  EXPECT_EQ(defaults->options.service.tenant_memory_share_bytes, 0);
+  auto quarter = share("0.25");
+  ASSERT_TRUE(quarter.ok()) << quarter.status().message();
+  EXPECT_EQ(quarter->options.service.tenant_memory_share_fraction, 0.25);
+  EXPECT_EQ(quarter->options.service.tenant_memory_share_bytes, 0);
+  EXPECT_EQ(share("1")->options.service.tenant_memory_share_fraction, 1.0);
+  auto bytes = share("512M");
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  EXPECT_EQ(bytes->options.service.tenant_memory_share_bytes, std::int64_t{512} << 20);
+  EXPECT_EQ(bytes->options.service.tenant_memory_share_fraction, 0.0);
+  for (const char* bad : {"0", "-0.5", "1.5", "half", "0.5G", ""}) {
+    auto refused = share(bad);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(refused.status().message().find("--tenant-memory-share"), std::string::npos) << bad;
+  }
+}
+
 TEST(ServerOptions, Durations) {
   EXPECT_EQ(*parse_duration("24h"), 24h);
   EXPECT_EQ(*parse_duration("30m"), 30min);

@@ -413,6 +413,61 @@ TEST_F(AdmissionService, ARequestThatWouldOvercommitWaitsWithoutStartingThenRuns
   EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
 }
 
+TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsAgain) {
+  constexpr int kSteps = 200;
+  constexpr int kSmallWindow = 64 << 10;
+  ServerOptions options = testing::test_options();
+  options.service.workers = 1;  // the stalled stream's worker is the only one
+  options.service.stream_idle_timeout = 0ms;  // never given up on: the reader comes back
+  start(options);
+  const v1::Session session = testing::create_session(*stub_, square_scene(60));
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
+  auto request = testing::extrapolate_request(session.id(), 6, 90, kSteps);
+  request.set_method(v1::EXTRAPOLATION_METHOD_LINEAR);
+  request.set_positions_every(1);  // ~90 KB a step, more than the connection's window
+  grpc::ChannelArguments own_connection;
+  own_connection.SetInt("modalfold.test.connection", 1);
+  // The window stays small, so the stream stalls soon.
+  own_connection.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  own_connection.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, kSmallWindow);
+  auto stalled_stub = v1::ModalFold::NewStub(
+      grpc::CreateCustomChannel(server_->target(), grpc::InsecureChannelCredentials(), own_connection));
+  auto stalled_ctx = context(60s);
+  auto stalled = stalled_stub->Extrapolate(stalled_ctx.get(), request);
+  // Nobody reads it. Its computation still runs to its end and frees the one worker...
+  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
+  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 20s));
+  // ...so another client's computation is not delayed behind it.
+  const v1::Session other = testing::create_session(*stub_);
+  const auto start_time = std::chrono::steady_clock::now();
+  const auto result = testing::compute_modes(*stub_, other.id(), 20);
+  EXPECT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
+  EXPECT_EQ(server_->server().calls_in_flight(), 1);  // the stalled stream is still open
+  // The reader comes back: every step arrives in order, the intermediate ones past the
+  // buffer without their positions (and saying so), the last with them, then the summary.
+  std::vector<v1::Step> steps;
+  bool completed = false;
+  v1::ExtrapolateEvent event;
+  while (stalled->Read(&event)) {
+    if (event.has_step()) steps.push_back(event.step());
+    if (event.has_summary()) completed = event.summary().completed();
+  }
+  const grpc::Status status = stalled->Finish();
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_TRUE(completed);
+  ASSERT_EQ(steps.size(), static_cast<std::size_t>(kSteps));
+  int dropped = 0;
+  for (int i = 0; i < kSteps; ++i) {
+    EXPECT_EQ(steps[i].step(), i + 1);
+    EXPECT_NE(steps[i].has_positions(), steps[i].positions_dropped()) << i;
+    dropped += steps[i].positions_dropped() ? 1 : 0;
+  }
+  EXPECT_GT(dropped, 0);
+  EXPECT_TRUE(steps.back().has_positions());
+  EXPECT_TRUE(testing::eventually([&] { return server_->server().memory_budget().reserved() == 0; }, 2s));
+}
+
 TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {
   ServerOptions options = testing::test_options();
   options.service.workers = 2;

@@ -33,6 +33,21 @@ std::unique_ptr<grpc::ClientContext> as(const char* authorization,
   return ctx;
 }
 
+/// The sheet of the memory tests, and compute_modes' count.
+constexpr int kCells = 12;
+constexpr int kModesCount = 8;
+
+/// ComputeModes' memory estimate for `count` modes of the kCells sheet.
+std::int64_t modes_estimate(int count) {
+  auto converted = scene::to_sheet_spec(testing::small_scene(kCells), "");
+  EXPECT_TRUE(converted.ok());
+  auto sheet = Sheet::create(converted->spec);
+  EXPECT_TRUE(sheet.ok());
+  ModeOptions modes;
+  modes.count = count;
+  return mode_solve_bytes(sheet_size(*sheet), modes);
+}
+
 class ServiceTenants : public ::testing::Test {
  protected:
   ServerOptions options(const testing::TempDir& dir) {
@@ -108,7 +123,7 @@ class ServiceTenants : public ::testing::Test {
   grpc::Status compute_modes(v1::ModalFold::Stub& stub, const char* who, const std::string& id) {
     v1::ComputeModesRequest request;
     request.set_session_id(id);
-    request.set_count(8);
+    request.set_count(kModesCount);
     auto ctx = as(who);
     return testing::read_all(*stub.ComputeModes(ctx.get(), request)).status;
   }
@@ -286,15 +301,7 @@ TEST_F(ServiceTenants, StartCancelCyclesKeepRecordsAndDiskUnderTheCap) {
 }
 
 TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
-  constexpr int kCells = 12;
-  constexpr int kModes = 8;  // compute_modes' count
-  auto converted = scene::to_sheet_spec(testing::small_scene(kCells), "");
-  ASSERT_TRUE(converted.ok());
-  auto sheet = Sheet::create(converted->spec);
-  ASSERT_TRUE(sheet.ok());
-  ModeOptions modes;
-  modes.count = kModes;
-  const std::int64_t estimate = mode_solve_bytes(sheet_size(*sheet), modes);
+  const std::int64_t estimate = modes_estimate(kModesCount);
   testing::TempDir dir;
   ServerOptions o = options(dir);
   o.service.max_computations_per_tenant = 1;
@@ -331,6 +338,59 @@ TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
   // Every reservation and slot is back: alice's other session computes now.
   EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
   EXPECT_TRUE(compute_modes(*stub, kAlice, alices_other.id()).ok());
+}
+
+TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
+  const std::int64_t estimate = modes_estimate(kModesCount);
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  o.service.workers = 2;
+  // The budget holds four such computations; each tenant's share one and a half.
+  o.service.max_memory_bytes = 4 * estimate;
+  o.service.tenant_memory_share_bytes = estimate + estimate / 2;
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
+  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  MemoryBudget& budget = server->server().memory_budget();
+  ASSERT_EQ(budget.tenant_share(), estimate + estimate / 2);
+
+  // A request over the whole share is refused at once, naming its estimate, the share and
+  // the budget, though the budget could hold it.
+  constexpr int kManyModes = 200;
+  const std::int64_t big_estimate = modes_estimate(kManyModes);
+  ASSERT_GT(big_estimate, budget.tenant_share());
+  ASSERT_LT(big_estimate, budget.total());
+  v1::ComputeModesRequest big;
+  big.set_session_id(alices.id());
+  big.set_count(kManyModes);
+  auto big_ctx = as(kAlice);
+  const grpc::Status refused = testing::read_all(*stub->ComputeModes(big_ctx.get(), big)).status;
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  for (const std::string& part : {std::string("tenant alice's share"), format_bytes(big_estimate),
+                                 format_bytes(budget.tenant_share()),
+                                 format_bytes(budget.total()), std::string("--tenant-memory-share")}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos) << part << ": " << refused.error_message();
+  }
+
+  // Alice's other computation in flight holds most of her share: her call waits...
+  auto alices_other =
+      budget.reserve(estimate, MemoryClaim{"alice's other computation", "alice"}, std::chrono::steady_clock::now());
+  ASSERT_TRUE(alices_other.ok());
+  auto alice_waits =
+      std::async(std::launch::async, [&] { return compute_modes(*stub, kAlice, alices.id()); });
+  ASSERT_TRUE(testing::eventually([&] { return server->server().calls_in_flight() == 1; }, 5s));
+  // ...while bob's, in the same budget, runs to its end.
+  const grpc::Status bob_done = compute_modes(*stub, kBob, bobs.id());
+  EXPECT_TRUE(bob_done.ok()) << bob_done.error_message();
+  EXPECT_TRUE(testing::eventually([&] { return server->server().running_computations() == 0; }, 2s));
+  EXPECT_EQ(alice_waits.wait_for(0s), std::future_status::timeout);  // still waiting, not running
+  EXPECT_EQ(server->server().calls_in_flight(), 1);
+  alices_other = Status(cancelled("finished"));
+  const grpc::Status alice_done = alice_waits.get();
+  EXPECT_TRUE(alice_done.ok()) << alice_done.error_message();
+  EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
 }
 
 }  // namespace
