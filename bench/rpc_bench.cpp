@@ -30,10 +30,13 @@
 #include "client/client.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
+#include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
+#include "core/solve/sparse_cholesky.h"
 #include "scene/scene_convert.h"
 #include "scene/scene_json.h"
 #include "server/admission.h"
+#include "server/memory_estimate.h"
 #include "server/modalfold_server.h"
 #include "server/request_plans.h"
 #include "server/session_store.h"
@@ -305,6 +308,32 @@ double admission_check_seconds(const v1::Scene& scene) {
   return seconds / kChecks;
 }
 
+/// The symbolic analysis admission could use for the factor's size instead of its fill
+/// model: the modes' Hessian pattern built and analysed by CHOLMOD, once per session. Not
+/// used (its cost is a large share of a ComputeModes; docs/operations.md); measured here with
+/// the factor values it finds, against the fill model's.
+struct SymbolicAnalysis {
+  double seconds = 0;
+  std::int64_t factor_values = 0;
+  std::int64_t model_values = 0;  ///< the fill model's (memory_estimate.h)
+};
+SymbolicAnalysis symbolic_analysis(const v1::Scene& scene) {
+  constexpr int kAnalyses = 5;
+  const auto converted = must(scene::to_sheet_spec(scene, ""), "scene conversion");
+  const Sheet sheet = must(Sheet::create(converted.spec), "sheet");
+  SymbolicAnalysis out;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kAnalyses; ++i) {
+    const SheetAssembler assembler(sheet, sheet.mode_dofs());
+    SparseCholesky cholesky;
+    cholesky.analyze(assembler.pattern());
+    out.factor_values = cholesky.factor_values();
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kAnalyses;
+  out.model_values = server::factor_nonzeros(server::sheet_size(sheet));
+  return out;
+}
+
 int main() {
   const v1::Scene scene = square_scene(kSheetCells);
   CoreCaller core(scene);
@@ -372,6 +401,12 @@ int main() {
   std::printf("| Admission check per ComputeModes (plan, caps, estimate, reservation) | %s | "
               "%.4f%% of core's ComputeModes | | | |\n",
               fmt::format("{:.1f} us", 1e6 * admission).c_str(), 100.0 * admission / mode_cost[0].wall);
+  const SymbolicAnalysis analysis = symbolic_analysis(scene);
+  std::printf("| Symbolic analysis per session (pattern + CHOLMOD analyze; not used: %lld factor "
+              "values, the fill model's %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",
+              static_cast<long long>(analysis.factor_values),
+              static_cast<long long>(analysis.model_values),
+              fmt::format("{:.1f} ms", 1e3 * analysis.seconds).c_str(), 100.0 * analysis.seconds / mode_cost[0].wall);
   server->shutdown();
   return 0;
 }

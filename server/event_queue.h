@@ -9,11 +9,13 @@
 ///     (a payload: a step's positions) is bounded too: at most `max_payloads` wait at once,
 ///     and one more sheds the payload of the oldest one waiting (PayloadShedding::shed, which
 ///     marks the event so its reader knows). The newest record keeps its payload, so the
-///     last step's positions and the final result always arrive.
+///     last step's positions and the final result always arrive. Only a reader that asked
+///     for every payload (PayloadShedding::wait_for_room) makes the producer wait instead.
 /// (A reader that stalls altogether is cancelled by the StreamWatchdog.)
 /// Either side can leave: the producer finish()es with a status; the consumer abandon()s
 /// (client gone), after which push() returns false so the producer stops.
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -36,6 +38,9 @@ template <class Event>
 struct PayloadShedding {
   std::function<bool(const Event&)> has;
   std::function<void(Event&)> shed;  ///< drops the payload and marks the event as shed
+  /// The reader asked for every payload: a full buffer makes the producer wait for room
+  /// (back-pressure, until the reader takes one or leaves) instead of shedding.
+  bool wait_for_room = false;
 };
 
 template <class Event>
@@ -53,16 +58,21 @@ class EventQueue {
     started_ = true;
     return true;
   }
-  /// Queues an event; never blocks. Returns false once the consumer has left: the producer
-  /// should stop.
+  /// Queues an event; never blocks unless the reader asked for every payload. Returns false
+  /// once the consumer has left: the producer should stop.
   bool push(Event event, Delivery delivery = Delivery::kEvery) {
-    std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
     if (abandoned_) return false;
     if (delivery == Delivery::kLatest && !queue_.empty() && queue_.back().delivery == Delivery::kLatest) {
       queue_.back().event = std::move(event);
     } else {
       const bool payload = shedding_.has && shedding_.has(event);
-      if (payload && payloads_ >= max_payloads_) shed_oldest_payload();
+      if (payload && shedding_.wait_for_room) {
+        room_.wait(lock, [&] { return abandoned_ || payloads_ < std::max<std::size_t>(max_payloads_, 1); });
+        if (abandoned_) return false;
+      } else if (payload && payloads_ >= max_payloads_) {
+        shed_oldest_payload();
+      }
       queue_.push_back({std::move(event), delivery, payload});
       if (payload) ++payloads_;
     }
@@ -85,7 +95,10 @@ class EventQueue {
     std::unique_lock lock(mutex_);
     ready_.wait_for(lock, timeout, [&] { return finished_ || !queue_.empty(); });
     if (!queue_.empty()) {
-      if (queue_.front().payload) --payloads_;
+      if (queue_.front().payload) {
+        --payloads_;
+        room_.notify_one();
+      }
       out = std::move(queue_.front().event);
       queue_.pop_front();
       return Next::kEvent;
@@ -98,6 +111,7 @@ class EventQueue {
     abandoned_ = true;
     queue_.clear();
     payloads_ = 0;
+    room_.notify_all();
     return started_;
   }
   void wait_finished() {
@@ -135,6 +149,7 @@ class EventQueue {
   const PayloadShedding<Event> shedding_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;  ///< consumer waits: an event or the end
+  std::condition_variable room_;   ///< a producer waiting for payload room (wait_for_room)
   std::deque<Entry> queue_;
   std::size_t payloads_ = 0;  ///< entries in queue_ holding a payload
   std::size_t shed_count_ = 0;

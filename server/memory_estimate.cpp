@@ -69,10 +69,7 @@ std::int64_t sparse_matrix_bytes(std::int64_t nonzeros, std::int64_t columns) {
 }
 
 std::int64_t factor_bytes(const SheetSize& size) {
-  const double log2_vertices = std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
-  const double fill = std::max(kMinFill, kFillPerLog2Vertices * log2_vertices);
-  const auto nonzeros = static_cast<std::int64_t>(fill * static_cast<double>(hessian_nonzeros(size)));
-  return nonzeros * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
+  return factor_nonzeros(size) * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
 }
 
 /// The assembler: pattern, value slots, per-thread accumulators, the assembled Hessian.
@@ -104,6 +101,12 @@ std::int64_t hessian_nonzeros(const SheetSize& size) {
   const std::int64_t pairs =
       size.faces * (size.shape_operator_bending ? kShapeOperatorPairsPerFace : kHingePairsPerFace);
   return kValuesPerPair * pairs + kDiagonalValuesPerVertex * size.vertices;
+}
+
+std::int64_t factor_nonzeros(const SheetSize& size) {
+  const double log2_vertices = std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
+  const double fill = std::max(kMinFill, kFillPerLog2Vertices * log2_vertices);
+  return static_cast<std::int64_t>(fill * static_cast<double>(hessian_nonzeros(size)));
 }
 
 std::int64_t mode_result_bytes(const SheetSize& size, int count) {

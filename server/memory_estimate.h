@@ -37,6 +37,9 @@ SheetSize sheet_size(const Sheet& sheet);
 
 /// Upper bound of the nonzeros of the Hessian's upper triangle.
 std::int64_t hessian_nonzeros(const SheetSize& size);
+/// The fill model's count of the Cholesky factor's nonzeros (rpc_bench sets it beside
+/// CHOLMOD's symbolic analysis).
+std::int64_t factor_nonzeros(const SheetSize& size);
 
 /// compute_linear_modes with `options` (count, Krylov size, threads), its result included.
 std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options);

@@ -68,13 +68,15 @@ struct Admitted {
   MemoryReservationPtr memory;
 };
 
-/// A slow reader of Extrapolate may lose an intermediate step's positions (event_queue.h).
-PayloadShedding<v1::ExtrapolateEvent> step_positions_shedding() {
+/// A slow reader of Extrapolate may lose an intermediate step's positions (event_queue.h),
+/// unless it asked for `every_position`: then the computation waits for it.
+PayloadShedding<v1::ExtrapolateEvent> step_positions_shedding(bool every_position) {
   return {[](const v1::ExtrapolateEvent& event) { return event.has_step() && event.step().has_positions(); },
           [](v1::ExtrapolateEvent& event) {
             event.mutable_step()->clear_positions();
             event.mutable_step()->set_positions_dropped(true);
-          }};
+          },
+          every_position};
 }
 
 bool modes_cached(const SessionState& session, const ModeOptions& options) {
@@ -376,7 +378,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
           sessions_.touch(*admitted.session);
           return Status{};
         },
-        step_positions_shedding());
+        step_positions_shedding(request->every_position()));
   });
 }
 

@@ -61,6 +61,7 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   request.mutable_schedule()->set_steps(flags.steps);
   request.mutable_schedule()->set_fixed_steps(flags.fixed_steps);
   request.set_positions_every(flags.out.empty() ? 0 : 1);
+  request.set_every_position(!flags.out.empty());  // each step's mesh is written
   request.set_positions_precision(v1::PRECISION_DOUBLE);
 
   auto opened = SceneSession::open(flags.scene, flags.connection);

@@ -124,6 +124,7 @@ v1::ExtrapolateRequest fold_request(const SceneSession& session, const Plan& pla
   request.mutable_schedule()->set_steps(plan.steps);
   request.set_mass(mass);
   request.set_positions_every(positions ? 1 : 0);
+  request.set_every_position(positions);  // each step's mesh is written
   request.set_positions_precision(v1::PRECISION_DOUBLE);
   return request;
 }

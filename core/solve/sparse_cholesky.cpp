@@ -124,6 +124,21 @@ bool SparseCholesky::supernodal() const {
   return impl_->factor != nullptr && impl_->factor->is_super;
 }
 
+std::int64_t SparseCholesky::factor_values() const {
+  const cholmod_factor* factor = impl_->factor;
+  if (factor == nullptr) return 0;
+  // A simplicial factor is allocated at factorization with the analysis's count.
+  return factor->is_super ? static_cast<std::int64_t>(factor->xsize)
+                          : static_cast<std::int64_t>(impl_->common.lnz);
+}
+
+std::int64_t SparseCholesky::factor_indices() const {
+  const cholmod_factor* factor = impl_->factor;
+  if (factor == nullptr) return 0;
+  return factor->is_super ? static_cast<std::int64_t>(factor->ssize)
+                          : static_cast<std::int64_t>(impl_->common.lnz);
+}
+
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
   // Without a factorization (or with a right-hand side of another size) there is no
   // answer: NaN, which every caller's finiteness check turns into a failure, where

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <memory>
 
 namespace modalfold {
@@ -40,6 +41,10 @@ class SparseCholesky {
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
   /// True if CHOLMOD chose (or was told to use) the supernodal factorization.
   bool supernodal() const;
+  /// After analyze(): the values the numeric factor will store (a supernodal factor's
+  /// relaxed supernodes' explicit zeros included), and its integer indices; 0 before.
+  std::int64_t factor_values() const;
+  std::int64_t factor_indices() const;
 
  private:
   struct Impl;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
+
+#include "test_support.h"
 
 namespace modalfold::server {
 namespace {
@@ -115,6 +118,32 @@ TEST(EventQueue, ATakenPayloadFreesItsPlace) {
     ASSERT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kEvent);
     EXPECT_TRUE(record.payload);  // a reader that keeps up loses nothing
   }
+  EXPECT_EQ(queue.shed_count(), 0u);
+}
+
+TEST(EventQueue, AReaderThatAskedForEveryPayloadMakesTheProducerWaitInstead) {
+  PayloadShedding<Record> waiting = record_shedding();
+  waiting.wait_for_room = true;
+  EventQueue<Record> queue(1, waiting);
+  ASSERT_TRUE(queue.mark_started());
+  ASSERT_TRUE(queue.push({0, true}));
+  std::atomic<int> pushed{0};
+  std::thread producer([&] {
+    EXPECT_TRUE(queue.push({1, true}));  // waits until the reader takes record 0
+    pushed = 1;
+    EXPECT_FALSE(queue.push({2, true}));  // waits until the reader leaves
+    queue.finish(cancelled("consumer left"));
+  });
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(pushed.load(), 0);
+  Record record;
+  ASSERT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kEvent);
+  EXPECT_EQ(record.id, 0);
+  EXPECT_TRUE(record.payload);
+  ASSERT_TRUE(::modalfold::server::testing::eventually([&] { return pushed.load() == 1; }, 2s));
+  EXPECT_TRUE(queue.abandon());
+  queue.wait_finished();
+  producer.join();
   EXPECT_EQ(queue.shed_count(), 0u);
 }
 

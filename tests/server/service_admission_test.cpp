@@ -414,7 +414,7 @@ TEST_F(AdmissionService, ARequestThatWouldOvercommitWaitsWithoutStartingThenRuns
 }
 
 TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsAgain) {
-  constexpr int kSteps = 200;
+  constexpr int kSteps = 600;
   constexpr int kSmallWindow = 64 << 10;
   ServerOptions options = testing::test_options();
   options.service.workers = 1;  // the stalled stream's worker is the only one
@@ -432,40 +432,84 @@ TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsA
   own_connection.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, kSmallWindow);
   auto stalled_stub = v1::ModalFold::NewStub(
       grpc::CreateCustomChannel(server_->target(), grpc::InsecureChannelCredentials(), own_connection));
-  auto stalled_ctx = context(60s);
-  auto stalled = stalled_stub->Extrapolate(stalled_ctx.get(), request);
-  // Nobody reads it. Its computation still runs to its end and frees the one worker...
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 20s));
-  // ...so another client's computation is not delayed behind it.
-  const v1::Session other = testing::create_session(*stub_);
-  const auto start_time = std::chrono::steady_clock::now();
-  const auto result = testing::compute_modes(*stub_, other.id(), 20);
-  EXPECT_TRUE(result.status.ok()) << result.status.error_message();
-  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
-  EXPECT_EQ(server_->server().calls_in_flight(), 1);  // the stalled stream is still open
-  // The reader comes back: every step arrives in order, the intermediate ones past the
-  // buffer without their positions (and saying so), the last with them, then the summary.
-  std::vector<v1::Step> steps;
-  bool completed = false;
-  v1::ExtrapolateEvent event;
-  while (stalled->Read(&event)) {
-    if (event.has_step()) steps.push_back(event.step());
-    if (event.has_summary()) completed = event.summary().completed();
-  }
-  const grpc::Status status = stalled->Finish();
-  EXPECT_TRUE(status.ok()) << status.error_message();
-  EXPECT_TRUE(completed);
-  ASSERT_EQ(steps.size(), static_cast<std::size_t>(kSteps));
+  // One attempt: returns how many steps' positions the stalled reader lost.
+  const auto stall_once = [&]() -> int {
+    auto stalled_ctx = context(60s);
+    auto stalled = stalled_stub->Extrapolate(stalled_ctx.get(), request);
+    // Nobody reads it. Its computation still runs to its end and frees the one worker...
+    EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
+    EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 20s));
+    // ...so another client's computation is not delayed behind it.
+    const v1::Session other = testing::create_session(*stub_);
+    const auto start_time = std::chrono::steady_clock::now();
+    const auto result = testing::compute_modes(*stub_, other.id(), 20);
+    EXPECT_TRUE(result.status.ok()) << result.status.error_message();
+    EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
+    EXPECT_EQ(server_->server().calls_in_flight(), 1);  // the stalled stream is still open
+    // The reader comes back: every step arrives in order, the intermediate ones past the
+    // buffer without their positions (and saying so), the last with them, then the summary.
+    std::vector<v1::Step> steps;
+    bool completed = false;
+    v1::ExtrapolateEvent event;
+    while (stalled->Read(&event)) {
+      if (event.has_step()) steps.push_back(event.step());
+      if (event.has_summary()) completed = event.summary().completed();
+    }
+    const grpc::Status status = stalled->Finish();
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    EXPECT_TRUE(completed);
+    EXPECT_EQ(steps.size(), static_cast<std::size_t>(kSteps));
+    if (steps.size() != static_cast<std::size_t>(kSteps)) return 0;
+    int dropped = 0;
+    for (int i = 0; i < kSteps; ++i) {
+      EXPECT_EQ(steps[i].step(), i + 1);
+      EXPECT_NE(steps[i].has_positions(), steps[i].positions_dropped()) << i;
+      dropped += steps[i].positions_dropped() ? 1 : 0;
+    }
+    EXPECT_TRUE(steps.back().has_positions());
+    return dropped;
+  };
+  // Now and then the client's transport takes in far more than its window before the
+  // server's writes block: then nothing stalled and the attempt proves nothing, so a few
+  // attempts make one that stalls (dropped > 0) all but certain.
+  constexpr int kAttempts = 3;
   int dropped = 0;
-  for (int i = 0; i < kSteps; ++i) {
-    EXPECT_EQ(steps[i].step(), i + 1);
-    EXPECT_NE(steps[i].has_positions(), steps[i].positions_dropped()) << i;
-    dropped += steps[i].positions_dropped() ? 1 : 0;
-  }
+  for (int attempt = 0; attempt < kAttempts && dropped == 0; ++attempt) dropped = stall_once();
   EXPECT_GT(dropped, 0);
-  EXPECT_TRUE(steps.back().has_positions());
   EXPECT_TRUE(testing::eventually([&] { return server_->server().memory_budget().reserved() == 0; }, 2s));
+}
+
+TEST_F(AdmissionService, AReaderThatAsksForEveryPositionGetsThemAllAtItsOwnPace) {
+  constexpr int kSteps = 120;
+  ServerOptions options = testing::test_options();
+  options.service.stream_idle_timeout = 0ms;
+  start(options);
+  const v1::Session session = testing::create_session(*stub_, square_scene(60));
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
+  auto request = testing::extrapolate_request(session.id(), 6, 90, kSteps);
+  request.set_method(v1::EXTRAPOLATION_METHOD_LINEAR);
+  request.set_positions_every(1);
+  request.set_every_position(true);
+  grpc::ChannelArguments small_window;
+  small_window.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  small_window.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 64 << 10);
+  auto slow_stub = v1::ModalFold::NewStub(
+      grpc::CreateCustomChannel(server_->target(), grpc::InsecureChannelCredentials(), small_window));
+  auto ctx = context(60s);
+  auto reader = slow_stub->Extrapolate(ctx.get(), request);
+  // The reader pauses, the computation waits for it; every step's positions arrive once it
+  // reads (without every_position a stalled reader loses them, as above).
+  ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
+  std::this_thread::sleep_for(1s);
+  int with_positions = 0;
+  v1::ExtrapolateEvent event;
+  while (reader->Read(&event)) {
+    if (!event.has_step()) continue;
+    EXPECT_FALSE(event.step().positions_dropped()) << event.step().step();
+    with_positions += event.step().has_positions() ? 1 : 0;
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(with_positions, kSteps);
 }
 
 TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {

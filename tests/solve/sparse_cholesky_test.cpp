@@ -62,6 +62,20 @@ TEST(SparseCholesky, SheetHessianSolvesToRoundOff) {
   EXPECT_LE(residual.norm(), 1e-10 * b.norm());
 }
 
+TEST(SparseCholesky, TheFactorsSizeIsKnownFromTheAnalysisAlone) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  SparseCholesky cholesky;
+  EXPECT_EQ(cholesky.factor_values(), 0);
+  cholesky.analyze(h);
+  // The factor holds at least the matrix's own triangle, and fill besides.
+  EXPECT_GT(cholesky.factor_values(), h.nonZeros());
+  EXPECT_GT(cholesky.factor_indices(), 0);
+  EXPECT_LT(cholesky.factor_indices(), cholesky.factor_values());  // supernodes share their rows
+  const std::int64_t analysed = cholesky.factor_values();
+  ASSERT_TRUE(cholesky.factorize(h));
+  EXPECT_EQ(cholesky.factor_values(), analysed);  // what the numeric factor then holds
+}
+
 TEST(SparseCholesky, IndefiniteMatrixIsReportedNotFactored) {
   SparseCholesky::Matrix h = bent_sheet_hessian();
   SparseCholesky cholesky;
