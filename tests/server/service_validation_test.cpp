@@ -6,6 +6,11 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <sstream>
+
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "test_server.h"
 
@@ -205,6 +210,43 @@ TEST(ServiceValidation, EveryRuleGivesItsCodeAndMessage) {
     EXPECT_NE(status.error_message().find(row.message), std::string::npos)
         << row.name << ": got \"" << status.error_message() << "\"";
   }
+}
+
+TEST(ServiceValidation, WireIdsReachLogsAndMessagesEscapedAndCut) {
+  // Every log line of the server, as written.
+  auto lines = std::make_shared<std::ostringstream>();
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(*lines);
+  spdlog::default_logger()->sinks().push_back(sink);
+  const ServerOptions options = testing::test_options();  // sets the level to warn
+  const auto previous_level = spdlog::get_level();
+  spdlog::set_level(spdlog::level::info);  // every call's line
+  {
+    auto server = testing::TestServer::start(options);
+    ASSERT_NE(server, nullptr);
+    auto stub = server->stub();
+    // A forged log line and a terminal escape, then 64 KiB of padding.
+    const std::string hostile = "abc\n[2026-01-01 00:00:00.000] [error] forged\x1b[31m" + std::string(64 << 10, 'x');
+    v1::GetSessionRequest request;
+    request.set_session_id(hostile);
+    v1::Session out;
+    const grpc::Status status = stub->GetSession(context().get(), request, &out);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_EQ(status.error_message().find('\n'), std::string::npos) << status.error_message();
+    EXPECT_EQ(status.error_message().find('\x1b'), std::string::npos) << status.error_message();
+    EXPECT_LT(status.error_message().size(), 1024u);
+  }
+  spdlog::default_logger()->sinks().pop_back();
+  spdlog::set_level(previous_level);
+  const std::string logged = lines->str();
+  const auto at = logged.find("rpc GetSession");
+  ASSERT_NE(at, std::string::npos) << logged;
+  const std::string line = logged.substr(at, logged.find('\n', at) - at);
+  EXPECT_NE(line.find("abc\\n[2026"), std::string::npos) << line;  // the newline shown as \n
+  EXPECT_NE(line.find("\\x1b"), std::string::npos) << line;
+  EXPECT_LT(line.size(), 1024u) << "the id was not cut";
+  EXPECT_EQ(logged.find("forged\x1b"), std::string::npos);
+  // No line starts with the forged prefix.
+  EXPECT_EQ(logged.find("\n[2026-01-01 00:00:00.000] [error] forged"), std::string::npos);
 }
 
 }  // namespace
