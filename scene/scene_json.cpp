@@ -3,24 +3,33 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <fstream>
-#include <regex>
 #include <sstream>
+#include <string_view>
+
+#include "core/common/log_escape.h"
 
 namespace modalfold::scene {
 namespace {
 
 /// Protobuf reports an unknown key as "(mesh.rectangle) foo: Cannot find field."; turn it
-/// into "mesh.rectangle.foo: unknown field" (top level: "foo: Cannot find field."). Other
-/// messages pass through unchanged.
+/// into "mesh.rectangle.foo: unknown field" (top level: "foo: Cannot find field."), the key
+/// escaped and cut as wire text is. Other messages pass through unchanged. Read by hand, not
+/// with std::regex: libstdc++'s matcher recurses once per character, and a scene with a
+/// megabyte-long key overflowed the stack.
 std::string describe_json_error(const std::string& message) {
-  static const std::regex kUnknownField(R"(^(?:\(([^)]*)\) ?)?(.*): Cannot find field\.?$)");
-  std::smatch match;
-  if (std::regex_match(message, match, kUnknownField)) {
-    const std::string parent = match[1].str();
-    const std::string field = match[2].str();
-    return (parent.empty() ? field : parent + "." + field) + ": unknown field";
+  constexpr std::string_view kUnknown = ": Cannot find field";
+  std::string_view text = message;
+  if (text.ends_with('.')) text.remove_suffix(1);
+  if (!text.ends_with(kUnknown)) return message;
+  text.remove_suffix(kUnknown.size());
+  std::string parent;
+  if (const size_t close = text.find(')'); text.starts_with('(') && close != std::string_view::npos) {
+    parent = std::string(text.substr(1, close - 1));
+    text.remove_prefix(close + 1);
+    if (text.starts_with(' ')) text.remove_prefix(1);
   }
-  return message;
+  const std::string field = escape_for_log(text);
+  return (parent.empty() ? field : parent + "." + field) + ": unknown field";
 }
 
 }  // namespace

@@ -43,5 +43,7 @@ struct GlbSummary {
 /// accessor inside its buffer view and every view inside the BIN chunk, POSITION min/max
 /// present. Errors: kNotFound for a missing file, kInvalidArgument naming the violation.
 StatusOr<GlbSummary> inspect_glb(const std::string& path);
+/// inspect_glb of a .glb's bytes (errors without the path).
+StatusOr<GlbSummary> inspect_glb_bytes(const std::vector<uint8_t>& bytes);
 
 }  // namespace modalfold

@@ -5,6 +5,7 @@ if(TARGET modalfold_export)
     SOURCES
       export_fold_test.cpp
       export_gltf_test.cpp
+      export_gltf_inspect_test.cpp
       export_plot_test.cpp
       export_render_test.cpp
       export_report_test.cpp

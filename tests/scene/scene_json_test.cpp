@@ -82,6 +82,18 @@ TEST(SceneJson, RejectsUnknownFieldNamingIt) {
       << top.status().message();
 }
 
+TEST(SceneJson, RejectsAHugeUnknownFieldWithoutExhaustingTheStack) {
+  // The error text echoes the key; turning it into "<path>: unknown field" must not recurse
+  // per character (a 1 MiB key overflowed the stack of std::regex's matcher).
+  constexpr size_t kKeyBytes = size_t{1} << 20;
+  const std::string key(kKeyBytes, 'k');
+  auto nested = parse_scene_json(R"({"mesh": {"rectangle": {")" + key + R"(": 1}}})");
+  ASSERT_FALSE(nested.ok());
+  EXPECT_EQ(nested.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(nested.status().message().find("mesh.rectangle.kkk"), std::string::npos);
+  EXPECT_NE(nested.status().message().find(": unknown field"), std::string::npos);
+}
+
 TEST(SceneJson, RejectsBadValuesNamingTheField) {
   auto bad_enum = parse_scene_json(R"({"bending": "BENDING_MODEL_ORIGAMI"})");
   ASSERT_FALSE(bad_enum.ok());
