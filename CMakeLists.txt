@@ -15,6 +15,9 @@ option(MODALFOLD_BUILD_TESTS "Build the test suite" ON)
 option(MODALFOLD_BUILD_BENCHMARKS "Build the benchmark executables" ON)
 option(MODALFOLD_BUILD_SERVICE "Build proto, server and client (needs gRPC)" ON)
 option(MODALFOLD_TSAN "Build with ThreadSanitizer" OFF)
+set(MODALFOLD_SANITIZE "" CACHE STRING
+    "Sanitizers for every first-party target, e.g. address,undefined (deploy/sanitize.sh)")
+option(MODALFOLD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; deploy/fuzz.sh)" OFF)
 
 # One interface target carries the warning policy for every first-party target.
 add_library(modalfold_warnings INTERFACE)
@@ -33,6 +36,19 @@ if(MODALFOLD_TSAN)
   # the -Werror build; the normal build keeps the warning.
   add_compile_options(-fsanitize=thread -g -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=thread)
+endif()
+
+if(MODALFOLD_SANITIZE)
+  # Frame pointers keep the reports' stacks whole at -O1; a UB report is fatal like a memory one.
+  add_compile_options(-fsanitize=${MODALFOLD_SANITIZE} -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MODALFOLD_SANITIZE})
+endif()
+if(MODALFOLD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MODALFOLD_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for the fuzzer in every library; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -57,6 +73,9 @@ endif()
 if(MODALFOLD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MODALFOLD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(MODALFOLD_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -15,6 +15,9 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libpng-dev
   python3 python3-yaml
   openssl  # the TLS tests generate their certificates with it
+  # deploy/sanitize.sh and deploy/fuzz.sh: clang with its sanitizer and libFuzzer runtimes
+  # (libclang-rt-dev) and its OpenMP runtime (libomp-dev: clang's -fopenmp links libomp)
+  clang libclang-rt-dev libomp-dev
 )
 
 SUDO=""

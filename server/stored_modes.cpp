@@ -44,7 +44,8 @@ StatusOr<LinearModes> from_stored_modes(const v1::StoredModes& in, int dof_count
   out.rigid_mode_count = in.rigid_mode_count();
   int member = 0;
   for (int size : in.degenerate_group_sizes()) {
-    if (size < 0 || member + size > in.degenerate_group_members_size()) {
+    // Compared as what is left, so that a huge stored size cannot overflow the sum.
+    if (size < 0 || size > in.degenerate_group_members_size() - member) {
       return invalid_argument("stored modes: degenerate groups are inconsistent");
     }
     out.degenerate_groups.emplace_back(in.degenerate_group_members().begin() + member,

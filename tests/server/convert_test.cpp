@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 
 #include "server/stored_modes.h"
 
@@ -83,6 +84,20 @@ TEST(Convert, StoredModesRoundTripBitExact) {
   v1::StoredModes broken = to_stored_modes(modes);
   broken.mutable_vectors()->RemoveLast();
   EXPECT_EQ(from_stored_modes(broken, 9).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Convert, StoredDegenerateGroupsLargerThanTheMembersAreRefused) {
+  // A corrupt file's group size near INT_MAX after a first group: the sum with the members
+  // already taken must not overflow into "fits".
+  v1::StoredModes stored = to_stored_modes(sample_modes());
+  stored.clear_degenerate_group_sizes();
+  stored.clear_degenerate_group_members();
+  stored.add_degenerate_group_sizes(1);
+  stored.add_degenerate_group_sizes(std::numeric_limits<int>::max());
+  stored.add_degenerate_group_members(0);
+  const auto loaded = from_stored_modes(stored, 9);
+  EXPECT_EQ(loaded.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(loaded.status().message().find("degenerate groups"), std::string::npos);
 }
 
 TEST(Convert, StepKeepsEveryField) {

@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""Figures of a deploy/fuzz.sh run: one row per target, printed and written into
+docs/reliability.md between the fuzz markers (rows of targets this run did not run are kept,
+each row saying how long and when its target ran). Exits 1 if any target failed (a crash,
+leak, UB report, timeout or out-of-memory input: libFuzzer's exit code is not 0, or it left
+an artifact).
+
+Usage: fuzz_report.py WORK_DIR SECONDS REPORT_MD TARGET...
+WORK_DIR/<target>/ holds log, exit_code, corpus/ and artifacts/ as fuzz.sh leaves them."""
+
+import datetime
+import pathlib
+import re
+import sys
+
+BEGIN = "<!-- fuzz:begin -->"
+END = "<!-- fuzz:end -->"
+STATUS_LINE = re.compile(r"cov: (\d+) ft: (\d+)")
+
+
+def stat(log: str, name: str) -> str:
+    found = re.search(r"stat::%s:\s+(\d+)" % name, log)
+    return found.group(1) if found else "?"
+
+
+def row(work: pathlib.Path, target: str, seconds: str, stamp: str) -> tuple[str, bool]:
+    directory = work / target
+    log = (directory / "log").read_text(errors="replace")
+    exit_code = (directory / "exit_code").read_text().strip()
+    coverage = STATUS_LINE.findall(log)
+    edges, features = coverage[-1] if coverage else ("?", "?")
+    inputs = [p for p in (directory / "corpus").iterdir() if p.is_file()]
+    corpus_bytes = sum(p.stat().st_size for p in inputs)
+    artifacts = sorted(p.name for p in (directory / "artifacts").iterdir())
+    failed = exit_code != "0" or bool(artifacts)
+    outcome = "0" if not failed else "%d (%s; exit %s)" % (len(artifacts), ", ".join(artifacts) or "none kept", exit_code)
+    cells = [target, seconds, stamp, stat(log, "number_of_executed_units"), stat(log, "average_exec_per_sec"),
+             edges, features, "%d / %d B" % (len(inputs), corpus_bytes), stat(log, "peak_rss_mb"), outcome]
+    return "| " + " | ".join(cells) + " |", failed
+
+
+def main() -> int:
+    work, seconds, report = pathlib.Path(sys.argv[1]), sys.argv[2], pathlib.Path(sys.argv[3])
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    rows, failures = {}, []
+    for target in sys.argv[4:]:
+        rows[target], failed = row(work, target, seconds, stamp)
+        if failed:
+            failures.append(target)
+    text = report.read_text() if report.exists() else "# Reliability\n"
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        old, tail = rest.split(END, 1)
+        for line in old.splitlines():  # earlier rows of targets not run now
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if line.startswith("| ") and cells[0] not in rows and cells[0] not in ("target", "---"):
+                rows[cells[0]] = line
+    else:
+        head, tail = text.rstrip("\n") + "\n\n", "\n"
+    table = "\n".join([
+        BEGIN,
+        "| target | seconds | run | executions | exec/s | coverage (edges) | features | corpus (inputs / bytes) | peak RSS [MB] | crashes, leaks, UB |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+        *[rows[t] for t in sorted(rows)],
+        END,
+    ])
+    print(table)
+    text = head + table + tail
+    report.write_text(text)
+    if failures:
+        print("fuzz: FAILED: %s (inputs in %s/<target>/artifacts, output in .../log)" % (", ".join(failures), work))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

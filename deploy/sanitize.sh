@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer: the whole test suite of the normal build
+# (core, scene, server, client, deploy and bench areas: every test ctest knows, the same
+# list), built instrumented in a tree of its own (deploy/sanitizer-build.sh: clang, -O1 -g,
+# every UB report fatal) and run there. Any report fails its test, so it fails the run.
+#
+# Usage: bash deploy/sanitize.sh [BUILD_DIR]
+#   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
+#              it also holds the fuzz targets, which deploy/fuzz.sh can run from it
+# Needs the packages of deploy/install-deps.sh.
+set -euo pipefail
+
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${1:-build-asan}"
+cd "${repo_root}"
+
+# shellcheck source=deploy/sanitizer-build.sh
+source "${repo_root}/deploy/sanitizer-build.sh"
+configure_sanitizer_tree "${build_dir}"
+cmake --build "${build_dir}" -j2
+
+# Debian's gRPC, protobuf, Abseil, CHOLMOD and OpenBLAS are not instrumented. ASan needs no
+# help with them (it intercepts their allocations and checks every access our code makes);
+# the suppression files name only frames inside those libraries, each with its reason.
+export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1${ASAN_OPTIONS:+:${ASAN_OPTIONS}}"
+export LSAN_OPTIONS="suppressions=${repo_root}/deploy/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:${LSAN_OPTIONS}}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_root}/deploy/ubsan.supp${UBSAN_OPTIONS:+:${UBSAN_OPTIONS}}"
+
+# The only tests not run here, each because what it measures is not the program's under ASan:
+#  * Admission.HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp caps the daemon's address
+#    space with RLIMIT_AS (3 GiB); ASan reserves terabytes of shadow address space at start,
+#    so the capped daemon cannot start at all.
+#  * MemoryEstimate.ModesOfA40x40SheetStayWithinTheEstimate and
+#    MemoryEstimate.ASessionsSheetStaysWithinTheEstimate compare the peak RSS of a computation
+#    with the server's estimate of it; ASan's redzones, freed-memory quarantine and shadow
+#    pages are resident memory the estimate rightly does not count.
+not_under_asan='^(Admission\.HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp|MemoryEstimate\.ModesOfA40x40SheetStayWithinTheEstimate|MemoryEstimate\.ASessionsSheetStaysWithinTheEstimate)$'
+ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}"
