@@ -16,6 +16,7 @@ import sys
 BEGIN = "<!-- fuzz:begin -->"
 END = "<!-- fuzz:end -->"
 STATUS_LINE = re.compile(r"cov: (\d+) ft: (\d+)")
+FAILURES = ("crash-", "leak-", "timeout-", "oom-")
 
 
 def stat(log: str, name: str) -> str:
@@ -31,7 +32,8 @@ def row(work: pathlib.Path, target: str, seconds: str, stamp: str) -> tuple[str,
     edges, features = coverage[-1] if coverage else ("?", "?")
     inputs = [p for p in (directory / "corpus").iterdir() if p.is_file()]
     corpus_bytes = sum(p.stat().st_size for p in inputs)
-    artifacts = sorted(p.name for p in (directory / "artifacts").iterdir())
+    # slow-unit-* files only note an input over -report_slow_units; they are not failures.
+    artifacts = sorted(p.name for p in (directory / "artifacts").iterdir() if p.name.startswith(FAILURES))
     failed = exit_code != "0" or bool(artifacts)
     outcome = "0" if not failed else "%d (%s; exit %s)" % (len(artifacts), ", ".join(artifacts) or "none kept", exit_code)
     cells = [target, seconds, stamp, stat(log, "number_of_executed_units"), stat(log, "average_exec_per_sec"),
@@ -59,7 +61,7 @@ def main() -> int:
         head, tail = text.rstrip("\n") + "\n\n", "\n"
     table = "\n".join([
         BEGIN,
-        "| target | seconds | run | executions | exec/s | coverage (edges) | features | corpus (inputs / bytes) | peak RSS [MB] | crashes, leaks, UB |",
+        "| target | seconds asked | run | executions | exec/s | coverage (edges) | features | inputs added to the seeds (count / bytes) | peak RSS [MB] | crashes, leaks, UB |",
         "|---|---|---|---|---|---|---|---|---|---|",
         *[rows[t] for t in sorted(rows)],
         END,

@@ -3,6 +3,7 @@
 /// bad input would spend the run writing), a scratch data directory, and the check that turns
 /// a broken property into a crash libFuzzer reports.
 
+#include <google/protobuf/stubs/logging.h>
 #include <spdlog/spdlog.h>
 
 #include <cstddef>
@@ -22,6 +23,10 @@ inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
 
 /// Called from LLVMFuzzerInitialize: nothing below critical reaches the terminal.
 inline void quiet_logs() { spdlog::set_level(spdlog::level::critical); }
+
+/// The same for protobuf's own log (it reports every string field with invalid UTF-8), in the
+/// targets that parse messages: a null handler discards.
+inline void quiet_protobuf_logs() { google::protobuf::SetLogHandler(nullptr); }
 
 /// A property the code promises does not hold for this input: abort, so that libFuzzer keeps
 /// the input as a crash.

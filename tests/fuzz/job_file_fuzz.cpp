@@ -39,6 +39,7 @@ std::string file_name_for(std::string_view bytes) {
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   modalfold::fuzz::quiet_logs();
+  modalfold::fuzz::quiet_protobuf_logs();
   data_dir() = modalfold::fuzz::scratch_dir("jobs");
   std::filesystem::create_directories(data_dir() / "jobs");
   return 0;

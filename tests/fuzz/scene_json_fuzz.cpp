@@ -29,6 +29,7 @@ std::string& mesh_file() {
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   modalfold::fuzz::quiet_logs();
+  modalfold::fuzz::quiet_protobuf_logs();
   const std::filesystem::path dir = modalfold::fuzz::scratch_dir("scene");
   mesh_file() = (dir / "sheet.obj").string();
   auto mesh = modalfold::rectangle_sheet(0.1, 0.1, 4, 4, modalfold::TriangulationPattern::kUniform);

@@ -114,6 +114,7 @@ void start_design_job(const v1::StartDesignJobRequest& request, const Session& s
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   modalfold::fuzz::quiet_logs();
+  modalfold::fuzz::quiet_protobuf_logs();
   Daemon& d = daemon();
   server::SessionStoreOptions options;
   options.max_vertices = kMaxVertices;
