@@ -22,6 +22,9 @@ PACKAGES=(
   python3-grpcio python3-protobuf python3-numpy
   # The report's browser test: a real Chromium, driven through its DevTools protocol.
   chromium python3-websocket
+  # deploy/sanitize.sh and deploy/fuzz.sh: clang with its sanitizer and libFuzzer runtimes
+  # (libclang-rt-dev) and its OpenMP runtime (libomp-dev: clang's -fopenmp links libomp)
+  clang libclang-rt-dev libomp-dev
 )
 
 SUDO=""
