@@ -4,6 +4,8 @@
 ///
 ///   fold_bench            first steps (40x40, modes 6-12) and the main job's four folds (20x20)
 ///   fold_bench --long     also the 40x40 fold of mode 6 to 90° in 10 steps (minutes)
+///   fold_bench --trust-region  the same rows with the trust-region Newton method
+///                              (NewtonMethod::kTrustRegion) instead of the line search
 ///
 /// Every fold runs at the default settings: balanced Newton options, contact auto with the
 /// derived d̂, 20 modes, the mode's linearised fold angle as the schedule's end.
@@ -43,12 +45,16 @@ struct FoldFigures {
   int snapped = 0;
   double seconds = 0.0;
   double last_fold_deg = 0.0;
+  double last_energy = 0.0;  ///< [J], elastic + contact: tells the branches apart
   bool all_stable = true;
 };
+
+NewtonMethod newton_method = NewtonMethod::kLineSearch;
 
 /// Folds `mode` on the schedule, stopping after `steps_to_run` steps.
 FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int steps_to_run) {
   ExtrapolationRequest request;
+  request.newton_method = newton_method;
   request.modes = {{mode, 1.0}};
   request.max_linearised_fold_angle_deg = kFoldDegrees;
   request.steps = kScheduleSteps;
@@ -60,6 +66,7 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int ste
     figures.snapped += step.snapped ? 1 : 0;
     figures.all_stable = figures.all_stable && step.stable;
     figures.last_fold_deg = step.max_fold_angle_deg;
+    figures.last_energy = step.energy.total();
     return ++figures.steps < steps_to_run;
   };
   const double start = bench::process_cpu_seconds();
@@ -68,25 +75,40 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int ste
   return figures;
 }
 
-/// `fold`: the last step's fold angle (a sum over several folds has none).
+/// `fold`: the last step's fold angle and energy (a sum over several folds has none).
 void row(const std::string& label, const FoldFigures& f, bool fold = true) {
   char last_fold[32] = "–";
-  if (fold) std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
-  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %d | %s |\n", label.c_str(), f.steps, f.iterations, f.seconds,
-              last_fold, f.snapped, f.all_stable ? "yes" : "no");
+  char last_energy[32] = "–";
+  if (fold) {
+    std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
+    std::snprintf(last_energy, sizeof(last_energy), "%.6g", f.last_energy);
+  }
+  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %12s | %d | %s |\n", label.c_str(), f.steps, f.iterations,
+              f.seconds, last_fold, last_energy, f.snapped, f.all_stable ? "yes" : "no");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  const bool long_rows = argc > 1 && std::strcmp(argv[1], "--long") == 0;
+  bool long_rows = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--long") == 0) {
+      long_rows = true;
+    } else if (std::strcmp(argv[i], "--trust-region") == 0) {
+      newton_method = NewtonMethod::kTrustRegion;
+    } else {
+      std::fprintf(stderr, "fold_bench: unknown argument %s (expected --long, --trust-region)\n", argv[i]);
+      return 2;
+    }
+  }
   ModeOptions mode_options;
   mode_options.count = kModeCount;
 
-  std::printf("modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds)\n\n");
-  std::printf("| fold | steps | Newton iterations | time | last fold | snapped | all stable |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds; %s)\n\n",
+              newton_method == NewtonMethod::kTrustRegion ? "trust-region Newton" : "line-search Newton");
+  std::printf("| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all stable |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
 
   const Sheet s40 = example_sheet("square40x40.obj");
   const LinearModes m40 = *compute_linear_modes(s40, mode_options);

@@ -401,7 +401,7 @@ StatusOr<ExtrapolationResult> extrapolate(const Sheet& sheet, const LinearModes&
   if (request.method == ExtrapolationMethod::kCompliant) return extrapolate_compliant(context);
 
   // Strain-space extrapolation with continuation.
-  StaticSolver solver(sheet, request.newton);
+  StaticSolver solver(sheet, request.newton, request.newton_method);
   const std::unique_ptr<ExtraPotential> contact_term = make_contact_potential(sheet, request.contact);
   std::optional<TimedExtraPotential> timed_contact;
   if (contact_term != nullptr) timed_contact.emplace(*contact_term);

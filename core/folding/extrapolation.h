@@ -54,6 +54,8 @@ struct ExtrapolationRequest {
   /// instead of failing; the step is marked `snapped`. Needs `adaptive`.
   bool snap_through = true;
   NewtonOptions newton;
+  /// The static solves' Newton method (the compliant method keeps its line search).
+  NewtonMethod newton_method = NewtonMethod::kLineSearch;
   /// Self-contact (strain-space method): auto switches the barrier on only when needed.
   ContactOptions contact;
   /// Positions are kept in every step record when true (memory: 24 n bytes per step).

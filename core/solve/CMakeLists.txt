@@ -2,4 +2,5 @@ target_sources(modalfold_core PRIVATE
   line_search.cpp
   shifted_factorization.cpp
   sparse_cholesky.cpp
-  static_solver.cpp)
+  static_solver.cpp
+  trust_region.cpp)

@@ -11,6 +11,10 @@ constexpr double kEnergyNoise = 1e-12;
 
 }  // namespace
 
+bool energy_change_is_round_off(double energy0, double energy) {
+  return std::abs(energy - energy0) <= kEnergyNoise * std::max(std::abs(energy), std::abs(energy0));
+}
+
 LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energy0, double slope,
                                       double alpha0, const std::function<double(double alpha)>& energy_at,
                                       const std::function<bool(double alpha)>& round_off) {
@@ -19,9 +23,7 @@ LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energ
     const double energy = energy_at(alpha);
     if (!std::isfinite(energy)) continue;
     if (energy <= energy0 + options.armijo * alpha * slope) return {true, alpha};
-    if (k == 0 && round_off &&
-        std::abs(energy - energy0) <= kEnergyNoise * std::max(std::abs(energy), std::abs(energy0)) &&
-        round_off(alpha)) {
+    if (k == 0 && round_off && energy_change_is_round_off(energy0, energy) && round_off(alpha)) {
       return {true, alpha};
     }
   }

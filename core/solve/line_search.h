@@ -12,6 +12,10 @@ struct LineSearchOutcome {
   double alpha = 0.0;  ///< the accepted step length (0 when none was)
 };
 
+/// Whether the change from energy0 to energy is lost in the summation round-off over the
+/// elements (near a solution the energy then says nothing about a step).
+bool energy_change_is_round_off(double energy0, double energy);
+
 /// Tries α = alpha0 · backtrack^k, k < max_line_search_steps, and accepts the first whose
 /// trial energy E(α) (`energy_at`; a non-finite value rejects α) satisfies
 /// E(α) <= energy0 + armijo · α · slope. `round_off` (optional) is asked once, for the first

@@ -15,6 +15,20 @@ enum class HessianProjection {
   kPerElement,  ///< clamp each indefinite element Hessian to PSD (the reference's choice)
 };
 
+enum class NewtonMethod {
+  /// The diagonal-shift ladder (shifted_factorization.h) and Armijo backtracking (default).
+  kLineSearch,
+  /// Trust region on the exact Hessian (trust_region.h; StaticSolver's constructor and
+  /// ExtrapolationRequest::newton_method select it): the shifted step (H + μI)p = −g
+  /// with ‖p‖ ≈ Δ, a direction of negative curvature where H is indefinite, Δ from the
+  /// ratio of actual to predicted decrease, backtracking along a rejected step. Measured
+  /// (fold_bench --trust-region): the first steps off the flat 40x40 sheet, modes 6-12, take
+  /// 433 iterations against 831, the main job about the same (1500 against 1528), but mode
+  /// 6's first step settles in a higher minimum (0.01110 J against 0.01045 J, 6.1 against
+  /// 7.0 degrees): hence not the default.
+  kTrustRegion,
+};
+
 struct NewtonOptions {
   /// Converged when max |free-DOF force| <= tolerance * force_scale, with force_scale the
   /// sheet's characteristic bending force k_b / mean edge length, so the test means the same

@@ -5,19 +5,22 @@
 
 namespace modalfold {
 
+double mean_abs_diagonal(const SparseCholesky::Matrix& upper) {
+  // In upper storage a column's diagonal entry, when present, is its last.
+  double sum = 0.0;
+  const int* outer = upper.outerIndexPtr();
+  for (int c = 0; c < upper.outerSize(); ++c) {
+    const int last = outer[c + 1] - 1;
+    if (last >= outer[c] && upper.innerIndexPtr()[last] == c) sum += std::abs(upper.valuePtr()[last]);
+  }
+  return sum / static_cast<double>(std::max<Eigen::Index>(1, upper.cols()));
+}
+
 double factor_with_diagonal_shift(SparseCholesky& cholesky, const SparseCholesky::Matrix& upper,
                                   const NewtonOptions& options, ShiftLadder& ladder) {
   ++ladder.factorizations;
   if (cholesky.factorize(upper, 0.0)) return 0.0;
-  // Mean |diagonal| gives the shift its scale. In upper storage a column's diagonal entry,
-  // when present, is its last.
-  double diagonal_scale = 0.0;
-  const int* outer = upper.outerIndexPtr();
-  for (int c = 0; c < upper.outerSize(); ++c) {
-    const int last = outer[c + 1] - 1;
-    if (last >= outer[c] && upper.innerIndexPtr()[last] == c) diagonal_scale += std::abs(upper.valuePtr()[last]);
-  }
-  diagonal_scale /= static_cast<double>(std::max<Eigen::Index>(1, upper.cols()));
+  const double diagonal_scale = mean_abs_diagonal(upper);
   const double start = std::max(ladder.memory / 10.0, options.initial_shift);
   for (double relative = start; relative <= options.max_shift; relative *= 10.0) {
     ++ladder.factorizations;

@@ -18,6 +18,9 @@ struct ShiftLadder {
   int factorizations = 0;
 };
 
+/// Mean |diagonal| of `upper` (upper storage): the scale of a relative shift [N/m].
+double mean_abs_diagonal(const SparseCholesky::Matrix& upper);
+
 /// Factors `upper` (+ μI) into `cholesky`, which must have analysed its pattern. Returns the
 /// absolute shift μ used (0 when it factored unshifted), or −1 when even max_shift failed.
 double factor_with_diagonal_shift(SparseCholesky& cholesky, const SparseCholesky::Matrix& upper,

@@ -6,6 +6,7 @@
 
 #include "core/model/sheet.h"
 #include "core/solve/line_search.h"
+#include "core/solve/trust_region.h"
 
 namespace modalfold {
 namespace {
@@ -14,6 +15,21 @@ namespace {
 /// is isolated by the shift, so a few dozen sweeps converge it far beyond what the escape
 /// step needs (it only needs a descent direction).
 constexpr int kInverseIterations = 30;
+
+/// The trust-region step is accepted when the energy falls by more than this fraction of
+/// the model's prediction (any real decrease: a rejected step costs a factorization).
+constexpr double kAcceptRatio = 1e-4;
+/// The first trust radius, in units of the sheet's RMS-displacement scale (mean edge length
+/// times √vertices): a step moving every vertex by about one edge.
+constexpr double kInitialRadiusEdges = 1.0;
+/// Cap on the radius a solve starts with, relative to the first radius. Measured on
+/// fold_bench (first steps off the flat 40x40 sheet, modes 6-12 / the main job): carried
+/// uncapped 533 / 1907 iterations (mode 8 of the main job 538 alone), capped at 0.25
+/// 454 / 1551, at 0.1 433 / 1500.
+constexpr double kSolveStartRadiusFraction = 0.1;
+/// A radius this far below the initial one is below double precision of the positions: the
+/// solve has stalled (the line search's 40 halvings reach about the same).
+constexpr double kMinRadiusFraction = 1e-12;
 
 double max_abs(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
@@ -34,11 +50,15 @@ const char* solve_status_name(SolveStatus status) {
   return "unknown";
 }
 
-StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options)
+StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options, NewtonMethod method)
     : sheet_(&sheet),
       options_(options),
+      method_(method),
       assembler_(sheet, sheet.solver_dofs(),
-                 AssemblyOptions{options.threads, options.projection}) {
+                 AssemblyOptions{options.threads, options.projection}),
+      initial_radius_(kInitialRadiusEdges * sheet.mean_edge_length() *
+                      std::sqrt(static_cast<double>(sheet.vertex_count()))),
+      radius_(initial_radius_) {
   cholesky_.analyze(assembler_.pattern());
   analysed_outer_.assign(assembler_.pattern().outerIndexPtr(),
                          assembler_.pattern().outerIndexPtr() + assembler_.pattern().outerSize() + 1);
@@ -107,13 +127,14 @@ double StaticSolver::total_energy(const Eigen::VectorXd& x, const Eigen::VectorX
 SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& rest_strains,
                                 const NewtonCallback& callback, int max_iterations) {
   const int iteration_limit = max_iterations > 0 ? max_iterations : options_.max_iterations;
-  const DofMap& dofs = assembler_.dofs();
   const double force_scale = sheet_->force_scale();
   ladder_.memory = 0.0;
+  // A solve starts near its equilibrium (a continuation predictor): a radius grown over a
+  // long descent before would let its first steps jump to another branch.
+  radius_ = std::min(radius_, kSolveStartRadiusFraction * initial_radius_);
   SolveResult result;
   result.positions = x0;
   Eigen::VectorXd& x = result.positions;
-  Evaluation trial;
 
   for (int iteration = 0;; ++iteration) {
     if (extra_ != nullptr) extra_->update(x);
@@ -146,49 +167,126 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
       return result;
     }
 
-    const double shift = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
-    last_shift_ = shift;
-    if (shift < 0.0) {
+    const StepOutcome outcome = method_ == NewtonMethod::kLineSearch
+                                    ? line_search_step(x, rest_strains, hessian, result.energy)
+                                    : trust_region_step(x, rest_strains, hessian, result.energy);
+    if (outcome.diverged) {
       result.status = SolveStatus::kDiverged;
       return result;
     }
-    const Eigen::VectorXd step = -cholesky_.solve(g);
-    const double slope = g.dot(step);
-
-    // Armijo backtracking on the energy, from the largest step the extra term allows.
-    const double alpha0 = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
-    Eigen::VectorXd candidate;
-    auto energy_at = [&](double alpha) {
-      candidate = x;
-      dofs.add_reduced(alpha * step, candidate);
-      return total_energy(candidate, rest_strains);
-    };
-    // Where the energy change is round-off, a first step that reduces the force is progress.
-    auto reduces_force = [&](double) {
-      assembler_.evaluate(candidate, rest_strains, true, false, trial);
-      if (extra_ != nullptr && extra_->active()) {
-        // g includes the extra term's force; compare like with like.
-        Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(candidate.size());
-        std::vector<Eigen::Triplet<double>> unused;
-        extra_->add_derivatives(candidate, extra_gradient, unused);
-        trial.gradient += dofs.restrict_sum(extra_gradient);
-      }
-      return max_abs(trial.gradient) < max_abs(g);
-    };
-    const LineSearchOutcome line_search =
-        armijo_backtracking(options_, result.energy, slope, alpha0, energy_at, reduces_force);
-    info.step_length = line_search.alpha;
-    info.shift = shift;
+    info.step_length = outcome.step_length;
+    info.shift = outcome.shift;
     if (callback && !callback(info)) {
       result.status = SolveStatus::kCancelled;
       return result;
     }
-    if (!line_search.accepted) {
+    if (outcome.stalled) {
       result.status = SolveStatus::kStalled;
       return result;
     }
-    x = candidate;
+    if (outcome.accepted) x = candidate_;
   }
+}
+
+bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
+                                 double max_force) {
+  Evaluation& trial = trial_evaluation_;
+  assembler_.evaluate(candidate, rest, true, false, trial);
+  if (extra_ != nullptr && extra_->active()) {
+    // The current gradient includes the extra term's force; compare like with like.
+    Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(candidate.size());
+    std::vector<Eigen::Triplet<double>> unused;
+    extra_->add_derivatives(candidate, extra_gradient, unused);
+    trial.gradient += assembler_.dofs().restrict_sum(extra_gradient);
+  }
+  return max_abs(trial.gradient) < max_force;
+}
+
+StaticSolver::StepOutcome StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                                                         const SparseUpper& hessian, double energy) {
+  const DofMap& dofs = assembler_.dofs();
+  const Eigen::VectorXd& g = evaluation_.gradient;
+  StepOutcome outcome;
+  const double shift = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
+  last_shift_ = shift;
+  outcome.shift = shift;
+  if (shift < 0.0) {
+    outcome.diverged = true;
+    return outcome;
+  }
+  const Eigen::VectorXd step = -cholesky_.solve(g);
+  const double slope = g.dot(step);
+
+  // Armijo backtracking on the energy, from the largest step the extra term allows.
+  const double alpha0 = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
+  auto energy_at = [&](double alpha) {
+    candidate_ = x;
+    dofs.add_reduced(alpha * step, candidate_);
+    return total_energy(candidate_, rest);
+  };
+  // Where the energy change is round-off, a first step that reduces the force is progress.
+  const double max_force = max_abs(g);
+  auto round_off = [&](double) { return reduces_force(candidate_, rest, max_force); };
+  const LineSearchOutcome line_search = armijo_backtracking(options_, energy, slope, alpha0, energy_at, round_off);
+  outcome.step_length = line_search.alpha;
+  outcome.accepted = line_search.accepted;
+  outcome.stalled = !line_search.accepted;
+  return outcome;
+}
+
+StaticSolver::StepOutcome StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                                                          const SparseUpper& hessian, double energy) {
+  const DofMap& dofs = assembler_.dofs();
+  const Eigen::VectorXd& g = evaluation_.gradient;
+  StepOutcome outcome;
+  const double max_shift = options_.max_shift * mean_abs_diagonal(hessian);
+  const TrustRegionStep region =
+      modalfold::trust_region_step(cholesky_, hessian, g, radius_, region_shift_, max_shift);
+  ladder_.factorizations += region.factorizations;
+  last_shift_ = region.shift;
+  outcome.shift = region.shift;
+  if (region.step.size() == 0) {
+    outcome.diverged = true;
+    return outcome;
+  }
+  // The next indefinite Hessian starts its search at this shift (a definite one forgets it).
+  region_shift_ = region.indefinite ? region.shift : 0.0;
+  // The extra term (CCD) may allow only part of the step.
+  const double fraction = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(region.step))) : 1.0;
+  auto energy_at = [&](double alpha) {
+    candidate_ = x;
+    dofs.add_reduced(alpha * region.step, candidate_);
+    return total_energy(candidate_, rest);
+  };
+  const double trial_energy = energy_at(fraction);
+  const double predicted = region.predicted(fraction);
+  const double step_norm = fraction * region.step.norm();
+  double ratio = std::isfinite(trial_energy) && predicted < 0.0 ? (trial_energy - energy) / predicted : -1.0;
+  if (std::isfinite(trial_energy) && energy_change_is_round_off(energy, trial_energy)) {
+    // The energy change is round-off: near a solution the force judges the step instead.
+    ratio = reduces_force(candidate_, rest, max_abs(g)) ? 1.0 : -1.0;
+  }
+  if (ratio > kAcceptRatio) {
+    outcome.accepted = true;
+    outcome.step_length = fraction;
+    radius_ = next_trust_radius(radius_, ratio, step_norm);
+    return outcome;
+  }
+  // Rejected: backtrack along the step (energy evaluations only) rather than pay another
+  // iteration's factorizations at a smaller radius; the radius becomes the length taken.
+  if (region.slope < 0.0) {
+    const LineSearchOutcome back =
+        armijo_backtracking(options_, energy, region.slope, options_.backtrack * fraction, energy_at);
+    if (back.accepted) {
+      outcome.accepted = true;
+      outcome.step_length = back.alpha;
+      radius_ = back.alpha * region.step.norm();
+      return outcome;
+    }
+  }
+  radius_ = next_trust_radius(radius_, ratio, step_norm);
+  outcome.stalled = radius_ < kMinRadiusFraction * initial_radius_;
+  return outcome;
 }
 
 Eigen::VectorXd StaticSolver::solve_last_hessian(const Eigen::VectorXd& rhs) const {

@@ -26,7 +26,7 @@ double round_off_residual_floor(const Sheet& sheet);
 
 class StaticSolver {
  public:
-  StaticSolver(const Sheet& sheet, const NewtonOptions& options);
+  StaticSolver(const Sheet& sheet, const NewtonOptions& options, NewtonMethod method = NewtonMethod::kLineSearch);
 
   const NewtonOptions& options() const { return options_; }
 
@@ -63,9 +63,26 @@ class StaticSolver {
   const SparseUpper& evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, bool derivatives,
                                     Evaluation& out);
   double total_energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest);
+  /// Whether the force at `candidate` (elastic + extra) is below `max_force` (max |component|).
+  bool reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest, double max_force);
+
+  /// One iteration's step from x (energy, gradient in evaluation_, `hessian`); an accepted
+  /// step leaves the new state in candidate_.
+  struct StepOutcome {
+    bool accepted = false;
+    bool stalled = false;
+    bool diverged = false;  ///< no shift up to max_shift factored the Hessian
+    double step_length = 0.0;
+    double shift = 0.0;
+  };
+  StepOutcome line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
+                               double energy);
+  StepOutcome trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
+                                double energy);
 
   const Sheet* sheet_;
   NewtonOptions options_;
+  NewtonMethod method_;
   SheetAssembler assembler_;
   SparseCholesky cholesky_;
   Evaluation evaluation_;
@@ -78,6 +95,14 @@ class StaticSolver {
   const SparseUpper* current_hessian_ = nullptr;
   double last_shift_ = 0.0;
   ShiftLadder ladder_;  ///< its memory is reset by every solve
+  Evaluation trial_evaluation_;
+  Eigen::VectorXd candidate_;
+  /// The trust region: its radius [m] (Euclidean, free DOFs) carries across iterations and
+  /// solves (continuation sub-steps ask similar steps), as does the last indefinite
+  /// Hessian's shift, where the next indefinite one starts its search.
+  double initial_radius_;
+  double radius_;
+  double region_shift_ = 0.0;
 };
 
 }  // namespace modalfold
