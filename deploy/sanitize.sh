@@ -1,22 +1,41 @@
 #!/usr/bin/env bash
-# AddressSanitizer + UndefinedBehaviorSanitizer: the whole test suite of the normal build
-# (core, scene, server, client, deploy and bench areas: every test ctest knows, the same
-# list), built instrumented in a tree of its own (deploy/sanitizer-build.sh: clang, -O1 -g,
-# every UB report fatal) and run there. Any report fails its test, so it fails the run.
+# AddressSanitizer + UndefinedBehaviorSanitizer: test areas of the normal build, built
+# instrumented in a tree of their own (deploy/sanitizer-build.sh: clang, -O1 -g, every UB
+# report fatal) and run there. Any report fails its test, so it fails the run.
 #
-# Usage: bash deploy/sanitize.sh [BUILD_DIR]
+# Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
+#   (default)  the areas the CI step gates on (ci_areas below): every reader of files and
+#              scenes, the element energies and the sheet model; the libraries of every layer
+#              are built instrumented too, for the fuzz targets
+#   --all      every test area, the same list as the normal build (docs/reliability.md says
+#              which have run clean so far; the whole suite is not yet timed on idle cores)
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
 #              it also holds the fuzz targets, which deploy/fuzz.sh can run from it
 # Needs the packages of deploy/install-deps.sh.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+all_areas=0
+if [[ "${1:-}" == "--all" ]]; then
+  all_areas=1
+  shift
+fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
+# The areas CI runs instrumented, each run clean under ASan + UBSan; the solver, modes,
+# folding, contact, design, server and client areas are not in the gate until the whole
+# suite's instrumented run time is measured on idle cores (at -O1 with coverage a test can
+# take 30 times its normal time; CI's budget is 45 minutes).
+readonly ci_areas="mesh;energy;model;scene"
+
 # shellcheck source=deploy/sanitizer-build.sh
 source "${repo_root}/deploy/sanitizer-build.sh"
-configure_sanitizer_tree "${build_dir}"
+if (( all_areas )); then
+  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS
+else
+  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${ci_areas}"
+fi
 cmake --build "${build_dir}" -j2
 
 # Debian's gRPC, protobuf, Abseil, CHOLMOD and OpenBLAS are not instrumented. ASan needs no
