@@ -4,9 +4,9 @@
 # report fatal) and run there. Any report fails its test, so it fails the run.
 #
 # Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
-#   (default)  the areas the CI step gates on (ci_areas below): every reader of files and
-#              scenes, the element energies and the sheet model; the libraries of every layer
-#              are built instrumented too, for the fuzz targets
+#   (default)  the areas of default_areas below: every reader of files and scenes, the
+#              element energies and the sheet model; the libraries of every layer are built
+#              instrumented too, for the fuzz targets
 #   --all      every test area, the same list as the normal build (docs/reliability.md says
 #              which have run clean so far; the whole suite is not yet timed on idle cores)
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
@@ -23,18 +23,18 @@ fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
-# The areas CI runs instrumented, each run clean under ASan + UBSan; the solver, modes,
-# folding, contact, design, server and client areas are not in the gate until the whole
+# The default areas: the quick ones, which have run clean under ASan + UBSan. The solver,
+# modes, folding, contact, design, server and client areas wait for --all until the whole
 # suite's instrumented run time is measured on idle cores (at -O1 with coverage a test can
-# take 30 times its normal time; CI's budget is 45 minutes).
-readonly ci_areas="mesh;energy;model;scene"
+# take 30 times its normal time, and CI's budget is 45 minutes).
+readonly default_areas="mesh;energy;model;scene"
 
 # shellcheck source=deploy/sanitizer-build.sh
 source "${repo_root}/deploy/sanitizer-build.sh"
 if (( all_areas )); then
   configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS
 else
-  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${ci_areas}"
+  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${default_areas}"
 fi
 cmake --build "${build_dir}" -j2
 
