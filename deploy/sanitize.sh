@@ -46,12 +46,12 @@ export LSAN_OPTIONS="suppressions=${repo_root}/deploy/lsan.supp:print_suppressio
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_root}/deploy/ubsan.supp${UBSAN_OPTIONS:+:${UBSAN_OPTIONS}}"
 
 # The only tests not run here, each because what it measures is not the program's under ASan:
-#  * Admission.HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp caps the daemon's address
+#  * Admission.HostileRequestsAreRefused… (the hostile catalogue) caps the daemon's address
 #    space with RLIMIT_AS (3 GiB); ASan reserves terabytes of shadow address space at start,
 #    so the capped daemon cannot start at all.
 #  * MemoryEstimate.ModesOfA40x40SheetStayWithinTheEstimate and
 #    MemoryEstimate.ASessionsSheetStaysWithinTheEstimate compare the peak RSS of a computation
 #    with the server's estimate of it; ASan's redzones, freed-memory quarantine and shadow
 #    pages are resident memory the estimate rightly does not count.
-not_under_asan='^(Admission\.HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp|MemoryEstimate\.ModesOfA40x40SheetStayWithinTheEstimate|MemoryEstimate\.ASessionsSheetStaysWithinTheEstimate)$'
+not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.ModesOfA40x40SheetStayWithinTheEstimate|MemoryEstimate\.ASessionsSheetStaysWithinTheEstimate)$'
 ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}"
