@@ -23,7 +23,8 @@ fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
-# The default areas: the quick ones, which have run clean under ASan + UBSan. The solver,
+# The default areas: the quick ones (mesh and scene have run clean under ASan + UBSan;
+# energy and model are still to be run). The solver,
 # modes, folding, contact, design, server and client areas wait for --all until the whole
 # suite's instrumented run time is measured on idle cores (at -O1 with coverage a test can
 # take 30 times its normal time, and CI's budget is 45 minutes).
