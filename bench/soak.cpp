@@ -39,6 +39,7 @@
 
 #include "bench/doc_section.h"
 #include "modalfold/v1/service.grpc.pb.h"
+#include "server/status_mapping.h"
 
 extern char** environ;
 
@@ -176,29 +177,6 @@ struct Tally {
   }
 };
 
-const char* code_name(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::StatusCode::OK: return "OK";
-    case grpc::StatusCode::CANCELLED: return "CANCELLED";
-    case grpc::StatusCode::UNKNOWN: return "UNKNOWN";
-    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
-    case grpc::StatusCode::ALREADY_EXISTS: return "ALREADY_EXISTS";
-    case grpc::StatusCode::PERMISSION_DENIED: return "PERMISSION_DENIED";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
-    case grpc::StatusCode::FAILED_PRECONDITION: return "FAILED_PRECONDITION";
-    case grpc::StatusCode::ABORTED: return "ABORTED";
-    case grpc::StatusCode::OUT_OF_RANGE: return "OUT_OF_RANGE";
-    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
-    case grpc::StatusCode::INTERNAL: return "INTERNAL";
-    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
-    case grpc::StatusCode::DATA_LOSS: return "DATA_LOSS";
-    case grpc::StatusCode::UNAUTHENTICATED: return "UNAUTHENTICATED";
-    default: return "?";
-  }
-}
-
 /// OK, or the documented refusal of a busy server (queue full, memory busy: retry later).
 bool expected(grpc::StatusCode code) {
   return code == grpc::StatusCode::OK || code == grpc::StatusCode::RESOURCE_EXHAUSTED;
@@ -256,13 +234,13 @@ class SoakClient {
  private:
   void record(const std::string& kind, const grpc::Status& status) {
     ++tally_.requests[kind];
-    ++tally_.codes[kind][code_name(status.error_code())];
+    ++tally_.codes[kind][server::grpc_code_name(status.error_code())];
     if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
       tally_.refusals.emplace(kind, status.error_message());
       std::this_thread::sleep_for(kBackoff);
     }
     if (!expected(status.error_code()) && tally_.unexpected.size() < 10) {
-      tally_.unexpected.push_back(fmt::format("{}: {} {}", kind, code_name(status.error_code()),
+      tally_.unexpected.push_back(fmt::format("{}: {} {}", kind, server::grpc_code_name(status.error_code()),
                                               status.error_message()));
     }
   }
