@@ -86,8 +86,13 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   auto running = runner->start("s1", {}, counting_task(100000, 1ms));
   auto queued = runner->start("s1", {}, counting_task(1));
   ASSERT_TRUE(running.ok() && queued.ok());
+  // Running and past its first iteration: cancelling earlier would leave no iterate to keep.
   ASSERT_TRUE(testing::eventually(
-      [&] { return runner->get(running->id())->state() == v1::JOB_STATE_RUNNING; }, 5s));
+      [&] {
+        const auto job = runner->get(running->id());
+        return job->state() == v1::JOB_STATE_RUNNING && job->history_size() > 0;
+      },
+      5s));
 
   auto cancelled_queued = runner->cancel(queued->id());
   ASSERT_TRUE(cancelled_queued.ok());
