@@ -1,5 +1,7 @@
 target_sources(modalfold_core PRIVATE
   compliant_solver.cpp
   extrapolation.cpp
+  extrapolation_schedule.cpp
   fold_angle_search.cpp
-  step_metrics.cpp)
+  step_metrics.cpp
+  strain_space_continuation.cpp)

@@ -1,5 +1,6 @@
 target_sources(modalfold_core PRIVATE
   line_search.cpp
+  newton_loop.cpp
   shifted_factorization.cpp
   sparse_cholesky.cpp
   static_solver.cpp

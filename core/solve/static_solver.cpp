@@ -124,68 +124,50 @@ double StaticSolver::total_energy(const Eigen::VectorXd& x, const Eigen::VectorX
   return energy;
 }
 
+/// The static solve's Newton problem: the force is the free-DOF gradient of the elastic and
+/// the extra energy; the step is the solver's line search or trust region.
+class StaticSolver::Iteration final : public NewtonProblem {
+ public:
+  Iteration(StaticSolver& solver, const Eigen::VectorXd& rest) : solver_(solver), rest_(rest) {}
+
+  NewtonMeasures evaluate(const Eigen::VectorXd& x) override {
+    if (solver_.extra_ != nullptr) solver_.extra_->update(x);
+    solver_.evaluate_total(x, rest_, true, solver_.evaluation_);
+    const Eigen::VectorXd& g = solver_.evaluation_.gradient;
+    return {solver_.evaluation_.energy.total(), max_abs(g) / solver_.sheet_->force_scale(), g.norm()};
+  }
+
+  bool settle() override {
+    // Stable: the exact reduced Hessian factors unshifted. An unstable state keeps the
+    // shifted factorization for negative_curvature_direction().
+    solver_.last_shift_ =
+        factor_with_diagonal_shift(solver_.cholesky_, *solver_.current_hessian_, solver_.options_, solver_.ladder_);
+    return solver_.last_shift_ == 0.0;
+  }
+
+  NewtonStep step(const Eigen::VectorXd& x, double energy) override {
+    return solver_.method_ == NewtonMethod::kLineSearch
+               ? solver_.line_search_step(x, rest_, *solver_.current_hessian_, energy)
+               : solver_.trust_region_step(x, rest_, *solver_.current_hessian_, energy);
+  }
+
+  const Eigen::VectorXd& candidate() const override { return solver_.candidate_; }
+
+ private:
+  StaticSolver& solver_;
+  const Eigen::VectorXd& rest_;
+};
+
 SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& rest_strains,
                                 const NewtonCallback& callback, int max_iterations) {
   const int iteration_limit = max_iterations > 0 ? max_iterations : options_.max_iterations;
-  const double force_scale = sheet_->force_scale();
   ladder_.memory = 0.0;
   // A solve starts near its equilibrium (a continuation predictor): a radius grown over a
   // long descent before would let its first steps jump to another branch.
   radius_ = std::min(radius_, kSolveStartRadiusFraction * initial_radius_);
-  SolveResult result;
-  result.positions = x0;
-  Eigen::VectorXd& x = result.positions;
-
-  for (int iteration = 0;; ++iteration) {
-    if (extra_ != nullptr) extra_->update(x);
-    const SparseUpper& hessian = evaluate_total(x, rest_strains, true, evaluation_);
-    const Eigen::VectorXd& g = evaluation_.gradient;
-    result.energy = evaluation_.energy.total();
-    result.residual = max_abs(g) / force_scale;
-    result.gradient_norm = g.norm();
-    result.iterations = iteration;
-    if (!std::isfinite(result.energy) || !std::isfinite(result.residual)) {
-      result.status = SolveStatus::kDiverged;
-      return result;
-    }
-    const double floor = round_off_residual_floor(*sheet_);
-    const bool converged = result.residual <= std::max(options_.tolerance, floor);
-    if (converged) {
-      // Stable: the exact reduced Hessian factors unshifted. An unstable state keeps the
-      // shifted factorization for negative_curvature_direction().
-      last_shift_ = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
-      result.stable = last_shift_ == 0.0;
-      result.status = SolveStatus::kConverged;
-    }
-    NewtonIterationInfo info{iteration, result.energy, result.residual, result.gradient_norm, 0.0, 0.0};
-    if (converged) {
-      if (callback && !callback(info)) result.status = SolveStatus::kCancelled;
-      return result;
-    }
-    if (iteration >= iteration_limit) {
-      result.status = SolveStatus::kMaxIterations;
-      return result;
-    }
-
-    const StepOutcome outcome = method_ == NewtonMethod::kLineSearch
-                                    ? line_search_step(x, rest_strains, hessian, result.energy)
-                                    : trust_region_step(x, rest_strains, hessian, result.energy);
-    if (outcome.diverged) {
-      result.status = SolveStatus::kDiverged;
-      return result;
-    }
-    info.step_length = outcome.step_length;
-    info.shift = outcome.shift;
-    if (callback && !callback(info)) {
-      result.status = SolveStatus::kCancelled;
-      return result;
-    }
-    if (outcome.stalled) {
-      result.status = SolveStatus::kStalled;
-      return result;
-    }
-    if (outcome.accepted) x = candidate_;
-  }
+  Iteration iteration(*this, rest_strains);
+  return run_newton(iteration, x0, std::max(options_.tolerance, round_off_residual_floor(*sheet_)), iteration_limit,
+                    callback);
 }
 
 bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
@@ -202,11 +184,11 @@ bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::
   return max_abs(trial.gradient) < max_force;
 }
 
-StaticSolver::StepOutcome StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
-                                                         const SparseUpper& hessian, double energy) {
+NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                                          const SparseUpper& hessian, double energy) {
   const DofMap& dofs = assembler_.dofs();
   const Eigen::VectorXd& g = evaluation_.gradient;
-  StepOutcome outcome;
+  NewtonStep outcome;
   const double shift = factor_with_diagonal_shift(cholesky_, hessian, options_, ladder_);
   last_shift_ = shift;
   outcome.shift = shift;
@@ -234,11 +216,11 @@ StaticSolver::StepOutcome StaticSolver::line_search_step(const Eigen::VectorXd& 
   return outcome;
 }
 
-StaticSolver::StepOutcome StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
-                                                          const SparseUpper& hessian, double energy) {
+NewtonStep StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                                           const SparseUpper& hessian, double energy) {
   const DofMap& dofs = assembler_.dofs();
   const Eigen::VectorXd& g = evaluation_.gradient;
-  StepOutcome outcome;
+  NewtonStep outcome;
   const double max_shift = options_.max_shift * mean_abs_diagonal(hessian);
   const TrustRegionStep region =
       modalfold::trust_region_step(cholesky_, hessian, g, radius_, region_shift_, max_shift);

@@ -9,6 +9,7 @@
 #include "core/model/sheet_assembler.h"
 #include "core/solve/extra_potential.h"
 #include "core/solve/newton.h"
+#include "core/solve/newton_loop.h"
 #include "core/solve/shifted_factorization.h"
 #include "core/solve/sparse_cholesky.h"
 
@@ -66,19 +67,14 @@ class StaticSolver {
   /// Whether the force at `candidate` (elastic + extra) is below `max_force` (max |component|).
   bool reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest, double max_force);
 
+  /// The solve's Newton problem (newton_loop.h) over this solver's state.
+  class Iteration;
   /// One iteration's step from x (energy, gradient in evaluation_, `hessian`); an accepted
   /// step leaves the new state in candidate_.
-  struct StepOutcome {
-    bool accepted = false;
-    bool stalled = false;
-    bool diverged = false;  ///< no shift up to max_shift factored the Hessian
-    double step_length = 0.0;
-    double shift = 0.0;
-  };
-  StepOutcome line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
+  NewtonStep line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
+                              double energy);
+  NewtonStep trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
                                double energy);
-  StepOutcome trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
-                                double energy);
 
   const Sheet* sheet_;
   NewtonOptions options_;

@@ -1,0 +1,82 @@
+#pragma once
+/// The strain-space method of extrapolate() (docs/model.md#extrapolation): continuation in the
+/// coefficient c along rest(c) = rest0 + c d, each sub-step predicted along the tangent
+/// dx/dc, solved by Newton, halved where the solve fails and grown after easy ones; saddles
+/// left for a lower minimum and snap-throughs followed when the request asks.
+
+#include <Eigen/Core>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/folding/extrapolation_schedule.h"
+#include "core/solve/static_solver.h"
+#include "core/solve/timed_extra_potential.h"
+
+namespace modalfold {
+
+/// Solves at rest from x0, leaving a saddle for a lower minimum when the request asks;
+/// `escaped` says whether it did, `iterations` grows by every Newton iteration spent.
+SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x0,
+                              const Eigen::VectorXd& rest, const ExtrapolationRequest& request,
+                              const NewtonCallback& callback, bool& escaped, int& iterations,
+                              int max_iterations = 0);
+
+class StrainSpaceContinuation {
+ public:
+  /// The solver and the contact term for the context's sheet and request; no solve yet.
+  explicit StrainSpaceContinuation(const ScheduleContext& context);
+
+  /// The whole schedule: the reference state, then every step.
+  StatusOr<ExtrapolationResult> run();
+
+  /// Solves the reference state (which factors H(X) for the first predictor); the failure,
+  /// recorded in the result, when it does not converge.
+  StatusOr<bool> start();
+
+  /// Continues from (c, x) to `target` by sub-steps; false on failure (failure() says why; c
+  /// and x stay at the last converged sub-step) or cancellation (was_cancelled()). `solved` is the
+  /// last converged solve; `escaped_any` is set when a sub-step left a saddle.
+  bool advance_to(double target, StepRecord& record, SolveResult& solved, bool& escaped_any);
+
+  /// Places step k at its measured-angle aim (a max_fold_angle_deg schedule), from the last
+  /// accepted angle; `angle` becomes the step's.
+  Status place_by_angle(int k, StepRecord& record, SolveResult& solved, bool& escaped_any,
+                        double& angle);
+
+  double coefficient() const { return c_; }
+  const Eigen::VectorXd& positions() const { return x_; }
+  const std::string& failure() const { return failure_; }
+  bool was_cancelled() const { return was_cancelled_; }
+
+ private:
+  /// The start of the sub-step to `next`: x moved along the tangent (when asked), shortened
+  /// to what contact allows.
+  Eigen::VectorXd predicted_start(double next);
+  /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs.
+  SolveResult refresh();
+  /// Fills the step's record at the accepted state and emits it; false when cancelled.
+  bool finish_step(StepRecord& record, const SolveResult& solved, bool escaped_any,
+                   std::chrono::steady_clock::time_point start, double contact_start);
+
+  const ScheduleContext& context_;
+  const Sheet& sheet_;
+  const ExtrapolationRequest& request_;
+  const Eigen::VectorXd& rest0_;
+  const Eigen::VectorXd& direction_;
+  StaticSolver solver_;
+  std::unique_ptr<ExtraPotential> contact_term_;
+  std::optional<TimedExtraPotential> timed_contact_;
+  ExtraPotential* contact_ = nullptr;
+  SolveResult state_;  ///< the reference state's solve
+  Eigen::VectorXd x_;  ///< the last accepted state
+  double c_ = 0.0;     ///< and its coefficient
+  double sub_step_;
+  double min_step_;
+  std::string failure_;
+  bool was_cancelled_ = false;
+  int snaps_ = 0;  ///< snap-throughs so far, to tell whether a trial snapped
+};
+
+}  // namespace modalfold
