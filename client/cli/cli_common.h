@@ -3,6 +3,7 @@
 /// the SCENE argument with its override flags, the exit-code policy and Ctrl-C handling.
 
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -76,6 +77,21 @@ struct SceneFlags {
   std::optional<int> threads;
 };
 void add_scene_flags(CLI::App& command, SceneFlags& flags);
+
+/// A subcommand on SCENE (`modalfold NAME SCENE ...`) with its scene flags registered, and
+/// its flags, shared with the run callback. `Flags` holds the scene flags as `scene`.
+template <class Flags>
+struct SceneCommand {
+  CLI::App* app = nullptr;
+  std::shared_ptr<Flags> flags;
+};
+template <class Flags>
+SceneCommand<Flags> add_scene_command(CLI::App& parent, const std::string& name,
+                                      const std::string& description) {
+  SceneCommand<Flags> command{parent.add_subcommand(name, description), std::make_shared<Flags>()};
+  add_scene_flags(*command.app, command.flags->scene);
+  return command;
+}
 
 /// Reads SCENE: a scene JSON file, or a mesh file (.obj/.ply) that becomes a default scene
 /// (isotropic Y = 4 MPa, nu = 0.2, h = 1 mm, rho = 500 kg/m^3, hinge bending). A relative

@@ -172,10 +172,9 @@ int run_design(const DesignFlags& flags) {
 }  // namespace
 
 Command add_design_command(CLI::App& app) {
-  auto flags = std::make_shared<DesignFlags>();
-  CLI::App* command = app.add_subcommand(
-      "design", "Inverse design: find modal coefficients whose fold fits a target (a design job)");
-  add_scene_flags(*command, flags->scene);
+  const auto [command, flags] = add_scene_command<DesignFlags>(
+      app, "design",
+      "Inverse design: find modal coefficients whose fold fits a target (a design job)");
   command->add_option("--modes", flags->modes, "Modes to combine, e.g. 6,7,9")->required();
   command->add_option("--sphere", flags->sphere, "Target sphere CX,CY,CZ,R [m] (at least one of --sphere, --box, --target)");
   command->add_option("--box", flags->box, "Target box MINX,MINY,MINZ,MAXX,MAXY,MAXZ [m]");

@@ -42,27 +42,46 @@ int fail(const Status& status) {
   return exit_code_for(status);
 }
 
-int run_extrapolate(const ExtrapolateFlags& flags) {
+/// The request the flags describe (session id aside); a bad --mode is refused.
+StatusOr<v1::ExtrapolateRequest> extrapolate_request(const ExtrapolateFlags& flags) {
   v1::ExtrapolateRequest request;
   for (const std::string& text : flags.modes) {
     StatusOr<v1::ModeWeight> mode = parse_mode_weight(text, "--mode");
-    if (!mode.ok()) return fail(mode.status());
+    if (!mode.ok()) return mode.status();
     *request.add_modes() = *mode;
   }
   request.set_method(parse_method(flags.method));
   request.set_mass(parse_mass(flags.mass));
-  if (flags.max_fold_angle)
-    request.mutable_schedule()->set_max_fold_angle_deg(*flags.max_fold_angle);
+  v1::Schedule& schedule = *request.mutable_schedule();
+  if (flags.max_fold_angle) schedule.set_max_fold_angle_deg(*flags.max_fold_angle);
   if (flags.max_linearised_angle)
-    request.mutable_schedule()->set_max_linearised_fold_angle_deg(*flags.max_linearised_angle);
-  if (flags.max_coefficient)
-    request.mutable_schedule()->set_max_coefficient(*flags.max_coefficient);
-  request.mutable_schedule()->set_fold_angle_tolerance_deg(flags.fold_angle_tolerance);
-  request.mutable_schedule()->set_steps(flags.steps);
-  request.mutable_schedule()->set_fixed_steps(flags.fixed_steps);
+    schedule.set_max_linearised_fold_angle_deg(*flags.max_linearised_angle);
+  if (flags.max_coefficient) schedule.set_max_coefficient(*flags.max_coefficient);
+  schedule.set_fold_angle_tolerance_deg(flags.fold_angle_tolerance);
+  schedule.set_steps(flags.steps);
+  schedule.set_fixed_steps(flags.fixed_steps);
   request.set_positions_every(flags.out.empty() ? 0 : 1);
   request.set_every_position(!flags.out.empty());  // each step's mesh is written
   request.set_positions_precision(v1::PRECISION_DOUBLE);
+  return request;
+}
+
+/// The --out folder's steps.csv, created with the folder; none without --out.
+StatusOr<std::optional<StepsCsvWriter>> open_steps_csv(const std::string& out) {
+  if (out.empty()) return std::optional<StepsCsvWriter>();
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) return invalid_argument(fmt::format("--out '{}': {}", out, error.message()));
+  StatusOr<StepsCsvWriter> writer =
+      StepsCsvWriter::create((std::filesystem::path(out) / "steps.csv").string());
+  if (!writer.ok()) return writer.status();
+  return std::optional<StepsCsvWriter>(std::move(*writer));
+}
+
+int run_extrapolate(const ExtrapolateFlags& flags) {
+  StatusOr<v1::ExtrapolateRequest> built = extrapolate_request(flags);
+  if (!built.ok()) return fail(built.status());
+  v1::ExtrapolateRequest& request = *built;
 
   auto opened = SceneSession::open(flags.scene, flags.connection);
   if (!opened.ok()) return fail(opened.status());
@@ -80,17 +99,10 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
     highest = std::max(highest, mode.mode());
   }
 
-  std::filesystem::path out_dir(flags.out);
-  std::optional<StepsCsvWriter> csv;
-  if (!flags.out.empty()) {
-    std::error_code error;
-    std::filesystem::create_directories(out_dir, error);
-    if (error)
-      return fail(invalid_argument(fmt::format("--out '{}': {}", flags.out, error.message())));
-    StatusOr<StepsCsvWriter> writer = StepsCsvWriter::create((out_dir / "steps.csv").string());
-    if (!writer.ok()) return fail(writer.status());
-    csv.emplace(std::move(*writer));
-  }
+  const std::filesystem::path out_dir(flags.out);
+  StatusOr<std::optional<StepsCsvWriter>> opened_csv = open_steps_csv(flags.out);
+  if (!opened_csv.ok()) return fail(opened_csv.status());
+  std::optional<StepsCsvWriter>& csv = *opened_csv;
 
   Progress progress(Progress::detect(flags.connection.quiet));
   const int count = modes_to_fold(mode_count, highest, session.scene().run().mode_count());
@@ -132,10 +144,9 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
 }  // namespace
 
 Command add_extrapolate_command(CLI::App& app) {
-  auto flags = std::make_shared<ExtrapolateFlags>();
-  CLI::App* command = app.add_subcommand(
-      "extrapolate", "Fold a sheet along one or more modes (modal folding) and report every step");
-  add_scene_flags(*command, flags->scene);
+  const auto [command, flags] = add_scene_command<ExtrapolateFlags>(
+      app, "extrapolate",
+      "Fold a sheet along one or more modes (modal folding) and report every step");
   command
       ->add_option("--mode", flags->modes,
                    "Mode index (rigid modes included in the numbering), optionally with a "

@@ -77,10 +77,8 @@ int run_modes(const ModesFlags& flags) {
 }  // namespace
 
 Command add_modes_command(CLI::App& app) {
-  auto flags = std::make_shared<ModesFlags>();
-  CLI::App* command =
-      app.add_subcommand("modes", "Linear vibration modes of a sheet (K u = lambda M u)");
-  add_scene_flags(*command, flags->scene);
+  const auto [command, flags] = add_scene_command<ModesFlags>(
+      app, "modes", "Linear vibration modes of a sheet (K u = lambda M u)");
   command
       ->add_option("--count", flags->count,
                    fmt::format("Modes to compute, rigid ones included (default: the scene's run plan, or {})",

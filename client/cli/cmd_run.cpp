@@ -274,10 +274,9 @@ int run_run(const RunFlags& flags) {
 }  // namespace
 
 Command add_run_command(CLI::App& app) {
-  auto flags = std::make_shared<RunFlags>();
-  CLI::App* command = app.add_subcommand(
-      "run", "The main job: modes, strain-space folds and linear baselines, pictures and a report");
-  add_scene_flags(*command, flags->scene);
+  const auto [command, flags] = add_scene_command<RunFlags>(
+      app, "run",
+      "The main job: modes, strain-space folds and linear baselines, pictures and a report");
   command->add_option("--out", flags->out, "Output folder (default out/<scene name>)");
   command->add_option(
       "--modes", flags->modes,

@@ -105,8 +105,7 @@ std::string vector_text(const Eigen::Vector3d& v) {
   return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + ")";
 }
 
-Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic, double mean_edge_length,
-                      const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+Status check_lattice(const PeriodicBoundary& periodic) {
   const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
   if (!L0.allFinite() || !L1.allFinite() || L0.norm() == 0.0 || L1.norm() == 0.0) {
     return invalid_argument("boundary.periodic: lattice vectors must be finite and non-zero, got " + vector_text(L0) +
@@ -119,8 +118,11 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
   if (!(std::isfinite(periodic.tolerance) && periodic.tolerance >= 0.0)) {
     return invalid_argument("boundary.periodic.tolerance: must be >= 0, got " + std::to_string(periodic.tolerance));
   }
-  const double tolerance = periodic.tolerance > 0.0 ? periodic.tolerance : kRelativeMatchTolerance * mean_edge_length;
-  const int n = mesh.vertex_count();
+  return {};
+}
+
+/// The vertices of the boundary edges, sorted, each once.
+std::vector<int> boundary_vertices(const std::vector<BoundaryEdge>& edges) {
   std::vector<int> boundary;
   for (const auto& e : edges) {
     boundary.push_back(e.a);
@@ -128,6 +130,15 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
   }
   std::sort(boundary.begin(), boundary.end());
   boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+  return boundary;
+}
+
+/// Per vertex, the lowest vertex it is identified with by lattice translations (itself
+/// inside the cell); an error listing the boundary vertices without a partner.
+StatusOr<std::vector<int>> periodic_roots(const TriangleMesh& mesh, const PeriodicBoundary& periodic,
+                                          const std::vector<int>& boundary, double tolerance) {
+  const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
+  const int n = mesh.vertex_count();
   const Eigen::Vector3d translations[] = {L0, L1, L0 + L1, L0 - L1};
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -157,19 +168,17 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
   }
   std::vector<int> root(n);
   for (int v = 0; v < n; ++v) root[v] = find_root(parent, v);
-  for (int v = 0; v < n; ++v) {
-    for (int a = 0; a < 3; ++a) out.representative[3 * v + a] = 3 * root[v] + a;
-    out.lattice_offset[v] = lattice_offset_of(position(mesh, v) - position(mesh, root[v]), L0, L1);
-  }
-  if (periodic.free_lattice) {
-    out.free_lattice = make_free_lattice(L0, L1, root, out.lattice_offset);
-    if (!out.free_lattice) {
-      return invalid_argument(
-          "boundary.periodic.free_lattice: the partners do not span both lattice vectors");
-    }
-  }
-  // Pair boundary edges: edge a→b of one face meets the translated copy of p→q of another
-  // face with p ~ b and q ~ a (opposite direction, as in any consistently oriented tiling).
+  return root;
+}
+
+/// Pairs boundary edges across the seams: edge a→b of one face meets the translated copy of
+/// p→q of another face with p ~ b and q ~ a (opposite direction, as in any consistently
+/// oriented tiling). Each pair's flaps see each other's translated image, and one hinge per
+/// pair joins them; an error names an edge without a partner.
+Status pair_seam_edges(const TriangleMesh& mesh, const PeriodicBoundary& periodic,
+                       const std::vector<BoundaryEdge>& edges, const std::vector<int>& root, double tolerance, BoundarySetup& out) {
+  const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
+  const int n = mesh.vertex_count();
   std::vector<bool> paired(edges.size(), false);
   for (size_t i = 0; i < edges.size(); ++i) {
     for (size_t j = 0; j < edges.size(); ++j) {
@@ -198,6 +207,28 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
     }
   }
   return {};
+}
+
+Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic, double mean_edge_length,
+                      const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+  MODALFOLD_RETURN_IF_ERROR(check_lattice(periodic));
+  const double tolerance = periodic.tolerance > 0.0 ? periodic.tolerance : kRelativeMatchTolerance * mean_edge_length;
+  const StatusOr<std::vector<int>> roots = periodic_roots(mesh, periodic, boundary_vertices(edges), tolerance);
+  if (!roots.ok()) return roots.status();
+  const std::vector<int>& root = *roots;
+  const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    for (int a = 0; a < 3; ++a) out.representative[3 * v + a] = 3 * root[v] + a;
+    out.lattice_offset[v] = lattice_offset_of(position(mesh, v) - position(mesh, root[v]), L0, L1);
+  }
+  if (periodic.free_lattice) {
+    out.free_lattice = make_free_lattice(L0, L1, root, out.lattice_offset);
+    if (!out.free_lattice) {
+      return invalid_argument(
+          "boundary.periodic.free_lattice: the partners do not span both lattice vectors");
+    }
+  }
+  return pair_seam_edges(mesh, periodic, edges, root, tolerance, out);
 }
 
 Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int index, double mean_edge_length,
