@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
+#include "core/design/design_validation.h"
 #include "core/model/sheet.h"
 #include "core/modes/strain_space_mode.h"
 #include "scene/field_error.h"
@@ -76,6 +76,56 @@ StatusOr<double> weight_of(std::string_view path, double weight) {
   return weight == 0 ? 1.0 : weight;
 }
 
+/// The wire's objectives as core's: 3-number vectors, weights (0 = 1) and the target mesh's
+/// faces are the wire's to check; the values' rules are core's (validate_design_request).
+Status convert_objective(const v1::DesignObjective& objective, const Sheet& sheet,
+                         DesignOptions& options) {
+  if (objective.has_sphere()) {
+    SphereObjective sphere;
+    auto center = field_vector3("spec.objective.sphere.center", objective.sphere().center());
+    if (!center.ok()) return center.status();
+    sphere.center = *center;
+    sphere.radius = objective.sphere().radius();
+    auto weight = weight_of("spec.objective.sphere_weight", objective.sphere_weight());
+    if (!weight.ok()) return weight.status();
+    sphere.weight = *weight;
+    options.sphere = sphere;
+  }
+  if (objective.has_box()) {
+    BoxObjective box;
+    auto lo = field_vector3("spec.objective.box.min", objective.box().min());
+    if (!lo.ok()) return lo.status();
+    auto hi = field_vector3("spec.objective.box.max", objective.box().max());
+    if (!hi.ok()) return hi.status();
+    box.min = *lo;
+    box.max = *hi;
+    auto weight = weight_of("spec.objective.box_weight", objective.box_weight());
+    if (!weight.ok()) return weight.status();
+    box.weight = *weight;
+    options.box = box;
+  }
+  if (objective.has_target_mesh()) {
+    const v1::InlineMesh& target = objective.target_mesh();
+    if (target.faces_size() > 0) {
+      const auto& faces = sheet.mesh().faces;
+      const bool same = target.faces_size() == faces.size() &&
+                        std::equal(target.faces().begin(), target.faces().end(), faces.data());
+      if (!same) {
+        return field_error("spec.objective.target_mesh.faces",
+                           "must be empty or equal to the session mesh's faces");
+      }
+    }
+    TargetMeshObjective mesh;
+    mesh.positions =
+        Eigen::Map<const Eigen::VectorXd>(target.vertices().data(), target.vertices_size());
+    auto weight = weight_of("spec.objective.target_mesh_weight", objective.target_mesh_weight());
+    if (!weight.ok()) return weight.status();
+    mesh.weight = *weight;
+    options.target_mesh = std::move(mesh);
+  }
+  return {};
+}
+
 }  // namespace
 
 Status check_id_given(std::string_view field, const std::string& id) {
@@ -140,18 +190,11 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   if (request.modes_size() == 0) return field_error("modes", "must list at least one mode");
   ExtrapolationPlan plan;
   ExtrapolationRequest& core = plan.request;
-  std::set<int> seen;
   int highest = 0;
   for (int i = 0; i < request.modes_size(); ++i) {
     const v1::ModeWeight& in = request.modes(i);
-    const std::string path = indexed("modes", i);
-    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path + ".mode", in.mode(), limit));
-    if (!seen.insert(in.mode()).second) {
-      return field_error(path + ".mode", fmt::format("{} listed twice", in.mode()));
-    }
-    if (!std::isfinite(in.weight())) {
-      return field_error(path + ".weight", fmt::format("must be finite, got {}", in.weight()));
-    }
+    // The sheet's limit, known before any mode is computed; core checks the rest.
+    MODALFOLD_RETURN_IF_ERROR(check_mode_index(indexed("modes", i) + ".mode", in.mode(), limit));
     core.modes.push_back({in.mode(), in.weight() == 0 ? 1.0 : in.weight()});
     highest = std::max(highest, in.mode());
   }
@@ -170,30 +213,12 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   const v1::Schedule& schedule = request.schedule();
   switch (schedule.end_case()) {
     case v1::Schedule::kMaxCoefficient:
-      if (!std::isfinite(schedule.max_coefficient()) || schedule.max_coefficient() == 0) {
-        return field_error("schedule.max_coefficient",
-                           fmt::format("must be finite and non-zero, got {}",
-                                       schedule.max_coefficient()));
-      }
       core.max_coefficient = schedule.max_coefficient();
       break;
     case v1::Schedule::kMaxFoldAngleDeg:
-      if (!std::isfinite(schedule.max_fold_angle_deg()) || schedule.max_fold_angle_deg() <= 0 ||
-          schedule.max_fold_angle_deg() >= kMaxMeasuredFoldDeg) {
-        return field_error("schedule.max_fold_angle_deg",
-                           fmt::format("must be in (0, {}) (a measured fold angle), got {}",
-                                       kMaxMeasuredFoldDeg, schedule.max_fold_angle_deg()));
-      }
       core.max_fold_angle_deg = schedule.max_fold_angle_deg();
       break;
     case v1::Schedule::kMaxLinearisedFoldAngleDeg:
-      if (!std::isfinite(schedule.max_linearised_fold_angle_deg()) ||
-          schedule.max_linearised_fold_angle_deg() <= 0 ||
-          schedule.max_linearised_fold_angle_deg() >= kMaxLinearisedFoldDeg) {
-        return field_error("schedule.max_linearised_fold_angle_deg",
-                           fmt::format("must be in (0, {}), got {}", kMaxLinearisedFoldDeg,
-                                       schedule.max_linearised_fold_angle_deg()));
-      }
       core.max_linearised_fold_angle_deg = schedule.max_linearised_fold_angle_deg();
       break;
     case v1::Schedule::END_NOT_SET: core.max_fold_angle_deg = scene::kDefaultMaxFoldAngleDeg; break;
@@ -227,6 +252,9 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   plan.precision = request.positions_precision() == v1::PRECISION_FLOAT ? v1::PRECISION_FLOAT
                                                                         : v1::PRECISION_DOUBLE;
   core.keep_positions = plan.positions_every > 0;
+  // The request's own rules, once, in core (the mode indices against the computed modes
+  // wait for extrapolate()).
+  MODALFOLD_RETURN_IF_ERROR(validate_extrapolation_request(core));
 
   plan.mode_options = settings->quality.modes;
   plan.mode_options.count = on_demand_count(highest, limit);
@@ -235,92 +263,17 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
 
 StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& scene,
                                  const Sheet& sheet) {
-  const int dof_count = sheet.dof_count();
   const ModeLimit limit = mode_limit(sheet);
-  if (spec.modes_size() == 0) return field_error("spec.modes", "must list at least one mode");
   DesignPlan plan;
   DesignOptions& options = plan.options;
-  std::set<int> seen;
   int highest = 0;
   for (int i = 0; i < spec.modes_size(); ++i) {
-    const std::string path = indexed("spec.modes", i);
-    MODALFOLD_RETURN_IF_ERROR(check_mode_index(path, spec.modes(i), limit));
-    if (!seen.insert(spec.modes(i)).second) {
-      return field_error(path, fmt::format("{} listed twice", spec.modes(i)));
-    }
+    // The sheet's limit, known before any mode is computed; core checks the rest.
+    MODALFOLD_RETURN_IF_ERROR(check_mode_index(indexed("spec.modes", i), spec.modes(i), limit));
     options.modes.push_back(spec.modes(i));
     highest = std::max(highest, spec.modes(i));
   }
-
-  const v1::DesignObjective& objective = spec.objective();
-  if (objective.has_sphere()) {
-    SphereObjective sphere;
-    auto center = field_vector3("spec.objective.sphere.center", objective.sphere().center());
-    if (!center.ok()) return center.status();
-    sphere.center = *center;
-    sphere.radius = objective.sphere().radius();
-    if (!std::isfinite(sphere.radius) || sphere.radius <= 0) {
-      return field_error("spec.objective.sphere.radius",
-                         fmt::format("must be > 0 [m], got {}", sphere.radius));
-    }
-    auto weight = weight_of("spec.objective.sphere_weight", objective.sphere_weight());
-    if (!weight.ok()) return weight.status();
-    sphere.weight = *weight;
-    options.sphere = sphere;
-  }
-  if (objective.has_box()) {
-    BoxObjective box;
-    auto lo = field_vector3("spec.objective.box.min", objective.box().min());
-    if (!lo.ok()) return lo.status();
-    auto hi = field_vector3("spec.objective.box.max", objective.box().max());
-    if (!hi.ok()) return hi.status();
-    for (int a = 0; a < 3; ++a) {
-      if (!((*lo)[a] < (*hi)[a])) {
-        return field_error(indexed("spec.objective.box.max", a),
-                           fmt::format("must exceed box.min[{}] = {}, got {}", a, (*lo)[a], (*hi)[a]));
-      }
-    }
-    box.min = *lo;
-    box.max = *hi;
-    auto weight = weight_of("spec.objective.box_weight", objective.box_weight());
-    if (!weight.ok()) return weight.status();
-    box.weight = *weight;
-    options.box = box;
-  }
-  if (objective.has_target_mesh()) {
-    const v1::InlineMesh& target = objective.target_mesh();
-    if (target.vertices_size() != dof_count) {
-      return field_error("spec.objective.target_mesh.vertices",
-                         fmt::format("must have {} numbers (3 per session vertex), got {}",
-                                     dof_count, target.vertices_size()));
-    }
-    TargetMeshObjective mesh;
-    mesh.positions.resize(dof_count);
-    for (int i = 0; i < dof_count; ++i) {
-      if (!std::isfinite(target.vertices(i))) {
-        return field_error(indexed("spec.objective.target_mesh.vertices", i),
-                           fmt::format("must be finite, got {}", target.vertices(i)));
-      }
-      mesh.positions[i] = target.vertices(i);
-    }
-    if (target.faces_size() > 0) {
-      const auto& faces = sheet.mesh().faces;
-      const bool same = target.faces_size() == faces.size() &&
-                        std::equal(target.faces().begin(), target.faces().end(), faces.data());
-      if (!same) {
-        return field_error("spec.objective.target_mesh.faces",
-                           "must be empty or equal to the session mesh's faces");
-      }
-    }
-    auto weight = weight_of("spec.objective.target_mesh_weight", objective.target_mesh_weight());
-    if (!weight.ok()) return weight.status();
-    mesh.weight = *weight;
-    options.target_mesh = std::move(mesh);
-  }
-  if (!options.sphere && !options.box && !options.target_mesh) {
-    return field_error("spec.objective", "set at least one of sphere, box or target_mesh");
-  }
-
+  MODALFOLD_RETURN_IF_ERROR(convert_objective(spec.objective(), sheet, options));
   options.rigid_parameters = spec.rigid_parameters();
   if (spec.max_iterations() < 0 || spec.max_iterations() > scene::kMaxDesignIterations) {
     return field_error("spec.max_iterations",
@@ -328,25 +281,14 @@ StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& sc
                                    scene::kDefaultDesignIterations, spec.max_iterations()));
   }
   options.max_iterations = spec.max_iterations() > 0 ? spec.max_iterations() : scene::kDefaultDesignIterations;
-  if (spec.initial_coefficients_size() > 0) {
-    if (spec.initial_coefficients_size() != spec.modes_size()) {
-      return field_error("spec.initial_coefficients",
-                         fmt::format("must be empty or have one value per mode ({}), got {}",
-                                     spec.modes_size(), spec.initial_coefficients_size()));
-    }
-    options.initial_coefficients.resize(spec.initial_coefficients_size());
-    for (int i = 0; i < spec.initial_coefficients_size(); ++i) {
-      if (!std::isfinite(spec.initial_coefficients(i))) {
-        return field_error(indexed("spec.initial_coefficients", i),
-                           fmt::format("must be finite, got {}", spec.initial_coefficients(i)));
-      }
-      options.initial_coefficients[i] = spec.initial_coefficients(i);
-    }
-  }
+  options.initial_coefficients = Eigen::Map<const Eigen::VectorXd>(
+      spec.initial_coefficients().data(), spec.initial_coefficients_size());
   auto settings = call_settings(scene, spec.has_solver() ? &spec.solver() : nullptr, spec.mass(),
                                 "spec.solver", "spec.mass");
   if (!settings.ok()) return settings.status();
   options.newton = settings->quality.newton;
+  // The spec's own rules, once, in core: the job checks them again with its computed modes.
+  MODALFOLD_RETURN_IF_ERROR(validate_design_request(sheet, options, "spec."));
   plan.mode_options = settings->quality.modes;
   plan.mode_options.count = on_demand_count(highest, limit);
   return plan;

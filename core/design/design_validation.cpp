@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <string_view>
 
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
@@ -77,97 +78,119 @@ Status check_point(const std::string& field, const Eigen::Vector3d& point, const
   return {};
 }
 
-Status check_objectives(const Sheet& sheet, const DesignOptions& options) {
+Status check_sphere(const SphereObjective& s, const SheetExtent& extent, const std::string& field) {
+  MODALFOLD_RETURN_IF_ERROR(check_weight(field, s.weight));
+  if (!(std::isfinite(s.radius) && s.radius > 0.0)) {
+    return invalid_argument(field + ".radius: must be > 0 [m], got " + format(s.radius));
+  }
+  if (!s.center.allFinite()) {
+    return invalid_argument(field + ".center: must be finite, got " + format(s.center));
+  }
+  MODALFOLD_RETURN_IF_ERROR(check_length(field + ".radius", s.radius, extent));
+  MODALFOLD_RETURN_IF_ERROR(check_point(field + ".center", s.center, extent));
+  return check_margin(field, s.margin);
+}
+
+Status check_box(const BoxObjective& b, const SheetExtent& extent, const std::string& field) {
+  MODALFOLD_RETURN_IF_ERROR(check_weight(field, b.weight));
+  if (!b.min.allFinite() || !b.max.allFinite()) {
+    return invalid_argument(field + ": min and max must be finite, got min " + format(b.min) +
+                            ", max " + format(b.max));
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (!(b.min[a] < b.max[a])) {
+      return invalid_argument(field + ".max[" + std::to_string(a) + "]: must exceed box.min[" +
+                              std::to_string(a) + "] = " + format(b.min[a]) + ", got " +
+                              format(b.max[a]));
+    }
+  }
+  MODALFOLD_RETURN_IF_ERROR(check_point(field + ".min", b.min, extent));
+  MODALFOLD_RETURN_IF_ERROR(check_point(field + ".max", b.max, extent));
+  MODALFOLD_RETURN_IF_ERROR(
+      check_length(field + ": its smallest side", (b.max - b.min).minCoeff(), extent));
+  return check_margin(field, b.margin);
+}
+
+Status check_target_mesh(const Sheet& sheet, const TargetMeshObjective& t,
+                         const SheetExtent& extent, const std::string& field) {
+  MODALFOLD_RETURN_IF_ERROR(check_weight(field, t.weight));
+  const std::string vertices = field + ".vertices";
+  if (t.positions.size() != sheet.dof_count()) {
+    return invalid_argument(vertices + ": must have " + std::to_string(sheet.dof_count()) +
+                            " numbers (3 per session vertex), got " +
+                            std::to_string(t.positions.size()));
+  }
+  for (Eigen::Index i = 0; i < t.positions.size(); ++i) {
+    if (!std::isfinite(t.positions[i])) {
+      return invalid_argument(vertices + "[" + std::to_string(i) + "]: must be finite, got " +
+                              format(t.positions[i]) + " (vertex " + std::to_string(i / 3) + ")");
+    }
+  }
+  for (Eigen::Index v = 0; v < t.positions.size() / 3; ++v) {
+    MODALFOLD_RETURN_IF_ERROR(check_point(vertices + " of vertex " + std::to_string(v),
+                                          t.positions.segment<3>(3 * v), extent));
+  }
+  if (!(std::isfinite(t.inside_tolerance) && t.inside_tolerance >= 0.0)) {
+    return invalid_argument(field + ".inside_tolerance: must be finite and >= 0, got " +
+                            format(t.inside_tolerance));
+  }
+  return {};
+}
+
+Status check_objectives(const Sheet& sheet, const DesignOptions& options,
+                        const std::string& prefix) {
+  const std::string field = prefix + "objective";
   if (!options.sphere && !options.box && !options.target_mesh) {
-    return invalid_argument("objective: give at least one of sphere, box, target_mesh");
+    return invalid_argument(field + ": set at least one of sphere, box or target_mesh");
   }
   const SheetExtent extent = extent_of(sheet);
-  if (options.sphere) {
-    const SphereObjective& s = *options.sphere;
-    MODALFOLD_RETURN_IF_ERROR(check_weight("sphere", s.weight));
-    if (!(std::isfinite(s.radius) && s.radius > 0.0)) {
-      return invalid_argument("sphere.radius: must be finite and > 0, got " + format(s.radius));
-    }
-    if (!s.center.allFinite()) {
-      return invalid_argument("sphere.center: must be finite, got " + format(s.center));
-    }
-    MODALFOLD_RETURN_IF_ERROR(check_length("sphere.radius", s.radius, extent));
-    MODALFOLD_RETURN_IF_ERROR(check_point("sphere.center", s.center, extent));
-    MODALFOLD_RETURN_IF_ERROR(check_margin("sphere", s.margin));
-  }
-  if (options.box) {
-    const BoxObjective& b = *options.box;
-    MODALFOLD_RETURN_IF_ERROR(check_weight("box", b.weight));
-    if (!b.min.allFinite() || !b.max.allFinite()) {
-      return invalid_argument("box: min and max must be finite, got min " + format(b.min) +
-                              ", max " + format(b.max));
-    }
-    static const char* const kAxis[3] = {"x", "y", "z"};
-    for (int a = 0; a < 3; ++a) {
-      if (!(b.min[a] < b.max[a])) {
-        return invalid_argument(std::string("box.min.") + kAxis[a] + ": must be < box.max." +
-                                kAxis[a] + ", got " + format(b.min[a]) + " >= " + format(b.max[a]));
-      }
-    }
-    MODALFOLD_RETURN_IF_ERROR(check_point("box.min", b.min, extent));
-    MODALFOLD_RETURN_IF_ERROR(check_point("box.max", b.max, extent));
-    MODALFOLD_RETURN_IF_ERROR(check_length("box: its smallest side", (b.max - b.min).minCoeff(), extent));
-    MODALFOLD_RETURN_IF_ERROR(check_margin("box", b.margin));
-  }
+  if (options.sphere)
+    MODALFOLD_RETURN_IF_ERROR(check_sphere(*options.sphere, extent, field + ".sphere"));
+  if (options.box) MODALFOLD_RETURN_IF_ERROR(check_box(*options.box, extent, field + ".box"));
   if (options.target_mesh) {
-    const TargetMeshObjective& t = *options.target_mesh;
-    MODALFOLD_RETURN_IF_ERROR(check_weight("target_mesh", t.weight));
-    if (t.positions.size() != sheet.dof_count()) {
-      return invalid_argument("target_mesh.positions: size " + std::to_string(t.positions.size()) +
-                              ", expected 3n = " + std::to_string(sheet.dof_count()));
-    }
-    for (Eigen::Index i = 0; i < t.positions.size(); ++i) {
-      if (!std::isfinite(t.positions[i])) {
-        return invalid_argument("target_mesh.positions[" + std::to_string(i) + "]: not finite (" +
-                                format(t.positions[i]) + ", vertex " + std::to_string(i / 3) + ")");
+    MODALFOLD_RETURN_IF_ERROR(
+        check_target_mesh(sheet, *options.target_mesh, extent, field + ".target_mesh"));
+  }
+  return {};
+}
+
+/// The mode list's own rules: at least one, each listed once, none negative.
+Status check_mode_list(const DesignOptions& options, const std::string& prefix) {
+  if (options.modes.empty()) return invalid_argument(prefix + "modes: must list at least one mode");
+  for (size_t i = 0; i < options.modes.size(); ++i) {
+    const int m = options.modes[i];
+    const std::string field = prefix + "modes[" + std::to_string(i) + "]";
+    if (m < 0)
+      return invalid_argument(field + ": " + std::to_string(m) +
+                              " out of range (mode indices are >= 0)");
+    for (size_t j = 0; j < i; ++j) {
+      if (options.modes[j] == m) {
+        return invalid_argument(field + ": mode " + std::to_string(m) + " repeats modes[" +
+                                std::to_string(j) + "]");
       }
-    }
-    for (Eigen::Index v = 0; v < t.positions.size() / 3; ++v) {
-      MODALFOLD_RETURN_IF_ERROR(check_point("target_mesh.positions of vertex " + std::to_string(v),
-                                            t.positions.segment<3>(3 * v), extent));
-    }
-    if (!(std::isfinite(t.inside_tolerance) && t.inside_tolerance >= 0.0)) {
-      return invalid_argument("target_mesh.inside_tolerance: must be finite and >= 0, got " +
-                              format(t.inside_tolerance));
     }
   }
   return {};
 }
 
+/// The rules that need the computed modes: this sheet's, the indices in range and not rigid.
 Status check_modes(const Sheet& sheet, const LinearModes& modes, const DesignOptions& options) {
-  if (options.modes.empty()) return invalid_argument("modes: at least one mode is required");
   if (modes.vectors.rows() != sheet.dof_count()) {
     return invalid_argument("modes: computed for a different sheet (" +
                             std::to_string(modes.vectors.rows()) + " DOFs, sheet has " +
                             std::to_string(sheet.dof_count()) + ")");
   }
-  if (sheet.hinge_angles(sheet.reference_positions()).size() == 0) {
-    // Extrapolation refuses it too: no coefficient changes anything, and a "fit" would be
-    // the flat sheet reported as a success.
-    return invalid_argument("modes: the sheet has no hinge (no two faces share an edge), so no mode can fold it");
-  }
   const int count = static_cast<int>(modes.vectors.cols());
   for (size_t i = 0; i < options.modes.size(); ++i) {
     const int m = options.modes[i];
     const std::string field = "modes[" + std::to_string(i) + "]";
-    if (m < 0 || m >= count) {
+    if (m >= count) {
       return invalid_argument(field + ": " + std::to_string(m) + " out of range (" +
                               std::to_string(count) + " modes computed)");
     }
     if (m < modes.rigid_mode_count) {
       return invalid_argument(field + ": " + std::to_string(m) + " is a rigid mode (the first " +
                               std::to_string(modes.rigid_mode_count) + " are rigid)");
-    }
-    for (size_t j = 0; j < i; ++j) {
-      if (options.modes[j] == m) {
-        return invalid_argument(field + ": mode " + std::to_string(m) + " repeats modes[" +
-                                std::to_string(j) + "]");
-      }
     }
   }
   return {};
@@ -214,26 +237,47 @@ Status check_tolerance(const std::string& field, double value) {
 
 }  // namespace
 
-Status validate_design_options(const Sheet& sheet, const LinearModes& modes,
-                               const DesignOptions& options) {
-  MODALFOLD_RETURN_IF_ERROR(check_objectives(sheet, options));
-  MODALFOLD_RETURN_IF_ERROR(check_modes(sheet, modes, options));
-  MODALFOLD_RETURN_IF_ERROR(check_vector("initial_coefficients", options.initial_coefficients,
-                                         static_cast<Eigen::Index>(options.modes.size())));
-  MODALFOLD_RETURN_IF_ERROR(check_initial_fold(sheet, modes, options));
-  if (options.initial_rigid_parameters.size() != 0 && !options.rigid_parameters) {
-    return invalid_argument("initial_rigid_parameters: given, but rigid_parameters is off");
+Status validate_design_request(const Sheet& sheet, const DesignOptions& options,
+                               std::string_view prefix) {
+  const std::string field(prefix);
+  MODALFOLD_RETURN_IF_ERROR(check_objectives(sheet, options, field));
+  MODALFOLD_RETURN_IF_ERROR(check_mode_list(options, field));
+  if (sheet.hinge_angles(sheet.reference_positions()).size() == 0) {
+    // Extrapolation refuses it too: no coefficient changes anything, and a "fit" would be
+    // the flat sheet reported as a success.
+    return invalid_argument(
+        field +
+        "modes: the sheet has no hinge (no two faces share an edge), so no mode can fold it");
+  }
+  const Eigen::Index mode_count = static_cast<Eigen::Index>(options.modes.size());
+  if (options.initial_coefficients.size() != 0 &&
+      options.initial_coefficients.size() != mode_count) {
+    return invalid_argument(field +
+                            "initial_coefficients: must be empty or have one value per mode (" +
+                            std::to_string(mode_count) + "), got " +
+                            std::to_string(options.initial_coefficients.size()));
   }
   MODALFOLD_RETURN_IF_ERROR(
-      check_vector("initial_rigid_parameters", options.initial_rigid_parameters, 6));
+      check_vector(field + "initial_coefficients", options.initial_coefficients, mode_count));
+  if (options.initial_rigid_parameters.size() != 0 && !options.rigid_parameters) {
+    return invalid_argument(field + "initial_rigid_parameters: given, but rigid_parameters is off");
+  }
+  MODALFOLD_RETURN_IF_ERROR(
+      check_vector(field + "initial_rigid_parameters", options.initial_rigid_parameters, 6));
   if (options.max_iterations < 1) {
-    return invalid_argument("max_iterations: must be >= 1, got " +
+    return invalid_argument(field + "max_iterations: must be >= 1, got " +
                             std::to_string(options.max_iterations));
   }
-  MODALFOLD_RETURN_IF_ERROR(
-      check_tolerance("relative_objective_tolerance", options.relative_objective_tolerance));
-  MODALFOLD_RETURN_IF_ERROR(check_tolerance("gradient_tolerance", options.gradient_tolerance));
-  return {};
+  MODALFOLD_RETURN_IF_ERROR(check_tolerance(field + "relative_objective_tolerance",
+                                            options.relative_objective_tolerance));
+  return check_tolerance(field + "gradient_tolerance", options.gradient_tolerance);
+}
+
+Status validate_design_options(const Sheet& sheet, const LinearModes& modes,
+                               const DesignOptions& options) {
+  MODALFOLD_RETURN_IF_ERROR(validate_design_request(sheet, options));
+  MODALFOLD_RETURN_IF_ERROR(check_modes(sheet, modes, options));
+  return check_initial_fold(sheet, modes, options);
 }
 
 }  // namespace modalfold

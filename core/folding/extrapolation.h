@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "core/common/status.h"
@@ -103,6 +104,13 @@ struct ExtrapolationResult {
   bool completed = false;                 ///< reached the end of the schedule
   Status failure;                         ///< why it stopped early, when !completed
 };
+
+/// The request's own rules, which need neither the sheet nor its modes: at least one mode,
+/// each listed once with a finite non-zero weight, exactly one schedule end, each end, the
+/// tolerance, the step count and the smallest sub-step in range. Messages name the field
+/// after `prefix` (`modes[1].mode: 7 listed twice (also modes[0])`). The service checks a
+/// request with it before any work; extrapolate() checks it again, with the mode indices.
+Status validate_extrapolation_request(const ExtrapolationRequest& request, std::string_view prefix = {});
 
 /// Runs the request. Invalid mode indices or schedule → kInvalidArgument; cancellation →
 /// kCancelled. A numerical failure part-way is NOT an error: the result holds the steps that

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <string_view>
 
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
@@ -29,36 +30,101 @@ constexpr int kMaxAngleTrials = 24;
 /// an even-c schedule to the same end on the main job's mode 7; taking it, 1.2x.
 constexpr double kIntermediateJumpWidthFraction = 1.0 / 32.0;
 
+/// The schedule's rules: one end, each end and step count in range.
+Status validate_schedule(const ExtrapolationRequest& request, std::string_view prefix) {
+  const int ends = static_cast<int>(request.max_coefficient.has_value()) +
+                   static_cast<int>(request.max_fold_angle_deg.has_value()) +
+                   static_cast<int>(request.max_linearised_fold_angle_deg.has_value());
+  if (ends != 1) {
+    return invalid_argument(
+        fmt::format("{}schedule: give exactly one of max_coefficient, max_fold_angle_deg and "
+                    "max_linearised_fold_angle_deg",
+                    prefix));
+  }
+  if (request.max_coefficient &&
+      !(std::isfinite(*request.max_coefficient) && *request.max_coefficient != 0.0)) {
+    return invalid_argument(
+        fmt::format("{}schedule.max_coefficient: must be finite and non-zero, got {}", prefix,
+                    *request.max_coefficient));
+  }
+  if (request.max_fold_angle_deg &&
+      !(std::isfinite(*request.max_fold_angle_deg) && *request.max_fold_angle_deg > 0.0 &&
+        *request.max_fold_angle_deg < kMaxMeasuredFoldDeg)) {
+    return invalid_argument(fmt::format(
+        "{}schedule.max_fold_angle_deg: must be in (0, {}) (a measured fold angle), got {}", prefix,
+        kMaxMeasuredFoldDeg, *request.max_fold_angle_deg));
+  }
+  if (request.max_fold_angle_deg && request.method == ExtrapolationMethod::kCompliant) {
+    return invalid_argument(
+        fmt::format("{}schedule.max_fold_angle_deg: the compliant method takes max_coefficient or "
+                    "max_linearised_fold_angle_deg",
+                    prefix));
+  }
+  if (!(std::isfinite(request.fold_angle_tolerance_deg) &&
+        request.fold_angle_tolerance_deg > 0.0)) {
+    return invalid_argument(
+        fmt::format("{}schedule.fold_angle_tolerance_deg: must be finite and > 0, got {}", prefix,
+                    request.fold_angle_tolerance_deg));
+  }
+  if (request.max_linearised_fold_angle_deg &&
+      !(std::isfinite(*request.max_linearised_fold_angle_deg) &&
+        *request.max_linearised_fold_angle_deg > 0.0 &&
+        *request.max_linearised_fold_angle_deg < kMaxLinearisedFoldDeg)) {
+    return invalid_argument(
+        fmt::format("{}schedule.max_linearised_fold_angle_deg: must be in (0, {}), got {}", prefix,
+                    kMaxLinearisedFoldDeg, *request.max_linearised_fold_angle_deg));
+  }
+  if (request.steps < 1) {
+    return invalid_argument(
+        fmt::format("{}schedule.steps: must be >= 1, got {}", prefix, request.steps));
+  }
+  if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
+    return invalid_argument(fmt::format("{}min_step_fraction: must be in (0, 1], got {}", prefix,
+                                        request.min_step_fraction));
+  }
+  return {};
+}
+
 }  // namespace
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-Status validate_extrapolation(const Sheet& sheet, const LinearModes& modes,
-                              const ExtrapolationRequest& request) {
-  if (request.modes.empty()) return invalid_argument("modes: at least one mode is required");
+Status validate_extrapolation_request(const ExtrapolationRequest& request,
+                                      std::string_view prefix) {
+  if (request.modes.empty())
+    return invalid_argument(fmt::format("{}modes: must list at least one mode", prefix));
   std::map<int, size_t> listed;  // mode -> where it was first listed
   for (size_t i = 0; i < request.modes.size(); ++i) {
-    const auto& m = request.modes[i];
-    const std::string field = "modes[" + std::to_string(i) + "]";
-    if (m.mode < 0 || m.mode >= modes.vectors.cols()) {
-      return invalid_argument(field + ".mode: " + std::to_string(m.mode) + " out of range (" +
-                              std::to_string(modes.vectors.cols()) + " modes computed)");
-    }
-    if (m.mode < modes.rigid_mode_count) {
-      return invalid_argument(field + ".mode: " + std::to_string(m.mode) +
-                              " is a rigid mode (the first " +
-                              std::to_string(modes.rigid_mode_count) + " are rigid)");
-    }
+    const ModeWeight& m = request.modes[i];
     const auto [first, inserted] = listed.emplace(m.mode, i);
     if (!inserted) {
-      return invalid_argument(
-          fmt::format("{}.mode: {} listed twice (also modes[{}])", field, m.mode, first->second));
+      return invalid_argument(fmt::format("{}modes[{}].mode: {} listed twice (also modes[{}])",
+                                          prefix, i, m.mode, first->second));
     }
-    if (!std::isfinite(m.weight) || m.weight == 0.0) {
-      return invalid_argument(field + ".weight: must be finite and non-zero, got " +
-                              std::to_string(m.weight));
+    if (!std::isfinite(m.weight)) {
+      return invalid_argument(
+          fmt::format("{}modes[{}].weight: must be finite, got {}", prefix, i, m.weight));
+    }
+    if (m.weight == 0.0)
+      return invalid_argument(fmt::format("{}modes[{}].weight: must be non-zero", prefix, i));
+  }
+  return validate_schedule(request, prefix);
+}
+
+Status validate_extrapolation(const Sheet& sheet, const LinearModes& modes,
+                              const ExtrapolationRequest& request) {
+  for (size_t i = 0; i < request.modes.size(); ++i) {
+    const int mode = request.modes[i].mode;
+    const std::string field = "modes[" + std::to_string(i) + "].mode: " + std::to_string(mode);
+    if (mode < 0 || mode >= modes.vectors.cols()) {
+      return invalid_argument(field + " out of range (" + std::to_string(modes.vectors.cols()) +
+                              " modes computed)");
+    }
+    if (mode < modes.rigid_mode_count) {
+      return invalid_argument(field + " is a rigid mode (the first " +
+                              std::to_string(modes.rigid_mode_count) + " are rigid)");
     }
   }
   if (modes.vectors.rows() != sheet.dof_count()) {
@@ -66,51 +132,7 @@ Status validate_extrapolation(const Sheet& sheet, const LinearModes& modes,
                             std::to_string(modes.vectors.rows()) + " DOFs, sheet has " +
                             std::to_string(sheet.dof_count()) + ")");
   }
-  const int ends = static_cast<int>(request.max_coefficient.has_value()) +
-                   static_cast<int>(request.max_fold_angle_deg.has_value()) +
-                   static_cast<int>(request.max_linearised_fold_angle_deg.has_value());
-  if (ends != 1) {
-    return invalid_argument(
-        "schedule: give exactly one of max_coefficient, max_fold_angle_deg and "
-        "max_linearised_fold_angle_deg");
-  }
-  if (request.max_coefficient &&
-      !(std::isfinite(*request.max_coefficient) && *request.max_coefficient != 0.0)) {
-    return invalid_argument("schedule.max_coefficient: must be finite and non-zero, got " +
-                            std::to_string(*request.max_coefficient));
-  }
-  if (request.max_fold_angle_deg &&
-      !(std::isfinite(*request.max_fold_angle_deg) && *request.max_fold_angle_deg > 0.0 &&
-        *request.max_fold_angle_deg < kMaxMeasuredFoldDeg)) {
-    return invalid_argument(fmt::format(
-        "schedule.max_fold_angle_deg: must be in (0, {}) (a measured fold angle), got {}",
-        kMaxMeasuredFoldDeg, *request.max_fold_angle_deg));
-  }
-  if (request.max_fold_angle_deg && request.method == ExtrapolationMethod::kCompliant) {
-    return invalid_argument(
-        "schedule.max_fold_angle_deg: the compliant method takes max_coefficient or "
-        "max_linearised_fold_angle_deg");
-  }
-  if (!(std::isfinite(request.fold_angle_tolerance_deg) &&
-        request.fold_angle_tolerance_deg > 0.0)) {
-    return invalid_argument(fmt::format("fold_angle_tolerance_deg: must be finite and > 0, got {}",
-                                        request.fold_angle_tolerance_deg));
-  }
-  if (request.max_linearised_fold_angle_deg &&
-      !(std::isfinite(*request.max_linearised_fold_angle_deg) &&
-        *request.max_linearised_fold_angle_deg > 0.0 &&
-        *request.max_linearised_fold_angle_deg < kMaxLinearisedFoldDeg)) {
-    return invalid_argument(
-        fmt::format("schedule.max_linearised_fold_angle_deg: must be in (0, {}), got {}",
-                    kMaxLinearisedFoldDeg, *request.max_linearised_fold_angle_deg));
-  }
-  if (request.steps < 1)
-    return invalid_argument("schedule.steps: must be >= 1, got " + std::to_string(request.steps));
-  if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
-    return invalid_argument("min_step_fraction: must be in (0, 1], got " +
-                            std::to_string(request.min_step_fraction));
-  }
-  return {};
+  return validate_extrapolation_request(request);
 }
 
 Eigen::VectorXd blend_modes(const LinearModes& modes, const std::vector<ModeWeight>& weights) {

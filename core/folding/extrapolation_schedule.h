@@ -14,10 +14,9 @@
 
 namespace modalfold {
 
-/// The request's rules that need the sheet and its computed modes (extrapolate() checks them
-/// first): mode indices in range and not rigid, weights finite and non-zero, each mode listed
-/// once, exactly one schedule end, and the schedule's numbers in range. Messages name the
-/// field (`modes[1].mode: ...`).
+/// validate_extrapolation_request, then the rules that need the sheet and its computed modes
+/// (extrapolate() checks them first): mode indices in range and not rigid, modes computed for
+/// this sheet. Messages name the field (`modes[1].mode: ...`).
 Status validate_extrapolation(const Sheet& sheet, const LinearModes& modes,
                               const ExtrapolationRequest& request);
 

@@ -1,11 +1,12 @@
-#include "core/folding/step_metrics.h"
 #include "core/design/design_job.h"
 
 #include <gtest/gtest.h>
 
 #include "core/design/design_objective.h"
 #include "core/design/design_problem.h"
+#include "core/design/design_validation.h"
 #include "core/design/rigid_transform.h"
+#include "core/folding/step_metrics.h"
 #include "design_fixture.h"
 #include "support/finite_difference.h"
 
@@ -270,9 +271,9 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
   const int n3 = sheet.dof_count();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<BadCase> cases = {
-      {"no objective", [](DesignOptions& o) { o.sphere.reset(); }, "objective: give at least one"},
+      {"no objective", [](DesignOptions& o) { o.sphere.reset(); }, "objective: set at least one"},
       {"zero radius", [](DesignOptions& o) { o.sphere->radius = 0.0; },
-       "sphere.radius: must be finite and > 0, got 0"},
+       "sphere.radius: must be > 0 [m], got 0"},
       {"negative radius", [](DesignOptions& o) { o.sphere->radius = -1.0; }, "sphere.radius"},
       {"nan radius", [&](DesignOptions& o) { o.sphere->radius = nan; }, "sphere.radius"},
       {"nan centre", [&](DesignOptions& o) { o.sphere->center.y() = nan; },
@@ -284,7 +285,7 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
        [](DesignOptions& o) {
          o.box = BoxObjective{Eigen::Vector3d(0, 0, 0.1), Eigen::Vector3d(1, 1, 0.1)};
        },
-       "box.min.z: must be < box.max.z, got 0.1 >= 0.1"},
+       "box.max[2]: must exceed box.min[2] = 0.1, got 0.1"},
       {"box nan",
        [&](DesignOptions& o) {
          o.box = BoxObjective{Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d::Ones()};
@@ -292,14 +293,15 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
        "box: min and max must be finite"},
       {"target size",
        [](DesignOptions& o) { o.target_mesh = TargetMeshObjective{Eigen::VectorXd::Zero(5)}; },
-       "target_mesh.positions: size 5, expected 3n = " + std::to_string(n3)},
+       "target_mesh.vertices: must have " + std::to_string(n3) +
+           " numbers (3 per session vertex), got 5"},
       {"target nan",
        [&](DesignOptions& o) {
          o.target_mesh = TargetMeshObjective{Eigen::VectorXd::Zero(n3)};
          o.target_mesh->positions[7] = nan;
        },
-       "target_mesh.positions[7]: not finite"},
-      {"no modes", [](DesignOptions& o) { o.modes.clear(); }, "modes: at least one mode"},
+       "target_mesh.vertices[7]: must be finite, got nan"},
+      {"no modes", [](DesignOptions& o) { o.modes.clear(); }, "modes: must list at least one mode"},
       {"mode out of range",
        [](DesignOptions& o) {
          o.modes = {6, 99};
@@ -314,12 +316,11 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
        "modes[1]: mode 6 repeats modes[0]"},
       {"coefficient size",
        [](DesignOptions& o) { o.initial_coefficients = Eigen::VectorXd::Zero(3); },
-       "initial_coefficients: size 3, expected 2"},
+       "initial_coefficients: must be empty or have one value per mode (2), got 3"},
       {"coefficient nan",
        [&](DesignOptions& o) { o.initial_coefficients = Eigen::Vector2d(0.0, nan); },
        "initial_coefficients[1]: not finite"},
-      {"sphere radius out of scale",
-       [](DesignOptions& o) { o.sphere->radius = 1e-300; },
+      {"sphere radius out of scale", [](DesignOptions& o) { o.sphere->radius = 1e-300; },
        "sphere.radius: 1e-300 m is out of scale with the sheet"},
       {"sphere centre out of scale",
        [](DesignOptions& o) { o.sphere->center = Eigen::Vector3d(1e300, 0.0, 0.0); },
@@ -354,6 +355,29 @@ TEST(DesignJob, RejectsBadRequestsNamingTheField) {
     EXPECT_NE(outcome.status().message().find(c.message), std::string::npos)
         << c.name << ": " << outcome.status().message();
   }
+}
+
+TEST(DesignJob, TheRequestsOwnRulesNeedNoModesAndNameTheirFieldAfterThePrefix) {
+  const auto& [sheet, modes] = design_fixture();
+  DesignOptions options;
+  options.modes = {6, 7};
+  options.sphere = SphereObjective{Eigen::Vector3d::Zero(), 0.1};
+  EXPECT_TRUE(validate_design_request(sheet, options, "spec.").ok());
+  // The service's path names the spec; the job's, unprefixed, the same rule.
+  options.modes = {6, 6};
+  EXPECT_EQ(validate_design_request(sheet, options, "spec.").message(),
+            "spec.modes[1]: mode 6 repeats modes[0]");
+  EXPECT_EQ(run_design(sheet, modes, options).status().message(),
+            "modes[1]: mode 6 repeats modes[0]");
+  options.modes = {6, 7};
+  options.sphere->radius = 0.0;
+  EXPECT_EQ(validate_design_request(sheet, options, "spec.").message(),
+            "spec.objective.sphere.radius: must be > 0 [m], got 0");
+  // Indices beyond the computed modes are the job's to refuse: the request alone is fine.
+  options.sphere->radius = 0.1;
+  options.modes = {6, 99};
+  EXPECT_TRUE(validate_design_request(sheet, options).ok());
+  EXPECT_EQ(run_design(sheet, modes, options).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -41,6 +41,25 @@ TEST(ExtrapolationSchedule, AModeListedTwiceIsRefusedWithItsFieldPath) {
   EXPECT_TRUE(validate_extrapolation(sheet, modes, linearised({{7, 1.0}, {8, 1.0}}, 30.0, 2)).ok());
 }
 
+TEST(ExtrapolationSchedule, TheRequestsOwnRulesNameTheirFieldAfterThePrefix) {
+  ExtrapolationRequest request = linearised({{7, 1.0}, {7, 2.0}}, 30.0, 2);
+  EXPECT_EQ(validate_extrapolation_request(request, "run.").message(),
+            "run.modes[1].mode: 7 listed twice (also modes[0])");
+  request.modes = {{7, std::nan("")}};
+  EXPECT_EQ(validate_extrapolation_request(request).message(),
+            "modes[0].weight: must be finite, got nan");
+  request.modes = {{7, 0.0}};
+  EXPECT_EQ(validate_extrapolation_request(request).message(), "modes[0].weight: must be non-zero");
+  request.modes = {{7, 1.0}};
+  request.max_linearised_fold_angle_deg = 400.0;
+  EXPECT_EQ(validate_extrapolation_request(request).message(),
+            "schedule.max_linearised_fold_angle_deg: must be in (0, 360), got 400");
+  // A mode index is not the request's own rule: it needs the computed modes.
+  request.max_linearised_fold_angle_deg = 30.0;
+  request.modes = {{500, 1.0}};
+  EXPECT_TRUE(validate_extrapolation_request(request).ok());
+}
+
 TEST(ExtrapolationSchedule, TheBlendIsTheWeightedSumOfItsModes) {
   const Sheet sheet = make_sheet(testing::square_mesh(4));
   const LinearModes modes = modes_of(sheet, 10);
