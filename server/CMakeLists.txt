@@ -31,6 +31,7 @@ target_sources(modalfold_server PRIVATE
   memory_estimate.cpp
   modalfold_server.cpp
   modalfold_service.cpp
+  plaintext_credentials.cpp
   request_plans.cpp
   rpc_log.cpp
   server_options.cpp

@@ -10,7 +10,6 @@ namespace modalfold::server {
 namespace {
 
 constexpr std::string_view kBearer = "Bearer ";
-constexpr std::string_view kAuthorizationKey = "authorization";
 /// Calls to this prefix need a token; health and reflection do not.
 constexpr std::string_view kGuardedPathPrefix = "/modalfold.v1.ModalFold/";
 
@@ -80,7 +79,7 @@ grpc::Status TokenAuthenticator::authenticate(const grpc::ServerContext& context
     return grpc::Status::OK;
   }
   const auto& metadata = context.client_metadata();
-  const auto it = metadata.find(std::string(kAuthorizationKey));
+  const auto it = metadata.find(std::string(kAuthorizationMetadataKey));
   if (it == metadata.end()) {
     return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
   }
@@ -90,21 +89,30 @@ grpc::Status TokenAuthenticator::authenticate(const grpc::ServerContext& context
   return grpc::Status::OK;
 }
 
+grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view path,
+                              std::optional<std::string_view> authorization) {
+  if (path.substr(0, kGuardedPathPrefix.size()) != kGuardedPathPrefix) return grpc::Status::OK;
+  if (!auth.enabled()) return grpc::Status::OK;
+  if (!authorization) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
+  }
+  if (auth.tenant_of(*authorization) == nullptr) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};
+  }
+  return grpc::Status::OK;
+}
+
 grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata, grpc::AuthContext*,
                                              OutputMetadata*, OutputMetadata*) {
   const auto path = metadata.find(":path");
   // Without the path the call cannot be told apart from a probe; the handler still checks.
   if (path == metadata.end()) return grpc::Status::OK;
-  const std::string_view method(path->second.data(), path->second.size());
-  if (method.substr(0, kGuardedPathPrefix.size()) != kGuardedPathPrefix) return grpc::Status::OK;
-  const auto it = metadata.find(kAuthorizationKey.data());
-  if (it == metadata.end()) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
+  std::optional<std::string_view> authorization;
+  if (const auto it = metadata.find(kAuthorizationMetadataKey.data()); it != metadata.end()) {
+    authorization = std::string_view(it->second.data(), it->second.size());
   }
-  if (auth_->tenant_of(std::string_view(it->second.data(), it->second.size())) == nullptr) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};
-  }
-  return grpc::Status::OK;
+  return check_call_token(*auth_, std::string_view(path->second.data(), path->second.size()),
+                          authorization);
 }
 
 }  // namespace modalfold::server

@@ -4,19 +4,20 @@
 /// caller's tenant (tenants.h), anything else is UNAUTHENTICATED. Without tokens every call
 /// belongs to kDefaultTenant. Tokens are compared in constant time.
 ///
-/// Checked twice over TLS: first by TokenMetadataProcessor, gRPC's auth hook, which runs on
-/// the call's metadata before its message is read or parsed; then at the top of each
-/// handler, which maps the token to its tenant. gRPC runs auth hooks on secure transports
-/// only, so over plaintext (and the in-process channel) the handler's check is the one: the
-/// message is parsed first, within the server's receive limit. gRPC has no per-call receive
-/// limit to give unauthenticated calls a smaller one. The standard health service (grpc.health.v1) and server
-/// reflection stay open, so probes need no secret.
+/// Checked twice: first on the call's metadata, before its message is read or parsed, by
+/// gRPC's auth hook on every listening port — TokenMetadataProcessor over TLS, the processor
+/// of TokenCheckedPlaintextCredentials (plaintext_credentials.h) over plaintext — so an
+/// unauthenticated ModalFold call never has its body received as a message; then at the top
+/// of each handler, which maps the token to its tenant (and is the only check on the
+/// in-process channel, which has no listening port). The standard health service
+/// (grpc.health.v1) and server reflection stay open, so probes need no secret.
 
 #include <grpcpp/security/auth_metadata_processor.h>
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/status.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,6 +70,16 @@ class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
  private:
   std::shared_ptr<const TokenAuthenticator> auth_;
 };
+
+/// The metadata key of the token.
+inline constexpr std::string_view kAuthorizationMetadataKey = "authorization";
+
+/// The check of a call from its metadata alone (both auth hooks use it): OK for calls to
+/// other services than ModalFold (health, reflection) and for ModalFold calls whose
+/// `authorization` is a configured tenant's bearer token; UNAUTHENTICATED otherwise.
+/// `path` is the call's ":path", e.g. "/modalfold.v1.ModalFold/ListSessions".
+grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view path,
+                              std::optional<std::string_view> authorization);
 
 /// Equal contents, in time that depends only on the lengths.
 bool constant_time_equal(std::string_view a, std::string_view b);

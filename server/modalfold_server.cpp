@@ -18,6 +18,7 @@
 #include "server/job_runner.h"
 #include "server/listen_policy.h"
 #include "server/modalfold_service.h"
+#include "server/plaintext_credentials.h"
 #include "server/memory_budget.h"
 #include "server/session_store.h"
 #include "server/stream_watchdog.h"
@@ -58,15 +59,25 @@ void apply_grpc_limits(const ServiceOptions& s, std::int64_t budget, grpc::Serve
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
 }
 
-StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials(const ServerOptions& options) {
-  if (options.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
+/// The listening port's credentials. With tokens, every transport checks them on a call's
+/// metadata before its message is read (auth.h): TLS through gRPC's auth processor, plaintext
+/// (loopback, unix sockets, --insecure) through TokenCheckedPlaintextCredentials.
+StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials(
+    const ServerOptions& options, const std::shared_ptr<const TokenAuthenticator>& auth) {
+  if (options.tls_cert_file.empty()) {
+    if (!auth->enabled()) return grpc::InsecureServerCredentials();
+    return std::shared_ptr<grpc::ServerCredentials>(
+        std::make_shared<TokenCheckedPlaintextCredentials>(auth));
+  }
   auto cert = read_whole_file(options.tls_cert_file);
   if (!cert.ok()) return not_found(fmt::format("--tls-cert: cannot read '{}'", options.tls_cert_file));
   auto key = read_whole_file(options.tls_key_file);
   if (!key.ok()) return not_found(fmt::format("--tls-key: cannot read '{}'", options.tls_key_file));
   grpc::SslServerCredentialsOptions ssl;
   ssl.pem_key_cert_pairs.push_back({*key, *cert});
-  return grpc::SslServerCredentials(ssl);
+  auto tls = grpc::SslServerCredentials(ssl);
+  if (auth->enabled()) tls->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(auth));
+  return tls;
 }
 
 void set_health(grpc::Server& server, bool serving) {
@@ -116,14 +127,8 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   MODALFOLD_RETURN_IF_ERROR(check_listen_policy(options));
   auto auth = TokenAuthenticator::from_files(s.auth_token_file, s.auth_tokens_file);
   if (!auth.ok()) return auth.status();
-  auto creds = credentials(options);
+  auto creds = credentials(options, std::make_shared<const TokenAuthenticator>(*auth));
   if (!creds.ok()) return creds.status();
-  if (auth->enabled() && !options.tls_cert_file.empty()) {
-    // Refuses unauthenticated ModalFold calls before their message is read (auth.h). gRPC
-    // runs auth processors on secure transports only (InsecureServerCredentials aborts).
-    (*creds)->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(
-        std::make_shared<const TokenAuthenticator>(*auth)));
-  }
 
   const std::int64_t budget = s.max_memory_bytes > 0 ? s.max_memory_bytes : default_memory_budget();
   const std::int64_t tenant_share =

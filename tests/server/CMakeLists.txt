@@ -25,6 +25,7 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
 modalfold_add_test(server_test
   SOURCES
     admission_test.cpp
+    auth_before_body_test.cpp
     auth_test.cpp
     convert_test.cpp
     daemon_process.cpp

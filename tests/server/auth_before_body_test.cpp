@@ -1,0 +1,96 @@
+/// The token is checked before a call's message is read, on every transport the daemon
+/// serves: loopback TCP, a unix socket and a reachable address, all plaintext (TLS:
+/// service_security_test). Measured on the real daemon: an unauthenticated call carrying a
+/// 48 MiB body leaves the daemon's peak resident memory where it was, while the same body
+/// with a valid token (the control) is received and parsed, and shows in it.
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "tests/server/daemon_process.h"
+#include "tests/server/test_server.h"
+
+namespace modalfold::server {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::context;
+
+constexpr std::size_t kBodyBytes = 48 << 20;
+constexpr int kReceiveLimit = 64 << 20;
+/// What an unauthenticated call may add to the daemon's peak RSS: the transport buffers at
+/// most one HTTP/2 stream window (64 KiB) of the body; the rest is the allocator's noise.
+constexpr std::int64_t kAllowedGrowth = 8 << 20;
+
+/// The daemon's peak resident memory (VmHWM), or -1.
+std::int64_t peak_rss_bytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024;
+  }
+  return -1;
+}
+
+v1::CreateSessionRequest big_request() {
+  v1::CreateSessionRequest request;
+  *request.mutable_scene() = testing::small_scene();
+  auto* vertices = request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
+  vertices->Resize(static_cast<int>(kBodyBytes / sizeof(double)), 0.0);
+  return request;
+}
+
+grpc::Status create(const std::string& target, const v1::CreateSessionRequest& request,
+                    const char* authorization) {
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(kReceiveLimit);
+  auto stub = v1::ModalFold::NewStub(
+      grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+  auto ctx = context(30s);
+  if (authorization != nullptr) ctx->AddMetadata("authorization", authorization);
+  v1::Session session;
+  return stub->CreateSession(ctx.get(), request, &session);
+}
+
+TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "tenants") << "alice alice-secret\n";
+  const v1::CreateSessionRequest big = big_request();
+  ASSERT_GE(big.ByteSizeLong(), kBodyBytes);
+  const std::string unix_socket = "unix:" + (dir.path() / "modalfoldd.sock").string();
+  // Loopback TCP, a unix socket, and an address other hosts reach (plaintext with a token
+  // starts there with a warning).
+  int run = 0;
+  for (const std::string& listen : {std::string("127.0.0.1:0"), unix_socket, std::string("0.0.0.0:0")}) {
+    SCOPED_TRACE(listen);
+    const std::filesystem::path log = dir.path() / ("daemon" + std::to_string(++run) + ".log");
+    testing::Daemon daemon({"--listen", listen, "--auth-tokens", (dir.path() / "tenants").string(),
+                            "--max-receive-bytes", std::to_string(kReceiveLimit)},
+                           log);
+    ASSERT_NE(daemon.port(), 0) << testing::text_of(log);
+    const std::string target = listen == unix_socket ? unix_socket : daemon.target();
+    // Warm up the daemon's connection handling with a small call first.
+    EXPECT_EQ(create(target, v1::CreateSessionRequest(), "Bearer wrong").error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
+    const std::int64_t before = peak_rss_bytes(daemon.pid());
+    ASSERT_GT(before, 0);
+    for (const char* authorization : {static_cast<const char*>(nullptr), "Bearer wrong", "alice-secret"}) {
+      const grpc::Status status = create(target, big, authorization);
+      EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
+    }
+    const std::int64_t unauthenticated = peak_rss_bytes(daemon.pid());
+    EXPECT_LT(unauthenticated - before, kAllowedGrowth)
+        << "peak RSS " << before << " -> " << unauthenticated << " bytes";
+    // The control: with the token the body is received and parsed (then refused: its 6M
+    // vertices exceed --max-vertices), and the peak shows it.
+    const grpc::Status authenticated = create(target, big, "Bearer alice-secret");
+    EXPECT_EQ(authenticated.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << authenticated.error_message();
+    EXPECT_GT(peak_rss_bytes(daemon.pid()) - unauthenticated, static_cast<std::int64_t>(kBodyBytes))
+        << "the measurement cannot tell a parsed body";
+  }
+}
+
+}  // namespace
+}  // namespace modalfold::server
