@@ -39,7 +39,7 @@ StatusOr<TokenAuthenticator> TokenAuthenticator::from_file(const std::string& pa
   if (!text.ok()) return not_found(fmt::format("--auth-token-file: cannot read '{}'", path));
   std::string token = trim(*text);
   if (token.empty()) return invalid_argument(fmt::format("--auth-token-file: '{}' is empty", path));
-  return TokenAuthenticator({TenantToken{kDefaultTenant, std::move(token)}});
+  return TokenAuthenticator({TenantToken{kDefaultTenant, std::move(token), {}}});
 }
 
 StatusOr<TokenAuthenticator> TokenAuthenticator::from_files(const std::string& token_file,

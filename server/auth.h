@@ -23,12 +23,14 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "server/tenant_quotas.h"
 
 namespace modalfold::server {
 
 struct TenantToken {
   std::string tenant;
   std::string token;
+  TenantQuotaOverrides quotas{};  ///< the line's own quotas (tenants.h)
 };
 
 class TokenAuthenticator {
@@ -46,6 +48,8 @@ class TokenAuthenticator {
 
   bool enabled() const { return !tokens_.empty(); }
   int tenant_count() const { return static_cast<int>(tokens_.size()); }
+  /// The tenants, with the quotas their lines set.
+  const std::vector<TenantToken>& tenants() const { return tokens_; }
   /// The caller's tenant, or UNAUTHENTICATED naming what is missing.
   grpc::Status authenticate(const grpc::ServerContext& context, std::string* tenant) const;
   /// The tenant whose token `authorization` ("Bearer <token>") carries, or null. Every

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "modalfold/v1/storage.pb.h"
+#include "server/tenant_quotas.h"
 #include "core/common/log_escape.h"
 
 namespace modalfold::server {
@@ -289,7 +290,8 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
     const int active = static_cast<int>(std::count_if(jobs_.begin(), jobs_.end(), [&](const auto& item) {
       return item.second->tenant == tenant && !is_done(item.second->job.state());
     }));
-    if (options_.max_active_jobs_per_tenant > 0 && active >= options_.max_active_jobs_per_tenant) {
+    const int cap = quota_of(options_.own_active_jobs_caps, tenant, options_.max_active_jobs_per_tenant);
+    if (cap > 0 && active >= cap) {
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("tenant {} has {} jobs queued or running, its limit; wait for one "
                                 "to finish or cancel one",

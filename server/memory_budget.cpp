@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "server/tenant_quotas.h"
+
 namespace modalfold::server {
 namespace {
 
@@ -59,7 +61,8 @@ StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
     const auto it = reserved_by_tenant_.find(claim.tenant);
     return it == reserved_by_tenant_.end() ? std::int64_t{0} : it->second;
   };
-  const auto over_share = [&] { return counted && tenant_holds() + bytes > tenant_share_; };
+  const std::int64_t share = share_of(claim.tenant);
+  const auto over_share = [&] { return counted && tenant_holds() + bytes > share; };
   while (reserved_ + bytes > total_ || over_share()) {
     if (give_up && give_up()) {
       return cancelled(fmt::format("{}: cancelled while waiting for memory", claim.what));
@@ -69,10 +72,10 @@ StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
       if (over_share()) {
         return Status(StatusCode::kResourceExhausted,
                       fmt::format("{} needs an estimated {} of memory and tenant {}'s computations "
-                                  "in flight hold {} of its share of {} (--tenant-memory-share) of "
-                                  "the server's {}; retry later",
+                                  "in flight hold {} of its share of {} ({}) of the server's {}; "
+                                  "retry later",
                                   claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_holds()),
-                                  format_bytes(tenant_share_), format_bytes(total_)));
+                                  format_bytes(share), share_source(claim.tenant), format_bytes(total_)));
       }
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("{} needs an estimated {} of memory and the computations in flight "
@@ -100,15 +103,24 @@ Status MemoryBudget::fits(std::int64_t bytes, const MemoryClaim& claim) const {
                         "positions, Krylov vectors or vertices)",
                         claim.what, format_bytes(bytes), format_bytes(total_))};
   }
-  if (shared(claim.tenant) && bytes > tenant_share_) {
+  if (shared(claim.tenant) && bytes > share_of(claim.tenant)) {
     return {StatusCode::kResourceExhausted,
-            fmt::format("{} needs an estimated {} of memory; tenant {}'s share is {} "
-                        "(--tenant-memory-share) of the server's budget of {}: make the request "
-                        "smaller (fewer modes, threads, kept positions, Krylov vectors or vertices)",
-                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_share_),
-                        format_bytes(total_))};
+            fmt::format("{} needs an estimated {} of memory; tenant {}'s share is {} ({}) of the "
+                        "server's budget of {}: make the request smaller (fewer modes, threads, "
+                        "kept positions, Krylov vectors or vertices)",
+                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(share_of(claim.tenant)),
+                        share_source(claim.tenant), format_bytes(total_))};
   }
   return {};
+}
+
+std::int64_t MemoryBudget::share_of(const std::string& tenant) const {
+  const std::int64_t share = quota_of(own_shares_, tenant, tenant_share_);
+  return share > 0 ? std::min(share, total_) : total_;
+}
+
+const char* MemoryBudget::share_source(const std::string& tenant) const {
+  return own_shares_.contains(tenant) ? "its memory-share in --auth-tokens" : "--tenant-memory-share";
 }
 
 void MemoryBudget::release(std::int64_t bytes, const std::string& tenant) {

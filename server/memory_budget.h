@@ -4,7 +4,7 @@
 /// allocated and holds the reservation for its whole life; the last holder's release (the
 /// task finishing, failing, being cancelled or never starting) gives the bytes back and wakes
 /// the requests waiting for room. A request larger than the whole budget is refused at once.
-/// Per tenant (--tenant-memory-share): the reservations of one tenant together stay within
+/// Per tenant (--tenant-memory-share, or a tenant's own memory-share in --auth-tokens): the reservations of one tenant together stay within
 /// its share of the budget; a request over what its tenant has left waits as for the budget
 /// (another tenant's request is granted meanwhile), and one over the whole share is refused.
 
@@ -54,8 +54,10 @@ struct MemoryClaim {
 class MemoryBudget {
  public:
   /// `tenant_share_bytes`: what one tenant's reservations may hold together; 0 = the budget.
-  explicit MemoryBudget(std::int64_t total_bytes, std::int64_t tenant_share_bytes = 0)
-      : total_(total_bytes), tenant_share_(tenant_share_bytes) {}
+  /// `own_shares`: the tenants whose share is their own (> 0), in place of that one.
+  explicit MemoryBudget(std::int64_t total_bytes, std::int64_t tenant_share_bytes = 0,
+                        std::map<std::string, std::int64_t> own_shares = {})
+      : total_(total_bytes), tenant_share_(tenant_share_bytes), own_shares_(std::move(own_shares)) {}
   MemoryBudget(const MemoryBudget&) = delete;
   MemoryBudget& operator=(const MemoryBudget&) = delete;
 
@@ -86,6 +88,8 @@ class MemoryBudget {
   std::int64_t total() const { return total_; }
   /// One tenant's share of the budget (the budget when no share is set).
   std::int64_t tenant_share() const { return tenant_share_ > 0 ? std::min(tenant_share_, total_) : total_; }
+  /// `tenant`'s share: its own if it has one, else tenant_share().
+  std::int64_t share_of(const std::string& tenant) const;
   std::int64_t reserved() const;
   std::int64_t reserved_by(const std::string& tenant) const;
   int reservations() const;
@@ -93,10 +97,15 @@ class MemoryBudget {
  private:
   friend class MemoryReservation;
   void release(std::int64_t bytes, const std::string& tenant);
-  bool shared(const std::string& tenant) const { return tenant_share_ > 0 && !tenant.empty(); }
+  bool shared(const std::string& tenant) const {
+    return !tenant.empty() && (tenant_share_ > 0 || own_shares_.contains(tenant));
+  }
+  /// Where `tenant`'s share is set, for messages.
+  const char* share_source(const std::string& tenant) const;
 
   const std::int64_t total_;
   const std::int64_t tenant_share_;
+  const std::map<std::string, std::int64_t> own_shares_;
   mutable std::mutex mutex_;
   std::condition_variable released_;
   std::int64_t reserved_ = 0;

@@ -22,6 +22,7 @@
 #include "server/memory_budget.h"
 #include "server/session_store.h"
 #include "server/stream_watchdog.h"
+#include "server/tenants.h"
 #include "server/worker_pool.h"
 
 namespace modalfold::server {
@@ -87,26 +88,46 @@ void set_health(grpc::Server& server, bool serving) {
   }
 }
 
-SessionStoreOptions session_store_options(const ServiceOptions& s) {
+SessionStoreOptions session_store_options(const ServiceOptions& s, const TokenAuthenticator& auth) {
   SessionStoreOptions store;
   store.data_dir = s.data_dir;
   store.max_sessions = s.max_sessions;
   store.max_vertices = s.max_vertices;
   store.max_sessions_per_tenant = s.max_sessions_per_tenant;
+  store.own_session_caps = own_caps(auth.tenants(), &TenantQuotaOverrides::sessions);
   store.ttl = s.session_ttl;
   store.allow_mesh_paths = s.allow_mesh_paths;
   store.mesh_base_dir = s.mesh_base_dir;
   return store;
 }
 
-JobRunnerOptions job_runner_options(const ServiceOptions& s) {
+JobRunnerOptions job_runner_options(const ServiceOptions& s, const TokenAuthenticator& auth) {
   JobRunnerOptions jobs;
   jobs.data_dir = s.data_dir;
   jobs.job_ttl = s.job_ttl;
   jobs.max_jobs_per_tenant = s.max_jobs_per_tenant;
   jobs.max_active_jobs_per_tenant = s.max_queued_jobs_per_tenant;
+  jobs.own_active_jobs_caps = own_caps(auth.tenants(), &TenantQuotaOverrides::queued_jobs);
   jobs.max_duration = s.limits.max_job_duration;
   return jobs;
+}
+
+/// The start lines about tenants: how many, the memory share, the quotas of their own.
+void log_tenants(const std::vector<TenantToken>& tenants, const MemoryBudget& budget) {
+  if (tenants.size() > 1) spdlog::info("modalfoldd: {} tenants", tenants.size());
+  if (budget.tenant_share() < budget.total()) {
+    spdlog::info("modalfoldd: each tenant's computations may reserve {} of the memory budget",
+                 format_bytes(budget.tenant_share()));
+  }
+  for (const TenantToken& tenant : tenants) {
+    const TenantQuotaOverrides& own = tenant.quotas;
+    if (!own.any()) continue;
+    const auto cap = [](const std::optional<int>& n) { return n ? std::to_string(*n) : std::string("-"); };
+    spdlog::info("modalfoldd: tenant {} has quotas of its own: sessions {}, queued jobs {}, "
+                 "computations {}, memory share {}",
+                 tenant.tenant, cap(own.sessions), cap(own.queued_jobs), cap(own.computations),
+                 own.memory_share ? format_bytes(budget.share_of(tenant.tenant)) : std::string("-"));
+  }
 }
 
 }  // namespace
@@ -135,18 +156,19 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
       s.tenant_memory_share_bytes > 0
           ? s.tenant_memory_share_bytes
           : static_cast<std::int64_t>(s.tenant_memory_share_fraction * static_cast<double>(budget));
-  self->budget_ = std::make_unique<MemoryBudget>(budget, tenant_share);
+  self->budget_ = std::make_unique<MemoryBudget>(budget, tenant_share,
+                                                 own_memory_shares(auth->tenants(), budget));
   self->admission_ = std::make_unique<Admission>(s.limits, *self->budget_);
   self->watchdog_ = std::make_unique<StreamWatchdog>(s.stream_idle_timeout);
 
-  auto sessions = SessionStore::open(session_store_options(s));
+  auto sessions = SessionStore::open(session_store_options(s, *auth));
   if (!sessions.ok()) return sessions.status();
   self->sessions_ = std::move(sessions).value();
   self->pool_ = std::make_unique<WorkerPool>(s.workers, s.max_queued_jobs);
-  auto jobs = JobRunner::open(*self->pool_, job_runner_options(s));
+  auto jobs = JobRunner::open(*self->pool_, job_runner_options(s, *auth));
   if (!jobs.ok()) return jobs.status();
   self->jobs_ = std::move(jobs).value();
-  const int tenants = auth->tenant_count();
+  const std::vector<TenantToken> tenants = auth->tenants();
   self->service_ = std::make_unique<ModalFoldService>(*self->sessions_, *self->jobs_, *self->pool_,
                                                       std::move(auth).value(), *self->admission_,
                                                       *self->watchdog_, s.max_computations_per_tenant);
@@ -167,11 +189,7 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   }
   set_health(*self->server_, true);
   for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
-  if (tenants > 1) spdlog::info("modalfoldd: {} tenants", tenants);
-  if (tenant_share > 0) {
-    spdlog::info("modalfoldd: each tenant's computations may reserve {} of the memory budget",
-                 format_bytes(self->budget_->tenant_share()));
-  }
+  log_tenants(tenants, *self->budget_);
   spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
                "{} threads per job)",
                options.listen.empty() ? "in-process only" : options.listen, self->port_,

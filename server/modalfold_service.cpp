@@ -84,6 +84,58 @@ bool modes_cached(const SessionState& session, const ModeOptions& options) {
   return modes && modes->vectors.cols() >= options.count;
 }
 
+/// An admitted Extrapolate's computation, on its worker: the modes (cached or computed),
+/// then the steps, each streamed as it is done, then the summary.
+Status run_extrapolation(SessionStore& sessions, SessionState& session, const ExtrapolationPlan& plan,
+                         const AppliedLimits& limits, StreamSink<v1::ExtrapolateEvent>& sink) {
+  using Event = v1::ExtrapolateEvent;
+  const auto start = std::chrono::steady_clock::now();
+  auto modes = ensure_modes(sessions, session, plan.mode_options,
+                            [&](const ModeProgress&) { return sink.keep_going(); });
+  if (!modes.ok()) return modes.status();
+
+  const auto step_event = [&](const StepRecord& record, bool with_positions) {
+    Event event;
+    *event.mutable_step() = to_step(record, with_positions, plan.precision);
+    return event;
+  };
+  // With positions every k-th step "and always the last", a step without positions is held
+  // back until the next one shows it was not the last.
+  std::optional<StepRecord> held;
+  int current_step = 1;
+  ExtrapolationCallbacks callbacks;
+  callbacks.on_iteration = [&](const NewtonIterationInfo& info) {
+    Event event;
+    v1::NewtonProgress* progress = event.mutable_progress();
+    progress->set_step(current_step);
+    progress->set_iteration(info.iteration);
+    progress->set_energy(info.energy);
+    progress->set_residual(info.residual);
+    sink.emit(std::move(event), Delivery::kLatest);
+    return sink.keep_going();
+  };
+  callbacks.on_step = [&](const StepRecord& record) {
+    current_step = record.step + 1;
+    if (plan.positions_every <= 0) return sink.emit(step_event(record, false));
+    if (held) {
+      if (!sink.emit(step_event(*held, false))) return false;
+      held.reset();
+    }
+    if (record.step % plan.positions_every == 0) return sink.emit(step_event(record, true));
+    held = record;
+    return sink.keep_going();
+  };
+  auto result = extrapolate(*session.sheet(), *modes->modes, plan.request, callbacks);
+  if (!result.ok()) return result.status();
+  if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
+  Event summary;
+  *summary.mutable_summary() = to_summary(*result, seconds_since(start));
+  set_limits(limits, *summary.mutable_summary()->mutable_limits());
+  sink.emit(std::move(summary));
+  sessions.touch(session);
+  return Status{};
+}
+
 }  // namespace
 
 ModalFoldService::ModalFoldService(SessionStore& sessions, JobRunner& jobs, WorkerPool& pool,
@@ -95,7 +147,8 @@ ModalFoldService::ModalFoldService(SessionStore& sessions, JobRunner& jobs, Work
       auth_(std::move(auth)),
       admission_(admission),
       watchdog_(watchdog),
-      tenant_computations_(max_computations_per_tenant) {}
+      tenant_computations_(max_computations_per_tenant,
+                           own_caps(auth_.tenants(), &TenantQuotaOverrides::computations)) {}
 
 void ModalFoldService::refuse_new_calls() { shutting_down_.store(true); }
 
@@ -332,51 +385,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
         [this, plan = std::move(planned).value(), limits = *applied,
          admitted = Admitted{session, std::move(*lease), std::move(*slot), std::move((*memory)[0])}](
             StreamSink<Event>& sink) {
-          const auto start = std::chrono::steady_clock::now();
-          auto modes = ensure_modes(sessions_, *admitted.session, plan.mode_options,
-                                    [&](const ModeProgress&) { return sink.keep_going(); });
-          if (!modes.ok()) return modes.status();
-
-          const auto step_event = [&](const StepRecord& record, bool with_positions) {
-            Event event;
-            *event.mutable_step() = to_step(record, with_positions, plan.precision);
-            return event;
-          };
-          // With positions every k-th step "and always the last", a step without positions
-          // is held back until the next one shows it was not the last.
-          std::optional<StepRecord> held;
-          int current_step = 1;
-          ExtrapolationCallbacks callbacks;
-          callbacks.on_iteration = [&](const NewtonIterationInfo& info) {
-            Event event;
-            v1::NewtonProgress* progress = event.mutable_progress();
-            progress->set_step(current_step);
-            progress->set_iteration(info.iteration);
-            progress->set_energy(info.energy);
-            progress->set_residual(info.residual);
-            sink.emit(std::move(event), Delivery::kLatest);
-            return sink.keep_going();
-          };
-          callbacks.on_step = [&](const StepRecord& record) {
-            current_step = record.step + 1;
-            if (plan.positions_every <= 0) return sink.emit(step_event(record, false));
-            if (held) {
-              if (!sink.emit(step_event(*held, false))) return false;
-              held.reset();
-            }
-            if (record.step % plan.positions_every == 0) return sink.emit(step_event(record, true));
-            held = record;
-            return sink.keep_going();
-          };
-          auto result = extrapolate(*admitted.session->sheet(), *modes->modes, plan.request, callbacks);
-          if (!result.ok()) return result.status();
-          if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
-          Event summary;
-          *summary.mutable_summary() = to_summary(*result, seconds_since(start));
-          set_limits(limits, *summary.mutable_summary()->mutable_limits());
-          sink.emit(std::move(summary));
-          sessions_.touch(*admitted.session);
-          return Status{};
+          return run_extrapolation(sessions_, *admitted.session, plan, limits, sink);
         },
         step_positions_shedding(request->every_position()));
   });

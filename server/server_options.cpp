@@ -50,8 +50,9 @@ Status check_listen_address(const std::string& flag, const std::string& address)
   return {};
 }
 
-/// "4G", "512M", "1536MiB", "2000000000": a byte count with an optional binary suffix.
-StatusOr<std::int64_t> parse_size(const std::string& flag, const std::string& text) {
+}  // namespace
+
+StatusOr<std::int64_t> parse_byte_size(const std::string& text) {
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   const std::string unit(end, text.data() + text.size());
@@ -60,13 +61,25 @@ StatusOr<std::int64_t> parse_size(const std::string& flag, const std::string& te
   const auto it = kShift.find(unit);
   if (error != std::errc() || end == text.data() || value <= 0 || it == kShift.end() ||
       value > (std::numeric_limits<std::int64_t>::max() >> it->second)) {
-    return invalid_argument(
-        fmt::format("{}: expected a size like 4G, 512M or a byte count, got \"{}\"", flag, text));
+    return invalid_argument(fmt::format("expected a size like 4G, 512M or a byte count, got \"{}\"", text));
   }
   return value << it->second;
 }
 
-}  // namespace
+StatusOr<MemoryShare> parse_memory_share(const std::string& text) {
+  double fraction = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), fraction);
+  if (error == std::errc() && end == text.data() + text.size() && fraction <= 1.0) {
+    if (!(fraction > 0.0)) return invalid_argument(fmt::format("a fraction must be in (0, 1], got \"{}\"", text));
+    return MemoryShare{fraction, 0};
+  }
+  auto size = parse_byte_size(text);
+  if (!size.ok()) {
+    return invalid_argument(fmt::format(
+        "expected a fraction of --max-memory in (0, 1] like 0.25, or a size like 512M, got \"{}\"", text));
+  }
+  return MemoryShare{0, *size};
+}
 
 StatusOr<std::chrono::milliseconds> parse_duration(const std::string& text) {
   if (text == "0") return std::chrono::milliseconds(0);
@@ -88,6 +101,7 @@ namespace {
 
 /// A flag's parser: stores the value it reads, or says what is wrong with it.
 using Setter = std::function<Status(const std::string& flag, const std::string& value)>;
+using FlagTable = std::map<std::string, Setter>;
 
 /// A whole number in [min, max].
 Setter count_setter(int& target, int min, int max = std::numeric_limits<int>::max()) {
@@ -118,20 +132,14 @@ Setter duration_setter(std::chrono::milliseconds& target) {
   };
 }
 
-}  // namespace
-
-StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
-  ParsedFlags parsed;
-  ServerOptions& o = parsed.options;
-  ServiceOptions& s = o.service;
+/// Admission, time and gRPC limits (docs/operations.md).
+void add_limit_flags(ServiceOptions& s, int& max_job_seconds, FlagTable& flags) {
   AdmissionLimits& caps = s.limits;
-  int max_job_seconds = -1;
-  const std::map<std::string, Setter> flags = {
-      // Admission, time and gRPC limits (docs/operations.md).
+  flags.insert({
       {"--max-memory",
        [&s](const std::string& flag, const std::string& value) -> Status {
-         auto size = parse_size(flag, value);
-         if (!size.ok()) return size.status();
+         auto size = parse_byte_size(value);
+         if (!size.ok()) return invalid_argument(fmt::format("{}: {}", flag, size.status().message()));
          s.max_memory_bytes = *size;
          return {};
        }},
@@ -141,11 +149,19 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       {"--max-newton-iterations", count_setter(caps.max_newton_iterations, 1)},
       {"--max-design-iterations", count_setter(caps.max_design_iterations, 1)},
       {"--max-faces", count_setter(caps.max_faces, 1)},
+      {"--max-vertices", count_setter(s.max_vertices, 3)},
       {"--max-job-seconds", count_setter(max_job_seconds, 0)},
       {"--stream-idle-timeout", duration_setter(s.stream_idle_timeout)},
       {"--max-receive-bytes", count_setter(s.max_receive_bytes, kMinReceiveBytes)},
       {"--max-concurrent-streams", count_setter(s.max_concurrent_streams, 1)},
       {"--max-rpc-threads", count_setter(s.max_rpc_threads, kMinRpcThreads)},
+  });
+}
+
+/// Where the daemon listens, what it keeps, how it logs.
+void add_service_flags(ServerOptions& o, FlagTable& flags) {
+  ServiceOptions& s = o.service;
+  flags.insert({
       {"--listen",
        [&o](const std::string& flag, const std::string& value) -> Status {
          MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
@@ -155,53 +171,10 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       {"--data-dir", text_setter(s.data_dir)},
       {"--workers", count_setter(s.workers, 1, kMaxWorkers)},
       {"--max-sessions", count_setter(s.max_sessions, 1)},
-      {"--max-vertices", count_setter(s.max_vertices, 3)},
       {"--max-queued-jobs", count_setter(s.max_queued_jobs, 1)},
-      {"--session-ttl",
-       [&s](const std::string& flag, const std::string& value) -> Status {
-         auto ttl = parse_duration(value);
-         if (!ttl.ok()) return invalid_argument(fmt::format("{}: {}", flag, ttl.status().message()));
-         s.session_ttl = *ttl;
-         return {};
-       }},
+      {"--session-ttl", duration_setter(s.session_ttl)},
       {"--tls-cert", text_setter(o.tls_cert_file)},
       {"--tls-key", text_setter(o.tls_key_file)},
-      {"--auth-token-file", text_setter(s.auth_token_file)},
-      // Tenants, quotas and retention (tenants.h, job_runner.h).
-      {"--auth-tokens", text_setter(s.auth_tokens_file)},
-      {"--max-sessions-per-tenant", count_setter(s.max_sessions_per_tenant, 0)},
-      {"--max-queued-jobs-per-tenant", count_setter(s.max_queued_jobs_per_tenant, 0)},
-      {"--max-computations-per-tenant", count_setter(s.max_computations_per_tenant, 0)},
-      {"--tenant-memory-share",
-       [&s](const std::string& flag, const std::string& value) -> Status {
-         double fraction = 0;
-         const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), fraction);
-         if (error == std::errc() && end == value.data() + value.size() && fraction <= 1.0) {
-           if (!(fraction > 0.0)) {
-             return invalid_argument(fmt::format("{}: a fraction must be in (0, 1], got \"{}\"", flag, value));
-           }
-           s.tenant_memory_share_fraction = fraction;
-           s.tenant_memory_share_bytes = 0;
-           return {};
-         }
-         auto size = parse_size(flag, value);
-         if (!size.ok()) {
-           return invalid_argument(fmt::format(
-               "{}: expected a fraction of --max-memory in (0, 1] like 0.25, or a size like 512M, "
-               "got \"{}\"", flag, value));
-         }
-         s.tenant_memory_share_bytes = *size;
-         s.tenant_memory_share_fraction = 0;
-         return {};
-       }},
-      {"--max-jobs-per-tenant", count_setter(s.max_jobs_per_tenant, 0)},
-      {"--job-ttl",
-       [&s](const std::string& flag, const std::string& value) -> Status {
-         auto ttl = parse_duration(value);
-         if (!ttl.ok()) return invalid_argument(fmt::format("{}: {}", flag, ttl.status().message()));
-         s.job_ttl = *ttl;
-         return {};
-       }},
       {"--log-level",
        [&o](const std::string& flag, const std::string& value) -> Status {
          if (value != "trace" && value != "debug" && value != "info" && value != "warn" &&
@@ -212,7 +185,32 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
          o.log_level = value;
          return {};
        }},
-  };
+  });
+}
+
+/// Tokens, tenants' quotas and job retention (tenants.h, job_runner.h).
+void add_tenant_flags(ServiceOptions& s, FlagTable& flags) {
+  flags.insert({
+      {"--auth-token-file", text_setter(s.auth_token_file)},
+      {"--auth-tokens", text_setter(s.auth_tokens_file)},
+      {"--max-sessions-per-tenant", count_setter(s.max_sessions_per_tenant, 0)},
+      {"--max-queued-jobs-per-tenant", count_setter(s.max_queued_jobs_per_tenant, 0)},
+      {"--max-computations-per-tenant", count_setter(s.max_computations_per_tenant, 0)},
+      {"--tenant-memory-share",
+       [&s](const std::string& flag, const std::string& value) -> Status {
+         auto share = parse_memory_share(value);
+         if (!share.ok()) return invalid_argument(fmt::format("{}: {}", flag, share.status().message()));
+         s.tenant_memory_share_fraction = share->fraction;
+         s.tenant_memory_share_bytes = share->bytes;
+         return {};
+       }},
+      {"--max-jobs-per-tenant", count_setter(s.max_jobs_per_tenant, 0)},
+      {"--job-ttl", duration_setter(s.job_ttl)},
+  });
+}
+
+/// Applies each of `args` ("--flag value", "--flag=value", or a flag without a value).
+Status read_args(const std::vector<std::string>& args, const FlagTable& flags, ParsedFlags& parsed) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string flag = args[i];
     if (flag == "--help" || flag == "-h") {
@@ -220,7 +218,7 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
       continue;
     }
     if (flag == "--insecure") {  // the one flag without a value
-      o.insecure = true;
+      parsed.options.insecure = true;
       continue;
     }
     std::optional<std::string> value;
@@ -236,7 +234,21 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
     }
     MODALFOLD_RETURN_IF_ERROR(it->second(flag, *value));
   }
-  if (max_job_seconds >= 0) caps.max_job_duration = std::chrono::seconds(max_job_seconds);
+  return {};
+}
+
+}  // namespace
+
+StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
+  ParsedFlags parsed;
+  ServerOptions& o = parsed.options;
+  int max_job_seconds = -1;
+  FlagTable flags;
+  add_limit_flags(o.service, max_job_seconds, flags);
+  add_service_flags(o, flags);
+  add_tenant_flags(o.service, flags);
+  MODALFOLD_RETURN_IF_ERROR(read_args(args, flags, parsed));
+  if (max_job_seconds >= 0) o.service.limits.max_job_duration = std::chrono::seconds(max_job_seconds);
   if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
     return invalid_argument("--tls-cert and --tls-key must be given together");
   }
@@ -260,7 +272,9 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
   --tls-cert F --tls-key F serve TLS with this PEM certificate chain and private key
   --auth-token-file F      require "authorization: Bearer <token>", token read from F
   --auth-tokens F          tenants: one "tenant-name token" pair per line of F; each
-                           tenant sees only its own sessions and jobs
+                           tenant sees only its own sessions and jobs. A line may add
+                           quotas of its own: sessions=N queued-jobs=N computations=N
+                           memory-share=F|SIZE (they override the flags below for it)
   --max-sessions-per-tenant N      sessions one tenant may hold (default 0 = no own cap)
   --max-queued-jobs-per-tenant N   design jobs one tenant may have queued or running (0)
   --max-computations-per-tenant N  computations one tenant may have in flight (0)

@@ -11,7 +11,7 @@
 ///                           (default 24h)
 ///   --tls-cert F --tls-key F  serve TLS with this PEM certificate chain and key (both or neither)
 ///   --auth-token-file F     require "authorization: Bearer <token>" with the token in F
-///   --auth-tokens F         one "tenant-name token" pair per line: tenants (tenants.h)
+///   --auth-tokens F         one "tenant-name token [quotas]" line per tenant (tenants.h)
 ///   --max-sessions-per-tenant N, --max-queued-jobs-per-tenant N,
 ///   --max-computations-per-tenant N   per-tenant quotas (default 0 = only the server's)
 ///   --tenant-memory-share F|SIZE      one tenant's share of --max-memory (default: all of it)
@@ -34,6 +34,7 @@
 
 #include "core/common/status.h"
 #include "server/admission_limits.h"
+#include "server/tenant_quotas.h"
 
 namespace modalfold::server {
 
@@ -102,6 +103,11 @@ struct ParsedFlags {
 StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args);
 /// The --help text.
 std::string server_usage();
+/// "4G", "512M", "1536MiB", "2000000000": a byte count with an optional binary suffix.
+StatusOr<std::int64_t> parse_byte_size(const std::string& text);
+/// --tenant-memory-share's value (and memory-share= in --auth-tokens): a fraction of the
+/// budget in (0, 1] ("0.25"), or a size ("512M").
+StatusOr<MemoryShare> parse_memory_share(const std::string& text);
 /// "24h", "30m", "90s", "500ms", "0".
 StatusOr<std::chrono::milliseconds> parse_duration(const std::string& text);
 

@@ -13,6 +13,7 @@
 #include "server/ids.h"
 #include "core/common/log_escape.h"
 #include "server/stored_modes.h"
+#include "server/tenant_quotas.h"
 
 namespace modalfold::server {
 namespace {
@@ -25,6 +26,11 @@ constexpr char kTouchLogName[] = "touch.log";
 
 Status no_session(const std::string& id) {
   return not_found(fmt::format("session_id: no session \"{}\"", escape_for_log(id)));
+}
+
+Status session_taken(const std::string& id) {
+  return {StatusCode::kAlreadyExists,
+          fmt::format("{}: session \"{}\" already exists; propose another id", kSessionMetadataKey, id)};
 }
 
 Status resource_exhausted(std::string message) {
@@ -167,54 +173,38 @@ void SessionStore::delete_files(const std::vector<std::string>& ids) {
   }
 }
 
-StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& scene,
-                                                             const std::string& proposed_id,
-                                                             const std::string& tenant) {
-  if (!proposed_id.empty() && !is_valid_id(proposed_id)) {
-    return invalid_argument(fmt::format(
-        "{}: \"{}\" is not a session id (32 lower-case hex digits)", kSessionMetadataKey,
-        escape_for_log(proposed_id)));
-  }
-  const auto taken = [](const std::string& id) {
-    return Status(StatusCode::kAlreadyExists,
-                  fmt::format("{}: session \"{}\" already exists; propose another id",
-                              kSessionMetadataKey, id));
-  };
-  const auto limit_reached = [this] {
+Status SessionStore::room_locked(const std::string& tenant) const {
+  if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
     return resource_exhausted(fmt::format(
         "session limit reached ({} sessions); delete one or wait for idle ones to expire",
         options_.max_sessions));
-  };
-  const auto tenant_limit_reached = [this, &tenant] {
+  }
+  const int cap = quota_of(options_.own_session_caps, tenant, options_.max_sessions_per_tenant);
+  if (cap > 0 && std::count_if(sessions_.begin(), sessions_.end(), [&](const auto& entry) {
+        return entry.second->tenant() == tenant;
+      }) >= cap) {
     return resource_exhausted(fmt::format(
         "tenant {} has {} sessions, its limit; delete one or wait for idle ones to expire",
-        tenant, options_.max_sessions_per_tenant));
-  };
-  // Caller holds mutex_.
-  const auto tenant_full = [this, &tenant] {
-    return options_.max_sessions_per_tenant > 0 &&
-           std::count_if(sessions_.begin(), sessions_.end(), [&](const auto& entry) {
-             return entry.second->tenant() == tenant;
-           }) >= options_.max_sessions_per_tenant;
-  };
+        tenant, cap));
+  }
+  return {};
+}
+
+Status SessionStore::make_room(const std::string& tenant) {
+  std::vector<std::string> evicted;
+  Status room;
   {
-    std::vector<std::string> evicted;
-    bool full = false;
-    bool full_for_tenant = false;
-    {
-      std::unique_lock lock(mutex_);
-      evicted = evict_locked(clock_now());
-      full = static_cast<int>(sessions_.size()) >= options_.max_sessions;
-      full_for_tenant = tenant_full();
-    }
-    delete_files(evicted);
-    if (full) return limit_reached();
-    if (full_for_tenant) return tenant_limit_reached();
+    std::unique_lock lock(mutex_);
+    evicted = evict_locked(clock_now());
+    room = room_locked(tenant);
   }
-  if (!proposed_id.empty()) {
-    std::shared_lock lock(mutex_);
-    if (sessions_.contains(proposed_id)) return taken(proposed_id);  // before the costly build
-  }
+  delete_files(evicted);
+  return room;
+}
+
+StatusOr<std::shared_ptr<SessionState>> SessionStore::build_session(const v1::Scene& scene,
+                                                                    const std::string& id,
+                                                                    const std::string& tenant) const {
   if (scene.mesh().has_path() && !options_.allow_mesh_paths) {
     return invalid_argument(
         "mesh.path: this server does not read mesh files; send the mesh as mesh.inline_mesh");
@@ -231,19 +221,21 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
   MODALFOLD_RETURN_IF_ERROR(scene::check_activation_distance(scene.contact(), **sheet));
 
   v1::Session session;
-  session.set_id(proposed_id.empty() ? new_id() : proposed_id);
+  session.set_id(id);
   *session.mutable_scene() = scene;
   *session.mutable_summary() = to_session_summary(**sheet, report);
   session.set_created_unix_ms(unix_ms_now());
   session.set_last_used_unix_ms(session.created_unix_ms());
   session.set_routing_key(session.id());
-  auto state =
-      std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet, tenant, clock_now());
+  return std::make_shared<SessionState>(std::move(session), std::move(resolved), *sheet, tenant,
+                                        clock_now());
+}
+
+Status SessionStore::admit(const std::shared_ptr<SessionState>& state) {
   {
     std::unique_lock lock(mutex_);
-    if (static_cast<int>(sessions_.size()) >= options_.max_sessions) return limit_reached();
-    if (tenant_full()) return tenant_limit_reached();
-    if (!sessions_.emplace(state->id(), state).second) return taken(state->id());
+    MODALFOLD_RETURN_IF_ERROR(room_locked(state->tenant()));  // again: others came meanwhile
+    if (!sessions_.emplace(state->id(), state).second) return session_taken(state->id());
   }
   if (Status status = persist(*state); !status.ok()) {
     std::unique_lock lock(mutex_);
@@ -251,6 +243,25 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
     return Status(status.code(), fmt::format("cannot store the session: {}", status.message()));
   }
   if (touch_log_) touch_log_->record(state->id(), state->snapshot().last_used_unix_ms());
+  return {};
+}
+
+StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& scene,
+                                                             const std::string& proposed_id,
+                                                             const std::string& tenant) {
+  if (!proposed_id.empty() && !is_valid_id(proposed_id)) {
+    return invalid_argument(fmt::format(
+        "{}: \"{}\" is not a session id (32 lower-case hex digits)", kSessionMetadataKey,
+        escape_for_log(proposed_id)));
+  }
+  MODALFOLD_RETURN_IF_ERROR(make_room(tenant));
+  if (!proposed_id.empty()) {
+    std::shared_lock lock(mutex_);
+    if (sessions_.contains(proposed_id)) return session_taken(proposed_id);  // before the costly build
+  }
+  auto state = build_session(scene, proposed_id.empty() ? new_id() : proposed_id, tenant);
+  if (!state.ok()) return state.status();
+  MODALFOLD_RETURN_IF_ERROR(admit(*state));
   return state;
 }
 

@@ -44,6 +44,8 @@ struct SessionStoreOptions {
   int max_sessions = 64;
   int max_vertices = 100000;
   int max_sessions_per_tenant = 0;  ///< 0 = only max_sessions
+  /// Tenants with a cap of their own in place of max_sessions_per_tenant (tenant_quotas.h).
+  std::map<std::string, int> own_session_caps;
   std::chrono::milliseconds ttl{std::chrono::hours(24)};
   /// Resolve relative `mesh.path` against this folder; paths are refused when false
   /// (a remote client must not make the server read its files).
@@ -95,6 +97,16 @@ class SessionStore {
   void load_all();
   StatusOr<std::shared_ptr<SessionState>> load_one(const std::filesystem::path& file);
   Status persist(SessionState& session);
+  /// RESOURCE_EXHAUSTED when the server or `tenant` holds as many sessions as it may; caller
+  /// holds mutex_.
+  Status room_locked(const std::string& tenant) const;
+  /// Evicts idle sessions, then room_locked().
+  Status make_room(const std::string& tenant);
+  /// Converts and builds a new session's Sheet (the costly step, under no lock).
+  StatusOr<std::shared_ptr<SessionState>> build_session(const v1::Scene& scene, const std::string& id,
+                                                        const std::string& tenant) const;
+  /// Adds a built session to the map if there is still room, and stores it.
+  Status admit(const std::shared_ptr<SessionState>& state);
   std::filesystem::path file_of(const std::string& id) const;
   bool durable() const { return !options_.data_dir.empty(); }
   /// The clock of the options.

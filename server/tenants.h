@@ -6,13 +6,20 @@
 /// with them in the data dir); another tenant gets NOT_FOUND for them and never sees them
 /// listed.
 ///
-/// Per-tenant quotas: sessions (SessionStore), design jobs not yet done (JobRunner), and the
-/// computations in flight, counted here (TenantComputations). A per-tenant share of the
-/// memory budget would be accounted next to the latter; see docs/operations.md.
+/// Per-tenant quotas: sessions (SessionStore), design jobs not yet done (JobRunner), the
+/// computations in flight, counted here (TenantComputations), and a share of the memory
+/// budget (MemoryBudget). Each is a server-wide flag for every tenant, which a tenant's line
+/// may override for that tenant alone:
+///
+///   tenant-name token [sessions=N] [queued-jobs=N] [computations=N] [memory-share=F|SIZE]
+///
+/// (N >= 0, 0 = no cap of its own; F a fraction of --max-memory in (0, 1], or a SIZE).
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,10 +34,18 @@ bool is_valid_tenant_name(std::string_view name);
 
 /// Parses the --auth-tokens file `text` (read from `path`, for messages), appending to
 /// `tokens` (the pairs known already, e.g. --auth-token-file's). Errors name the line: a
-/// line that is not two fields, a bad name, a tenant or a token given twice, no tenant.
+/// line without a token, a field that is not one of the quotas above or has a bad value (or
+/// comes twice), a bad name, a tenant or a token given twice, no tenant.
 StatusOr<std::vector<TenantToken>> parse_tenant_tokens(std::string_view text,
                                                        const std::string& path,
                                                        std::vector<TenantToken> tokens);
+
+/// The tenants whose line sets the quota `field`, with its value.
+std::map<std::string, int> own_caps(const std::vector<TenantToken>& tenants,
+                                    std::optional<int> TenantQuotaOverrides::*field);
+/// The tenants whose line sets a memory share, with that share of a budget of `budget` bytes.
+std::map<std::string, std::int64_t> own_memory_shares(const std::vector<TenantToken>& tenants,
+                                                      std::int64_t budget);
 
 /// The computations each tenant has in flight (streaming ComputeModes / Extrapolate calls
 /// and design jobs from start until their task is dropped), against one per-tenant cap.
@@ -50,8 +65,9 @@ class TenantComputations {
     std::string tenant_;
   };
 
-  /// `max_per_tenant` 0 = no per-tenant cap.
-  explicit TenantComputations(int max_per_tenant) : max_per_tenant_(max_per_tenant) {}
+  /// `max_per_tenant` 0 = no per-tenant cap; `own_caps`: tenants with a cap of their own.
+  explicit TenantComputations(int max_per_tenant, std::map<std::string, int> own_caps = {})
+      : max_per_tenant_(max_per_tenant), own_caps_(std::move(own_caps)) {}
   /// A slot, or RESOURCE_EXHAUSTED when the tenant has its cap in flight already.
   StatusOr<std::shared_ptr<Slot>> acquire(const std::string& tenant);
 
@@ -59,6 +75,7 @@ class TenantComputations {
   void release(const std::string& tenant);
 
   const int max_per_tenant_;
+  const std::map<std::string, int> own_caps_;
   std::mutex mutex_;
   std::map<std::string, int> in_flight_;
 };

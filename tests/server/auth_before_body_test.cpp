@@ -25,15 +25,6 @@ constexpr int kReceiveLimit = 64 << 20;
 /// most one HTTP/2 stream window (64 KiB) of the body; the rest is the allocator's noise.
 constexpr std::int64_t kAllowedGrowth = 8 << 20;
 
-/// The daemon's peak resident memory (VmHWM), or -1.
-std::int64_t peak_rss_bytes(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024;
-  }
-  return -1;
-}
-
 v1::CreateSessionRequest big_request() {
   v1::CreateSessionRequest request;
   *request.mutable_scene() = testing::small_scene();
@@ -74,20 +65,20 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
     // Warm up the daemon's connection handling with a small call first.
     EXPECT_EQ(create(target, v1::CreateSessionRequest(), "Bearer wrong").error_code(),
               grpc::StatusCode::UNAUTHENTICATED);
-    const std::int64_t before = peak_rss_bytes(daemon.pid());
+    const std::int64_t before = testing::peak_rss_bytes(daemon.pid());
     ASSERT_GT(before, 0);
     for (const char* authorization : {static_cast<const char*>(nullptr), "Bearer wrong", "alice-secret"}) {
       const grpc::Status status = create(target, big, authorization);
       EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
     }
-    const std::int64_t unauthenticated = peak_rss_bytes(daemon.pid());
+    const std::int64_t unauthenticated = testing::peak_rss_bytes(daemon.pid());
     EXPECT_LT(unauthenticated - before, kAllowedGrowth)
         << "peak RSS " << before << " -> " << unauthenticated << " bytes";
     // The control: with the token the body is received and parsed (then refused: its 6M
     // vertices exceed --max-vertices), and the peak shows it.
     const grpc::Status authenticated = create(target, big, "Bearer alice-secret");
     EXPECT_EQ(authenticated.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << authenticated.error_message();
-    EXPECT_GT(peak_rss_bytes(daemon.pid()) - unauthenticated, static_cast<std::int64_t>(kBodyBytes))
+    EXPECT_GT(testing::peak_rss_bytes(daemon.pid()) - unauthenticated, static_cast<std::int64_t>(kBodyBytes))
         << "the measurement cannot tell a parsed body";
   }
 }

@@ -49,11 +49,26 @@ TEST(Auth, TenantsFile) {
   auto both = parse_tenant_tokens("alice a\n", "t", {{kDefaultTenant, "d"}});
   ASSERT_TRUE(both.ok());
   EXPECT_EQ(*TokenAuthenticator(*both).tenant_of("Bearer d"), kDefaultTenant);
+  // Quotas of a tenant's own, after its token; the ones it does not set stay unset.
+  auto own = parse_tenant_tokens("alice a sessions=2 memory-share=512M\nbob b computations=0 memory-share=0.25 queued-jobs=7\n", "t", {});
+  ASSERT_TRUE(own.ok()) << own.status().message();
+  const TenantQuotaOverrides& alice = (*own)[0].quotas;
+  EXPECT_EQ(alice.sessions, 2);
+  EXPECT_FALSE(alice.queued_jobs || alice.computations);
+  ASSERT_TRUE(alice.memory_share);
+  EXPECT_EQ(alice.memory_share->of(std::int64_t{1} << 40), std::int64_t{512} << 20);
+  const TenantQuotaOverrides& bob = (*own)[1].quotas;
+  EXPECT_EQ(bob.computations, 0);
+  EXPECT_EQ(bob.queued_jobs, 7);
+  EXPECT_FALSE(bob.sessions);
+  ASSERT_TRUE(bob.memory_share);
+  EXPECT_EQ(bob.memory_share->of(std::int64_t{4} << 30), std::int64_t{1} << 30);
+  EXPECT_EQ(own_caps(*own, &TenantQuotaOverrides::sessions), (std::map<std::string, int>{{"alice", 2}}));
 
   const std::pair<const char*, const char*> bad[] = {
-      {"alice\n", "'t' line 1: expected \"tenant-name token\""},
-      {"alice a b\n", "line 1: expected"},
-      {"al ice a\n", "line 1: expected"},
+      {"alice\n", "'t' line 1: expected \"tenant-name token [sessions=N]"},
+      {"alice a b\n", "line 1: unknown field \"b\"; expected \"tenant-name token ["},
+      {"al ice a\n", "line 1: unknown field \"a\""},
       {"al\x1b[2Jice a\n", "line 1: tenant name \"al\\x1b[2Jice\" must be"},
       {"alice a\nalice b\n", "line 2: tenant \"alice\" is given twice"},
       {"alice a\nbob a\n", "line 2: tenant \"bob\" has the token of \"alice\""},

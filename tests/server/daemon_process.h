@@ -8,6 +8,7 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -53,6 +54,9 @@ class Daemon {
   int port_ = 0;
   std::filesystem::path private_mount_;
 };
+
+/// The peak resident memory (VmHWM) of process `pid`, in bytes; -1 if unreadable.
+std::int64_t peak_rss_bytes(pid_t pid);
 
 /// Sets or clears the immutable attribute of a directory (chattr +i / -i): nothing can be
 /// created, renamed or removed in it, even by root. False where the file system refuses.

@@ -168,6 +168,26 @@ TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {
   auto started = ModalFoldServer::BuildAndStart(options);
   ASSERT_FALSE(started.ok());
   EXPECT_NE(started.status().message().find("line 2"), std::string::npos) << started.status().message();
+  // Quotas of a tenant's own: each bad field stops the start, naming the line and the field.
+  const std::vector<std::pair<std::string, std::string>> bad_lines = {
+      {"bob b-token sessions=-1", "sessions: expected a whole number >= 0"},
+      {"bob b-token sessions=two", "sessions: expected a whole number >= 0"},
+      {"bob b-token memory-share=1.5", "memory-share: expected a fraction of --max-memory"},
+      {"bob b-token memory-share=0", "memory-share: a fraction must be in (0, 1]"},
+      {"bob b-token cpu=4", "unknown field \"cpu=4\""},
+      {"bob b-token sessions", "unknown field \"sessions\""},
+      {"bob b-token computations=1 computations=2", "computations is given twice"},
+      {"bob", "expected \"tenant-name token [sessions=N]"},
+  };
+  for (const auto& [line, error] : bad_lines) {
+    std::ofstream(dir.path() / "quotas") << "# tenants\nalice a-token queued-jobs=2 memory-share=0.5\n" << line << "\n";
+    options.service.auth_tokens_file = (dir.path() / "quotas").string();
+    auto refused = ModalFoldServer::BuildAndStart(options);
+    ASSERT_FALSE(refused.ok()) << line;
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument) << line;
+    EXPECT_NE(refused.status().message().find("line 3: " + error), std::string::npos)
+        << line << ": " << refused.status().message();
+  }
 }
 
 /// Runs the daemon with `args`; returns its exit status and stderr.

@@ -393,5 +393,59 @@ TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
   EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
 }
 
+TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTenant) {
+  const std::int64_t estimate = modes_estimate(kModesCount);
+  constexpr int kManyModes = 200;
+  const std::int64_t big_estimate = modes_estimate(kManyModes);
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  // Alice: one session and a memory share below the big request's estimate. Bob: the flags'.
+  std::ofstream(dir.path() / "own") << "alice alice-token-0123456789 sessions=1 memory-share="
+                                    << (big_estimate - 1) << "\n"
+                                    << "bob bob-token-9876543210\n"
+                                    << "carol carol-token-5555555555 computations=0 sessions=3\n";
+  o.service.auth_tokens_file = (dir.path() / "own").string();
+  o.service.max_sessions_per_tenant = 2;
+  o.service.max_memory_bytes = 4 * big_estimate;
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  MemoryBudget& budget = server->server().memory_budget();
+  EXPECT_EQ(budget.share_of("alice"), big_estimate - 1);
+  EXPECT_EQ(budget.share_of("bob"), budget.total());
+  ASSERT_GT(budget.share_of("alice"), estimate);
+
+  // Sessions: alice's own cap of 1, bob the flag's 2, carol her own 3.
+  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
+  grpc::Status second;
+  create(*stub, kAlice, &second);
+  EXPECT_EQ(second.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(second.error_message().find("tenant alice has 1 sessions"), std::string::npos) << second.error_message();
+  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  create(*stub, kBob);
+  grpc::Status bobs_third;
+  create(*stub, kBob, &bobs_third);
+  EXPECT_EQ(bobs_third.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  for (int i = 0; i < 3; ++i) create(*stub, kCarol);
+
+  // Memory: the big request is over alice's own share (refused, naming it) and within bob's.
+  v1::ComputeModesRequest big;
+  big.set_count(kManyModes);
+  big.set_session_id(alices.id());
+  auto alice_ctx = as(kAlice);
+  const grpc::Status refused = testing::read_all(*stub->ComputeModes(alice_ctx.get(), big)).status;
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  for (const std::string& part : {std::string("tenant alice's share is ") + format_bytes(big_estimate - 1),
+                                 std::string("its memory-share in --auth-tokens"), format_bytes(big_estimate)}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos) << part << ": " << refused.error_message();
+  }
+  EXPECT_TRUE(compute_modes(*stub, kAlice, alices.id()).ok());  // a smaller one fits her share
+  big.set_session_id(bobs.id());
+  auto bob_ctx = as(kBob);
+  const grpc::Status admitted = testing::read_all(*stub->ComputeModes(bob_ctx.get(), big)).status;
+  EXPECT_TRUE(admitted.ok()) << admitted.error_message();
+  EXPECT_TRUE(testing::eventually([&] { return budget.reserved() == 0; }, 2s));
+}
+
 }  // namespace
 }  // namespace modalfold::server
