@@ -59,6 +59,7 @@ modalfold_add_test(server_fault_test
   SOURCES
     daemon_process.cpp
     kill_under_load_test.cpp
+    restart_memory_test.cpp
     storage_faults_test.cpp
     test_server.cpp
     test_support.cpp
