@@ -52,6 +52,7 @@ constexpr int kFoldMode = 10;  // the issue's benchmark mode
 constexpr double kFoldDegrees = 60.0;
 constexpr int kSheetCells = 40;  // the target: overhead on the 40×40 sheet
 constexpr int kFoldSteps = 10;
+constexpr int kAdmissionGoalCells = 20;  // the admission check's goal: <= 1 % of this sheet's modes
 constexpr int kHeavyRepetitions = 3;  // modes and folds: seconds each
 constexpr int kTinyCalls = 2000;      // enough samples for a p99
 constexpr int kTinySheetCells = 2;
@@ -404,6 +405,19 @@ int main() {
   std::printf("| Admission check per ComputeModes (plan, caps, estimate, reservation) | %s | "
               "%.4f%% of core's ComputeModes | | | |\n",
               fmt::format("{:.1f} us", 1e6 * admission).c_str(), 100.0 * admission / mode_cost[0].wall);
+  // The goal is stated against the 20×20 sheet's ComputeModes: a smaller solve, so
+  // the admission check weighs more there.
+  const v1::Scene small = square_scene(kAdmissionGoalCells);
+  CoreCaller small_core(small);
+  Costs small_modes;
+  for (int round = 0; round < kHeavyRepetitions; ++round) small_modes.add(small_core.modes());
+  const double small_admission = admission_check_seconds(small);
+  const double small_wall = small_modes.median_cost().wall;
+  std::printf("| Admission check per ComputeModes, %dx%d sheet | %s | %.4f%% of core's %dx%d "
+              "ComputeModes (%s) | | | |\n",
+              kAdmissionGoalCells, kAdmissionGoalCells, fmt::format("{:.1f} us", 1e6 * small_admission).c_str(),
+              100.0 * small_admission / small_wall, kAdmissionGoalCells, kAdmissionGoalCells,
+              fmt::format("{:.1f} ms", 1e3 * small_wall).c_str());
   const SymbolicAnalysis analysis = symbolic_analysis(scene);
   std::printf("| Symbolic analysis per session (pattern + CHOLMOD analyze; not used: %lld factor "
               "values, the fill model's %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",

@@ -69,7 +69,7 @@ struct JobRunnerOptions {
   int max_jobs_per_tenant = 100;        ///< records kept per tenant; 0 = no cap
   int max_active_jobs_per_tenant = 0;   ///< queued or running per tenant; 0 = no cap
   /// Tenants with a cap of their own in place of max_active_jobs_per_tenant (tenant_quotas.h).
-  std::map<std::string, int> own_active_jobs_caps;
+  std::map<std::string, int> own_active_jobs_caps{};
   /// How records become bytes (tests inject a failure here).
   MessageSerializer serialize = serialize_message;
   /// A job running longer is stopped and ends FAILED with error_code DEADLINE_EXCEEDED,

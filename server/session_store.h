@@ -45,7 +45,7 @@ struct SessionStoreOptions {
   int max_vertices = 100000;
   int max_sessions_per_tenant = 0;  ///< 0 = only max_sessions
   /// Tenants with a cap of their own in place of max_sessions_per_tenant (tenant_quotas.h).
-  std::map<std::string, int> own_session_caps;
+  std::map<std::string, int> own_session_caps{};
   std::chrono::milliseconds ttl{std::chrono::hours(24)};
   /// Resolve relative `mesh.path` against this folder; paths are refused when false
   /// (a remote client must not make the server read its files).
