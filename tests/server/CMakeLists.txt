@@ -25,6 +25,7 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
 modalfold_add_test(server_test
   SOURCES
     admission_test.cpp
+    auth_before_body_test.cpp
     auth_test.cpp
     convert_test.cpp
     daemon_process.cpp
@@ -58,6 +59,7 @@ modalfold_add_test(server_fault_test
   SOURCES
     daemon_process.cpp
     kill_under_load_test.cpp
+    restart_memory_test.cpp
     storage_faults_test.cpp
     test_server.cpp
     test_support.cpp
