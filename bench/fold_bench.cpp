@@ -1,14 +1,18 @@
 /// Fold benchmark: the rows of issue #23, Newton iterations and time of the folds where the
 /// equilibrium path is nonconvex (the first step off the flat sheet, snap-throughs under
-/// contact). Prints a table; compare rows within one run (the machine may be loaded).
+/// contact). Prints one table per solver variant, so that the variants are compared within
+/// one run (the machine may be loaded).
 ///
-///   fold_bench            first steps (40x40, modes 6-12) and the main job's four folds (20x20)
-///   fold_bench --long     also the 40x40 fold of mode 6 to 90° in 10 steps (minutes)
-///   fold_bench --trust-region  the same rows with the trust-region Newton method
-///                              (NewtonMethod::kTrustRegion) instead of the line search
+///   fold_bench                 first steps (40x40, modes 6-12) and the main job's four folds (20x20)
+///   fold_bench --long          also the 40x40 fold of mode 6 to 90° in 10 steps (minutes)
+///   fold_bench --variant NAME  only that variant (see kVariants)
+///   fold_bench --only TEXT     only the rows whose label contains TEXT
+///   fold_bench --trace         every Newton iteration on stderr: iteration, energy, residual,
+///                              step length, shift (iteration 0 starts a solve)
 ///
 /// Every fold runs at the default settings: balanced Newton options, contact auto with the
-/// derived d̂, 20 modes, the mode's linearised fold angle as the schedule's end.
+/// derived d̂, 20 modes, the mode's linearised fold angle as the schedule's end; a variant
+/// changes only its own settings.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -49,12 +53,38 @@ struct FoldFigures {
   bool all_stable = true;
 };
 
-NewtonMethod newton_method = NewtonMethod::kLineSearch;
+/// A solver setting compared by the benchmark.
+struct Variant {
+  const char* name;
+  const char* description;
+  NewtonMethod method;
+  bool tangent_predictor_off_flat;
+  double snap_step_fraction = ExtrapolationRequest{}.snap_step_fraction;
+};
+
+constexpr Variant kVariants[] = {
+    {"tangent-off-flat", "line search, first step along the tangent (before #23's descent work)",
+     NewtonMethod::kLineSearch, true},
+    {"default", "line search, first step from the flat sheet (the default)", NewtonMethod::kLineSearch, false},
+    {"trust-region", "trust region, first step from the flat sheet", NewtonMethod::kTrustRegion, false},
+    {"trust-region-tangent", "trust region, first step along the tangent", NewtonMethod::kTrustRegion, true},
+    {"snap-half", "line search from the flat sheet, a snap taken at a failed half step", NewtonMethod::kLineSearch,
+     false, 0.5},
+    {"snap-quarter", "line search from the flat sheet, a snap taken at a failed quarter step",
+     NewtonMethod::kLineSearch, false, 0.25},
+};
+
+std::string only;
+bool trace = false;
+
+bool wanted(const std::string& label) { return label.find(only) != std::string::npos; }
 
 /// Folds `mode` on the schedule, stopping after `steps_to_run` steps.
-FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int steps_to_run) {
+FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& variant, int mode, int steps_to_run) {
   ExtrapolationRequest request;
-  request.newton_method = newton_method;
+  request.newton_method = variant.method;
+  request.tangent_predictor_off_flat = variant.tangent_predictor_off_flat;
+  request.snap_step_fraction = variant.snap_step_fraction;
   request.modes = {{mode, 1.0}};
   request.max_linearised_fold_angle_deg = kFoldDegrees;
   request.steps = kScheduleSteps;
@@ -69,6 +99,13 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, int mode, int ste
     figures.last_energy = step.energy.total();
     return ++figures.steps < steps_to_run;
   };
+  if (trace) {
+    callbacks.on_iteration = [](const NewtonIterationInfo& info) {
+      std::fprintf(stderr, "%d %.10g %.4g %.4g %.4g\n", info.iteration, info.energy, info.residual, info.step_length,
+                   info.shift);
+      return true;
+    };
+  }
   const double start = bench::process_cpu_seconds();
   (void)extrapolate(sheet, modes, request, callbacks);  // a stop after steps_to_run reads as cancelled
   figures.seconds = bench::process_cpu_seconds() - start;
@@ -92,44 +129,64 @@ void row(const std::string& label, const FoldFigures& f, bool fold = true) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   bool long_rows = false;
+  std::string variant_name;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--long") == 0) {
       long_rows = true;
-    } else if (std::strcmp(argv[i], "--trust-region") == 0) {
-      newton_method = NewtonMethod::kTrustRegion;
+    } else if (std::strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
+      variant_name = argv[++i];
+    } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      only = argv[++i];
+    } else if (std::strcmp(argv[i], "--trace") == 0) {
+      trace = true;
     } else {
-      std::fprintf(stderr, "fold_bench: unknown argument %s (expected --long, --trust-region)\n", argv[i]);
+      std::fprintf(stderr, "fold_bench: unknown argument %s (expected --long, --variant NAME, --only TEXT, --trace)\n",
+                   argv[i]);
       return 2;
     }
   }
+  bool known = variant_name.empty();
+  for (const Variant& v : kVariants) known = known || variant_name == v.name;
+  if (!known) {
+    std::fprintf(stderr, "fold_bench: unknown variant %s\n", variant_name.c_str());
+    return 2;
+  }
   ModeOptions mode_options;
   mode_options.count = kModeCount;
-
-  std::printf("modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds; %s)\n\n",
-              newton_method == NewtonMethod::kTrustRegion ? "trust-region Newton" : "line-search Newton");
-  std::printf("| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all stable |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
-
   const Sheet s40 = example_sheet("square40x40.obj");
   const LinearModes m40 = *compute_linear_modes(s40, mode_options);
-  for (int mode = 6; mode <= 12; ++mode) {
-    row("40x40 mode " + std::to_string(mode) + ", first step", fold(s40, m40, mode, 1));
-  }
-
   const Sheet s20 = example_sheet("square20x20.obj");
   const LinearModes m20 = *compute_linear_modes(s20, mode_options);
-  FoldFigures main_job;
-  for (int mode : {6, 7, 8, 10}) {
-    const FoldFigures f = fold(s20, m20, mode, kScheduleSteps);
-    row("20x20 mode " + std::to_string(mode) + " (main job)", f);
-    main_job.iterations += f.iterations;
-    main_job.seconds += f.seconds;
-    main_job.steps += f.steps;
-    main_job.snapped += f.snapped;
-    main_job.all_stable = main_job.all_stable && f.all_stable;
-  }
-  row("20x20 main job, all four modes", main_job, false);
 
-  if (long_rows) row("40x40 mode 6 to 90°", fold(s40, m40, 6, kScheduleSteps));
+  std::printf("modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds)\n");
+  for (const Variant& variant : kVariants) {
+    if (!variant_name.empty() && variant_name != variant.name) continue;
+    std::printf("\n%s: %s\n\n", variant.name, variant.description);
+    std::printf("| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all stable |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    for (int mode = 6; mode <= 12; ++mode) {
+      const std::string label = "40x40 mode " + std::to_string(mode) + ", first step";
+      if (wanted(label)) row(label, fold(s40, m40, variant, mode, 1));
+    }
+    FoldFigures main_job;
+    bool whole_job = true;
+    for (int mode : {6, 7, 8, 10}) {
+      const std::string label = "20x20 mode " + std::to_string(mode) + " (main job)";
+      if (!wanted(label)) {
+        whole_job = false;
+        continue;
+      }
+      const FoldFigures f = fold(s20, m20, variant, mode, kScheduleSteps);
+      row(label, f);
+      main_job.iterations += f.iterations;
+      main_job.seconds += f.seconds;
+      main_job.steps += f.steps;
+      main_job.snapped += f.snapped;
+      main_job.all_stable = main_job.all_stable && f.all_stable;
+    }
+    if (whole_job) row("20x20 main job, all four modes", main_job, false);
+    const std::string long_label = "40x40 mode 6 to 90°";
+    if (long_rows && wanted(long_label)) row(long_label, fold(s40, m40, variant, 6, kScheduleSteps));
+  }
   return 0;
 }

@@ -106,6 +106,10 @@ Status validate_extrapolation(const Sheet& sheet, const LinearModes& modes,
   }
   if (request.steps < 1)
     return invalid_argument("schedule.steps: must be >= 1, got " + std::to_string(request.steps));
+  if (!(request.snap_step_fraction > 0.0 && request.snap_step_fraction <= 1.0)) {
+    return invalid_argument("snap_step_fraction: must be in (0, 1], got " +
+                            std::to_string(request.snap_step_fraction));
+  }
   if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
     return invalid_argument("min_step_fraction: must be in (0, 1], got " +
                             std::to_string(request.min_step_fraction));

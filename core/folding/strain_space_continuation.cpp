@@ -17,15 +17,12 @@ constexpr int kEasyStepIterations = 6;
 /// Size of the saddle-escape perturbation, as a fraction of the mean edge length: large
 /// enough to leave the saddle's neighbourhood, small against the fold itself.
 constexpr double kEscapeFraction = 0.05;
-/// A sub-step at most this fraction of the nominal step whose Newton solve still runs out
-/// of iterations (Armijo steps: it was descending all along) is taken for a snap-through:
-/// the equilibrium branch ends (a limit point, e.g. rolled layers sliding past each other
-/// under contact) and no smaller step reaches the next state along it; halving further only
-/// repeats the long descent.
-constexpr double kSnapStepFraction = 1.0 / 8.0;
 /// Newton budget of a snap-through solve, in units of the request's iteration limit: the
 /// sheet travels far to the next branch, one line-searched descent step at a time.
 constexpr int kSnapIterationFactor = 10;
+/// A reference state whose largest hinge angle is at most this [deg] is flat (round-off of
+/// a planar mesh's angles is ~1e-12 degrees; a sheet meant to be curved bends far more).
+constexpr double kFlatReferenceDeg = 1e-6;
 }  // namespace
 
 SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x0,
@@ -94,12 +91,15 @@ StatusOr<bool> StrainSpaceContinuation::start() {
     return false;
   }
   x_ = state_.positions;
+  reference_flat_ = max_fold_angle_deg(sheet_, x_) <= kFlatReferenceDeg;
   return true;
 }
 
 Eigen::VectorXd StrainSpaceContinuation::predicted_start(double next) {
   Eigen::VectorXd x0 = x_;
-  if (request_.tangent_predictor && solver_.assembler().dofs().free_count() > 0) {
+  const bool off_flat = c_ == 0.0 && reference_flat_;
+  if (request_.tangent_predictor && solver_.assembler().dofs().free_count() > 0 &&
+      (!off_flat || request_.tangent_predictor_off_flat)) {
     // The full tangent step, even where it stretches the membrane: Newton removes the
     // stiff membrane error in an iteration or two, and the bending shape it carries is
     // what saves iterations (measured: force- or energy-safeguarded predictors took 3x
@@ -134,7 +134,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
     }
     if (request_.adaptive && request_.snap_through &&
         solved.status == SolveStatus::kMaxIterations &&
-        std::abs(sub_step_) <= kSnapStepFraction * std::abs(nominal)) {
+        std::abs(sub_step_) <= request_.snap_step_fraction * std::abs(nominal)) {
       // Continue the same descent, from where it ran out of iterations, to the next branch.
       solved = solve_with_escape(solver_, sheet_, solved.positions, rest, request_, on_iteration,
                                  escaped, record.newton_iterations,

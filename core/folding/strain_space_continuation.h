@@ -51,8 +51,8 @@ class StrainSpaceContinuation {
   bool was_cancelled() const { return was_cancelled_; }
 
  private:
-  /// The start of the sub-step to `next`: x moved along the tangent (when asked), shortened
-  /// to what contact allows.
+  /// The start of the sub-step to `next`: x moved along the tangent (when asked; from a flat
+  /// reference state only when tangent_predictor_off_flat), shortened to what contact allows.
   Eigen::VectorXd predicted_start(double next);
   /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs.
   SolveResult refresh();
@@ -72,6 +72,7 @@ class StrainSpaceContinuation {
   SolveResult state_;  ///< the reference state's solve
   Eigen::VectorXd x_;  ///< the last accepted state
   double c_ = 0.0;     ///< and its coefficient
+  bool reference_flat_ = false;  ///< every hinge of the reference state is flat
   double sub_step_;
   double min_step_;
   std::string failure_;
