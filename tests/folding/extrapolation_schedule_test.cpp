@@ -41,6 +41,21 @@ TEST(ExtrapolationSchedule, AModeListedTwiceIsRefusedWithItsFieldPath) {
   EXPECT_TRUE(validate_extrapolation(sheet, modes, linearised({{7, 1.0}, {8, 1.0}}, 30.0, 2)).ok());
 }
 
+TEST(ExtrapolationSchedule, ASnapStepFractionOutsideZeroToOneIsRefusedByName) {
+  const Sheet sheet = make_sheet(testing::square_mesh(4));
+  const LinearModes modes = modes_of(sheet, 10);
+  for (double fraction : {0.0, -0.25, 1.5, std::nan("")}) {
+    ExtrapolationRequest request = linearised({{7, 1.0}}, 30.0, 2);
+    request.snap_step_fraction = fraction;
+    const Status refused = validate_extrapolation(sheet, modes, request);
+    ASSERT_EQ(refused.code(), StatusCode::kInvalidArgument) << fraction;
+    EXPECT_EQ(refused.message().rfind("snap_step_fraction: must be in (0, 1]", 0), 0u) << refused.message();
+  }
+  ExtrapolationRequest whole = linearised({{7, 1.0}}, 30.0, 2);
+  whole.snap_step_fraction = 1.0;
+  EXPECT_TRUE(validate_extrapolation(sheet, modes, whole).ok());
+}
+
 TEST(ExtrapolationSchedule, TheBlendIsTheWeightedSumOfItsModes) {
   const Sheet sheet = make_sheet(testing::square_mesh(4));
   const LinearModes modes = modes_of(sheet, 10);
