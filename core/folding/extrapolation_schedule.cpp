@@ -78,6 +78,10 @@ Status validate_schedule(const ExtrapolationRequest& request, std::string_view p
     return invalid_argument(
         fmt::format("{}schedule.steps: must be >= 1, got {}", prefix, request.steps));
   }
+  if (!(request.snap_step_fraction > 0.0 && request.snap_step_fraction <= 1.0)) {
+    return invalid_argument(fmt::format("{}snap_step_fraction: must be in (0, 1], got {}", prefix,
+                                        request.snap_step_fraction));
+  }
   if (!(request.min_step_fraction > 0.0 && request.min_step_fraction <= 1.0)) {
     return invalid_argument(fmt::format("{}min_step_fraction: must be in (0, 1], got {}", prefix,
                                         request.min_step_fraction));
