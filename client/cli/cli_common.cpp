@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -116,6 +117,16 @@ const CLI::Validator kMeasuredFoldAngle = number_check(
 const CLI::Validator kLinearisedFoldAngle = number_check(
     [](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; },
     fmt::format("in (0, {})", kMaxLinearisedFoldDeg));
+const CLI::Validator kDeadline = number_check(
+    [](double v) { return v > 0 && v <= kMaxDeadlineSeconds; },
+    fmt::format("in (0, {}] seconds", kMaxDeadlineSeconds));
+
+CallDeadlines call_deadlines(double seconds) {
+  const auto each = std::chrono::milliseconds(std::llround(seconds * 1000.0));
+  // A deadline below a millisecond is still a deadline, not "none".
+  const auto at_least = std::max(each, std::chrono::milliseconds(1));
+  return {.unary = at_least, .stream = at_least};
+}
 
 int modes_to_fold(int available, int highest, int plan_count) {
   return std::min(available,
@@ -158,6 +169,11 @@ void add_connection_flags(CLI::App& command, ConnectionFlags& flags, bool scene_
       .add_option("--tls-ca", flags.tls_ca, "PEM file of CA certificates: use TLS with --server")
       ->needs(server);
   command
+      .add_option("--deadline", flags.deadline_seconds,
+                  "Give up on any call to the server that takes longer than SECONDS (default 30 "
+                  "for a request, 600 for a stream; a job watch reconnects, see docs/cli.md)")
+      ->check(kDeadline);
+  command
       .add_option("--data-dir", flags.data_dir,
                   "Embedded server: keep sessions in this folder (default: in memory)")
       ->excludes(server);
@@ -178,12 +194,14 @@ StatusOr<Client> connect(const ConnectionFlags& flags) {
     EmbeddedOptions options;
     options.data_dir = flags.data_dir;
     options.max_vertices = flags.max_vertices;
+    if (flags.deadline_seconds) options.deadlines = call_deadlines(*flags.deadline_seconds);
     return start_embedded_client(options);
   }
   RemoteOptions options;
   options.address = flags.server;
   options.token_file = flags.token_file;
   options.tls_ca_file = flags.tls_ca;
+  if (flags.deadline_seconds) options.deadlines = call_deadlines(*flags.deadline_seconds);
   return Client::connect_remote(options);
 }
 

@@ -36,11 +36,14 @@ int exit_code_for(const Status& status);
 /// Prints the one error line `modalfold: <message>` on stderr (newlines folded).
 void print_error(const std::string& message);
 
-/// --server, --token-file, --tls-ca, --data-dir, --quiet: on every subcommand.
+/// --server, --token-file, --tls-ca, --deadline, --data-dir, --quiet: on every subcommand.
 struct ConnectionFlags {
   std::string server;  ///< empty = embedded in-process server
   std::string token_file;
   std::string tls_ca;
+  /// Seconds each call to the server may take (requests and streams alike); unset = the
+  /// client's defaults (CallDeadlines).
+  std::optional<double> deadline_seconds;
   std::string data_dir;       ///< embedded server's store; empty = in memory
   int max_vertices = 0;       ///< embedded server's mesh limit; 0 = its default
   bool keep_session = false;  ///< leave the scene's session on the server
@@ -55,6 +58,14 @@ extern const CLI::Validator kNonNegative;
 /// --max-fold-angle (measured, below a half turn) and --max-linearised-angle (below a full turn).
 extern const CLI::Validator kMeasuredFoldAngle;
 extern const CLI::Validator kLinearisedFoldAngle;
+/// --deadline: positive and at most kMaxDeadlineSeconds.
+extern const CLI::Validator kDeadline;
+/// A week: longer than any computation the daemon admits, and far inside what a deadline's
+/// clock arithmetic holds (a larger number would overflow it).
+inline constexpr double kMaxDeadlineSeconds = 7 * 24 * 3600.0;
+
+/// The deadlines of `--deadline SECONDS`: every call, unary or streamed, gets SECONDS.
+CallDeadlines call_deadlines(double seconds);
 
 /// Modes a command computes before it folds mode `highest`: the scene's RunPlan.mode_count
 /// (`plan_count`, 0 = scene::kDefaultModeCount), at least highest + 1, at most `available`.

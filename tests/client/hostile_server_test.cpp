@@ -315,5 +315,64 @@ TEST(HostileServer, CliGivesOneLineAndAnExitCode) {
   EXPECT_NE(result.err.find("next_page_token"), std::string::npos) << result.err;
 }
 
+/// The CLI's --deadline for the stall tests, and the bound past it that counts as a hang
+/// (process start, connection, the embedded gRPC's shutdown).
+constexpr double kCliDeadlineSeconds = 1.0;
+constexpr double kCliSlackSeconds = 4.0;
+
+/// How long a job watch may take against a server that never answers: one deadline per
+/// connection, RetryPolicy::max_attempts of them, with the backoffs between them.
+double silent_watch_seconds(double deadline) {
+  const RetryPolicy policy;
+  double seconds = deadline;
+  double backoff = std::chrono::duration<double>(policy.initial_backoff).count();
+  for (int attempt = 1; attempt < policy.max_attempts; ++attempt) {
+    seconds += deadline + std::min(backoff, std::chrono::duration<double>(policy.max_backoff).count());
+    backoff *= policy.multiplier;
+  }
+  return seconds;
+}
+
+TEST(HostileServer, CliGivesUpOnAStalledServerAtItsDeadline) {
+  client_test::TempDir dir;
+  HostileServer server(Hostility::kStall);
+  const std::string deadline = std::to_string(kCliDeadlineSeconds);
+  const std::string scene = std::string(MODALFOLD_EXAMPLES_DIR) + "/scenes/square20x20.json";
+  struct Case {
+    std::vector<std::string> args;
+    double longest;  ///< seconds, before the slack
+  };
+  // A request (ListSessions), a scene command's first call (CreateSession), a job watch.
+  const std::vector<Case> cases = {
+      {{"sessions", "list", "--server", server.address(), "--deadline", deadline}, kCliDeadlineSeconds},
+      {{"modes", scene, "--server", server.address(), "--deadline", deadline, "-q"}, kCliDeadlineSeconds},
+      {{"jobs", "watch", "s-j", "--server", server.address(), "--deadline", deadline, "-q"},
+       silent_watch_seconds(kCliDeadlineSeconds)},
+  };
+  for (const Case& c : cases) {
+    const std::string& command = c.args[0];
+    const auto start = std::chrono::steady_clock::now();
+    const auto result = client_test::run_program(MODALFOLD_CLI_PATH, c.args, dir.path());
+    const double seconds = since(start);
+    EXPECT_EQ(result.exit_code, 1) << command << ": " << result.err;
+    ASSERT_EQ(client_test::lines_of(result.err).size(), 1u) << command << ": " << result.err;
+    EXPECT_NE(result.err.find("deadline exceeded talking to " + server.address()), std::string::npos)
+        << result.err;
+    EXPECT_GE(seconds, kCliDeadlineSeconds) << command << " gave up before its deadline";
+    EXPECT_LT(seconds, c.longest + kCliSlackSeconds) << command << " hung past its deadline";
+  }
+}
+
+TEST(HostileServer, CliRefusesADeadlineThatIsNoDuration) {
+  client_test::TempDir dir;
+  for (const std::string bad : {"0", "-1", "nan", "1e300", "soon"}) {
+    const auto result = client_test::run_program(
+        MODALFOLD_CLI_PATH, {"sessions", "list", "--server", "127.0.0.1:1", "--deadline", bad}, dir.path());
+    EXPECT_EQ(result.exit_code, 2) << bad << ": " << result.err;
+    ASSERT_EQ(client_test::lines_of(result.err).size(), 1u) << bad << ": " << result.err;
+    EXPECT_NE(result.err.find("--deadline"), std::string::npos) << result.err;
+  }
+}
+
 }  // namespace
 }  // namespace modalfold
