@@ -36,6 +36,16 @@ void make_read_only_mount(const char* dir) {
   (void)::mount(nullptr, dir, nullptr, MS_REMOUNT | MS_BIND | MS_RDONLY, nullptr);
 }
 
+/// In the child, before exec: the mount namespace `ns` (/proc/PID/ns/mnt) instead of ours.
+void join_mount_namespace(const char* ns) {
+  const int fd = ::open(ns, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::setns(fd, CLONE_NEWNS);
+  ::close(fd);
+}
+
+std::string proc_path(pid_t pid, const char* what) { return "/proc/" + std::to_string(pid) + "/" + what; }
+
 }  // namespace
 
 std::string text_of(const std::filesystem::path& file) {
@@ -50,6 +60,8 @@ Daemon::Daemon(const std::vector<std::string>& args, const std::filesystem::path
   for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
   argv.push_back(nullptr);
   const std::string mount_dir = private_mount_.string();
+  const std::string namespace_to_join =
+      faults.mount_namespace_of > 0 ? proc_path(faults.mount_namespace_of, "ns/mnt") : std::string();
   pid_ = ::fork();
   if (pid_ == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
@@ -57,6 +69,7 @@ Daemon::Daemon(const std::vector<std::string>& args, const std::filesystem::path
     // Ignored signals stay ignored across exec: a write past a file-size limit then fails
     // with EFBIG instead of killing the daemon.
     ::signal(SIGXFSZ, SIG_IGN);
+    if (!namespace_to_join.empty()) join_mount_namespace(namespace_to_join.c_str());
     if (!mount_dir.empty()) make_read_only_mount(mount_dir.c_str());
     ::execv(MODALFOLDD_PATH, argv.data());
     ::_exit(127);
@@ -107,6 +120,47 @@ bool Daemon::has_read_only_mount() const {
     if (mount_point == private_mount_.string()) return options.starts_with("ro");
   }
   return false;
+}
+
+SmallFilesystem::SmallFilesystem(const std::filesystem::path& dir, unsigned long long bytes) {
+  int ready[2];
+  int hold[2];
+  if (::pipe2(ready, O_CLOEXEC) != 0) return;
+  if (::pipe2(hold, O_CLOEXEC) != 0) {
+    ::close(ready[0]);
+    ::close(ready[1]);
+    return;
+  }
+  // Built before the fork: the child of a threaded process makes only system calls.
+  const std::string where = dir.string();
+  const std::string options = "size=" + std::to_string(bytes);
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    ::close(ready[0]);
+    ::close(hold[1]);
+    const char made = ::unshare(CLONE_NEWNS) == 0 &&
+                      ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0 &&
+                      ::mount("tmpfs", where.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, options.c_str()) == 0;
+    (void)!::write(ready[1], &made, 1);
+    char byte = 0;
+    (void)!::read(hold[0], &byte, 1);  // returns when the test closes its end (or ends)
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  ::close(hold[0]);
+  char made = 0;
+  mounted_ = pid_ > 0 && ::read(ready[0], &made, 1) == 1 && made != 0;
+  ::close(ready[0]);
+  hold_fd_ = hold[1];
+}
+
+SmallFilesystem::~SmallFilesystem() {
+  if (hold_fd_ >= 0) ::close(hold_fd_);
+  if (pid_ > 0) ::waitpid(pid_, nullptr, 0);
+}
+
+std::filesystem::path SmallFilesystem::seen_from_here(const std::filesystem::path& path) const {
+  return std::filesystem::path(proc_path(pid_, "root")) / path.relative_path();
 }
 
 bool set_immutable(const std::filesystem::path& dir, bool immutable) {

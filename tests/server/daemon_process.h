@@ -2,9 +2,11 @@
 // modalfoldd as a child process of a test, on the loopback interface: started with its
 // stderr in a file, its port read from the start line, killed (SIGKILL by default) when the
 // object goes. Optional faults of its environment: a file-size limit (RLIMIT_FSIZE, with
-// SIGXFSZ ignored, so that writes past it fail with EFBIG like a full disk) and a private
-// mount namespace in which its data dir is a read-only bind mount. (A running daemon's mount
-// cannot be made read-only: the kernel refuses while its touch log is open for writing.)
+// SIGXFSZ ignored, so that writes past it fail with EFBIG like a full disk), a private
+// mount namespace in which its data dir is a read-only bind mount (a running daemon's mount
+// cannot be made read-only: the kernel refuses while its touch log is open for writing), and
+// the mount namespace of a SmallFilesystem, whose data dir is a tmpfs of a few MiB that the
+// test can fill (a real ENOSPC).
 
 #include <sys/types.h>
 
@@ -24,6 +26,32 @@ struct DaemonFaults {
   /// own: the daemon starts on a read-only data dir, the rest of the system sees it writable.
   /// Empty = none.
   std::filesystem::path read_only_mount;
+  /// Run in the mount namespace of this process (a SmallFilesystem's holder); 0 = the test's.
+  pid_t mount_namespace_of = 0;
+};
+
+/// A tmpfs of `bytes` mounted on `dir` in a mount namespace of its own, held by a child
+/// process for the object's lifetime (so that daemons started and killed in it find the same
+/// files). The rest of the system, this test included, sees `dir` as it was; the test reaches
+/// the tmpfs through seen_from_here(). Needs CAP_SYS_ADMIN (root, as CI runs).
+class SmallFilesystem {
+ public:
+  SmallFilesystem(const std::filesystem::path& dir, unsigned long long bytes);
+  ~SmallFilesystem();
+  SmallFilesystem(const SmallFilesystem&) = delete;
+  SmallFilesystem& operator=(const SmallFilesystem&) = delete;
+
+  /// False when the namespace or the mount could not be made.
+  bool mounted() const { return mounted_; }
+  /// The holder: pass as DaemonFaults::mount_namespace_of.
+  pid_t holder() const { return pid_; }
+  /// `path` (absolute, on the tmpfs) as this process reaches it: through the holder's root.
+  std::filesystem::path seen_from_here(const std::filesystem::path& path) const;
+
+ private:
+  pid_t pid_ = -1;
+  int hold_fd_ = -1;  ///< closing it lets the holder exit
+  bool mounted_ = false;
 };
 
 class Daemon {

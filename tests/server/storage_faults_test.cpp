@@ -1,16 +1,18 @@
 // A data dir that can no longer be written: full (a file-size limit on the daemon, so every
-// write fails with EFBIG as on a full disk) or read-only (a running daemon's directories made
+// write fails with EFBIG as on a full disk; and a real full file system, a small tmpfs filled
+// to its last byte: ENOSPC) or read-only (a running daemon's directories made
 // immutable; a daemon started on a read-only bind mount in its own mount namespace). New
 // records are refused with a clear status (RESOURCE_EXHAUSTED / FAILED_PRECONDITION), nothing
 // already stored is lost, and the daemon keeps serving everything that needs no write; a
 // restart finds the data dir whole.
 //
-// With MODALFOLD_RELIABILITY_DOC=FILE what ran goes into FILE's "faults-disk-full" and
-// "faults-read-only" sections.
+// With MODALFOLD_RELIABILITY_DOC=FILE what ran goes into FILE's "faults-disk-full",
+// "faults-no-space" and "faults-read-only" sections.
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +31,9 @@ using namespace std::chrono_literals;
 /// Below any record's size and the touch log's: every write of the daemon fails.
 constexpr unsigned long long kFullDiskBytes = 64;
 constexpr int kModes = 10;
+/// The small file system: room for the records store_some() writes (a few hundred KiB) and
+/// little more, so that filling it costs nothing.
+constexpr unsigned long long kSmallFilesystemBytes = 4ull << 20;
 
 std::vector<std::string> daemon_args(const std::filesystem::path& data) {
   return {"--listen", "127.0.0.1:0", "--data-dir", data.string(), "--workers", "2"};
@@ -131,13 +136,18 @@ void expect_modes_served_unstored(v1::ModalFold::Stub& stub, const std::string& 
 }
 
 /// After the fault, a plain restart: what was stored is whole, no temp file, nothing corrupt.
+/// `faults` and `data_seen_from_here`: where the data dir is not the test's to see (a
+/// SmallFilesystem), the daemon's namespace and the path by which the test reaches its files.
 void expect_whole_after_restart(const testing::TempDir& dir, const std::filesystem::path& data,
-                                const Stored& stored, const std::string& log_name) {
-  testing::Daemon daemon(daemon_args(data), dir.path() / log_name);
+                                const Stored& stored, const std::string& log_name,
+                                testing::DaemonFaults faults = {},
+                                std::filesystem::path data_seen_from_here = {}) {
+  testing::Daemon daemon(daemon_args(data), dir.path() / log_name, std::move(faults));
   ASSERT_NE(daemon.port(), 0) << testing::text_of(dir.path() / log_name);
   auto stub = daemon.stub();
   expect_served(*stub, stored);
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(data)) {
+  if (data_seen_from_here.empty()) data_seen_from_here = data;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(data_seen_from_here)) {
     EXPECT_FALSE(is_temp_file(entry.path())) << entry.path();
     EXPECT_EQ(entry.path().string().find(".corrupt"), std::string::npos) << entry.path();
   }
@@ -176,6 +186,71 @@ TEST(StorageFaults, FullDiskRefusesNewRecordsAndKeepsTheStoredOnes) {
       "(bit-identical GetMode), Extrapolate, the done job: served; modes of a session without "
       "any: computed and served unstored; after kill -9 and a restart: all stored records "
       "whole, no temp file, nothing moved aside.\n");
+}
+
+/// Writes `file` until the file system refuses; returns the errno it refused with.
+int fill_until_refused(const std::filesystem::path& file) {
+  constexpr std::size_t kChunkBytes = 64 * 1024;
+  const std::string chunk(kChunkBytes, 'x');
+  std::FILE* out = std::fopen(file.c_str(), "wb");
+  if (out == nullptr) return errno;
+  int error = 0;
+  // Unbuffered, so that the first refused write reports, not a later flush.
+  std::setvbuf(out, nullptr, _IONBF, 0);
+  while (error == 0) {
+    if (std::fwrite(chunk.data(), 1, chunk.size(), out) != chunk.size()) error = errno;
+  }
+  std::fclose(out);
+  return error;
+}
+
+TEST(StorageFaults, NoSpaceLeftRefusesNewRecordsAndKeepsTheStoredOnes) {
+  testing::TempDir dir;
+  const std::filesystem::path data = dir.path() / "data";
+  std::filesystem::create_directories(data);
+  testing::SmallFilesystem small(data, kSmallFilesystemBytes);
+  ASSERT_TRUE(small.mounted()) << "cannot mount a tmpfs in a mount namespace of its own "
+                                  "(needs CAP_SYS_ADMIN, which CI, running as root, has)";
+  const testing::DaemonFaults in_small{.read_only_mount = {}, .mount_namespace_of = small.holder()};
+  const std::filesystem::path filler = small.seen_from_here(data / "filler");
+  Stored stored;
+  {
+    testing::Daemon daemon(daemon_args(data), dir.path() / "daemon.log", in_small);
+    ASSERT_NE(daemon.port(), 0) << testing::text_of(dir.path() / "daemon.log");
+    auto stub = daemon.stub();
+    stored = store_some(*stub);
+    // The records are on the tmpfs, not on the directory the test sees as `data`.
+    ASSERT_TRUE(std::filesystem::exists(small.seen_from_here(data / "sessions" / (stored.session + ".pb"))));
+    ASSERT_FALSE(std::filesystem::exists(data / "sessions"));
+    ASSERT_EQ(fill_until_refused(filler), ENOSPC);
+    expect_refused(*stub, stored, grpc::StatusCode::RESOURCE_EXHAUSTED, "No space left on device");
+    expect_served(*stub, stored);
+    expect_modes_served_unstored(*stub, stored.spare);
+    // Space again: the daemon stores new records as before, without a restart.
+    ASSERT_TRUE(std::filesystem::remove(filler));
+    v1::CreateSessionRequest create;
+    *create.mutable_scene() = testing::small_scene(3);
+    v1::Session made;
+    const grpc::Status created = stub->CreateSession(testing::context().get(), create, &made);
+    ASSERT_TRUE(created.ok()) << created.error_message();
+    v1::DeleteSessionRequest remove;
+    remove.set_session_id(made.id());
+    v1::DeleteSessionResponse removed;
+    ASSERT_TRUE(stub->DeleteSession(testing::context().get(), remove, &removed).ok());
+    // Full again when killed: the restart below must load a data dir that has no room left.
+    ASSERT_EQ(fill_until_refused(filler), ENOSPC);
+    daemon.kill(SIGKILL);
+  }
+  expect_whole_after_restart(dir, data, stored, "restart.log", in_small, small.seen_from_here(data));
+  report("faults-no-space",
+      "* **No space left** (`StorageFaults.NoSpaceLeft...`): the data dir on a 4 MiB tmpfs (its "
+      "own mount namespace), filled to the last byte by the test after the records were "
+      "stored: CreateSession and StartDesignJob RESOURCE_EXHAUSTED \"cannot store the "
+      "session/job: ... No space left on device\", nothing half-made listed; stored session, "
+      "cached modes (bit-identical GetMode), Extrapolate, the done job: served; modes of a "
+      "session without any: computed and served unstored; the filler removed, a new session is "
+      "stored and deleted by the same daemon; filled again, kill -9 and a restart on the full "
+      "file system: all stored records whole and served, no temp file, nothing moved aside.\n");
 }
 
 TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
