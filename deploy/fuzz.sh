@@ -39,6 +39,13 @@ source "${repo_root}/deploy/sanitizer-build.sh"
 configure_sanitizer_tree "${build_dir}"
 cmake --build "${build_dir}" -j2 --target "${targets[@]/#/fuzz_}"
 
+# The stored-file targets write a data dir per input, and the daemon's durable writes fsync
+# each file and its directory: on a disk that is most of an execution (the job_file target ran
+# 4 inputs a second). In memory (tmpfs) fsync costs nothing and the code run is the same.
+if [[ -z "${TMPDIR:-}" && -d /dev/shm && -w /dev/shm ]]; then
+  export TMPDIR=/dev/shm
+fi
+
 # Leaks are reported (libFuzzer's -detect_leaks, on by default); a UB report aborts (built
 # with -fno-sanitize-recover=undefined) and prints its stack.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=1"
@@ -49,10 +56,13 @@ run_target() {
   rm -rf "${work}/artifacts"
   mkdir -p "${work}/corpus" "${work}/artifacts"
   # New inputs go to the work corpus (first directory); the seeds in the repository are read only.
+  # Timed (wall, user, sys): on a shared machine the executions per CPU-second, not per
+  # second of wall time, say what a target costs.
+  local TIMEFORMAT='%R %U %S'
   set +e
-  "${build_dir}/tests/fuzz/fuzz_${target}" -max_total_time="${seconds}" -timeout="${input_timeout_seconds}" \
+  { time "${build_dir}/tests/fuzz/fuzz_${target}" -max_total_time="${seconds}" -timeout="${input_timeout_seconds}" \
     -rss_limit_mb="${rss_limit_mb}" -print_final_stats=1 -artifact_prefix="${work}/artifacts/" \
-    "${work}/corpus" "tests/fuzz/corpus/${target}" > "${work}/log" 2>&1
+    "${work}/corpus" "tests/fuzz/corpus/${target}" > "${work}/log" 2>&1; } 2> "${work}/time"
   echo $? > "${work}/exit_code"
   set -e
 }

@@ -17,11 +17,24 @@ BEGIN = "<!-- fuzz:begin -->"
 END = "<!-- fuzz:end -->"
 STATUS_LINE = re.compile(r"cov: (\d+) ft: (\d+)")
 FAILURES = ("crash-", "leak-", "timeout-", "oom-")
+CPU_COLUMNS = ["CPU s", "exec per CPU-s"]
+CPU_AT = 5  # where CPU_COLUMNS stand in COLUMNS
+COLUMNS = ["target", "seconds asked", "run", "executions", "exec/s", *CPU_COLUMNS, "coverage (edges)",
+           "features", "inputs added to the seeds (count / bytes)", "peak RSS [MB]", "crashes, leaks, UB"]
 
 
 def stat(log: str, name: str) -> str:
     found = re.search(r"stat::%s:\s+(\d+)" % name, log)
     return found.group(1) if found else "?"
+
+
+def cpu_seconds(path: pathlib.Path) -> float:
+    """user + sys of the target's process, from bash's `time` ("REAL USER SYS"); 0 if unknown."""
+    try:
+        _, user, system = (float(x) for x in path.read_text().split()[-3:])
+    except (OSError, ValueError):
+        return 0.0
+    return user + system
 
 
 def row(work: pathlib.Path, target: str, seconds: str, stamp: str) -> tuple[str, bool]:
@@ -36,8 +49,11 @@ def row(work: pathlib.Path, target: str, seconds: str, stamp: str) -> tuple[str,
     artifacts = sorted(p.name for p in (directory / "artifacts").iterdir() if p.name.startswith(FAILURES))
     failed = exit_code != "0" or bool(artifacts)
     outcome = "0" if not failed else "%d (%s; exit %s)" % (len(artifacts), ", ".join(artifacts) or "none kept", exit_code)
-    cells = [target, seconds, stamp, stat(log, "number_of_executed_units"), stat(log, "average_exec_per_sec"),
-             edges, features, "%d / %d B" % (len(inputs), corpus_bytes), stat(log, "peak_rss_mb"), outcome]
+    executions = stat(log, "number_of_executed_units")
+    cpu = cpu_seconds(directory / "time")
+    per_cpu_second = "%.0f" % (int(executions) / cpu) if cpu and executions.isdigit() else "?"
+    cells = [target, seconds, stamp, executions, stat(log, "average_exec_per_sec"),
+             "%.1f" % cpu if cpu else "?", per_cpu_second, edges, features, "%d / %d B" % (len(inputs), corpus_bytes), stat(log, "peak_rss_mb"), outcome]
     return "| " + " | ".join(cells) + " |", failed
 
 
@@ -56,13 +72,15 @@ def main() -> int:
         for line in old.splitlines():  # earlier rows of targets not run now
             cells = [c.strip() for c in line.strip("|").split("|")]
             if line.startswith("| ") and cells[0] not in rows and cells[0] not in ("target", "---"):
-                rows[cells[0]] = line
+                if len(cells) == len(COLUMNS) - len(CPU_COLUMNS):  # a row from before CPU time was kept
+                    cells[CPU_AT:CPU_AT] = ["?"] * len(CPU_COLUMNS)
+                rows[cells[0]] = "| " + " | ".join(cells) + " |"
     else:
         head, tail = text.rstrip("\n") + "\n\n", "\n"
     table = "\n".join([
         BEGIN,
-        "| target | seconds asked | run | executions | exec/s | coverage (edges) | features | inputs added to the seeds (count / bytes) | peak RSS [MB] | crashes, leaks, UB |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| " + " | ".join(COLUMNS) + " |",
+        "|" + "---|" * len(COLUMNS),
         *[rows[t] for t in sorted(rows)],
         END,
     ])

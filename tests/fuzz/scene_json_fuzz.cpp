@@ -16,9 +16,12 @@
 
 namespace {
 
-/// Larger meshes are refused by conversion (as the daemon's --max-vertices does), so that one
-/// input builds a Sheet in milliseconds.
-constexpr int kMaxVertices = 1000;
+/// Larger meshes are refused by conversion (as the daemon's --max-vertices does; the check
+/// comes before any mesh is made), so that one input builds its Sheet and checks contact in
+/// about a millisecond under ASan: a 9×9-vertex grid. Building a larger sheet runs the same
+/// code longer (the seeds' 20×20 examples took 0.9 CPU-s each), and every configuration of
+/// the examples has a coarse seed (`*_coarse.json`, 6×6 cells) that is built.
+constexpr int kMaxVertices = 100;
 
 std::string& mesh_file() {
   static std::string path;

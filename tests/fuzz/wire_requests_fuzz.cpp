@@ -16,6 +16,7 @@
 #include "server/memory_estimate.h"
 #include "server/request_plans.h"
 #include "server/session_store.h"
+#include "server/streaming_call.h"
 #include "tests/fuzz/fuzz_support.h"
 
 namespace {
@@ -23,13 +24,13 @@ namespace {
 namespace server = modalfold::server;
 namespace v1 = modalfold::v1;
 
-/// The daemon's caps, but meshes small enough that CreateSession builds in milliseconds.
-constexpr int kMaxVertices = 1000;
+/// The daemon's caps, but meshes small enough that CreateSession builds in about a
+/// millisecond under ASan (a 9×9-vertex grid; the store refuses larger ones before building,
+/// so a larger sheet would only run the same code longer).
+constexpr int kMaxVertices = 100;
 /// A budget of the order of a small daemon's: the estimates are compared with it, never
 /// allocated.
 constexpr std::int64_t kBudgetBytes = std::int64_t{4} << 30;
-/// The stream buffer the service passes to the extrapolation estimate.
-constexpr int kStreamBufferEvents = 64;
 
 constexpr char kFreeSheet[] = R"({
   "name": "free", "mesh": {"rectangle": {"width": 0.2, "height": 0.2, "nx": 6, "ny": 6}},
@@ -97,8 +98,10 @@ void get_mode(const v1::GetModeRequest& request, const Session& session) {
 void extrapolate(const v1::ExtrapolateRequest& request, const Session& session) {
   auto plan = server::plan_extrapolation(request, session.scene, *session.sheet);
   if (!plan.ok() || !daemon().admission.cap(*plan).ok()) return;
-  const auto bytes = server::extrapolation_bytes(server::sheet_size(*session.sheet), *plan,
-                                                 /*modes_cached=*/false, kStreamBufferEvents);
+  // As the service claims it: the computation and the stream's buffer of events.
+  const server::SheetSize size = server::sheet_size(*session.sheet);
+  const auto bytes = server::extrapolation_bytes(size, *plan, /*modes_cached=*/false) +
+                     server::extrapolation_stream_bytes(size, *plan, server::kStreamPayloadCapacity);
   (void)daemon().budget.fits(bytes, "Extrapolate");
 }
 
