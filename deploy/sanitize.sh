@@ -30,6 +30,11 @@ cd "${repo_root}"
 # take 30 times its normal time, and CI's budget is 45 minutes).
 readonly default_areas="mesh;energy;model;scene"
 
+[[ "${build_dir}" = /* ]] || build_dir="${repo_root}/${build_dir}"
+read -r load_at_start _ < /proc/loadavg
+scope="${build_dir#"${repo_root}"/}"
+(( all_areas )) && scope="--all ${scope}"
+
 # shellcheck source=deploy/sanitizer-build.sh
 source "${repo_root}/deploy/sanitizer-build.sh"
 if (( all_areas )); then
@@ -37,7 +42,11 @@ if (( all_areas )); then
 else
   configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${default_areas}"
 fi
-cmake --build "${build_dir}" -j2
+# Each step timed by bash (wall, and user + sys of every process it ran: the CPU figure does
+# not depend on what else the machine runs); sanitize_report.py writes both into
+# docs/reliability.md.
+TIMEFORMAT='%R %U %S'
+{ time cmake --build "${build_dir}" -j2 2>&1 | tee "${build_dir}/sanitize-build.log"; } 2> "${build_dir}/sanitize-build.time"
 
 # Debian's gRPC, protobuf, Abseil, CHOLMOD and OpenBLAS are not instrumented. ASan needs no
 # help with them (it intercepts their allocations and checks every access our code makes);
@@ -55,4 +64,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_roo
 #    with the server's estimate of it; ASan's redzones, freed-memory quarantine and shadow
 #    pages are resident memory the estimate rightly does not count.
 not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.ModesOfA40x40SheetStayWithinTheEstimate|MemoryEstimate\.ASessionsSheetStaysWithinTheEstimate)$'
-ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}"
+rm -f "${build_dir}/sanitize-ctest.time"
+set +e
+{ time ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}" 2>&1 |
+    tee "${build_dir}/sanitize-ctest.log"; } 2> "${build_dir}/sanitize-ctest.time"
+ctest_status=$?
+set -e
+python3 "${repo_root}/deploy/sanitize_report.py" "${repo_root}/docs/reliability.md" "${scope}" \
+  "${build_dir}/sanitize-build.log" "${build_dir}/sanitize-build.time" \
+  "${build_dir}/sanitize-ctest.log" "${build_dir}/sanitize-ctest.time" "${load_at_start}"
+exit "${ctest_status}"
