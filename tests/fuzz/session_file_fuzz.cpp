@@ -28,18 +28,27 @@ std::filesystem::path& data_dir() {
   return dir;
 }
 
-std::string file_name_for(std::string_view bytes) {
+/// The file name the bytes get, and the tenant a session loaded from them belongs to (the
+/// store answers a session only to its tenant; a file without one is the default tenant's).
+struct Identity {
+  std::string file_name;
+  std::string tenant;
+};
+
+Identity identity_of(std::string_view bytes) {
   modalfold::v1::StoredSession stored;
-  if (stored.ParseFromArray(bytes.data(), static_cast<int>(bytes.size())) &&
-      server::is_valid_id(stored.session().id())) {
-    return stored.session().id() + ".pb";
+  if (!stored.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    return {std::string(kFallbackId) + ".pb", server::kDefaultTenant};
   }
-  return std::string(kFallbackId) + ".pb";
+  const std::string& id = stored.session().id();
+  return {(server::is_valid_id(id) ? id : std::string(kFallbackId)) + ".pb",
+          stored.tenant().empty() ? std::string(server::kDefaultTenant) : stored.tenant()};
 }
 
 void load_session_file(std::string_view bytes) {
   const std::filesystem::path sessions = data_dir() / "sessions";
-  const std::filesystem::path file = sessions / file_name_for(bytes);
+  const Identity identity = identity_of(bytes);
+  const std::filesystem::path file = sessions / identity.file_name;
   modalfold::fuzz::write_file(file, bytes);
   server::SessionStoreOptions options;
   options.data_dir = data_dir().string();
@@ -50,8 +59,8 @@ void load_session_file(std::string_view bytes) {
   const bool kept = std::filesystem::exists(file);
   modalfold::fuzz::require(loaded == kept, "a file is loaded or moved aside, never both or neither");
   if (loaded) {
-    auto session = (*store)->get(file.stem().string());
-    modalfold::fuzz::require(session.ok(), "a loaded session is found by its id");
+    auto session = (*store)->get(file.stem().string(), identity.tenant);
+    modalfold::fuzz::require(session.ok(), "a loaded session is found by its id, for its tenant");
     for (const auto& [mass, modes] : (*session)->all_modes()) {
       (void)server::to_modes_result(*modes, static_cast<int>(modes->eigenvalues.size()), true, 0.0);
     }

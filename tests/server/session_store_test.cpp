@@ -186,5 +186,31 @@ TEST(SessionStore, PersistsAndReloadsMovingCorruptFilesAside) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / (id + ".pb")));
 }
 
+// The fuzz seed session_file/regression_other_tenant.bin: a stored file whose tenant is not
+// the default one (one bit from "default") loads as that tenant's session, answered to it
+// alone, after a restart as before.
+TEST(SessionStore, ReloadedSessionsKeepTheirTenant) {
+  testing::TempDir dir;
+  SessionStoreOptions options;
+  options.data_dir = dir.str();
+  const std::string tenant = "ddfault";
+  std::string id;
+  {
+    auto store = open_store(options);
+    auto created = store->create(testing::small_scene(3), {}, tenant);
+    ASSERT_TRUE(created.ok());
+    id = (*created)->id();
+  }
+  auto store = open_store(options);
+  EXPECT_EQ(store->size(), 1);
+  EXPECT_EQ(store->get(id).status().code(), StatusCode::kNotFound);
+  auto loaded = store->get(id, tenant);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().to_string();
+  EXPECT_EQ((*loaded)->tenant(), tenant);
+  std::string next;
+  EXPECT_TRUE(store->list(10, "", &next).empty());
+  EXPECT_EQ(store->list(10, "", &next, tenant).size(), 1u);
+}
+
 }  // namespace
 }  // namespace modalfold::server
