@@ -8,6 +8,11 @@ add_executable(fold_bench fold_bench.cpp)
 target_link_libraries(fold_bench PRIVATE modalfold_core modalfold_warnings)
 target_compile_definitions(fold_bench PRIVATE MODALFOLD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
+# Scale (issue #23): factorization by threads, a Newton iteration ÷ its factorization
+# (scale_bench.cpp).
+add_executable(scale_bench scale_bench.cpp)
+target_link_libraries(scale_bench PRIVATE modalfold_core modalfold_warnings)
+
 # Inverse design: sphere fit on the 20×20 sheet (design_bench.cpp).
 add_executable(design_bench design_bench.cpp)
 target_link_libraries(design_bench PRIVATE modalfold_core modalfold_warnings)

@@ -69,10 +69,11 @@ class MassScaledShiftInvert {
   using Scalar = double;
 
   /// `operation_offset`: operations of earlier blocks, so that progress counts on.
+  /// `threads`: the factorization's BLAS threads.
   MassScaledShiftInvert(const SparseUpper& stiffness, const Eigen::VectorXd& mass, const ModeCallback& progress,
-                        int operation_offset)
+                        int operation_offset, int threads)
       : stiffness_(stiffness), mass_sqrt_(mass.cwiseSqrt()), mass_(mass), progress_(progress),
-        operation_offset_(operation_offset) {
+        operation_offset_(operation_offset), cholesky_(CholeskyMethod::kAuto, threads) {
     shifted_ = stiffness_;
     for (int c = 0; c < stiffness_.outerSize(); ++c) {
       diagonal_slots_.push_back(stiffness_.outerIndexPtr()[c + 1] - 1);  // upper: diagonal is last
@@ -220,7 +221,7 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
     return failure;
   };
   if (count + kGuardModes > n - 2 && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
-  MassScaledShiftInvert op(K, mass, progress, operation_offset);
+  MassScaledShiftInvert op(K, mass, progress, operation_offset, options.threads);
   const int wanted = std::min(count + kGuardModes, n - 2);
   const int ncv = std::min(n, options.krylov_size > 0 ? std::max(options.krylov_size, wanted + 2)
                                                       : std::max(2 * wanted + 1, wanted + 20));

@@ -3,9 +3,12 @@
 #include <cholmod.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cassert>
+#include <condition_variable>
 #include <cstring>
 #include <limits>
+#include <mutex>
 
 extern "C" void openblas_set_num_threads(int);
 
@@ -34,6 +37,50 @@ class SerialRegionScope {
   int previous_;
 };
 
+/// OpenBLAS (Debian's pthread flavour) has one thread count per process, and the supernodal
+/// factor's bits depend on it (its dense kernels split their sums by thread). Each call into
+/// CHOLMOD holds a lease on the count it asks for: calls asking the same count share it, a
+/// call asking another waits until they end (and, once one waits, newcomers queue behind
+/// it), so every factorization and solve runs at its own count whatever else the process
+/// computes, and same-count calls (the usual case, every job at 1 thread) never wait.
+class BlasThreadsLease {
+ public:
+  explicit BlasThreadsLease(int threads) {
+    Shared& shared = instance();
+    std::unique_lock<std::mutex> lock(shared.mutex);
+    if (!(shared.users == 0 || (shared.threads == threads && shared.waiting == 0))) {
+      ++shared.waiting;
+      shared.changed.wait(lock, [&] { return shared.users == 0; });
+      --shared.waiting;
+    }
+    if (shared.threads != threads) {
+      openblas_set_num_threads(threads);
+      shared.threads = threads;
+    }
+    ++shared.users;
+  }
+  ~BlasThreadsLease() {
+    Shared& shared = instance();
+    const std::lock_guard<std::mutex> lock(shared.mutex);
+    if (--shared.users == 0) shared.changed.notify_all();
+  }
+  BlasThreadsLease(const BlasThreadsLease&) = delete;
+  BlasThreadsLease& operator=(const BlasThreadsLease&) = delete;
+
+ private:
+  struct Shared {
+    std::mutex mutex;
+    std::condition_variable changed;
+    int threads = 0;  ///< the count last set (0: not yet, OpenBLAS's own default)
+    int users = 0;
+    int waiting = 0;
+  };
+  static Shared& instance() {
+    static Shared shared;
+    return shared;
+  }
+};
+
 /// Supernode amalgamation: CHOLMOD merges a child into its parent supernode when the result
 /// has at most nrelax[0] columns, or nrelax[1] / nrelax[2] columns with few enough explicit
 /// zeros (zrelax, kept at CHOLMOD's defaults). Its defaults (4, 16, 48) suit general
@@ -51,11 +98,10 @@ struct SparseCholesky::Impl {
   cholmod_factor* factor = nullptr;
   bool is_factorized = false;
 
-  explicit Impl(CholeskyMethod method) {
+  int threads;
+
+  Impl(CholeskyMethod method, int blas_threads) : threads(std::max(1, blas_threads)) {
     cholmod_start(&common);
-    // One BLAS thread: dense kernels inside supernodal factorization then sum in a fixed
-    // order, which keeps results bit-identical run to run.
-    openblas_set_num_threads(1);
     common.print = 0;
     common.error_handler = nullptr;
     common.final_ll = 1;  // LLᵀ in both modes, so "not positive definite" is always reported
@@ -91,7 +137,8 @@ struct SparseCholesky::Impl {
   }
 };
 
-SparseCholesky::SparseCholesky(CholeskyMethod method) : impl_(std::make_unique<Impl>(method)) {}
+SparseCholesky::SparseCholesky(CholeskyMethod method, int threads)
+    : impl_(std::make_unique<Impl>(method, threads)) {}
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
@@ -105,6 +152,8 @@ void SparseCholesky::analyze(const Matrix& upper) {
   impl_->is_factorized = false;
 }
 
+int SparseCholesky::threads() const { return impl_->threads; }
+
 bool SparseCholesky::analyzed() const { return impl_->factor != nullptr; }
 
 bool SparseCholesky::factorize(const Matrix& upper, double shift) {
@@ -112,6 +161,7 @@ bool SparseCholesky::factorize(const Matrix& upper, double shift) {
   cholmod_sparse a = Impl::view(upper);
   double beta[2] = {shift, 0.0};
   const SerialRegionScope serial;
+  const BlasThreadsLease blas(impl_->threads);
   cholmod_factorize_p(&a, beta, nullptr, 0, impl_->factor, &impl_->common);
   impl_->is_factorized = impl_->common.status == CHOLMOD_OK &&
                          impl_->factor->minor == impl_->factor->n;
@@ -156,6 +206,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
   const SerialRegionScope serial;
+  const BlasThreadsLease blas(impl_->threads);
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &impl_->common);
   Eigen::MatrixXd result = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(x->x), rhs.rows(), rhs.cols());
   cholmod_free_dense(&x, &impl_->common);

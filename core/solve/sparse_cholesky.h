@@ -21,12 +21,16 @@ class SparseCholesky {
  public:
   using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto);
+  /// `threads`: the BLAS threads of the supernodal factorization's dense kernels (values
+  /// below 1 count as 1). Results are bit-identical for a given count.
+  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto, int threads = 1);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
+
+  int threads() const;
 
   /// Symbolic analysis (fill-reducing ordering) of the pattern of `upper`.
   void analyze(const Matrix& upper);

@@ -56,6 +56,7 @@ StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options, New
       method_(method),
       assembler_(sheet, sheet.solver_dofs(),
                  AssemblyOptions{options.threads, options.projection}),
+      cholesky_(CholeskyMethod::kAuto, options.threads),
       initial_radius_(kInitialRadiusEdges * sheet.mean_edge_length() *
                       std::sqrt(static_cast<double>(sheet.vertex_count()))),
       radius_(initial_radius_) {

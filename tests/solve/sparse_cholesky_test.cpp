@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstring>
 #include <thread>
 
 #include "core/mesh/mesh_generators.h"
@@ -121,6 +122,48 @@ TEST(SparseCholesky, FactorIsBitIdenticalOnAnyThread) {
   worker.join();
   EXPECT_EQ(first, solve_once());
   EXPECT_EQ(first, on_other_thread);
+}
+
+/// Factor and solve at a BLAS thread count, in a fresh object.
+Eigen::VectorXd solve_at(const SparseCholesky::Matrix& h, const Eigen::VectorXd& b, int threads) {
+  SparseCholesky cholesky(CholeskyMethod::kSupernodal, threads);
+  cholesky.analyze(h);
+  EXPECT_TRUE(cholesky.factorize(h));
+  return cholesky.solve(b);
+}
+
+bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+TEST(SparseCholesky, EachThreadCountGivesTheSameBitsEveryTime) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  for (int threads : {1, 2}) {
+    const Eigen::VectorXd first = solve_at(h, b, threads);
+    EXPECT_TRUE(same_bits(first, solve_at(h, b, threads))) << threads << " threads";
+    EXPECT_LT((h.selfadjointView<Eigen::Upper>() * first - b).norm(), 1e-8 * b.norm()) << threads << " threads";
+  }
+  EXPECT_EQ(SparseCholesky(CholeskyMethod::kAuto, 0).threads(), 1);
+}
+
+TEST(SparseCholesky, ConcurrentFactorizationsAtOtherThreadCountsKeepTheirOwnBits) {
+  const SparseCholesky::Matrix h = bent_sheet_hessian();
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  const Eigen::VectorXd one = solve_at(h, b, 1);
+  const Eigen::VectorXd two = solve_at(h, b, 2);
+  // The counts sum differently here (else this test could not fail): OpenBLAS's count is one
+  // per process, so a factorization at 1 thread beside one at 2 must hold its own count.
+  ASSERT_FALSE(same_bits(one, two));
+  constexpr int kRounds = 6;
+  bool one_kept = true, two_kept = true;
+  std::thread other([&] {
+    for (int r = 0; r < kRounds; ++r) two_kept = two_kept && same_bits(solve_at(h, b, 2), two);
+  });
+  for (int r = 0; r < kRounds; ++r) one_kept = one_kept && same_bits(solve_at(h, b, 1), one);
+  other.join();
+  EXPECT_TRUE(one_kept);
+  EXPECT_TRUE(two_kept);
 }
 
 }  // namespace
