@@ -8,7 +8,9 @@
 /// Times on this machine: compare ratios within one run (the machine may be loaded). The
 /// fastest of several repetitions is kept, the least disturbed by other load.
 /// `--small` runs the 40×40 rows only; `--modes CELLS` only the modes row (issue #23's
-/// 320×320 sheet, 20 modes: time and peak memory).
+/// 320×320 sheet, 20 modes: time and peak memory); `--contact STATEFILE` only the contact
+/// row (one Newton iteration with contact active ÷ the same without, 40×40 mode 6 in its
+/// snap-through into contact; the state is saved in STATEFILE for the next run).
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -18,17 +20,22 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <string>
 #include <utility>
 
 #include "bench/bench_timing.h"
+#include "core/contact/contact_potential.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
+#include "core/modes/strain_space_mode.h"
 #include "core/solve/shifted_factorization.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
+#include "core/solve/timed_extra_potential.h"
 
 using namespace modalfold;
 
@@ -212,15 +219,125 @@ int modes_row(int cells) {
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::printf("| %dx%d (%d vertices), %d modes | %.2f s (sheet %.2f s) | %.0f MiB | %d restarts |\n", cells, cells,
-              sheet.vertex_count(), kLargeModeCount, timed_since(start), build, usage.ru_maxrss / 1024.0,
-              modes->restarts);
+  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  std::printf("| %dx%d (%d vertices), %d modes | %.2f s (sheet %.2f s) | %.2f s | %.0f MiB | %d restarts |\n",
+              cells, cells, sheet.vertex_count(), kLargeModeCount, timed_since(start), build, cpu,
+              usage.ru_maxrss / 1024.0, modes->restarts);
+  return 0;
+}
+
+/// The issue's contact case: 40×40, mode 6 folded to a measured 90° in kFoldSteps steps; its
+/// step kContactStep (a snap-through into contact) is the state.
+constexpr int kContactMode = 6;
+constexpr double kContactFoldDegrees = 90.0;
+constexpr int kContactStep = 4;
+/// The timed solve goes from the state a quarter of a schedule step further, as the
+/// contact bench's rows do.
+constexpr double kNextStepFraction = 0.25;
+
+/// The state, read from `path` when a previous run saved it there (computing it takes a
+/// few thousand Newton iterations), else computed and saved: positions, rest strains, the next
+/// rest strains.
+bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd& x, Eigen::VectorXd& rest,
+                   Eigen::VectorXd& rest_next) {
+  const Eigen::Index n = 3 * sheet.vertex_count(), m = sheet.strain_count();
+  x.resize(n);
+  rest.resize(m);
+  rest_next.resize(m);
+  if (std::FILE* in = std::fopen(path.c_str(), "rb")) {
+    const bool read = std::fread(x.data(), sizeof(double), n, in) == static_cast<size_t>(n) &&
+                      std::fread(rest.data(), sizeof(double), m, in) == static_cast<size_t>(m) &&
+                      std::fread(rest_next.data(), sizeof(double), m, in) == static_cast<size_t>(m);
+    std::fclose(in);
+    if (read) return true;
+  }
+  ModeOptions mode_options;
+  mode_options.count = 12;
+  const LinearModes modes = *compute_linear_modes(sheet, mode_options);
+  ExtrapolationRequest request;
+  request.modes = {{kContactMode, 1.0}};
+  request.max_fold_angle_deg = kContactFoldDegrees;
+  request.steps = kFoldSteps;
+  ExtrapolationCallbacks callbacks;
+  std::vector<StepRecord> steps;
+  callbacks.on_step = [&](const StepRecord& step) {
+    steps.push_back(step);
+    std::fprintf(stderr, "step %d: %d iterations, contact %s\n", step.step, step.newton_iterations,
+                 step.contact_active ? "active" : "not active");
+    return step.step < kContactStep;
+  };
+  (void)extrapolate(sheet, modes, request, callbacks);  // cancelled after kContactStep
+  if (static_cast<int>(steps.size()) < kContactStep) return false;
+  const double c = steps.back().coefficient;
+  const double previous = steps.size() > 1 ? steps[steps.size() - 2].coefficient : 0.0;
+  const Eigen::VectorXd direction = strain_space_mode(sheet, modes.vectors.col(kContactMode));
+  x = steps.back().positions;
+  rest = sheet.reference_rest_strains() + c * direction;
+  rest_next = sheet.reference_rest_strains() + (c + kNextStepFraction * (c - previous)) * direction;
+  if (std::FILE* out = std::fopen(path.c_str(), "wb")) {
+    std::fwrite(x.data(), sizeof(double), n, out);
+    std::fwrite(rest.data(), sizeof(double), m, out);
+    std::fwrite(rest_next.data(), sizeof(double), m, out);
+    std::fclose(out);
+  }
+  return true;
+}
+
+/// CPU seconds of one Newton iteration from the state toward the next rest strains (a solve
+/// capped at one iteration with a one-trial line search, as in contact_bench) with a
+/// contact term in `mode` primed at the state, and the part spent inside the term.
+std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x,
+                                            const Eigen::VectorXd& rest_next, ContactMode mode) {
+  std::unique_ptr<ExtraPotential> contact = make_contact_potential(sheet, ContactOptions{mode, 0.0});
+  if (contact == nullptr) return {cpu_timed([&] { (void)solver.solve(x, rest_next); }), 0.0};
+  contact->update(x);
+  TimedExtraPotential timed_contact(*contact);
+  solver.set_extra_potential(&timed_contact);
+  const double seconds = cpu_timed([&] { (void)solver.solve(x, rest_next); });
+  solver.set_extra_potential(nullptr);
+  return {seconds, timed_contact.seconds()};
+}
+
+/// `--contact STATEFILE`: one Newton iteration with contact active against the same without
+/// (target <= 2x), at the issue's snap-through state.
+int contact_rows(const std::string& path) {
+  const Sheet sheet = square_sheet(40);
+  Eigen::VectorXd x, rest, rest_next;
+  if (!contact_state(sheet, path, x, rest, rest_next)) {
+    std::fprintf(stderr, "scale_bench: the contact state could not be computed\n");
+    return 1;
+  }
+  NewtonOptions options;
+  options.max_iterations = 1;
+  options.max_line_search_steps = 1;
+  StaticSolver solver(sheet, options);
+  double off = std::numeric_limits<double>::infinity(), on = off, inside = 0.0;
+  for (int r = 0; r < kRepetitions; ++r) {  // alternated, so that a drift in load reaches both
+    off = std::min(off, contact_iteration(solver, sheet, x, rest_next, ContactMode::kOff).first);
+    const auto [seconds, in_term] = contact_iteration(solver, sheet, x, rest_next, ContactMode::kAuto);
+    if (seconds < on) {
+      on = seconds;
+      inside = in_term;
+    }
+  }
+  std::printf("| 40x40 mode %d, step %d of %g deg in %d steps | %.1f ms | %.1f ms (in the contact term %.1f ms) | "
+              "%.2f |\n",
+              kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on, 1e3 * inside,
+              on / off);
   return 0;
 }
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  if (argc > 2 && std::strcmp(argv[1], "--modes") == 0) return modes_row(std::atoi(argv[2]));
+  if (argc > 2 && std::strcmp(argv[1], "--modes") == 0) {
+    std::printf("| sheet | wall time | process CPU time | peak memory | restarts |\n|---|---|---|---|---|\n");
+    return modes_row(std::atoi(argv[2]));
+  }
+  if (argc > 2 && std::strcmp(argv[1], "--contact") == 0) {
+    std::printf("| state | iteration, contact off | contact auto (active) | ratio (target <= 2) |\n|---|---|---|---|\n");
+    return contact_rows(argv[2]);
+  }
   const bool small = argc > 1 && std::strcmp(argv[1], "--small") == 0;
   std::printf("modalfold scale benchmark (hinge model, paper's material)\n\n");
   std::vector<std::pair<const char*, int>> sizes = {{"40x40", 40}};
