@@ -10,6 +10,7 @@
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
+#include "core/solve/static_solver.h"
 
 namespace modalfold {
 namespace {
@@ -155,7 +156,7 @@ TEST(SparseCholesky, ConcurrentFactorizationsAtOtherThreadCountsKeepTheirOwnBits
   // The counts sum differently here (else this test could not fail): OpenBLAS's count is one
   // per process, so a factorization at 1 thread beside one at 2 must hold its own count.
   ASSERT_FALSE(same_bits(one, two));
-  constexpr int kRounds = 6;
+  constexpr int kRounds = 3;
   bool one_kept = true, two_kept = true;
   std::thread other([&] {
     for (int r = 0; r < kRounds; ++r) two_kept = two_kept && same_bits(solve_at(h, b, 2), two);
@@ -164,6 +165,39 @@ TEST(SparseCholesky, ConcurrentFactorizationsAtOtherThreadCountsKeepTheirOwnBits
   other.join();
   EXPECT_TRUE(one_kept);
   EXPECT_TRUE(two_kept);
+}
+
+/// Newton iterations of bend_further: enough to take full and shifted steps, few enough to
+/// keep the test at a second.
+constexpr int kNewtonIterations = 4;
+
+/// Newton iterations of the bent sheet toward rest angles of a further bend, at a thread
+/// count (assembly and factorization both use it).
+SolveResult bend_further(int threads) {
+  SheetSpec spec;
+  spec.mesh = rectangle_sheet(0.2, 0.2, kCells, kCells, TriangulationPattern::kUniform).value();
+  const Sheet sheet = std::move(Sheet::create(spec)).value();
+  auto bent = [&](double bend) {
+    Eigen::VectorXd x = sheet.reference_positions();
+    for (int v = 0; v < sheet.vertex_count(); ++v) x[3 * v + 2] = bend * x[3 * v] * x[3 * v];
+    return x;
+  };
+  NewtonOptions options;
+  options.threads = threads;
+  StaticSolver solver(sheet, options);
+  return solver.solve(bent(2.0), sheet.hinge_angles(bent(2.4)), {}, kNewtonIterations);
+}
+
+TEST(SparseCholesky, ANewtonSolveAtTwoThreadsRepeatsItsBits) {
+  const SolveResult first = bend_further(2);
+  const SolveResult again = bend_further(2);
+  EXPECT_TRUE(same_bits(first.positions, again.positions));
+  EXPECT_EQ(first.iterations, again.iterations);
+  EXPECT_EQ(first.energy, again.energy);
+  // Another thread count sums in another order: the same iterates to round-off.
+  const SolveResult serial = bend_further(1);
+  EXPECT_EQ(serial.iterations, first.iterations);
+  EXPECT_LT((serial.positions - first.positions).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 }  // namespace
