@@ -286,7 +286,8 @@ bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd&
 
 /// CPU seconds of one Newton iteration from the state toward the next rest strains (a solve
 /// capped at one iteration with a one-trial line search, as in contact_bench) with a
-/// contact term in `mode` primed at the state, and the part spent inside the term.
+/// contact term in `mode` primed at the state, and the share of its wall time spent inside
+/// the term (the term times itself in wall time).
 std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x,
                                             const Eigen::VectorXd& rest_next, ContactMode mode) {
   std::unique_ptr<ExtraPotential> contact = make_contact_potential(sheet, ContactOptions{mode, 0.0});
@@ -294,9 +295,10 @@ std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& s
   contact->update(x);
   TimedExtraPotential timed_contact(*contact);
   solver.set_extra_potential(&timed_contact);
-  const double seconds = cpu_timed([&] { (void)solver.solve(x, rest_next); });
+  double wall = 0.0;
+  const double seconds = cpu_timed([&] { wall = timed([&] { (void)solver.solve(x, rest_next); }); });
   solver.set_extra_potential(nullptr);
-  return {seconds, timed_contact.seconds()};
+  return {seconds, timed_contact.seconds() / wall};
 }
 
 /// `--contact STATEFILE`: one Newton iteration with contact active against the same without
@@ -321,9 +323,9 @@ int contact_rows(const std::string& path) {
       inside = in_term;
     }
   }
-  std::printf("| 40x40 mode %d, step %d of %g deg in %d steps | %.1f ms | %.1f ms (in the contact term %.1f ms) | "
+  std::printf("| 40x40 mode %d, step %d of %g deg in %d steps | %.1f ms | %.1f ms (%.0f%% inside the contact term) | "
               "%.2f |\n",
-              kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on, 1e3 * inside,
+              kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on, 1e2 * inside,
               on / off);
   return 0;
 }
