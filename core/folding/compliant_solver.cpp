@@ -102,7 +102,8 @@ CompliantSolver::CompliantSolver(const Sheet& sheet, const Eigen::VectorXd& cons
                                  const NewtonOptions& options)
     : sheet_(&sheet),
       options_(options),
-      assembler_(sheet, sheet.solver_dofs(), AssemblyOptions{options.threads, options.projection}) {
+      assembler_(sheet, sheet.solver_dofs(), AssemblyOptions{options.threads, options.projection}),
+      cholesky_(CholeskyMethod::kAuto, options.threads) {
   cholesky_.analyze(assembler_.pattern());
   constraint_ = assembler_.dofs().restrict_sum(constraint);
 }
