@@ -54,5 +54,6 @@ target_sources(modalfold PRIVATE
   cli/step_display.cpp
   cli/step_output.cpp)
 target_link_libraries(modalfold PRIVATE
-  modalfold_client_core modalfold_embedded modalfold_export CLI11::CLI11 nlohmann_json::nlohmann_json modalfold_warnings)
+  modalfold_client_core modalfold_embedded modalfold_export CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog
+  modalfold_warnings)
 set_target_properties(modalfold PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/client)

@@ -1,4 +1,5 @@
-# modalfold_core: pure numerics (Eigen, CHOLMOD, Spectra, spdlog). No Protobuf or gRPC here.
+# modalfold_core: pure numerics (Eigen, CHOLMOD, Spectra; fmt for messages). No Protobuf, gRPC or
+# logging library here: the service and the CLI log, core returns what happened.
 # modalfold_common: Status and StatusOr, and the escaping of wire text for messages and logs,
 # for code that reports errors without numerics (the server's runtime: worker pool, job
 # runner, durable files).
@@ -11,7 +12,7 @@ target_link_libraries(modalfold_common PRIVATE $<BUILD_INTERFACE:modalfold_warni
 add_library(modalfold_core STATIC)
 target_include_directories(modalfold_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(modalfold_core
-  PUBLIC modalfold::cholmod modalfold::spectra modalfold_common Eigen3::Eigen fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX
+  PUBLIC modalfold::cholmod modalfold::spectra modalfold_common Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX
   PRIVATE modalfold_warnings PkgConfig::OPENBLAS)
 
 # Each concept folder lists its own sources (explicit lists, no GLOB); all must be there.
