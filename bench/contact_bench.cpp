@@ -120,7 +120,8 @@ std::pair<double, double> interleaved(const std::function<double()>& a,
 }
 
 /// The same for one Newton iteration at the state without contact and with it in `mode`.
-std::pair<double, double> iteration_seconds(const Sheet& sheet, const State& state, ContactMode mode) {
+std::pair<double, double> iteration_seconds(const Sheet& sheet, const State& state,
+                                            ContactMode mode) {
   NewtonOptions options;
   options.max_iterations = 1;
   options.max_line_search_steps = 1;
@@ -178,7 +179,11 @@ WholeRuns whole_runs(const Sheet& sheet, const LinearModes& modes, Extrapolation
   request.contact.mode = ContactMode::kOff;
   with_auto.contact.mode = ContactMode::kAuto;
   std::tie(out.seconds_off, out.seconds_auto) = interleaved(
-      [&] { return timed([&] { out.iterations_off = extrapolate(sheet, modes, request)->total_newton_iterations; }); },
+      [&] {
+        return timed([&] {
+          out.iterations_off = extrapolate(sheet, modes, request)->total_newton_iterations;
+        });
+      },
       [&] {
         return timed([&] {
           const auto run = extrapolate(sheet, modes, with_auto);
@@ -240,7 +245,8 @@ void periodic_image_rows() {
   auto parts = [&](ExtraPotential& term) {
     Eigen::VectorXd gradient = Eigen::VectorXd::Zero(last.size());
     std::vector<Eigen::Triplet<double>> entries;
-    const Eigen::VectorXd step = Eigen::VectorXd::Constant(last.size(), 1e-3 * cell.mean_edge_length());
+    const Eigen::VectorXd step =
+        Eigen::VectorXd::Constant(last.size(), 1e-3 * cell.mean_edge_length());
     return std::array<double, 3>{seconds([&] { term.update(last); }), seconds([&] {
                                    gradient.setZero();
                                    entries.clear();
@@ -250,18 +256,22 @@ void periodic_image_rows() {
   };
   const auto alone_parts = parts(alone);
   const auto patch_parts = parts(patch);
-  std::printf("\n## Contact with periodic images (%d-vertex free-lattice cell, patch of %d vertices)\n\n",
-              cell.vertex_count(), patch.patch().mesh.vertex_count);
+  std::printf(
+      "\n## Contact with periodic images (%d-vertex free-lattice cell, patch of %d vertices)\n\n",
+      cell.vertex_count(), patch.patch().mesh.vertex_count);
   std::printf("| measurement | cell alone | cell and its 8 images | ratio |\n|---|---|---|---|\n");
-  std::printf("| extrapolation mode 3 to 170°, 10 steps, kOn (%d / %d iterations) | %.0f ms | %.0f ms | %.2fx |\n",
-              iterations_cell, iterations_images, 1e3 * cell_seconds, 1e3 * images_seconds,
-              images_seconds / cell_seconds);
+  std::printf(
+      "| extrapolation mode 3 to 170°, 10 steps, kOn (%d / %d iterations) | %.0f ms | %.0f ms | "
+      "%.2fx |\n",
+      iterations_cell, iterations_images, 1e3 * cell_seconds, 1e3 * images_seconds,
+      images_seconds / cell_seconds);
   std::printf("| share of those steps inside the contact term | %.1f%% | %.1f%% | |\n",
               100.0 * share_cell.share(), 100.0 * share_images.share());
-  const char* names[] = {"update (pair search, constraints)", "gradient and Hessian", "max_step (CCD) of a small step"};
+  const char* names[] = {"update (pair search, constraints)", "gradient and Hessian",
+                         "max_step (CCD) of a small step"};
   for (int k = 0; k < 3; ++k) {
-    std::printf("| %s at the last state | %.3f ms | %.3f ms | %.2fx |\n", names[k], 1e3 * alone_parts[k],
-                1e3 * patch_parts[k], patch_parts[k] / alone_parts[k]);
+    std::printf("| %s at the last state | %.3f ms | %.3f ms | %.2fx |\n", names[k],
+                1e3 * alone_parts[k], 1e3 * patch_parts[k], patch_parts[k] / alone_parts[k]);
   }
 }
 
@@ -351,25 +361,27 @@ int main(int argc, char** argv) {
       "| extrapolation mode 30 to 60° (4 steps, %d / %d iterations), kAuto | %.0f ms | %.0f ms | "
       "%+.1f%% | "
       "<= 5%% |\n",
-      whole.iterations_off, whole.iterations_auto, 1e3 * whole.seconds_off, 1e3 * whole.seconds_auto,
-      100.0 * (whole.seconds_auto / whole.seconds_off - 1.0));
+      whole.iterations_off, whole.iterations_auto, 1e3 * whole.seconds_off,
+      1e3 * whole.seconds_auto, 100.0 * (whole.seconds_auto / whole.seconds_off - 1.0));
   std::printf(
       "| extrapolation mode 10 to c = 1 (10 steps, %d / %d iterations; issue #3's task), kAuto | "
       "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
       gentle_whole.iterations_off, gentle_whole.iterations_auto, 1e3 * gentle_whole.seconds_off,
-      1e3 * gentle_whole.seconds_auto, 100.0 * (gentle_whole.seconds_auto / gentle_whole.seconds_off - 1.0));
+      1e3 * gentle_whole.seconds_auto,
+      100.0 * (gentle_whole.seconds_auto / gentle_whole.seconds_off - 1.0));
   std::printf("\n(min of %d runs each, the two of a row taken in alternation)\n", kRepetitions);
   std::printf(
       "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
       "runs): mode 30 at 60° %.1f%%, mode 10 at c = 1 %.1f%% (target <= 5%%)\n",
-      100.0 * auto_share_per_iteration(sheet, far), 100.0 * auto_share_per_iteration(sheet, gentle_end));
+      100.0 * auto_share_per_iteration(sheet, far),
+      100.0 * auto_share_per_iteration(sheet, gentle_end));
   std::printf(
       "Share of the kAuto extrapolations' steps spent in the contact term (StepRecord::"
       "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
       "mode 30 to 60° %.1f%% (overhead %+.1f%%), mode 10 to c = 1 %.1f%% (overhead %+.1f%%) "
       "(target <= 5%%)\n",
-      100.0 * whole.share.share(), 100.0 * whole.share.overhead(), 100.0 * gentle_whole.share.share(),
-      100.0 * gentle_whole.share.overhead());
+      100.0 * whole.share.share(), 100.0 * whole.share.overhead(),
+      100.0 * gentle_whole.share.share(), 100.0 * gentle_whole.share.overhead());
 
   // One Newton iteration at the compacted state by parts, the same linear algebra on both
   // sides (the whole-solve rows above also differ in how many shifted factorizations each

@@ -31,7 +31,9 @@ constexpr double kMinSeconds = 0.3;
 /// Solves timed per iteration; the fastest mean is kept (least disturbed by other load).
 constexpr int kIterationRepetitions = 15;
 
-double seconds_per_call(const std::function<void()>& f) { return bench::seconds_per_call(f, kMinSeconds); }
+double seconds_per_call(const std::function<void()>& f) {
+  return bench::seconds_per_call(f, kMinSeconds);
+}
 
 double peak_memory_mib() {
   rusage usage{};
@@ -73,14 +75,16 @@ Eigen::VectorXd folded_state(const Sheet& sheet, const LinearModes& modes, Eigen
   return result->steps.back().positions;
 }
 
-void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest) {
+void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd& x,
+                   const Eigen::VectorXd& rest) {
   for (int threads : {1, 2}) {
-    SheetAssembler assembler(sheet, sheet.solver_dofs(),
-                             {threads, HessianProjection::kNone});
+    SheetAssembler assembler(sheet, sheet.solver_dofs(), {threads, HessianProjection::kNone});
     Evaluation e;
     const double full = seconds_per_call([&] { assembler.evaluate(x, rest, true, true, e); });
-    const double energy_gradient = seconds_per_call([&] { assembler.evaluate(x, rest, true, false, e); });
-    std::printf("| %-44s | %d | %9.2f ms | %9.2f ms |\n", label, threads, 1e3 * full, 1e3 * energy_gradient);
+    const double energy_gradient =
+        seconds_per_call([&] { assembler.evaluate(x, rest, true, false, e); });
+    std::printf("| %-44s | %d | %9.2f ms | %9.2f ms |\n", label, threads, 1e3 * full,
+                1e3 * energy_gradient);
   }
 }
 
@@ -104,8 +108,10 @@ int main(int argc, char** argv) {
   // Issue #3's row predates self-contact; `off` measures the equilibrium solver alone.
   ContactMode large_contact = ContactMode::kAuto;
   const std::string large_contact_name = large && argc > 3 ? argv[3] : "auto";
-  if (large_contact_name == "off") large_contact = ContactMode::kOff;
-  else if (large_contact_name == "on") large_contact = ContactMode::kOn;
+  if (large_contact_name == "off")
+    large_contact = ContactMode::kOff;
+  else if (large_contact_name == "on")
+    large_contact = ContactMode::kOn;
   else if (large_contact_name != "auto") {
     std::fprintf(stderr, "modalfold_bench: --large DEG CONTACT: contact must be off, on or auto\n");
     return 2;
@@ -125,8 +131,10 @@ int main(int argc, char** argv) {
   std::printf("| sheet | threads | E+G+H | E+G only |\n|---|---|---|---|\n");
   assembly_rows("40x40 hinge (1681 vertices), folded", s40, x40, rest40);
   const Sheet s40_shape = sheet_from(example("square40x40.obj"), BendingModel::kShapeOperator);
-  assembly_rows("40x40 shape operator, folded x of hinge run", s40_shape, x40, s40_shape.reference_rest_strains());
-  const Sheet s160 = sheet_from(rectangle_sheet(0.2, 0.2, 160, 160, TriangulationPattern::kUniform).value());
+  assembly_rows("40x40 shape operator, folded x of hinge run", s40_shape, x40,
+                s40_shape.reference_rest_strains());
+  const Sheet s160 =
+      sheet_from(rectangle_sheet(0.2, 0.2, 160, 160, TriangulationPattern::kUniform).value());
   Eigen::VectorXd x160 = s160.reference_positions();
   for (int v = 0; v < s160.vertex_count(); ++v) x160[3 * v + 2] = 0.3 * x160[3 * v] * x160[3 * v];
   assembly_rows("160x160 hinge (25921 vertices), bent", s160, x160, s160.reference_rest_strains());
@@ -138,13 +146,15 @@ int main(int argc, char** argv) {
     assembler.evaluate(x40, rest40, true, true, e);
     std::printf("| task | time | ÷ auto factorization |\n|---|---|---|\n");
     double factorization = 0.0;
-    for (auto [name, method] : {std::pair{"CHOLMOD simplicial numeric factorization", CholeskyMethod::kSimplicial},
-                                std::pair{"CHOLMOD supernodal numeric factorization", CholeskyMethod::kSupernodal},
-                                std::pair{"CHOLMOD auto numeric factorization", CholeskyMethod::kAuto}}) {
+    for (auto [name, method] :
+         {std::pair{"CHOLMOD simplicial numeric factorization", CholeskyMethod::kSimplicial},
+          std::pair{"CHOLMOD supernodal numeric factorization", CholeskyMethod::kSupernodal},
+          std::pair{"CHOLMOD auto numeric factorization", CholeskyMethod::kAuto}}) {
       SparseCholesky cholesky(method);
       cholesky.analyze(e.hessian);
       const double t = seconds_per_call([&] { cholesky.factorize(e.hessian, 1e-3); });
-      std::printf("| %s%s | %.2f ms | |\n", name, cholesky.supernodal() ? " (supernodal)" : "", 1e3 * t);
+      std::printf("| %s%s | %.2f ms | |\n", name, cholesky.supernodal() ? " (supernodal)" : "",
+                  1e3 * t);
       factorization = t;  // the last row, auto: what the solver uses
     }
     // The Newton iterations an extrapolation meets: the next step's solve, from the folded
@@ -153,15 +163,18 @@ int main(int argc, char** argv) {
     // backtracks through its whole budget of energy evaluations.
     StaticSolver solver(s40, NewtonOptions{});
     (void)solver.solve(x40, rest40);  // factors the Hessian the predictor needs
-    const Eigen::VectorXd x40_predicted = x40 + step40 * solver.rest_strain_sensitivity(x40, direction40);
+    const Eigen::VectorXd x40_predicted =
+        x40 + step40 * solver.rest_strain_sensitivity(x40, direction40);
     SolveResult next;
-    const double t_solve = seconds_per_call([&] { next = solver.solve(x40_predicted, rest40_next); });
+    const double t_solve =
+        seconds_per_call([&] { next = solver.solve(x40_predicted, rest40_next); });
     const double per_iteration = t_solve / std::max(1, next.iterations);
-    std::printf("| Newton iteration, mean over the next step's solve (%d iterations%s; each: assemble, "
-                "factor, solve, line search; the solve's last assembly and stability check shared) | "
-                "%.2f ms | %.2f |\n",
-                next.iterations, next.converged() ? "" : ", not converged", 1e3 * per_iteration,
-                per_iteration / factorization);
+    std::printf(
+        "| Newton iteration, mean over the next step's solve (%d iterations%s; each: assemble, "
+        "factor, solve, line search; the solve's last assembly and stability check shared) | "
+        "%.2f ms | %.2f |\n",
+        next.iterations, next.converged() ? "" : ", not converged", 1e3 * per_iteration,
+        per_iteration / factorization);
     // One iteration on the solver's own path: the time from the solve's start, or from the
     // previous iteration's callback, to an iteration's callback (assemble, factor, solve,
     // line search), over the iterations that take a step; the convergence check after the
@@ -183,23 +196,28 @@ int main(int argc, char** argv) {
         return true;
       };
       (void)solver.solve(x40_predicted, rest40_next, time_iterations);
-      if (step_iterations > 0) fastest_mean = std::min(fastest_mean, step_iterations_seconds / step_iterations);
+      if (step_iterations > 0)
+        fastest_mean = std::min(fastest_mean, step_iterations_seconds / step_iterations);
     }
-    std::printf("| Newton iteration inside that solve, callback to callback (mean of its %d steps; each: "
-                "assemble, factor, solve, line search) | %.2f ms | %.2f |\n",
-                step_iterations, 1e3 * fastest_mean, fastest_mean / factorization);
+    std::printf(
+        "| Newton iteration inside that solve, callback to callback (mean of its %d steps; each: "
+        "assemble, factor, solve, line search) | %.2f ms | %.2f |\n",
+        step_iterations, 1e3 * fastest_mean, fastest_mean / factorization);
     NewtonOptions one;
     one.max_iterations = 1;
     one.tolerance = 0.0;
     StaticSolver first(s40, one);
     const double t_first = seconds_per_call([&] { first.solve(x40_predicted, rest40_next); });
-    std::printf("| that solve's first iteration alone (assemble, factor, solve, line search, re-assemble) | "
-                "%.2f ms | %.2f |\n",
-                1e3 * t_first, t_first / factorization);
+    std::printf(
+        "| that solve's first iteration alone (assemble, factor, solve, line search, re-assemble) "
+        "| "
+        "%.2f ms | %.2f |\n",
+        1e3 * t_first, t_first / factorization);
   }
 
   std::printf("\n## Modes (assembly to eigenpairs)\n\n| task | time | restarts |\n|---|---|---|\n");
-  for (auto [label, sheet, count] : {std::tuple{"20x20, 100 modes", &s20, 100}, std::tuple{"40x40, 100 modes", &s40, 100}}) {
+  for (auto [label, sheet, count] :
+       {std::tuple{"20x20, 100 modes", &s20, 100}, std::tuple{"40x40, 100 modes", &s40, 100}}) {
     ModeOptions options;
     options.count = count;
     LinearModes modes;
@@ -208,7 +226,9 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\n## Extrapolation of mode 10, 10 steps, residual <= 1e-8 x force scale\n\n");
-  std::printf("| sheet | end | time | Newton iterations | max strain | stable steps |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "| sheet | end | time | Newton iterations | max strain | stable steps "
+      "|\n|---|---|---|---|---|---|\n");
   for (auto [label, sheet] : {std::pair{"20x20", &s20}, std::pair{"40x40", &s40}}) {
     ModeOptions options;
     options.count = 12;
@@ -217,25 +237,32 @@ int main(int argc, char** argv) {
       ExtrapolationRequest request;
       request.modes = {{10, 1.0}};
       request.steps = 10;
-      if (by_angle) request.max_linearised_fold_angle_deg = 90.0; else request.max_coefficient = 1.0;
+      if (by_angle)
+        request.max_linearised_fold_angle_deg = 90.0;
+      else
+        request.max_coefficient = 1.0;
       const auto start = std::chrono::steady_clock::now();
       const auto result = extrapolate(*sheet, modes, request);
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double t =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       int stable = 0;
       for (const auto& s : result->steps) stable += s.stable;
-      std::printf("| %s | %s | %.2f s | %d | %.3e | %d/%zu%s |\n", label, by_angle ? "90 deg" : "c = 1.0", t,
-                  result->total_newton_iterations, result->steps.back().max_in_plane_strain, stable,
-                  result->steps.size(), result->completed ? "" : " (incomplete)");
+      std::printf("| %s | %s | %.2f s | %d | %.3e | %d/%zu%s |\n", label,
+                  by_angle ? "90 deg" : "c = 1.0", t, result->total_newton_iterations,
+                  result->steps.back().max_in_plane_strain, stable, result->steps.size(),
+                  result->completed ? "" : " (incomplete)");
     }
   }
 
   if (large) {
-    std::printf("\n## 160x160 sheet (25921 vertices)\n\n| task | time | peak memory |\n|---|---|---|\n");
+    std::printf(
+        "\n## 160x160 sheet (25921 vertices)\n\n| task | time | peak memory |\n|---|---|---|\n");
     ModeOptions options;
     options.count = 20;
     const auto start = std::chrono::steady_clock::now();
     const LinearModes modes = *compute_linear_modes(s160, options);
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("| 20 modes | %.2f s | %.0f MiB |\n", t, peak_memory_mib());
     ExtrapolationRequest request;
     request.modes = {{6, 1.0}};
@@ -246,18 +273,21 @@ int main(int argc, char** argv) {
     // The fold takes hours: each step is logged as it ends, so a stopped run still tells.
     ExtrapolationCallbacks log_steps;
     log_steps.on_step = [](const StepRecord& s) {
-      std::fprintf(stderr, "step %d: c %.4g, %d iterations, %.1f s, max angle %.1f deg%s%s%s\n", s.step,
-                   s.coefficient, s.newton_iterations, s.seconds, s.max_fold_angle_deg,
+      std::fprintf(stderr, "step %d: c %.4g, %d iterations, %.1f s, max angle %.1f deg%s%s%s\n",
+                   s.step, s.coefficient, s.newton_iterations, s.seconds, s.max_fold_angle_deg,
                    s.converged ? "" : ", not converged", s.snapped ? ", snapped" : "",
                    s.contact_active ? ", contact" : "");
       return true;
     };
     const auto start2 = std::chrono::steady_clock::now();
     const auto result = extrapolate(s160, modes, request, log_steps);
-    const double t2 = std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
-    std::printf("| extrapolate mode 6 to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | %.0f MiB |\n",
-                large_fold_degrees, large_contact_name.c_str(), t2, result->total_newton_iterations, result->completed ? "" : ", incomplete",
-                peak_memory_mib());
+    const double t2 =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
+    std::printf(
+        "| extrapolate mode 6 to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | "
+        "%.0f MiB |\n",
+        large_fold_degrees, large_contact_name.c_str(), t2, result->total_newton_iterations,
+        result->completed ? "" : ", incomplete", peak_memory_mib());
   }
   std::printf("\npeak memory: %.0f MiB\n", peak_memory_mib());
   return 0;

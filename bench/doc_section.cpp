@@ -6,7 +6,8 @@
 
 namespace modalfold::bench {
 
-Status replace_doc_section(const std::string& path, const std::string& name, const std::string& text) {
+Status replace_doc_section(const std::string& path, const std::string& name,
+                           const std::string& text) {
   auto document = server::read_whole_file(path);
   if (!document.ok()) return document.status();
   const std::string begin = fmt::format("<!-- {}:begin -->", name);

@@ -12,6 +12,7 @@ namespace modalfold::bench {
 /// Replaces what the file at `path` holds between the markers of `name` with `text`, written
 /// atomically. NOT_FOUND when the file or a marker is missing: the document decides where its
 /// sections go, not the tool.
-Status replace_doc_section(const std::string& path, const std::string& name, const std::string& text);
+Status replace_doc_section(const std::string& path, const std::string& name,
+                           const std::string& text);
 
 }  // namespace modalfold::bench

@@ -3,8 +3,8 @@
 /// contact). Prints one table per solver variant, so that the variants are compared within
 /// one run (the machine may be loaded).
 ///
-///   fold_bench                 first steps (40x40, modes 6-12) and the main job's four folds (20x20)
-///   fold_bench --long          also the 40x40 fold of mode 6 to 90° in 10 steps (minutes)
+///   fold_bench                 first steps (40x40, modes 6-12) and the main job's four folds
+///   (20x20) fold_bench --long          also the 40x40 fold of mode 6 to 90° in 10 steps (minutes)
 ///   fold_bench --variant NAME  only that variant (see kVariants)
 ///   fold_bench --only TEXT     only the rows whose label contains TEXT
 ///   fold_bench --trace         every Newton iteration on stderr: iteration, energy, residual,
@@ -65,11 +65,14 @@ struct Variant {
 constexpr Variant kVariants[] = {
     {"tangent-off-flat", "line search, first step along the tangent (before #23's descent work)",
      NewtonMethod::kLineSearch, true},
-    {"default", "line search, first step from the flat sheet (the default)", NewtonMethod::kLineSearch, false},
-    {"trust-region", "trust region, first step from the flat sheet", NewtonMethod::kTrustRegion, false},
-    {"trust-region-tangent", "trust region, first step along the tangent", NewtonMethod::kTrustRegion, true},
-    {"snap-half", "line search from the flat sheet, a snap taken at a failed half step", NewtonMethod::kLineSearch,
-     false, 0.5},
+    {"default", "line search, first step from the flat sheet (the default)",
+     NewtonMethod::kLineSearch, false},
+    {"trust-region", "trust region, first step from the flat sheet", NewtonMethod::kTrustRegion,
+     false},
+    {"trust-region-tangent", "trust region, first step along the tangent",
+     NewtonMethod::kTrustRegion, true},
+    {"snap-half", "line search from the flat sheet, a snap taken at a failed half step",
+     NewtonMethod::kLineSearch, false, 0.5},
     {"snap-quarter", "line search from the flat sheet, a snap taken at a failed quarter step",
      NewtonMethod::kLineSearch, false, 0.25},
 };
@@ -80,7 +83,8 @@ bool trace = false;
 bool wanted(const std::string& label) { return label.find(only) != std::string::npos; }
 
 /// Folds `mode` on the schedule, stopping after `steps_to_run` steps.
-FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& variant, int mode, int steps_to_run) {
+FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& variant, int mode,
+                 int steps_to_run) {
   ExtrapolationRequest request;
   request.newton_method = variant.method;
   request.tangent_predictor_off_flat = variant.tangent_predictor_off_flat;
@@ -101,13 +105,14 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   };
   if (trace) {
     callbacks.on_iteration = [](const NewtonIterationInfo& info) {
-      std::fprintf(stderr, "%d %.10g %.4g %.4g %.4g\n", info.iteration, info.energy, info.residual, info.step_length,
-                   info.shift);
+      std::fprintf(stderr, "%d %.10g %.4g %.4g %.4g\n", info.iteration, info.energy, info.residual,
+                   info.step_length, info.shift);
       return true;
     };
   }
   const double start = bench::process_cpu_seconds();
-  (void)extrapolate(sheet, modes, request, callbacks);  // a stop after steps_to_run reads as cancelled
+  (void)extrapolate(sheet, modes, request,
+                    callbacks);  // a stop after steps_to_run reads as cancelled
   figures.seconds = bench::process_cpu_seconds() - start;
   return figures;
 }
@@ -120,8 +125,9 @@ void row(const std::string& label, const FoldFigures& f, bool fold = true) {
     std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
     std::snprintf(last_energy, sizeof(last_energy), "%.6g", f.last_energy);
   }
-  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %12s | %d | %s |\n", label.c_str(), f.steps, f.iterations,
-              f.seconds, last_fold, last_energy, f.snapped, f.all_stable ? "yes" : "no");
+  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %12s | %d | %s |\n", label.c_str(), f.steps,
+              f.iterations, f.seconds, last_fold, last_energy, f.snapped,
+              f.all_stable ? "yes" : "no");
 }
 
 }  // namespace
@@ -140,7 +146,9 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--trace") == 0) {
       trace = true;
     } else {
-      std::fprintf(stderr, "fold_bench: unknown argument %s (expected --long, --variant NAME, --only TEXT, --trace)\n",
+      std::fprintf(stderr,
+                   "fold_bench: unknown argument %s (expected --long, --variant NAME, --only TEXT, "
+                   "--trace)\n",
                    argv[i]);
       return 2;
     }
@@ -158,11 +166,14 @@ int main(int argc, char** argv) {
   const Sheet s20 = example_sheet("square20x20.obj");
   const LinearModes m20 = *compute_linear_modes(s20, mode_options);
 
-  std::printf("modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds)\n");
+  std::printf(
+      "modalfold fold benchmark (hinge model, default settings, contact auto; CPU seconds)\n");
   for (const Variant& variant : kVariants) {
     if (!variant_name.empty() && variant_name != variant.name) continue;
     std::printf("\n%s: %s\n\n", variant.name, variant.description);
-    std::printf("| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all stable |\n");
+    std::printf(
+        "| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all "
+        "stable |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (int mode = 6; mode <= 12; ++mode) {
       const std::string label = "40x40 mode " + std::to_string(mode) + ", first step";
@@ -186,7 +197,8 @@ int main(int argc, char** argv) {
     }
     if (whole_job) row("20x20 main job, all four modes", main_job, false);
     const std::string long_label = "40x40 mode 6 to 90°";
-    if (long_rows && wanted(long_label)) row(long_label, fold(s40, m40, variant, 6, kScheduleSteps));
+    if (long_rows && wanted(long_label))
+      row(long_label, fold(s40, m40, variant, 6, kScheduleSteps));
   }
   return 0;
 }

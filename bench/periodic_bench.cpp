@@ -26,9 +26,9 @@ using namespace modalfold;
 namespace {
 
 constexpr int kRepetitions = 2;
-constexpr double kCellSize = 0.1;      ///< [m]
-constexpr int kCellFaces = 20;         ///< quads per side of the cell
-constexpr int kModeCount = 20;         ///< eigenpairs asked, rigid ones included
+constexpr double kCellSize = 0.1;  ///< [m]
+constexpr int kCellFaces = 20;     ///< quads per side of the cell
+constexpr int kModeCount = 20;     ///< eigenpairs asked, rigid ones included
 constexpr int kSteps = 10;
 constexpr double kFoldAngleDeg = 60.0;
 /// Two eigenvalues are the same mode when this close (relative), as in the periodic tests.
@@ -39,14 +39,16 @@ double seconds(const std::function<void()>& f) {
   for (int r = 0; r < kRepetitions; ++r) {
     const auto start = std::chrono::steady_clock::now();
     f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    best = std::min(
+        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   return best;
 }
 
 Sheet square_sheet(double size, int cells, bool periodic, bool free_lattice = false) {
   SheetSpec spec;
-  spec.mesh = std::move(rectangle_sheet(size, size, cells, cells, TriangulationPattern::kUniform)).value();
+  spec.mesh =
+      std::move(rectangle_sheet(size, size, cells, cells, TriangulationPattern::kUniform)).value();
   spec.material = IsotropicMaterial{4e6, 0.2, 1e-3, 500.0};
   spec.bending = BendingModel::kHinge;
   if (periodic) {
@@ -78,8 +80,8 @@ struct Row {
   double bending_energy_per_area = 0.0;
 };
 
-Row measure(const std::string& name, const Sheet& sheet, double area, const std::function<int(const LinearModes&)>& pick,
-            bool fold = true) {
+Row measure(const std::string& name, const Sheet& sheet, double area,
+            const std::function<int(const LinearModes&)>& pick, bool fold = true) {
   Row row;
   row.name = name;
   row.vertices = sheet.vertex_count();
@@ -87,8 +89,8 @@ Row measure(const std::string& name, const Sheet& sheet, double area, const std:
   LinearModes modes;
   row.modes_seconds = seconds([&] { modes = modes_of(sheet); });
   row.mode = pick(modes);
-  std::fprintf(stderr, "%s: %d unknowns, modes %.3f s, folding mode %d\n", name.c_str(), row.unknowns,
-               row.modes_seconds, row.mode);
+  std::fprintf(stderr, "%s: %d unknowns, modes %.3f s, folding mode %d\n", name.c_str(),
+               row.unknowns, row.modes_seconds, row.mode);
   row.eigenvalue = modes.eigenvalues[row.mode];
   if (!fold) return row;
   ExtrapolationRequest request;
@@ -98,13 +100,15 @@ Row measure(const std::string& name, const Sheet& sheet, double area, const std:
   request.keep_positions = false;
   ExtrapolationCallbacks progress;
   progress.on_step = [&](const StepRecord& step) {
-    std::fprintf(stderr, "  step %d: %.1f deg, %d Newton iterations\n", step.step, step.max_fold_angle_deg,
-                 step.newton_iterations);
+    std::fprintf(stderr, "  step %d: %.1f deg, %d Newton iterations\n", step.step,
+                 step.max_fold_angle_deg, step.newton_iterations);
     return true;
   };
   std::optional<ExtrapolationResult> result;
-  row.fold_seconds = seconds([&] { result = std::move(extrapolate(sheet, modes, request, progress)).value(); });
-  if (!result->completed) std::fprintf(stderr, "%s: %s\n", name.c_str(), result->failure.to_string().c_str());
+  row.fold_seconds =
+      seconds([&] { result = std::move(extrapolate(sheet, modes, request, progress)).value(); });
+  if (!result->completed)
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), result->failure.to_string().c_str());
   std::fprintf(stderr, "%s: fold %.3f s\n", name.c_str(), row.fold_seconds);
   row.newton_iterations = result->total_newton_iterations;
   if (result->steps.empty()) return row;
@@ -127,29 +131,35 @@ int main() {
   const Row free_cell_row = measure("periodic cell 20×20, free lattice", free_cell, cell_area,
                                     [](const LinearModes& m) { return m.rigid_mode_count; });
   // The tiled sheet folds the cell's mode: the first of its modes with the same eigenvalue.
-  const Row tiled_row = measure("periodic sheet 40×40 (2×2 cells)", tiled, 4 * cell_area, [&](const LinearModes& m) {
-    for (int j = m.rigid_mode_count; j < m.eigenvalues.size(); ++j) {
-      if (std::abs(m.eigenvalues[j] / cell_row.eigenvalue - 1.0) <= kSameEigenvalue) return j;
-    }
-    std::fprintf(stderr, "the cell's mode is not among the tiled sheet's first %d\n", kModeCount);
-    return m.rigid_mode_count;
-  });
+  const Row tiled_row =
+      measure("periodic sheet 40×40 (2×2 cells)", tiled, 4 * cell_area, [&](const LinearModes& m) {
+        for (int j = m.rigid_mode_count; j < m.eigenvalues.size(); ++j) {
+          if (std::abs(m.eigenvalues[j] / cell_row.eigenvalue - 1.0) <= kSameEigenvalue) return j;
+        }
+        std::fprintf(stderr, "the cell's mode is not among the tiled sheet's first %d\n",
+                     kModeCount);
+        return m.rigid_mode_count;
+      });
   const Row free_row = measure(
-      "free sheet 40×40", free_sheet, 4 * cell_area, [](const LinearModes& m) { return m.rigid_mode_count; }, false);
+      "free sheet 40×40", free_sheet, 4 * cell_area,
+      [](const LinearModes& m) { return m.rigid_mode_count; }, false);
 
-  std::printf("| sheet | vertices | unknowns | mode | eigenvalue [1/s²] | modes (%d) [s] | %d-step fold to %.0f° [s] | "
-              "Newton its | fold reached [°] | bending energy / area [J/m²] |\n",
-              kModeCount, kSteps, kFoldAngleDeg);
+  std::printf(
+      "| sheet | vertices | unknowns | mode | eigenvalue [1/s²] | modes (%d) [s] | %d-step fold to "
+      "%.0f° [s] | "
+      "Newton its | fold reached [°] | bending energy / area [J/m²] |\n",
+      kModeCount, kSteps, kFoldAngleDeg);
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : {cell_row, free_cell_row, tiled_row}) {
-    std::printf("| %s | %d | %d | %d | %.6g | %.3f | %.3f | %d | %.2f | %.6g |\n", r.name.c_str(), r.vertices,
-                r.unknowns, r.mode, r.eigenvalue, r.modes_seconds, r.fold_seconds, r.newton_iterations, r.fold_angle,
-                r.bending_energy_per_area);
+    std::printf("| %s | %d | %d | %d | %.6g | %.3f | %.3f | %d | %.2f | %.6g |\n", r.name.c_str(),
+                r.vertices, r.unknowns, r.mode, r.eigenvalue, r.modes_seconds, r.fold_seconds,
+                r.newton_iterations, r.fold_angle, r.bending_energy_per_area);
   }
-  std::printf("| %s | %d | %d | — | — | %.3f | — | — | — | — |\n", free_row.name.c_str(), free_row.vertices,
-              free_row.unknowns, free_row.modes_seconds);
+  std::printf("| %s | %d | %d | — | — | %.3f | — | — | — | — |\n", free_row.name.c_str(),
+              free_row.vertices, free_row.unknowns, free_row.modes_seconds);
   std::printf("\ncell / periodic 40×40: modes %.2f, fold %.2f; cell / free 40×40: modes %.2f\n",
-              cell_row.modes_seconds / tiled_row.modes_seconds, cell_row.fold_seconds / tiled_row.fold_seconds,
+              cell_row.modes_seconds / tiled_row.modes_seconds,
+              cell_row.fold_seconds / tiled_row.fold_seconds,
               cell_row.modes_seconds / free_row.modes_seconds);
   std::printf("free / fixed lattice (cell): fold reached %.2f, Newton its %.2f, fold time %.2f\n",
               free_cell_row.fold_angle / cell_row.fold_angle,

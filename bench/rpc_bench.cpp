@@ -14,7 +14,6 @@
 /// ComputeModes passes before it runs (plan, caps, memory estimate, reservation and release),
 /// per call and as a share of core's ComputeModes.
 #include <fmt/format.h>
-
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -53,8 +52,8 @@ constexpr double kFoldDegrees = 60.0;
 constexpr int kSheetCells = 40;  // the target: overhead on the 40×40 sheet
 constexpr int kFoldSteps = 10;
 constexpr int kAdmissionGoalCells = 20;  // the admission check's goal: <= 1 % of this sheet's modes
-constexpr int kHeavyRepetitions = 3;  // modes and folds: seconds each
-constexpr int kTinyCalls = 2000;      // enough samples for a p99
+constexpr int kHeavyRepetitions = 3;     // modes and folds: seconds each
+constexpr int kTinyCalls = 2000;         // enough samples for a p99
 constexpr int kTinySheetCells = 2;
 constexpr double kSheetSide = 0.2;  // [m], as the example scenes
 
@@ -186,18 +185,21 @@ class CoreCaller : public Caller {
       : scene_(scene),
         converted_(must(scene::to_sheet_spec(scene, ""), "scene conversion")),
         sheet_(must(Sheet::create(converted_.spec), "sheet")),
-        modes_plan_(must(server::plan_compute_modes(modes_request(), scene, server::mode_limit(sheet_)),
-                         "modes plan")),
-        fold_plan_(must(server::plan_extrapolation(fold_request("core"), scene, sheet_),
-                        "fold plan")) {}
+        modes_plan_(
+            must(server::plan_compute_modes(modes_request(), scene, server::mode_limit(sheet_)),
+                 "modes plan")),
+        fold_plan_(
+            must(server::plan_extrapolation(fold_request("core"), scene, sheet_), "fold plan")) {}
 
   Cost modes() override {
-    return cost_of([&] { modes_ = must(compute_linear_modes(sheet_, modes_plan_.options), "modes"); });
+    return cost_of(
+        [&] { modes_ = must(compute_linear_modes(sheet_, modes_plan_.options), "modes"); });
   }
   Cost fold() override {
     double steps = 0.0;
     Cost cost = cost_of([&] {
-      const ExtrapolationResult result = must(extrapolate(sheet_, modes_, fold_plan_.request), "fold");
+      const ExtrapolationResult result =
+          must(extrapolate(sheet_, modes_, fold_plan_.request), "fold");
       if (!result.completed) must(result.failure, "fold");
       for (const StepRecord& step : result.steps) steps += step.seconds;
     });
@@ -243,11 +245,13 @@ class ClientCaller : public Caller {
     double steps = 0.0;
     Cost cost = cost_of([&] {
       const ExtrapolationSummary summary =
-          must(client_.extrapolate(fold_request(session_id_), [&](const v1::Step& wire) {
-                 // Decoded as the CLI does, so the column keeps the cost of the positions.
-                 steps += must(to_step_record(wire), "step").seconds;
-                 return true;
-               }),
+          must(client_.extrapolate(fold_request(session_id_),
+                                   [&](const v1::Step& wire) {
+                                     // Decoded as the CLI does, so the column keeps the cost of the
+                                     // positions.
+                                     steps += must(to_step_record(wire), "step").seconds;
+                                     return true;
+                                   }),
                "fold");
       if (!summary.completed) {
         std::fprintf(stderr, "rpc_bench: fold stopped: %s\n", summary.failure.c_str());
@@ -304,10 +308,12 @@ double admission_check_seconds(const v1::Scene& scene) {
     auto plan = must(server::plan_compute_modes(request, scene, server::mode_limit(sheet)), "plan");
     (void)must(admission.cap(plan), "caps");
     const std::int64_t bytes = server::mode_solve_bytes(server::sheet_size(sheet), plan.options);
-    auto reservation = must(budget.reserve(bytes, "ComputeModes", std::chrono::steady_clock::now()), "reserve");
+    auto reservation =
+        must(budget.reserve(bytes, "ComputeModes", std::chrono::steady_clock::now()), "reserve");
     total += reservation->bytes();
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (total <= 0) std::fprintf(stderr, "rpc_bench: admission estimated nothing\n");
   return seconds / kChecks;
 }
@@ -333,7 +339,8 @@ SymbolicAnalysis symbolic_analysis(const v1::Scene& scene) {
     cholesky.analyze(assembler.pattern());
     out.factor_values = cholesky.factor_values();
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kAnalyses;
+  out.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kAnalyses;
   out.model_values = server::factor_nonzeros(server::sheet_size(sheet));
   return out;
 }
@@ -372,15 +379,18 @@ int main() {
     health[c] = callers[c]->health();
   }
 
-  std::printf("\nRPC overhead, %dx%d sheet (%d modes; fold of mode %d to %.0f deg in %d steps,\n"
-              "positions streamed every step, contact off; median of %d interleaved rounds).\n"
-              "CPU = process CPU time of the call, all threads; wall = elapsed time. The share\n"
-              "outside core's steps is paired within each call (the service's cost: the\n"
-              "request plan, streaming, serialization, transport), so it hardly moves with\n"
-              "other load. Tiny calls: %d round trips.\n\n",
-              kSheetCells, kSheetCells, kModeCount, kFoldMode, kFoldDegrees, kFoldSteps,
-              kHeavyRepetitions, kTinyCalls);
-  std::printf("| request | core [ms] | in-process [ms] | loopback TCP [ms] | in-process overhead | TCP overhead |\n");
+  std::printf(
+      "\nRPC overhead, %dx%d sheet (%d modes; fold of mode %d to %.0f deg in %d steps,\n"
+      "positions streamed every step, contact off; median of %d interleaved rounds).\n"
+      "CPU = process CPU time of the call, all threads; wall = elapsed time. The share\n"
+      "outside core's steps is paired within each call (the service's cost: the\n"
+      "request plan, streaming, serialization, transport), so it hardly moves with\n"
+      "other load. Tiny calls: %d round trips.\n\n",
+      kSheetCells, kSheetCells, kModeCount, kFoldMode, kFoldDegrees, kFoldSteps, kHeavyRepetitions,
+      kTinyCalls);
+  std::printf(
+      "| request | core [ms] | in-process [ms] | loopback TCP [ms] | in-process overhead | TCP "
+      "overhead |\n");
   std::printf("|---|---|---|---|---|---|\n");
   print_row("ComputeModes, CPU", mode_cost, &Cost::cpu);
   print_row("ComputeModes, wall", mode_cost, &Cost::wall);
@@ -388,10 +398,11 @@ int main() {
   print_row((fold_name + ", CPU").c_str(), fold_cost, &Cost::cpu);
   print_row((fold_name + ", wall").c_str(), fold_cost, &Cost::wall);
   print_row((fold_name + ", core's steps inside the call").c_str(), fold_cost, &Cost::steps);
-  std::printf("| Extrapolate, share of the call's wall time outside core's steps | %.2f%% | %.2f%% | "
-              "%.2f%% | %+.2f points | %+.2f points |\n",
-              100.0 * fold_outside[0], 100.0 * fold_outside[1], 100.0 * fold_outside[2],
-              100.0 * (fold_outside[1] - fold_outside[0]), 100.0 * (fold_outside[2] - fold_outside[0]));
+  std::printf(
+      "| Extrapolate, share of the call's wall time outside core's steps | %.2f%% | %.2f%% | "
+      "%.2f%% | %+.2f points | %+.2f points |\n",
+      100.0 * fold_outside[0], 100.0 * fold_outside[1], 100.0 * fold_outside[2],
+      100.0 * (fold_outside[1] - fold_outside[0]), 100.0 * (fold_outside[2] - fold_outside[0]));
   std::printf("| Extrapolate steps/s (wall) | %.1f | %.1f | %.1f | | |\n",
               kFoldSteps / fold_cost[0].wall, kFoldSteps / fold_cost[1].wall,
               kFoldSteps / fold_cost[2].wall);
@@ -402,9 +413,10 @@ int main() {
   std::printf("| Health p50 / p99 | — | %s / %s | %s / %s | | |\n", ms(health[1].p50).c_str(),
               ms(health[1].p99).c_str(), ms(health[2].p50).c_str(), ms(health[2].p99).c_str());
   const double admission = admission_check_seconds(scene);
-  std::printf("| Admission check per ComputeModes (plan, caps, estimate, reservation) | %s | "
-              "%.4f%% of core's ComputeModes | | | |\n",
-              fmt::format("{:.1f} us", 1e6 * admission).c_str(), 100.0 * admission / mode_cost[0].wall);
+  std::printf(
+      "| Admission check per ComputeModes (plan, caps, estimate, reservation) | %s | "
+      "%.4f%% of core's ComputeModes | | | |\n",
+      fmt::format("{:.1f} us", 1e6 * admission).c_str(), 100.0 * admission / mode_cost[0].wall);
   // The goal is stated against the 20×20 sheet's ComputeModes: a smaller solve, so
   // the admission check weighs more there.
   const v1::Scene small = square_scene(kAdmissionGoalCells);
@@ -413,17 +425,19 @@ int main() {
   for (int round = 0; round < kHeavyRepetitions; ++round) small_modes.add(small_core.modes());
   const double small_admission = admission_check_seconds(small);
   const double small_wall = small_modes.median_cost().wall;
-  std::printf("| Admission check per ComputeModes, %dx%d sheet | %s | %.4f%% of core's %dx%d "
-              "ComputeModes (%s) | | | |\n",
-              kAdmissionGoalCells, kAdmissionGoalCells, fmt::format("{:.1f} us", 1e6 * small_admission).c_str(),
-              100.0 * small_admission / small_wall, kAdmissionGoalCells, kAdmissionGoalCells,
-              fmt::format("{:.1f} ms", 1e3 * small_wall).c_str());
+  std::printf(
+      "| Admission check per ComputeModes, %dx%d sheet | %s | %.4f%% of core's %dx%d "
+      "ComputeModes (%s) | | | |\n",
+      kAdmissionGoalCells, kAdmissionGoalCells,
+      fmt::format("{:.1f} us", 1e6 * small_admission).c_str(), 100.0 * small_admission / small_wall,
+      kAdmissionGoalCells, kAdmissionGoalCells, fmt::format("{:.1f} ms", 1e3 * small_wall).c_str());
   const SymbolicAnalysis analysis = symbolic_analysis(scene);
-  std::printf("| Symbolic analysis per session (pattern + CHOLMOD analyze; not used: %lld factor "
-              "values, the fill model's %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",
-              static_cast<long long>(analysis.factor_values),
-              static_cast<long long>(analysis.model_values),
-              fmt::format("{:.1f} ms", 1e3 * analysis.seconds).c_str(), 100.0 * analysis.seconds / mode_cost[0].wall);
+  std::printf(
+      "| Symbolic analysis per session (pattern + CHOLMOD analyze; not used: %lld factor "
+      "values, the fill model's %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",
+      static_cast<long long>(analysis.factor_values), static_cast<long long>(analysis.model_values),
+      fmt::format("{:.1f} ms", 1e3 * analysis.seconds).c_str(),
+      100.0 * analysis.seconds / mode_cost[0].wall);
   server->shutdown();
   return 0;
 }

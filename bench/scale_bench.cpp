@@ -85,7 +85,8 @@ double fastest_cpu(const std::function<void()>& f) {
 
 Sheet square_sheet(int cells) {
   SheetSpec spec;
-  spec.mesh = std::move(rectangle_sheet(0.2, 0.2, cells, cells, TriangulationPattern::kUniform)).value();
+  spec.mesh =
+      std::move(rectangle_sheet(0.2, 0.2, cells, cells, TriangulationPattern::kUniform)).value();
   return std::move(Sheet::create(std::move(spec))).value();
 }
 
@@ -122,7 +123,8 @@ Case mode_fold_case(const char* label, const Sheet& sheet) {
   const Eigen::VectorXd& x = result->steps.back().positions;
   StaticSolver solver(sheet, NewtonOptions{});
   (void)solver.solve(x, rest);  // factors the Hessian the predictor needs
-  return {label, &sheet, x + step * solver.rest_strain_sensitivity(x, direction), rest + step * direction};
+  return {label, &sheet, x + step * solver.rest_strain_sensitivity(x, direction),
+          rest + step * direction};
 }
 
 /// Rows of table 1: factorization time per thread count, and bit-identity of the solution.
@@ -145,16 +147,20 @@ void factorization_rows(const Case& c) {
       const double shift = factor_with_diagonal_shift(cholesky, e.hessian, options, ladder);
       t = std::min(t, fastest([&] { cholesky.factorize(e.hessian, shift); }));
       const Eigen::VectorXd solution = cholesky.solve(rhs);
-      if (run == 0) first = solution;
-      else repeatable = std::memcmp(first.data(), solution.data(), sizeof(double) * solution.size()) == 0;
+      if (run == 0)
+        first = solution;
+      else
+        repeatable =
+            std::memcmp(first.data(), solution.data(), sizeof(double) * solution.size()) == 0;
     }
     if (threads == 1) {
       reference = first;
       one_thread = t;
     }
-    const bool same_as_one = std::memcmp(reference.data(), first.data(), sizeof(double) * first.size()) == 0;
-    std::printf("| %s | %d | %.1f ms | %.2f | %s | %s |\n", c.label, threads, 1e3 * t, one_thread / t,
-                repeatable ? "yes" : "NO", same_as_one ? "yes" : "no");
+    const bool same_as_one =
+        std::memcmp(reference.data(), first.data(), sizeof(double) * first.size()) == 0;
+    std::printf("| %s | %d | %.1f ms | %.2f | %s | %s |\n", c.label, threads, 1e3 * t,
+                one_thread / t, repeatable ? "yes" : "NO", same_as_one ? "yes" : "no");
   }
 }
 
@@ -196,9 +202,9 @@ void iteration_rows(const Case& c) {
     const double shift = factor_with_diagonal_shift(cholesky, e.hessian, options, ladder);
     const double factorization = fastest_cpu([&] { cholesky.factorize(e.hessian, shift); });
     const double solve = fastest_cpu([&] { (void)cholesky.solve(e.gradient); });
-    std::printf("| %s | %d | %.1f ms | %.1f ms | %.2f | %.1f ms | %.1f ms | %.1f ms | %d |\n", c.label, threads,
-                1e3 * best, 1e3 * factorization, best / factorization, 1e3 * assembly, 1e3 * energy, 1e3 * solve,
-                factorizations);
+    std::printf("| %s | %d | %.1f ms | %.1f ms | %.2f | %.1f ms | %.1f ms | %.1f ms | %d |\n",
+                c.label, threads, 1e3 * best, 1e3 * factorization, best / factorization,
+                1e3 * assembly, 1e3 * energy, 1e3 * solve, factorizations);
   }
 }
 
@@ -221,9 +227,11 @@ int modes_row(int cells) {
   getrusage(RUSAGE_SELF, &usage);
   const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                      1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-  std::printf("| %dx%d (%d vertices), %d modes | %.2f s (sheet %.2f s) | %.2f s | %.0f MiB | %d restarts |\n",
-              cells, cells, sheet.vertex_count(), kLargeModeCount, timed_since(start), build, cpu,
-              usage.ru_maxrss / 1024.0, modes->restarts);
+  std::printf(
+      "| %dx%d (%d vertices), %d modes | %.2f s (sheet %.2f s) | %.2f s | %.0f MiB | %d restarts "
+      "|\n",
+      cells, cells, sheet.vertex_count(), kLargeModeCount, timed_since(start), build, cpu,
+      usage.ru_maxrss / 1024.0, modes->restarts);
   return 0;
 }
 
@@ -239,8 +247,8 @@ constexpr double kNextStepFraction = 0.25;
 /// The state, read from `path` when a previous run saved it there (computing it takes a
 /// few thousand Newton iterations), else computed and saved: positions, rest strains, the next
 /// rest strains.
-bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd& x, Eigen::VectorXd& rest,
-                   Eigen::VectorXd& rest_next) {
+bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd& x,
+                   Eigen::VectorXd& rest, Eigen::VectorXd& rest_next) {
   const Eigen::Index n = 3 * sheet.vertex_count(), m = sheet.strain_count();
   x.resize(n);
   rest.resize(m);
@@ -288,15 +296,18 @@ bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd&
 /// capped at one iteration with a one-trial line search, as in contact_bench) with a
 /// contact term in `mode` primed at the state, and the share of its wall time spent inside
 /// the term (the term times itself in wall time).
-std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x,
+std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& sheet,
+                                            const Eigen::VectorXd& x,
                                             const Eigen::VectorXd& rest_next, ContactMode mode) {
-  std::unique_ptr<ExtraPotential> contact = make_contact_potential(sheet, ContactOptions{mode, 0.0});
+  std::unique_ptr<ExtraPotential> contact =
+      make_contact_potential(sheet, ContactOptions{mode, 0.0});
   if (contact == nullptr) return {cpu_timed([&] { (void)solver.solve(x, rest_next); }), 0.0};
   contact->update(x);
   TimedExtraPotential timed_contact(*contact);
   solver.set_extra_potential(&timed_contact);
   double wall = 0.0;
-  const double seconds = cpu_timed([&] { wall = timed([&] { (void)solver.solve(x, rest_next); }); });
+  const double seconds =
+      cpu_timed([&] { wall = timed([&] { (void)solver.solve(x, rest_next); }); });
   solver.set_extra_potential(nullptr);
   return {seconds, timed_contact.seconds() / wall};
 }
@@ -317,27 +328,34 @@ int contact_rows(const std::string& path) {
   double off = std::numeric_limits<double>::infinity(), on = off, inside = 0.0;
   for (int r = 0; r < kRepetitions; ++r) {  // alternated, so that a drift in load reaches both
     off = std::min(off, contact_iteration(solver, sheet, x, rest_next, ContactMode::kOff).first);
-    const auto [seconds, in_term] = contact_iteration(solver, sheet, x, rest_next, ContactMode::kAuto);
+    const auto [seconds, in_term] =
+        contact_iteration(solver, sheet, x, rest_next, ContactMode::kAuto);
     if (seconds < on) {
       on = seconds;
       inside = in_term;
     }
   }
-  std::printf("| 40x40 mode %d, step %d of %g deg in %d steps | %.1f ms | %.1f ms (%.0f%% inside the contact term) | "
-              "%.2f |\n",
-              kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on, 1e2 * inside,
-              on / off);
+  std::printf(
+      "| 40x40 mode %d, step %d of %g deg in %d steps | %.1f ms | %.1f ms (%.0f%% inside the "
+      "contact term) | "
+      "%.2f |\n",
+      kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on,
+      1e2 * inside, on / off);
   return 0;
 }
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc > 2 && std::strcmp(argv[1], "--modes") == 0) {
-    std::printf("| sheet | wall time | process CPU time | peak memory | restarts |\n|---|---|---|---|---|\n");
+    std::printf(
+        "| sheet | wall time | process CPU time | peak memory | restarts "
+        "|\n|---|---|---|---|---|\n");
     return modes_row(std::atoi(argv[2]));
   }
   if (argc > 2 && std::strcmp(argv[1], "--contact") == 0) {
-    std::printf("| state | iteration, contact off | contact auto (active) | ratio (target <= 2) |\n|---|---|---|---|\n");
+    std::printf(
+        "| state | iteration, contact off | contact auto (active) | ratio (target <= 2) "
+        "|\n|---|---|---|---|\n");
     return contact_rows(argv[2]);
   }
   const bool small = argc > 1 && std::strcmp(argv[1], "--small") == 0;
@@ -350,19 +368,24 @@ int main(int argc, char** argv) {
   for (const auto& [label, cells] : sizes) {
     sheets.push_back(square_sheet(cells));
     const Sheet& sheet = sheets.back();
-    cases.push_back({label, &sheet, bent(sheet, kBend), sheet.hinge_angles(bent(sheet, kTargetBendFactor * kBend))});
+    cases.push_back({label, &sheet, bent(sheet, kBend),
+                     sheet.hinge_angles(bent(sheet, kTargetBendFactor * kBend))});
   }
   cases.push_back(mode_fold_case("40x40, mode 10 at c = 1, next step", sheets.front()));
 
   std::printf("## Numeric factorization by BLAS threads (bent sheet's Hessian)\n\n");
-  std::printf("| sheet | threads | factorization | speed-up | bit-identical run to run | same bits as 1 thread |\n");
+  std::printf(
+      "| sheet | threads | factorization | speed-up | bit-identical run to run | same bits as 1 "
+      "thread |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (const Case& c : cases) factorization_rows(c);
 
   std::printf("\n## One Newton iteration ÷ its bare factorization (target <= 1.3)\n\n");
-  std::printf("| sheet | threads | iteration | factorization | ratio | assembly E+G+H | energy only | solve | "
-              "factorizations in %d iterations |\n",
-              kTimedIterations);
+  std::printf(
+      "| sheet | threads | iteration | factorization | ratio | assembly E+G+H | energy only | "
+      "solve | "
+      "factorizations in %d iterations |\n",
+      kTimedIterations);
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) iteration_rows(c);
   return 0;

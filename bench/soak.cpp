@@ -12,14 +12,12 @@
 /// RESOURCE_EXHAUSTED, the documented back-pressure of a busy server) or when the daemon's
 /// RSS grows more than 10 % from the middle to the end. --doc writes the figures into FILE's
 /// "soak" section. A benchmark, not a timed test: the figures are of this machine.
-#include <fmt/format.h>
-
 #include <fcntl.h>
+#include <fmt/format.h>
+#include <grpcpp/grpcpp.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <grpcpp/grpcpp.h>
 
 #include <algorithm>
 #include <atomic>
@@ -78,15 +76,18 @@ struct Flags {
 };
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "soak: %s\nusage: soak [--clients N] [--seconds T] [--daemon PATH] [--check] [--doc FILE]\n",
-               why.c_str());
+  std::fprintf(
+      stderr,
+      "soak: %s\nusage: soak [--clients N] [--seconds T] [--daemon PATH] [--check] [--doc FILE]\n",
+      why.c_str());
   std::exit(2);
 }
 
 int positive(const std::string& flag, const char* text) {
   char* end = nullptr;
   const long value = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || value <= 0 || value > 100000) usage(flag + ": not a positive count");
+  if (end == text || *end != '\0' || value <= 0 || value > 100000)
+    usage(flag + ": not a positive count");
   return static_cast<int>(value);
 }
 
@@ -98,12 +99,18 @@ Flags parse(int argc, char** argv) {
       if (i + 1 >= argc) usage(arg + ": needs a value");
       return argv[++i];
     };
-    if (arg == "--clients") flags.clients = positive(arg, value());
-    else if (arg == "--seconds") flags.seconds = positive(arg, value());
-    else if (arg == "--daemon") flags.daemon = value();
-    else if (arg == "--doc") flags.doc = value();
-    else if (arg == "--check") flags.check = true;
-    else usage("unknown argument " + arg);
+    if (arg == "--clients")
+      flags.clients = positive(arg, value());
+    else if (arg == "--seconds")
+      flags.seconds = positive(arg, value());
+    else if (arg == "--daemon")
+      flags.daemon = value();
+    else if (arg == "--doc")
+      flags.doc = value();
+    else if (arg == "--check")
+      flags.check = true;
+    else
+      usage("unknown argument " + arg);
   }
   return flags;
 }
@@ -111,19 +118,23 @@ Flags parse(int argc, char** argv) {
 /// modalfoldd as a child on 127.0.0.1, port 0, its stderr in `log`; SIGTERM at the end.
 class Daemon {
  public:
-  Daemon(const std::string& program, const std::filesystem::path& data, const std::filesystem::path& log) {
-    const std::vector<std::string> args = {program, "--listen", "127.0.0.1:0", "--data-dir", data.string(),
-                                           "--max-sessions", "10000", "--log-level", "info"};
+  Daemon(const std::string& program, const std::filesystem::path& data,
+         const std::filesystem::path& log) {
+    const std::vector<std::string> args = {program,      "--listen",    "127.0.0.1:0",
+                                           "--data-dir", data.string(), "--max-sessions",
+                                           "10000",      "--log-level", "info"};
     std::vector<char*> argv;
     for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = 0;
     posix_spawn_file_actions_destroy(&actions);
     const std::regex port_line(R"(\(port (\d+),)");
-    for (const auto end = Clock::now() + kStartTimeout; pid_ > 0 && port_ == 0 && Clock::now() < end;) {
+    for (const auto end = Clock::now() + kStartTimeout;
+         pid_ > 0 && port_ == 0 && Clock::now() < end;) {
       std::ifstream in(log);
       std::stringstream text;
       text << in.rdbuf();
@@ -156,20 +167,22 @@ class Daemon {
 
 /// What all clients saw, merged at the end.
 struct Tally {
-  std::map<std::string, int> requests;                   ///< per RPC
+  std::map<std::string, int> requests;                      ///< per RPC
   std::map<std::string, std::map<std::string, int>> codes;  ///< per RPC, per status code
-  std::map<std::string, std::vector<double>> unary_ms;   ///< latency of unary calls
-  std::vector<double> first_step_ms;                     ///< Extrapolate: call start to first step
-  std::map<std::string, int> job_outcomes;               ///< watched jobs' final states
-  std::vector<std::string> unexpected;                   ///< the first few unexpected errors
-  std::map<std::string, std::string> refusals;           ///< per RPC: a RESOURCE_EXHAUSTED message
+  std::map<std::string, std::vector<double>> unary_ms;      ///< latency of unary calls
+  std::vector<double> first_step_ms;            ///< Extrapolate: call start to first step
+  std::map<std::string, int> job_outcomes;      ///< watched jobs' final states
+  std::vector<std::string> unexpected;          ///< the first few unexpected errors
+  std::map<std::string, std::string> refusals;  ///< per RPC: a RESOURCE_EXHAUSTED message
 
   void merge(const Tally& other) {
     for (const auto& [kind, n] : other.requests) requests[kind] += n;
     for (const auto& [kind, codes_of] : other.codes)
       for (const auto& [code, n] : codes_of) codes[kind][code] += n;
-    for (const auto& [kind, ms] : other.unary_ms) unary_ms[kind].insert(unary_ms[kind].end(), ms.begin(), ms.end());
-    first_step_ms.insert(first_step_ms.end(), other.first_step_ms.begin(), other.first_step_ms.end());
+    for (const auto& [kind, ms] : other.unary_ms)
+      unary_ms[kind].insert(unary_ms[kind].end(), ms.begin(), ms.end());
+    first_step_ms.insert(first_step_ms.end(), other.first_step_ms.begin(),
+                         other.first_step_ms.end());
     for (const auto& [state, n] : other.job_outcomes) job_outcomes[state] += n;
     refusals.insert(other.refusals.begin(), other.refusals.end());
     for (const auto& what : other.unexpected)
@@ -207,7 +220,8 @@ v1::Scene sheet() {
 class SoakClient {
  public:
   SoakClient(const std::string& target, unsigned seed)
-      : stub_(v1::ModalFold::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()))),
+      : stub_(v1::ModalFold::NewStub(
+            grpc::CreateChannel(target, grpc::InsecureChannelCredentials()))),
         random_(seed) {}
 
   void run(const std::atomic<bool>& stop) {
@@ -217,15 +231,29 @@ class SoakClient {
         continue;
       }
       switch (std::uniform_int_distribution<int>(0, 9)(random_)) {
-        case 0: create(); break;
-        case 1: get(); break;
+        case 0:
+          create();
+          break;
+        case 1:
+          get();
+          break;
         case 2:
-        case 3: modes(); break;
+        case 3:
+          modes();
+          break;
         case 4:
-        case 5: extrapolate(); break;
-        case 6: design(/*watch=*/true); break;
-        case 7: design(/*watch=*/false); break;
-        default: delete_oldest(); break;
+        case 5:
+          extrapolate();
+          break;
+        case 6:
+          design(/*watch=*/true);
+          break;
+        case 7:
+          design(/*watch=*/false);
+          break;
+        default:
+          delete_oldest();
+          break;
       }
     }
   }
@@ -240,8 +268,8 @@ class SoakClient {
       std::this_thread::sleep_for(kBackoff);
     }
     if (!expected(status.error_code()) && tally_.unexpected.size() < 10) {
-      tally_.unexpected.push_back(fmt::format("{}: {} {}", kind, server::grpc_code_name(status.error_code()),
-                                              status.error_message()));
+      tally_.unexpected.push_back(fmt::format(
+          "{}: {} {}", kind, server::grpc_code_name(status.error_code()), status.error_message()));
     }
   }
   /// A unary call, timed.
@@ -274,7 +302,8 @@ class SoakClient {
     v1::GetSessionRequest request;
     request.set_session_id(session());
     v1::Session session;
-    unary("GetSession", [&](grpc::ClientContext* ctx) { return stub_->GetSession(ctx, request, &session); });
+    unary("GetSession",
+          [&](grpc::ClientContext* ctx) { return stub_->GetSession(ctx, request, &session); });
   }
 
   void delete_oldest() {
@@ -282,7 +311,8 @@ class SoakClient {
     v1::DeleteSessionRequest request;
     request.set_session_id(sessions_.front());
     v1::DeleteSessionResponse response;
-    unary("DeleteSession", [&](grpc::ClientContext* ctx) { return stub_->DeleteSession(ctx, request, &response); });
+    unary("DeleteSession",
+          [&](grpc::ClientContext* ctx) { return stub_->DeleteSession(ctx, request, &response); });
     sessions_.erase(sessions_.begin());
   }
 
@@ -329,8 +359,9 @@ class SoakClient {
     sphere->set_radius(0.09);
     request.mutable_spec()->set_max_iterations(kDesignIterations);
     v1::Job job;
-    if (!unary("StartDesignJob", [&](grpc::ClientContext* ctx) { return stub_->StartDesignJob(ctx, request, &job); })
-             .ok()) {
+    if (!unary("StartDesignJob", [&](grpc::ClientContext* ctx) {
+           return stub_->StartDesignJob(ctx, request, &job);
+         }).ok()) {
       return;
     }
     if (watch) {
@@ -346,18 +377,21 @@ class SoakClient {
                             (last.error_code().empty() ? "" : " " + last.error_code())];
       if (last.state() == v1::JOB_STATE_FAILED && last.error_code() != "RESOURCE_EXHAUSTED" &&
           tally_.unexpected.size() < 10) {
-        tally_.unexpected.push_back(fmt::format("job {} failed: {} {}", job.id(), last.error_code(), last.error()));
+        tally_.unexpected.push_back(
+            fmt::format("job {} failed: {} {}", job.id(), last.error_code(), last.error()));
       }
     } else {
       v1::CancelJobRequest cancel;
       cancel.set_job_id(job.id());
       v1::Job cancelled;
-      unary("CancelJob", [&](grpc::ClientContext* ctx) { return stub_->CancelJob(ctx, cancel, &cancelled); });
+      unary("CancelJob",
+            [&](grpc::ClientContext* ctx) { return stub_->CancelJob(ctx, cancel, &cancelled); });
     }
     v1::DeleteJobRequest remove;
     remove.set_job_id(job.id());
     v1::DeleteJobResponse removed;
-    unary("DeleteJob", [&](grpc::ClientContext* ctx) { return stub_->DeleteJob(ctx, remove, &removed); });
+    unary("DeleteJob",
+          [&](grpc::ClientContext* ctx) { return stub_->DeleteJob(ctx, remove, &removed); });
   }
 
   std::unique_ptr<v1::ModalFold::Stub> stub_;
@@ -391,7 +425,8 @@ std::string report(const Flags& flags, const Tally& tally, const Rss& rss, doubl
   for (const auto& [kind, n] : tally.requests) total += n;
   std::string text = fmt::format(
       "{} clients for {:.0f} s against one modalfoldd on loopback ({} hardware threads, load "
-      "average {:.1f} when it began; default flags, a data dir): {} requests, {:.0f} per second. Sheets of {}x{} cells, {} "
+      "average {:.1f} when it began; default flags, a data dir): {} requests, {:.0f} per second. "
+      "Sheets of {}x{} cells, {} "
       "modes, folds of {} steps, design jobs of {} iterations; a client told to retry later "
       "waits {} ms.\n\n",
       flags.clients, seconds, std::thread::hardware_concurrency(), load, total, total / seconds,
@@ -406,8 +441,9 @@ std::string report(const Flags& flags, const Tally& tally, const Rss& rss, doubl
       text += fmt::format("| {} | {} | {} | {:.1f} | {:.1f} |\n", kind, n, codes,
                           percentile(latency->second, 0.5), percentile(latency->second, 0.99));
     } else if (kind == "Extrapolate") {
-      text += fmt::format("| {} (to first step) | {} | {} | {:.1f} | {:.1f} |\n", kind, n, codes,
-                          percentile(tally.first_step_ms, 0.5), percentile(tally.first_step_ms, 0.99));
+      text +=
+          fmt::format("| {} (to first step) | {} | {} | {:.1f} | {:.1f} |\n", kind, n, codes,
+                      percentile(tally.first_step_ms, 0.5), percentile(tally.first_step_ms, 0.99));
     } else {
       text += fmt::format("| {} (stream) | {} | {} | | |\n", kind, n, codes);
     }
@@ -418,7 +454,8 @@ std::string report(const Flags& flags, const Tally& tally, const Rss& rss, doubl
   text += fmt::format("\nWatched jobs ended: {}.\n\n", outcomes.empty() ? "none" : outcomes);
   if (!tally.refusals.empty()) {
     text += "RESOURCE_EXHAUSTED (a busy server's back-pressure), as worded:\n\n";
-    for (const auto& [kind, message] : tally.refusals) text += fmt::format("* {}: \"{}\"\n", kind, message);
+    for (const auto& [kind, message] : tally.refusals)
+      text += fmt::format("* {}: \"{}\"\n", kind, message);
     text += "\n";
   }
   text += fmt::format(
@@ -439,7 +476,8 @@ int main(int argc, char** argv) {
   {
     Daemon daemon(flags.daemon, dir / "data", dir / "daemon.log");
     if (daemon.port() == 0) {
-      std::fprintf(stderr, "soak: %s did not start (log in %s)\n", flags.daemon.c_str(), dir.c_str());
+      std::fprintf(stderr, "soak: %s did not start (log in %s)\n", flags.daemon.c_str(),
+                   dir.c_str());
       return 1;
     }
     const std::string target = fmt::format("127.0.0.1:{}", daemon.port());
@@ -447,7 +485,8 @@ int main(int argc, char** argv) {
     Rss rss;
     rss.start = daemon.rss_mib();
     std::vector<std::unique_ptr<SoakClient>> clients;
-    for (int c = 0; c < flags.clients; ++c) clients.push_back(std::make_unique<SoakClient>(target, kSeed + c));
+    for (int c = 0; c < flags.clients; ++c)
+      clients.push_back(std::make_unique<SoakClient>(target, kSeed + c));
     std::atomic<bool> stop{false};
     std::vector<std::thread> threads;
     const auto start = Clock::now();

@@ -13,9 +13,9 @@
 /// docs; created if missing). A rerun keeps the hand-written part of tradeoff.md
 /// (report_files.h).
 
-#include <Eigen/Core>
 #include <fmt/format.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -31,8 +31,8 @@ using namespace modalfold::bench;
 
 namespace {
 
-constexpr int kCoarsest = 10;           ///< cells per side of the coarsest sheet
-constexpr int kDefaultFinest = 80;      ///< the reference; 160 does not fit the time budget
+constexpr int kCoarsest = 10;       ///< cells per side of the coarsest sheet
+constexpr int kDefaultFinest = 80;  ///< the reference; 160 does not fit the time budget
 constexpr int kQuickFinest = 20;
 constexpr int kDefaultFoldFinest = 80;
 constexpr int kDefaultShapeOperatorFoldFinest = 80;
@@ -69,8 +69,8 @@ bool parse(int argc, char** argv, Flags& flags, std::string& error) {
       bool doubling = n >= kCoarsest && n <= kLargestSupported && *end == '\0';
       for (long r = n; doubling && r > kCoarsest; r /= 2) doubling = r % 2 == 0;
       if (!doubling) {
-        error = fmt::format("{}: must be {} times a power of two up to {}, got '{}'", arg, kCoarsest,
-                            kLargestSupported, value);
+        error = fmt::format("{}: must be {} times a power of two up to {}, got '{}'", arg,
+                            kCoarsest, kLargestSupported, value);
         return false;
       }
       (arg == "--max-resolution"        ? flags.finest
@@ -104,12 +104,14 @@ int main(int argc, char** argv) {
   Eigen::setNbThreads(1);
   StudyPlan plan;
   plan.max_fold_resolution = flags.fold_finest;
-  plan.max_shape_operator_fold_resolution = std::min(flags.fold_finest, flags.shape_operator_fold_finest);
+  plan.max_shape_operator_fold_resolution =
+      std::min(flags.fold_finest, flags.shape_operator_fold_finest);
   for (int r = kCoarsest; r <= flags.finest; r *= 2) plan.resolutions.push_back(r);
   const Study study = run_study(plan);
   const std::string md = flags.out + "/tradeoff.md";
   const std::string png = flags.out + "/tradeoff.png";
-  for (const Status& status : {write_tradeoff_plot(study, png), write_tradeoff_markdown(study, md, "tradeoff.png")}) {
+  for (const Status& status :
+       {write_tradeoff_plot(study, png), write_tradeoff_markdown(study, md, "tradeoff.png")}) {
     if (!status.ok()) {
       std::fprintf(stderr, "tradeoff_bench: %s\n", status.to_string().c_str());
       return 1;

@@ -51,8 +51,8 @@ constexpr int kMaxListPages = 10000;
 /// The largest message a remote client takes: a Step or a DesignResult holding the largest
 /// array it accepts as float64, plus room for the rest of the message.
 constexpr std::int64_t kMessageSlackBytes = 1 << 20;
-constexpr int kMaxReceiveBytes =
-    static_cast<int>(kMaxArrayValues * static_cast<std::int64_t>(sizeof(double)) + kMessageSlackBytes);
+constexpr int kMaxReceiveBytes = static_cast<int>(
+    kMaxArrayValues * static_cast<std::int64_t>(sizeof(double)) + kMessageSlackBytes);
 
 class PageGuard {
  public:

@@ -25,6 +25,9 @@ PACKAGES=(
   # deploy/sanitize.sh and deploy/fuzz.sh: clang with its sanitizer and libFuzzer runtimes
   # (libclang-rt-dev) and its OpenMP runtime (libomp-dev: clang's -fopenmp links libomp)
   clang libclang-rt-dev libomp-dev
+  # The style check (ctest style_clang_format, deploy/format-check.sh) against .clang-format:
+  # Debian's clang-format, the same release as its clang.
+  clang-format
 )
 
 SUDO=""

@@ -7,7 +7,6 @@
 
 #include <Eigen/Core>
 #include <cmath>
-
 #include <string>
 #include <string_view>
 
@@ -26,8 +25,8 @@ inline std::string indexed(std::string_view path, int index) {
 }
 
 /// A repeated double field holding one point or vector: exactly 3 finite numbers.
-inline StatusOr<Eigen::Vector3d> field_vector3(std::string_view path,
-                                               const google::protobuf::RepeatedField<double>& values) {
+inline StatusOr<Eigen::Vector3d> field_vector3(
+    std::string_view path, const google::protobuf::RepeatedField<double>& values) {
   if (values.size() != 3) {
     return field_error(path, fmt::format("must have 3 numbers, got {}", values.size()));
   }

@@ -25,12 +25,13 @@ double mean_edge_length(const TriangleMesh& mesh) {
 
 /// The vertices within the tolerance of the line `prefix`_from → `prefix`_to ("clamped_edge"
 /// or "hinged_edge"); empty when neither field is set.
-StatusOr<std::vector<int>> vertices_on_line(const std::string& prefix,
-                                            const google::protobuf::RepeatedField<double>& from_field,
-                                            const google::protobuf::RepeatedField<double>& to_field,
-                                            double tolerance, const TriangleMesh& mesh) {
+StatusOr<std::vector<int>> vertices_on_line(
+    const std::string& prefix, const google::protobuf::RepeatedField<double>& from_field,
+    const google::protobuf::RepeatedField<double>& to_field, double tolerance,
+    const TriangleMesh& mesh) {
   if (from_field.empty() && to_field.empty()) return std::vector<int>{};
-  const std::string from_name = "boundary." + prefix + "_from", to_name = "boundary." + prefix + "_to";
+  const std::string from_name = "boundary." + prefix + "_from",
+                    to_name = "boundary." + prefix + "_to";
   auto from = field_vector3(from_name, from_field);
   if (!from.ok()) return from.status();
   auto to = field_vector3(to_name, to_field);
@@ -46,11 +47,11 @@ StatusOr<std::vector<int>> vertices_on_line(const std::string& prefix,
     if (offset.cross(axis).norm() <= tolerance) vertices.push_back(v);
   }
   if (vertices.empty()) {
-    return field_error(from_name,
-                       fmt::format("no vertex lies within {} m of the line from ({}, {}, {}) to "
-                                   "({}, {}, {})",
-                                   tolerance, (*from)[0], (*from)[1], (*from)[2], (*to)[0],
-                                   (*to)[1], (*to)[2]));
+    return field_error(
+        from_name,
+        fmt::format("no vertex lies within {} m of the line from ({}, {}, {}) to "
+                    "({}, {}, {})",
+                    tolerance, (*from)[0], (*from)[1], (*from)[2], (*to)[0], (*to)[1], (*to)[2]));
   }
   return vertices;
 }
@@ -63,9 +64,10 @@ Status add_supported_edges(const v1::BoundaryConditions& b, const TriangleMesh& 
                    !b.hinged_edge_from().empty() || !b.hinged_edge_to().empty();
   if (!any) {
     if (b.clamp_tolerance() != 0) {
-      return field_error("boundary.clamp_tolerance",
-                         fmt::format("set without clamped_edge_from/to or hinged_edge_from/to, got {}",
-                                     b.clamp_tolerance()));
+      return field_error(
+          "boundary.clamp_tolerance",
+          fmt::format("set without clamped_edge_from/to or hinged_edge_from/to, got {}",
+                      b.clamp_tolerance()));
     }
     return {};
   }
@@ -75,14 +77,16 @@ Status add_supported_edges(const v1::BoundaryConditions& b, const TriangleMesh& 
   }
   const double tolerance = b.clamp_tolerance() > 0 ? b.clamp_tolerance()
                                                    : kDefaultClampFraction * mean_edge_length(mesh);
-  auto hinged = vertices_on_line("hinged_edge", b.hinged_edge_from(), b.hinged_edge_to(), tolerance, mesh);
+  auto hinged =
+      vertices_on_line("hinged_edge", b.hinged_edge_from(), b.hinged_edge_to(), tolerance, mesh);
   if (!hinged.ok()) return hinged.status();
   for (int v : *hinged) {
     VertexPin& pin = pins[v];
     pin.vertex = v;
     pin.axis[0] = pin.axis[1] = pin.axis[2] = true;
   }
-  auto clamped = vertices_on_line("clamped_edge", b.clamped_edge_from(), b.clamped_edge_to(), tolerance, mesh);
+  auto clamped =
+      vertices_on_line("clamped_edge", b.clamped_edge_from(), b.clamped_edge_to(), tolerance, mesh);
   if (!clamped.ok()) return clamped.status();
   if (!clamped->empty()) out.clamped_edges.push_back(ClampedEdge{*clamped});
   return {};
@@ -118,8 +122,8 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
                        "cannot be combined with mirror_planes (a mirror plane holds the lattice)");
   }
   const int n = mesh.vertex_count();
-  std::map<int, VertexPin> pins;        // sorted by vertex: deterministic DOF order
-  std::map<int, int> pinned_by;         // vertex -> index in boundary.pins
+  std::map<int, VertexPin> pins;  // sorted by vertex: deterministic DOF order
+  std::map<int, int> pinned_by;   // vertex -> index in boundary.pins
   for (int i = 0; i < b.pins_size(); ++i) {
     const v1::VertexPin& in = b.pins(i);
     const std::string path = indexed("boundary.pins", i);
@@ -143,9 +147,9 @@ StatusOr<BoundaryConditions> to_boundary(const v1::BoundaryConditions& b,
         if (letter == "y" || letter == "Y") axis = 1;
         if (letter == "z" || letter == "Z") axis = 2;
         if (axis < 0) {
-          return field_error(indexed(path + ".axes", a),
-                             fmt::format("must be \"x\", \"y\" or \"z\", got \"{}\"",
-                                         escape_for_log(letter)));
+          return field_error(
+              indexed(path + ".axes", a),
+              fmt::format("must be \"x\", \"y\" or \"z\", got \"{}\"", escape_for_log(letter)));
         }
         if (pin.axis[axis]) {
           return field_error(indexed(path + ".axes", a),

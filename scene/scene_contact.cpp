@@ -29,9 +29,9 @@ Status check_contact(const v1::Contact& contact) {
                        fmt::format("unknown value {}", static_cast<int>(contact.mode())));
   }
   if (!std::isfinite(contact.activation_distance()) || contact.activation_distance() < 0) {
-    return field_error("contact.activation_distance",
-                       fmt::format("must be >= 0 [m] (0 = derived), got {}",
-                                   contact.activation_distance()));
+    return field_error(
+        "contact.activation_distance",
+        fmt::format("must be >= 0 [m] (0 = derived), got {}", contact.activation_distance()));
   }
   return {};
 }
@@ -41,17 +41,19 @@ Status check_activation_distance(const v1::Contact& contact, const Sheet& sheet)
   const double mean_edge_length = sheet.mean_edge_length();
   const double floor = kMinActivationEdgeFraction * mean_edge_length;
   if (contact.activation_distance() < floor) {
-    return field_error("contact.activation_distance",
-                       fmt::format("must be 0 (derived) or at least {} x the mean edge length, {:.4g} m, got {} m "
-                                   "(a thinner barrier is stiffer than double precision resolves)",
-                                   kMinActivationEdgeFraction, floor, contact.activation_distance()));
+    return field_error(
+        "contact.activation_distance",
+        fmt::format("must be 0 (derived) or at least {} x the mean edge length, {:.4g} m, got {} m "
+                    "(a thinner barrier is stiffer than double precision resolves)",
+                    kMinActivationEdgeFraction, floor, contact.activation_distance()));
   }
   const double limit = kMaxActivationEdgeFraction * mean_edge_length;
   if (contact.activation_distance() >= limit) {
-    return field_error("contact.activation_distance",
-                       fmt::format("must be below {} x the mean edge length, {:.4g} m, got {} m (neighbouring "
-                                   "elements would touch at rest)",
-                                   kMaxActivationEdgeFraction, limit, contact.activation_distance()));
+    return field_error(
+        "contact.activation_distance",
+        fmt::format("must be below {} x the mean edge length, {:.4g} m, got {} m (neighbouring "
+                    "elements would touch at rest)",
+                    kMaxActivationEdgeFraction, limit, contact.activation_distance()));
   }
   if (contact.mode() == v1::CONTACT_MODE_OFF) return {};
   const double clearance = rest_clearance(sheet, contact.activation_distance());
@@ -68,9 +70,15 @@ Status check_activation_distance(const v1::Contact& contact, const Sheet& sheet)
 ContactOptions to_contact_options(const v1::Contact& contact) {
   ContactOptions out;
   switch (contact.mode()) {
-    case v1::CONTACT_MODE_OFF: out.mode = ContactMode::kOff; break;
-    case v1::CONTACT_MODE_ON: out.mode = ContactMode::kOn; break;
-    default: out.mode = ContactMode::kAuto; break;
+    case v1::CONTACT_MODE_OFF:
+      out.mode = ContactMode::kOff;
+      break;
+    case v1::CONTACT_MODE_ON:
+      out.mode = ContactMode::kOn;
+      break;
+    default:
+      out.mode = ContactMode::kAuto;
+      break;
   }
   out.activation_distance = contact.activation_distance();
   return out;

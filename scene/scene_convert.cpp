@@ -19,26 +19,28 @@ StatusOr<BendingModel> to_bending(const v1::Scene& scene) {
     case v1::BENDING_MODEL_UNSPECIFIED:
     case v1::BENDING_MODEL_HINGE:
       if (scene.material().has_orthotropic()) {
-        return field_error("bending",
-                           fmt::format("an orthotropic material needs BENDING_MODEL_SHAPE_OPERATOR, "
-                                       "got {}",
-                                       v1::BendingModel_Name(scene.bending())));
+        return field_error(
+            "bending", fmt::format("an orthotropic material needs BENDING_MODEL_SHAPE_OPERATOR, "
+                                   "got {}",
+                                   v1::BendingModel_Name(scene.bending())));
       }
       return BendingModel::kHinge;
-    case v1::BENDING_MODEL_SHAPE_OPERATOR: return BendingModel::kShapeOperator;
-    default: break;
+    case v1::BENDING_MODEL_SHAPE_OPERATOR:
+      return BendingModel::kShapeOperator;
+    default:
+      break;
   }
   return field_error("bending", fmt::format("unknown value {}", static_cast<int>(scene.bending())));
 }
 
 Status check_run_plan(const v1::RunPlan& run, int dof_count) {
   if (run.mode_count() < 0 || run.mode_count() > dof_count) {
-    return field_error("run.mode_count", fmt::format("must be in [0, {}] (0 = {}), got {}",
-                                                     dof_count, kDefaultModeCount,
-                                                     run.mode_count()));
+    return field_error("run.mode_count",
+                       fmt::format("must be in [0, {}] (0 = {}), got {}", dof_count,
+                                   kDefaultModeCount, run.mode_count()));
   }
-  const int mode_count = run.mode_count() > 0 ? run.mode_count()
-                                              : std::min(kDefaultModeCount, dof_count);
+  const int mode_count =
+      run.mode_count() > 0 ? run.mode_count() : std::min(kDefaultModeCount, dof_count);
   for (int i = 0; i < run.fold_modes_size(); ++i) {
     const int mode = run.fold_modes(i);
     if (mode < 0 || mode >= mode_count) {
@@ -54,9 +56,9 @@ Status check_run_plan(const v1::RunPlan& run, int dof_count) {
   }
   const double linearised = run.max_linearised_fold_angle_deg();
   if (!std::isfinite(linearised) || linearised < 0 || linearised >= kMaxLinearisedFoldDeg) {
-    return field_error("run.max_linearised_fold_angle_deg",
-                       fmt::format("must be in [0, {}) (0 = unset), got {}", kMaxLinearisedFoldDeg,
-                                   linearised));
+    return field_error(
+        "run.max_linearised_fold_angle_deg",
+        fmt::format("must be in [0, {}) (0 = unset), got {}", kMaxLinearisedFoldDeg, linearised));
   }
   if (angle > 0 && linearised > 0) {
     return field_error("run.max_linearised_fold_angle_deg",

@@ -23,7 +23,8 @@ std::string describe_json_error(const std::string& message) {
   if (!text.ends_with(kUnknown)) return message;
   text.remove_suffix(kUnknown.size());
   std::string parent;
-  if (const size_t close = text.find(')'); text.starts_with('(') && close != std::string_view::npos) {
+  if (const size_t close = text.find(')');
+      text.starts_with('(') && close != std::string_view::npos) {
     parent = std::string(text.substr(1, close - 1));
     text.remove_prefix(close + 1);
     if (text.starts_with(' ')) text.remove_prefix(1);

@@ -11,10 +11,12 @@ namespace {
 /// One turn either way (kMaxDirectionAngle in degrees; 360 · pi / 180 rounds to 2 pi exactly).
 constexpr double kMaxDirectionAngleDeg = 360.0;
 
-constexpr const char* kUnsetHint = " (0 reads as unset; every field of a given material is required)";
+constexpr const char* kUnsetHint =
+    " (0 reads as unset; every field of a given material is required)";
 
 Status positive(std::string_view path, double value, std::string_view unit) {
-  if (value == 0) return field_error(path, fmt::format("must be > 0 [{}], got 0{}", unit, kUnsetHint));
+  if (value == 0)
+    return field_error(path, fmt::format("must be > 0 [{}], got 0{}", unit, kUnsetHint));
   if (!std::isfinite(value)) return field_error(path, fmt::format("must be finite, got {}", value));
   if (value < 0) return field_error(path, fmt::format("must be > 0 [{}], got {}", unit, value));
   return {};
@@ -30,7 +32,8 @@ Status poisson(std::string_view path, double value) {
 
 StatusOr<Material> isotropic(const v1::IsotropicMaterial& m) {
   constexpr std::string_view p = "material.isotropic";
-  MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.youngs_modulus", p), m.youngs_modulus(), "Pa"));
+  MODALFOLD_RETURN_IF_ERROR(
+      positive(fmt::format("{}.youngs_modulus", p), m.youngs_modulus(), "Pa"));
   MODALFOLD_RETURN_IF_ERROR(poisson(fmt::format("{}.poisson_ratio", p), m.poisson_ratio()));
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.thickness", p), m.thickness(), "m"));
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.density", p), m.density(), "kg/m^3"));
@@ -66,9 +69,9 @@ StatusOr<Material> orthotropic(const v1::OrthotropicMaterial& m) {
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.thickness", p), m.thickness(), "m"));
   MODALFOLD_RETURN_IF_ERROR(positive(fmt::format("{}.density", p), m.density(), "kg/m^3"));
   if (!(std::abs(m.direction_angle_deg()) <= kMaxDirectionAngleDeg)) {
-    return field_error(fmt::format("{}.direction_angle_deg", p),
-                       fmt::format("must be within [-360, 360] degrees, got {}",
-                                   m.direction_angle_deg()));
+    return field_error(
+        fmt::format("{}.direction_angle_deg", p),
+        fmt::format("must be within [-360, 360] degrees, got {}", m.direction_angle_deg()));
   }
   OrthotropicMaterial out;
   out.youngs_modulus_0 = m.youngs_modulus_0();
@@ -87,9 +90,12 @@ StatusOr<Material> orthotropic(const v1::OrthotropicMaterial& m) {
 
 StatusOr<Material> to_material(const v1::Scene& scene) {
   switch (scene.material().kind_case()) {
-    case v1::Material::kIsotropic: return isotropic(scene.material().isotropic());
-    case v1::Material::kOrthotropic: return orthotropic(scene.material().orthotropic());
-    case v1::Material::KIND_NOT_SET: break;
+    case v1::Material::kIsotropic:
+      return isotropic(scene.material().isotropic());
+    case v1::Material::kOrthotropic:
+      return orthotropic(scene.material().orthotropic());
+    case v1::Material::KIND_NOT_SET:
+      break;
   }
   return Material{IsotropicMaterial{}};  // the paper's material (core's defaults)
 }

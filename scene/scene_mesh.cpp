@@ -54,8 +54,8 @@ StatusOr<TriangleMesh> build_inline(const v1::InlineMesh& in, int max_vertices) 
                                               in.vertices_size()));
   }
   if (in.faces_size() % 3 != 0 || in.faces_size() < 3) {
-    return field_error(kFaces, fmt::format("length must be a multiple of 3 and >= 3, got {}",
-                                           in.faces_size()));
+    return field_error(
+        kFaces, fmt::format("length must be a multiple of 3 and >= 3, got {}", in.faces_size()));
   }
   const int n = in.vertices_size() / 3;
   MODALFOLD_RETURN_IF_ERROR(within_limit("mesh.inline_mesh", n, max_vertices));
@@ -134,10 +134,18 @@ StatusOr<TriangleMesh> build_scene_mesh(const v1::Mesh& mesh, const std::string&
   }
   StatusOr<TriangleMesh> built = Status(invalid_argument(""));
   switch (mesh.source_case()) {
-    case v1::Mesh::kInlineMesh: built = build_inline(mesh.inline_mesh(), max_vertices); break;
-    case v1::Mesh::kPath: built = build_from_file(mesh.path(), base_dir, max_vertices); break;
-    case v1::Mesh::kRectangle: built = build_rectangle(mesh.rectangle(), max_vertices); break;
-    case v1::Mesh::kDisk: built = build_disk(mesh.disk(), max_vertices); break;
+    case v1::Mesh::kInlineMesh:
+      built = build_inline(mesh.inline_mesh(), max_vertices);
+      break;
+    case v1::Mesh::kPath:
+      built = build_from_file(mesh.path(), base_dir, max_vertices);
+      break;
+    case v1::Mesh::kRectangle:
+      built = build_rectangle(mesh.rectangle(), max_vertices);
+      break;
+    case v1::Mesh::kDisk:
+      built = build_disk(mesh.disk(), max_vertices);
+      break;
     case v1::Mesh::SOURCE_NOT_SET:
       return field_error("mesh", "no source given (set inline_mesh, path, rectangle or disk)");
   }

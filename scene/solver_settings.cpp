@@ -31,10 +31,14 @@ constexpr const Preset& kDefaultPreset = kBalanced;
 
 const Preset& preset_of(v1::Quality quality) {
   switch (quality) {
-    case v1::QUALITY_DRAFT: return kDraft;
-    case v1::QUALITY_BALANCED: return kBalanced;
-    case v1::QUALITY_PRECISE: return kPrecise;
-    default: return kDefaultPreset;
+    case v1::QUALITY_DRAFT:
+      return kDraft;
+    case v1::QUALITY_BALANCED:
+      return kBalanced;
+    case v1::QUALITY_PRECISE:
+      return kPrecise;
+    default:
+      return kDefaultPreset;
   }
 }
 
@@ -91,7 +95,8 @@ ContactOptions contact_options(const ContactOptions& scene_contact, const Qualit
                                const Sheet& sheet) {
   ContactOptions out = scene_contact;
   if (out.activation_distance <= 0.0 && out.mode != ContactMode::kOff) {
-    out.activation_distance = default_activation_distance(sheet, quality.contact_activation_fraction);
+    out.activation_distance =
+        default_activation_distance(sheet, quality.contact_activation_fraction);
   }
   return out;
 }
@@ -127,8 +132,8 @@ Status validate_solver_settings(const v1::SolverSettings& s, std::string_view pa
     }
     return {};
   };
-  MODALFOLD_RETURN_IF_ERROR(count("newton_max_iterations", s.newton_max_iterations(),
-                                  kMaxNewtonIterations));
+  MODALFOLD_RETURN_IF_ERROR(
+      count("newton_max_iterations", s.newton_max_iterations(), kMaxNewtonIterations));
   MODALFOLD_RETURN_IF_ERROR(count("krylov_size", s.krylov_size(), kMaxKrylovSize));
   MODALFOLD_RETURN_IF_ERROR(count("line_search_steps", s.line_search_steps(), kMaxLineSearchSteps));
   MODALFOLD_RETURN_IF_ERROR(count("threads", s.threads(), kMaxThreads));
@@ -143,8 +148,6 @@ v1::MassModel to_proto_mass(MassModel mass) {
   return mass == MassModel::kNone ? v1::MASS_MODEL_NONE : v1::MASS_MODEL_LUMPED;
 }
 
-const char* mass_model_name(MassModel mass) {
-  return mass == MassModel::kNone ? "none" : "lumped";
-}
+const char* mass_model_name(MassModel mass) { return mass == MassModel::kNone ? "none" : "lumped"; }
 
 }  // namespace modalfold::scene

@@ -10,8 +10,9 @@ namespace {
 
 Status over_cap(std::string_view field, std::string_view what, std::int64_t value, int cap,
                 std::string_view flag) {
-  return {StatusCode::kResourceExhausted,
-          fmt::format("{}: {} {} exceed the server's limit of {} ({})", field, value, what, cap, flag)};
+  return {
+      StatusCode::kResourceExhausted,
+      fmt::format("{}: {} {} exceed the server's limit of {} ({})", field, value, what, cap, flag)};
 }
 
 /// Vertices and faces a scene's mesh will have, known without building it (0 for files).
@@ -47,7 +48,8 @@ MeshCounts mesh_counts(const v1::Mesh& mesh) {
       break;
     }
     case v1::Mesh::kPath:
-    case v1::Mesh::SOURCE_NOT_SET: break;
+    case v1::Mesh::SOURCE_NOT_SET:
+      break;
   }
   return counts;
 }
@@ -57,7 +59,8 @@ MeshCounts mesh_counts(const v1::Mesh& mesh) {
 Admission::Admission(AdmissionLimits limits, MemoryBudget& budget)
     : limits_(limits), budget_(budget) {
   if (limits_.max_threads_per_job <= 0) {
-    limits_.max_threads_per_job = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    limits_.max_threads_per_job =
+        std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   }
 }
 
@@ -78,8 +81,8 @@ StatusOr<AppliedLimits> Admission::cap(ModesPlan& plan) const {
 StatusOr<AppliedLimits> Admission::cap(ExtrapolationPlan& plan) const {
   ExtrapolationRequest& request = plan.request;
   if (plan.mode_options.count > limits_.max_modes) {
-    return over_cap("modes", "modes (to reach the highest index asked for)", plan.mode_options.count,
-                    limits_.max_modes, "--max-modes");
+    return over_cap("modes", "modes (to reach the highest index asked for)",
+                    plan.mode_options.count, limits_.max_modes, "--max-modes");
   }
   if (request.steps > limits_.max_steps) {
     return over_cap("schedule.steps", "steps", request.steps, limits_.max_steps, "--max-steps");
@@ -97,16 +100,17 @@ StatusOr<AppliedLimits> Admission::cap(ExtrapolationPlan& plan) const {
 StatusOr<AppliedLimits> Admission::cap(DesignPlan& plan) const {
   DesignOptions& options = plan.options;
   if (plan.mode_options.count > limits_.max_modes) {
-    return over_cap("spec.modes", "modes (to reach the highest index asked for)", plan.mode_options.count,
-                    limits_.max_modes, "--max-modes");
+    return over_cap("spec.modes", "modes (to reach the highest index asked for)",
+                    plan.mode_options.count, limits_.max_modes, "--max-modes");
   }
   if (options.max_iterations > limits_.max_design_iterations) {
     return over_cap("spec.max_iterations", "iterations", options.max_iterations,
                     limits_.max_design_iterations, "--max-design-iterations");
   }
   if (options.newton.max_iterations > limits_.max_newton_iterations) {
-    return over_cap("spec.solver.newton_max_iterations", "iterations", options.newton.max_iterations,
-                    limits_.max_newton_iterations, "--max-newton-iterations");
+    return over_cap("spec.solver.newton_max_iterations", "iterations",
+                    options.newton.max_iterations, limits_.max_newton_iterations,
+                    "--max-newton-iterations");
   }
   AppliedLimits applied{options.newton.threads, clamp_threads(options.newton.threads)};
   options.newton.threads = applied.threads;
@@ -126,7 +130,8 @@ Status Admission::check_scene(const v1::Scene& scene) const {
     return {StatusCode::kResourceExhausted,
             fmt::format("mesh: a session of {} vertices and {} faces needs an estimated {}; the "
                         "server's budget is {} (--max-memory)",
-                        counts.vertices, counts.faces, format_bytes(bytes), format_bytes(budget_.total()))};
+                        counts.vertices, counts.faces, format_bytes(bytes),
+                        format_bytes(budget_.total()))};
   }
   return {};
 }

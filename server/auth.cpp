@@ -81,7 +81,8 @@ grpc::Status TokenAuthenticator::authenticate(const grpc::ServerContext& context
   const auto& metadata = context.client_metadata();
   const auto it = metadata.find(std::string(kAuthorizationMetadataKey));
   if (it == metadata.end()) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "missing metadata \"authorization: Bearer <token>\""};
   }
   const std::string* found = tenant_of(std::string_view(it->second.data(), it->second.size()));
   if (found == nullptr) return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};
@@ -94,7 +95,8 @@ grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view p
   if (path.substr(0, kGuardedPathPrefix.size()) != kGuardedPathPrefix) return grpc::Status::OK;
   if (!auth.enabled()) return grpc::Status::OK;
   if (!authorization) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "missing metadata \"authorization: Bearer <token>\""};
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "missing metadata \"authorization: Bearer <token>\""};
   }
   if (auth.tenant_of(*authorization) == nullptr) {
     return {grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token"};

@@ -18,8 +18,9 @@ class CancelToken {
   /// From now on, cancelled() also holds once `limit` has passed (0 = no limit).
   void set_time_limit(std::chrono::milliseconds limit) {
     if (limit.count() <= 0) return;
-    deadline_ns_.store(now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(limit).count(),
-                       std::memory_order_release);
+    deadline_ns_.store(
+        now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(limit).count(),
+        std::memory_order_release);
   }
   bool deadline_passed() const {
     const std::int64_t deadline = deadline_ns_.load(std::memory_order_acquire);

@@ -1,18 +1,19 @@
 #include "server/convert.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstring>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace modalfold::server {
 namespace {
 
 template <class T>
 void append_little_endian(T value, std::string& out) {
-  static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big);
+  static_assert(std::endian::native == std::endian::little ||
+                std::endian::native == std::endian::big);
   char bytes[sizeof(T)];
   std::memcpy(bytes, &value, sizeof(T));
   if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + sizeof(T));

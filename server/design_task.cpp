@@ -22,12 +22,13 @@ StatusOr<v1::DesignResult> run_design_task(SessionStore& store, SessionState& se
   auto modes = ensure_modes(store, session, plan.mode_options,
                             [&](const ModeProgress&) { return !job.cancelled(); });
   if (!modes.ok()) return modes.status();
-  auto outcome = run_design(*session.sheet(), *modes->modes, plan.options,
-                            [&](const DesignIterationInfo& info) {
-                              job.add_iteration(to_design_iteration(info));
-                              return !job.cancelled();
-                            },
-                            [&] { return job.cancelled(); });
+  auto outcome = run_design(
+      *session.sheet(), *modes->modes, plan.options,
+      [&](const DesignIterationInfo& info) {
+        job.add_iteration(to_design_iteration(info));
+        return !job.cancelled();
+      },
+      [&] { return job.cancelled(); });
   if (!outcome.ok()) return outcome.status();
   store.touch(session);
   return to_design_result(*outcome);

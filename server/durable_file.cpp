@@ -1,18 +1,16 @@
 #include "server/durable_file.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
-
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
-
-#include <climits>
 #include <vector>
 
 namespace modalfold::server {
@@ -61,7 +59,8 @@ std::string random_suffix() {
 }  // namespace
 
 Status io_error(std::string_view what, const std::filesystem::path& path, int error) {
-  return {io_status_code(error), fmt::format("{} '{}': {}", what, path.string(), std::strerror(error))};
+  return {io_status_code(error),
+          fmt::format("{} '{}': {}", what, path.string(), std::strerror(error))};
 }
 
 Status write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
@@ -169,7 +168,8 @@ Status ensure_directory(const std::filesystem::path& dir) {
   if (error) return io_error("create directory", dir, error.value());
   for (const auto& created : missing) {
     const std::filesystem::path parent = created.parent_path();
-    MODALFOLD_RETURN_IF_ERROR(fsync_directory(parent.empty() ? std::filesystem::path(".") : parent));
+    MODALFOLD_RETURN_IF_ERROR(
+        fsync_directory(parent.empty() ? std::filesystem::path(".") : parent));
   }
   return {};
 }

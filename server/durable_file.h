@@ -25,7 +25,8 @@ Status write_file_atomically(const std::filesystem::path& path, const std::strin
 /// serialization must never reach a file as empty or partial bytes.
 StatusOr<std::string> serialize_message(const google::protobuf::MessageLite& message);
 /// How a store turns its records into bytes: serialize_message, or a test's failing stand-in.
-using MessageSerializer = std::function<StatusOr<std::string>(const google::protobuf::MessageLite&)>;
+using MessageSerializer =
+    std::function<StatusOr<std::string>(const google::protobuf::MessageLite&)>;
 /// Serializes with `serialize`, then writes atomically; when either fails, the previous file
 /// is left as it was.
 Status write_message_atomically(const std::filesystem::path& path,

@@ -63,12 +63,15 @@ class EventQueue {
   bool push(Event event, Delivery delivery = Delivery::kEvery) {
     std::unique_lock lock(mutex_);
     if (abandoned_) return false;
-    if (delivery == Delivery::kLatest && !queue_.empty() && queue_.back().delivery == Delivery::kLatest) {
+    if (delivery == Delivery::kLatest && !queue_.empty() &&
+        queue_.back().delivery == Delivery::kLatest) {
       queue_.back().event = std::move(event);
     } else {
       const bool payload = shedding_.has && shedding_.has(event);
       if (payload && shedding_.wait_for_room) {
-        room_.wait(lock, [&] { return abandoned_ || payloads_ < std::max<std::size_t>(max_payloads_, 1); });
+        room_.wait(lock, [&] {
+          return abandoned_ || payloads_ < std::max<std::size_t>(max_payloads_, 1);
+        });
         if (abandoned_) return false;
       } else if (payload && payloads_ >= max_payloads_) {
         shed_oldest_payload();

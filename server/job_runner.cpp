@@ -7,9 +7,9 @@
 #include <exception>
 #include <set>
 
+#include "core/common/log_escape.h"
 #include "modalfold/v1/storage.pb.h"
 #include "server/tenant_quotas.h"
-#include "core/common/log_escape.h"
 
 namespace modalfold::server {
 
@@ -122,7 +122,8 @@ void JobRunner::load_all() {
     if (is_temp_file(file)) {
       std::error_code removal;  // not `error`, which reports the listing
       if (!std::filesystem::remove(file, removal) && removal) {
-        spdlog::error("job runner: cannot remove unfinished write {}: {}", file.string(), removal.message());
+        spdlog::error("job runner: cannot remove unfinished write {}: {}", file.string(),
+                      removal.message());
       }
       continue;
     }
@@ -287,10 +288,12 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
   std::vector<std::string> dropped;
   {
     std::lock_guard lock(mutex_);
-    const int active = static_cast<int>(std::count_if(jobs_.begin(), jobs_.end(), [&](const auto& item) {
-      return item.second->tenant == tenant && !is_done(item.second->job.state());
-    }));
-    const int cap = quota_of(options_.own_active_jobs_caps, tenant, options_.max_active_jobs_per_tenant);
+    const int active =
+        static_cast<int>(std::count_if(jobs_.begin(), jobs_.end(), [&](const auto& item) {
+          return item.second->tenant == tenant && !is_done(item.second->job.state());
+        }));
+    const int cap =
+        quota_of(options_.own_active_jobs_caps, tenant, options_.max_active_jobs_per_tenant);
     if (cap > 0 && active >= cap) {
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("tenant {} has {} jobs queued or running, its limit; wait for one "
@@ -298,12 +301,13 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
                                 tenant, active));
     }
     if (options_.max_jobs_per_tenant > 0 && active >= options_.max_jobs_per_tenant) {
-      return Status(StatusCode::kResourceExhausted,
-                    fmt::format("tenant {} holds {} jobs not done, as many as it may keep",
-                                tenant, active));
+      return Status(
+          StatusCode::kResourceExhausted,
+          fmt::format("tenant {} holds {} jobs not done, as many as it may keep", tenant, active));
     }
     // Room for the new record within the tenant's cap (its oldest done jobs go).
-    dropped = drop_locked(tenant, options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant - 1 : -1);
+    dropped = drop_locked(tenant,
+                          options_.max_jobs_per_tenant > 0 ? options_.max_jobs_per_tenant - 1 : -1);
     jobs_.emplace(entry->job.id(), entry);
   }
   delete_files(dropped);
@@ -397,8 +401,8 @@ StatusOr<v1::Job> JobRunner::get(const std::string& id, const std::string& tenan
 }
 
 std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_size,
-                                     const std::string& page_token_in,
-                                     std::string* next_page_token, const std::string& tenant) {
+                                     const std::string& page_token_in, std::string* next_page_token,
+                                     const std::string& tenant) {
   const std::string page_token = page_token_in;  // may alias *next_page_token
   page_size = page_size <= 0 ? kDefaultPageSize : std::min(page_size, kMaxPageSize);
   expire();
@@ -406,20 +410,24 @@ std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_siz
   std::lock_guard lock(mutex_);
   for (const auto& [id, entry] : jobs_) {
     if (entry->tenant != tenant) continue;
-    if (session_id.empty() || entry->job.session_id() == session_id) matching.push_back(&entry->job);
+    if (session_id.empty() || entry->job.session_id() == session_id)
+      matching.push_back(&entry->job);
   }
   std::sort(matching.begin(), matching.end(), [](const v1::Job* a, const v1::Job* b) {
-    return a->created_unix_ms() != b->created_unix_ms() ? a->created_unix_ms() < b->created_unix_ms()
-                                                        : a->id() < b->id();
+    return a->created_unix_ms() != b->created_unix_ms()
+               ? a->created_unix_ms() < b->created_unix_ms()
+               : a->id() < b->id();
   });
   std::size_t begin = 0;
   if (!page_token.empty()) {
     const auto it = std::find_if(matching.begin(), matching.end(),
                                  [&](const v1::Job* job) { return job->id() == page_token; });
-    begin = it == matching.end() ? matching.size() : static_cast<std::size_t>(it - matching.begin()) + 1;
+    begin = it == matching.end() ? matching.size()
+                                 : static_cast<std::size_t>(it - matching.begin()) + 1;
   }
   std::vector<v1::Job> page;
-  for (std::size_t i = begin; i < matching.size() && static_cast<int>(page.size()) < page_size; ++i) {
+  for (std::size_t i = begin; i < matching.size() && static_cast<int>(page.size()) < page_size;
+       ++i) {
     page.push_back(*matching[i]);
   }
   next_page_token->clear();
@@ -449,7 +457,9 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& te
 }
 
 Status JobRunner::remove(const std::string& id, const std::string& tenant) {
-  const auto owned = [&](const auto& it) { return it != jobs_.end() && it->second->tenant == tenant; };
+  const auto owned = [&](const auto& it) {
+    return it != jobs_.end() && it->second->tenant == tenant;
+  };
   // The file goes first: a delete that cannot remove it (a read-only data dir) fails and
   // leaves the job as it was, instead of a job that comes back at the next restart.
   std::unique_lock<std::mutex> persist_lock;

@@ -64,10 +64,10 @@ class JobContext {
 using JobTask = std::function<StatusOr<v1::DesignResult>(JobContext&)>;
 
 struct JobRunnerOptions {
-  std::string data_dir;  ///< "" = memory only
+  std::string data_dir;                                           ///< "" = memory only
   std::chrono::milliseconds job_ttl{std::chrono::hours(7 * 24)};  ///< 0 = never expire
-  int max_jobs_per_tenant = 100;        ///< records kept per tenant; 0 = no cap
-  int max_active_jobs_per_tenant = 0;   ///< queued or running per tenant; 0 = no cap
+  int max_jobs_per_tenant = 100;       ///< records kept per tenant; 0 = no cap
+  int max_active_jobs_per_tenant = 0;  ///< queued or running per tenant; 0 = no cap
   /// Tenants with a cap of their own in place of max_active_jobs_per_tenant (tenant_quotas.h).
   std::map<std::string, int> own_active_jobs_caps{};
   /// How records become bytes (tests inject a failure here).

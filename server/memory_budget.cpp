@@ -41,9 +41,9 @@ std::optional<std::int64_t> read_limit(const std::filesystem::path& file) {
 
 MemoryReservation::~MemoryReservation() { budget_.release(bytes_, tenant_); }
 
-StatusOr<MemoryReservationPtr> MemoryBudget::reserve(std::int64_t bytes, const MemoryClaim& claim,
-                                                     std::chrono::steady_clock::time_point wait_until,
-                                                     const std::function<bool()>& give_up) {
+StatusOr<MemoryReservationPtr> MemoryBudget::reserve(
+    std::int64_t bytes, const MemoryClaim& claim, std::chrono::steady_clock::time_point wait_until,
+    const std::function<bool()>& give_up) {
   auto parts = reserve_parts({bytes}, claim, wait_until, give_up);
   if (!parts.ok()) return parts.status();
   return parts->front();
@@ -70,19 +70,22 @@ StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
     const auto now = std::chrono::steady_clock::now();
     if (now >= wait_until) {
       if (over_share()) {
-        return Status(StatusCode::kResourceExhausted,
-                      fmt::format("{} needs an estimated {} of memory and tenant {}'s computations "
-                                  "in flight hold {} of its share of {} ({}) of the server's {}; "
-                                  "retry later",
-                                  claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_holds()),
-                                  format_bytes(share), share_source(claim.tenant), format_bytes(total_)));
+        return Status(
+            StatusCode::kResourceExhausted,
+            fmt::format("{} needs an estimated {} of memory and tenant {}'s computations "
+                        "in flight hold {} of its share of {} ({}) of the server's {}; "
+                        "retry later",
+                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_holds()),
+                        format_bytes(share), share_source(claim.tenant), format_bytes(total_)));
       }
       return Status(StatusCode::kResourceExhausted,
                     fmt::format("{} needs an estimated {} of memory and the computations in flight "
                                 "hold {} of the server's {} (--max-memory); retry later",
-                                claim.what, format_bytes(bytes), format_bytes(reserved_), format_bytes(total_)));
+                                claim.what, format_bytes(bytes), format_bytes(reserved_),
+                                format_bytes(total_)));
     }
-    released_.wait_for(lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
+    released_.wait_for(
+        lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
   }
   reserved_ += bytes;
   if (counted) reserved_by_tenant_[claim.tenant] += bytes;
@@ -108,8 +111,9 @@ Status MemoryBudget::fits(std::int64_t bytes, const MemoryClaim& claim) const {
             fmt::format("{} needs an estimated {} of memory; tenant {}'s share is {} ({}) of the "
                         "server's budget of {}: make the request smaller (fewer modes, threads, "
                         "kept positions, Krylov vectors or vertices)",
-                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(share_of(claim.tenant)),
-                        share_source(claim.tenant), format_bytes(total_))};
+                        claim.what, format_bytes(bytes), claim.tenant,
+                        format_bytes(share_of(claim.tenant)), share_source(claim.tenant),
+                        format_bytes(total_))};
   }
   return {};
 }
@@ -120,7 +124,8 @@ std::int64_t MemoryBudget::share_of(const std::string& tenant) const {
 }
 
 const char* MemoryBudget::share_source(const std::string& tenant) const {
-  return own_shares_.contains(tenant) ? "its memory-share in --auth-tokens" : "--tenant-memory-share";
+  return own_shares_.contains(tenant) ? "its memory-share in --auth-tokens"
+                                      : "--tenant-memory-share";
 }
 
 void MemoryBudget::release(std::int64_t bytes, const std::string& tenant) {
@@ -130,7 +135,8 @@ void MemoryBudget::release(std::int64_t bytes, const std::string& tenant) {
     --count_;
     if (!tenant.empty()) {
       const auto it = reserved_by_tenant_.find(tenant);
-      if (it != reserved_by_tenant_.end() && (it->second -= bytes) <= 0) reserved_by_tenant_.erase(it);
+      if (it != reserved_by_tenant_.end() && (it->second -= bytes) <= 0)
+        reserved_by_tenant_.erase(it);
     }
   }
   released_.notify_all();
@@ -167,7 +173,8 @@ std::optional<std::int64_t> physical_memory() {
 std::int64_t default_memory_budget() {
   std::int64_t memory = physical_memory().value_or(kFallbackMemory);
   if (const auto limit = cgroup_memory_limit()) memory = std::min(memory, *limit);
-  const auto margin = std::max(kMinMargin, static_cast<std::int64_t>(kMarginFraction * static_cast<double>(memory)));
+  const auto margin = std::max(
+      kMinMargin, static_cast<std::int64_t>(kMarginFraction * static_cast<double>(memory)));
   return std::max(memory - margin, memory / 2);
 }
 

@@ -4,9 +4,10 @@
 /// allocated and holds the reservation for its whole life; the last holder's release (the
 /// task finishing, failing, being cancelled or never starting) gives the bytes back and wakes
 /// the requests waiting for room. A request larger than the whole budget is refused at once.
-/// Per tenant (--tenant-memory-share, or a tenant's own memory-share in --auth-tokens): the reservations of one tenant together stay within
-/// its share of the budget; a request over what its tenant has left waits as for the budget
-/// (another tenant's request is granted meanwhile), and one over the whole share is refused.
+/// Per tenant (--tenant-memory-share, or a tenant's own memory-share in --auth-tokens): the
+/// reservations of one tenant together stay within its share of the budget; a request over what its
+/// tenant has left waits as for the budget (another tenant's request is granted meanwhile), and one
+/// over the whole share is refused.
 
 #include <algorithm>
 #include <chrono>
@@ -14,9 +15,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,7 +58,9 @@ class MemoryBudget {
   /// `own_shares`: the tenants whose share is their own (> 0), in place of that one.
   explicit MemoryBudget(std::int64_t total_bytes, std::int64_t tenant_share_bytes = 0,
                         std::map<std::string, std::int64_t> own_shares = {})
-      : total_(total_bytes), tenant_share_(tenant_share_bytes), own_shares_(std::move(own_shares)) {}
+      : total_(total_bytes),
+        tenant_share_(tenant_share_bytes),
+        own_shares_(std::move(own_shares)) {}
   MemoryBudget(const MemoryBudget&) = delete;
   MemoryBudget& operator=(const MemoryBudget&) = delete;
 
@@ -83,11 +86,15 @@ class MemoryBudget {
   /// RESOURCE_EXHAUSTED, naming the estimate, the tenant's share and the budget, when `bytes`
   /// exceeds the whole budget or the tenant's share: such a request could never run.
   Status fits(std::int64_t bytes, const MemoryClaim& claim) const;
-  Status fits(std::int64_t bytes, const std::string& what) const { return fits(bytes, MemoryClaim{what, ""}); }
+  Status fits(std::int64_t bytes, const std::string& what) const {
+    return fits(bytes, MemoryClaim{what, ""});
+  }
 
   std::int64_t total() const { return total_; }
   /// One tenant's share of the budget (the budget when no share is set).
-  std::int64_t tenant_share() const { return tenant_share_ > 0 ? std::min(tenant_share_, total_) : total_; }
+  std::int64_t tenant_share() const {
+    return tenant_share_ > 0 ? std::min(tenant_share_, total_) : total_;
+  }
   /// `tenant`'s share: its own if it has one, else tenant_share().
   std::int64_t share_of(const std::string& tenant) const;
   std::int64_t reserved() const;

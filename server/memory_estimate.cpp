@@ -8,8 +8,8 @@
 namespace modalfold::server {
 namespace {
 
-constexpr std::int64_t kValueBytes = 8;   ///< a double
-constexpr std::int64_t kIndexBytes = 4;   ///< an int index (CHOLMOD, Eigen's sparse storage)
+constexpr std::int64_t kValueBytes = 8;  ///< a double
+constexpr std::int64_t kIndexBytes = 4;  ///< an int index (CHOLMOD, Eigen's sparse storage)
 constexpr std::int64_t kVectorBytesPerVertex = 3 * kValueBytes;
 /// Vertex pairs coupled per face: hinge bending adds the pair across each edge to the
 /// face's edges (3 per face in all); a shape operator couples its face with its three
@@ -69,7 +69,8 @@ std::int64_t sparse_matrix_bytes(std::int64_t nonzeros, std::int64_t columns) {
 }
 
 std::int64_t factor_bytes(const SheetSize& size) {
-  return factor_nonzeros(size) * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
+  return factor_nonzeros(size) * kFactorBytesPerNonzero +
+         kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
 }
 
 /// The assembler: pattern, value slots, per-thread accumulators, the assembled Hessian.
@@ -80,7 +81,8 @@ std::int64_t assembly_bytes(const SheetSize& size, int threads) {
   const std::int64_t bending_slots =
       size.shape_operator_bending
           ? size.faces * upper_entries(18)
-          : static_cast<std::int64_t>(kHingesPerFace * static_cast<double>(size.faces)) * upper_entries(12);
+          : static_cast<std::int64_t>(kHingesPerFace * static_cast<double>(size.faces)) *
+                upper_entries(12);
   const std::int64_t slots = (size.faces * upper_entries(9) + bending_slots) * kSlotBytes;
   const std::int64_t accumulators = t * kAccumulatorsPerThread * (nonzeros + n) * kValueBytes;
   return 2 * sparse_matrix_bytes(nonzeros, n) + slots + accumulators + t * kPerThreadOverhead;
@@ -104,7 +106,8 @@ std::int64_t hessian_nonzeros(const SheetSize& size) {
 }
 
 std::int64_t factor_nonzeros(const SheetSize& size) {
-  const double log2_vertices = std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
+  const double log2_vertices =
+      std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
   const double fill = std::max(kMinFill, kFillPerLog2Vertices * log2_vertices);
   return static_cast<std::int64_t>(fill * static_cast<double>(hessian_nonzeros(size)));
 }
@@ -117,13 +120,15 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
   const std::int64_t n = std::max<std::int64_t>(size.free_dofs, 3);
   const std::int64_t count = std::max(options.count, 1);
   const std::int64_t wanted = std::min(count + kLanczosGuardModes, n - 2);
-  const std::int64_t krylov = std::min(
-      n, options.krylov_size > 0 ? std::max<std::int64_t>(options.krylov_size, wanted + 2)
-                                 : std::max(2 * wanted + 1, wanted + 20));
+  const std::int64_t krylov =
+      std::min(n, options.krylov_size > 0 ? std::max<std::int64_t>(options.krylov_size, wanted + 2)
+                                          : std::max(2 * wanted + 1, wanted + 20));
   // The basis, its Ritz vectors and the block's copy of them; the projected matrices.
-  const std::int64_t lanczos = (krylov + 2 * wanted) * n * kValueBytes + 3 * krylov * krylov * kValueBytes;
+  const std::int64_t lanczos =
+      (krylov + 2 * wanted) * n * kValueBytes + 3 * krylov * krylov * kValueBytes;
   const bool dense = count + kLanczosGuardModes > n - 2 && n <= kDenseMaxDofs;
-  const std::int64_t eigensolve = dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size);
+  const std::int64_t eigensolve =
+      dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size);
   // The blocks' own stiffness copies (split_decoupled) sit beside the assembled Hessian.
   const std::int64_t blocks = sparse_matrix_bytes(hessian_nonzeros(size), n);
   return kComputationOverhead + assembly_bytes(size, options.threads) + blocks + eigensolve +
@@ -145,7 +150,8 @@ std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan&
       equilibrium_bytes(size, request.newton.threads, request.contact.mode != ContactMode::kOff) +
       std::int64_t(request.modes.size()) * per_step + kept;
   const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
-  return kComputationOverhead + std::max(solve, modes) + mode_result_bytes(size, plan.mode_options.count);
+  return kComputationOverhead + std::max(solve, modes) +
+         mode_result_bytes(size, plan.mode_options.count);
 }
 
 std::int64_t extrapolation_stream_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
@@ -158,14 +164,18 @@ std::int64_t extrapolation_stream_bytes(const SheetSize& size, const Extrapolati
 
 std::int64_t design_bytes(const SheetSize& size, const DesignPlan& plan, bool modes_cached) {
   const DesignOptions& options = plan.options;
-  const std::int64_t per_vertex_vectors = 4 * size.vertices * kVectorBytesPerVertex;  // target, result, adjoint
-  const std::int64_t history = std::int64_t{options.max_iterations} *
-                               (kDesignIterationBytes + 2 * std::int64_t(options.modes.size()) * kValueBytes);
-  const std::int64_t solve = 2 * equilibrium_bytes(size, options.newton.threads, false) +
-                             std::int64_t(options.modes.size()) * size.vertices * kVectorBytesPerVertex +
-                             per_vertex_vectors + history;
+  const std::int64_t per_vertex_vectors =
+      4 * size.vertices * kVectorBytesPerVertex;  // target, result, adjoint
+  const std::int64_t history =
+      std::int64_t{options.max_iterations} *
+      (kDesignIterationBytes + 2 * std::int64_t(options.modes.size()) * kValueBytes);
+  const std::int64_t solve =
+      2 * equilibrium_bytes(size, options.newton.threads, false) +
+      std::int64_t(options.modes.size()) * size.vertices * kVectorBytesPerVertex +
+      per_vertex_vectors + history;
   const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
-  return kComputationOverhead + std::max(solve, modes) + mode_result_bytes(size, plan.mode_options.count);
+  return kComputationOverhead + std::max(solve, modes) +
+         mode_result_bytes(size, plan.mode_options.count);
 }
 
 std::int64_t session_bytes(std::int64_t vertices, std::int64_t faces) {

@@ -30,7 +30,7 @@ namespace modalfold::server {
 struct SheetSize {
   std::int64_t vertices = 0;
   std::int64_t faces = 0;
-  std::int64_t free_dofs = 0;        ///< of the modes' DOF map (≤ 3 × vertices)
+  std::int64_t free_dofs = 0;           ///< of the modes' DOF map (≤ 3 × vertices)
   bool shape_operator_bending = false;  ///< 6-vertex bending stencils instead of 4-vertex hinges
 };
 SheetSize sheet_size(const Sheet& sheet);

@@ -1,25 +1,23 @@
 #include "server/modalfold_server.h"
 
+#include <fmt/format.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
 
-#include <fmt/format.h>
-
 #include <thread>
-
-#include <grpcpp/resource_quota.h>
 
 #include "server/admission.h"
 #include "server/auth.h"
 #include "server/durable_file.h"
 #include "server/job_runner.h"
 #include "server/listen_policy.h"
+#include "server/memory_budget.h"
 #include "server/modalfold_service.h"
 #include "server/plaintext_credentials.h"
-#include "server/memory_budget.h"
 #include "server/session_store.h"
 #include "server/stream_watchdog.h"
 #include "server/tenants.h"
@@ -53,10 +51,12 @@ void apply_grpc_limits(const ServiceOptions& s, std::int64_t budget, grpc::Serve
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, s.max_concurrent_streams);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
                              static_cast<int>(std::chrono::milliseconds(kKeepaliveTime).count()));
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
-                             static_cast<int>(std::chrono::milliseconds(kKeepaliveTimeout).count()));
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
-                             static_cast<int>(std::chrono::milliseconds(kMinClientPingInterval).count()));
+  builder.AddChannelArgument(
+      GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+      static_cast<int>(std::chrono::milliseconds(kKeepaliveTimeout).count()));
+  builder.AddChannelArgument(
+      GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+      static_cast<int>(std::chrono::milliseconds(kMinClientPingInterval).count()));
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
 }
 
@@ -71,13 +71,15 @@ StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials(
         std::make_shared<TokenCheckedPlaintextCredentials>(auth));
   }
   auto cert = read_whole_file(options.tls_cert_file);
-  if (!cert.ok()) return not_found(fmt::format("--tls-cert: cannot read '{}'", options.tls_cert_file));
+  if (!cert.ok())
+    return not_found(fmt::format("--tls-cert: cannot read '{}'", options.tls_cert_file));
   auto key = read_whole_file(options.tls_key_file);
   if (!key.ok()) return not_found(fmt::format("--tls-key: cannot read '{}'", options.tls_key_file));
   grpc::SslServerCredentialsOptions ssl;
   ssl.pem_key_cert_pairs.push_back({*key, *cert});
   auto tls = grpc::SslServerCredentials(ssl);
-  if (auth->enabled()) tls->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(auth));
+  if (auth->enabled())
+    tls->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(auth));
   return tls;
 }
 
@@ -122,11 +124,14 @@ void log_tenants(const std::vector<TenantToken>& tenants, const MemoryBudget& bu
   for (const TenantToken& tenant : tenants) {
     const TenantQuotaOverrides& own = tenant.quotas;
     if (!own.any()) continue;
-    const auto cap = [](const std::optional<int>& n) { return n ? std::to_string(*n) : std::string("-"); };
-    spdlog::info("modalfoldd: tenant {} has quotas of its own: sessions {}, queued jobs {}, "
-                 "computations {}, memory share {}",
-                 tenant.tenant, cap(own.sessions), cap(own.queued_jobs), cap(own.computations),
-                 own.memory_share ? format_bytes(budget.share_of(tenant.tenant)) : std::string("-"));
+    const auto cap = [](const std::optional<int>& n) {
+      return n ? std::to_string(*n) : std::string("-");
+    };
+    spdlog::info(
+        "modalfoldd: tenant {} has quotas of its own: sessions {}, queued jobs {}, "
+        "computations {}, memory share {}",
+        tenant.tenant, cap(own.sessions), cap(own.queued_jobs), cap(own.computations),
+        own.memory_share ? format_bytes(budget.share_of(tenant.tenant)) : std::string("-"));
   }
 }
 
@@ -169,9 +174,9 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   if (!jobs.ok()) return jobs.status();
   self->jobs_ = std::move(jobs).value();
   const std::vector<TenantToken> tenants = auth->tenants();
-  self->service_ = std::make_unique<ModalFoldService>(*self->sessions_, *self->jobs_, *self->pool_,
-                                                      std::move(auth).value(), *self->admission_,
-                                                      *self->watchdog_, s.max_computations_per_tenant);
+  self->service_ = std::make_unique<ModalFoldService>(
+      *self->sessions_, *self->jobs_, *self->pool_, std::move(auth).value(), *self->admission_,
+      *self->watchdog_, s.max_computations_per_tenant);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -190,12 +195,13 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   set_health(*self->server_, true);
   for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
   log_tenants(tenants, *self->budget_);
-  spdlog::info("modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
-               "{} threads per job)",
-               options.listen.empty() ? "in-process only" : options.listen, self->port_,
-               options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,
-               s.data_dir.empty() ? "none" : s.data_dir, format_bytes(self->budget_->total()),
-               self->admission_->limits().max_threads_per_job);
+  spdlog::info(
+      "modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
+      "{} threads per job)",
+      options.listen.empty() ? "in-process only" : options.listen, self->port_,
+      options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,
+      s.data_dir.empty() ? "none" : s.data_dir, format_bytes(self->budget_->total()),
+      self->admission_->limits().max_threads_per_job);
   return self;
 }
 

@@ -32,10 +32,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 const char* phase_name(ModePhase phase) {
   switch (phase) {
-    case ModePhase::kAssemble: return "assemble";
-    case ModePhase::kFactorize: return "factorize";
-    case ModePhase::kEigensolve: return "eigensolve";
-    case ModePhase::kDone: return "done";
+    case ModePhase::kAssemble:
+      return "assemble";
+    case ModePhase::kFactorize:
+      return "factorize";
+    case ModePhase::kEigensolve:
+      return "eigensolve";
+    case ModePhase::kDone:
+      return "done";
   }
   return "unknown";
 }
@@ -47,8 +51,9 @@ AdmissionWait wait_of(grpc::ServerContext& context) {
   const auto now = std::chrono::steady_clock::now();
   const auto left = context.deadline() - std::chrono::system_clock::now();
   using Steady = std::chrono::steady_clock;
-  const auto until = left > kMaxAdmissionWait ? now + kMaxAdmissionWait
-                                              : now + std::chrono::duration_cast<Steady::duration>(left);
+  const auto until = left > kMaxAdmissionWait
+                         ? now + kMaxAdmissionWait
+                         : now + std::chrono::duration_cast<Steady::duration>(left);
   return AdmissionWait{until, [&context] { return context.IsCancelled(); }};
 }
 
@@ -71,7 +76,9 @@ struct Admitted {
 /// A slow reader of Extrapolate may lose an intermediate step's positions (event_queue.h),
 /// unless it asked for `every_position`: then the computation waits for it.
 PayloadShedding<v1::ExtrapolateEvent> step_positions_shedding(bool every_position) {
-  return {[](const v1::ExtrapolateEvent& event) { return event.has_step() && event.step().has_positions(); },
+  return {[](const v1::ExtrapolateEvent& event) {
+            return event.has_step() && event.step().has_positions();
+          },
           [](v1::ExtrapolateEvent& event) {
             event.mutable_step()->clear_positions();
             event.mutable_step()->set_positions_dropped(true);
@@ -86,8 +93,9 @@ bool modes_cached(const SessionState& session, const ModeOptions& options) {
 
 /// An admitted Extrapolate's computation, on its worker: the modes (cached or computed),
 /// then the steps, each streamed as it is done, then the summary.
-Status run_extrapolation(SessionStore& sessions, SessionState& session, const ExtrapolationPlan& plan,
-                         const AppliedLimits& limits, StreamSink<v1::ExtrapolateEvent>& sink) {
+Status run_extrapolation(SessionStore& sessions, SessionState& session,
+                         const ExtrapolationPlan& plan, const AppliedLimits& limits,
+                         StreamSink<v1::ExtrapolateEvent>& sink) {
   using Event = v1::ExtrapolateEvent;
   const auto start = std::chrono::steady_clock::now();
   auto modes = ensure_modes(sessions, session, plan.mode_options,
@@ -169,7 +177,8 @@ grpc::Status ModalFoldService::handle(const char* method, grpc::ServerContext* c
     return log.finish({grpc::StatusCode::UNAVAILABLE, "the server is shutting down"});
   }
   std::string tenant;
-  if (grpc::Status auth = auth_.authenticate(*context, &tenant); !auth.ok()) return log.finish(auth);
+  if (grpc::Status auth = auth_.authenticate(*context, &tenant); !auth.ok())
+    return log.finish(auth);
   log.set_tenant(std::move(tenant));
   try {
     return log.finish(body(log));
@@ -185,7 +194,7 @@ StreamLimits ModalFoldService::stream_limits() {
 }
 
 StatusOr<std::shared_ptr<SessionState>> ModalFoldService::find_session(const std::string& id,
-                                                                      const std::string& tenant) {
+                                                                       const std::string& tenant) {
   MODALFOLD_RETURN_IF_ERROR(check_id_given("session_id", id));
   return sessions_.get(id, tenant);
 }
@@ -267,13 +276,16 @@ grpc::Status ModalFoldService::ComputeModes(grpc::ServerContext* context,
     auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
     std::shared_ptr<SessionState> session = *found;
-    auto plan = plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
+    auto plan =
+        plan_compute_modes(*request, session->snapshot().scene(), mode_limit(*session->sheet()));
     if (!plan.ok()) return to_grpc_status(plan.status());
     auto applied = admission_.cap(*plan);
     if (!applied.ok()) return to_grpc_status(applied.status());
     const ModeOptions options = plan->options;
     const auto bytes = [&] {
-      return modes_cached(*session, options) ? 0 : mode_solve_bytes(sheet_size(*session->sheet()), options);
+      return modes_cached(*session, options)
+                 ? 0
+                 : mode_solve_bytes(sheet_size(*session->sheet()), options);
     };
     const MemoryClaim claim{"ComputeModes", log.tenant()};
     if (Status s = admission_.budget().fits(bytes(), claim); !s.ok()) return to_grpc_status(s);
@@ -339,7 +351,8 @@ grpc::Status ModalFoldService::GetMode(grpc::ServerContext* context,
     const auto watch = watchdog_.watch(*context);
     do {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      if (!write_watched(*watch, *writer, pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
+      if (!write_watched(*watch, *writer,
+                         pack_chunk(values, offset, plan->chunk_values, plan->precision))) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "the stream was closed");
       }
       offset += plan->chunk_values;
@@ -357,8 +370,7 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     auto found = find_session(request->session_id(), log.tenant());
     if (!found.ok()) return to_grpc_status(found.status());
     std::shared_ptr<SessionState> session = *found;
-    auto planned =
-        plan_extrapolation(*request, session->snapshot().scene(), *session->sheet());
+    auto planned = plan_extrapolation(*request, session->snapshot().scene(), *session->sheet());
     if (!planned.ok()) return to_grpc_status(planned.status());
     auto applied = admission_.cap(*planned);
     if (!applied.ok()) return to_grpc_status(applied.status());
@@ -368,9 +380,11 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     };
     // The stream's buffer is held by this handler until the last event is written, which
     // may be after the computation (and its reservation) ended.
-    const std::int64_t buffer_bytes = extrapolation_stream_bytes(size, *planned, kStreamPayloadCapacity);
+    const std::int64_t buffer_bytes =
+        extrapolation_stream_bytes(size, *planned, kStreamPayloadCapacity);
     const MemoryClaim claim{"Extrapolate", log.tenant()};
-    if (Status s = admission_.budget().fits(bytes() + buffer_bytes, claim); !s.ok()) return to_grpc_status(s);
+    if (Status s = admission_.budget().fits(bytes() + buffer_bytes, claim); !s.ok())
+      return to_grpc_status(s);
     auto slot = tenant_computations_.acquire(log.tenant());  // held as in ComputeModes
     if (!slot.ok()) return to_grpc_status(slot.status());
     const AdmissionWait wait = wait_of(*context);
@@ -383,8 +397,8 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
         [this, plan = std::move(planned).value(), limits = *applied,
-         admitted = Admitted{session, std::move(*lease), std::move(*slot), std::move((*memory)[0])}](
-            StreamSink<Event>& sink) {
+         admitted = Admitted{session, std::move(*lease), std::move(*slot),
+                             std::move((*memory)[0])}](StreamSink<Event>& sink) {
           return run_extrapolation(sessions_, *admitted.session, plan, limits, sink);
         },
         step_positions_shedding(request->every_position()));
@@ -406,7 +420,8 @@ grpc::Status ModalFoldService::StartDesignJob(grpc::ServerContext* context,
     if (!applied.ok()) return to_grpc_status(applied.status());
     const std::int64_t bytes = design_bytes(sheet_size(*session->sheet()), *planned,
                                             modes_cached(*session, planned->mode_options));
-    if (Status s = admission_.budget().fits(bytes, MemoryClaim{"StartDesignJob", log.tenant()}); !s.ok()) {
+    if (Status s = admission_.budget().fits(bytes, MemoryClaim{"StartDesignJob", log.tenant()});
+        !s.ok()) {
       return to_grpc_status(s);
     }
     v1::DesignSpec spec = request->spec();
@@ -484,7 +499,8 @@ grpc::Status ModalFoldService::WatchJob(grpc::ServerContext* context,
     const auto watch = watchdog_.watch(*context);
     for (;;) {
       if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-      auto change = jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval, log.tenant());
+      auto change =
+          jobs_.wait_for_change(request->job_id(), seen, kWatchPollInterval, log.tenant());
       if (!change.ok()) return to_grpc_status(change.status());
       if (change->version == seen) continue;
       seen = change->version;

@@ -23,8 +23,8 @@
 #include "server/computation_registry.h"
 #include "server/job_runner.h"
 #include "server/session_store.h"
-#include "server/streaming_call.h"
 #include "server/stream_watchdog.h"
+#include "server/streaming_call.h"
 #include "server/tenants.h"
 #include "server/worker_pool.h"
 

@@ -38,7 +38,8 @@ void destroy(void* state) { delete static_cast<ProcessorState*>(state); }
 
 }  // namespace
 
-int TokenCheckedPlaintextCredentials::AddPortToServer(const std::string& addr, grpc_server* server) {
+int TokenCheckedPlaintextCredentials::AddPortToServer(const std::string& addr,
+                                                      grpc_server* server) {
   grpc_server_credentials* credentials = grpc_insecure_server_credentials_create();
   grpc_server_credentials_set_auth_metadata_processor(
       credentials, grpc_auth_metadata_processor{&process, &destroy, new ProcessorState{auth_}});

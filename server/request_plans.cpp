@@ -58,8 +58,9 @@ Status check_precision(std::string_view path, v1::Precision precision) {
 /// Index checks shared by GetMode, Extrapolate and StartDesignJob.
 Status check_mode_index(std::string_view path, int mode, const ModeLimit& limit) {
   if (mode < 0 || mode >= limit.count) {
-    return field_error(path, fmt::format("{} out of range: modes 0 to {} ({} free degrees of freedom)", mode,
-                                         limit.count - 1, limit.free_dofs));
+    return field_error(
+        path, fmt::format("{} out of range: modes 0 to {} ({} free degrees of freedom)", mode,
+                          limit.count - 1, limit.free_dofs));
   }
   return {};
 }
@@ -135,8 +136,8 @@ Status check_id_given(std::string_view field, const std::string& id) {
 
 Status check_page_size(std::string_view field, int page_size) {
   if (page_size < 0 || page_size > kMaxPageSize) {
-    return field_error(field, fmt::format("must be in [0, {}] (0 = 50), got {}", kMaxPageSize,
-                                          page_size));
+    return field_error(field,
+                       fmt::format("must be in [0, {}] (0 = 50), got {}", kMaxPageSize, page_size));
   }
   return {};
 }
@@ -148,8 +149,9 @@ ModeLimit mode_limit(const Sheet& sheet) {
 StatusOr<ModesPlan> plan_compute_modes(const v1::ComputeModesRequest& request,
                                        const v1::Scene& scene, const ModeLimit& limit) {
   if (request.count() < 1 || request.count() > limit.count) {
-    return field_error("count", fmt::format("must be in [1, {}] ({} free degrees of freedom), got {}", limit.count,
-                                            limit.free_dofs, request.count()));
+    return field_error(
+        "count", fmt::format("must be in [1, {}] ({} free degrees of freedom), got {}", limit.count,
+                             limit.free_dofs, request.count()));
   }
   auto settings = call_settings(scene, request.has_solver() ? &request.solver() : nullptr,
                                 request.mass(), "solver", "mass");
@@ -168,9 +170,9 @@ StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1
   }
   MODALFOLD_RETURN_IF_ERROR(check_precision("precision", request.precision()));
   if (request.chunk_values() < 0 || request.chunk_values() > kMaxChunkValues) {
-    return field_error("chunk_values", fmt::format("must be in [0, {}] (0 = {}), got {}",
-                                                   kMaxChunkValues, kDefaultChunkValues,
-                                                   request.chunk_values()));
+    return field_error("chunk_values",
+                       fmt::format("must be in [0, {}] (0 = {}), got {}", kMaxChunkValues,
+                                   kDefaultChunkValues, request.chunk_values()));
   }
   auto settings = call_settings(scene, nullptr, request.mass(), "solver", "mass");
   if (!settings.ok()) return settings.status();
@@ -178,8 +180,8 @@ StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1
   plan.mode = request.mode();
   plan.strain_space = request.space() == v1::MODE_SPACE_STRAIN;
   plan.mass = settings->mass;
-  plan.precision = request.precision() == v1::PRECISION_FLOAT ? v1::PRECISION_FLOAT
-                                                              : v1::PRECISION_DOUBLE;
+  plan.precision =
+      request.precision() == v1::PRECISION_FLOAT ? v1::PRECISION_FLOAT : v1::PRECISION_DOUBLE;
   plan.chunk_values = request.chunk_values() == 0 ? kDefaultChunkValues : request.chunk_values();
   return plan;
 }
@@ -200,11 +202,18 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   }
   switch (request.method()) {
     case v1::EXTRAPOLATION_METHOD_UNSPECIFIED:
-    case v1::EXTRAPOLATION_METHOD_STRAIN_SPACE: core.method = ExtrapolationMethod::kStrainSpace; break;
-    case v1::EXTRAPOLATION_METHOD_LINEAR: core.method = ExtrapolationMethod::kLinear; break;
-    case v1::EXTRAPOLATION_METHOD_COMPLIANT: core.method = ExtrapolationMethod::kCompliant; break;
+    case v1::EXTRAPOLATION_METHOD_STRAIN_SPACE:
+      core.method = ExtrapolationMethod::kStrainSpace;
+      break;
+    case v1::EXTRAPOLATION_METHOD_LINEAR:
+      core.method = ExtrapolationMethod::kLinear;
+      break;
+    case v1::EXTRAPOLATION_METHOD_COMPLIANT:
+      core.method = ExtrapolationMethod::kCompliant;
+      break;
     default:
-      return field_error("method", fmt::format("unknown value {}", static_cast<int>(request.method())));
+      return field_error("method",
+                         fmt::format("unknown value {}", static_cast<int>(request.method())));
   }
   auto settings = call_settings(scene, request.has_solver() ? &request.solver() : nullptr,
                                 request.mass(), "solver", "mass");
@@ -221,14 +230,16 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
     case v1::Schedule::kMaxLinearisedFoldAngleDeg:
       core.max_linearised_fold_angle_deg = schedule.max_linearised_fold_angle_deg();
       break;
-    case v1::Schedule::END_NOT_SET: core.max_fold_angle_deg = scene::kDefaultMaxFoldAngleDeg; break;
+    case v1::Schedule::END_NOT_SET:
+      core.max_fold_angle_deg = scene::kDefaultMaxFoldAngleDeg;
+      break;
   }
   if (!std::isfinite(schedule.fold_angle_tolerance_deg()) ||
       schedule.fold_angle_tolerance_deg() < 0) {
-    return field_error("schedule.fold_angle_tolerance_deg",
-                       fmt::format("must be finite and >= 0 (0 = {}), got {}",
-                                   scene::kDefaultFoldAngleToleranceDeg,
-                                   schedule.fold_angle_tolerance_deg()));
+    return field_error(
+        "schedule.fold_angle_tolerance_deg",
+        fmt::format("must be finite and >= 0 (0 = {}), got {}",
+                    scene::kDefaultFoldAngleToleranceDeg, schedule.fold_angle_tolerance_deg()));
   }
   core.fold_angle_tolerance_deg = schedule.fold_angle_tolerance_deg() > 0
                                       ? schedule.fold_angle_tolerance_deg()
@@ -276,11 +287,13 @@ StatusOr<DesignPlan> plan_design(const v1::DesignSpec& spec, const v1::Scene& sc
   MODALFOLD_RETURN_IF_ERROR(convert_objective(spec.objective(), sheet, options));
   options.rigid_parameters = spec.rigid_parameters();
   if (spec.max_iterations() < 0 || spec.max_iterations() > scene::kMaxDesignIterations) {
-    return field_error("spec.max_iterations",
-                       fmt::format("must be in [0, {}] (0 = {}), got {}", scene::kMaxDesignIterations,
-                                   scene::kDefaultDesignIterations, spec.max_iterations()));
+    return field_error(
+        "spec.max_iterations",
+        fmt::format("must be in [0, {}] (0 = {}), got {}", scene::kMaxDesignIterations,
+                    scene::kDefaultDesignIterations, spec.max_iterations()));
   }
-  options.max_iterations = spec.max_iterations() > 0 ? spec.max_iterations() : scene::kDefaultDesignIterations;
+  options.max_iterations =
+      spec.max_iterations() > 0 ? spec.max_iterations() : scene::kDefaultDesignIterations;
   options.initial_coefficients = Eigen::Map<const Eigen::VectorXd>(
       spec.initial_coefficients().data(), spec.initial_coefficients_size());
   auto settings = call_settings(scene, spec.has_solver() ? &spec.solver() : nullptr, spec.mass(),

@@ -26,7 +26,8 @@ grpc::Status RpcLog::finish(grpc::Status status) const {
                          ? spdlog::level::err
                          : spdlog::level::info;
   spdlog::log(level, "rpc {} tenant={} id={} -> {} ({:.1f} ms){}{}", method_,
-              tenant_.empty() ? "-" : tenant_, id_.empty() ? "-" : escape_for_log(id_, kLoggedIdBytes),
+              tenant_.empty() ? "-" : tenant_,
+              id_.empty() ? "-" : escape_for_log(id_, kLoggedIdBytes),
               grpc_code_name(status.error_code()), ms, status.ok() ? "" : ": ",
               escape_for_log(status.error_message(), kLoggedMessageBytes));
   return status;

@@ -27,9 +27,11 @@ StatusOr<int> parse_count(const std::string& flag, const std::string& text, int 
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || value < min || value > max) {
     if (max == std::numeric_limits<int>::max()) {
-      return invalid_argument(fmt::format("{}: expected an integer >= {}, got \"{}\"", flag, min, text));
+      return invalid_argument(
+          fmt::format("{}: expected an integer >= {}, got \"{}\"", flag, min, text));
     }
-    return invalid_argument(fmt::format("{}: expected an integer in [{}, {}], got \"{}\"", flag, min, max, text));
+    return invalid_argument(
+        fmt::format("{}: expected an integer in [{}, {}], got \"{}\"", flag, min, max, text));
   }
   return value;
 }
@@ -45,7 +47,8 @@ Status check_listen_address(const std::string& flag, const std::string& address)
   if (port.empty() || error != std::errc() || end != port.data() + port.size() || value < 0 ||
       value > kMaxPort) {
     return invalid_argument(
-        fmt::format("{}: expected HOST:PORT with a port in [0, {}] (or unix:PATH), got \"{}\"", flag, kMaxPort, address));
+        fmt::format("{}: expected HOST:PORT with a port in [0, {}] (or unix:PATH), got \"{}\"",
+                    flag, kMaxPort, address));
   }
   return {};
 }
@@ -56,12 +59,14 @@ StatusOr<std::int64_t> parse_byte_size(const std::string& text) {
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   const std::string unit(end, text.data() + text.size());
-  static const std::map<std::string, int> kShift = {
-      {"", 0}, {"K", 10}, {"KiB", 10}, {"M", 20}, {"MiB", 20}, {"G", 30}, {"GiB", 30}, {"T", 40}, {"TiB", 40}};
+  static const std::map<std::string, int> kShift = {{"", 0},     {"K", 10},   {"KiB", 10},
+                                                    {"M", 20},   {"MiB", 20}, {"G", 30},
+                                                    {"GiB", 30}, {"T", 40},   {"TiB", 40}};
   const auto it = kShift.find(unit);
   if (error != std::errc() || end == text.data() || value <= 0 || it == kShift.end() ||
       value > (std::numeric_limits<std::int64_t>::max() >> it->second)) {
-    return invalid_argument(fmt::format("expected a size like 4G, 512M or a byte count, got \"{}\"", text));
+    return invalid_argument(
+        fmt::format("expected a size like 4G, 512M or a byte count, got \"{}\"", text));
   }
   return value << it->second;
 }
@@ -70,13 +75,15 @@ StatusOr<MemoryShare> parse_memory_share(const std::string& text) {
   double fraction = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), fraction);
   if (error == std::errc() && end == text.data() + text.size() && fraction <= 1.0) {
-    if (!(fraction > 0.0)) return invalid_argument(fmt::format("a fraction must be in (0, 1], got \"{}\"", text));
+    if (!(fraction > 0.0))
+      return invalid_argument(fmt::format("a fraction must be in (0, 1], got \"{}\"", text));
     return MemoryShare{fraction, 0};
   }
   auto size = parse_byte_size(text);
   if (!size.ok()) {
     return invalid_argument(fmt::format(
-        "expected a fraction of --max-memory in (0, 1] like 0.25, or a size like 512M, got \"{}\"", text));
+        "expected a fraction of --max-memory in (0, 1] like 0.25, or a size like 512M, got \"{}\"",
+        text));
   }
   return MemoryShare{0, *size};
 }
@@ -91,8 +98,8 @@ StatusOr<std::chrono::milliseconds> parse_duration(const std::string& text) {
   const auto it = kUnitMs.find(unit);
   if (error != std::errc() || end == text.data() || value < 0 || it == kUnitMs.end() ||
       value > std::numeric_limits<std::int64_t>::max() / it->second) {
-    return invalid_argument(fmt::format(
-        "expected a duration like 24h, 30m, 90s or 500ms, got \"{}\"", text));
+    return invalid_argument(
+        fmt::format("expected a duration like 24h, 30m, 90s or 500ms, got \"{}\"", text));
   }
   return std::chrono::milliseconds(value * it->second);
 }
@@ -139,7 +146,8 @@ void add_limit_flags(ServiceOptions& s, int& max_job_seconds, FlagTable& flags) 
       {"--max-memory",
        [&s](const std::string& flag, const std::string& value) -> Status {
          auto size = parse_byte_size(value);
-         if (!size.ok()) return invalid_argument(fmt::format("{}: {}", flag, size.status().message()));
+         if (!size.ok())
+           return invalid_argument(fmt::format("{}: {}", flag, size.status().message()));
          s.max_memory_bytes = *size;
          return {};
        }},
@@ -199,7 +207,8 @@ void add_tenant_flags(ServiceOptions& s, FlagTable& flags) {
       {"--tenant-memory-share",
        [&s](const std::string& flag, const std::string& value) -> Status {
          auto share = parse_memory_share(value);
-         if (!share.ok()) return invalid_argument(fmt::format("{}: {}", flag, share.status().message()));
+         if (!share.ok())
+           return invalid_argument(fmt::format("{}: {}", flag, share.status().message()));
          s.tenant_memory_share_fraction = share->fraction;
          s.tenant_memory_share_bytes = share->bytes;
          return {};
@@ -210,7 +219,8 @@ void add_tenant_flags(ServiceOptions& s, FlagTable& flags) {
 }
 
 /// Applies each of `args` ("--flag value", "--flag=value", or a flag without a value).
-Status read_args(const std::vector<std::string>& args, const FlagTable& flags, ParsedFlags& parsed) {
+Status read_args(const std::vector<std::string>& args, const FlagTable& flags,
+                 ParsedFlags& parsed) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string flag = args[i];
     if (flag == "--help" || flag == "-h") {
@@ -248,7 +258,8 @@ StatusOr<ParsedFlags> parse_server_flags(const std::vector<std::string>& args) {
   add_service_flags(o, flags);
   add_tenant_flags(o.service, flags);
   MODALFOLD_RETURN_IF_ERROR(read_args(args, flags, parsed));
-  if (max_job_seconds >= 0) o.service.limits.max_job_duration = std::chrono::seconds(max_job_seconds);
+  if (max_job_seconds >= 0)
+    o.service.limits.max_job_duration = std::chrono::seconds(max_job_seconds);
   if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
     return invalid_argument("--tls-cert and --tls-key must be given together");
   }

@@ -48,11 +48,11 @@ struct ServiceOptions {
   int max_vertices = 4'000'000;
   int max_queued_jobs = 16;
   std::chrono::milliseconds session_ttl{std::chrono::hours(24)};  ///< 0 = never
-  std::string auth_token_file;  ///< "" = no authentication
+  std::string auth_token_file;                                    ///< "" = no authentication
   std::string auth_tokens_file;  ///< "tenant token" lines; "" = none (tenants.h)
   // Per-tenant quotas; 0 = only the server-wide limit.
   int max_sessions_per_tenant = 0;
-  int max_queued_jobs_per_tenant = 0;  ///< design jobs queued or running
+  int max_queued_jobs_per_tenant = 0;   ///< design jobs queued or running
   int max_computations_per_tenant = 0;  ///< streaming computations and design jobs in flight
   /// What one tenant's computations in flight may reserve of the memory budget together: a
   /// fraction of it in (0, 1], or bytes when tenant_memory_share_bytes > 0; 0 = all of it.
@@ -60,7 +60,7 @@ struct ServiceOptions {
   std::int64_t tenant_memory_share_bytes = 0;
   // Job retention (job_runner.h).
   std::chrono::milliseconds job_ttl{std::chrono::hours(7 * 24)};  ///< 0 = never
-  int max_jobs_per_tenant = 100;  ///< 0 = no cap
+  int max_jobs_per_tenant = 100;                                  ///< 0 = no cap
   /// Whether CreateSession may read `mesh.path` files (relative to mesh_base_dir, "" = the
   /// working directory). Off for modalfoldd: a remote client must not make the server read
   /// its files; the embedded server turns it on (same process, same user).

@@ -5,13 +5,13 @@
 
 #include <algorithm>
 
+#include "core/common/log_escape.h"
 #include "scene/scene_contact.h"
 #include "scene/scene_convert.h"
 #include "scene/scene_mesh.h"
 #include "server/convert.h"
 #include "server/durable_file.h"
 #include "server/ids.h"
-#include "core/common/log_escape.h"
 #include "server/stored_modes.h"
 #include "server/tenant_quotas.h"
 
@@ -30,7 +30,8 @@ Status no_session(const std::string& id) {
 
 Status session_taken(const std::string& id) {
   return {StatusCode::kAlreadyExists,
-          fmt::format("{}: session \"{}\" already exists; propose another id", kSessionMetadataKey, id)};
+          fmt::format("{}: session \"{}\" already exists; propose another id", kSessionMetadataKey,
+                      id)};
 }
 
 Status resource_exhausted(std::string message) {
@@ -62,7 +63,8 @@ StatusOr<std::unique_ptr<SessionStore>> SessionStore::open(SessionStoreOptions o
   if (store->durable()) {
     MODALFOLD_RETURN_IF_ERROR(ensure_directory(store->sessions_dir_));
     if (store->options_.ttl.count() > 0) {
-      const auto interval = std::max(std::chrono::milliseconds(1), store->options_.ttl / kTouchesPerTtl);
+      const auto interval =
+          std::max(std::chrono::milliseconds(1), store->options_.ttl / kTouchesPerTtl);
       auto log = TouchLog::open(store->sessions_dir_ / kTouchLogName, interval);
       if (!log.ok()) return log.status();
       store->touch_log_ = std::move(log).value();
@@ -96,8 +98,10 @@ void SessionStore::load_all() {
     }
     sessions_.emplace((*session)->id(), std::move(session).value());
   }
-  if (error) spdlog::error("session store: cannot list {}: {}", sessions_dir_.string(), error.message());
-  spdlog::info("session store: {} sessions loaded from {}", sessions_.size(), sessions_dir_.string());
+  if (error)
+    spdlog::error("session store: cannot list {}: {}", sessions_dir_.string(), error.message());
+  spdlog::info("session store: {} sessions loaded from {}", sessions_.size(),
+               sessions_dir_.string());
   recover_last_use();
   delete_files(evict_locked(clock_now()));
 }
@@ -125,8 +129,8 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::load_one(const std::filesy
     return invalid_argument(
         fmt::format("session id \"{}\" does not match the file name", escape_for_log(id)));
   }
-  auto converted =
-      scene::to_sheet_spec(with_resolved_mesh(stored.session().scene(), stored.resolved_mesh()), "");
+  auto converted = scene::to_sheet_spec(
+      with_resolved_mesh(stored.session().scene(), stored.resolved_mesh()), "");
   if (!converted.ok()) return converted.status();
   auto sheet = build_sheet(std::move(converted->spec));
   if (!sheet.ok()) return sheet.status();
@@ -181,11 +185,11 @@ Status SessionStore::room_locked(const std::string& tenant) const {
   }
   const int cap = quota_of(options_.own_session_caps, tenant, options_.max_sessions_per_tenant);
   if (cap > 0 && std::count_if(sessions_.begin(), sessions_.end(), [&](const auto& entry) {
-        return entry.second->tenant() == tenant;
-      }) >= cap) {
+                   return entry.second->tenant() == tenant;
+                 }) >= cap) {
     return resource_exhausted(fmt::format(
-        "tenant {} has {} sessions, its limit; delete one or wait for idle ones to expire",
-        tenant, cap));
+        "tenant {} has {} sessions, its limit; delete one or wait for idle ones to expire", tenant,
+        cap));
   }
   return {};
 }
@@ -202,9 +206,8 @@ Status SessionStore::make_room(const std::string& tenant) {
   return room;
 }
 
-StatusOr<std::shared_ptr<SessionState>> SessionStore::build_session(const v1::Scene& scene,
-                                                                    const std::string& id,
-                                                                    const std::string& tenant) const {
+StatusOr<std::shared_ptr<SessionState>> SessionStore::build_session(
+    const v1::Scene& scene, const std::string& id, const std::string& tenant) const {
   if (scene.mesh().has_path() && !options_.allow_mesh_paths) {
     return invalid_argument(
         "mesh.path: this server does not read mesh files; send the mesh as mesh.inline_mesh");
@@ -250,14 +253,14 @@ StatusOr<std::shared_ptr<SessionState>> SessionStore::create(const v1::Scene& sc
                                                              const std::string& proposed_id,
                                                              const std::string& tenant) {
   if (!proposed_id.empty() && !is_valid_id(proposed_id)) {
-    return invalid_argument(fmt::format(
-        "{}: \"{}\" is not a session id (32 lower-case hex digits)", kSessionMetadataKey,
-        escape_for_log(proposed_id)));
+    return invalid_argument(fmt::format("{}: \"{}\" is not a session id (32 lower-case hex digits)",
+                                        kSessionMetadataKey, escape_for_log(proposed_id)));
   }
   MODALFOLD_RETURN_IF_ERROR(make_room(tenant));
   if (!proposed_id.empty()) {
     std::shared_lock lock(mutex_);
-    if (sessions_.contains(proposed_id)) return session_taken(proposed_id);  // before the costly build
+    if (sessions_.contains(proposed_id))
+      return session_taken(proposed_id);  // before the costly build
   }
   auto state = build_session(scene, proposed_id.empty() ? new_id() : proposed_id, tenant);
   if (!state.ok()) return state.status();
@@ -318,7 +321,9 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
 }
 
 Status SessionStore::remove(const std::string& id, const std::string& tenant) {
-  const auto owned = [&](const auto& it) { return it != sessions_.end() && it->second->tenant() == tenant; };
+  const auto owned = [&](const auto& it) {
+    return it != sessions_.end() && it->second->tenant() == tenant;
+  };
   if (!durable()) {
     std::unique_lock lock(mutex_);
     const auto it = sessions_.find(id);

@@ -103,7 +103,8 @@ class SessionStore {
   /// Evicts idle sessions, then room_locked().
   Status make_room(const std::string& tenant);
   /// Converts and builds a new session's Sheet (the costly step, under no lock).
-  StatusOr<std::shared_ptr<SessionState>> build_session(const v1::Scene& scene, const std::string& id,
+  StatusOr<std::shared_ptr<SessionState>> build_session(const v1::Scene& scene,
+                                                        const std::string& id,
                                                         const std::string& tenant) const;
   /// Adds a built session to the map if there is still room, and stores it.
   Status admit(const std::shared_ptr<SessionState>& state);

@@ -1,8 +1,8 @@
 #include "server/stream_watchdog.h"
 
-#include <algorithm>
-
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
 
 namespace modalfold::server {
 namespace {
@@ -14,7 +14,8 @@ constexpr std::chrono::milliseconds kMinCheckInterval{10};
 
 }  // namespace
 
-StreamWatchdog::StreamWatchdog(std::chrono::milliseconds idle_timeout) : idle_timeout_(idle_timeout) {
+StreamWatchdog::StreamWatchdog(std::chrono::milliseconds idle_timeout)
+    : idle_timeout_(idle_timeout) {
   if (idle_timeout_.count() > 0) thread_ = std::thread([this] { run(); });
 }
 

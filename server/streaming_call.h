@@ -3,25 +3,24 @@
 /// WorkerPool, never on the RPC thread; the handler thread blocks on the EventQueue and
 /// writes what arrives. The computation never waits for the writes (event_queue.h: progress
 /// coalesced, records kept, payloads beyond kStreamPayloadCapacity shed), so it runs to its
-/// end however slowly its client reads, and frees its worker. Every 50 ms without an event it checks context->IsCancelled()
-/// (client cancel, deadline, shutdown) and, if so, cancels the computation's token, which
-/// core's callbacks poll — so the computation stops within one Newton/Lanczos iteration, and
-/// the handler waits for that before returning.
-/// Limits (StreamLimits): a computation running longer than max_duration (--max-job-seconds)
-/// stops the same way and the call ends DEADLINE_EXCEEDED, after the events it produced so
-/// far (an extrapolation's steps: its partial result); a write the client does not read
-/// for the watchdog's idle timeout (--stream-idle-timeout) cancels the call.
+/// end however slowly its client reads, and frees its worker. Every 50 ms without an event it
+/// checks context->IsCancelled() (client cancel, deadline, shutdown) and, if so, cancels the
+/// computation's token, which core's callbacks poll — so the computation stops within one
+/// Newton/Lanczos iteration, and the handler waits for that before returning. Limits
+/// (StreamLimits): a computation running longer than max_duration (--max-job-seconds) stops the
+/// same way and the call ends DEADLINE_EXCEEDED, after the events it produced so far (an
+/// extrapolation's steps: its partial result); a write the client does not read for the watchdog's
+/// idle timeout (--stream-idle-timeout) cancels the call.
 
+#include <fmt/format.h>
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/sync_stream.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <exception>
 #include <functional>
 #include <memory>
-
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "server/cancel_token.h"
 #include "server/computation_registry.h"
@@ -78,20 +77,21 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
   auto token = make_cancel_token();
   auto registration = registry.add(token);
   const auto max_duration = limits.max_duration;
-  Status submitted = pool.submit([queue, token, registration, max_duration, work = std::move(work)] {
-    if (!queue->mark_started()) return;  // the client left while the task was queued
-    token->set_time_limit(max_duration);
-    Status status;
-    try {
-      StreamSink<Event> sink(queue, token);
-      status = token->cancelled() ? cancelled("cancelled before it started") : work(sink);
-    } catch (const std::exception& e) {
-      status = internal_error(fmt::format("computation threw: {}", e.what()));
-    } catch (...) {
-      status = internal_error("computation threw a non-std exception");
-    }
-    queue->finish(std::move(status));
-  });
+  Status submitted =
+      pool.submit([queue, token, registration, max_duration, work = std::move(work)] {
+        if (!queue->mark_started()) return;  // the client left while the task was queued
+        token->set_time_limit(max_duration);
+        Status status;
+        try {
+          StreamSink<Event> sink(queue, token);
+          status = token->cancelled() ? cancelled("cancelled before it started") : work(sink);
+        } catch (const std::exception& e) {
+          status = internal_error(fmt::format("computation threw: {}", e.what()));
+        } catch (...) {
+          status = internal_error("computation threw a non-std exception");
+        }
+        queue->finish(std::move(status));
+      });
   registration.reset();  // the task holds it now (or nobody, if it was not queued)
   if (!submitted.ok()) return to_grpc_status(submitted);
 
@@ -118,8 +118,9 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
       }
       case EventQueue<Event>::Next::kFinished: {
         if (const std::size_t shed = queue->shed_count(); shed > 0) {
-          spdlog::warn("a slow reader was sent {} events without their payload (more than {} waited)",
-                       shed, kStreamPayloadCapacity);
+          spdlog::warn(
+              "a slow reader was sent {} events without their payload (more than {} waited)", shed,
+              kStreamPayloadCapacity);
         }
         const Status status = queue->status();
         if (status.code() == StatusCode::kCancelled && token->deadline_passed()) {

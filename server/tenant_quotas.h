@@ -22,9 +22,9 @@ struct MemoryShare {
 
 /// The fields of one --auth-tokens line after its token; unset ones take the flag's value.
 struct TenantQuotaOverrides {
-  std::optional<int> sessions;      ///< --max-sessions-per-tenant
-  std::optional<int> queued_jobs;   ///< --max-queued-jobs-per-tenant
-  std::optional<int> computations;  ///< --max-computations-per-tenant
+  std::optional<int> sessions;              ///< --max-sessions-per-tenant
+  std::optional<int> queued_jobs;           ///< --max-queued-jobs-per-tenant
+  std::optional<int> computations;          ///< --max-computations-per-tenant
   std::optional<MemoryShare> memory_share;  ///< --tenant-memory-share
   bool any() const { return sessions || queued_jobs || computations || memory_share; }
 };

@@ -21,8 +21,8 @@ Status set_cap(std::string_view key, std::string_view value, std::optional<int>&
   int n = -1;
   const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), n);
   if (error != std::errc() || end != value.data() + value.size() || n < 0) {
-    return invalid_argument(fmt::format("{}: expected a whole number >= 0, got \"{}\"", key,
-                                        escape_for_log(value)));
+    return invalid_argument(
+        fmt::format("{}: expected a whole number >= 0, got \"{}\"", key, escape_for_log(value)));
   }
   cap = n;
   return {};
@@ -32,7 +32,8 @@ Status set_cap(std::string_view key, std::string_view value, std::optional<int>&
 Status set_quota_field(std::string_view field, TenantQuotaOverrides& quotas) {
   const std::size_t eq = field.find('=');
   const std::string_view key = field.substr(0, eq);
-  const std::string_view value = eq == std::string_view::npos ? std::string_view() : field.substr(eq + 1);
+  const std::string_view value =
+      eq == std::string_view::npos ? std::string_view() : field.substr(eq + 1);
   const bool given_twice = (key == "sessions" && quotas.sessions) ||
                            (key == "queued-jobs" && quotas.queued_jobs) ||
                            (key == "computations" && quotas.computations) ||
@@ -40,17 +41,21 @@ Status set_quota_field(std::string_view field, TenantQuotaOverrides& quotas) {
   if (eq != std::string_view::npos && given_twice) {
     return invalid_argument(fmt::format("{} is given twice", key));
   }
-  if (eq != std::string_view::npos && key == "sessions") return set_cap(key, value, quotas.sessions);
-  if (eq != std::string_view::npos && key == "queued-jobs") return set_cap(key, value, quotas.queued_jobs);
-  if (eq != std::string_view::npos && key == "computations") return set_cap(key, value, quotas.computations);
+  if (eq != std::string_view::npos && key == "sessions")
+    return set_cap(key, value, quotas.sessions);
+  if (eq != std::string_view::npos && key == "queued-jobs")
+    return set_cap(key, value, quotas.queued_jobs);
+  if (eq != std::string_view::npos && key == "computations")
+    return set_cap(key, value, quotas.computations);
   if (eq != std::string_view::npos && key == "memory-share") {
     auto share = parse_memory_share(std::string(value));
-    if (!share.ok()) return invalid_argument(fmt::format("memory-share: {}", share.status().message()));
+    if (!share.ok())
+      return invalid_argument(fmt::format("memory-share: {}", share.status().message()));
     quotas.memory_share = *share;
     return {};
   }
-  return invalid_argument(fmt::format("unknown field \"{}\"; expected \"{}\"", escape_for_log(field),
-                                      kTenantLineFormat));
+  return invalid_argument(fmt::format("unknown field \"{}\"; expected \"{}\"",
+                                      escape_for_log(field), kTenantLineFormat));
 }
 
 }  // namespace
@@ -58,8 +63,8 @@ Status set_quota_field(std::string_view field, TenantQuotaOverrides& quotas) {
 bool is_valid_tenant_name(std::string_view name) {
   if (name.empty() || name.size() > kMaxTenantNameBytes) return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == '.' || c == '_' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
   });
 }
 
@@ -80,9 +85,9 @@ StatusOr<std::vector<TenantToken>> parse_tenant_tokens(std::string_view text,
       return invalid_argument(fmt::format("{}: expected \"{}\"", where(), kTenantLineFormat));
     }
     if (!is_valid_tenant_name(name)) {
-      return invalid_argument(fmt::format(
-          "{}: tenant name \"{}\" must be 1 to {} of A-Z a-z 0-9 . _ -", where(),
-          escape_for_log(name), kMaxTenantNameBytes));
+      return invalid_argument(
+          fmt::format("{}: tenant name \"{}\" must be 1 to {} of A-Z a-z 0-9 . _ -", where(),
+                      escape_for_log(name), kMaxTenantNameBytes));
     }
     TenantQuotaOverrides quotas;
     for (std::string field; fields >> field;) {
@@ -96,8 +101,8 @@ StatusOr<std::vector<TenantToken>> parse_tenant_tokens(std::string_view text,
       }
       // A shared token could not tell its tenants apart.
       if (known.token == token) {
-        return invalid_argument(fmt::format("{}: tenant \"{}\" has the token of \"{}\"", where(),
-                                            name, known.tenant));
+        return invalid_argument(
+            fmt::format("{}: tenant \"{}\" has the token of \"{}\"", where(), name, known.tenant));
       }
     }
     tokens.push_back({std::move(name), std::move(token), quotas});

@@ -25,8 +25,8 @@ double mac_with_span(const Eigen::VectorXd& u, const Eigen::MatrixXd& span) {
 
 }  // namespace
 
-std::vector<PlateMode> simply_supported_plate_modes(double a, double b, const IsotropicMaterial& material,
-                                                    int count) {
+std::vector<PlateMode> simply_supported_plate_modes(double a, double b,
+                                                    const IsotropicMaterial& material, int count) {
   const double h = material.thickness;
   const double nu = material.poisson_ratio;
   const double flexural_rigidity = material.youngs_modulus * h * h * h / (12.0 * (1.0 - nu * nu));
@@ -39,8 +39,9 @@ std::vector<PlateMode> simply_supported_plate_modes(double a, double b, const Is
       modes.push_back({m, n, flexural_rigidity * pi4 * k2 * k2 / (material.density * h)});
     }
   }
-  std::stable_sort(modes.begin(), modes.end(),
-                   [](const PlateMode& p, const PlateMode& q) { return p.eigenvalue < q.eigenvalue; });
+  std::stable_sort(modes.begin(), modes.end(), [](const PlateMode& p, const PlateMode& q) {
+    return p.eigenvalue < q.eigenvalue;
+  });
   modes.resize(static_cast<size_t>(std::max(count, 0)));
   return modes;
 }
@@ -58,7 +59,9 @@ BoundaryConditions simple_support(const TriangleMesh& mesh) {
   return boundary;
 }
 
-std::vector<double> square_cantilever_frequency_parameters() { return {3.492, 8.525, 21.43, 27.33, 31.11}; }
+std::vector<double> square_cantilever_frequency_parameters() {
+  return {3.492, 8.525, 21.43, 27.33, 31.11};
+}
 
 double frequency_parameter(double eigenvalue, double side, const IsotropicMaterial& material) {
   const double h = material.thickness;
@@ -95,8 +98,8 @@ Eigen::VectorXd plate_mode_shape(const TriangleMesh& mesh, const PlateMode& mode
 std::vector<std::vector<int>> plate_degenerate_groups(const std::vector<PlateMode>& plate) {
   std::vector<std::vector<int>> groups;
   for (size_t k = 0; k < plate.size(); ++k) {
-    const bool joins =
-        k > 0 && plate[k].eigenvalue - plate[k - 1].eigenvalue <= kAnalyticTieGap * plate[k].eigenvalue;
+    const bool joins = k > 0 && plate[k].eigenvalue - plate[k - 1].eigenvalue <=
+                                    kAnalyticTieGap * plate[k].eigenvalue;
     if (!joins) groups.emplace_back();
     groups.back().push_back(static_cast<int>(k));
   }
@@ -113,20 +116,23 @@ PlateComparison compare_with_plate(const TriangleMesh& mesh, const Eigen::Vector
   for (const std::vector<int>& group : plate_degenerate_groups(plate)) {
     Eigen::MatrixXd span(vectors.rows(), static_cast<Eigen::Index>(group.size()));
     for (size_t g = 0; g < group.size(); ++g) {
-      span.col(static_cast<Eigen::Index>(g)) = plate_mode_shape(mesh, plate[static_cast<size_t>(group[g])]);
+      span.col(static_cast<Eigen::Index>(g)) =
+          plate_mode_shape(mesh, plate[static_cast<size_t>(group[g])]);
     }
     double lowest = eigenvalues[rigid_count + group.front()];
     double highest = lowest;
     double sum = 0.0;
     for (int k : group) {
       const double lambda = eigenvalues[rigid_count + k];
-      out.relative_error[k] = (lambda - plate[static_cast<size_t>(k)].eigenvalue) / plate[static_cast<size_t>(k)].eigenvalue;
+      out.relative_error[k] = (lambda - plate[static_cast<size_t>(k)].eigenvalue) /
+                              plate[static_cast<size_t>(k)].eigenvalue;
       out.subspace_mac[k] = mac_with_span(vectors.col(rigid_count + k), span);
       lowest = std::min(lowest, lambda);
       highest = std::max(highest, lambda);
       sum += lambda;
     }
-    if (group.size() > 1) out.pair_splitting.push_back((highest - lowest) / (sum / static_cast<double>(group.size())));
+    if (group.size() > 1)
+      out.pair_splitting.push_back((highest - lowest) / (sum / static_cast<double>(group.size())));
   }
   return out;
 }
@@ -134,7 +140,8 @@ PlateComparison compare_with_plate(const TriangleMesh& mesh, const Eigen::Vector
 double PlateComparison::max_abs_error() const { return relative_error.cwiseAbs().maxCoeff(); }
 double PlateComparison::min_mac() const { return subspace_mac.minCoeff(); }
 double PlateComparison::max_splitting() const {
-  return pair_splitting.empty() ? 0.0 : *std::max_element(pair_splitting.begin(), pair_splitting.end());
+  return pair_splitting.empty() ? 0.0
+                                : *std::max_element(pair_splitting.begin(), pair_splitting.end());
 }
 
 }  // namespace modalfold::bench

@@ -32,8 +32,8 @@ struct PlateMode {
 };
 
 /// The `count` smallest eigenvalues of the simply supported a × b plate, ascending (ties by m).
-std::vector<PlateMode> simply_supported_plate_modes(double a, double b, const IsotropicMaterial& material,
-                                                    int count);
+std::vector<PlateMode> simply_supported_plate_modes(double a, double b,
+                                                    const IsotropicMaterial& material, int count);
 
 /// Pins holding every DOF of the vertices on the mesh's boundary loops.
 BoundaryConditions simple_support(const TriangleMesh& mesh);

@@ -9,8 +9,10 @@ namespace modalfold::bench {
 Status prepare_output_directory(const std::string& dir) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
-  if (error) return invalid_argument("--out: cannot create directory '" + dir + "': " + error.message());
-  if (!std::filesystem::is_directory(dir)) return invalid_argument("--out: '" + dir + "' is not a directory");
+  if (error)
+    return invalid_argument("--out: cannot create directory '" + dir + "': " + error.message());
+  if (!std::filesystem::is_directory(dir))
+    return invalid_argument("--out: '" + dir + "' is not a directory");
   return Status();
 }
 
@@ -29,10 +31,10 @@ std::string read_hand_written(const std::string& path) {
 }
 
 std::string hand_written_block(const std::string& text) {
-  const std::string body =
-      text.empty() ? "\n## Decision and findings\n\n*(Written by hand after a run; reruns keep the text between "
-                     "these markers.)*\n\n"
-                   : text;
+  const std::string body = text.empty() ? "\n## Decision and findings\n\n*(Written by hand after a "
+                                          "run; reruns keep the text between "
+                                          "these markers.)*\n\n"
+                                        : text;
   return std::string(kHandWrittenBegin) + body + kHandWrittenEnd + "\n";
 }
 
@@ -46,7 +48,8 @@ Status write_file_atomically(const std::string& path, const std::string& content
   }
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
-  if (error) return internal_error("cannot rename " + temporary + " to " + path + ": " + error.message());
+  if (error)
+    return internal_error("cannot rename " + temporary + " to " + path + ": " + error.message());
   return Status();
 }
 

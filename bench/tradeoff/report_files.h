@@ -8,7 +8,8 @@
 
 namespace modalfold::bench {
 
-inline constexpr const char* kHandWrittenBegin = "<!-- hand-written: begin (reruns keep this part) -->";
+inline constexpr const char* kHandWrittenBegin =
+    "<!-- hand-written: begin (reruns keep this part) -->";
 inline constexpr const char* kHandWrittenEnd = "<!-- hand-written: end -->";
 
 /// Creates `dir` (and its parents) if missing; an error names the directory.

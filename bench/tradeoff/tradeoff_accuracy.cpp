@@ -55,9 +55,10 @@ GridInterpolation::GridInterpolation(int coarse_resolution, int fine_resolution)
                    grid_vertex(coarse_resolution, i, j + 1)},
                   {1.0 - s - t, s, t}};
       } else {
-        sample = {{grid_vertex(coarse_resolution, i + 1, j + 1), grid_vertex(coarse_resolution, i + 1, j),
-                   grid_vertex(coarse_resolution, i, j + 1)},
-                  {s + t - 1.0, 1.0 - t, 1.0 - s}};
+        sample = {
+            {grid_vertex(coarse_resolution, i + 1, j + 1), grid_vertex(coarse_resolution, i + 1, j),
+             grid_vertex(coarse_resolution, i, j + 1)},
+            {s + t - 1.0, 1.0 - t, 1.0 - s}};
       }
     }
   }
@@ -85,8 +86,8 @@ std::vector<std::vector<int>> degenerate_groups(const Eigen::VectorXd& flexible_
   return groups;
 }
 
-ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution, const ModesCase& reference,
-                           int reference_resolution) {
+ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution,
+                           const ModesCase& reference, int reference_resolution) {
   const GridInterpolation to_reference(coarse_resolution, reference_resolution);
   const int flexible_ref = static_cast<int>(reference.eigenvalues.size()) - reference.rigid_count;
   const Eigen::VectorXd ref_flexible = reference.eigenvalues.tail(flexible_ref);
@@ -110,10 +111,12 @@ ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution, const
     const std::vector<int> members = group != groups.end() ? *group : std::vector<int>{k};
     Eigen::MatrixXd span(u.size(), static_cast<Eigen::Index>(members.size()));
     for (size_t g = 0; g < members.size(); ++g) {
-      span.col(static_cast<Eigen::Index>(g)) = reference.vectors.col(reference.rigid_count + members[g]);
+      span.col(static_cast<Eigen::Index>(g)) =
+          reference.vectors.col(reference.rigid_count + members[g]);
     }
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(span);
-    const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(span.rows(), span.cols());
+    const Eigen::MatrixXd q =
+        qr.householderQ() * Eigen::MatrixXd::Identity(span.rows(), span.cols());
     const double projected = (q.transpose() * u).squaredNorm() / u.squaredNorm();
     out.min_subspace_mac = std::min(out.min_subspace_mac, projected);
   }
@@ -127,7 +130,8 @@ Eigen::VectorXd relabelled(const Eigen::VectorXd& y, int resolution, int symmetr
       int a = (symmetry & 1) != 0 ? resolution - I : I;
       int b = (symmetry & 2) != 0 ? resolution - J : J;
       if ((symmetry & 4) != 0) std::swap(a, b);
-      out.segment<3>(3 * grid_vertex(resolution, I, J)) = y.segment<3>(3 * grid_vertex(resolution, a, b));
+      out.segment<3>(3 * grid_vertex(resolution, I, J)) =
+          y.segment<3>(3 * grid_vertex(resolution, a, b));
     }
   }
   return out;
@@ -142,7 +146,8 @@ FoldAccuracy compare_folds(const FoldCase& coarse, int coarse_resolution, const 
   for (int symmetry = 0; symmetry < kSquareSymmetries; ++symmetry) {
     Eigen::VectorXd candidate = relabelled(y, reference_resolution, symmetry);
     out.shape_distance = std::min(out.shape_distance, aligned_rms(candidate, reference.positions));
-    for (Eigen::Index v = 0; v < candidate.size() / 3; ++v) candidate[3 * v + 2] = -candidate[3 * v + 2];
+    for (Eigen::Index v = 0; v < candidate.size() / 3; ++v)
+      candidate[3 * v + 2] = -candidate[3 * v + 2];
     out.shape_distance = std::min(out.shape_distance, aligned_rms(candidate, reference.positions));
   }
   out.shape_distance /= kSheetSize;

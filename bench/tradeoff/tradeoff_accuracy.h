@@ -48,17 +48,17 @@ inline constexpr double kDegenerateGap = 1e-2;
 std::vector<std::vector<int>> degenerate_groups(const Eigen::VectorXd& flexible_eigenvalues);
 
 struct ModeAccuracy {
-  double max_eigenvalue_error = 0.0;   ///< max over the first kComparedModes of |Δλ| / λ_ref
+  double max_eigenvalue_error = 0.0;  ///< max over the first kComparedModes of |Δλ| / λ_ref
   double mean_eigenvalue_error = 0.0;
   /// min over those modes of the subspace MAC: cos² of the angle between the interpolated
   /// coarse mode and the span of the reference modes of the same degenerate group (= the
   /// largest MAC against any combination of them; 1 = same shape).
   double min_subspace_mac = 0.0;
-  double min_plain_mac = 0.0;          ///< the same with the index-matched reference mode only
+  double min_plain_mac = 0.0;  ///< the same with the index-matched reference mode only
 };
 
-ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution, const ModesCase& reference,
-                           int reference_resolution);
+ModeAccuracy compare_modes(const ModesCase& coarse, int coarse_resolution,
+                           const ModesCase& reference, int reference_resolution);
 
 struct FoldAccuracy {
   /// RMS distance of the vertices after the best rigid alignment, over the sheet side,

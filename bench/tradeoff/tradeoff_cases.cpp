@@ -41,7 +41,8 @@ constexpr double kRepeatBudgetSeconds = 1.0;
 
 enum class Support { kFree, kSimple };
 
-StatusOr<Sheet> square_sheet(int resolution, BendingModel bending, Support support = Support::kFree) {
+StatusOr<Sheet> square_sheet(int resolution, BendingModel bending,
+                             Support support = Support::kFree) {
   auto mesh = rectangle_sheet(kSheetSize, kSheetSize, resolution, resolution,
                               TriangulationPattern::kUniform);
   if (!mesh.ok()) return mesh.status();
@@ -74,7 +75,9 @@ RunTime fastest_of(const std::function<void()>& run) {
     run();
     const double seconds = process_cpu_seconds() - start;
     if (seconds < fastest.cpu) {
-      fastest = {seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()};
+      fastest = {
+          seconds,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()};
     }
     total += seconds;
   }
@@ -114,7 +117,8 @@ CaseOutput modes_job(const CaseKey& key) {
   if (!run.ok()) return failure(run.status());
   const LinearModes& modes = run->modes;
   std::vector<double> out{run->time.cpu, static_cast<double>(modes.rigid_mode_count),
-                          static_cast<double>(modes.restarts), static_cast<double>(modes.vectors.rows())};
+                          static_cast<double>(modes.restarts),
+                          static_cast<double>(modes.vectors.rows())};
   append(out, modes.eigenvalues);
   append(out, Eigen::Map<const Eigen::VectorXd>(modes.vectors.data(), modes.vectors.size()));
   out.push_back(run->time.wall);
@@ -133,7 +137,8 @@ struct FoldSheet {
   LinearModes modes;
 };
 
-StatusOr<FoldSheet> fold_sheet(int resolution, BendingModel bending, const ModeOptions& mode_options) {
+StatusOr<FoldSheet> fold_sheet(int resolution, BendingModel bending,
+                               const ModeOptions& mode_options) {
   auto sheet = square_sheet(resolution, bending);
   if (!sheet.ok()) return sheet.status();
   auto modes = compute_linear_modes(*sheet, mode_options);
@@ -145,8 +150,10 @@ StatusOr<FoldSheet> fold_sheet(int resolution, BendingModel bending, const ModeO
 StatusOr<double> fold_target_amplitude(BendingModel bending, const ModeOptions& mode_options) {
   auto coarse = fold_sheet(kFoldTargetResolution, bending, mode_options);
   if (!coarse.ok()) return coarse.status();
-  const Eigen::VectorXd rate = hinge_angle_rate(coarse->sheet, coarse->modes.vectors.col(kFoldMode));
-  const double coefficient = kFoldAngleDeg * (std::numbers::pi / 180.0) / rate.cwiseAbs().maxCoeff();
+  const Eigen::VectorXd rate =
+      hinge_angle_rate(coarse->sheet, coarse->modes.vectors.col(kFoldMode));
+  const double coefficient =
+      kFoldAngleDeg * (std::numbers::pi / 180.0) / rate.cwiseAbs().maxCoeff();
   return coefficient * fold_mode_mass_norm(coarse->sheet, coarse->modes);
 }
 
@@ -189,12 +196,15 @@ CaseOutput plate_job(const CaseKey& key) {
   if (!run.ok()) return failure(run.status());
   const LinearModes& modes = run->modes;
   if (kModeCount - modes.rigid_mode_count < kPlateModes) {
-    return failure(numerical_failure(fmt::format("simply supported sheet: {} rigid modes leave fewer than {} flexible",
-                                                 modes.rigid_mode_count, kPlateModes)));
+    return failure(numerical_failure(
+        fmt::format("simply supported sheet: {} rigid modes leave fewer than {} flexible",
+                    modes.rigid_mode_count, kPlateModes)));
   }
   const PlateComparison plate =
-      compare_with_plate(run->sheet.mesh(), modes.eigenvalues, modes.vectors, modes.rigid_mode_count, plate_reference());
-  std::vector<double> out{run->time.cpu, static_cast<double>(modes.rigid_mode_count), plate.max_splitting()};
+      compare_with_plate(run->sheet.mesh(), modes.eigenvalues, modes.vectors,
+                         modes.rigid_mode_count, plate_reference());
+  std::vector<double> out{run->time.cpu, static_cast<double>(modes.rigid_mode_count),
+                          plate.max_splitting()};
   append(out, plate.relative_error);
   append(out, plate.subspace_mac);
   return CaseOutput{true, {}, std::move(out)};
@@ -211,19 +221,22 @@ CaseOutput blocks_job(int resolution, BendingModel bending) {
   const NewtonOptions balanced = quality_of(v1::QUALITY_BALANCED).newton;
   SheetAssembler assembler(*sheet, sheet->solver_dofs(), {balanced.threads, balanced.projection});
   Evaluation e;
-  const double assembly = cpu_seconds_per_call([&] { assembler.evaluate(bent, rest, true, true, e); }, kMinBlockSeconds);
+  const double assembly = cpu_seconds_per_call(
+      [&] { assembler.evaluate(bent, rest, true, true, e); }, kMinBlockSeconds);
   assembler.evaluate(sheet->reference_positions(), rest, true, true, e);
   SparseCholesky cholesky;
   cholesky.analyze(e.hessian);
   if (!cholesky.factorize(e.hessian)) {
     return failure(numerical_failure("rest-state Hessian not positive definite"));
   }
-  const double factorization = cpu_seconds_per_call([&] { cholesky.factorize(e.hessian); }, kMinBlockSeconds);
+  const double factorization =
+      cpu_seconds_per_call([&] { cholesky.factorize(e.hessian); }, kMinBlockSeconds);
   NewtonOptions one = balanced;
   one.max_iterations = 1;
   one.tolerance = 0.0;  // never converged before the iteration, so exactly one runs
   StaticSolver solver(*sheet, one);
-  const double newton_iteration = cpu_seconds_per_call([&] { solver.solve(bent, rest); }, kMinBlockSeconds);
+  const double newton_iteration =
+      cpu_seconds_per_call([&] { solver.solve(bent, rest); }, kMinBlockSeconds);
   return CaseOutput{true, {}, {assembly, factorization, newton_iteration}};
 }
 
@@ -239,9 +252,12 @@ std::string bending_name(BendingModel bending) {
 
 std::string quality_name(v1::Quality quality) {
   switch (quality) {
-    case v1::QUALITY_DRAFT: return "draft";
-    case v1::QUALITY_PRECISE: return "precise";
-    default: return "balanced";
+    case v1::QUALITY_DRAFT:
+      return "draft";
+    case v1::QUALITY_PRECISE:
+      return "precise";
+    default:
+      return "balanced";
   }
 }
 

@@ -1,9 +1,10 @@
 #pragma once
 /// The cases of the speed/accuracy study, each run in its own process (forked_run.h):
 /// (a) the 20 smallest modes and (b) mode 10 extrapolated to the state of a 90° maximum
-/// fold angle on the coarsest sheet (kFoldTargetResolution), of the square sheet at one resolution, bending model and quality preset; (c) the modes of the same
-/// sheet simply supported, against analytic plate theory (plate_theory.h); plus the
-/// per-resolution timings of the building blocks for the scaling table.
+/// fold angle on the coarsest sheet (kFoldTargetResolution), of the square sheet at one resolution,
+/// bending model and quality preset; (c) the modes of the same sheet simply supported, against
+/// analytic plate theory (plate_theory.h); plus the per-resolution timings of the building blocks
+/// for the scaling table.
 
 #include <Eigen/Core>
 #include <string>
@@ -15,17 +16,17 @@
 
 namespace modalfold::bench {
 
-inline constexpr double kSheetSize = 0.2;     ///< side of the square sheet [m], as examples/
-inline constexpr int kModeCount = 20;         ///< modes of case (a), rigid ones included
-inline constexpr int kFoldMode = 10;          ///< mode of case (b), index in the full spectrum
-inline constexpr double kFoldAngleDeg = 90.0; ///< end of case (b)'s schedule, on the sheet below
+inline constexpr double kSheetSize = 0.2;      ///< side of the square sheet [m], as examples/
+inline constexpr int kModeCount = 20;          ///< modes of case (a), rigid ones included
+inline constexpr int kFoldMode = 10;           ///< mode of case (b), index in the full spectrum
+inline constexpr double kFoldAngleDeg = 90.0;  ///< end of case (b)'s schedule, on the sheet below
 /// Case (b) ends at one physical state on every mesh: the mass-norm amplitude at which mode
 /// kFoldMode's linearised fold angle reaches kFoldAngleDeg on this (the study's coarsest)
 /// sheet. A fold angle is a per-hinge quantity: for one smooth shape it halves with each
 /// refinement, so "90° on every mesh" would compare ever tighter folds, not one fold
 /// resolved ever better. The coarsest mesh sets it because it must still represent the state.
 inline constexpr int kFoldTargetResolution = 10;
-inline constexpr int kPlateModes = 10;        ///< flexible modes of case (c) compared
+inline constexpr int kPlateModes = 10;  ///< flexible modes of case (c) compared
 
 struct CaseKey {
   int resolution = 10;  ///< cells per side
@@ -59,9 +60,9 @@ struct ModesCase {
 struct FoldCase {
   bool ok = false;
   std::string error;
-  double seconds = 0.0;  ///< process CPU time of extrapolate() only (its modes come before)
+  double seconds = 0.0;       ///< process CPU time of extrapolate() only (its modes come before)
   double wall_seconds = 0.0;  ///< wall time of the same run
-  double peak_mib = 0.0; ///< the whole process: sheet, its modes, the extrapolation
+  double peak_mib = 0.0;      ///< the whole process: sheet, its modes, the extrapolation
   bool completed = false;
   int newton_iterations = 0;
   int steps = 0;

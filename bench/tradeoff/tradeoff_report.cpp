@@ -1,12 +1,11 @@
 #include "bench/tradeoff/tradeoff_report.h"
 
-#include "bench/tradeoff/report_files.h"
-
 #include <fmt/format.h>
 
 #include <cmath>
 #include <limits>
 
+#include "bench/tradeoff/report_files.h"
 #include "client/export/image.h"
 #include "client/export/plot_png.h"
 #include "client/export/png_io.h"
@@ -68,7 +67,8 @@ std::string default_quality_name() {
   const scene::QualitySettings unspecified = resolved(v1::QUALITY_UNSPECIFIED);
   for (v1::Quality q : {v1::QUALITY_DRAFT, v1::QUALITY_BALANCED, v1::QUALITY_PRECISE}) {
     const scene::QualitySettings s = resolved(q);
-    if (s.newton.tolerance == unspecified.newton.tolerance && s.modes.tolerance == unspecified.modes.tolerance &&
+    if (s.newton.tolerance == unspecified.newton.tolerance &&
+        s.modes.tolerance == unspecified.modes.tolerance &&
         s.extrapolation_steps == unspecified.extrapolation_steps) {
       return quality_name(q);
     }
@@ -83,29 +83,40 @@ void preset_table(std::string& md) {
   const auto row = [&](const char* name, auto get) {
     md += fmt::format("| {} | {} | {} | {} |\n", name, get(q[0]), get(q[1]), get(q[2]));
   };
-  row("Newton tolerance (× force scale)", [](const auto& s) { return fmt::format("{:g}", s.newton.tolerance); });
-  row("Newton max iterations", [](const auto& s) { return fmt::format("{}", s.newton.max_iterations); });
+  row("Newton tolerance (× force scale)",
+      [](const auto& s) { return fmt::format("{:g}", s.newton.tolerance); });
+  row("Newton max iterations",
+      [](const auto& s) { return fmt::format("{}", s.newton.max_iterations); });
   row("Armijo constant", [](const auto& s) { return fmt::format("{:g}", s.newton.armijo); });
   row("backtrack factor", [](const auto& s) { return fmt::format("{:g}", s.newton.backtrack); });
-  row("line-search steps", [](const auto& s) { return fmt::format("{}", s.newton.max_line_search_steps); });
-  row("eigen-solver tolerance", [](const auto& s) { return fmt::format("{:g}", s.modes.tolerance); });
-  row("Krylov size (0 = max(2k+1, k+20))", [](const auto& s) { return fmt::format("{}", s.modes.krylov_size); });
-  row("extrapolation steps", [](const auto& s) { return fmt::format("{}", s.extrapolation_steps); });
-  row("min sub-step fraction", [](const auto& s) { return fmt::format("1/{:g}", 1.0 / s.min_step_fraction); });
-  row("contact d̂ / mean edge length", [](const auto& s) { return fmt::format("{:g}", s.contact_activation_fraction); });
+  row("line-search steps",
+      [](const auto& s) { return fmt::format("{}", s.newton.max_line_search_steps); });
+  row("eigen-solver tolerance",
+      [](const auto& s) { return fmt::format("{:g}", s.modes.tolerance); });
+  row("Krylov size (0 = max(2k+1, k+20))",
+      [](const auto& s) { return fmt::format("{}", s.modes.krylov_size); });
+  row("extrapolation steps",
+      [](const auto& s) { return fmt::format("{}", s.extrapolation_steps); });
+  row("min sub-step fraction",
+      [](const auto& s) { return fmt::format("1/{:g}", 1.0 / s.min_step_fraction); });
+  row("contact d̂ / mean edge length",
+      [](const auto& s) { return fmt::format("{:g}", s.contact_activation_fraction); });
 }
 
 void results_table(const Study& study, BendingModel bending, std::string& md) {
   md += fmt::format("### {}\n\n", bending_name(bending));
-  md += "| mesh (vertices) | preset | 20 modes CPU / wall [s] | peak [MiB] | max λ err | mean λ err | "
-        "min MAC (group) | min MAC (index) | fold CPU / wall [s] | peak [MiB] | Newton it. / steps | "
-        "shape distance | strain err |\n";
+  md +=
+      "| mesh (vertices) | preset | 20 modes CPU / wall [s] | peak [MiB] | max λ err | mean λ err "
+      "| "
+      "min MAC (group) | min MAC (index) | fold CPU / wall [s] | peak [MiB] | Newton it. / steps | "
+      "shape distance | strain err |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CaseRow& row : study.rows) {
     if (row.key.bending != bending) continue;
     std::string modes = "failed: " + row.modes.error;
     if (row.modes.ok) {
-      modes = fmt::format("{} / {} | {:.0f} | {} | {} | {} | {}", secs(row.modes.seconds), secs(row.modes.wall_seconds), row.modes.peak_mib,
+      modes = fmt::format("{} / {} | {:.0f} | {} | {} | {} | {}", secs(row.modes.seconds),
+                          secs(row.modes.wall_seconds), row.modes.peak_mib,
                           mode_error(row, row.mode_accuracy.max_eigenvalue_error),
                           mode_error(row, row.mode_accuracy.mean_eigenvalue_error),
                           mode_mac(row, row.mode_accuracy.min_subspace_mac),
@@ -113,10 +124,12 @@ void results_table(const Study& study, BendingModel bending, std::string& md) {
     } else {
       modes += " | | | | |";
     }
-    std::string fold = (row.fold.error == "not run" ? row.fold.error : "failed: " + row.fold.error) + " | | | |";
+    std::string fold =
+        (row.fold.error == "not run" ? row.fold.error : "failed: " + row.fold.error) + " | | | |";
     if (row.fold.ok) {
-      fold = fmt::format("{} / {} | {:.0f} | {} / {}{} | {} | {}", secs(row.fold.seconds), secs(row.fold.wall_seconds), row.fold.peak_mib,
-                         row.fold.newton_iterations, row.fold.steps, row.fold.completed ? "" : " (incomplete)",
+      fold = fmt::format("{} / {} | {:.0f} | {} / {}{} | {} | {}", secs(row.fold.seconds),
+                         secs(row.fold.wall_seconds), row.fold.peak_mib, row.fold.newton_iterations,
+                         row.fold.steps, row.fold.completed ? "" : " (incomplete)",
                          fold_error(row, row.fold_accuracy.shape_distance),
                          fold_error(row, row.fold_accuracy.strain_error));
     }
@@ -143,11 +156,12 @@ void cost_table(const Study& study, std::string& md) {
       const CaseRow* row = find_row(study, fine, bending, quality);
       const CaseRow* fold_row = find_row(study, fold_fine, bending, quality);
       if (row == nullptr || fold_row == nullptr) continue;
-      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {}x{} | {} | {} | {} | {} |\n", bending_name(bending),
-                        quality_name(quality), time_ratio(study, bending, quality, false),
+      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {} | {}x{} | {} | {} | {} | {} |\n",
+                        bending_name(bending), quality_name(quality),
+                        time_ratio(study, bending, quality, false),
                         time_ratio(study, bending, quality, true),
-                        mode_error(*row, row->mode_accuracy.max_eigenvalue_error), fold_fine, fold_fine,
-                        fold_error(*fold_row, fold_row->fold_accuracy.shape_distance),
+                        mode_error(*row, row->mode_accuracy.max_eigenvalue_error), fold_fine,
+                        fold_fine, fold_error(*fold_row, fold_row->fold_accuracy.shape_distance),
                         fold_error(*fold_row, fold_row->fold_accuracy.strain_error),
                         solver_error(*fold_row, fold_row->fold_solver_accuracy.shape_distance),
                         solver_error(*fold_row, fold_row->fold_solver_accuracy.strain_error));
@@ -172,13 +186,15 @@ void scaling_table(const Study& study, std::string& md) {
   md += "---|\n";
   for (const ScalingRow& row : study.scaling) {
     md += fmt::format("| {} | {} |", row.task, bending_name(row.bending));
-    for (double s : row.seconds) md += fmt::format(" {} |", std::isfinite(s) ? fmt::format("{:.4g}", s) : "—");
+    for (double s : row.seconds)
+      md += fmt::format(" {} |", std::isfinite(s) ? fmt::format("{:.4g}", s) : "—");
     md += fmt::format(" {:.2f} |\n", row.exponent);
   }
-  md += "\nExponent: least-squares slope of log(time) against log(vertex count) over the "
-        "resolutions (1 = linear). Assembly, factorization and the Newton iteration are timed "
-        "on a bent state z = 0.3 x² (rest-state Hessian for the factorization), repeated for at "
-        "least 0.3 s; modes and extrapolation are the balanced cases above (one run each).\n\n";
+  md +=
+      "\nExponent: least-squares slope of log(time) against log(vertex count) over the "
+      "resolutions (1 = linear). Assembly, factorization and the Newton iteration are timed "
+      "on a bent state z = 0.3 x² (rest-state Hessian for the factorization), repeated for at "
+      "least 0.3 s; modes and extrapolation are the balanced cases above (one run each).\n\n";
 }
 
 void groups_section(const Study& study, std::string& md) {
@@ -213,8 +229,10 @@ void plate_convergence(const Study& study, BendingModel bending, std::string& md
     const double e = plate_max_error(find_row(study, res[i], bending, v1::QUALITY_PRECISE));
     md += fmt::format(" {}x{} {}", res[i], res[i], sci(e));
     if (i > 0) {
-      const double coarser = plate_max_error(find_row(study, res[i - 1], bending, v1::QUALITY_PRECISE));
-      md += fmt::format(" (order {:.2f})", std::log(coarser / e) / std::log(static_cast<double>(res[i]) / res[i - 1]));
+      const double coarser =
+          plate_max_error(find_row(study, res[i - 1], bending, v1::QUALITY_PRECISE));
+      md += fmt::format(" (order {:.2f})",
+                        std::log(coarser / e) / std::log(static_cast<double>(res[i]) / res[i - 1]));
     }
     md += i + 1 < res.size() ? "," : "";
   }
@@ -256,8 +274,9 @@ void plate_section(const Study& study, std::string& md) {
         continue;
       }
       for (double e : row.plate.relative_error) md += fmt::format(" {:+.2e} |", e);
-      md += fmt::format(" {} | {:.6f} | {} |\n", sci(row.plate.relative_error.cwiseAbs().maxCoeff()),
-                        row.plate.subspace_mac.minCoeff(), sci(row.plate.max_pair_splitting));
+      md +=
+          fmt::format(" {} | {:.6f} | {} |\n", sci(row.plate.relative_error.cwiseAbs().maxCoeff()),
+                      row.plate.subspace_mac.minCoeff(), sci(row.plate.max_pair_splitting));
     }
     md += "\n";
   }
@@ -268,7 +287,8 @@ void plate_section(const Study& study, std::string& md) {
 
 }  // namespace
 
-Status write_tradeoff_markdown(const Study& study, const std::string& path, const std::string& plot_name) {
+Status write_tradeoff_markdown(const Study& study, const std::string& path,
+                               const std::string& plot_name) {
   const int fine = study.plan.reference_resolution();
   std::string md;
   md += "# Speed versus accuracy, measured\n\n";
@@ -280,7 +300,8 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
       "wall time of the same run beside it (on an idle machine the two agree within the OpenMP "
       "team's share: the cases run one assembly thread). Ratios, fits and the recommendation use "
       "CPU time. Ratios between rows of one run are more trustworthy than the numbers themselves. "
-      "Regenerate with `./build/bench/tradeoff_bench --out docs` (add `--quick` for a smoke run).\n\n",
+      "Regenerate with `./build/bench/tradeoff_bench --out docs` (add `--quick` for a smoke "
+      "run).\n\n",
       study.date, study.wall_seconds, study.load_before, study.load_after);
   md += fmt::format(
       "**Setup.** The free square sheet of side {} m, the paper's material (Y = 4 MPa, ν = 0.2, "
@@ -294,30 +315,33 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
       "angle is {}° on the {}x{} sheet. A fold angle is per hinge: for one smooth shape it halves "
       "with each refinement, so \"{}° on every mesh\" would compare ever tighter folds instead of "
       "one fold resolved ever better. Its time excludes the modes; (c) the modes of the same sheet "
-      "simply supported, against plate theory (see *Plate theory*). The reference is {}x{} with the "
+      "simply supported, against plate theory (see *Plate theory*). The reference is {}x{} with "
+      "the "
       "precise preset, per bending model; for the folds {} (`StudyPlan` in "
       "bench/tradeoff/tradeoff_study.h).\n\n",
-      kSheetSize, kModeCount, kFoldMode, kFoldAngleDeg, kFoldTargetResolution, kFoldTargetResolution,
-      kFoldAngleDeg, fine, fine, fold_reference_text(study.plan));
-  md += "**Measures.** λ err: relative error of each of the first 10 non-rigid eigenvalues. "
-        "MAC: coarse mode shapes are interpolated to the reference mesh (the grids nest, so the "
-        "coarse mesh's linear interpolant at the fine vertices is exact for the geometry). The "
-        "symmetric square has degenerate pairs that the half-turn-symmetric triangulation splits "
-        "only slightly, so a coarse mode may be any combination within its pair: *MAC (group)* is "
-        "cos² of the angle between the coarse mode and the span of the reference modes of its "
-        "degenerate group (eigenvalues within 1 % of each other), the largest MAC against any "
-        "combination of them; *MAC (index)* compares with the same-index reference mode only. "
-        "Shape distance: RMS vertex distance of the final folded sheet from the reference's after "
-        "the best rigid alignment (and of its mirror image, since a mode's sign is arbitrary), "
-        "over the side length. Strain err: relative error of the final maximum in-plane (Green) "
-        "strain.\n\n";
+      kSheetSize, kModeCount, kFoldMode, kFoldAngleDeg, kFoldTargetResolution,
+      kFoldTargetResolution, kFoldAngleDeg, fine, fine, fold_reference_text(study.plan));
+  md +=
+      "**Measures.** λ err: relative error of each of the first 10 non-rigid eigenvalues. "
+      "MAC: coarse mode shapes are interpolated to the reference mesh (the grids nest, so the "
+      "coarse mesh's linear interpolant at the fine vertices is exact for the geometry). The "
+      "symmetric square has degenerate pairs that the half-turn-symmetric triangulation splits "
+      "only slightly, so a coarse mode may be any combination within its pair: *MAC (group)* is "
+      "cos² of the angle between the coarse mode and the span of the reference modes of its "
+      "degenerate group (eigenvalues within 1 % of each other), the largest MAC against any "
+      "combination of them; *MAC (index)* compares with the same-index reference mode only. "
+      "Shape distance: RMS vertex distance of the final folded sheet from the reference's after "
+      "the best rigid alignment (and of its mirror image, since a mode's sign is arbitrary), "
+      "over the side length. Strain err: relative error of the final maximum in-plane (Green) "
+      "strain.\n\n";
 
   md += "## Presets as measured\n\n";
   preset_table(md);
-  md += "\nThe table lives once, in `scene/solver_settings.h`; every entry can be overridden by "
-        "a `solver` field of the scene (or `schedule.steps`, `contact.activation_distance`). "
-        "A derived d̂ is lowered to a quarter of the sheet's clearance at rest where that is "
-        "smaller (meshes of slivers; never on the regular meshes measured here).\n\n";
+  md +=
+      "\nThe table lives once, in `scene/solver_settings.h`; every entry can be overridden by "
+      "a `solver` field of the scene (or `schedule.steps`, `contact.activation_distance`). "
+      "A derived d̂ is lowered to a quarter of the sheet's clearance at rest where that is "
+      "smaller (meshes of slivers; never on the regular meshes measured here).\n\n";
 
   md += "## What each preset costs and buys\n\n";
   cost_table(study, md);
@@ -325,9 +349,10 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   md += "## All cases\n\n";
   for (BendingModel bending : study.plan.models) results_table(study, bending, md);
   md += fmt::format("![error against CPU time]({})\n\n", plot_name);
-  md += "Plot: top, largest eigenvalue error of the 20-mode computation against its CPU time; "
-        "bottom, shape distance of the fold against its CPU time; points are resolutions, "
-        "coarse to fine. The reference itself (error 0) is not drawn.\n\n";
+  md +=
+      "Plot: top, largest eigenvalue error of the 20-mode computation against its CPU time; "
+      "bottom, shape distance of the fold against its CPU time; points are resolutions, "
+      "coarse to fine. The reference itself (error 0) is not drawn.\n\n";
 
   md += "## Scaling with the mesh\n\n";
   scaling_table(study, md);
@@ -342,7 +367,8 @@ Status write_tradeoff_markdown(const Study& study, const std::string& path, cons
   md += "## The default preset\n\n";
   md += fmt::format("The data recommends **{}**. {}\n\n", quality_name(study.recommended),
                     study.recommendation_reason);
-  md += fmt::format("The code's default (quality unspecified) is **{}**.\n\n", default_quality_name());
+  md += fmt::format("The code's default (quality unspecified) is **{}**.\n\n",
+                    default_quality_name());
   md += hand_written_block(read_hand_written(path));
   return write_file_atomically(path, md);
 }
@@ -356,7 +382,8 @@ Status write_tradeoff_plot(const Study& study, const std::string& path) {
       spec.width = kPanelWidth;
       spec.height = kPanelHeight;
       spec.log_y = true;
-      spec.title = fmt::format("{}: {}", bending_name(bending), fold ? "fold of mode 10" : "20 modes");
+      spec.title =
+          fmt::format("{}: {}", bending_name(bending), fold ? "fold of mode 10" : "20 modes");
       spec.x_label = "log10 CPU time [s]";
       spec.y_label = fold ? "shape distance / side" : "max eigenvalue error";
       for (v1::Quality quality : study.plan.qualities) {
@@ -367,11 +394,13 @@ Status write_tradeoff_plot(const Study& study, const std::string& path) {
           if (row == nullptr) continue;
           const bool compared = fold ? row->folds_compared : row->modes_compared;
           const double seconds = fold ? row->fold.seconds : row->modes.seconds;
-          const int reference = fold ? study.plan.fold_reference_resolution(bending) : study.plan.reference_resolution();
+          const int reference = fold ? study.plan.fold_reference_resolution(bending)
+                                     : study.plan.reference_resolution();
           const bool is_reference = r == reference && quality == v1::QUALITY_PRECISE;
           if (!compared || is_reference || !(seconds > 0)) continue;
           series.x.push_back(std::log10(seconds));
-          series.y.push_back(fold ? row->fold_accuracy.shape_distance : row->mode_accuracy.max_eigenvalue_error);
+          series.y.push_back(fold ? row->fold_accuracy.shape_distance
+                                  : row->mode_accuracy.max_eigenvalue_error);
         }
         spec.series.push_back(std::move(series));
       }

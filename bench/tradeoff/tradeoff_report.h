@@ -9,7 +9,8 @@
 
 namespace modalfold::bench {
 
-Status write_tradeoff_markdown(const Study& study, const std::string& path, const std::string& plot_name);
+Status write_tradeoff_markdown(const Study& study, const std::string& path,
+                               const std::string& plot_name);
 Status write_tradeoff_plot(const Study& study, const std::string& path);
 
 }  // namespace modalfold::bench

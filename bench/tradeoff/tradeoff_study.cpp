@@ -41,8 +41,8 @@ const CaseRow* solver_reference(const Study& study, const CaseRow& row) {
   for (const CaseRow& ref : study.solver_references) {
     if (ref.key.bending == row.key.bending && contact_fraction_of(ref.key) == fraction) return &ref;
   }
-  const CaseRow* precise =
-      find_row(study, study.plan.fold_reference_resolution(row.key.bending), row.key.bending, v1::QUALITY_PRECISE);
+  const CaseRow* precise = find_row(study, study.plan.fold_reference_resolution(row.key.bending),
+                                    row.key.bending, v1::QUALITY_PRECISE);
   return precise != nullptr && contact_fraction_of(precise->key) == fraction ? precise : nullptr;
 }
 
@@ -65,9 +65,10 @@ void compare_against_reference(Study& study) {
       row.folds_compared = true;
     }
     const CaseRow* same_energy = solver_reference(study, row);
-    if (row.key.resolution == fold_ref_res && same_energy != nullptr && same_energy != &row && row.fold.ok &&
-        same_energy->fold.ok) {
-      row.fold_solver_accuracy = compare_folds(row.fold, fold_ref_res, same_energy->fold, fold_ref_res);
+    if (row.key.resolution == fold_ref_res && same_energy != nullptr && same_energy != &row &&
+        row.fold.ok && same_energy->fold.ok) {
+      row.fold_solver_accuracy =
+          compare_folds(row.fold, fold_ref_res, same_energy->fold, fold_ref_res);
       row.fold_solver_compared = true;
     }
   }
@@ -75,7 +76,8 @@ void compare_against_reference(Study& study) {
     const CaseRow* ref = find_row(study, ref_res, bending, v1::QUALITY_PRECISE);
     study.reference_flexible.push_back(
         ref != nullptr && ref->modes.ok
-            ? Eigen::VectorXd(ref->modes.eigenvalues.tail(ref->modes.eigenvalues.size() - ref->modes.rigid_count))
+            ? Eigen::VectorXd(ref->modes.eigenvalues.tail(ref->modes.eigenvalues.size() -
+                                                          ref->modes.rigid_count))
             : Eigen::VectorXd());
   }
 }
@@ -105,7 +107,8 @@ void fit_scaling(Study& study, const std::vector<std::vector<BlockTimes>>& block
       assembly.push_back(b.ok ? b.assembly : nan);
       factorization.push_back(b.ok ? b.factorization : nan);
       newton.push_back(b.ok ? b.newton_iteration : nan);
-      const CaseRow* row = find_row(study, study.plan.resolutions[r], bending, v1::QUALITY_BALANCED);
+      const CaseRow* row =
+          find_row(study, study.plan.resolutions[r], bending, v1::QUALITY_BALANCED);
       modes.push_back(row != nullptr && row->modes.ok ? row->modes.seconds : nan);
       fold.push_back(row != nullptr && row->fold.ok ? row->fold.seconds : nan);
     }
@@ -200,7 +203,8 @@ void recommend(Study& study) {
   study.recommended = best;
   study.recommendation_reason = fmt::format(
       "Rule: the cheapest preset (total CPU time of its cases) whose error on the reference mesh "
-      "({0}x{0} for modes, {1} for folds) against the precise preset is at most {2} of precise's error one resolution "
+      "({0}x{0} for modes, {1} for folds) against the precise preset is at most {2} of precise's "
+      "error one resolution "
       "coarser (every measure, both models) and whose folds all complete. A fold is held against "
       "precise run with the preset's own contact d̂: d̂ is part of the energy, and with precise's "
       "smaller d̂ the difference would be a different contact model, not solver error. {3}",
@@ -208,7 +212,8 @@ void recommend(Study& study) {
 }
 
 int StudyPlan::fold_reference_resolution(BendingModel bending) const {
-  const int limit = bending == BendingModel::kShapeOperator ? max_shape_operator_fold_resolution : max_fold_resolution;
+  const int limit = bending == BendingModel::kShapeOperator ? max_shape_operator_fold_resolution
+                                                            : max_fold_resolution;
   int fold_ref = resolutions.front();
   for (int r : resolutions) {
     if (r <= limit) fold_ref = r;
@@ -243,9 +248,11 @@ double log_log_slope(const std::vector<double>& x, const std::vector<double>& y)
   return (n * sxy - sx * sy) / denominator;
 }
 
-const CaseRow* find_row(const Study& study, int resolution, BendingModel bending, v1::Quality quality) {
+const CaseRow* find_row(const Study& study, int resolution, BendingModel bending,
+                        v1::Quality quality) {
   for (const CaseRow& row : study.rows) {
-    if (row.key.resolution == resolution && row.key.bending == bending && row.key.quality == quality) {
+    if (row.key.resolution == resolution && row.key.bending == bending &&
+        row.key.quality == quality) {
       return &row;
     }
   }
@@ -274,12 +281,14 @@ Study run_study(const StudyPlan& plan) {
         } else {
           row.fold.error = "not run";
         }
-        std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d %-8s modes %s %.3f s, plate %s %.3f s, fold %s %.3f s\n",
-                     elapsed(), bending_name(bending).c_str(), resolution, resolution, quality_name(quality).c_str(),
-                     row.modes.ok ? "ok" : row.modes.error.c_str(), row.modes.seconds,
-                     row.plate.ok ? "ok" : row.plate.error.c_str(), row.plate.seconds,
-                     row.fold.ok ? (row.fold.completed ? "ok" : "incomplete") : row.fold.error.c_str(),
-                     row.fold.seconds);
+        std::fprintf(
+            stderr,
+            "[%7.1f s] %-14s %3dx%-3d %-8s modes %s %.3f s, plate %s %.3f s, fold %s %.3f s\n",
+            elapsed(), bending_name(bending).c_str(), resolution, resolution,
+            quality_name(quality).c_str(), row.modes.ok ? "ok" : row.modes.error.c_str(),
+            row.modes.seconds, row.plate.ok ? "ok" : row.plate.error.c_str(), row.plate.seconds,
+            row.fold.ok ? (row.fold.completed ? "ok" : "incomplete") : row.fold.error.c_str(),
+            row.fold.seconds);
         study.rows.push_back(std::move(row));
       }
     }
@@ -293,9 +302,10 @@ Study run_study(const StudyPlan& plan) {
       ref.key = {row.key.resolution, bending, v1::QUALITY_PRECISE, contact_fraction_of(row.key)};
       ref.vertices = vertex_count(ref.key.resolution);
       ref.fold = run_fold_case(ref.key);
-      std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d precise, d̂ %g of an edge: fold %s %.3f s\n", elapsed(),
-                   bending_name(bending).c_str(), ref.key.resolution, ref.key.resolution,
-                   ref.key.contact_activation_fraction, ref.fold.ok ? "ok" : ref.fold.error.c_str(), ref.fold.seconds);
+      std::fprintf(stderr, "[%7.1f s] %-14s %3dx%-3d precise, d̂ %g of an edge: fold %s %.3f s\n",
+                   elapsed(), bending_name(bending).c_str(), ref.key.resolution, ref.key.resolution,
+                   ref.key.contact_activation_fraction, ref.fold.ok ? "ok" : ref.fold.error.c_str(),
+                   ref.fold.seconds);
       study.solver_references.push_back(std::move(ref));
     }
   }
@@ -303,8 +313,9 @@ Study run_study(const StudyPlan& plan) {
   for (size_t m = 0; m < plan.models.size(); ++m) {
     for (int resolution : plan.resolutions) {
       blocks[m].push_back(run_block_times(resolution, plan.models[m]));
-      std::fprintf(stderr, "[%7.1f s] blocks %-14s %3dx%-3d %s\n", elapsed(), bending_name(plan.models[m]).c_str(),
-                   resolution, resolution, blocks[m].back().ok ? "ok" : blocks[m].back().error.c_str());
+      std::fprintf(stderr, "[%7.1f s] blocks %-14s %3dx%-3d %s\n", elapsed(),
+                   bending_name(plan.models[m]).c_str(), resolution, resolution,
+                   blocks[m].back().ok ? "ok" : blocks[m].back().error.c_str());
     }
   }
   compare_against_reference(study);

@@ -67,7 +67,7 @@ struct Study {
   double wall_seconds = 0.0;
   double load_before = 0.0;  ///< 1-minute load average when the run started
   double load_after = 0.0;
-  std::string date;          ///< UTC, ISO 8601
+  std::string date;  ///< UTC, ISO 8601
   v1::Quality recommended = v1::QUALITY_BALANCED;
   std::string recommendation_reason;
 };
@@ -87,7 +87,8 @@ void recommend(Study& study);
 /// Least-squares slope of log y against log x (x, y > 0; at least two points).
 double log_log_slope(const std::vector<double>& x, const std::vector<double>& y);
 
-const CaseRow* find_row(const Study& study, int resolution, BendingModel bending, v1::Quality quality);
+const CaseRow* find_row(const Study& study, int resolution, BendingModel bending,
+                        v1::Quality quality);
 
 /// "80x80 (hinge), 40x40 (shape_operator)": each model's fold reference mesh, for the report.
 std::string fold_reference_text(const StudyPlan& plan);

@@ -1,4 +1,3 @@
-#include <limits>
 #include "client/cli/cli_common.h"
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "client/embedded_client.h"
 #include "client/rpc_status.h"
@@ -111,15 +111,15 @@ const CLI::Validator kPositive =
     number_check([](double v) { return v > 0 && std::isfinite(v); }, "> 0");
 const CLI::Validator kNonNegative =
     number_check([](double v) { return v >= 0 && std::isfinite(v); }, ">= 0");
-const CLI::Validator kMeasuredFoldAngle = number_check(
-    [](double v) { return v > 0 && v < kMaxMeasuredFoldDeg; },
-    fmt::format("in (0, {}) (a measured fold angle)", kMaxMeasuredFoldDeg));
-const CLI::Validator kLinearisedFoldAngle = number_check(
-    [](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; },
-    fmt::format("in (0, {})", kMaxLinearisedFoldDeg));
-const CLI::Validator kDeadline = number_check(
-    [](double v) { return v > 0 && v <= kMaxDeadlineSeconds; },
-    fmt::format("in (0, {}] seconds", kMaxDeadlineSeconds));
+const CLI::Validator kMeasuredFoldAngle =
+    number_check([](double v) { return v > 0 && v < kMaxMeasuredFoldDeg; },
+                 fmt::format("in (0, {}) (a measured fold angle)", kMaxMeasuredFoldDeg));
+const CLI::Validator kLinearisedFoldAngle =
+    number_check([](double v) { return v > 0 && v < kMaxLinearisedFoldDeg; },
+                 fmt::format("in (0, {})", kMaxLinearisedFoldDeg));
+const CLI::Validator kDeadline =
+    number_check([](double v) { return v > 0 && v <= kMaxDeadlineSeconds; },
+                 fmt::format("in (0, {}] seconds", kMaxDeadlineSeconds));
 
 CallDeadlines call_deadlines(double seconds) {
   const auto each = std::chrono::milliseconds(std::llround(seconds * 1000.0));

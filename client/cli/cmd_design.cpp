@@ -9,10 +9,10 @@
 #include <iostream>
 #include <memory>
 
-#include "client/core_convert.h"
 #include "client/cli/commands.h"
 #include "client/cli/job_output.h"
 #include "client/cli/scene_session.h"
+#include "client/core_convert.h"
 #include "core/mesh/mesh_io.h"
 #include "scene/run_defaults.h"
 #include "scene/scene_mesh.h"
@@ -142,9 +142,9 @@ int run_design(const DesignFlags& flags) {
   }
   if (spec->objective().has_target_mesh() &&
       spec->objective().target_mesh().vertices_size() != session.sheet().dof_count()) {
-    return fail(invalid_argument(
-        fmt::format("--target '{}': {} vertices, the sheet has {}", flags.target,
-                    spec->objective().target_mesh().vertices_size() / 3, session.sheet().dof_count() / 3)));
+    return fail(invalid_argument(fmt::format(
+        "--target '{}': {} vertices, the sheet has {}", flags.target,
+        spec->objective().target_mesh().vertices_size() / 3, session.sheet().dof_count() / 3)));
   }
 
   Progress progress(Progress::detect(flags.connection.quiet));
@@ -176,7 +176,8 @@ Command add_design_command(CLI::App& app) {
       app, "design",
       "Inverse design: find modal coefficients whose fold fits a target (a design job)");
   command->add_option("--modes", flags->modes, "Modes to combine, e.g. 6,7,9")->required();
-  command->add_option("--sphere", flags->sphere, "Target sphere CX,CY,CZ,R [m] (at least one of --sphere, --box, --target)");
+  command->add_option("--sphere", flags->sphere,
+                      "Target sphere CX,CY,CZ,R [m] (at least one of --sphere, --box, --target)");
   command->add_option("--box", flags->box, "Target box MINX,MINY,MINZ,MAXX,MAXY,MAXZ [m]");
   command->add_option("--target", flags->target,
                       "Target shape: a mesh file with the sheet's connectivity");

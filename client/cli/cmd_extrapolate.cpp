@@ -1,5 +1,6 @@
 // modalfold extrapolate SCENE --mode K[:weight] [--mode ...] (--max-fold-angle DEG |
-//   --max-linearised-angle DEG | --max-coefficient C) [--fold-angle-tolerance DEG] [--steps N] [--method strain-space|linear|compliant] [--out DIR] [--json]
+//   --max-linearised-angle DEG | --max-coefficient C) [--fold-angle-tolerance DEG] [--steps N]
+//   [--method strain-space|linear|compliant] [--out DIR] [--json]
 //   [--tile MxN]
 #include <fmt/format.h>
 
@@ -17,7 +18,6 @@
 
 namespace modalfold::cli {
 namespace {
-
 
 struct ExtrapolateFlags {
   SceneFlags scene;
@@ -94,7 +94,8 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   const int mode_count = session.sheet().mode_count();
   int highest = 0;
   for (const v1::ModeWeight& mode : request.modes()) {
-    const Status range = check_mode_index(mode.mode(), "--mode", mode_count, /*rigid_mode_count=*/0);
+    const Status range =
+        check_mode_index(mode.mode(), "--mode", mode_count, /*rigid_mode_count=*/0);
     if (!range.ok()) return fail(range);
     highest = std::max(highest, mode.mode());
   }
@@ -109,7 +110,8 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
   StatusOr<ModesResult> modes = compute_modes(session, count, request.mass(), progress);
   if (!modes.ok()) return fail(modes.status());
   for (const v1::ModeWeight& mode : request.modes()) {
-    const Status rigid = check_mode_index(mode.mode(), "--mode", mode_count, modes->rigid_mode_count);
+    const Status rigid =
+        check_mode_index(mode.mode(), "--mode", mode_count, modes->rigid_mode_count);
     if (!rigid.ok()) return fail(rigid);
   }
 
@@ -123,8 +125,8 @@ int run_extrapolate(const ExtrapolateFlags& flags) {
     }
     if (csv) {
       MODALFOLD_RETURN_IF_ERROR(csv->append(step));
-      MODALFOLD_RETURN_IF_ERROR(
-          display->write_step_mesh(step, (out_dir / step_mesh_name(step.step, flags.mesh_format)).string()));
+      MODALFOLD_RETURN_IF_ERROR(display->write_step_mesh(
+          step, (out_dir / step_mesh_name(step.step, flags.mesh_format)).string()));
     }
     return Status::ok_status();
   };
@@ -154,23 +156,26 @@ Command add_extrapolate_command(CLI::App& app) {
       ->required()
       ->allow_extra_args(false);  // one value per --mode: `--mode 6 scene.json` keeps the scene
   CLI::Option_group* end = command->add_option_group("schedule", "Where the schedule ends");
-  end->add_option("--max-fold-angle", flags->max_fold_angle,
-                  fmt::format("Measured largest fold angle of the last step [deg], in (0, {}); steps "
-                              "spread evenly in measured angle",
-                              kMaxMeasuredFoldDeg))
+  end->add_option(
+         "--max-fold-angle", flags->max_fold_angle,
+         fmt::format("Measured largest fold angle of the last step [deg], in (0, {}); steps "
+                     "spread evenly in measured angle",
+                     kMaxMeasuredFoldDeg))
       ->check(kMeasuredFoldAngle);
-  end->add_option("--max-linearised-angle", flags->max_linearised_angle,
-                  fmt::format("Largest linearised fold angle [deg], in (0, {}); steps spread evenly in "
-                              "the coefficient",
-                              kMaxLinearisedFoldDeg))
+  end->add_option(
+         "--max-linearised-angle", flags->max_linearised_angle,
+         fmt::format("Largest linearised fold angle [deg], in (0, {}); steps spread evenly in "
+                     "the coefficient",
+                     kMaxLinearisedFoldDeg))
       ->check(kLinearisedFoldAngle);
   end->add_option("--max-coefficient", flags->max_coefficient, "Largest modal coefficient to reach")
       ->check(kPositive);
   end->require_option(1);
   command
-      ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
-                   fmt::format("How close the last step must come to --max-fold-angle [deg] (default {})",
-                               scene::kDefaultFoldAngleToleranceDeg))
+      ->add_option(
+          "--fold-angle-tolerance", flags->fold_angle_tolerance,
+          fmt::format("How close the last step must come to --max-fold-angle [deg] (default {})",
+                      scene::kDefaultFoldAngleToleranceDeg))
       ->check(kPositive);
   command->add_option("--steps", flags->steps, "Schedule steps (default: the quality preset's)")
       ->check(kPositive);

@@ -1,8 +1,8 @@
 // modalfold modes SCENE [--count N] [--mass lumped|none] [--json]
-#include <algorithm>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -12,7 +12,6 @@
 
 namespace modalfold::cli {
 namespace {
-
 
 struct ModesFlags {
   SceneFlags scene;
@@ -50,13 +49,14 @@ int run_modes(const ModesFlags& flags) {
   SceneSession& s = **session;
   const int plan_count = s.scene().run().mode_count();
   // A count nobody asked for (the scene's or the default) shrinks to what a small sheet has.
-  const int count = flags.count > 0 ? flags.count
-                                    : std::min(plan_count > 0 ? plan_count : scene::kDefaultModeCount,
-                                               std::max(1, s.sheet().mode_count()));
+  const int count = flags.count > 0
+                        ? flags.count
+                        : std::min(plan_count > 0 ? plan_count : scene::kDefaultModeCount,
+                                   std::max(1, s.sheet().mode_count()));
   if (count > s.sheet().mode_count()) {
-    const Status bad =
-        invalid_argument("--count " + std::to_string(count) + ": more than the sheet's " +
-                         std::to_string(s.sheet().mode_count()) + " modes (its free degrees of freedom less one)");
+    const Status bad = invalid_argument(
+        "--count " + std::to_string(count) + ": more than the sheet's " +
+        std::to_string(s.sheet().mode_count()) + " modes (its free degrees of freedom less one)");
     print_error(bad.message());
     return exit_code_for(bad);
   }
@@ -80,9 +80,11 @@ Command add_modes_command(CLI::App& app) {
   const auto [command, flags] = add_scene_command<ModesFlags>(
       app, "modes", "Linear vibration modes of a sheet (K u = lambda M u)");
   command
-      ->add_option("--count", flags->count,
-                   fmt::format("Modes to compute, rigid ones included (default: the scene's run plan, or {})",
-                               scene::kDefaultModeCount))
+      ->add_option(
+          "--count", flags->count,
+          fmt::format(
+              "Modes to compute, rigid ones included (default: the scene's run plan, or {})",
+              scene::kDefaultModeCount))
       ->check(kPositive);
   command
       ->add_option("--mass", flags->mass,

@@ -88,8 +88,8 @@ StatusOr<Plan> make_plan(const RunFlags& flags, const v1::RunPlan& run) {
     plan.max_fold_angle_deg = *flags.max_fold_angle;
     plan.linearised = false;
   }
-  plan.fold_angle_tolerance_deg = flags.fold_angle_tolerance > 0 ? flags.fold_angle_tolerance
-                                                                 : run.fold_angle_tolerance_deg();
+  plan.fold_angle_tolerance_deg =
+      flags.fold_angle_tolerance > 0 ? flags.fold_angle_tolerance : run.fold_angle_tolerance_deg();
   if (run.steps() > 0) plan.steps = run.steps();
   if (flags.steps) plan.steps = *flags.steps;
   plan.mesh_format = flags.mesh_format;
@@ -97,8 +97,9 @@ StatusOr<Plan> make_plan(const RunFlags& flags, const v1::RunPlan& run) {
 }
 
 std::string angle_asked(const Plan& plan) {
-  return plan.linearised ? fmt::format("a linearised fold angle of {:.1f} degrees", plan.max_fold_angle_deg)
-                         : fmt::format("a measured fold angle of {:.1f} degrees", plan.max_fold_angle_deg);
+  return plan.linearised
+             ? fmt::format("a linearised fold angle of {:.1f} degrees", plan.max_fold_angle_deg)
+             : fmt::format("a measured fold angle of {:.1f} degrees", plan.max_fold_angle_deg);
 }
 
 v1::ExtrapolateRequest fold_request(const SceneSession& session, const Plan& plan, int mode,
@@ -147,8 +148,8 @@ StatusOr<ModeRun> run_mode(SceneSession& session, const StepDisplay& display, co
       fmt::format("mode {} strain-space", mode), plan.steps, progress,
       [&](const StepRecord& step) -> Status {
         MODALFOLD_RETURN_IF_ERROR(csv->append(step));
-        MODALFOLD_RETURN_IF_ERROR(
-            display.write_step_mesh(step, (mode_dir / step_mesh_name(step.step, plan.mesh_format)).string()));
+        MODALFOLD_RETURN_IF_ERROR(display.write_step_mesh(
+            step, (mode_dir / step_mesh_name(step.step, plan.mesh_format)).string()));
         run.sequence.frames.push_back(display.frame(step));
         StepRecord kept = step;
         kept.positions.resize(0);  // the frame holds them
@@ -166,13 +167,12 @@ StatusOr<ModeRun> run_mode(SceneSession& session, const StepDisplay& display, co
   if (!plan.linearised && !run.strain_steps.empty()) {
     linear_request.mutable_schedule()->set_max_coefficient(run.strain_steps.back().coefficient);
   }
-  StatusOr<ExtrapolationSummary> linear = run_extrapolation(
-      session, linear_request,
-      fmt::format("mode {} linear", mode), plan.steps, progress,
-      [&](const StepRecord& step) -> Status {
-        run.linear_steps.push_back(step);
-        return Status::ok_status();
-      });
+  StatusOr<ExtrapolationSummary> linear =
+      run_extrapolation(session, linear_request, fmt::format("mode {} linear", mode), plan.steps,
+                        progress, [&](const StepRecord& step) -> Status {
+                          run.linear_steps.push_back(step);
+                          return Status::ok_status();
+                        });
   if (!linear.ok()) return linear.status();
   run.linear_summary = *linear;
   if (!linear->completed && run.failure.empty()) run.failure = "linear: " + linear->failure;
@@ -189,8 +189,8 @@ std::string report_summary(const SceneSession& session, const ModesResult& modes
       "Each mode asked to fold to {} in {} steps by strain-space extrapolation, "
       "against the linear baseline X + c u {}; each section says the angle reached.",
       session.scene().name(), summary.vertex_count(), summary.face_count(), summary.hinge_count(),
-      modes.eigenvalues.size(), mass_name(modes.mass), modes.rigid_mode_count,
-      angle_asked(plan), plan.steps,
+      modes.eigenvalues.size(), mass_name(modes.mass), modes.rigid_mode_count, angle_asked(plan),
+      plan.steps,
       plan.linearised ? "on the same schedule" : "in even steps up to the fold's last coefficient");
 }
 
@@ -283,23 +283,26 @@ Command add_run_command(CLI::App& app) {
       "Modes to fold, e.g. 6,7,9 (default: the scene's run plan, or the first 4 flexible)");
   CLI::Option* measured =
       command
-          ->add_option("--max-fold-angle", flags->max_fold_angle,
-                       fmt::format("Measured largest fold angle of each fold's last step [deg], in (0, {}) "
-                                   "(default: the scene's run plan, or {})",
-                                   kMaxMeasuredFoldDeg, scene::kDefaultMaxFoldAngleDeg))
+          ->add_option(
+              "--max-fold-angle", flags->max_fold_angle,
+              fmt::format("Measured largest fold angle of each fold's last step [deg], in (0, {}) "
+                          "(default: the scene's run plan, or {})",
+                          kMaxMeasuredFoldDeg, scene::kDefaultMaxFoldAngleDeg))
           ->check(kMeasuredFoldAngle);
   command
-      ->add_option("--max-linearised-angle", flags->max_linearised_angle,
-                   fmt::format("Instead: the largest linearised fold angle [deg], in (0, {}); steps "
-                               "evenly spread in the coefficient",
-                               kMaxLinearisedFoldDeg))
+      ->add_option(
+          "--max-linearised-angle", flags->max_linearised_angle,
+          fmt::format("Instead: the largest linearised fold angle [deg], in (0, {}); steps "
+                      "evenly spread in the coefficient",
+                      kMaxLinearisedFoldDeg))
       ->check(kLinearisedFoldAngle)
       ->excludes(measured);
   command
-      ->add_option("--fold-angle-tolerance", flags->fold_angle_tolerance,
-                   fmt::format("How close each fold's last step must come to --max-fold-angle [deg] "
-                               "(default: the scene's, or {})",
-                               scene::kDefaultFoldAngleToleranceDeg))
+      ->add_option(
+          "--fold-angle-tolerance", flags->fold_angle_tolerance,
+          fmt::format("How close each fold's last step must come to --max-fold-angle [deg] "
+                      "(default: the scene's, or {})",
+                      scene::kDefaultFoldAngleToleranceDeg))
       ->check(kPositive);
   command
       ->add_option("--steps", flags->steps,

@@ -120,7 +120,8 @@ int report_job_outcome(const v1::Job& job) {
     default:
       print_error("job " + job.id() + " " + job_state_name(job.state()) +
                   (job.error().empty() ? "" : ": " + job.error()));
-      return job.error_code() == status_code_name(StatusCode::kInvalidArgument) ? kExitBadInput : kExitFailure;
+      return job.error_code() == status_code_name(StatusCode::kInvalidArgument) ? kExitBadInput
+                                                                                : kExitFailure;
   }
 }
 

@@ -104,8 +104,9 @@ Status write_run_report(const std::filesystem::path& out_dir, const std::string&
     ReportSection section;
     section.title = fmt::format(
         "Mode {} (eigenvalue {:.6g}): fold angle asked {:.1f} degrees ({}), reached {:.1f}{}",
-        run.mode, run.eigenvalue, run.fold_angle_asked_deg, run.linearised ? "linearised" : "measured",
-        run.fold_angle_reached_deg(), run.failure.empty() ? "" : " - stopped early: " + run.failure);
+        run.mode, run.eigenvalue, run.fold_angle_asked_deg,
+        run.linearised ? "linearised" : "measured", run.fold_angle_reached_deg(),
+        run.failure.empty() ? "" : " - stopped early: " + run.failure);
     const std::string folder = run.folder();
     if (!run.sequence.frames.empty()) {
       section.filmstrip_image = folder + "/filmstrip.png";
@@ -113,10 +114,9 @@ Status write_run_report(const std::filesystem::path& out_dir, const std::string&
     }
     section.plot_image = folder + "/plot.png";
     section.steps_csv = folder + "/steps.csv";
-    section.table_header = {"step",       "coefficient", "fold angle [deg]",
-                            "aimed [deg]", "energy [J]", "max strain",
-                            "linear max strain", "Newton", "converged",
-                            "stable"};
+    section.table_header = {"step",       "coefficient", "fold angle [deg]",  "aimed [deg]",
+                            "energy [J]", "max strain",  "linear max strain", "Newton",
+                            "converged",  "stable"};
     for (std::size_t i = 0; i < run.strain_steps.size(); ++i) {
       const StepRecord* linear = i < run.linear_steps.size() ? &run.linear_steps[i] : nullptr;
       section.table_rows.push_back(table_row(run.strain_steps[i], linear));

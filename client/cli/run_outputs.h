@@ -24,7 +24,7 @@ struct ModeRun {
   std::vector<StepRecord> linear_steps;
   ExtrapolationSummary strain_summary;
   ExtrapolationSummary linear_summary;
-  std::string failure;  ///< empty when both extrapolations completed
+  std::string failure;                ///< empty when both extrapolations completed
   double fold_angle_asked_deg = 0.0;  ///< the schedule's end
   bool linearised = false;            ///< the angle asked is linearised, not measured
 

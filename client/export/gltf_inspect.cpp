@@ -2,8 +2,8 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "client/export/glb_layout.h"
 #include "client/export/gltf_export.h"
@@ -85,8 +85,10 @@ Status check_buffers(const Json& document, uint64_t bin_length) {
     const std::string name = "bufferViews[" + std::to_string(i) + "]";
     const std::optional<uint64_t> offset = unsigned_member((*views)[i], "byteOffset", 0);
     const std::optional<uint64_t> length = unsigned_member((*views)[i], "byteLength", 0);
-    if (!offset || !length) return invalid_argument(name + " has a byteOffset or byteLength that is not a byte count");
-    if (!fits(*offset, *length, bin_length)) return invalid_argument(name + " ends past the BIN chunk");
+    if (!offset || !length)
+      return invalid_argument(name + " has a byteOffset or byteLength that is not a byte count");
+    if (!fits(*offset, *length, bin_length))
+      return invalid_argument(name + " ends past the BIN chunk");
     view_lengths.push_back(*length);
   }
   for (size_t i = 0; i < accessors->size(); ++i) {
@@ -97,7 +99,8 @@ Status check_buffers(const Json& document, uint64_t bin_length) {
     const size_t element =
         component && *component <= static_cast<uint64_t>(std::numeric_limits<int>::max()) &&
                 type != a.end() && type->is_string()
-            ? component_bytes(static_cast<int>(*component)) * type_components(type->get<std::string>())
+            ? component_bytes(static_cast<int>(*component)) *
+                  type_components(type->get<std::string>())
             : 0;
     if (element == 0) return invalid_argument(name + " has an unknown componentType or type");
     const std::optional<uint64_t> view_index =
@@ -107,7 +110,8 @@ Status check_buffers(const Json& document, uint64_t bin_length) {
     }
     const std::optional<uint64_t> offset = unsigned_member(a, "byteOffset", 0);
     const std::optional<uint64_t> count = unsigned_member(a, "count", 0);
-    if (!offset || !count) return invalid_argument(name + " has a byteOffset or count that is not a count");
+    if (!offset || !count)
+      return invalid_argument(name + " has a byteOffset or count that is not a count");
     const uint64_t view_length = view_lengths[*view_index];
     if (*count > view_length / element || !fits(*offset, *count * element, view_length)) {
       return invalid_argument(name + " ends past its buffer view");
@@ -167,7 +171,8 @@ StatusOr<GlbSummary> inspect_glb(const std::string& path) {
   StatusOr<std::vector<uint8_t>> read = read_file_bytes(path);
   if (!read.ok()) return read.status();
   StatusOr<GlbSummary> summary = inspect_glb_bytes(*read);
-  if (!summary.ok()) return Status(summary.status().code(), path + ": " + summary.status().message());
+  if (!summary.ok())
+    return Status(summary.status().code(), path + ": " + summary.status().message());
   return summary;
 }
 

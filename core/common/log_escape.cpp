@@ -10,12 +10,23 @@ std::string escape_for_log(std::string_view text, std::size_t max_bytes) {
   for (const char c : kept) {
     const auto byte = static_cast<unsigned char>(c);
     switch (c) {
-      case '\n': out += "\\n"; continue;
-      case '\r': out += "\\r"; continue;
-      case '\t': out += "\\t"; continue;
-      case '\\': out += "\\\\"; continue;
-      case '"': out += "\\\""; continue;
-      default: break;
+      case '\n':
+        out += "\\n";
+        continue;
+      case '\r':
+        out += "\\r";
+        continue;
+      case '\t':
+        out += "\\t";
+        continue;
+      case '\\':
+        out += "\\\\";
+        continue;
+      case '"':
+        out += "\\\"";
+        continue;
+      default:
+        break;
     }
     // Printable ASCII only: everything else (C0, DEL, ESC, C1, UTF-8 bytes) as \xNN.
     if (byte >= 0x20 && byte < 0x7f) {

@@ -10,16 +10,16 @@ namespace modalfold {
 
 enum class StatusCode {
   kOk = 0,
-  kInvalidArgument,    ///< bad input; the message names the offending field or element
-  kNotFound,           ///< a file or an id that does not exist
-  kFailedPrecondition, ///< valid input in the wrong state (e.g. modes not computed yet)
-  kNumericalFailure,   ///< a solver did not converge or met a singular system
-  kCancelled,          ///< the caller's progress callback asked to stop
-  kResourceExhausted,  ///< a configured limit was hit
-  kInternal,           ///< a bug: an invariant of ours did not hold
-  kAlreadyExists,      ///< an id the caller proposed is taken
-  kUnavailable,        ///< a server could not be reached or is going away (worth a retry)
-  kUnauthenticated,    ///< a server refused the caller's credentials
+  kInvalidArgument,     ///< bad input; the message names the offending field or element
+  kNotFound,            ///< a file or an id that does not exist
+  kFailedPrecondition,  ///< valid input in the wrong state (e.g. modes not computed yet)
+  kNumericalFailure,    ///< a solver did not converge or met a singular system
+  kCancelled,           ///< the caller's progress callback asked to stop
+  kResourceExhausted,   ///< a configured limit was hit
+  kInternal,            ///< a bug: an invariant of ours did not hold
+  kAlreadyExists,       ///< an id the caller proposed is taken
+  kUnavailable,         ///< a server could not be reached or is going away (worth a retry)
+  kUnauthenticated,     ///< a server refused the caller's credentials
 };
 
 /// Short stable name of a code ("INVALID_ARGUMENT", ...), used in CLI and log lines.
@@ -52,7 +52,9 @@ inline Status failed_precondition(std::string message) {
 inline Status numerical_failure(std::string message) {
   return {StatusCode::kNumericalFailure, std::move(message)};
 }
-inline Status cancelled(std::string message) { return {StatusCode::kCancelled, std::move(message)}; }
+inline Status cancelled(std::string message) {
+  return {StatusCode::kCancelled, std::move(message)};
+}
 inline Status internal_error(std::string message) {
   return {StatusCode::kInternal, std::move(message)};
 }
@@ -61,7 +63,7 @@ inline Status internal_error(std::string message) {
 template <class T>
 class [[nodiscard]] StatusOr {
  public:
-  StatusOr(T value) : data_(std::move(value)) {}  // NOLINT: implicit by design, like absl
+  StatusOr(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design, like absl
   StatusOr(Status status) : data_(std::move(status)) {}  // NOLINT
 
   bool ok() const { return std::holds_alternative<T>(data_); }
@@ -84,8 +86,8 @@ class [[nodiscard]] StatusOr {
 }  // namespace modalfold
 
 /// Propagates a non-ok Status out of the current function.
-#define MODALFOLD_RETURN_IF_ERROR(expr)          \
-  do {                                           \
-    ::modalfold::Status status_ = (expr);        \
-    if (!status_.ok()) return status_;           \
+#define MODALFOLD_RETURN_IF_ERROR(expr)   \
+  do {                                    \
+    ::modalfold::Status status_ = (expr); \
+    if (!status_.ok()) return status_;    \
   } while (false)

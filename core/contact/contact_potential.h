@@ -51,6 +51,7 @@ double default_activation_distance(const Sheet& sheet, double edge_fraction = kA
 
 /// nullptr for kOff; otherwise the contact term for this sheet: self-contact, and for a
 /// periodic sheet contact with its images too (unless options.periodic_images is off).
-std::unique_ptr<ExtraPotential> make_contact_potential(const Sheet& sheet, const ContactOptions& options);
+std::unique_ptr<ExtraPotential> make_contact_potential(const Sheet& sheet,
+                                                       const ContactOptions& options);
 
 }  // namespace modalfold

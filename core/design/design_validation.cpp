@@ -60,20 +60,24 @@ SheetExtent extent_of(const Sheet& sheet) {
 }
 
 Status check_length(const std::string& field, double length, const SheetExtent& extent) {
-  if (!(length >= extent.size / kObjectiveScaleRange && length <= extent.size * kObjectiveScaleRange)) {
-    return invalid_argument(field + ": " + format(length) + " m is out of scale with the sheet (size " +
-                            format(extent.size) + " m): it must be within a factor " + format(kObjectiveScaleRange) +
+  if (!(length >= extent.size / kObjectiveScaleRange &&
+        length <= extent.size * kObjectiveScaleRange)) {
+    return invalid_argument(field + ": " + format(length) +
+                            " m is out of scale with the sheet (size " + format(extent.size) +
+                            " m): it must be within a factor " + format(kObjectiveScaleRange) +
                             " of it");
   }
   return {};
 }
 
-Status check_point(const std::string& field, const Eigen::Vector3d& point, const SheetExtent& extent) {
+Status check_point(const std::string& field, const Eigen::Vector3d& point,
+                   const SheetExtent& extent) {
   const double distance = (point - extent.centre).stableNorm();  // no overflow at 1e300
   if (!(distance <= extent.size * kObjectiveScaleRange)) {
     return invalid_argument(field + ": " + format(point) + " is " + format(distance) +
-                            " m from the sheet (size " + format(extent.size) + " m), more than a factor " +
-                            format(kObjectiveScaleRange) + " of its size");
+                            " m from the sheet (size " + format(extent.size) +
+                            " m), more than a factor " + format(kObjectiveScaleRange) +
+                            " of its size");
   }
   return {};
 }
@@ -213,17 +217,21 @@ Status check_vector(const std::string& field, const Eigen::VectorXd& v, Eigen::I
 
 /// The start's rest angles, like an extrapolation schedule's end, must stay below a full
 /// turn per hinge (a larger start is no fold at all, and its equilibrium solve only fails).
-Status check_initial_fold(const Sheet& sheet, const LinearModes& modes, const DesignOptions& options) {
+Status check_initial_fold(const Sheet& sheet, const LinearModes& modes,
+                          const DesignOptions& options) {
   if (options.initial_coefficients.size() == 0) return {};
   Eigen::VectorXd u = Eigen::VectorXd::Zero(modes.vectors.rows());
   for (size_t i = 0; i < options.modes.size(); ++i) {
-    u += options.initial_coefficients[static_cast<Eigen::Index>(i)] * modes.vectors.col(options.modes[i]);
+    u += options.initial_coefficients[static_cast<Eigen::Index>(i)] *
+         modes.vectors.col(options.modes[i]);
   }
   const Eigen::VectorXd rate = hinge_angle_rate(sheet, u);
-  const double degrees = rate.size() == 0 ? 0.0 : rate.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi;
+  const double degrees =
+      rate.size() == 0 ? 0.0 : rate.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi;
   if (!(degrees < kMaxLinearisedFoldDeg)) {
     return invalid_argument("initial_coefficients: a linearised fold angle of " + format(degrees) +
-                            " degrees; it must be below " + format(kMaxLinearisedFoldDeg) + " degrees");
+                            " degrees; it must be below " + format(kMaxLinearisedFoldDeg) +
+                            " degrees");
   }
   return {};
 }

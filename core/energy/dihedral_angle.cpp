@@ -18,8 +18,7 @@ Matrix3d cross_matrix(const Vector3d& v) {
 
 /// Maps derivatives in the local variables [e a b] to the stencil [x0 x1 x2 x3]:
 /// e = x1 − x0, a = x2 − x0, b = x3 − x0.
-void to_stencil(const Vector9d_& g9, const Matrix9d_* h9, Vector12d* gradient,
-                Matrix12d* hessian) {
+void to_stencil(const Vector9d_& g9, const Matrix9d_* h9, Vector12d* gradient, Matrix12d* hessian) {
   if (gradient != nullptr) {
     gradient->segment<3>(3) = g9.segment<3>(0);
     gradient->segment<3>(6) = g9.segment<3>(3);

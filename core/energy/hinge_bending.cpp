@@ -31,7 +31,8 @@ double hinge_energy(const Vector12d& x, double weight, double rest_angle, Vector
   const double d = wrapped_angle_difference(theta, rest_angle);
   if (gradient != nullptr) *gradient = (2.0 * weight * d) * grad_theta;
   if (hessian != nullptr) {
-    *hessian = (2.0 * weight) * (grad_theta * grad_theta.transpose()) + (2.0 * weight * d) * hess_theta;
+    *hessian =
+        (2.0 * weight) * (grad_theta * grad_theta.transpose()) + (2.0 * weight * d) * hess_theta;
   }
   return weight * d * d;
 }

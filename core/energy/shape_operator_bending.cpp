@@ -39,7 +39,8 @@ ShapeOperatorRest shape_operator_rest(const Eigen::Vector3d& X0, const Eigen::Ve
     const Eigen::Vector3d t = normal.cross(edge).normalized();
     const double t0 = t.dot(d0), t1 = t.dot(d1);
     rest.edge_weights[i] = Eigen::Vector3d::Zero();
-    if (has_flap[i]) rest.edge_weights[i] = Eigen::Vector3d(t0 * t0, t1 * t1, t0 * t1) * (length / (2.0 * area));
+    if (has_flap[i])
+      rest.edge_weights[i] = Eigen::Vector3d(t0 * t0, t1 * t1, t0 * t1) * (length / (2.0 * area));
   }
   return rest;
 }
@@ -75,8 +76,9 @@ double shape_operator_energy(const Vector18d& x, const ShapeOperatorRest& rest,
   for (int i = 0; i < 3; ++i) {
     if (!rest.has_flap[i]) continue;
     stencils[i] = shape_operator_hinge_stencil(i);
-    const double theta = dihedral_angle(gather(x, stencils[i]), derivatives ? &grad_theta[i] : nullptr,
-                                        hessian != nullptr ? &hess_theta[i] : nullptr);
+    const double theta =
+        dihedral_angle(gather(x, stencils[i]), derivatives ? &grad_theta[i] : nullptr,
+                       hessian != nullptr ? &hess_theta[i] : nullptr);
     S += theta * rest.edge_weights[i];
   }
   const Eigen::Vector3d v = to_voigt(S - rest_shape);
@@ -116,7 +118,8 @@ double shape_operator_energy(const Vector18d& x, const ShapeOperatorRest& rest,
         for (int k = 0; k < 4; ++k) {
           for (int l = 0; l < 4; ++l) {
             hessian->block<3, 3>(3 * stencils[i][k], 3 * stencils[j][l]) +=
-                coupling * grad_theta[i].segment<3>(3 * k) * grad_theta[j].segment<3>(3 * l).transpose();
+                coupling * grad_theta[i].segment<3>(3 * k) *
+                grad_theta[j].segment<3>(3 * l).transpose();
           }
         }
       }
@@ -133,7 +136,8 @@ Vector18d shape_operator_rest_force_derivative(const Vector18d& x, const ShapeOp
   // ∇W = 2κ Jᵀ_voigt C v with v linear in −S_rest: derivative along δ is −2κ J_voigtᵀ C δ_voigt.
   Eigen::Matrix<double, 3, 18> jacobian_voigt = jacobian;
   jacobian_voigt.row(2) *= 2.0;
-  return -2.0 * rest.bending_factor * jacobian_voigt.transpose() * (stiffness * to_voigt(direction));
+  return -2.0 * rest.bending_factor * jacobian_voigt.transpose() *
+         (stiffness * to_voigt(direction));
 }
 
 }  // namespace modalfold

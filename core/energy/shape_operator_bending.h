@@ -14,9 +14,8 @@
 /// Sign: S inherits the hinge sign of dihedral_angle.h, so an upward paraboloid
 /// z = ½ κ x² (normal +z) has S = diag(−κ, 0).
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "core/energy/stencil_types.h"
 

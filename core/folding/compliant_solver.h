@@ -17,7 +17,8 @@ class Sheet;
 class CompliantSolver {
  public:
   /// `constraint` = a (3n).
-  CompliantSolver(const Sheet& sheet, const Eigen::VectorXd& constraint, const NewtonOptions& options);
+  CompliantSolver(const Sheet& sheet, const Eigen::VectorXd& constraint,
+                  const NewtonOptions& options);
 
   /// Newton from a feasible x0 with the reference rest strains.
   SolveResult solve(const Eigen::VectorXd& x0, const NewtonCallback& callback = {});

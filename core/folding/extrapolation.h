@@ -75,36 +75,36 @@ struct ExtrapolationRequest {
 };
 
 struct StepRecord {
-  int step = 0;                    ///< 1-based
+  int step = 0;  ///< 1-based
   double coefficient = 0.0;
   EnergySplit energy;
   double max_in_plane_strain = 0.0;
-  double displacement_norm = 0.0;  ///< ||x - X|| after both are centred at their centroid [m]
-  double max_fold_angle_deg = 0.0; ///< max |theta_e| over hinges of x
+  double displacement_norm = 0.0;   ///< ||x - X|| after both are centred at their centroid [m]
+  double max_fold_angle_deg = 0.0;  ///< max |theta_e| over hinges of x
   /// The measured angle this step aimed at (a max_fold_angle_deg schedule); 0 otherwise.
   double aimed_fold_angle_deg = 0.0;
   int newton_iterations = 0;
-  double residual = 0.0;           ///< nondimensional (NewtonOptions), 0 for linear
-  double gradient_norm = 0.0;      ///< ||grad W|| on free DOFs [N]
+  double residual = 0.0;       ///< nondimensional (NewtonOptions), 0 for linear
+  double gradient_norm = 0.0;  ///< ||grad W|| on free DOFs [N]
   bool converged = false;
-  bool stable = false;             ///< strict local minimum (reduced Hessian positive definite)
-  bool escaped_saddle = false;     ///< a saddle was found and left for a lower minimum
-  bool snapped = false;            ///< the branch ended here: the state snapped through to another
+  bool stable = false;          ///< strict local minimum (reduced Hessian positive definite)
+  bool escaped_saddle = false;  ///< a saddle was found and left for a lower minimum
+  bool snapped = false;         ///< the branch ended here: the state snapped through to another
   bool contact_active = false;
-  double min_distance = 0.0;       ///< closest non-adjacent primitive pair, if contact ran
+  double min_distance = 0.0;  ///< closest non-adjacent primitive pair, if contact ran
   double seconds = 0.0;
   /// Of `seconds`, the wall time spent inside the contact term (its updates, energies,
   /// derivatives and step bounds); 0 without contact.
   double contact_seconds = 0.0;
-  Eigen::VectorXd positions;       ///< 3n, centred at the centroid; empty unless kept
+  Eigen::VectorXd positions;  ///< 3n, centred at the centroid; empty unless kept
   /// The periodic lattice of this step (changes only under a free lattice); none without
   /// periodic conditions.
   std::optional<LatticeVectors> lattice_vectors;
 };
 
 struct ExtrapolationCallbacks {
-  NewtonCallback on_iteration;                      ///< false cancels
-  std::function<bool(const StepRecord&)> on_step;   ///< false cancels
+  NewtonCallback on_iteration;                     ///< false cancels
+  std::function<bool(const StepRecord&)> on_step;  ///< false cancels
 };
 
 struct ExtrapolationResult {
@@ -112,8 +112,8 @@ struct ExtrapolationResult {
   Eigen::VectorXd rest_strain_direction;  ///< sum_i w_i eps_i
   double coefficient_per_degree = 0.0;    ///< schedule conversion used
   int total_newton_iterations = 0;
-  bool completed = false;                 ///< reached the end of the schedule
-  Status failure;                         ///< why it stopped early, when !completed
+  bool completed = false;  ///< reached the end of the schedule
+  Status failure;          ///< why it stopped early, when !completed
 };
 
 /// The request's own rules, which need neither the sheet nor its modes: at least one mode,
@@ -121,7 +121,8 @@ struct ExtrapolationResult {
 /// tolerance, the step count and the smallest sub-step in range. Messages name the field
 /// after `prefix` (`modes[1].mode: 7 listed twice (also modes[0])`). The service checks a
 /// request with it before any work; extrapolate() checks it again, with the mode indices.
-Status validate_extrapolation_request(const ExtrapolationRequest& request, std::string_view prefix = {});
+Status validate_extrapolation_request(const ExtrapolationRequest& request,
+                                      std::string_view prefix = {});
 
 /// Runs the request. Invalid mode indices or schedule → kInvalidArgument; cancellation →
 /// kCancelled. A numerical failure part-way is NOT an error: the result holds the steps that

@@ -21,8 +21,9 @@ double max_fold_angle_deg(const Sheet& sheet, const Eigen::VectorXd& x) {
   return angles.size() ? angles.cwiseAbs().maxCoeff() * 180.0 / std::numbers::pi : 0.0;
 }
 
-void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains,
-                       bool keep_positions, StepRecord& record) {
+void fill_step_metrics(const Sheet& sheet, const Eigen::VectorXd& x,
+                       const Eigen::VectorXd& rest_strains, bool keep_positions,
+                       StepRecord& record) {
   record.energy = sheet.energy(x, rest_strains);
   const Eigen::VectorXd strain = sheet.face_in_plane_strain(x);
   record.max_in_plane_strain = strain.size() ? strain.maxCoeff() : 0.0;

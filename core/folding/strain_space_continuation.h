@@ -69,9 +69,9 @@ class StrainSpaceContinuation {
   std::unique_ptr<ExtraPotential> contact_term_;
   std::optional<TimedExtraPotential> timed_contact_;
   ExtraPotential* contact_ = nullptr;
-  SolveResult state_;  ///< the reference state's solve
-  Eigen::VectorXd x_;  ///< the last accepted state
-  double c_ = 0.0;     ///< and its coefficient
+  SolveResult state_;            ///< the reference state's solve
+  Eigen::VectorXd x_;            ///< the last accepted state
+  double c_ = 0.0;               ///< and its coefficient
   bool reference_flat_ = false;  ///< every hinge of the reference state is flat
   double sub_step_;
   double min_step_;

@@ -14,7 +14,8 @@ std::string describe(const char* field, const char* rule, double value) {
 }
 
 Status check_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) return invalid_argument(describe(field, "be > 0", value));
+  if (!std::isfinite(value) || value <= 0.0)
+    return invalid_argument(describe(field, "be > 0", value));
   return {};
 }
 
@@ -52,8 +53,8 @@ StatusOr<MaterialConstants> derive_constants(const OrthotropicMaterial& m) {
     return invalid_argument(describe("poisson_ratio_01", "be finite", m.poisson_ratio_01));
   }
   if (!(std::abs(m.direction_angle) <= kMaxDirectionAngle)) {
-    return invalid_argument(
-        describe("direction_angle", "be within [-2 pi, 2 pi] (one turn either way)", m.direction_angle));
+    return invalid_argument(describe(
+        "direction_angle", "be within [-2 pi, 2 pi] (one turn either way)", m.direction_angle));
   }
   const double y0 = m.youngs_modulus_0;
   const double y1 = m.youngs_modulus_1;

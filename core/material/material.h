@@ -25,7 +25,8 @@ struct OrthotropicMaterial {
   double shear_modulus_01 = 0.5e6;  ///< G^01 [Pa]
   double thickness = 1.0e-3;        ///< h [m]
   double density = 500.0;           ///< rho [kg/m^3]
-  double direction_angle = 0.0;     ///< angle of d0 from the x axis [rad], |angle| <= kMaxDirectionAngle
+  double direction_angle =
+      0.0;  ///< angle of d0 from the x axis [rad], |angle| <= kMaxDirectionAngle
 };
 
 /// Largest |direction_angle| accepted [rad]: one turn either way names every direction. An
@@ -44,11 +45,11 @@ struct MaterialConstants {
   bool isotropic = true;
   double thickness = 0.0;
   double density = 0.0;
-  double direction_angle = 0.0;   ///< d0 from the reference x axis [rad]
-  Eigen::Matrix3d plane_stress;   ///< C [Pa], Voigt, material frame
-  double lame_mu = 0.0;           ///< isotropic only [Pa]
-  double lame_lambda = 0.0;       ///< isotropic only, plane stress [Pa]
-  double hinge_stiffness = 0.0;   ///< k_b = Y h^3 / (24 (1 - nu^2)) [J]; isotropic only
+  double direction_angle = 0.0;  ///< d0 from the reference x axis [rad]
+  Eigen::Matrix3d plane_stress;  ///< C [Pa], Voigt, material frame
+  double lame_mu = 0.0;          ///< isotropic only [Pa]
+  double lame_lambda = 0.0;      ///< isotropic only, plane stress [Pa]
+  double hinge_stiffness = 0.0;  ///< k_b = Y h^3 / (24 (1 - nu^2)) [J]; isotropic only
 };
 
 /// Validates and derives. Errors name the field and the value received, e.g.

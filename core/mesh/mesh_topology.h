@@ -32,7 +32,8 @@ struct MeshTopology {
   std::vector<int> edge_hinge;
   /// Interior edges with their flaps, in edge order.
   std::vector<Hinge> hinges;
-  /// face_edges[f][i]: the edge opposite corner i of face f, i.e. (faces(f,(i+1)%3), faces(f,(i+2)%3)).
+  /// face_edges[f][i]: the edge opposite corner i of face f, i.e. (faces(f,(i+1)%3),
+  /// faces(f,(i+2)%3)).
   std::vector<std::array<int, 3>> face_edges;
   /// face_neighbours[f][i]: the face across edge face_edges[f][i], -1 on the boundary.
   std::vector<std::array<int, 3>> face_neighbours;

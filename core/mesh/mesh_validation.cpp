@@ -70,10 +70,11 @@ constexpr double kRepresentableSize = 1e50;
 Status check_mesh_size(const TriangleMesh& mesh) {
   const double size = mesh.bounding_box_diagonal();
   if (!(size >= 1.0 / kRepresentableSize && size <= kRepresentableSize)) {
-    return invalid_argument("its size (bounding-box diagonal) is " + short_number(size) + ", outside [" +
-                            short_number(1.0 / kRepresentableSize) + ", " + short_number(kRepresentableSize) +
-                            "] m, where lengths, areas and their squares stay representable (check the units or "
-                            "the scale)");
+    return invalid_argument(
+        "its size (bounding-box diagonal) is " + short_number(size) + ", outside [" +
+        short_number(1.0 / kRepresentableSize) + ", " + short_number(kRepresentableSize) +
+        "] m, where lengths, areas and their squares stay representable (check the units or "
+        "the scale)");
   }
   return Status::ok_status();
 }
@@ -105,7 +106,8 @@ Status check_face_areas(const TriangleMesh& mesh, const MeshValidationOptions& o
     double longest2 = 0.0;
     for (int k = 0; k < 3; ++k) {
       longest2 = std::max(longest2, (mesh.vertices.row(mesh.faces(f, (k + 1) % 3)) -
-                                     mesh.vertices.row(mesh.faces(f, k))).squaredNorm());
+                                     mesh.vertices.row(mesh.faces(f, k)))
+                                        .squaredNorm());
     }
     const double aspect = 2.0 * areas[f] / longest2;
     if (aspect <= options.min_aspect_ratio) {
@@ -165,7 +167,8 @@ void warn_unreferenced_vertices(const TriangleMesh& mesh, MeshReport& report) {
   if (unused.empty()) return;
   report.warnings.push_back(
       std::to_string(unused.size()) +
-      " vertices are used by no face (they stay where they are and take no part in contact): " + list_ids(unused));
+      " vertices are used by no face (they stay where they are and take no part in contact): " +
+      list_ids(unused));
 }
 
 void count_topology(const TriangleMesh& mesh, MeshReport& report) {

@@ -22,8 +22,8 @@ constexpr double kWholeShare = 1.0;
 constexpr double kMirrorShare = 0.5;
 
 struct BoundaryEdge {
-  int a, b;    ///< directed counter-clockwise in `face`
-  int flap;    ///< the face's third vertex
+  int a, b;  ///< directed counter-clockwise in `face`
+  int flap;  ///< the face's third vertex
   int face;
   int corner;  ///< corner of `face` opposite the edge
 };
@@ -31,17 +31,21 @@ struct BoundaryEdge {
 std::vector<BoundaryEdge> boundary_edges(const TriangleMesh& mesh, const MeshTopology& topology) {
   std::vector<BoundaryEdge> edges;
   for (int e : topology.boundary_edges) {
-    const int f = topology.edge_faces[e][0] >= 0 ? topology.edge_faces[e][0] : topology.edge_faces[e][1];
+    const int f =
+        topology.edge_faces[e][0] >= 0 ? topology.edge_faces[e][0] : topology.edge_faces[e][1];
     for (int i = 0; i < 3; ++i) {
       if (topology.face_edges[f][i] == e) {
-        edges.push_back({mesh.faces(f, (i + 1) % 3), mesh.faces(f, (i + 2) % 3), mesh.faces(f, i), f, i});
+        edges.push_back(
+            {mesh.faces(f, (i + 1) % 3), mesh.faces(f, (i + 2) % 3), mesh.faces(f, i), f, i});
       }
     }
   }
   return edges;
 }
 
-Eigen::Vector3d position(const TriangleMesh& mesh, int v) { return mesh.vertices.row(v).transpose(); }
+Eigen::Vector3d position(const TriangleMesh& mesh, int v) {
+  return mesh.vertices.row(v).transpose();
+}
 
 int find_root(std::vector<int>& parent, int v) {
   while (parent[v] != v) v = parent[v] = parent[parent[v]];
@@ -52,7 +56,8 @@ int add_image(std::vector<VertexImage>& images, const Eigen::Matrix3d& linear,
               const Eigen::Vector3d& offset,
               const std::optional<std::array<int, 2>>& lattice_offset = std::nullopt) {
   for (size_t i = 1; i < images.size(); ++i) {
-    if ((images[i].linear - linear).norm() == 0.0 && (images[i].offset - offset).norm() <= 1e-15 * (1.0 + offset.norm())) {
+    if ((images[i].linear - linear).norm() == 0.0 &&
+        (images[i].offset - offset).norm() <= 1e-15 * (1.0 + offset.norm())) {
       return static_cast<int>(i);
     }
   }
@@ -102,21 +107,23 @@ std::optional<FreeLattice> make_free_lattice(const Eigen::Vector3d& L0, const Ei
 }
 
 std::string vector_text(const Eigen::Vector3d& v) {
-  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + ")";
+  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
+         ")";
 }
 
 Status check_lattice(const PeriodicBoundary& periodic) {
   const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
   if (!L0.allFinite() || !L1.allFinite() || L0.norm() == 0.0 || L1.norm() == 0.0) {
-    return invalid_argument("boundary.periodic: lattice vectors must be finite and non-zero, got " + vector_text(L0) +
-                            " and " + vector_text(L1));
+    return invalid_argument("boundary.periodic: lattice vectors must be finite and non-zero, got " +
+                            vector_text(L0) + " and " + vector_text(L1));
   }
   if (L0.cross(L1).norm() <= 1e-9 * L0.norm() * L1.norm()) {
-    return invalid_argument("boundary.periodic: lattice vectors are parallel: " + vector_text(L0) + " and " +
-                            vector_text(L1));
+    return invalid_argument("boundary.periodic: lattice vectors are parallel: " + vector_text(L0) +
+                            " and " + vector_text(L1));
   }
   if (!(std::isfinite(periodic.tolerance) && periodic.tolerance >= 0.0)) {
-    return invalid_argument("boundary.periodic.tolerance: must be >= 0, got " + std::to_string(periodic.tolerance));
+    return invalid_argument("boundary.periodic.tolerance: must be >= 0, got " +
+                            std::to_string(periodic.tolerance));
   }
   return {};
 }
@@ -135,7 +142,8 @@ std::vector<int> boundary_vertices(const std::vector<BoundaryEdge>& edges) {
 
 /// Per vertex, the lowest vertex it is identified with by lattice translations (itself
 /// inside the cell); an error listing the boundary vertices without a partner.
-StatusOr<std::vector<int>> periodic_roots(const TriangleMesh& mesh, const PeriodicBoundary& periodic,
+StatusOr<std::vector<int>> periodic_roots(const TriangleMesh& mesh,
+                                          const PeriodicBoundary& periodic,
                                           const std::vector<int>& boundary, double tolerance) {
   const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
   const int n = mesh.vertex_count();
@@ -161,10 +169,12 @@ StatusOr<std::vector<int>> periodic_roots(const TriangleMesh& mesh, const Period
   }
   if (!unmatched.empty()) {
     std::string list;
-    for (size_t k = 0; k < unmatched.size() && k < kListedVertices; ++k) list += (k ? ", " : "") + std::to_string(unmatched[k]);
+    for (size_t k = 0; k < unmatched.size() && k < kListedVertices; ++k)
+      list += (k ? ", " : "") + std::to_string(unmatched[k]);
     if (unmatched.size() > kListedVertices) list += ", ...";
     return invalid_argument("boundary.periodic: " + std::to_string(unmatched.size()) +
-                            " boundary vertices have no partner under the lattice vectors (" + list + ")");
+                            " boundary vertices have no partner under the lattice vectors (" +
+                            list + ")");
   }
   std::vector<int> root(n);
   for (int v = 0; v < n; ++v) root[v] = find_root(parent, v);
@@ -176,7 +186,8 @@ StatusOr<std::vector<int>> periodic_roots(const TriangleMesh& mesh, const Period
 /// oriented tiling). Each pair's flaps see each other's translated image, and one hinge per
 /// pair joins them; an error names an edge without a partner.
 Status pair_seam_edges(const TriangleMesh& mesh, const PeriodicBoundary& periodic,
-                       const std::vector<BoundaryEdge>& edges, const std::vector<int>& root, double tolerance, BoundarySetup& out) {
+                       const std::vector<BoundaryEdge>& edges, const std::vector<int>& root,
+                       double tolerance, BoundarySetup& out) {
   const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
   const int n = mesh.vertex_count();
   std::vector<bool> paired(edges.size(), false);
@@ -187,7 +198,9 @@ Status pair_seam_edges(const TriangleMesh& mesh, const PeriodicBoundary& periodi
       const BoundaryEdge& o = edges[j];
       if (root[o.a] != root[e.b] || root[o.b] != root[e.a]) continue;
       const Eigen::Vector3d shift = position(mesh, e.b) - position(mesh, o.a);
-      if ((position(mesh, e.a) - position(mesh, o.b) - shift).norm() > tolerance || shift.norm() <= tolerance) continue;
+      if ((position(mesh, e.a) - position(mesh, o.b) - shift).norm() > tolerance ||
+          shift.norm() <= tolerance)
+        continue;
       paired[i] = true;
       const int image = add_image(
           out.images, Eigen::Matrix3d::Identity(), shift,
@@ -201,19 +214,23 @@ Status pair_seam_edges(const TriangleMesh& mesh, const PeriodicBoundary& periodi
   }
   for (size_t i = 0; i < edges.size(); ++i) {
     if (!paired[i]) {
-      return invalid_argument("boundary.periodic: boundary edge (" + std::to_string(edges[i].a) + ", " +
-                              std::to_string(edges[i].b) +
-                              ") has no partner edge (the opposite boundaries are not discretised alike)");
+      return invalid_argument(
+          "boundary.periodic: boundary edge (" + std::to_string(edges[i].a) + ", " +
+          std::to_string(edges[i].b) +
+          ") has no partner edge (the opposite boundaries are not discretised alike)");
     }
   }
   return {};
 }
 
-Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic, double mean_edge_length,
-                      const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic,
+                      double mean_edge_length, const std::vector<BoundaryEdge>& edges,
+                      BoundarySetup& out) {
   MODALFOLD_RETURN_IF_ERROR(check_lattice(periodic));
-  const double tolerance = periodic.tolerance > 0.0 ? periodic.tolerance : kRelativeMatchTolerance * mean_edge_length;
-  const StatusOr<std::vector<int>> roots = periodic_roots(mesh, periodic, boundary_vertices(edges), tolerance);
+  const double tolerance =
+      periodic.tolerance > 0.0 ? periodic.tolerance : kRelativeMatchTolerance * mean_edge_length;
+  const StatusOr<std::vector<int>> roots =
+      periodic_roots(mesh, periodic, boundary_vertices(edges), tolerance);
   if (!roots.ok()) return roots.status();
   const std::vector<int>& root = *roots;
   const Eigen::Vector3d L0 = periodic.lattice_vector_0, L1 = periodic.lattice_vector_1;
@@ -231,8 +248,9 @@ Status setup_periodic(const TriangleMesh& mesh, const PeriodicBoundary& periodic
   return pair_seam_edges(mesh, periodic, edges, root, tolerance, out);
 }
 
-Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int index, double mean_edge_length,
-                    const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int index,
+                    double mean_edge_length, const std::vector<BoundaryEdge>& edges,
+                    BoundarySetup& out) {
   const std::string field = "boundary.mirror_planes[" + std::to_string(index) + "]";
   if (!plane.point.allFinite() || !plane.normal.allFinite() || plane.normal.norm() == 0.0) {
     return invalid_argument(field + ": point and normal must be finite and the normal non-zero");
@@ -240,8 +258,11 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
   const Eigen::Vector3d normal = plane.normal.normalized();
   int axis;
   if (normal.cwiseAbs().maxCoeff(&axis) < 1.0 - kAxisTolerance) {
-    return invalid_argument(field + ".normal: must be a coordinate axis (vertices on the plane slide in it by "
-                            "holding one Cartesian DOF), got " + vector_text(plane.normal));
+    return invalid_argument(
+        field +
+        ".normal: must be a coordinate axis (vertices on the plane slide in it by "
+        "holding one Cartesian DOF), got " +
+        vector_text(plane.normal));
   }
   const double tolerance = kRelativeMatchTolerance * mean_edge_length;
   const int n = mesh.vertex_count();
@@ -253,10 +274,12 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
       lo = std::min(lo, distance[mesh.faces(f, k)]);
       hi = std::max(hi, distance[mesh.faces(f, k)]);
     }
-    if (lo < -tolerance && hi > tolerance) return invalid_argument(field + ": the plane cuts face " + std::to_string(f));
+    if (lo < -tolerance && hi > tolerance)
+      return invalid_argument(field + ": the plane cuts face " + std::to_string(f));
   }
   if (distance.minCoeff() < -tolerance && distance.maxCoeff() > tolerance) {
-    return invalid_argument(field + ": the sheet lies on both sides of the plane (it must be one part of the whole)");
+    return invalid_argument(
+        field + ": the sheet lies on both sides of the plane (it must be one part of the whole)");
   }
   int on_plane = 0;
   for (int v = 0; v < n; ++v) {
@@ -266,7 +289,8 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
     }
   }
   if (on_plane == 0) return invalid_argument(field + ": no vertex lies on the plane");
-  const Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity() - 2.0 * normal * normal.transpose();
+  const Eigen::Matrix3d reflection =
+      Eigen::Matrix3d::Identity() - 2.0 * normal * normal.transpose();
   const int image = add_image(out.images, reflection, 2.0 * normal.dot(plane.point) * normal);
   for (const auto& e : edges) {
     if (std::abs(distance[e.a]) <= tolerance && std::abs(distance[e.b]) <= tolerance) {
@@ -280,33 +304,37 @@ Status setup_mirror(const TriangleMesh& mesh, const MirrorPlane& plane, int inde
 
 /// The reflection across the plane through edge a→b that holds the normal of its face (a, b,
 /// flap) at rest: the clamp's mirror (see boundary_setup.h).
-std::pair<Eigen::Matrix3d, Eigen::Vector3d> clamp_reflection(const TriangleMesh& mesh, const BoundaryEdge& e) {
+std::pair<Eigen::Matrix3d, Eigen::Vector3d> clamp_reflection(const TriangleMesh& mesh,
+                                                             const BoundaryEdge& e) {
   const Eigen::Vector3d a = position(mesh, e.a), along = position(mesh, e.b) - a;
   const Eigen::Vector3d normal = along.cross(position(mesh, e.flap) - a);
   const Eigen::Vector3d across = along.cross(normal).normalized();
-  return {Eigen::Matrix3d::Identity() - 2.0 * across * across.transpose(), 2.0 * across.dot(a) * across};
+  return {Eigen::Matrix3d::Identity() - 2.0 * across * across.transpose(),
+          2.0 * across.dot(a) * across};
 }
 
-Status setup_clamp(const TriangleMesh& mesh, const MeshTopology& topology, const ClampedEdge& clamp, int index,
-                   const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
+Status setup_clamp(const TriangleMesh& mesh, const MeshTopology& topology, const ClampedEdge& clamp,
+                   int index, const std::vector<BoundaryEdge>& edges, BoundarySetup& out) {
   // The scene has one clamped edge (boundary.clamped_edge_from/to); further ones are numbered.
-  const std::string field =
-      "boundary.clamped_edge_from/to" + (index > 0 ? " (clamp " + std::to_string(index) + ")" : std::string());
+  const std::string field = "boundary.clamped_edge_from/to" +
+                            (index > 0 ? " (clamp " + std::to_string(index) + ")" : std::string());
   const int n = mesh.vertex_count();
   std::vector<bool> on_edge(n, false);
   for (int v : clamp.vertices) {
     if (v < 0 || v >= n) {
-      return invalid_argument(field + ": vertex " + std::to_string(v) + " out of range (" + std::to_string(n) +
-                              " vertices)");
+      return invalid_argument(field + ": vertex " + std::to_string(v) + " out of range (" +
+                              std::to_string(n) + " vertices)");
     }
     on_edge[v] = true;
     for (int a = 0; a < 3; ++a) out.fixed_dofs.push_back(3 * v + a);
   }
   for (size_t k = 0; k < topology.edges.size(); ++k) {
     const auto& edge = topology.edges[k];
-    if (on_edge[edge[0]] && on_edge[edge[1]] && topology.edge_faces[k][0] >= 0 && topology.edge_faces[k][1] >= 0) {
-      return invalid_argument(field + ": edge (" + std::to_string(edge[0]) + ", " + std::to_string(edge[1]) +
-                              ") has faces on both sides; a clamp holds a boundary edge of the sheet");
+    if (on_edge[edge[0]] && on_edge[edge[1]] && topology.edge_faces[k][0] >= 0 &&
+        topology.edge_faces[k][1] >= 0) {
+      return invalid_argument(
+          field + ": edge (" + std::to_string(edge[0]) + ", " + std::to_string(edge[1]) +
+          ") has faces on both sides; a clamp holds a boundary edge of the sheet");
     }
   }
   // Reflections of a straight edge on a flat sheet agree up to round-off: one image for them.
@@ -317,8 +345,8 @@ Status setup_clamp(const TriangleMesh& mesh, const MeshTopology& topology, const
   for (const auto& e : edges) {
     if (!on_edge[e.a] || !on_edge[e.b]) continue;
     if (out.face_flaps[e.face][e.corner] >= 0) {
-      return invalid_argument(field + ": edge (" + std::to_string(e.a) + ", " + std::to_string(e.b) +
-                              ") lies on a periodic seam or a mirror plane");
+      return invalid_argument(field + ": edge (" + std::to_string(e.a) + ", " +
+                              std::to_string(e.b) + ") lies on a periodic seam or a mirror plane");
     }
     const auto reflection = clamp_reflection(mesh, e);
     int image = -1;
@@ -340,9 +368,10 @@ Status setup_clamp(const TriangleMesh& mesh, const MeshTopology& topology, const
     ++held;
   }
   if (held == 0) {
-    return invalid_argument(field + ": no boundary edge of the sheet joins two of its " +
-                            std::to_string(clamp.vertices.size()) +
-                            " vertices (a clamp holds the rotation about an edge; pins hold points)");
+    return invalid_argument(
+        field + ": no boundary edge of the sheet joins two of its " +
+        std::to_string(clamp.vertices.size()) +
+        " vertices (a clamp holds the rotation about an edge; pins hold points)");
   }
   return {};
 }
@@ -359,7 +388,8 @@ Status check_free_lattice(const BoundaryConditions& boundary, const BoundarySetu
     ++class_size[out.representative[3 * v] / 3];
   std::vector<int> held;
   for (const VertexPin& pin : boundary.pins) held.push_back(pin.vertex);
-  for (const ClampedEdge& clamp : boundary.clamped_edges) held.insert(held.end(), clamp.vertices.begin(), clamp.vertices.end());
+  for (const ClampedEdge& clamp : boundary.clamped_edges)
+    held.insert(held.end(), clamp.vertices.begin(), clamp.vertices.end());
   for (const int v : held) {
     if (class_size[out.representative[3 * v] / 3] > 1) {
       return invalid_argument(
@@ -374,7 +404,8 @@ Status check_free_lattice(const BoundaryConditions& boundary, const BoundarySetu
 }  // namespace
 
 StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopology& topology,
-                                       const BoundaryConditions& boundary, double mean_edge_length) {
+                                       const BoundaryConditions& boundary,
+                                       double mean_edge_length) {
   BoundarySetup out;
   const int n = mesh.vertex_count();
   out.representative.resize(3 * static_cast<size_t>(n));
@@ -384,8 +415,9 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
   for (size_t i = 0; i < boundary.pins.size(); ++i) {
     const VertexPin& pin = boundary.pins[i];
     if (pin.vertex < 0 || pin.vertex >= n) {
-      return invalid_argument("boundary.pins[" + std::to_string(i) + "].vertex: " + std::to_string(pin.vertex) +
-                              " out of range (" + std::to_string(n) + " vertices)");
+      return invalid_argument("boundary.pins[" + std::to_string(i) +
+                              "].vertex: " + std::to_string(pin.vertex) + " out of range (" +
+                              std::to_string(n) + " vertices)");
     }
     if (!pin.axis[0] && !pin.axis[1] && !pin.axis[2]) {
       return invalid_argument("boundary.pins[" + std::to_string(i) + "].axes: no axis selected");
@@ -402,7 +434,8 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
     for (int a = 0; a < 3; ++a) out.fixed_dofs.push_back(3 * v + a);
   }
   if (boundary.mirror_planes.size() > kMaxMirrorPlanes) {
-    return invalid_argument("boundary.mirror_planes: at most 4 planes, got " + std::to_string(boundary.mirror_planes.size()));
+    return invalid_argument("boundary.mirror_planes: at most 4 planes, got " +
+                            std::to_string(boundary.mirror_planes.size()));
   }
   const std::vector<BoundaryEdge> edges = boundary_edges(mesh, topology);
   if (boundary.periodic) {
@@ -411,15 +444,17 @@ StatusOr<BoundarySetup> setup_boundary(const TriangleMesh& mesh, const MeshTopol
     if (out.free_lattice) MODALFOLD_RETURN_IF_ERROR(check_free_lattice(boundary, out));
   }
   for (size_t k = 0; k < boundary.mirror_planes.size(); ++k) {
-    MODALFOLD_RETURN_IF_ERROR(
-        setup_mirror(mesh, boundary.mirror_planes[k], static_cast<int>(k), mean_edge_length, edges, out));
+    MODALFOLD_RETURN_IF_ERROR(setup_mirror(mesh, boundary.mirror_planes[k], static_cast<int>(k),
+                                           mean_edge_length, edges, out));
   }
   // After the seams and planes: a clamp's edge must not be one of theirs.
   for (size_t k = 0; k < boundary.clamped_edges.size(); ++k) {
-    MODALFOLD_RETURN_IF_ERROR(setup_clamp(mesh, topology, boundary.clamped_edges[k], static_cast<int>(k), edges, out));
+    MODALFOLD_RETURN_IF_ERROR(
+        setup_clamp(mesh, topology, boundary.clamped_edges[k], static_cast<int>(k), edges, out));
   }
   std::sort(out.fixed_dofs.begin(), out.fixed_dofs.end());
-  out.fixed_dofs.erase(std::unique(out.fixed_dofs.begin(), out.fixed_dofs.end()), out.fixed_dofs.end());
+  out.fixed_dofs.erase(std::unique(out.fixed_dofs.begin(), out.fixed_dofs.end()),
+                       out.fixed_dofs.end());
   return out;
 }
 

@@ -43,8 +43,8 @@ struct BoundarySetup {
   std::vector<std::array<int, 2>> lattice_offset;
   /// Set when the periodic lattice is free (PeriodicBoundary::free_lattice).
   std::optional<FreeLattice> free_lattice;
-  /// Pins, clamped vertices, the plane-normal DOFs of vertices on mirror planes, and every DOF of a vertex no
-  /// face uses (no stiffness or mass holds it: it stays where it is).
+  /// Pins, clamped vertices, the plane-normal DOFs of vertices on mirror planes, and every DOF of a
+  /// vertex no face uses (no stiffness or mass holds it: it stays where it is).
   std::vector<int> fixed_dofs;
 };
 

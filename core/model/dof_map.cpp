@@ -12,7 +12,8 @@ DofMap DofMap::with_fixed(int dof_count, const std::vector<int>& fixed_dofs) {
   return identified(representative, fixed_dofs);
 }
 
-DofMap DofMap::identified(const std::vector<int>& representative, const std::vector<int>& fixed_dofs) {
+DofMap DofMap::identified(const std::vector<int>& representative,
+                          const std::vector<int>& fixed_dofs) {
   DofMap map;
   const int n = static_cast<int>(representative.size());
   map.representative_ = representative;
@@ -74,7 +75,8 @@ void DofMap::build_entries(const std::vector<std::array<int, 2>>* lattice_offset
 Eigen::VectorXd DofMap::restrict_vector(const Eigen::VectorXd& full) const {
   Eigen::VectorXd reduced(free_count_);
   for (int dof = 0; dof < dof_count(); ++dof) {
-    if (reduced_index_[dof] >= 0 && representative_[dof] == dof) reduced[reduced_index_[dof]] = full[dof];
+    if (reduced_index_[dof] >= 0 && representative_[dof] == dof)
+      reduced[reduced_index_[dof]] = full[dof];
   }
   if (lattice_) {
     // The gauge basis is orthonormal, so each lattice unknown is a projection.

@@ -33,7 +33,8 @@ class DofMap {
   /// General form: representative[d] is the DOF that d is identified with (d itself when
   /// independent; a representative must be its own representative). Fixing a representative
   /// fixes its whole class.
-  static DofMap identified(const std::vector<int>& representative, const std::vector<int>& fixed_dofs);
+  static DofMap identified(const std::vector<int>& representative,
+                           const std::vector<int>& fixed_dofs);
   /// Identified DOFs plus the 3 lattice unknowns, last: `lattice_offset[v]` is vertex v's
   /// offset (i, j) from its representative vertex. Fixing a representative fixes its class up
   /// to the lattice: its partners still move with the lattice.

@@ -1,5 +1,7 @@
 #include "core/model/sheet.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,15 +10,13 @@
 #include <numeric>
 #include <string>
 
-#include <fmt/format.h>
-
 #include "core/energy/dihedral_angle.h"
 #include "core/energy/hinge_bending.h"
 #include "core/energy/membrane_stvk.h"
 #include "core/energy/shape_operator_bending.h"
 #include "core/model/boundary_setup.h"
-#include "core/model/sheet_building.h"
 #include "core/model/sheet_assembler.h"
+#include "core/model/sheet_building.h"
 #include "core/model/sheet_elements.h"
 #include "core/model/stencil_gather.h"
 
@@ -45,18 +45,24 @@ std::string scientific(double value) { return fmt::format("{:.3g}", value); }
 
 /// The material on this mesh must give stiffness, mass and eigenvalue scales the solvers can
 /// represent (a modulus of 1e300 Pa, say, overflows the eigen solver; the message says which).
-Status check_representable_scales(double membrane_stiffness, double bending_force, double vertex_mass) {
+Status check_representable_scales(double membrane_stiffness, double bending_force,
+                                  double vertex_mass) {
   auto out_of_range = [](const std::string& what, double value) {
-    return invalid_argument("material: " + what + " is " + scientific(value) + ", outside [" +
-                            scientific(1.0 / kRepresentableScale) + ", " + scientific(kRepresentableScale) +
-                            "], the range the solvers carry in double precision (check the units of "
-                            "youngs_modulus, thickness and density)");
+    return invalid_argument(
+        "material: " + what + " is " + scientific(value) + ", outside [" +
+        scientific(1.0 / kRepresentableScale) + ", " + scientific(kRepresentableScale) +
+        "], the range the solvers carry in double precision (check the units of "
+        "youngs_modulus, thickness and density)");
   };
-  if (!representable(membrane_stiffness)) return out_of_range("the membrane stiffness t Y [N/m]", membrane_stiffness);
-  if (!representable(bending_force)) return out_of_range("the bending force scale [N]", bending_force);
-  if (!representable(vertex_mass)) return out_of_range("the mean lumped vertex mass [kg]", vertex_mass);
+  if (!representable(membrane_stiffness))
+    return out_of_range("the membrane stiffness t Y [N/m]", membrane_stiffness);
+  if (!representable(bending_force))
+    return out_of_range("the bending force scale [N]", bending_force);
+  if (!representable(vertex_mass))
+    return out_of_range("the mean lumped vertex mass [kg]", vertex_mass);
   const double eigenvalue = membrane_stiffness / vertex_mass;
-  if (!representable(eigenvalue)) return out_of_range("the stiffness-to-mass scale [1/s^2]", eigenvalue);
+  if (!representable(eigenvalue))
+    return out_of_range("the stiffness-to-mass scale [1/s^2]", eigenvalue);
   return {};
 }
 
@@ -135,7 +141,8 @@ std::vector<int> rigid_elimination_dofs(const TriangleMesh& mesh) {
 /// admit (fixed DOFs do not move, identified DOFs move alike) AND that cost no energy — a
 /// rotation about a mirror plane's line is admissible but bends the mirrored hinges. Each is
 /// removed by fixing one DOF, chosen by pivoted QR so that the fixed set pins them down.
-std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet, const std::vector<int>& representative) {
+std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet,
+                                                    const std::vector<int>& representative) {
   const DofMap& dofs = sheet.mode_dofs();
   const Eigen::VectorXd& X = sheet.reference_positions();
   const int n = sheet.vertex_count();
@@ -183,7 +190,8 @@ std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet, const st
   assembler.evaluate(X, sheet.reference_rest_strains(), false, true, evaluation);
   const SparseUpper& K = evaluation.hessian;
   Eigen::MatrixXd N(dofs.free_count(), admissible.cols());
-  for (int k = 0; k < admissible.cols(); ++k) N.col(k) = dofs.restrict_vector(rigid * admissible.col(k));
+  for (int k = 0; k < admissible.cols(); ++k)
+    N.col(k) = dofs.restrict_vector(rigid * admissible.col(k));
   const Eigen::MatrixXd KN = K.selfadjointView<Eigen::Upper>() * N;
   const Eigen::MatrixXd Q = N.transpose() * KN;
   const Eigen::MatrixXd G = N.transpose() * N;
@@ -191,18 +199,22 @@ std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet, const st
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eigen(Q, G);
   std::vector<int> zero_energy;
   for (int i = 0; i < eigen.eigenvalues().size(); ++i) {
-    if (std::abs(eigen.eigenvalues()[i]) <= kZeroEnergyTolerance * stiffness_scale) zero_energy.push_back(i);
+    if (std::abs(eigen.eigenvalues()[i]) <= kZeroEnergyTolerance * stiffness_scale)
+      zero_energy.push_back(i);
   }
   if (zero_energy.empty()) return {};
   Eigen::MatrixXd Z(N.rows(), zero_energy.size());
-  for (size_t i = 0; i < zero_energy.size(); ++i) Z.col(i) = N * eigen.eigenvectors().col(zero_energy[i]);
+  for (size_t i = 0; i < zero_energy.size(); ++i)
+    Z.col(i) = N * eigen.eigenvectors().col(zero_energy[i]);
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Z.transpose());
   std::vector<int> reduced_to_full(dofs.free_count(), -1);
   for (int d = 0; d < 3 * n; ++d) {
-    if (dofs.reduced_index(d) >= 0 && representative[d] == d) reduced_to_full[dofs.reduced_index(d)] = d;
+    if (dofs.reduced_index(d) >= 0 && representative[d] == d)
+      reduced_to_full[dofs.reduced_index(d)] = d;
   }
   std::vector<int> fixed;
-  for (size_t i = 0; i < zero_energy.size(); ++i) fixed.push_back(reduced_to_full[qr.colsPermutation().indices()[i]]);
+  for (size_t i = 0; i < zero_energy.size(); ++i)
+    fixed.push_back(reduced_to_full[qr.colsPermutation().indices()[i]]);
   std::sort(fixed.begin(), fixed.end());
   return fixed;
 }
@@ -261,8 +273,9 @@ void add_hinge_elements(const TriangleMesh& mesh, const MeshTopology& topology,
     const double near_area = 0.5 * (vertex(mesh, codes[1]) - vertex(mesh, codes[0]))
                                        .cross(vertex(mesh, codes[2]) - vertex(mesh, codes[0]))
                                        .norm();
-    elements.hinges.push_back({codes, boundary.extra_hinge_shares[extra] *
-                                          hinge_weight(mc.hinge_stiffness, length, near_area, far_face_area())});
+    elements.hinges.push_back(
+        {codes, boundary.extra_hinge_shares[extra] *
+                    hinge_weight(mc.hinge_stiffness, length, near_area, far_face_area())});
   }
 }
 
@@ -277,9 +290,9 @@ void add_shape_operator_elements(const TriangleMesh& mesh, const MaterialConstan
       has_flap[i] = element.vertices[3 + i] >= 0;
     }
     const auto& frame = elements.face_frames[f];
-    element.rest = shape_operator_rest(vertex(mesh, element.vertices[0]), vertex(mesh, element.vertices[1]),
-                                       vertex(mesh, element.vertices[2]), frame[0], frame[1],
-                                       material.thickness, has_flap);
+    element.rest = shape_operator_rest(
+        vertex(mesh, element.vertices[0]), vertex(mesh, element.vertices[1]),
+        vertex(mesh, element.vertices[2]), frame[0], frame[1], material.thickness, has_flap);
     elements.shape_operators.push_back(element);
   }
 }
@@ -313,9 +326,10 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.reference_positions_ = flatten(mesh.vertices);
   const MaterialConstants& mc = sheet.material_;
   sheet.mean_edge_length_ = mean_rest_edge_length(mesh, sheet.topology_);
-  const double bending_modulus = std::pow(mc.thickness, 3) / 24.0 *
-                                 std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1));
-  auto boundary = setup_boundary(mesh, sheet.topology_, sheet.spec_.boundary, sheet.mean_edge_length_);
+  const double bending_modulus =
+      std::pow(mc.thickness, 3) / 24.0 * std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1));
+  auto boundary =
+      setup_boundary(mesh, sheet.topology_, sheet.spec_.boundary, sheet.mean_edge_length_);
   if (!boundary.ok()) return boundary.status();
 
   auto elements = std::make_shared<SheetElements>();
@@ -323,7 +337,8 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   elements->images = boundary->images;
   elements->free_lattice = boundary->free_lattice;
   elements->periodic_representative.resize(mesh.vertex_count());
-  for (int v = 0; v < mesh.vertex_count(); ++v) elements->periodic_representative[v] = boundary->representative[3 * v] / 3;
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    elements->periodic_representative[v] = boundary->representative[3 * v] / 3;
   elements->lattice_offset = boundary->lattice_offset;
   elements->membrane_stiffness = mc.thickness * mc.plane_stress;
   elements->bending_stiffness = mc.plane_stress;
@@ -344,23 +359,27 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   }
 
   sheet.force_scale_ = bending_modulus / sheet.mean_edge_length_;
-  sheet.membrane_force_scale_ = mc.thickness * std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
+  sheet.membrane_force_scale_ = mc.thickness *
+                                std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
                                 sheet.mean_edge_length_;
   const double size = mesh.bounding_box_diagonal();
   if (!(mc.thickness < size)) {
-    return invalid_argument("material.thickness: " + scientific(mc.thickness) + " m is not below the sheet's size " +
-                            scientific(size) + " m (bounding-box diagonal): not a thin sheet (check the units of "
+    return invalid_argument("material.thickness: " + scientific(mc.thickness) +
+                            " m is not below the sheet's size " + scientific(size) +
+                            " m (bounding-box diagonal): not a thin sheet (check the units of "
                             "the thickness and of the mesh)");
   }
   MODALFOLD_RETURN_IF_ERROR(check_representable_scales(
       sheet.membrane_force_scale_ / sheet.mean_edge_length_, sheet.force_scale_,
-      sheet.lumped_mass_.sum() / static_cast<double>(std::max<Eigen::Index>(1, sheet.lumped_mass_.size()))));
+      sheet.lumped_mass_.sum() /
+          static_cast<double>(std::max<Eigen::Index>(1, sheet.lumped_mass_.size()))));
 
   sheet.mode_dofs_ = DofMap::identified(boundary->representative, boundary->fixed_dofs);
   sheet.fixed_dofs_ = boundary->fixed_dofs;
-  const std::vector<int> rigid = sheet.spec_.boundary.empty()
-                                     ? rigid_elimination_dofs(mesh)
-                                     : constrained_rigid_elimination_dofs(sheet, boundary->representative);
+  const std::vector<int> rigid =
+      sheet.spec_.boundary.empty()
+          ? rigid_elimination_dofs(mesh)
+          : constrained_rigid_elimination_dofs(sheet, boundary->representative);
   sheet.rigid_dofs_eliminated_ = static_cast<int>(rigid.size());
   sheet.fixed_dofs_.insert(sheet.fixed_dofs_.end(), rigid.begin(), rigid.end());
   std::sort(sheet.fixed_dofs_.begin(), sheet.fixed_dofs_.end());
@@ -384,17 +403,19 @@ EnergySplit Sheet::energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest_
   EnergySplit split;
   const SheetElements& e = *elements_;
   for (const auto& m : e.membrane) {
-    split.membrane += membrane_energy(gather_positions<3>(e, x, m.vertices), m.rest, e.membrane_stiffness);
+    split.membrane +=
+        membrane_energy(gather_positions<3>(e, x, m.vertices), m.rest, e.membrane_stiffness);
   }
   if (spec_.bending == BendingModel::kHinge) {
     for (size_t h = 0; h < e.hinges.size(); ++h) {
-      split.bending += hinge_energy(gather_positions<4>(e, x, e.hinges[h].vertices), e.hinges[h].weight, rest_strains[h]);
+      split.bending += hinge_energy(gather_positions<4>(e, x, e.hinges[h].vertices),
+                                    e.hinges[h].weight, rest_strains[h]);
     }
   } else {
     for (size_t f = 0; f < e.shape_operators.size(); ++f) {
       const auto& s = e.shape_operators[f];
-      split.bending += shape_operator_energy(gather_positions<6>(e, x, s.vertices), s.rest, e.bending_stiffness,
-                                             rest_strains.segment<3>(3 * f));
+      split.bending += shape_operator_energy(gather_positions<6>(e, x, s.vertices), s.rest,
+                                             e.bending_stiffness, rest_strains.segment<3>(3 * f));
     }
   }
   return split;
@@ -403,7 +424,8 @@ EnergySplit Sheet::energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest_
 Eigen::VectorXd Sheet::hinge_angles(const Eigen::VectorXd& x) const {
   const auto& hinges = elements_->hinges;
   Eigen::VectorXd angles(hinges.size());
-  for (size_t h = 0; h < hinges.size(); ++h) angles[h] = dihedral_angle(gather_positions<4>(*elements_, x, hinges[h].vertices));
+  for (size_t h = 0; h < hinges.size(); ++h)
+    angles[h] = dihedral_angle(gather_positions<4>(*elements_, x, hinges[h].vertices));
   return angles;
 }
 
@@ -411,7 +433,8 @@ Eigen::VectorXd Sheet::face_in_plane_strain(const Eigen::VectorXd& x) const {
   const auto& membrane = elements_->membrane;
   Eigen::VectorXd strain(membrane.size());
   for (size_t f = 0; f < membrane.size(); ++f) {
-    const Eigen::Matrix2d E = membrane_green_strain(gather_positions<3>(*elements_, x, membrane[f].vertices), membrane[f].rest);
+    const Eigen::Matrix2d E = membrane_green_strain(
+        gather_positions<3>(*elements_, x, membrane[f].vertices), membrane[f].rest);
     // Principal values of a symmetric 2×2: mean ± radius.
     const double mean = 0.5 * (E(0, 0) + E(1, 1));
     const double radius = std::hypot(0.5 * (E(0, 0) - E(1, 1)), E(0, 1));

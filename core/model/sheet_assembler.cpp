@@ -16,7 +16,8 @@ namespace modalfold {
 namespace {
 
 template <int N>
-std::array<int, 3 * N> reduced_dofs(const DofMap& dofs, int vertex_count, const std::array<int, N>& codes) {
+std::array<int, 3 * N> reduced_dofs(const DofMap& dofs, int vertex_count,
+                                    const std::array<int, N>& codes) {
   std::array<int, 3 * N> r;
   for (int k = 0; k < N; ++k) {
     const int v = stencil_vertex(codes[k], vertex_count);
@@ -89,7 +90,8 @@ void accumulate_range(const SheetElements& el, const Elements& elements, int beg
   for (int e = begin; e < end; ++e) {
     acc.energy += kernel(e, want_gradient ? &g : nullptr, want_hessian ? &H : nullptr);
     if ((want_gradient || want_hessian) && has_linear_image<L / 3>(el, elements[e].vertices)) {
-      pull_back<L / 3>(el, elements[e].vertices, want_gradient ? &g : nullptr, want_hessian ? &H : nullptr);
+      pull_back<L / 3>(el, elements[e].vertices, want_gradient ? &g : nullptr,
+                       want_hessian ? &H : nullptr);
     }
     if (want_gradient && weighted) {
       scatter_weighted_gradient(slots, e, g, acc.gradient);
@@ -153,7 +155,10 @@ void SheetAssembler::build_pattern() {
       }
     };
     visit_elements(el.membrane);
-    if (hinge_model) visit_elements(el.hinges); else visit_elements(el.shape_operators);
+    if (hinge_model)
+      visit_elements(el.hinges);
+    else
+      visit_elements(el.shape_operators);
   };
 
   // Two passes, counting each column's entries and then placing them into one array of that
@@ -165,7 +170,8 @@ void SheetAssembler::build_pattern() {
   std::vector<int> column_rows(static_cast<size_t>(column_start.back()));
   {
     std::vector<int> next(column_start.begin(), column_start.end() - 1);
-    for_each_entry([&](int row, int column) { column_rows[static_cast<size_t>(next[column]++)] = row; });
+    for_each_entry(
+        [&](int row, int column) { column_rows[static_cast<size_t>(next[column]++)] = row; });
   }
   // Each column sorted and de-duplicated, then moved down to follow the previous one (it
   // never overlaps it: columns only shrink), so column_rows becomes the inner indices.
@@ -175,7 +181,8 @@ void SheetAssembler::build_pattern() {
     int* begin = all_rows + column_start[c];
     std::sort(begin, all_rows + column_start[c + 1]);
     int* end = std::unique(begin, all_rows + column_start[c + 1]);
-    column_outer[c + 1] = static_cast<int>(std::copy(begin, end, all_rows + column_outer[c]) - all_rows);
+    column_outer[c + 1] =
+        static_cast<int>(std::copy(begin, end, all_rows + column_outer[c]) - all_rows);
   }
   const int unique_count = column_outer.back();
 
@@ -248,7 +255,10 @@ void SheetAssembler::build_pattern() {
     }
   };
   build_slots(el.membrane, membrane_slots_);
-  if (hinge_model) build_slots(el.hinges, hinge_slots_); else build_slots(el.shape_operators, shape_slots_);
+  if (hinge_model)
+    build_slots(el.hinges, hinge_slots_);
+  else
+    build_slots(el.shape_operators, shape_slots_);
 }
 
 void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& rest_strains,
@@ -269,7 +279,8 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
 
   auto membrane_kernel = [&](int e, Vector9d* g, Matrix9d* H) {
     const auto& m = el.membrane[e];
-    return membrane_energy(gather_positions<3>(el, x, m.vertices), m.rest, el.membrane_stiffness, g, H);
+    return membrane_energy(gather_positions<3>(el, x, m.vertices), m.rest, el.membrane_stiffness, g,
+                           H);
   };
   auto hinge_kernel = [&](int e, Vector12d* g, Matrix12d* H) {
     const auto& h = el.hinges[e];
@@ -277,8 +288,8 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
   };
   auto shape_kernel = [&](int e, Vector18d* g, Matrix18d* H) {
     const auto& s = el.shape_operators[e];
-    return shape_operator_energy(gather_positions<6>(el, x, s.vertices), s.rest, el.bending_stiffness,
-                                 rest_strains.segment<3>(3 * e), g, H);
+    return shape_operator_energy(gather_positions<6>(el, x, s.vertices), s.rest,
+                                 el.bending_stiffness, rest_strains.segment<3>(3 * e), g, H);
   };
 
   auto run = [&](int t) {
@@ -326,15 +337,16 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
   }
 }
 
-Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(const Eigen::VectorXd& x,
-                                                             const Eigen::VectorXd& direction) const {
+Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(
+    const Eigen::VectorXd& x, const Eigen::VectorXd& direction) const {
   const SheetElements& el = sheet_->elements();
   Eigen::VectorXd result = Eigen::VectorXd::Zero(dofs_.free_count());
   if (sheet_->bending() == BendingModel::kHinge) {
     for (size_t e = 0; e < el.hinges.size(); ++e) {
       if (direction[e] == 0.0) continue;
       const auto& h = el.hinges[e];
-      Vector12d local = direction[e] * hinge_rest_angle_force_derivative(gather_positions<4>(el, x, h.vertices), h.weight);
+      Vector12d local = direction[e] * hinge_rest_angle_force_derivative(
+                                           gather_positions<4>(el, x, h.vertices), h.weight);
       if (has_linear_image<4>(el, h.vertices)) pull_back<4>(el, h.vertices, &local, nullptr);
       if (dofs_.is_weighted()) {
         scatter_weighted_gradient(hinge_slots_, static_cast<int>(e), local, result);
@@ -350,8 +362,8 @@ Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(const Eigen::Vector
       const Eigen::Vector3d d = direction.segment<3>(3 * e);
       if (d.isZero(0.0)) continue;
       const auto& s = el.shape_operators[e];
-      Vector18d local =
-          shape_operator_rest_force_derivative(gather_positions<6>(el, x, s.vertices), s.rest, el.bending_stiffness, d);
+      Vector18d local = shape_operator_rest_force_derivative(gather_positions<6>(el, x, s.vertices),
+                                                             s.rest, el.bending_stiffness, d);
       if (has_linear_image<6>(el, s.vertices)) pull_back<6>(el, s.vertices, &local, nullptr);
       if (dofs_.is_weighted()) {
         scatter_weighted_gradient(shape_slots_, static_cast<int>(e), local, result);

@@ -21,7 +21,7 @@ namespace modalfold {
 struct VertexImage {
   Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();  ///< A
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();      ///< b [m] (at rest when follows_lattice)
-  bool pure_translation = true;                           ///< A = I
+  bool pure_translation = true;                          ///< A = I
   /// A periodic image under a free lattice: x_v + i a0(x) + j a1(x) with the current lattice
   /// (free_lattice.h) instead of the fixed offset; (i, j) = lattice_offset.
   bool follows_lattice = false;

@@ -7,8 +7,8 @@
 
 namespace modalfold {
 
-TriangleMesh tile_periodic(const TriangleMesh& cell, const Eigen::VectorXd& x, const PeriodicBoundary& periodic,
-                           int m, int n) {
+TriangleMesh tile_periodic(const TriangleMesh& cell, const Eigen::VectorXd& x,
+                           const PeriodicBoundary& periodic, int m, int n) {
   const VertexMatrix positions = unflatten(x);
   TriangleMesh out;
   const int v = cell.vertex_count(), f = cell.face_count();
@@ -17,7 +17,8 @@ TriangleMesh tile_periodic(const TriangleMesh& cell, const Eigen::VectorXd& x, c
   int copy = 0;
   for (int i = 0; i < m; ++i) {
     for (int j = 0; j < n; ++j, ++copy) {
-      const Eigen::RowVector3d shift = (i * periodic.lattice_vector_0 + j * periodic.lattice_vector_1).transpose();
+      const Eigen::RowVector3d shift =
+          (i * periodic.lattice_vector_0 + j * periodic.lattice_vector_1).transpose();
       out.vertices.middleRows(copy * v, v) = positions.rowwise() + shift;
       out.faces.middleRows(copy * f, f) = cell.faces.array() + copy * v;
     }
@@ -25,13 +26,15 @@ TriangleMesh tile_periodic(const TriangleMesh& cell, const Eigen::VectorXd& x, c
   return out;
 }
 
-TriangleMesh mirror_whole(const TriangleMesh& part, const Eigen::VectorXd& x, const std::vector<MirrorPlane>& planes) {
+TriangleMesh mirror_whole(const TriangleMesh& part, const Eigen::VectorXd& x,
+                          const std::vector<MirrorPlane>& planes) {
   TriangleMesh whole;
   whole.vertices = unflatten(x);
   whole.faces = part.faces;
   for (const MirrorPlane& plane : planes) {
     const Eigen::Vector3d normal = plane.normal.normalized();
-    const Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity() - 2.0 * normal * normal.transpose();
+    const Eigen::Matrix3d reflection =
+        Eigen::Matrix3d::Identity() - 2.0 * normal * normal.transpose();
     const Eigen::RowVector3d offset = (2.0 * normal.dot(plane.point) * normal).transpose();
     const int v = whole.vertex_count(), f = whole.face_count();
     VertexMatrix vertices(2 * v, 3);
@@ -39,7 +42,8 @@ TriangleMesh mirror_whole(const TriangleMesh& part, const Eigen::VectorXd& x, co
     vertices.topRows(v) = whole.vertices;
     vertices.bottomRows(v) = (whole.vertices * reflection.transpose()).rowwise() + offset;
     faces.topRows(f) = whole.faces;
-    for (int k = 0; k < f; ++k) faces.row(f + k) << whole.faces(k, 0) + v, whole.faces(k, 2) + v, whole.faces(k, 1) + v;
+    for (int k = 0; k < f; ++k)
+      faces.row(f + k) << whole.faces(k, 0) + v, whole.faces(k, 2) + v, whole.faces(k, 1) + v;
     whole.vertices = vertices;
     whole.faces = faces;
   }
@@ -50,15 +54,18 @@ std::vector<int> weld_map(const TriangleMesh& mesh, double tolerance) {
   const int n = mesh.vertex_count();
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return mesh.vertices(a, 0) < mesh.vertices(b, 0); });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return mesh.vertices(a, 0) < mesh.vertices(b, 0); });
   std::vector<int> target(n, -1);
   for (int i = 0; i < n; ++i) {
     const int a = order[i];
     if (target[a] >= 0) continue;
     target[a] = a;
-    for (int j = i + 1; j < n && mesh.vertices(order[j], 0) - mesh.vertices(a, 0) <= tolerance; ++j) {
+    for (int j = i + 1; j < n && mesh.vertices(order[j], 0) - mesh.vertices(a, 0) <= tolerance;
+         ++j) {
       const int b = order[j];
-      if (target[b] < 0 && (mesh.vertices.row(b) - mesh.vertices.row(a)).norm() <= tolerance) target[b] = a;
+      if (target[b] < 0 && (mesh.vertices.row(b) - mesh.vertices.row(a)).norm() <= tolerance)
+        target[b] = a;
     }
   }
   std::vector<int> index(n, -1);
@@ -89,7 +96,9 @@ TriangleMesh welded(const TriangleMesh& mesh, const std::vector<int>& map) {
   return out;
 }
 
-TriangleMesh weld_vertices(const TriangleMesh& mesh, double tolerance) { return welded(mesh, weld_map(mesh, tolerance)); }
+TriangleMesh weld_vertices(const TriangleMesh& mesh, double tolerance) {
+  return welded(mesh, weld_map(mesh, tolerance));
+}
 
 Eigen::VectorXd onto_mirror_planes(const Eigen::VectorXd& x, const Eigen::VectorXd& reference,
                                    const std::vector<MirrorPlane>& planes) {

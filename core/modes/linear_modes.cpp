@@ -1,7 +1,5 @@
 #include "core/modes/linear_modes.h"
 
-#include "core/modes/linear_mode_steps.h"
-
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include <Eigen/Dense>
@@ -14,6 +12,7 @@
 
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
+#include "core/modes/linear_mode_steps.h"
 #include "core/solve/sparse_cholesky.h"
 
 namespace modalfold {
@@ -70,10 +69,14 @@ class MassScaledShiftInvert {
 
   /// `operation_offset`: operations of earlier blocks, so that progress counts on.
   /// `threads`: the factorization's BLAS threads.
-  MassScaledShiftInvert(const SparseUpper& stiffness, const Eigen::VectorXd& mass, const ModeCallback& progress,
-                        int operation_offset, int threads)
-      : stiffness_(stiffness), mass_sqrt_(mass.cwiseSqrt()), mass_(mass), progress_(progress),
-        operation_offset_(operation_offset), cholesky_(CholeskyMethod::kAuto, threads) {
+  MassScaledShiftInvert(const SparseUpper& stiffness, const Eigen::VectorXd& mass,
+                        const ModeCallback& progress, int operation_offset, int threads)
+      : stiffness_(stiffness),
+        mass_sqrt_(mass.cwiseSqrt()),
+        mass_(mass),
+        progress_(progress),
+        operation_offset_(operation_offset),
+        cholesky_(CholeskyMethod::kAuto, threads) {
     shifted_ = stiffness_;
     for (int c = 0; c < stiffness_.outerSize(); ++c) {
       diagonal_slots_.push_back(stiffness_.outerIndexPtr()[c + 1] - 1);  // upper: diagonal is last
@@ -85,7 +88,8 @@ class MassScaledShiftInvert {
   Eigen::Index cols() const { return stiffness_.cols(); }
 
   void set_shift(double sigma) {
-    std::copy(stiffness_.valuePtr(), stiffness_.valuePtr() + stiffness_.nonZeros(), shifted_.valuePtr());
+    std::copy(stiffness_.valuePtr(), stiffness_.valuePtr() + stiffness_.nonZeros(),
+              shifted_.valuePtr());
     for (int c = 0; c < static_cast<int>(diagonal_slots_.size()); ++c) {
       shifted_.valuePtr()[diagonal_slots_[c]] -= sigma * mass_[c];
     }
@@ -151,7 +155,8 @@ Eigen::MatrixXd rigid_basis(const Sheet& sheet, const DofMap& dofs) {
 /// With `in_block`, the fields and rigid motions are cut to the reduced DOFs it marks: the
 /// bound for that block of a decoupled stiffness.
 double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const SparseUpper& K,
-                               const Eigen::VectorXd& mass, const std::vector<char>* in_block = nullptr) {
+                               const Eigen::VectorXd& mass,
+                               const std::vector<char>* in_block = nullptr) {
   const Eigen::VectorXd& X = sheet.reference_positions();
   const int n = sheet.vertex_count();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -192,13 +197,15 @@ double trial_rayleigh_quotient(const Sheet& sheet, const DofMap& dofs, const Spa
 }
 
 /// All eigenpairs of M^{-1/2} K M^{-1/2}, densely, for blocks too small for Lanczos.
-StatusOr<BlockModes> solve_block_dense(const SparseUpper& K, const Eigen::VectorXd& mass, double shift,
-                                       int count) {
+StatusOr<BlockModes> solve_block_dense(const SparseUpper& K, const Eigen::VectorXd& mass,
+                                       double shift, int count) {
   const Eigen::VectorXd inverse_sqrt = mass.cwiseSqrt().cwiseInverse();
   const Eigen::SparseMatrix<double> full = K.selfadjointView<Eigen::Upper>();
-  const Eigen::MatrixXd scaled = inverse_sqrt.asDiagonal() * Eigen::MatrixXd(full) * inverse_sqrt.asDiagonal();
+  const Eigen::MatrixXd scaled =
+      inverse_sqrt.asDiagonal() * Eigen::MatrixXd(full) * inverse_sqrt.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(scaled);
-  if (solver.info() != Eigen::Success) return numerical_failure("modes: the dense eigensolve did not converge");
+  if (solver.info() != Eigen::Success)
+    return numerical_failure("modes: the dense eigensolve did not converge");
   const int kept = std::min(count, static_cast<int>(scaled.rows()));
   BlockModes block;
   block.shift = shift;
@@ -209,8 +216,9 @@ StatusOr<BlockModes> solve_block_dense(const SparseUpper& K, const Eigen::Vector
 
 /// Shift-invert Lanczos on K u = λ M u for the `count` smallest pairs (dense for a block too
 /// small to hold them and their guard); `trial` bounds the first flexible eigenvalue.
-StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& mass, double trial, int count,
-                                 const ModeOptions& options, const ModeCallback& progress, int operation_offset) {
+StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& mass, double trial,
+                                 int count, const ModeOptions& options,
+                                 const ModeCallback& progress, int operation_offset) {
   const int n = static_cast<int>(K.rows());
   const double sigma = -kShiftFraction * trial;
   // A block small enough to solve densely needs no shift and no Krylov basis: it is solved so
@@ -220,7 +228,8 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
     if (n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
     return failure;
   };
-  if (count + kGuardModes > n - 2 && n <= kDenseMaxDofs) return solve_block_dense(K, mass, sigma, count);
+  if (count + kGuardModes > n - 2 && n <= kDenseMaxDofs)
+    return solve_block_dense(K, mass, sigma, count);
   MassScaledShiftInvert op(K, mass, progress, operation_offset, options.threads);
   const int wanted = std::min(count + kGuardModes, n - 2);
   const int ncv = std::min(n, options.krylov_size > 0 ? std::max(options.krylov_size, wanted + 2)
@@ -241,9 +250,10 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   block.operations = op.operations();
   if (eigs.info() != Spectra::CompInfo::Successful) {
     const int converged = static_cast<int>(eigs.eigenvalues().size());
-    return dense_instead_of(numerical_failure("modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
-                             " eigenpairs converged in " + std::to_string(block.restarts) +
-                             " restarts (raise krylov_size or max_restarts, or loosen the tolerance)"));
+    return dense_instead_of(numerical_failure(
+        "modes: only " + std::to_string(converged) + " of " + std::to_string(wanted) +
+        " eigenpairs converged in " + std::to_string(block.restarts) +
+        " restarts (raise krylov_size or max_restarts, or loosen the tolerance)"));
   }
   const Eigen::VectorXd values = eigs.eigenvalues();
   const Eigen::MatrixXd vectors = eigs.eigenvectors();
@@ -273,7 +283,8 @@ constexpr int kInPlaneFirstCount = 8;
 /// a factorization a third or two thirds the size and a Lanczos basis sized to the modes that
 /// block holds. Empty when they couple (a curved rest shape), with identified DOFs of
 /// different axes or a free lattice, or when a block is too small to hold `count` modes.
-std::vector<std::vector<int>> decoupled_blocks(const DofMap& dofs, const SparseUpper& K, int count) {
+std::vector<std::vector<int>> decoupled_blocks(const DofMap& dofs, const SparseUpper& K,
+                                               int count) {
   if (dofs.is_weighted()) return {};
   constexpr char kUnassigned = -1;
   std::vector<char> block_of(static_cast<size_t>(dofs.free_count()), kUnassigned);
@@ -325,7 +336,9 @@ SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& in
 /// A numerical failure of the eigen solve, with the sheet's bending/membrane force ratio:
 /// rigid eigenvalues are zero only up to round-off of the membrane stiffness, and bending
 /// eigenvalues fall against it as that ratio.
-double bending_to_membrane_ratio(const Sheet& sheet) { return sheet.force_scale() / sheet.membrane_force_scale(); }
+double bending_to_membrane_ratio(const Sheet& sheet) {
+  return sheet.force_scale() / sheet.membrane_force_scale();
+}
 
 bool bending_beyond_resolution(const Sheet& sheet) {
   return bending_to_membrane_ratio(sheet) < kResolvableBendingRatio;
@@ -337,9 +350,10 @@ Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
   std::ostringstream message;
   message << failure.message() << ". Bending forces here are " << ratio << " of the membrane's";
   if (bending_beyond_resolution(sheet)) {
-    message << ": below about " << kResolvableBendingRatio
-            << " bending drowns in the membrane's round-off (a sheet this thin against its elements is "
-               "beyond double precision; use a thicker sheet or a coarser mesh)";
+    message
+        << ": below about " << kResolvableBendingRatio
+        << " bending drowns in the membrane's round-off (a sheet this thin against its elements is "
+           "beyond double precision; use a thicker sheet or a coarser mesh)";
   } else {
     message << " (is the stiffness indefinite at rest?)";
   }
@@ -347,9 +361,10 @@ Status with_thinness_hint(const Sheet& sheet, const Status& failure) {
 }
 
 /// A block's problem solved at the shift a quotient sets, failures with the thinness hint.
-StatusOr<BlockModes> solve_block_at(const Sheet& sheet, const ModeProblem& problem, const ModeBlock& block,
-                                    double quotient, int count, const ModeOptions& options,
-                                    const ModeCallback& progress, int operations) {
+StatusOr<BlockModes> solve_block_at(const Sheet& sheet, const ModeProblem& problem,
+                                    const ModeBlock& block, double quotient, int count,
+                                    const ModeOptions& options, const ModeCallback& progress,
+                                    int operations) {
   const SparseUpper& K = block.stiffness.size() > 0 ? block.stiffness : problem.stiffness;
   auto solved = solve_block(K, block.mass, quotient, count, options, progress, operations);
   if (!solved.ok()) return with_thinness_hint(sheet, solved.status());
@@ -365,9 +380,10 @@ double rigid_bound(const ModeProblem& problem, const ModeOptions& options, doubl
 /// eigenvalue when the trial quotient lies far above it (the smooth trial fields stretch a
 /// curved sheet: the shift was so low that rigid and flexible modes look alike to the
 /// inverted operator, and Lanczos can miss copies of the rigid eigenvalue).
-StatusOr<BlockModes> solve_one_block(const Sheet& sheet, const ModeProblem& problem, const ModeBlock& block,
-                                     int count, const ModeOptions& options, const ModeCallback& progress,
-                                     int& operations, LinearModes& modes) {
+StatusOr<BlockModes> solve_one_block(const Sheet& sheet, const ModeProblem& problem,
+                                     const ModeBlock& block, int count, const ModeOptions& options,
+                                     const ModeCallback& progress, int& operations,
+                                     LinearModes& modes) {
   if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations})) {
     return cancelled("mode computation cancelled");
   }
@@ -376,7 +392,8 @@ StatusOr<BlockModes> solve_one_block(const Sheet& sheet, const ModeProblem& prob
     modes.restarts += done.restarts;
     modes.factorizations += done.factorizations;
   };
-  auto solved = solve_block_at(sheet, problem, block, block.trial, count, options, progress, operations);
+  auto solved =
+      solve_block_at(sheet, problem, block, block.trial, count, options, progress, operations);
   if (!solved.ok()) return solved.status();
   account(*solved);
   const double bound = rigid_bound(problem, options, block.trial);
@@ -408,12 +425,13 @@ double symmetric_infinity_norm(const SparseUpper& upper) {
 Status check_mode_request(const Sheet& sheet, const ModeOptions& options) {
   const int n = sheet.mode_dofs().free_count();
   if (n < 2) {
-    return invalid_argument("boundary: the pins leave " + std::to_string(n) +
-                            " free degrees of freedom; modes need at least 2 (is every vertex pinned?)");
+    return invalid_argument(
+        "boundary: the pins leave " + std::to_string(n) +
+        " free degrees of freedom; modes need at least 2 (is every vertex pinned?)");
   }
   if (options.count < 1 || options.count > max_mode_count(sheet)) {
-    return invalid_argument("count: must be in [1, " + std::to_string(max_mode_count(sheet)) + "], got " +
-                            std::to_string(options.count));
+    return invalid_argument("count: must be in [1, " + std::to_string(max_mode_count(sheet)) +
+                            "], got " + std::to_string(options.count));
   }
   return Status();
 }
@@ -424,18 +442,20 @@ StatusOr<ModeProblem> assemble_mode_problem(const Sheet& sheet, const ModeOption
   const int n = dofs.free_count();
   SheetAssembler assembler(sheet, dofs, AssemblyOptions{options.threads, HessianProjection::kNone});
   Evaluation evaluation;
-  assembler.evaluate(sheet.reference_positions(), sheet.reference_rest_strains(), false, true, evaluation);
+  assembler.evaluate(sheet.reference_positions(), sheet.reference_rest_strains(), false, true,
+                     evaluation);
   ModeProblem problem;
   problem.stiffness = std::move(evaluation.hessian);
   problem.mass = options.mass == MassModel::kLumped ? dofs.restrict_sum(sheet.lumped_mass())
                                                     : Eigen::VectorXd::Ones(n);
   problem.trial = trial_rayleigh_quotient(sheet, dofs, problem.stiffness, problem.mass);
   if (!std::isfinite(problem.trial)) {
-    return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)"));
+    return with_thinness_hint(
+        sheet, numerical_failure("modes: no positive trial Rayleigh quotient (degenerate mesh?)"));
   }
   problem.stiffness_norm = symmetric_infinity_norm(problem.stiffness);
-  problem.rigid_noise =
-      kRigidNoiseFactor * std::numeric_limits<double>::epsilon() * problem.stiffness_norm / problem.mass.minCoeff();
+  problem.rigid_noise = kRigidNoiseFactor * std::numeric_limits<double>::epsilon() *
+                        problem.stiffness_norm / problem.mass.minCoeff();
   return problem;
 }
 
@@ -463,9 +483,9 @@ StatusOr<std::vector<ModeBlock>> mode_blocks(const Sheet& sheet, const ModeProbl
     for (int r : rows[b]) in_block[r] = 1;
     block.trial = trial_rayleigh_quotient(sheet, dofs, problem.stiffness, problem.mass, &in_block);
     if (!std::isfinite(block.trial)) {
-      return with_thinness_hint(sheet, numerical_failure("modes: no positive trial Rayleigh quotient in the " +
-                                                         std::string(b == 0 ? "out-of-plane" : "in-plane") +
-                                                         " block"));
+      return with_thinness_hint(
+          sheet, numerical_failure("modes: no positive trial Rayleigh quotient in the " +
+                                   std::string(b == 0 ? "out-of-plane" : "in-plane") + " block"));
     }
     block.rows = std::move(rows[b]);
     blocks.push_back(std::move(block));
@@ -484,7 +504,8 @@ StatusOr<std::vector<BlockModes>> solve_mode_blocks(const Sheet& sheet, const Mo
   if (split) asked[1] = std::min(options.count, kInPlaneFirstCount);
   int operations = 0;
   auto solve = [&](size_t b) -> Status {
-    auto block = solve_one_block(sheet, problem, blocks[b], asked[b], options, progress, operations, modes);
+    auto block =
+        solve_one_block(sheet, problem, blocks[b], asked[b], options, progress, operations, modes);
     if (!block.ok()) return block.status();
     solved[b] = std::move(*block);
     return Status();
@@ -497,7 +518,8 @@ StatusOr<std::vector<BlockModes>> solve_mode_blocks(const Sheet& sheet, const Mo
     // twice as many, while its largest found is not above the count-th smallest overall.
     while (split) {
       std::vector<double> all;
-      for (const BlockModes& block : solved) all.insert(all.end(), block.values.begin(), block.values.end());
+      for (const BlockModes& block : solved)
+        all.insert(all.end(), block.values.begin(), block.values.end());
       if (static_cast<int>(all.size()) < options.count) break;  // reported by pick_smallest_modes
       std::nth_element(all.begin(), all.begin() + (options.count - 1), all.end());
       const double threshold = all[options.count - 1];
@@ -529,13 +551,16 @@ Status pick_smallest_modes(const Sheet& sheet, const std::vector<ModeBlock>& blo
   };
   std::vector<Pick> picks;
   for (size_t b = 0; b < solved.size(); ++b) {
-    for (int i = 0; i < solved[b].values.size(); ++i) picks.push_back({solved[b].values[i], static_cast<int>(b), i});
+    for (int i = 0; i < solved[b].values.size(); ++i)
+      picks.push_back({solved[b].values[i], static_cast<int>(b), i});
   }
   if (static_cast<int>(picks.size()) < count) {
-    return numerical_failure("modes: only " + std::to_string(picks.size()) + " of " + std::to_string(count) +
+    return numerical_failure("modes: only " + std::to_string(picks.size()) + " of " +
+                             std::to_string(count) +
                              " eigenpairs found (the problem is too small for the count)");
   }
-  std::stable_sort(picks.begin(), picks.end(), [](const Pick& a, const Pick& b) { return a.value < b.value; });
+  std::stable_sort(picks.begin(), picks.end(),
+                   [](const Pick& a, const Pick& b) { return a.value < b.value; });
   modes.eigenvalues.resize(count);
   modes.vectors.resize(sheet.dof_count(), count);
   // Sign convention: positive projection on a fixed pseudo-random weight vector. Unlike
@@ -583,17 +608,21 @@ Status check_modes(const Sheet& sheet, const ModeProblem& problem,
     // A rigid mode has K u ≈ 0: its residual is measured against ‖K‖ ‖u‖ instead.
     const double scale = rigid ? problem.stiffness_norm * u.norm() : Ku.norm();
     modes.residuals[i] = (Ku - lambda * problem.mass.cwiseProduct(u)).norm() / scale;
-    residual_floors[i] = std::numeric_limits<double>::epsilon() *
-                         (absolute_stiffness.selfadjointView<Eigen::Upper>() * u.cwiseAbs()).norm() / scale;
+    residual_floors[i] =
+        std::numeric_limits<double>::epsilon() *
+        (absolute_stiffness.selfadjointView<Eigen::Upper>() * u.cwiseAbs()).norm() / scale;
   }
   for (int i = 0; i < count; ++i) {
-    const double allowed = std::max(kMaxEigenResidual, kResidualRoundOffFactor * residual_floors[i]);
+    const double allowed =
+        std::max(kMaxEigenResidual, kResidualRoundOffFactor * residual_floors[i]);
     if (!(modes.residuals[i] <= allowed)) {
       std::ostringstream message;
-      message << "modes: mode " << i << " has eigen residual " << modes.residuals[i] << " (above "
-              << allowed << ", and " << modes.residuals[i] / residual_floors[i]
-              << " times its round-off floor): the eigen solve did not resolve it; the stiffness is too "
-              << "ill-conditioned (material constants near a limit, such as a Poisson ratio near -1)";
+      message
+          << "modes: mode " << i << " has eigen residual " << modes.residuals[i] << " (above "
+          << allowed << ", and " << modes.residuals[i] / residual_floors[i]
+          << " times its round-off floor): the eigen solve did not resolve it; the stiffness is "
+             "too "
+          << "ill-conditioned (material constants near a limit, such as a Poisson ratio near -1)";
       const Status failure = numerical_failure(message.str());
       return bending_beyond_resolution(sheet) ? with_thinness_hint(sheet, failure) : failure;
     }
@@ -603,7 +632,8 @@ Status check_modes(const Sheet& sheet, const ModeProblem& problem,
   if (modes.rigid_mode_count > max_rigid) {
     std::ostringstream message;
     message << "modes: " << modes.rigid_mode_count << " eigenvalues are within round-off (" << bound
-            << ") of zero, more than the " << max_rigid << " rigid motions of the sheet: its flexible "
+            << ") of zero, more than the " << max_rigid
+            << " rigid motions of the sheet: its flexible "
             << "modes are not resolved";
     return with_thinness_hint(sheet, numerical_failure(message.str()));
   }
@@ -616,7 +646,8 @@ std::vector<std::vector<int>> degenerate_groups(const Eigen::VectorXd& eigenvalu
   const int count = static_cast<int>(eigenvalues.size());
   for (int i = first; i < count;) {
     int j = i + 1;
-    while (j < count && std::abs(eigenvalues[j] - eigenvalues[j - 1]) <= tolerance * std::abs(eigenvalues[j - 1])) {
+    while (j < count && std::abs(eigenvalues[j] - eigenvalues[j - 1]) <=
+                            tolerance * std::abs(eigenvalues[j - 1])) {
       ++j;
     }
     if (j - i > 1) {
@@ -634,7 +665,8 @@ int max_mode_count(const Sheet& sheet) { return std::max(0, sheet.mode_dofs().fr
 StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions& options,
                                            const ModeCallback& progress) {
   MODALFOLD_RETURN_IF_ERROR(check_mode_request(sheet, options));
-  if (progress && !progress(ModeProgress{ModePhase::kAssemble, 0})) return cancelled("mode computation cancelled");
+  if (progress && !progress(ModeProgress{ModePhase::kAssemble, 0}))
+    return cancelled("mode computation cancelled");
   auto problem = assemble_mode_problem(sheet, options);
   if (!problem.ok()) return problem.status();
   auto blocks = mode_blocks(sheet, *problem, options);
@@ -647,7 +679,8 @@ StatusOr<LinearModes> compute_linear_modes(const Sheet& sheet, const ModeOptions
   modes.blocks = static_cast<int>(blocks->size());
   MODALFOLD_RETURN_IF_ERROR(pick_smallest_modes(sheet, *blocks, *solved, options.count, modes));
   MODALFOLD_RETURN_IF_ERROR(check_modes(sheet, *problem, *blocks, options, modes));
-  modes.degenerate_groups = degenerate_groups(modes.eigenvalues, modes.rigid_mode_count, options.degeneracy_tolerance);
+  modes.degenerate_groups =
+      degenerate_groups(modes.eigenvalues, modes.rigid_mode_count, options.degeneracy_tolerance);
   if (progress) progress(ModeProgress{ModePhase::kDone, modes.restarts});
   return modes;
 }

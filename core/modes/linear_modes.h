@@ -22,10 +22,10 @@ enum class MassModel {
 };
 
 struct ModeOptions {
-  int count = 20;                   ///< eigenpairs wanted, including the rigid ones
+  int count = 20;  ///< eigenpairs wanted, including the rigid ones
   MassModel mass = MassModel::kLumped;
-  double tolerance = 1e-10;         ///< Spectra's relative convergence tolerance
-  int krylov_size = 0;              ///< Lanczos basis size; 0 = max(2 count + 1, count + 20)
+  double tolerance = 1e-10;  ///< Spectra's relative convergence tolerance
+  int krylov_size = 0;       ///< Lanczos basis size; 0 = max(2 count + 1, count + 20)
   int max_restarts = 1000;
   /// An eigenvalue is rigid when |lambda| <= rigid_threshold * (trial Rayleigh quotient),
   /// or when it is within the eigen solve's round-off, ε ‖K‖∞ / min(m), of zero (that floor
@@ -43,13 +43,13 @@ struct ModeOptions {
 
 struct LinearModes {
   MassModel mass = MassModel::kLumped;
-  Eigen::VectorXd eigenvalues;   ///< ascending, rigid ones first
-  Eigen::MatrixXd vectors;       ///< 3n by count, each column of Euclidean norm 1
-  Eigen::VectorXd residuals;     ///< ||K u - lambda M u|| / ||K u|| per mode (M = I if none)
+  Eigen::VectorXd eigenvalues;  ///< ascending, rigid ones first
+  Eigen::MatrixXd vectors;      ///< 3n by count, each column of Euclidean norm 1
+  Eigen::VectorXd residuals;    ///< ||K u - lambda M u|| / ||K u|| per mode (M = I if none)
   int rigid_mode_count = 0;
   std::vector<std::vector<int>> degenerate_groups;  ///< index groups of (near-)equal eigenvalues
-  double shift = 0.0;            ///< sigma used (of the out-of-plane block when split)
-  int restarts = 0;              ///< Spectra iterations
+  double shift = 0.0;  ///< sigma used (of the out-of-plane block when split)
+  int restarts = 0;    ///< Spectra iterations
   int factorizations = 0;
   /// 2 when the out-of-plane and in-plane blocks were solved apart (split_decoupled), else 1.
   int blocks = 1;

@@ -16,7 +16,8 @@ bool energy_change_is_round_off(double energy0, double energy) {
 }
 
 LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energy0, double slope,
-                                      double alpha0, const std::function<double(double alpha)>& energy_at,
+                                      double alpha0,
+                                      const std::function<double(double alpha)>& energy_at,
                                       const std::function<bool(double alpha)>& round_off) {
   double alpha = alpha0;
   for (int k = 0; k < options.max_line_search_steps; ++k, alpha *= options.backtrack) {

@@ -22,7 +22,8 @@ bool energy_change_is_round_off(double energy0, double energy);
 /// trial, when its energy change is lost in summation round-off: near a solution the energy
 /// says nothing, and the caller may judge the step by another measure (the force).
 LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energy0, double slope,
-                                      double alpha0, const std::function<double(double alpha)>& energy_at,
+                                      double alpha0,
+                                      const std::function<double(double alpha)>& energy_at,
                                       const std::function<bool(double alpha)>& round_off = {});
 
 }  // namespace modalfold

@@ -35,8 +35,8 @@ struct NewtonOptions {
   /// for any unit system or modulus.
   double tolerance = 1e-8;
   int max_iterations = 100;
-  double armijo = 1e-4;             ///< sufficient-decrease constant
-  double backtrack = 0.5;           ///< step shrink factor
+  double armijo = 1e-4;    ///< sufficient-decrease constant
+  double backtrack = 0.5;  ///< step shrink factor
   int max_line_search_steps = 40;
   /// Initial diagonal shift, relative to the mean |diagonal| of the Hessian, when the exact
   /// Hessian does not factor; grown x10 until it does, reset every iteration.

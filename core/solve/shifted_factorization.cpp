@@ -11,7 +11,8 @@ double mean_abs_diagonal(const SparseCholesky::Matrix& upper) {
   const int* outer = upper.outerIndexPtr();
   for (int c = 0; c < upper.outerSize(); ++c) {
     const int last = outer[c + 1] - 1;
-    if (last >= outer[c] && upper.innerIndexPtr()[last] == c) sum += std::abs(upper.valuePtr()[last]);
+    if (last >= outer[c] && upper.innerIndexPtr()[last] == c)
+      sum += std::abs(upper.valuePtr()[last]);
   }
   return sum / static_cast<double>(std::max<Eigen::Index>(1, upper.cols()));
 }

@@ -107,9 +107,15 @@ struct SparseCholesky::Impl {
     common.final_ll = 1;  // LLᵀ in both modes, so "not positive definite" is always reported
     for (int k = 0; k < 3; ++k) common.nrelax[k] = kRelaxedSupernodeColumns[k];
     switch (method) {
-      case CholeskyMethod::kAuto: common.supernodal = CHOLMOD_AUTO; break;
-      case CholeskyMethod::kSimplicial: common.supernodal = CHOLMOD_SIMPLICIAL; break;
-      case CholeskyMethod::kSupernodal: common.supernodal = CHOLMOD_SUPERNODAL; break;
+      case CholeskyMethod::kAuto:
+        common.supernodal = CHOLMOD_AUTO;
+        break;
+      case CholeskyMethod::kSimplicial:
+        common.supernodal = CHOLMOD_SIMPLICIAL;
+        break;
+      case CholeskyMethod::kSupernodal:
+        common.supernodal = CHOLMOD_SUPERNODAL;
+        break;
     }
   }
   ~Impl() {
@@ -163,8 +169,8 @@ bool SparseCholesky::factorize(const Matrix& upper, double shift) {
   const SerialRegionScope serial;
   const BlasThreadsLease blas(impl_->threads);
   cholmod_factorize_p(&a, beta, nullptr, 0, impl_->factor, &impl_->common);
-  impl_->is_factorized = impl_->common.status == CHOLMOD_OK &&
-                         impl_->factor->minor == impl_->factor->n;
+  impl_->is_factorized =
+      impl_->common.status == CHOLMOD_OK && impl_->factor->minor == impl_->factor->n;
   return impl_->is_factorized;
 }
 
@@ -193,8 +199,10 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
   // Without a factorization (or with a right-hand side of another size) there is no
   // answer: NaN, which every caller's finiteness check turns into a failure, where
   // reading the missing factor crashed (a predictor after a failed first solve did).
-  if (!factorized() || impl_->factor == nullptr || rhs.rows() != static_cast<Eigen::Index>(impl_->factor->n)) {
-    return Eigen::MatrixXd::Constant(rhs.rows(), rhs.cols(), std::numeric_limits<double>::quiet_NaN());
+  if (!factorized() || impl_->factor == nullptr ||
+      rhs.rows() != static_cast<Eigen::Index>(impl_->factor->n)) {
+    return Eigen::MatrixXd::Constant(rhs.rows(), rhs.cols(),
+                                     std::numeric_limits<double>::quiet_NaN());
   }
   cholmod_dense b;
   std::memset(&b, 0, sizeof(b));
@@ -208,7 +216,8 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) const {
   const SerialRegionScope serial;
   const BlasThreadsLease blas(impl_->threads);
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &impl_->common);
-  Eigen::MatrixXd result = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(x->x), rhs.rows(), rhs.cols());
+  Eigen::MatrixXd result =
+      Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(x->x), rhs.rows(), rhs.cols());
   cholmod_free_dense(&x, &impl_->common);
   return result;
 }

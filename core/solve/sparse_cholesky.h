@@ -12,7 +12,7 @@
 namespace modalfold {
 
 enum class CholeskyMethod {
-  kAuto,        ///< CHOLMOD's own choice from the analysis (flops per nonzero); deterministic
+  kAuto,  ///< CHOLMOD's own choice from the analysis (flops per nonzero); deterministic
   kSimplicial,
   kSupernodal,
 };

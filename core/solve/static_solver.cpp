@@ -41,11 +41,16 @@ double round_off_residual_floor(const Sheet& sheet) {
 
 const char* solve_status_name(SolveStatus status) {
   switch (status) {
-    case SolveStatus::kConverged: return "converged";
-    case SolveStatus::kStalled: return "stalled";
-    case SolveStatus::kMaxIterations: return "max_iterations";
-    case SolveStatus::kDiverged: return "diverged";
-    case SolveStatus::kCancelled: return "cancelled";
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kStalled:
+      return "stalled";
+    case SolveStatus::kMaxIterations:
+      return "max_iterations";
+    case SolveStatus::kDiverged:
+      return "diverged";
+    case SolveStatus::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -54,21 +59,22 @@ StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options, New
     : sheet_(&sheet),
       options_(options),
       method_(method),
-      assembler_(sheet, sheet.solver_dofs(),
-                 AssemblyOptions{options.threads, options.projection}),
+      assembler_(sheet, sheet.solver_dofs(), AssemblyOptions{options.threads, options.projection}),
       cholesky_(CholeskyMethod::kAuto, options.threads),
       initial_radius_(kInitialRadiusEdges * sheet.mean_edge_length() *
                       std::sqrt(static_cast<double>(sheet.vertex_count()))),
       radius_(initial_radius_) {
   cholesky_.analyze(assembler_.pattern());
-  analysed_outer_.assign(assembler_.pattern().outerIndexPtr(),
-                         assembler_.pattern().outerIndexPtr() + assembler_.pattern().outerSize() + 1);
+  analysed_outer_.assign(
+      assembler_.pattern().outerIndexPtr(),
+      assembler_.pattern().outerIndexPtr() + assembler_.pattern().outerSize() + 1);
   analysed_inner_.assign(assembler_.pattern().innerIndexPtr(),
                          assembler_.pattern().innerIndexPtr() + assembler_.pattern().nonZeros());
 }
 
-const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
-                                                bool derivatives, Evaluation& out) {
+const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
+                                                const Eigen::VectorXd& rest, bool derivatives,
+                                                Evaluation& out) {
   assembler_.evaluate(x, rest, derivatives, derivatives, out);
   const SparseUpper* hessian = &out.hessian;
   if (extra_ != nullptr && extra_->active()) {
@@ -84,7 +90,8 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x, const 
       reduced.clear();
       reduced.reserve(entries.size() + out.hessian.nonZeros());
       for (int c = 0; c < out.hessian.outerSize(); ++c) {
-        for (SparseUpper::InnerIterator it(out.hessian, c); it; ++it) reduced.emplace_back(it.row(), it.col(), it.value());
+        for (SparseUpper::InnerIterator it(out.hessian, c); it; ++it)
+          reduced.emplace_back(it.row(), it.col(), it.value());
       }
       // Pᵀ H P entry by entry (one weight-1 entry per DOF except on a free lattice's seam).
       for (const auto& t : entries) {
@@ -103,14 +110,17 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x, const 
   }
   if (derivatives) {
     // Re-analyse only when the sparsity pattern differs from the analysed one.
-    const bool same = hessian->outerSize() + 1 == static_cast<Eigen::Index>(analysed_outer_.size()) &&
-                      hessian->nonZeros() == static_cast<Eigen::Index>(analysed_inner_.size()) &&
-                      std::equal(analysed_outer_.begin(), analysed_outer_.end(), hessian->outerIndexPtr()) &&
-                      std::equal(analysed_inner_.begin(), analysed_inner_.end(), hessian->innerIndexPtr());
+    const bool same =
+        hessian->outerSize() + 1 == static_cast<Eigen::Index>(analysed_outer_.size()) &&
+        hessian->nonZeros() == static_cast<Eigen::Index>(analysed_inner_.size()) &&
+        std::equal(analysed_outer_.begin(), analysed_outer_.end(), hessian->outerIndexPtr()) &&
+        std::equal(analysed_inner_.begin(), analysed_inner_.end(), hessian->innerIndexPtr());
     if (!same) {
       cholesky_.analyze(*hessian);
-      analysed_outer_.assign(hessian->outerIndexPtr(), hessian->outerIndexPtr() + hessian->outerSize() + 1);
-      analysed_inner_.assign(hessian->innerIndexPtr(), hessian->innerIndexPtr() + hessian->nonZeros());
+      analysed_outer_.assign(hessian->outerIndexPtr(),
+                             hessian->outerIndexPtr() + hessian->outerSize() + 1);
+      analysed_inner_.assign(hessian->innerIndexPtr(),
+                             hessian->innerIndexPtr() + hessian->nonZeros());
     }
     current_hessian_ = hessian;
   }
@@ -135,14 +145,15 @@ class StaticSolver::Iteration final : public NewtonProblem {
     if (solver_.extra_ != nullptr) solver_.extra_->update(x);
     solver_.evaluate_total(x, rest_, true, solver_.evaluation_);
     const Eigen::VectorXd& g = solver_.evaluation_.gradient;
-    return {solver_.evaluation_.energy.total(), max_abs(g) / solver_.sheet_->force_scale(), g.norm()};
+    return {solver_.evaluation_.energy.total(), max_abs(g) / solver_.sheet_->force_scale(),
+            g.norm()};
   }
 
   bool settle() override {
     // Stable: the exact reduced Hessian factors unshifted. An unstable state keeps the
     // shifted factorization for negative_curvature_direction().
-    solver_.last_shift_ =
-        factor_with_diagonal_shift(solver_.cholesky_, *solver_.current_hessian_, solver_.options_, solver_.ladder_);
+    solver_.last_shift_ = factor_with_diagonal_shift(solver_.cholesky_, *solver_.current_hessian_,
+                                                     solver_.options_, solver_.ladder_);
     return solver_.last_shift_ == 0.0;
   }
 
@@ -167,8 +178,8 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
   // long descent before would let its first steps jump to another branch.
   radius_ = std::min(radius_, kSolveStartRadiusFraction * initial_radius_);
   Iteration iteration(*this, rest_strains);
-  return run_newton(iteration, x0, std::max(options_.tolerance, round_off_residual_floor(*sheet_)), iteration_limit,
-                    callback);
+  return run_newton(iteration, x0, std::max(options_.tolerance, round_off_residual_floor(*sheet_)),
+                    iteration_limit, callback);
 }
 
 bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
@@ -201,7 +212,8 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   const double slope = g.dot(step);
 
   // Armijo backtracking on the energy, from the largest step the extra term allows.
-  const double alpha0 = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
+  const double alpha0 =
+      extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
   auto energy_at = [&](double alpha) {
     candidate_ = x;
     dofs.add_reduced(alpha * step, candidate_);
@@ -210,7 +222,8 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   // Where the energy change is round-off, a first step that reduces the force is progress.
   const double max_force = max_abs(g);
   auto round_off = [&](double) { return reduces_force(candidate_, rest, max_force); };
-  const LineSearchOutcome line_search = armijo_backtracking(options_, energy, slope, alpha0, energy_at, round_off);
+  const LineSearchOutcome line_search =
+      armijo_backtracking(options_, energy, slope, alpha0, energy_at, round_off);
   outcome.step_length = line_search.alpha;
   outcome.accepted = line_search.accepted;
   outcome.stalled = !line_search.accepted;
@@ -235,7 +248,8 @@ NewtonStep StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen
   // The next indefinite Hessian starts its search at this shift (a definite one forgets it).
   region_shift_ = region.indefinite ? region.shift : 0.0;
   // The extra term (CCD) may allow only part of the step.
-  const double fraction = extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(region.step))) : 1.0;
+  const double fraction =
+      extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(region.step))) : 1.0;
   auto energy_at = [&](double alpha) {
     candidate_ = x;
     dofs.add_reduced(alpha * region.step, candidate_);
@@ -244,7 +258,8 @@ NewtonStep StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen
   const double trial_energy = energy_at(fraction);
   const double predicted = region.predicted(fraction);
   const double step_norm = fraction * region.step.norm();
-  double ratio = std::isfinite(trial_energy) && predicted < 0.0 ? (trial_energy - energy) / predicted : -1.0;
+  double ratio =
+      std::isfinite(trial_energy) && predicted < 0.0 ? (trial_energy - energy) / predicted : -1.0;
   if (std::isfinite(trial_energy) && energy_change_is_round_off(energy, trial_energy)) {
     // The energy change is round-off: near a solution the force judges the step instead.
     ratio = reduces_force(candidate_, rest, max_abs(g)) ? 1.0 : -1.0;
@@ -258,8 +273,8 @@ NewtonStep StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen
   // Rejected: backtrack along the step (energy evaluations only) rather than pay another
   // iteration's factorizations at a smaller radius; the radius becomes the length taken.
   if (region.slope < 0.0) {
-    const LineSearchOutcome back =
-        armijo_backtracking(options_, energy, region.slope, options_.backtrack * fraction, energy_at);
+    const LineSearchOutcome back = armijo_backtracking(options_, energy, region.slope,
+                                                       options_.backtrack * fraction, energy_at);
     if (back.accepted) {
       outcome.accepted = true;
       outcome.step_length = back.alpha;

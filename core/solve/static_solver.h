@@ -27,7 +27,8 @@ double round_off_residual_floor(const Sheet& sheet);
 
 class StaticSolver {
  public:
-  StaticSolver(const Sheet& sheet, const NewtonOptions& options, NewtonMethod method = NewtonMethod::kLineSearch);
+  StaticSolver(const Sheet& sheet, const NewtonOptions& options,
+               NewtonMethod method = NewtonMethod::kLineSearch);
 
   const NewtonOptions& options() const { return options_; }
 
@@ -45,7 +46,8 @@ class StaticSolver {
 
   /// dx/dc for rest strains moving along `direction`, at the state of the last solve (3n,
   /// zero on fixed DOFs): dx/dc = −H⁻¹ (d∇W/d rest · direction).
-  Eigen::VectorXd rest_strain_sensitivity(const Eigen::VectorXd& x, const Eigen::VectorXd& direction);
+  Eigen::VectorXd rest_strain_sensitivity(const Eigen::VectorXd& x,
+                                          const Eigen::VectorXd& direction);
 
   /// Solves H y = rhs (reduced) with the factorization of the last solve's final Hessian.
   Eigen::VectorXd solve_last_hessian(const Eigen::VectorXd& rhs) const;
@@ -61,20 +63,21 @@ class StaticSolver {
   /// Elastic evaluation plus the extra potential when it is active; the Hessian returned is
   /// the elastic pattern's or, with the extra term, a combined matrix (re-analysed when its
   /// pattern changes).
-  const SparseUpper& evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, bool derivatives,
-                                    Evaluation& out);
+  const SparseUpper& evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                                    bool derivatives, Evaluation& out);
   double total_energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest);
   /// Whether the force at `candidate` (elastic + extra) is below `max_force` (max |component|).
-  bool reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest, double max_force);
+  bool reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
+                     double max_force);
 
   /// The solve's Newton problem (newton_loop.h) over this solver's state.
   class Iteration;
   /// One iteration's step from x (energy, gradient in evaluation_, `hessian`); an accepted
   /// step leaves the new state in candidate_.
-  NewtonStep line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
-                              double energy);
-  NewtonStep trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest, const SparseUpper& hessian,
-                               double energy);
+  NewtonStep line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                              const SparseUpper& hessian, double energy);
+  NewtonStep trust_region_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
+                               const SparseUpper& hessian, double energy);
 
   const Sheet* sheet_;
   NewtonOptions options_;
@@ -83,7 +86,7 @@ class StaticSolver {
   SparseCholesky cholesky_;
   Evaluation evaluation_;
   ExtraPotential* extra_ = nullptr;
-  SparseUpper combined_;              ///< elastic + extra Hessian, when the extra term is active
+  SparseUpper combined_;  ///< elastic + extra Hessian, when the extra term is active
   /// The extra term's Hessian entries and the merged entries, kept between iterations so
   /// that their capacity is reused (each is a few MB once many contacts are active).
   std::vector<Eigen::Triplet<double>> extra_entries_, merged_entries_;

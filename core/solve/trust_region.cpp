@@ -28,7 +28,9 @@ constexpr double kGoodRatio = 0.75;
 constexpr double kShrinkFactor = 0.25;
 constexpr double kGrowFactor = 2.0;
 
-double safeguarded(double lo, double hi) { return std::max(std::sqrt(lo * hi), lo + kBracketFloor * (hi - lo)); }
+double safeguarded(double lo, double hi) {
+  return std::max(std::sqrt(lo * hi), lo + kBracketFloor * (hi - lo));
+}
 
 /// A unit direction of least curvature of the factored H + μI by inverse iteration from a
 /// fixed vector (deterministic).
@@ -46,7 +48,8 @@ Eigen::VectorXd least_curvature_direction(const SparseCholesky& cholesky, Eigen:
 }  // namespace
 
 TrustRegionStep trust_region_step(SparseCholesky& cholesky, const SparseCholesky::Matrix& upper,
-                                  const Eigen::VectorXd& g, double radius, double initial_shift, double max_shift) {
+                                  const Eigen::VectorXd& g, double radius, double initial_shift,
+                                  double max_shift) {
   TrustRegionStep out;
   const auto H = upper.selfadjointView<Eigen::Upper>();
   double lo = 0.0;  // H + lo·I is known indefinite (lo > 0) or lo is 0
@@ -64,7 +67,8 @@ TrustRegionStep trust_region_step(SparseCholesky& cholesky, const SparseCholesky
         if (trial + 1 >= kMaxShiftTrials) break;
         mu = safeguarded(lo, hi);
       } else {
-        mu = mu == 0.0 ? (initial_shift > 0.0 ? initial_shift : g.norm() / radius) : mu * kShiftGrowth;
+        mu = mu == 0.0 ? (initial_shift > 0.0 ? initial_shift : g.norm() / radius)
+                       : mu * kShiftGrowth;
         if (!(mu <= max_shift)) break;
       }
       continue;
@@ -83,8 +87,10 @@ TrustRegionStep trust_region_step(SparseCholesky& cholesky, const SparseCholesky
     }
     // Newton on 1/‖p(μ)‖ = 1/Δ: d‖p‖/dμ = −pᵀ(H + μI)⁻¹p / ‖p‖.
     const double q2 = out.step.dot(cholesky.solve(out.step));
-    double next = norm > 0.0 && q2 > 0.0 ? mu + (norm * norm / q2) * (norm - radius) / radius : -1.0;
-    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? safeguarded(lo, hi) : mu * kShiftGrowth;
+    double next =
+        norm > 0.0 && q2 > 0.0 ? mu + (norm * norm / q2) * (norm - radius) / radius : -1.0;
+    if (!(next > lo && next < hi))
+      next = std::isfinite(hi) ? safeguarded(lo, hi) : mu * kShiftGrowth;
     mu = next;
   }
   if (best_mu < 0.0) return out;  // nothing factored up to max_shift
@@ -117,7 +123,8 @@ TrustRegionStep trust_region_step(SparseCholesky& cholesky, const SparseCholesky
 
 double next_trust_radius(double radius, double ratio, double step_norm) {
   if (!(ratio >= kPoorRatio)) return kShrinkFactor * step_norm;
-  if (ratio > kGoodRatio && step_norm >= (1.0 - kBoundaryTolerance) * radius) return kGrowFactor * radius;
+  if (ratio > kGoodRatio && step_norm >= (1.0 - kBoundaryTolerance) * radius)
+    return kGrowFactor * radius;
   return radius;
 }
 

@@ -17,11 +17,11 @@
 namespace modalfold {
 
 struct TrustRegionStep {
-  Eigen::VectorXd step;     ///< p (empty when no shift up to the limit factored H + μI)
-  double shift = 0.0;       ///< μ of the last factorization (0: the exact Hessian's)
-  double slope = 0.0;       ///< gᵀp
-  double curvature = 0.0;   ///< pᵀHp, with the exact H
-  bool indefinite = false;  ///< H itself did not factor
+  Eigen::VectorXd step;             ///< p (empty when no shift up to the limit factored H + μI)
+  double shift = 0.0;               ///< μ of the last factorization (0: the exact Hessian's)
+  double slope = 0.0;               ///< gᵀp
+  double curvature = 0.0;           ///< pᵀHp, with the exact H
+  bool indefinite = false;          ///< H itself did not factor
   bool negative_curvature = false;  ///< a direction of negative curvature was added
   int factorizations = 0;
 
@@ -35,7 +35,8 @@ struct TrustRegionStep {
 /// gradient-dominated step as long as the radius); `max_shift` bounds μ. Afterwards
 /// `cholesky` holds the factorization of H + shift·I.
 TrustRegionStep trust_region_step(SparseCholesky& cholesky, const SparseCholesky::Matrix& upper,
-                                  const Eigen::VectorXd& g, double radius, double initial_shift, double max_shift);
+                                  const Eigen::VectorXd& g, double radius, double initial_shift,
+                                  double max_shift);
 
 /// The model's quality decides the next radius: a poor prediction (ratio of actual to
 /// predicted decrease below 1/4) shrinks it to a quarter of the step taken; a good one

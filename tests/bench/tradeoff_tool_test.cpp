@@ -35,7 +35,8 @@ constexpr double kStrain = 1e-3;
 class TempDir {
  public:
   explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("modalfold_tradeoff_" + name + "_" + std::to_string(getpid()))) {
+      : path_(fs::temp_directory_path() /
+              ("modalfold_tradeoff_" + name + "_" + std::to_string(getpid()))) {
     fs::remove_all(path_);
   }
   ~TempDir() { fs::remove_all(path_); }
@@ -252,7 +253,8 @@ TEST(TradeoffTool, SymmetricCopiesOfAFoldAreTheSameShape) {
     copy.positions = relabelled(reference.positions, kFine, symmetry);
     // Relabelling really moves vertices: without the symmetry search this copy is far away.
     EXPECT_GT((copy.positions - reference.positions).norm(), 1e-3) << "symmetry " << symmetry;
-    EXPECT_LT(compare_folds(copy, kFine, reference, kFine).shape_distance, 1e-12) << "symmetry " << symmetry;
+    EXPECT_LT(compare_folds(copy, kFine, reference, kFine).shape_distance, 1e-12)
+        << "symmetry " << symmetry;
   }
   // A different fold stays different under every symmetry.
   const FoldCase deeper = asymmetric_fold(2.0 * kFoldAmplitude);

@@ -39,8 +39,9 @@ class CliSupport : public ::testing::Test {
   }
   /// Folds mode 0 in two steps; the steps' JSON lines.
   std::vector<json> fold(const std::string& name) {
-    const ProcessResult result = modalfold({"extrapolate", scene(name), "--mode", "0",
-                                            "--max-linearised-angle", "20", "--steps", "2", "--json"});
+    const ProcessResult result =
+        modalfold({"extrapolate", scene(name), "--mode", "0", "--max-linearised-angle", "20",
+                   "--steps", "2", "--json"});
     EXPECT_EQ(result.exit_code, 0) << result.err;
     std::vector<json> steps;
     for (const std::string& line : lines_of(result.out)) steps.push_back(json::parse(line));

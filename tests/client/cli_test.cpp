@@ -1,10 +1,10 @@
 // The `modalfold` binary end to end, on a small scene written into each test's temp folder:
 // the output contracts (modes --json keys, extrapolate --json fields, --out files), exit codes
 // and the one-line error policy, remote vs embedded numbers, and every file `run` promises.
-#include <cmath>
-#include <limits>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -66,7 +66,8 @@ class Cli : public ::testing::Test {
     const std::vector<std::string> lines = lines_of(result.err);
     ASSERT_EQ(lines.size(), 1u) << result.err;
     EXPECT_EQ(lines[0].rfind("modalfold: ", 0), 0u) << lines[0];
-    EXPECT_NE(lines[0].find(what), std::string::npos) << "expected '" << what << "' in: " << lines[0];
+    EXPECT_NE(lines[0].find(what), std::string::npos)
+        << "expected '" << what << "' in: " << lines[0];
   }
 
   TempDir dir_;
@@ -131,8 +132,8 @@ TEST_F(Cli, ModesTableWithoutJson) {
 }
 
 TEST_F(Cli, ExtrapolateJsonLinesHaveEveryContractField) {
-  ProcessResult result = modalfold(
-      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30", "--steps", "3", "--json"});
+  ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle",
+                                    "30", "--steps", "3", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const std::vector<std::string> lines = lines_of(result.out);
   ASSERT_EQ(lines.size(), 3u) << result.out;
@@ -162,8 +163,8 @@ TEST_F(Cli, ExtrapolateBlendsModesWithWeights) {
 TEST_F(Cli, MeshFormatPlyWritesBinaryPlyStepsThatLoadBack) {
   const std::string out = (dir_ / "ply").string();
   ProcessResult result =
-      modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20", "--steps", "2",
-                 "--out", out, "--mesh-format", "ply", "-q"});
+      modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20", "--steps",
+                 "2", "--out", out, "--mesh-format", "ply", "-q"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* name : {"step_001.ply", "step_002.ply"}) {
     StatusOr<TriangleMesh> mesh = read_mesh((dir_ / "ply" / name).string());
@@ -179,8 +180,8 @@ TEST_F(Cli, MeshFormatPlyWritesBinaryPlyStepsThatLoadBack) {
 
 TEST_F(Cli, ExtrapolateOutWritesStepMeshesAndCsv) {
   const std::string out = (dir_ / "fold").string();
-  ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle", "20",
-                                    "--steps", "3", "--out", out, "--method", "linear"});
+  ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "7", "--max-linearised-angle",
+                                    "20", "--steps", "3", "--out", out, "--method", "linear"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* name : {"step_001.obj", "step_002.obj", "step_003.obj"}) {
     int vertices = 0;
@@ -206,34 +207,38 @@ TEST_F(Cli, MeshFileBecomesADefaultScene) {
 }
 
 TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
-  expect_error(modalfold({"modes", (dir_ / "missing.json").string()}), 2, "missing.json': no such file");
-  expect_error(modalfold({"modes", scene_, "--mass", "heavy"}), 2, "--mass: heavy not in {lumped,none}");
+  expect_error(modalfold({"modes", (dir_ / "missing.json").string()}), 2,
+               "missing.json': no such file");
+  expect_error(modalfold({"modes", scene_, "--mass", "heavy"}), 2,
+               "--mass: heavy not in {lumped,none}");
   expect_error(modalfold({"modes", scene_, "--count", "-3"}), 2, "--count: must be > 0, got -3");
   expect_error(modalfold({"modes", scene_, "--thickness", "-0.001"}), 2,
                "material.isotropic.thickness: must be > 0 [m], got -0.001");
   // A modulus the eigen solver cannot square (it used to end in "eigen decomposition failed").
-  expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2, "material: the membrane stiffness");
+  expect_error(modalfold({"modes", scene_, "--youngs", "1e300"}), 2,
+               "material: the membrane stiffness");
   expect_error(modalfold({"modes", scene_, "--no-such-flag"}), 2, "not expected: --no-such-flag");
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-linearised-angle", "30"}), 2,
-               "--mode 9999: out of range");
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "9999", "--max-linearised-angle", "30"}),
+               2, "--mode 9999: out of range");
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6"}), 2,  // no schedule end
                "[--max-fold-angle,--max-linearised-angle,--max-coefficient] is required");
   expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30",
                           "--max-coefficient", "1"}),
                2, "is required and 2 were given");
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-linearised-angle", "30"}), 2,
-               "--mode 'six': expected K or K:weight");
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "six", "--max-linearised-angle", "30"}),
+               2, "--mode 'six': expected K or K:weight");
   // A coefficient far past a full turn of fold (it used to hang in the hinge energy).
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2,
-               "schedule.max_coefficient: 1e+300 is a linearised fold angle");
+  expect_error(
+      modalfold({"extrapolate", scene_, "--mode", "6", "--max-coefficient", "1e300", "--quiet"}), 2,
+      "schedule.max_coefficient: 1e+300 is a linearised fold angle");
   expect_error(modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0"}), 2,
                "--sphere: expected 4 comma-separated numbers, got 3");
   expect_error(modalfold({"design", scene_, "--modes", "6"}), 2,  // no target at all
                "give a target: --sphere, --box or --target");
   // A start past a full turn of fold: found inside the job, once the modes exist, and still
   // bad input (it used to end as a numerical failure, exit 1).
-  expect_error(modalfold({"design", scene_, "--modes", "6,7", "--sphere", "0,0,0,0.05", "--initial", "1e300,0",
-                          "--quiet"}),
+  expect_error(modalfold({"design", scene_, "--modes", "6,7", "--sphere", "0,0,0,0.05", "--initial",
+                          "1e300,0", "--quiet"}),
                2, "initial_coefficients: a linearised fold angle");
   expect_error(modalfold({"sessions", "show", "no-such-session"}), 2,
                "session_id: no session \"no-such-session\"");
@@ -244,11 +249,13 @@ TEST_F(Cli, BadInputIsExitTwoWithOneLine) {
   // Nine million vertices, 18 million faces: refused by the (embedded) server's limit before
   // anything is built (the CLI used to build the sheet locally first, for minutes and
   // gigabytes).
-  client_test::write_file(dir_ / "huge.json",
-                          "{\"mesh\": {\"rectangle\": {\"width\": 0.1, \"height\": 0.1, \"nx\": 3000, \"ny\": 3000}}}");
+  client_test::write_file(
+      dir_ / "huge.json",
+      "{\"mesh\": {\"rectangle\": {\"width\": 0.1, \"height\": 0.1, \"nx\": 3000, \"ny\": 3000}}}");
   const ProcessResult huge = modalfold({"modes", (dir_ / "huge.json").string(), "--quiet"});
   expect_error(huge, 2);
-  EXPECT_NE(huge.err.find("faces exceed the limit of 8000000 (--max-faces)"), std::string::npos) << huge.err;
+  EXPECT_NE(huge.err.find("faces exceed the limit of 8000000 (--max-faces)"), std::string::npos)
+      << huge.err;
   const ProcessResult limited = modalfold({"modes", scene_, "--max-vertices", "10", "--quiet"});
   expect_error(limited, 2);
   EXPECT_NE(limited.err.find("exceed the limit of 10"), std::string::npos) << limited.err;
@@ -258,22 +265,25 @@ TEST_F(Cli, SmallAndStrayVertexMeshesWork) {
   // One triangle: all 8 modes that can be asked for (it used to fail: too small for Lanczos),
   // and a clear refusal to fold a sheet without hinges (it used to crash).
   client_test::write_file(dir_ / "triangle.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n");
-  const ProcessResult modes = modalfold({"modes", (dir_ / "triangle.obj").string(), "--json", "--quiet"});
+  const ProcessResult modes =
+      modalfold({"modes", (dir_ / "triangle.obj").string(), "--json", "--quiet"});
   ASSERT_EQ(modes.exit_code, 0) << modes.err;
   EXPECT_EQ(json::parse(modes.out)["eigenvalues"].size(), 8u);
-  const ProcessResult fold = modalfold(
-      {"extrapolate", (dir_ / "triangle.obj").string(), "--mode", "6", "--max-linearised-angle", "30", "--quiet"});
+  const ProcessResult fold = modalfold({"extrapolate", (dir_ / "triangle.obj").string(), "--mode",
+                                        "6", "--max-linearised-angle", "30", "--quiet"});
   expect_error(fold, 2);
   EXPECT_NE(fold.err.find("no hinge"), std::string::npos) << fold.err;
-  const ProcessResult fit = modalfold(
-      {"design", (dir_ / "triangle.obj").string(), "--modes", "6", "--sphere", "0,0,0,1", "--quiet"});
+  const ProcessResult fit = modalfold({"design", (dir_ / "triangle.obj").string(), "--modes", "6",
+                                       "--sphere", "0,0,0,1", "--quiet"});
   expect_error(fit, 2);  // it used to "succeed" at the flat sheet
   EXPECT_NE(fit.err.find("no hinge"), std::string::npos) << fit.err;
   // A vertex no face uses (as exporters leave them): held in place, the modes unchanged.
-  client_test::write_file(dir_ / "stray.obj",
-                          "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0.05 0.05 0.01\nf 1 2 3\nf 2 4 3\n");
-  const ProcessResult stray = modalfold({"extrapolate", (dir_ / "stray.obj").string(), "--mode", "6",
-                                         "--max-linearised-angle", "30", "--steps", "2", "--json", "--quiet"});
+  client_test::write_file(
+      dir_ / "stray.obj",
+      "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0.05 0.05 0.01\nf 1 2 3\nf 2 4 3\n");
+  const ProcessResult stray =
+      modalfold({"extrapolate", (dir_ / "stray.obj").string(), "--mode", "6",
+                 "--max-linearised-angle", "30", "--steps", "2", "--json", "--quiet"});
   ASSERT_EQ(stray.exit_code, 0) << stray.err;
   EXPECT_TRUE(json::parse(stray.out.substr(0, stray.out.find('\n')))["converged"].get<bool>());
 }
@@ -293,7 +303,8 @@ TEST_F(Cli, RigidModeIsRejectedAsBadInput) {
   expect_error(from_scene, 2);
   EXPECT_NE(from_scene.err.find("run.fold_modes 1: a rigid-body mode"), std::string::npos)
       << from_scene.err;
-  const ProcessResult from_flag = modalfold({"run", scene_, "--out", out, "--modes", "7,3", "--quiet"});
+  const ProcessResult from_flag =
+      modalfold({"run", scene_, "--out", out, "--modes", "7,3", "--quiet"});
   expect_error(from_flag, 2);
   EXPECT_NE(from_flag.err.find("--modes 3: a rigid-body mode"), std::string::npos) << from_flag.err;
 }
@@ -324,8 +335,8 @@ TEST_F(Cli, CtrlCDuringExtrapolateKeepsTheStepsSoFar) {
   const std::filesystem::path out = dir_ / "steps";
   const client_test::Spawned child = client_test::spawn_program(
       MODALFOLD_CLI_PATH,
-      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "90", "--steps", "5000", "--out",
-       out.string(), "--json", "--quiet"},
+      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "90", "--steps", "5000",
+       "--out", out.string(), "--json", "--quiet"},
       dir_.path());
   const ProcessResult result = interrupt_when_written(child, out / "step_002.obj");
   // Every step reported before the interrupt is on stdout, in steps.csv and as a mesh.
@@ -344,11 +355,11 @@ TEST_F(Cli, CtrlCDuringExtrapolateKeepsTheStepsSoFar) {
 
 TEST_F(Cli, CtrlCDuringRunKeepsWhatWasWritten) {
   const std::filesystem::path out = dir_ / "run";
-  const client_test::Spawned child = client_test::spawn_program(
-      MODALFOLD_CLI_PATH,
-      {"run", scene_, "--out", out.string(), "--modes", "6", "--steps", "5000", "--max-linearised-angle",
-       "90", "--quiet"},
-      dir_.path());
+  const client_test::Spawned child =
+      client_test::spawn_program(MODALFOLD_CLI_PATH,
+                                 {"run", scene_, "--out", out.string(), "--modes", "6", "--steps",
+                                  "5000", "--max-linearised-angle", "90", "--quiet"},
+                                 dir_.path());
   interrupt_when_written(child, out / "mode_6" / "step_002.obj");
   EXPECT_TRUE(json::parse(read_file(out / "modes.json")).contains("eigenvalues"));
   const std::size_t meshes = count_step_meshes(out / "mode_6");
@@ -371,10 +382,12 @@ TEST_F(Cli, AdminCommandsWorkOnTheEmbeddedServer) {
 TEST_F(Cli, JobsDeleteRemovesTheRecord) {
   const std::string data = (dir_ / "data").string();
   // The job's outcome does not matter here (a numerical failure is exit 1), only its record.
-  const ProcessResult design = modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0,0.09",
-                                          "--max-iterations", "1", "--json", "--data-dir", data, "-q"});
+  const ProcessResult design =
+      modalfold({"design", scene_, "--modes", "6", "--sphere", "0,0,0,0.09", "--max-iterations",
+                 "1", "--json", "--data-dir", data, "-q"});
   ASSERT_NE(design.exit_code, 2) << design.err;
-  const std::vector<std::string> jobs = lines_of(modalfold({"jobs", "list", "--data-dir", data}).out);
+  const std::vector<std::string> jobs =
+      lines_of(modalfold({"jobs", "list", "--data-dir", data}).out);
   ASSERT_EQ(jobs.size(), 1u);
   const std::string id = jobs[0].substr(0, jobs[0].find('\t'));
   ProcessResult deleted = modalfold({"jobs", "delete", id, "--data-dir", data});
@@ -516,11 +529,13 @@ TEST_F(Cli, DesignTowardAFoldOfTheSameSheetFindsItsMode) {
   // The target is a fold of this very sheet, written by extrapolate: --target must accept a
   // mesh with the sheet's vertices (it was once compared against the mode count instead).
   const std::filesystem::path folded = dir_ / "folded";
-  const ProcessResult fold = modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "20",
-                                        "--steps", "2", "--out", folded.string(), "--quiet"});
+  const ProcessResult fold =
+      modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "20", "--steps",
+                 "2", "--out", folded.string(), "--quiet"});
   ASSERT_EQ(fold.exit_code, 0) << fold.err;
-  ProcessResult result = modalfold({"design", scene_, "--modes", "6", "--target", (folded / "step_002.obj").string(),
-                                    "--max-iterations", "20", "--json"});
+  ProcessResult result =
+      modalfold({"design", scene_, "--modes", "6", "--target", (folded / "step_002.obj").string(),
+                 "--max-iterations", "20", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const auto [first, last] = first_and_final_objective(result);
   EXPECT_LT(last, 1e-2 * first);
@@ -528,8 +543,9 @@ TEST_F(Cli, DesignTowardAFoldOfTheSameSheetFindsItsMode) {
 
 TEST_F(Cli, MaxFoldAngleIsTheMeasuredAngleReached) {
   const std::filesystem::path out = dir_ / "measured";
-  const ProcessResult result = modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--steps",
-                                          "3", "--json", "--out", out.string(), "--quiet"});
+  const ProcessResult result =
+      modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--steps", "3",
+                 "--json", "--out", out.string(), "--quiet"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const std::vector<std::string> lines = lines_of(result.out);
   ASSERT_EQ(lines.size(), 3u) << result.out;
@@ -541,8 +557,9 @@ TEST_F(Cli, MaxFoldAngleIsTheMeasuredAngleReached) {
   EXPECT_NE(csv[0].find("aimed_fold_angle_deg"), std::string::npos) << csv[0];
 
   // The linearised schedule: the same coefficient per step as before issue #25, no aim.
-  const ProcessResult linearised = modalfold(
-      {"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30", "--steps", "3", "--json", "--quiet"});
+  const ProcessResult linearised =
+      modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "30", "--steps",
+                 "3", "--json", "--quiet"});
   ASSERT_EQ(linearised.exit_code, 0) << linearised.err;
   const json linear_last = json::parse(lines_of(linearised.out).back());
   EXPECT_EQ(linear_last["aimed_fold_angle_deg"].get<double>(), 0.0);
@@ -553,28 +570,28 @@ TEST_F(Cli, MaxFoldAngleIsTheMeasuredAngleReached) {
 TEST_F(Cli, FoldAnglesOutOfRangeExitTwoNamingTheFlag) {
   for (const char* value : {"180", "200", "0", "-5"}) {
     for (const char* command : {"extrapolate", "run"}) {
-      std::vector<std::string> args = {command, scene_, "--max-fold-angle", value, "--out",
-                                       (dir_ / "bad").string()};
+      std::vector<std::string> args = {command, scene_,  "--max-fold-angle",
+                                       value,   "--out", (dir_ / "bad").string()};
       if (std::string(command) == "extrapolate") args.insert(args.end(), {"--mode", "6"});
       const ProcessResult result = modalfold(args);
       expect_error(result, 2);
-      EXPECT_NE(result.err.find("--max-fold-angle"), std::string::npos) << command << " " << value << ": "
-                                                                         << result.err;
+      EXPECT_NE(result.err.find("--max-fold-angle"), std::string::npos)
+          << command << " " << value << ": " << result.err;
     }
   }
   const ProcessResult linearised =
       modalfold({"extrapolate", scene_, "--mode", "6", "--max-linearised-angle", "360"});
   expect_error(linearised, 2);
   EXPECT_NE(linearised.err.find("--max-linearised-angle"), std::string::npos) << linearised.err;
-  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30", "--max-linearised-angle",
-                          "30"}),
+  expect_error(modalfold({"extrapolate", scene_, "--mode", "6", "--max-fold-angle", "30",
+                          "--max-linearised-angle", "30"}),
                2, "is required and 2 were given");
 }
 
 TEST_F(Cli, RunStatesTheAngleAskedAndReached) {
   const std::filesystem::path out = dir_ / "run_measured";
-  const ProcessResult result = modalfold(
-      {"run", scene_, "--out", out.string(), "--modes", "6", "--steps", "3", "--max-fold-angle", "30", "--quiet"});
+  const ProcessResult result = modalfold({"run", scene_, "--out", out.string(), "--modes", "6",
+                                          "--steps", "3", "--max-fold-angle", "30", "--quiet"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.out.find("asked[deg]"), std::string::npos) << result.out;
   EXPECT_NE(result.out.find("reached[deg]"), std::string::npos) << result.out;
@@ -583,13 +600,16 @@ TEST_F(Cli, RunStatesTheAngleAskedAndReached) {
   const std::string section = "fold angle asked 30.0 degrees (measured), reached ";
   const std::size_t at = report.find(section);
   ASSERT_NE(at, std::string::npos);
-  EXPECT_NEAR(std::stod(report.substr(at + section.size(), 5)), 30.0, 0.55) << "tolerance 0.5, printed to 0.1";
+  EXPECT_NEAR(std::stod(report.substr(at + section.size(), 5)), 30.0, 0.55)
+      << "tolerance 0.5, printed to 0.1";
 
-  const ProcessResult linearised = modalfold({"run", scene_, "--out", (dir_ / "run_linearised").string(), "--modes",
-                                              "6", "--steps", "3", "--max-linearised-angle", "30", "--quiet"});
+  const ProcessResult linearised =
+      modalfold({"run", scene_, "--out", (dir_ / "run_linearised").string(), "--modes", "6",
+                 "--steps", "3", "--max-linearised-angle", "30", "--quiet"});
   ASSERT_EQ(linearised.exit_code, 0) << linearised.err;
   EXPECT_NE(linearised.out.find("30.0L"), std::string::npos) << linearised.out;
-  EXPECT_NE(read_file(dir_ / "run_linearised" / "report.html").find("a linearised fold angle of 30.0 degrees"),
+  EXPECT_NE(read_file(dir_ / "run_linearised" / "report.html")
+                .find("a linearised fold angle of 30.0 degrees"),
             std::string::npos);
 }
 

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "client_test_support.h"
@@ -124,9 +123,9 @@ TEST_F(CliTile, FoldedCellDoesNotPassThroughItsNeighbours) {
   // tests/contact/periodic_image_contact_test.cpp compares the two).
   constexpr int kSteps = 10;
   const ProcessResult run =
-      modalfold({"extrapolate", scene("periodic_cell_free_lattice.json"), "--mode", "3", "--max-linearised-angle", "170",
-                 "--steps", std::to_string(kSteps), "--contact", "on", "--tile", "3x3", "--out",
-                 (dir_ / "tiled").string(), "-q"});
+      modalfold({"extrapolate", scene("periodic_cell_free_lattice.json"), "--mode", "3",
+                 "--max-linearised-angle", "170", "--steps", std::to_string(kSteps), "--contact",
+                 "on", "--tile", "3x3", "--out", (dir_ / "tiled").string(), "-q"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (int k = 1; k <= kSteps; ++k) {
     char name[32];

@@ -11,11 +11,11 @@
 #include <mutex>
 #include <numeric>
 
-#include "client/rpc_status.h"
-#include "client/session_metadata.h"
 #include "client/core_convert.h"
 #include "client/embedded_client.h"
 #include "client/mesh_upload.h"
+#include "client/rpc_status.h"
+#include "client/session_metadata.h"
 #include "client/wire_convert.h"
 #include "client_test_support.h"
 #include "core/modes/linear_modes.h"

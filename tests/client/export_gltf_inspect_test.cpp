@@ -75,13 +75,15 @@ TEST(GltfInspect, SizesWhoseSumOrProductWrapsAroundAreRefused) {
           "accessors":[{"bufferView":0,"componentType":5126,"type":"VEC3","count":1537228672809129302}]})",
       kBinBytes));
   EXPECT_EQ(accessor.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(accessor.status().message().find("accessors[0]"), std::string::npos) << accessor.status().message();
+  EXPECT_NE(accessor.status().message().find("accessors[0]"), std::string::npos)
+      << accessor.status().message();
   // An offset of 2^64 - 1 plus a length of 1 wraps to 0.
   const auto view = inspect_glb_bytes(glb_of(
       R"({"asset":{"version":"2.0"},"bufferViews":[{"byteOffset":18446744073709551615,"byteLength":1}]})",
       kBinBytes));
   EXPECT_EQ(view.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(view.status().message().find("bufferViews[0]"), std::string::npos) << view.status().message();
+  EXPECT_NE(view.status().message().find("bufferViews[0]"), std::string::npos)
+      << view.status().message();
 }
 
 }  // namespace

@@ -25,12 +25,12 @@ enum class Hostility {
   kRepeatedPageToken,  ///< every page names the same next_page_token
   kEndlessPages,       ///< a new token on every page, forever
   kEmptyPagesWithToken,
-  kHugeArray,          ///< GetMode and Step.positions claim more values than exist
-  kClaimedButUnsent,   ///< GetMode claims the largest array a client accepts, sends one value
-  kStall,              ///< every call waits until the client gives up
-  kEndlessProgress,    ///< streams send progress until the client gives up
-  kStreamCutShort,     ///< streams end OK before their result
-  kStreamBroken,       ///< streams end UNAVAILABLE after a first event
+  kHugeArray,         ///< GetMode and Step.positions claim more values than exist
+  kClaimedButUnsent,  ///< GetMode claims the largest array a client accepts, sends one value
+  kStall,             ///< every call waits until the client gives up
+  kEndlessProgress,   ///< streams send progress until the client gives up
+  kStreamCutShort,    ///< streams end OK before their result
+  kStreamBroken,      ///< streams end UNAVAILABLE after a first event
 };
 
 /// A value beyond any real array: allocating it would need petabytes.
@@ -215,7 +215,8 @@ TEST(HostileServer, PagingThatNeverEndsIsStopped) {
   Client client = connect(server);
   auto jobs = client.list_jobs();
   ASSERT_FALSE(jobs.ok());
-  EXPECT_NE(jobs.status().message().find("more than"), std::string::npos) << jobs.status().message();
+  EXPECT_NE(jobs.status().message().find("more than"), std::string::npos)
+      << jobs.status().message();
   EXPECT_LE(server.service().pages_served.load(), 10000);
 }
 
@@ -292,7 +293,8 @@ TEST(HostileServer, StreamsCutShortAreErrors) {
     EXPECT_EQ(modes.status().code(), StatusCode::kInternal);
     EXPECT_NE(modes.status().message().find("without a result"), std::string::npos);
     int steps = 0;
-    auto fold = client.extrapolate(v1::ExtrapolateRequest{}, [&](const v1::Step&) { return ++steps > 0; });
+    auto fold =
+        client.extrapolate(v1::ExtrapolateRequest{}, [&](const v1::Step&) { return ++steps > 0; });
     EXPECT_EQ(fold.status().code(), StatusCode::kInternal);
     EXPECT_NE(fold.status().message().find("without a summary"), std::string::npos);
     EXPECT_EQ(steps, 1);
@@ -327,7 +329,8 @@ double silent_watch_seconds(double deadline) {
   double seconds = deadline;
   double backoff = std::chrono::duration<double>(policy.initial_backoff).count();
   for (int attempt = 1; attempt < policy.max_attempts; ++attempt) {
-    seconds += deadline + std::min(backoff, std::chrono::duration<double>(policy.max_backoff).count());
+    seconds +=
+        deadline + std::min(backoff, std::chrono::duration<double>(policy.max_backoff).count());
     backoff *= policy.multiplier;
   }
   return seconds;
@@ -344,8 +347,10 @@ TEST(HostileServer, CliGivesUpOnAStalledServerAtItsDeadline) {
   };
   // A request (ListSessions), a scene command's first call (CreateSession), a job watch.
   const std::vector<Case> cases = {
-      {{"sessions", "list", "--server", server.address(), "--deadline", deadline}, kCliDeadlineSeconds},
-      {{"modes", scene, "--server", server.address(), "--deadline", deadline, "-q"}, kCliDeadlineSeconds},
+      {{"sessions", "list", "--server", server.address(), "--deadline", deadline},
+       kCliDeadlineSeconds},
+      {{"modes", scene, "--server", server.address(), "--deadline", deadline, "-q"},
+       kCliDeadlineSeconds},
       {{"jobs", "watch", "s-j", "--server", server.address(), "--deadline", deadline, "-q"},
        silent_watch_seconds(kCliDeadlineSeconds)},
   };
@@ -356,7 +361,8 @@ TEST(HostileServer, CliGivesUpOnAStalledServerAtItsDeadline) {
     const double seconds = since(start);
     EXPECT_EQ(result.exit_code, 1) << command << ": " << result.err;
     ASSERT_EQ(client_test::lines_of(result.err).size(), 1u) << command << ": " << result.err;
-    EXPECT_NE(result.err.find("deadline exceeded talking to " + server.address()), std::string::npos)
+    EXPECT_NE(result.err.find("deadline exceeded talking to " + server.address()),
+              std::string::npos)
         << result.err;
     EXPECT_GE(seconds, kCliDeadlineSeconds) << command << " gave up before its deadline";
     EXPECT_LT(seconds, c.longest + kCliSlackSeconds) << command << " hung past its deadline";
@@ -367,7 +373,8 @@ TEST(HostileServer, CliRefusesADeadlineThatIsNoDuration) {
   client_test::TempDir dir;
   for (const std::string bad : {"0", "-1", "nan", "1e300", "soon"}) {
     const auto result = client_test::run_program(
-        MODALFOLD_CLI_PATH, {"sessions", "list", "--server", "127.0.0.1:1", "--deadline", bad}, dir.path());
+        MODALFOLD_CLI_PATH, {"sessions", "list", "--server", "127.0.0.1:1", "--deadline", bad},
+        dir.path());
     EXPECT_EQ(result.exit_code, 2) << bad << ": " << result.err;
     ASSERT_EQ(client_test::lines_of(result.err).size(), 1u) << bad << ": " << result.err;
     EXPECT_NE(result.err.find("--deadline"), std::string::npos) << result.err;

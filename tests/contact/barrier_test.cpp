@@ -5,9 +5,9 @@
 #include <Eigen/Geometry>
 
 #include "contact_test_util.h"
-#include "core/contact/potentials/contact_constraints.h"
 #include "core/contact/distance/edge_edge_distance.h"
 #include "core/contact/distance/edge_edge_mollifier.h"
+#include "core/contact/potentials/contact_constraints.h"
 
 namespace modalfold {
 namespace {

@@ -145,10 +145,12 @@ TEST(BroadPhase, KeptListsAreExactlyThePairsWithinTheRadiusAndGiveTheClearance) 
   auto p = [&](int v) -> Eigen::Vector3d { return x.segment<3>(3 * v); };
   double closest2 = radius * radius;
   for (const auto& [v, f] : pt) {
-    closest2 = std::min(closest2, point_triangle_distance(p(v), p(cm.faces(f, 0)), p(cm.faces(f, 1)), p(cm.faces(f, 2))));
+    closest2 = std::min(closest2, point_triangle_distance(p(v), p(cm.faces(f, 0)),
+                                                          p(cm.faces(f, 1)), p(cm.faces(f, 2))));
   }
   for (const auto& [a, b] : ee) {
-    closest2 = std::min(closest2, edge_edge_distance(p(cm.edges[a][0]), p(cm.edges[a][1]), p(cm.edges[b][0]), p(cm.edges[b][1])));
+    closest2 = std::min(closest2, edge_edge_distance(p(cm.edges[a][0]), p(cm.edges[a][1]),
+                                                     p(cm.edges[b][0]), p(cm.edges[b][1])));
   }
   EXPECT_DOUBLE_EQ(broad.clearance(), std::sqrt(closest2));
 }
@@ -181,10 +183,12 @@ TEST(BroadPhase, LongCoherentStepsAreComparedByTheirRelativeMotion) {
   ContactBroadPhase broad(cm, 0.004, 0.004);
   const Eigen::VectorXd x = crumpled(mesh, 2e-3);
   broad.update(x);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   Eigen::VectorXd dx(x.size());
   for (int v = 0; v < cm.vertex_count; ++v) {
-    dx.segment<3>(3 * v) = (R - Eigen::Matrix3d::Identity()) * x.segment<3>(3 * v) + Eigen::Vector3d(0.3, -0.2, 0.1);
+    dx.segment<3>(3 * v) =
+        (R - Eigen::Matrix3d::Identity()) * x.segment<3>(3 * v) + Eigen::Vector3d(0.3, -0.2, 0.1);
   }
   dx += testing::random_vector(x.size(), 1e-3, rng());
   const double xi = 0.004;

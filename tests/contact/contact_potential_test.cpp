@@ -7,10 +7,10 @@
 #include <cstdlib>
 
 #include "contact_test_util.h"
-#include "core/contact/potentials/barrier.h"
 #include "core/contact/distance/edge_edge_mollifier.h"
-#include "core/contact/potentials/self_contact_potential.h"
 #include "core/contact/distance/triangle_intersection.h"
+#include "core/contact/potentials/barrier.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet.h"
@@ -399,7 +399,8 @@ TEST(ContactPotential, AutoModeStaysOffAndCheapFarAwayButStillGuardsTunnelling) 
 TEST(ContactPotential, VertexNoFaceUsesIsNoObstacle) {
   // A stray vertex (no face uses it) just above a triangle: the sheet holds it in place and
   // contact leaves it out, so nothing is near and a step through it is not stopped.
-  TriangleMesh mesh = two_triangles(kGround, rows({0.05, 0.05, 0.5}, {0.1, 0.05, 0.5}, {0.05, 0.1, 0.5}));
+  TriangleMesh mesh =
+      two_triangles(kGround, rows({0.05, 0.05, 0.5}, {0.1, 0.05, 0.5}, {0.05, 0.1, 0.5}));
   const int stray = mesh.vertex_count();
   mesh.vertices.conservativeResize(stray + 1, 3);
   mesh.vertices.row(stray) << 0.05, 0.05, 1e-4;

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/contact/potentials/self_contact_potential.h"
 #include "core/contact/distance/triangle_intersection.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"

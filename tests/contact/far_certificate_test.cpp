@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "core/contact/potentials/self_contact_potential.h"
 #include "core/contact/distance/triangle_intersection.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"
@@ -51,7 +51,7 @@ Drive drive_down(const Sheet& sheet, bool certificate) {
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
   const double dhat = contact.activation_distance();
   for (int v = n / 2; v < n; ++v) {
-    dx[3 * v + 0] = 0.5 * dhat;                                  // drift
+    dx[3 * v + 0] = 0.5 * dhat;                                    // drift
     dx[3 * v + 2] = -0.7 * dhat * (1.0 + 0.5 * x[3 * v] / kSize);  // descent with a tilt
   }
   Drive out;

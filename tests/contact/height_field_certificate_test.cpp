@@ -69,7 +69,8 @@ Eigen::VectorXd random_height_field(const TriangleMesh& mesh, double height) {
   x += testing::random_vector(x.size(), 0.15 * kCell, rng());
   const Eigen::Matrix3d r = testing::random_rotation(rng());
   const Eigen::Vector3d shift(u(rng()), u(rng()), u(rng()));
-  for (int v = 0; v < mesh.vertex_count(); ++v) x.segment<3>(3 * v) = r * x.segment<3>(3 * v) + shift;
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    x.segment<3>(3 * v) = r * x.segment<3>(3 * v) + shift;
   return x;
 }
 
@@ -91,14 +92,15 @@ TEST(HeightFieldCertificate, IsAvailableOnlyForAConsistentlyOrientedDisk) {
   std::vector<int> kept;
   for (int f = 0; f < square.face_count(); ++f) {
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 3; ++i) centroid += square.vertices.row(square.faces(f, i)).transpose() / 3.0;
+    for (int i = 0; i < 3; ++i)
+      centroid += square.vertices.row(square.faces(f, i)).transpose() / 3.0;
     if (centroid.head<2>().cwiseAbs().maxCoeff() > 0.2 * kSize) kept.push_back(f);
   }
   TriangleMesh holed = square;
   holed.faces.resize(static_cast<Eigen::Index>(kept.size()), 3);
   for (size_t i = 0; i < kept.size(); ++i) holed.faces.row(i) = square.faces.row(kept[i]);
-  EXPECT_FALSE(HeightFieldCertificate(make_contact_mesh(holed.vertex_count(), holed.faces, {}))
-                   .available());
+  EXPECT_FALSE(
+      HeightFieldCertificate(make_contact_mesh(holed.vertex_count(), holed.faces, {})).available());
 
   // One face turned over.
   TriangleMesh flipped = square;
@@ -216,7 +218,8 @@ TEST(HeightFieldCertificate, RefusesASheetFoldedOverItself) {
 TEST(HeightFieldCertificate, RefusesAStripWoundOverItselfWhoseStarsAreAllFine) {
   // A strip wound one and a half turns as a flat helix: every face looks up, every star is
   // clear, but the turns lie a pitch above each other. Only the boundary tells.
-  TriangleMesh strip = std::move(rectangle_sheet(1.0, 0.1, 60, 2, TriangulationPattern::kUniform)).value();
+  TriangleMesh strip =
+      std::move(rectangle_sheet(1.0, 0.1, 60, 2, TriangulationPattern::kUniform)).value();
   const double pitch = 0.01, inner = 0.3, turns = 1.5;
   for (int v = 0; v < strip.vertex_count(); ++v) {
     const double s = strip.vertices(v, 0) + 0.5, w = strip.vertices(v, 1) + 0.05;
@@ -291,7 +294,8 @@ TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesAndTheQueryFinds
   for (int trial = 0; trial < 150; ++trial) {
     const Eigen::VectorXd x = random_height_field(square, (trial % 3 + 2) * kCell);
     std::vector<int> thin;
-    if (!certificate.embeds(x, nullptr, distance, static_cast<size_t>(square.vertex_count()), thin)) continue;
+    if (!certificate.embeds(x, nullptr, distance, static_cast<size_t>(square.vertex_count()), thin))
+      continue;
     if (!thin.empty()) ++partial;
     const std::vector<char> marked = flags(square.vertex_count(), thin);
     expect_left_pairs_covered(mesh, x, marked, distance,
@@ -313,7 +317,8 @@ TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesOnAPath) {
     const Eigen::VectorXd step =
         (0.05 * (trial % 5 + 1)) * (random_height_field(square, 2.0 * kCell) - x);
     std::vector<int> thin;
-    if (!certificate.embeds(x, &step, distance, static_cast<size_t>(square.vertex_count()), thin)) continue;
+    if (!certificate.embeds(x, &step, distance, static_cast<size_t>(square.vertex_count()), thin))
+      continue;
     if (!thin.empty()) ++partial;
     const std::vector<char> marked = flags(square.vertex_count(), thin);
     const ContactCandidates found = box_candidates_involving(mesh, x, &step, distance, marked);
@@ -331,11 +336,13 @@ TEST(HeightFieldCertificate, ASqueezedStarIsFoundByTheRestrictedQueryAsByTheSear
   // solver goes (max_step, update): the certificate leaves that star thin, the restricted
   // query finds the vertex nearing the face beyond, and kAuto switches on at the same step,
   // with the same steps, as the always-search reference.
-  const Sheet sheet = testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
+  const Sheet sheet =
+      testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
   const Eigen::VectorXd x0 = sheet.reference_positions();
   // An interior vertex and the direction to the midpoint of an edge opposite it.
   const int v = (kCells / 2) * (kCells + 1) + kCells / 2;
-  const Eigen::Vector3d target = 0.5 * (x0.segment<3>(3 * (v + 1)) + x0.segment<3>(3 * (v + kCells + 1)));
+  const Eigen::Vector3d target =
+      0.5 * (x0.segment<3>(3 * (v + 1)) + x0.segment<3>(3 * (v + kCells + 1)));
   struct Run {
     std::vector<double> steps;
     int first_active = -1;
@@ -372,13 +379,15 @@ TEST(HeightFieldCertificate, SparesAGentleFoldEveryPairSearchAndChangesNoStep) {
   // kAuto driving a square sheet from flat into a shallow trough, a step at a time as the
   // solver does (max_step, then update at the state reached): with the certificate no pair
   // search runs at all, and every step and activation is the always-search reference's.
-  const Sheet sheet = testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
+  const Sheet sheet =
+      testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
   auto drive = [&](bool certificate, std::vector<double>& steps) {
     SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
     contact.set_far_certificate(certificate);
     Eigen::VectorXd x = sheet.reference_positions();
     Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
-    for (int v = 0; v < sheet.vertex_count(); ++v) dx[3 * v + 2] = 0.002 * x[3 * v] * x[3 * v] / kSize;
+    for (int v = 0; v < sheet.vertex_count(); ++v)
+      dx[3 * v + 2] = 0.002 * x[3 * v] * x[3 * v] / kSize;
     EXPECT_FALSE(contact.update(x));
     for (int k = 0; k < 20; ++k) {
       const double t = contact.max_step(x, dx);

@@ -1,3 +1,5 @@
+#include "core/contact/potentials/mirror_plane_contact.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -6,7 +8,6 @@
 
 #include "contact_test_util.h"
 #include "core/contact/potentials/barrier.h"
-#include "core/contact/potentials/mirror_plane_contact.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"
@@ -112,9 +113,9 @@ TEST(MirrorPlaneContact, TimeOfImpactIsWhereTheFirstGapReachesTheDistance) {
   const Eigen::VectorXd x = sheet.reference_positions();
   const double h = kSize / kCells;
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
-  dx[3 * vertex_at(1, 1)] = -2.0 * h;        // crosses the plane at t = 1/2
-  dx[3 * vertex_at(2, 3)] = -1.0 * h;        // stays one edge away
-  dx[3 * vertex_at(0, 2)] = -5.0 * h;        // held on the plane: ignored
+  dx[3 * vertex_at(1, 1)] = -2.0 * h;  // crosses the plane at t = 1/2
+  dx[3 * vertex_at(2, 3)] = -1.0 * h;  // stays one edge away
+  dx[3 * vertex_at(0, 2)] = -5.0 * h;  // held on the plane: ignored
   EXPECT_NEAR(mirror.time_of_impact(x, dx, 0.0), 0.5, 1e-15);
   EXPECT_NEAR(mirror.time_of_impact(x, dx, kDhat), (h - kDhat) / (2.0 * h), 1e-15);
   EXPECT_EQ(mirror.time_of_impact(x, -dx, kDhat), 1.0);  // moving away

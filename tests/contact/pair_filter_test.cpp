@@ -6,9 +6,9 @@
 #include <random>
 
 #include "core/contact/ccd/bounding_sphere.h"
+#include "core/contact/ccd/separating_axis.h"
 #include "core/contact/distance/edge_edge_distance.h"
 #include "core/contact/distance/point_triangle_distance.h"
-#include "core/contact/ccd/separating_axis.h"
 
 namespace modalfold {
 namespace {
@@ -21,7 +21,9 @@ std::mt19937& rng() {
   static std::mt19937 generator(7712u);
   return generator;
 }
-double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng()); }
+double uniform(double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng());
+}
 Eigen::Vector3d random3(double scale) {
   return Eigen::Vector3d(uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale));
 }
@@ -30,7 +32,9 @@ Eigen::Vector3d random3(double scale) {
 /// as neighbours in a sheet are, some in general position; each with its own displacement.
 struct Pair {
   Eigen::VectorXd x = Eigen::VectorXd(12), dx = Eigen::VectorXd(12);
-  Eigen::Vector3d at(int i, double t) const { return x.segment<3>(3 * i) + t * dx.segment<3>(3 * i); }
+  Eigen::Vector3d at(int i, double t) const {
+    return x.segment<3>(3 * i) + t * dx.segment<3>(3 * i);
+  }
 };
 Pair random_pair(bool flat) {
   Pair p;
@@ -124,7 +128,8 @@ TEST(MovingSphere, HoldsEveryPointOfThePrimitiveAlongThePath) {
     for (int k = 0; k <= kPathSamples; ++k) {
       const double t = static_cast<double>(k) / kPathSamples;
       double w0 = uniform(0.0, 1.0), w1 = uniform(0.0, 1.0 - w0);
-      const Eigen::Vector3d point = w0 * p.at(0, t) + w1 * p.at(1, t) + (1.0 - w0 - w1) * p.at(2, t);
+      const Eigen::Vector3d point =
+          w0 * p.at(0, t) + w1 * p.at(1, t) + (1.0 - w0 - w1) * p.at(2, t);
       EXPECT_LE((point - (s.center + t * s.motion)).norm(), s.radius + t * s.spread);
     }
   }
@@ -139,16 +144,17 @@ TEST(MovingSphere, PathFartherThanIsConservativeForBothPairKinds) {
     const Pair p = random_pair(false);
     const double gap = uniform(0.0, 0.5);
     const bool edges = trial % 2 == 1;
-    const bool far =
-        edges ? path_farther_than(moving_sphere<2>(p.x, p.dx, {0, 1}),
-                                  moving_sphere<2>(p.x, p.dx, {2, 3}), gap)
-              : path_farther_than(moving_sphere<1>(p.x, p.dx, {0}),
-                                  moving_sphere<3>(p.x, p.dx, {1, 2, 3}), gap);
+    const bool far = edges ? path_farther_than(moving_sphere<2>(p.x, p.dx, {0, 1}),
+                                               moving_sphere<2>(p.x, p.dx, {2, 3}), gap)
+                           : path_farther_than(moving_sphere<1>(p.x, p.dx, {0}),
+                                               moving_sphere<3>(p.x, p.dx, {1, 2, 3}), gap);
     double closest2 = 1e300;
     for (int k = 0; k <= kPathSamples; ++k) {
       const double t = static_cast<double>(k) / kPathSamples;
-      closest2 = std::min(closest2, edges ? edge_edge_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t))
-                                          : point_triangle_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t)));
+      closest2 =
+          std::min(closest2,
+                   edges ? edge_edge_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t))
+                         : point_triangle_distance(p.at(0, t), p.at(1, t), p.at(2, t), p.at(3, t)));
     }
     if (far) {
       ++cleared;
@@ -181,7 +187,8 @@ TEST(MovingSphereCache, ComputesEachSphereOncePerPathAndAgainForTheNext) {
   EXPECT_EQ(cache.get(0, moved_x, p.dx, {0, 1}).center, first.center);
   cache.reset(2);
   // A new path: computed afresh.
-  EXPECT_EQ(cache.get(0, moved_x, p.dx, {0, 1}).center, moving_sphere<2>(moved_x, p.dx, {0, 1}).center);
+  EXPECT_EQ(cache.get(0, moved_x, p.dx, {0, 1}).center,
+            moving_sphere<2>(moved_x, p.dx, {0, 1}).center);
   // Resized for another mesh.
   cache.reset(3);
   EXPECT_EQ(cache.get(2, p.x, p.dx, {2, 3}).center, moving_sphere<2>(p.x, p.dx, {2, 3}).center);

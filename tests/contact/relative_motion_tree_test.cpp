@@ -80,7 +80,9 @@ int expect_lists_every_closing_pair(const ContactMesh& mesh, const RelativeMotio
   const PairSet edge_edge = edge_edge_set(*listed);
   std::vector<Eigen::VectorXd> samples;
   const int count = dx != nullptr ? kPathSamples : 0;
-  for (int k = 0; k <= count; ++k) samples.push_back(dx != nullptr ? Eigen::VectorXd(x + (static_cast<double>(k) / count) * *dx) : x);
+  for (int k = 0; k <= count; ++k)
+    samples.push_back(dx != nullptr ? Eigen::VectorXd(x + (static_cast<double>(k) / count) * *dx)
+                                    : x);
   auto closes = [&](const auto& pair) {
     if (squared_distance(mesh, reference, pair) <= radius * radius) return false;
     for (const Eigen::VectorXd& y : samples)
@@ -120,10 +122,12 @@ TEST(RelativeMotionTree, ListsEveryPairThatClosesInAndWasLeftOut) {
     tree.set_reference(mesh, reference);
     const Eigen::VectorXd target = rolled(square, std::numbers::pi * (1.9 + 0.2 * u(rng()))) +
                                    testing::random_vector(reference.size(), 0.05 * kCell, rng());
-    const Eigen::VectorXd start = reference + testing::random_vector(reference.size(), 0.05 * kCell, rng());
+    const Eigen::VectorXd start =
+        reference + testing::random_vector(reference.size(), 0.05 * kCell, rng());
     const Eigen::VectorXd dx = target - start;
     closing += expect_lists_every_closing_pair(mesh, tree, reference, start, &dx, radius, distance);
-    closing += expect_lists_every_closing_pair(mesh, tree, reference, target, nullptr, radius, distance);
+    closing +=
+        expect_lists_every_closing_pair(mesh, tree, reference, target, nullptr, radius, distance);
   }
   // The ends did meet: the check had pairs to find.
   EXPECT_GT(closing, 0);
@@ -134,13 +138,17 @@ TEST(RelativeMotionTree, ListsEveryPairThatClosesInAndWasLeftOut) {
   int closing_near = 0;
   for (int trial = 0; trial < 12; ++trial) {
     const double near_radius = (0.3 + 0.05 * trial) * kCell, near_distance = 0.5 * near_radius;
-    const Eigen::VectorXd reference = rolled(square, 1.5 * std::numbers::pi) +
-                                      testing::random_vector(3 * square.vertex_count(), 0.2 * kCell, rng());
+    const Eigen::VectorXd reference =
+        rolled(square, 1.5 * std::numbers::pi) +
+        testing::random_vector(3 * square.vertex_count(), 0.2 * kCell, rng());
     tree.set_reference(mesh, reference);
-    const Eigen::VectorXd start = reference + testing::random_vector(reference.size(), 0.2 * kCell, rng());
+    const Eigen::VectorXd start =
+        reference + testing::random_vector(reference.size(), 0.2 * kCell, rng());
     const Eigen::VectorXd dx = testing::random_vector(reference.size(), 0.3 * kCell, rng());
-    closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, &dx, near_radius, near_distance);
-    closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, nullptr, near_radius, near_distance);
+    closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, &dx, near_radius,
+                                                    near_distance);
+    closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, nullptr,
+                                                    near_radius, near_distance);
   }
   EXPECT_GT(closing_near, 0);
 }
@@ -164,8 +172,9 @@ TEST(RelativeMotionTree, ListsAPairThatClosesByJustMoreThanTheSlack) {
     Eigen::VectorXd dx = Eigen::VectorXd::Zero(reference.size());
     for (int v = 3; v < 6; ++v) dx[3 * v + 2] = -drop;
     const Eigen::VectorXd end = reference + dx;
-    const int closing = expect_lists_every_closing_pair(mesh, tree, reference, reference, &dx, radius, distance) +
-                        expect_lists_every_closing_pair(mesh, tree, reference, end, nullptr, radius, distance);
+    const int closing =
+        expect_lists_every_closing_pair(mesh, tree, reference, reference, &dx, radius, distance) +
+        expect_lists_every_closing_pair(mesh, tree, reference, end, nullptr, radius, distance);
     const auto listed = tree.pairs_beyond(mesh, end, nullptr, radius, distance, kUnlimited);
     ASSERT_TRUE(listed.has_value());
     if (drop > radius - distance) {
@@ -181,9 +190,9 @@ TEST(RelativeMotionTree, ARigidMotionLeavesNothingAndCostsOneVisit) {
   RolledSheet rolled_sheet;
   const auto& [square, mesh, reference, tree] = rolled_sheet;
   // A turn by 40° and a translation far larger than the sheet, at once and as a path.
-  const Eigen::Matrix3d turn =
-      Eigen::AngleAxisd(40.0 * std::numbers::pi / 180.0, Eigen::Vector3d(1.0, 2.0, 3.0).normalized())
-          .toRotationMatrix();
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(40.0 * std::numbers::pi / 180.0,
+                                                 Eigen::Vector3d(1.0, 2.0, 3.0).normalized())
+                                   .toRotationMatrix();
   Eigen::VectorXd moved = reference;
   for (int v = 0; v < square.vertex_count(); ++v)
     moved.segment<3>(3 * v) = turn * reference.segment<3>(3 * v) + Eigen::Vector3d(3.0, -2.0, 5.0);
@@ -205,10 +214,13 @@ TEST(RelativeMotionTree, ASmoothBendBeyondTheUniformBoundCostsLittle) {
   const double radius = 0.5 * kCell, distance = 0.2 * kCell;
   const Eigen::VectorXd bent = rolled(square, 1.56 * std::numbers::pi);
   Eigen::Matrix3Xd displacement(3, square.vertex_count());
-  for (int v = 0; v < square.vertex_count(); ++v) displacement.col(v) = bent.segment<3>(3 * v) - reference.segment<3>(3 * v);
-  const Eigen::Vector3d centre = 0.5 * (displacement.rowwise().minCoeff() + displacement.rowwise().maxCoeff());
+  for (int v = 0; v < square.vertex_count(); ++v)
+    displacement.col(v) = bent.segment<3>(3 * v) - reference.segment<3>(3 * v);
+  const Eigen::Vector3d centre =
+      0.5 * (displacement.rowwise().minCoeff() + displacement.rowwise().maxCoeff());
   ASSERT_GT(2.0 * (displacement.colwise() - centre).colwise().norm().maxCoeff(), radius - distance);
-  const size_t primitives = mesh.points.size() + mesh.edges.size() + static_cast<size_t>(mesh.faces.rows());
+  const size_t primitives =
+      mesh.points.size() + mesh.edges.size() + static_cast<size_t>(mesh.faces.rows());
   const auto few = tree.pairs_beyond(mesh, bent, nullptr, radius, distance, primitives);
   ASSERT_TRUE(few.has_value());
   EXPECT_EQ(few->size(), 0u);
@@ -218,7 +230,8 @@ TEST(RelativeMotionTree, GivesUpBeyondItsBudgetOnARoughMotion) {
   RolledSheet rolled_sheet;
   const auto& [square, mesh, reference, tree] = rolled_sheet;
   // Every vertex on its own: neighbours' relative displacement reaches the slack everywhere.
-  const Eigen::VectorXd rough = reference + testing::random_vector(reference.size(), 0.5 * kCell, rng());
+  const Eigen::VectorXd rough =
+      reference + testing::random_vector(reference.size(), 0.5 * kCell, rng());
   EXPECT_FALSE(tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kCell, 0.1 * kCell, 1000).has_value());
   const auto all = tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kCell, 0.1 * kCell, kUnlimited);
   ASSERT_TRUE(all.has_value());
@@ -249,11 +262,12 @@ RollDrive roll_on(const Sheet& sheet, const TriangleMesh& square, bool certifica
   contact.set_far_certificate(certificates);
   constexpr int kSteps = 40;
   auto state = [&](int k) {
-    const Eigen::Matrix3d turn =
-        Eigen::AngleAxisd(2.0 * k * std::numbers::pi / 180.0, Eigen::Vector3d(1.0, 1.0, 0.0).normalized())
-            .toRotationMatrix();
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(2.0 * k * std::numbers::pi / 180.0,
+                                                   Eigen::Vector3d(1.0, 1.0, 0.0).normalized())
+                                     .toRotationMatrix();
     Eigen::VectorXd y = rolled(square, (1.2 + 0.1 * k / kSteps) * std::numbers::pi);
-    for (int v = 0; v < square.vertex_count(); ++v) y.segment<3>(3 * v) = turn * y.segment<3>(3 * v);
+    for (int v = 0; v < square.vertex_count(); ++v)
+      y.segment<3>(3 * v) = turn * y.segment<3>(3 * v);
     return y;
   };
   RollDrive out;
@@ -294,7 +308,8 @@ TEST(RelativeMotionTree, IsUnavailableWhenAnEdgeLiesOnNoFace) {
   mesh.edges.push_back({0, square.vertex_count() - 1});
   const RelativeMotionTree tree(mesh, flatten(square.vertices));
   EXPECT_FALSE(tree.available());
-  EXPECT_FALSE(tree.pairs_beyond(mesh, flatten(square.vertices), nullptr, 1.0, 0.5, kUnlimited).has_value());
+  EXPECT_FALSE(
+      tree.pairs_beyond(mesh, flatten(square.vertices), nullptr, 1.0, 0.5, kUnlimited).has_value());
 }
 
 }  // namespace

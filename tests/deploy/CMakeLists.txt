@@ -24,6 +24,10 @@ set_tests_properties(deploy_dockerfile_matches_ci deploy_manifests_parse deploy_
                      deploy_no_literal_secrets
                      PROPERTIES LABELS deploy TIMEOUT 60)
 
+# Every tracked C++ file matches .clang-format (deploy/format-check.sh --fix formats them).
+add_test(NAME style_clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/format-check.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(style_clang_format PROPERTIES LABELS style TIMEOUT 120)
+
 if(TARGET modalfoldd AND TARGET modalfold)
   # Two daemon runs, each bounded: 10 s to SERVING, 15 s to exit after SIGTERM.
   add_test(NAME deploy_daemon_flags

@@ -22,7 +22,8 @@ constexpr double kDerivativeTolerance = 1e-6;
 /// the edge toward +z, so the expected angle is −fold (flap toward the normal side).
 Vector12d hinge_with_fold(double fold, double flap_length = 1.0) {
   Vector12d x;
-  x << 0, 0, 0, 1, 0, 0, 0.4, 1, 0, 0.6, -flap_length * std::cos(fold), flap_length * std::sin(fold);
+  x << 0, 0, 0, 1, 0, 0, 0.4, 1, 0, 0.6, -flap_length * std::cos(fold),
+      flap_length * std::sin(fold);
   return x;
 }
 
@@ -68,7 +69,8 @@ TEST(DihedralAngle, InvariantUnderRigidMotion) {
   auto& rng = testing::test_rng();
   for (int trial = 0; trial < 20; ++trial) {
     const Vector12d x = hinge_with_fold(0.3 + 0.1 * trial);
-    const Vector12d y = transformed(x, testing::random_rotation(rng), testing::random_vector(3, 5.0, rng));
+    const Vector12d y =
+        transformed(x, testing::random_rotation(rng), testing::random_vector(3, 5.0, rng));
     EXPECT_NEAR(dihedral_angle(x), dihedral_angle(y), 1e-12);
   }
 }
@@ -85,7 +87,8 @@ TEST(DihedralAngle, DerivativesMatchNearHalfTurnAndUnderLargeRotations) {
   auto& rng = testing::test_rng();
   for (double deg : {90.0, 150.0, 170.0, 175.0, -175.0, 179.0}) {
     const Vector12d x = hinge_with_fold(deg * kPi / 180.0, 0.8);
-    expect_derivatives_match(transformed(x, testing::random_rotation(rng), testing::random_vector(3, 2.0, rng)));
+    expect_derivatives_match(
+        transformed(x, testing::random_rotation(rng), testing::random_vector(3, 2.0, rng)));
   }
 }
 

@@ -47,7 +47,8 @@ TEST(HingeBending, WrapsRestAnglesOfAnySize) {
 
 TEST(HingeBending, EnergyIsWeightTimesSquaredAngleChange) {
   const double fold = 0.8, rest = -0.3, weight = 2e-3;
-  EXPECT_NEAR(hinge_energy(hinge_with_fold(fold), weight, rest), weight * std::pow(-fold - rest, 2), 1e-15);
+  EXPECT_NEAR(hinge_energy(hinge_with_fold(fold), weight, rest), weight * std::pow(-fold - rest, 2),
+              1e-15);
   EXPECT_NEAR(hinge_energy(hinge_with_fold(fold), weight, -fold), 0.0, 1e-20);
 }
 
@@ -62,7 +63,8 @@ TEST(HingeBending, DerivativesMatchFiniteDifferences) {
   auto& rng = testing::test_rng();
   for (double deg : {0.0, 30.0, 90.0, 150.0, 175.0, -175.0}) {
     for (double rest : {0.0, 0.5, -2.5}) {
-      const Vector12d x = hinge_with_fold(deg * kPi / 180.0) + testing::random_vector(12, 5e-4, rng);
+      const Vector12d x =
+          hinge_with_fold(deg * kPi / 180.0) + testing::random_vector(12, 5e-4, rng);
       const double weight = 1.7e-4;
       Vector12d g;
       Matrix12d H;
@@ -86,7 +88,9 @@ TEST(HingeBending, RestAngleForceDerivativeMatchesFiniteDifference) {
   Vector12d gp, gm;
   hinge_energy(x, weight, rest + h, &gp);
   hinge_energy(x, weight, rest - h, &gm);
-  EXPECT_LT(relative_error(hinge_rest_angle_force_derivative(x, weight), (gp - gm) / (2 * h), 1e-30), 1e-7);
+  EXPECT_LT(
+      relative_error(hinge_rest_angle_force_derivative(x, weight), (gp - gm) / (2 * h), 1e-30),
+      1e-7);
 }
 
 }  // namespace

@@ -23,8 +23,8 @@ struct Triangle {
 Triangle make_triangle(double thickness = 1e-3, double youngs = 4e6, double nu = 0.2) {
   Triangle t;
   t.X << 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.003, 0.008, 0.0;
-  t.rest = membrane_rest(t.X.segment<3>(0), t.X.segment<3>(3), t.X.segment<3>(6), Eigen::Vector3d::UnitX(),
-                         Eigen::Vector3d::UnitY());
+  t.rest = membrane_rest(t.X.segment<3>(0), t.X.segment<3>(3), t.X.segment<3>(6),
+                         Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
   const auto c = derive_constants(IsotropicMaterial{youngs, nu, thickness, 500.0});
   t.stiffness = thickness * c->plane_stress;
   return t;
@@ -52,11 +52,13 @@ TEST(MembraneStvk, InvariantUnderRigidMotion) {
   for (int trial = 0; trial < 20; ++trial) {
     const Vector9d x = t.X + testing::random_vector(9, 2e-3, rng);
     const double w = membrane_energy(x, t.rest, t.stiffness);
-    const Vector9d y = rigidly_moved(x, testing::random_rotation(rng), testing::random_vector(3, 1.0, rng));
+    const Vector9d y =
+        rigidly_moved(x, testing::random_rotation(rng), testing::random_vector(3, 1.0, rng));
     EXPECT_NEAR(membrane_energy(y, t.rest, t.stiffness), w, 1e-10 * w);
-    EXPECT_NEAR(membrane_energy(rigidly_moved(t.X, testing::random_rotation(rng), Eigen::Vector3d(1, 2, 3)),
-                                t.rest, t.stiffness),
-                0.0, 1e-20);
+    EXPECT_NEAR(
+        membrane_energy(rigidly_moved(t.X, testing::random_rotation(rng), Eigen::Vector3d(1, 2, 3)),
+                        t.rest, t.stiffness),
+        0.0, 1e-20);
   }
 }
 
@@ -78,13 +80,16 @@ TEST(MembraneStvk, DerivativesMatchFiniteDifferences) {
     const Triangle t = make_triangle(thickness);
     for (int trial = 0; trial < 50; ++trial) {
       // Large rotations plus strains of up to ~30 %.
-      const Vector9d x = rigidly_moved(t.X + testing::random_vector(9, 3e-3, rng), testing::random_rotation(rng),
-                                       testing::random_vector(3, 0.1, rng));
+      const Vector9d x =
+          rigidly_moved(t.X + testing::random_vector(9, 3e-3, rng), testing::random_rotation(rng),
+                        testing::random_vector(3, 0.1, rng));
       Vector9d g;
       Matrix9d H;
       membrane_energy(x, t.rest, t.stiffness, &g, &H);
       const double h = 1e-7;
-      auto f = [&](const Eigen::VectorXd& y) { return membrane_energy(Vector9d(y), t.rest, t.stiffness); };
+      auto f = [&](const Eigen::VectorXd& y) {
+        return membrane_energy(Vector9d(y), t.rest, t.stiffness);
+      };
       auto grad = [&](const Eigen::VectorXd& y) {
         Vector9d gy;
         membrane_energy(Vector9d(y), t.rest, t.stiffness, &gy);

@@ -56,7 +56,8 @@ TEST(PsdProjection, ClampsNegativeEigenvaluesAndKeepsTheRest) {
 }
 
 TEST(PsdProjection, NegativeDefiniteMatrixProjectsToZero) {
-  Eigen::Matrix<double, 12, 1> eigenvalues = -Eigen::Matrix<double, 12, 1>::LinSpaced(12, 1.0, 12.0);
+  Eigen::Matrix<double, 12, 1> eigenvalues =
+      -Eigen::Matrix<double, 12, 1>::LinSpaced(12, 1.0, 12.0);
   Eigen::Matrix<double, 12, 12> basis;
   Matrix12d H = with_spectrum<12>(eigenvalues, basis);
   EXPECT_TRUE(project_to_psd(H));

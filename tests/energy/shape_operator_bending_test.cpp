@@ -30,9 +30,10 @@ Vector18d mirrored_stencil() {
   return x;
 }
 
-ShapeOperatorRest rest_of(const Vector18d& X, double thickness, std::array<bool, 3> flaps = {true, true, true}) {
-  return shape_operator_rest(X.segment<3>(0), X.segment<3>(3), X.segment<3>(6), Eigen::Vector3d::UnitX(),
-                             Eigen::Vector3d::UnitY(), thickness, flaps);
+ShapeOperatorRest rest_of(const Vector18d& X, double thickness,
+                          std::array<bool, 3> flaps = {true, true, true}) {
+  return shape_operator_rest(X.segment<3>(0), X.segment<3>(3), X.segment<3>(6),
+                             Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), thickness, flaps);
 }
 
 /// z = ½ (kxx x² + 2 kxy x y + kyy y²) applied to a flat stencil.
@@ -72,16 +73,18 @@ TEST(ShapeOperator, IsotropicEnergyIsKirchhoffPlate) {
   const double youngs = 4e6, nu = 0.2, h = 1e-3;
   const Vector18d X = mirrored_stencil();
   const ShapeOperatorRest rest = rest_of(X, h);
-  const double area = 0.5 * (X.segment<3>(3) - X.segment<3>(0)).cross(X.segment<3>(6) - X.segment<3>(0)).norm();
+  const double area =
+      0.5 * (X.segment<3>(3) - X.segment<3>(0)).cross(X.segment<3>(6) - X.segment<3>(0)).norm();
   const double D = youngs * h * h * h / (12.0 * (1.0 - nu * nu));
-  for (const Eigen::Vector3d& k : {Eigen::Vector3d(2.0, 0, 0), Eigen::Vector3d(0, 3.0, 0), Eigen::Vector3d(0, 0, 1.5),
-                                  Eigen::Vector3d(1.0, -2.0, 0.7)}) {
+  for (const Eigen::Vector3d& k : {Eigen::Vector3d(2.0, 0, 0), Eigen::Vector3d(0, 3.0, 0),
+                                   Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(1.0, -2.0, 0.7)}) {
     const Vector18d x = on_quadratic(X, k[0], k[1], k[2]);
     const Eigen::Vector3d S = shape_operator(x, rest);
     const double expected =
         0.5 * D * area *
         (S[0] * S[0] + S[1] * S[1] + 2 * nu * S[0] * S[1] + 2 * (1 - nu) * S[2] * S[2]);
-    const double w = shape_operator_energy(x, rest, isotropic_stiffness(youngs, nu), Eigen::Vector3d::Zero());
+    const double w =
+        shape_operator_energy(x, rest, isotropic_stiffness(youngs, nu), Eigen::Vector3d::Zero());
     EXPECT_NEAR(w / expected, 1.0, 1e-12);
   }
 }
@@ -113,7 +116,8 @@ TEST(ShapeOperator, OrthotropicEnergyMatchesGargFormula) {
   const Eigen::Matrix3d C = derive_constants(m)->plane_stress;
   const Vector18d X = mirrored_stencil();
   const ShapeOperatorRest rest = rest_of(X, h);
-  const double area = 0.5 * (X.segment<3>(3) - X.segment<3>(0)).cross(X.segment<3>(6) - X.segment<3>(0)).norm();
+  const double area =
+      0.5 * (X.segment<3>(3) - X.segment<3>(0)).cross(X.segment<3>(6) - X.segment<3>(0)).norm();
   const Vector18d x = on_quadratic(X, 1.0, -0.5, 0.8);
   const Eigen::Vector3d S = shape_operator(x, rest);
   const double eta = area * h * h * h / 12.0;
@@ -124,13 +128,15 @@ TEST(ShapeOperator, OrthotropicEnergyMatchesGargFormula) {
   EXPECT_NEAR(shape_operator_energy(x, rest, C, Eigen::Vector3d::Zero()) / expected, 1.0, 1e-12);
 }
 
-void expect_derivatives_match(const Vector18d& x, const ShapeOperatorRest& rest, const Eigen::Matrix3d& C,
-                              const Eigen::Vector3d& rest_shape) {
+void expect_derivatives_match(const Vector18d& x, const ShapeOperatorRest& rest,
+                              const Eigen::Matrix3d& C, const Eigen::Vector3d& rest_shape) {
   Vector18d g;
   Matrix18d H;
   shape_operator_energy(x, rest, C, rest_shape, &g, &H);
   const double h = 1e-8;
-  auto f = [&](const Eigen::VectorXd& y) { return shape_operator_energy(Vector18d(y), rest, C, rest_shape); };
+  auto f = [&](const Eigen::VectorXd& y) {
+    return shape_operator_energy(Vector18d(y), rest, C, rest_shape);
+  };
   auto grad = [&](const Eigen::VectorXd& y) {
     Vector18d gy;
     shape_operator_energy(Vector18d(y), rest, C, rest_shape, &gy);
@@ -145,11 +151,13 @@ TEST(ShapeOperator, DerivativesMatchFiniteDifferences) {
   const Vector18d X = mirrored_stencil();
   const Eigen::Matrix3d C = isotropic_stiffness(4e6, 0.3);
   for (double h : {1e-5, 1e-3}) {
-    for (std::array<bool, 3> flaps : {std::array<bool, 3>{true, true, true}, std::array<bool, 3>{true, false, true},
-                                      std::array<bool, 3>{false, false, true}}) {
+    for (std::array<bool, 3> flaps :
+         {std::array<bool, 3>{true, true, true}, std::array<bool, 3>{true, false, true},
+          std::array<bool, 3>{false, false, true}}) {
       const ShapeOperatorRest rest = rest_of(X, h, flaps);
       for (int trial = 0; trial < 10; ++trial) {
-        const Vector18d x = on_quadratic(X, 30.0, -10.0, 5.0) + testing::random_vector(18, 1e-3, rng);
+        const Vector18d x =
+            on_quadratic(X, 30.0, -10.0, 5.0) + testing::random_vector(18, 1e-3, rng);
         expect_derivatives_match(x, rest, C, Eigen::Vector3d(5.0, -2.0, 1.0));
       }
     }
@@ -166,7 +174,8 @@ TEST(ShapeOperator, RestForceDerivativeMatchesFiniteDifference) {
   Vector18d gp, gm;
   shape_operator_energy(x, rest, C, S0 + h * direction, &gp);
   shape_operator_energy(x, rest, C, S0 - h * direction, &gm);
-  EXPECT_LT(relative_error(shape_operator_rest_force_derivative(x, rest, C, direction), (gp - gm) / (2 * h), 1e-30),
+  EXPECT_LT(relative_error(shape_operator_rest_force_derivative(x, rest, C, direction),
+                           (gp - gm) / (2 * h), 1e-30),
             1e-7);
 }
 

@@ -68,7 +68,8 @@ TEST(ExtrapolationSchedule, ASnapStepFractionOutsideZeroToOneIsRefusedByName) {
     request.snap_step_fraction = fraction;
     const Status refused = validate_extrapolation(sheet, modes, request);
     ASSERT_EQ(refused.code(), StatusCode::kInvalidArgument) << fraction;
-    EXPECT_EQ(refused.message().rfind("snap_step_fraction: must be in (0, 1]", 0), 0u) << refused.message();
+    EXPECT_EQ(refused.message().rfind("snap_step_fraction: must be in (0, 1]", 0), 0u)
+        << refused.message();
   }
   ExtrapolationRequest whole = linearised({{7, 1.0}}, 30.0, 2);
   whole.snap_step_fraction = 1.0;

@@ -41,7 +41,8 @@ TEST(Extrapolation, StrainSpaceStretchesTenTimesLessThanLinearAtEqualDisplacemen
   // The paper's central claim, on the 20×20 sheet, mode 10.
   const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"));
   const LinearModes modes = modes_of(sheet, 12);
-  const auto strain = extrapolate(sheet, modes, request_for(10, ExtrapolationMethod::kStrainSpace, 90.0, 10));
+  const auto strain =
+      extrapolate(sheet, modes, request_for(10, ExtrapolationMethod::kStrainSpace, 90.0, 10));
   ASSERT_TRUE(strain.ok()) << strain.status().to_string();
   ASSERT_TRUE(strain->completed) << strain->failure.to_string();
   for (const auto& s : strain->steps) {
@@ -50,7 +51,8 @@ TEST(Extrapolation, StrainSpaceStretchesTenTimesLessThanLinearAtEqualDisplacemen
   }
   ExtrapolationRequest linear = request_for(10, ExtrapolationMethod::kLinear, 90.0, 40);
   linear.max_linearised_fold_angle_deg.reset();
-  linear.max_coefficient = 4.0 * strain->steps.back().coefficient;  // reach well past the same displacement
+  linear.max_coefficient =
+      4.0 * strain->steps.back().coefficient;  // reach well past the same displacement
   const auto lin = extrapolate(sheet, modes, linear);
   ASSERT_TRUE(lin.ok());
   for (double fraction : {0.25, 0.5, 1.0}) {
@@ -67,7 +69,8 @@ TEST(Extrapolation, ThinnerSheetsStretchLessAndConvergeAtTenMicrons) {
   for (double thickness : {1e-3, 1e-4, 1e-5}) {
     const Sheet sheet = make_sheet(testing::square_mesh(12), paper_material(thickness));
     const LinearModes modes = modes_of(sheet, 12);
-    const auto result = extrapolate(sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 60.0, 6));
+    const auto result =
+        extrapolate(sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 60.0, 6));
     ASSERT_TRUE(result.ok()) << result.status().to_string();
     ASSERT_TRUE(result->completed) << thickness << ": " << result->failure.to_string();
     for (const auto& s : result->steps) EXPECT_TRUE(s.converged) << thickness;
@@ -88,7 +91,8 @@ TEST(Extrapolation, SameShapeInMillimetresAndWithStifferModulus) {
   std::vector<double> scales = {1.0, 1e-3, 1.0};
   for (const Sheet* sheet : {&metres, &millimetres, &stiff}) {
     const LinearModes modes = modes_of(*sheet, 10);
-    const auto result = extrapolate(*sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 45.0, 4));
+    const auto result =
+        extrapolate(*sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 45.0, 4));
     ASSERT_TRUE(result.ok() && result->completed);
     shapes.push_back(result->steps.back().positions * scales[shapes.size()]);
   }
@@ -103,7 +107,8 @@ TEST(Extrapolation, DeterministicAndCancellable) {
   const auto a = extrapolate(sheet, modes, request);
   const auto b = extrapolate(sheet, modes, request);
   ASSERT_TRUE(a.ok() && b.ok());
-  for (size_t k = 0; k < a->steps.size(); ++k) EXPECT_EQ(a->steps[k].positions, b->steps[k].positions);
+  for (size_t k = 0; k < a->steps.size(); ++k)
+    EXPECT_EQ(a->steps[k].positions, b->steps[k].positions);
   int iterations = 0;
   ExtrapolationCallbacks callbacks;
   callbacks.on_iteration = [&](const NewtonIterationInfo&) { return ++iterations < 3; };
@@ -124,7 +129,8 @@ TEST(Extrapolation, CompliantBaselineHoldsItsConstraintAndBlendsWork) {
   a /= a.dot(modes.vectors.col(7));
   for (const auto& s : compliant->steps) {
     const Eigen::VectorXd x = s.positions;  // centred; the constraint is on a rigid-free mode
-    EXPECT_NEAR(a.dot(x - testing::centred_reference(sheet)), s.coefficient, 1e-9 * std::abs(s.coefficient));
+    EXPECT_NEAR(a.dot(x - testing::centred_reference(sheet)), s.coefficient,
+                1e-9 * std::abs(s.coefficient));
   }
   request = request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 3);
   request.modes.push_back({8, 0.5});
@@ -173,7 +179,8 @@ TEST(Extrapolation, RejectsBadRequests) {
   overflow.modes = {{7, 1e308}, {8, 1e308}};
   const auto overflowed = extrapolate(sheet, modes, overflow);
   ASSERT_EQ(overflowed.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(overflowed.status().message().find("overflow"), std::string::npos) << overflowed.status().message();
+  EXPECT_NE(overflowed.status().message().find("overflow"), std::string::npos)
+      << overflowed.status().message();
 }
 
 TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
@@ -182,9 +189,11 @@ TEST(Extrapolation, SheetWithoutHingesIsRejectedNotCrashed) {
   const Sheet sheet = make_sheet(testing::single_triangle(0.1));
   const LinearModes modes = modes_of(sheet, sheet.dof_count() - 1);
   ASSERT_EQ(modes.rigid_mode_count, 6);
-  const auto rejected = extrapolate(sheet, modes, request_for(6, ExtrapolationMethod::kStrainSpace, 30.0, 2));
+  const auto rejected =
+      extrapolate(sheet, modes, request_for(6, ExtrapolationMethod::kStrainSpace, 30.0, 2));
   ASSERT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(rejected.status().message().find("no hinge"), std::string::npos) << rejected.status().message();
+  EXPECT_NE(rejected.status().message().find("no hinge"), std::string::npos)
+      << rejected.status().message();
 }
 
 TEST(Extrapolation, ABarrierBeyondDoublePrecisionFailsWithoutCrashing) {
@@ -217,7 +226,8 @@ TEST(Extrapolation, RejectsACoefficientBeyondAFullTurnOfFold) {
   ASSERT_EQ(rejected.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(rejected.status().message().find("schedule.max_coefficient"), std::string::npos);
   // The bound in coefficients is what the 30° schedule's conversion says of 360°.
-  const auto thirty = extrapolate(sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2));
+  const auto thirty =
+      extrapolate(sheet, modes, request_for(7, ExtrapolationMethod::kStrainSpace, 30.0, 2));
   ASSERT_TRUE(thirty.ok());
   auto full_turn = huge;
   full_turn.max_coefficient = 360.0 * thirty->coefficient_per_degree;

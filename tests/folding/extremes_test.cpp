@@ -16,20 +16,23 @@ namespace {
 
 /// Checks one extrapolation outcome: completed, finite records, every step converged and its
 /// residual evaluated independently at the reported positions.
-void expect_sound(const Sheet& sheet, const StatusOr<ExtrapolationResult>& result, const ExtrapolationRequest& request) {
+void expect_sound(const Sheet& sheet, const StatusOr<ExtrapolationResult>& result,
+                  const ExtrapolationRequest& request) {
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   EXPECT_TRUE(result->completed) << result->failure.to_string();
   ASSERT_FALSE(result->steps.empty());
   SheetAssembler assembler(sheet, sheet.solver_dofs());
   for (const StepRecord& s : result->steps) {
     ASSERT_TRUE(std::isfinite(s.energy.total()) && std::isfinite(s.max_in_plane_strain) &&
-                std::isfinite(s.displacement_norm) && std::isfinite(s.max_fold_angle_deg) && std::isfinite(s.residual));
+                std::isfinite(s.displacement_norm) && std::isfinite(s.max_fold_angle_deg) &&
+                std::isfinite(s.residual));
     ASSERT_TRUE(s.positions.allFinite());
     EXPECT_TRUE(s.converged) << "step " << s.step;
     if (!s.converged) continue;
     // Positions are centred; the energy is translation invariant, so the residual is too.
     Evaluation e;
-    const Eigen::VectorXd rest = sheet.reference_rest_strains() + s.coefficient * result->rest_strain_direction;
+    const Eigen::VectorXd rest =
+        sheet.reference_rest_strains() + s.coefficient * result->rest_strain_direction;
     assembler.evaluate(s.positions, rest, true, false, e);
     const double residual = e.gradient.cwiseAbs().maxCoeff() / sheet.force_scale();
     const double floor = 1e-12 * sheet.membrane_force_scale() / sheet.force_scale();
@@ -62,14 +65,16 @@ TEST(Extremes, ThicknessFromTenMicronsToTenMillimetres) {
 TEST(Extremes, YoungsModulusFromFabricToSteel) {
   for (double y : {1e3, 4e6, 1.2e11, 2e11}) {
     SCOPED_TRACE(y);
-    run_case(testing::make_sheet(testing::square_mesh(8), IsotropicMaterial{y, 0.3, 1e-3, 500}), 7, 60.0);
+    run_case(testing::make_sheet(testing::square_mesh(8), IsotropicMaterial{y, 0.3, 1e-3, 500}), 7,
+             60.0);
   }
 }
 
 TEST(Extremes, PoissonRatios) {
   for (double nu : {-0.5, 0.0, 0.3, 0.49}) {
     SCOPED_TRACE(nu);
-    run_case(testing::make_sheet(testing::square_mesh(8), IsotropicMaterial{4e6, nu, 1e-3, 500}), 7, 60.0);
+    run_case(testing::make_sheet(testing::square_mesh(8), IsotropicMaterial{4e6, nu, 1e-3, 500}), 7,
+             60.0);
   }
 }
 
@@ -81,12 +86,14 @@ TEST(Extremes, OrthotropicRatios) {
     m.youngs_modulus_0 = ratio * 4e6;
     m.poisson_ratio_01 = 0.2 * std::min(1.0, std::sqrt(ratio));  // keep Y0 Y1 > (nu01 Y1)^2
     m.shear_modulus_01 = 4e6 / 8.0;
-    run_case(testing::make_sheet(testing::square_mesh(8), m, BendingModel::kShapeOperator), 7, 45.0);
+    run_case(testing::make_sheet(testing::square_mesh(8), m, BendingModel::kShapeOperator), 7,
+             45.0);
   }
 }
 
 TEST(Extremes, SliverTrianglesAndScaledMeshes) {
-  auto sliver = rectangle_sheet(0.2, 2e-4, 10, 1, TriangulationPattern::kUniform);  // aspect ~1e-2 per cell
+  auto sliver =
+      rectangle_sheet(0.2, 2e-4, 10, 1, TriangulationPattern::kUniform);  // aspect ~1e-2 per cell
   ASSERT_TRUE(sliver.ok());
   run_case(testing::make_sheet(*sliver), 6, 30.0);
   for (double scale : {1e-3, 1e3}) {

@@ -61,7 +61,8 @@ TEST_P(FirstStep, ReturnsAStrictLocalMinimumAtTheResidualTolerance) {
   EXPECT_LE(step.residual, NewtonOptions{}.tolerance);
   // Checked afresh by another solver: at the returned state Newton has nothing to do and
   // the exact reduced Hessian factors unshifted.
-  const Eigen::VectorXd rest = sheet->reference_rest_strains() + step.coefficient * flat.rest_strain_direction;
+  const Eigen::VectorXd rest =
+      sheet->reference_rest_strains() + step.coefficient * flat.rest_strain_direction;
   StaticSolver solver(*sheet, NewtonOptions{});
   const SolveResult check = solver.solve(step.positions, rest);
   ASSERT_TRUE(check.converged()) << solve_status_name(check.status);

@@ -62,7 +62,8 @@ std::vector<int> match_vertices(const TriangleMesh& whole, const TriangleMesh& c
 double max_distance_after_alignment(const VertexMatrix& a, const VertexMatrix& b) {
   const Eigen::RowVector3d ca = a.colwise().mean(), cb = b.colwise().mean();
   const Eigen::MatrixXd a0 = a.rowwise() - ca, b0 = b.rowwise() - cb;
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(a0.transpose() * b0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(a0.transpose() * b0,
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
   d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
   const Eigen::Matrix3d rotation = svd.matrixV() * d * svd.matrixU().transpose();
@@ -78,11 +79,14 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     // equal energy related by a quarter turn (a saddle rest curvature bends the sheet along x
     // or along y), and round-off picks one — the shape-operator quarter and whole picked
     // different ones. A rectangle leaves one branch.
-    auto generated = rectangle_sheet(kQuarterWidth, kQuarterHeight, 5, 3, TriangulationPattern::kUniform);
+    auto generated =
+        rectangle_sheet(kQuarterWidth, kQuarterHeight, 5, 3, TriangulationPattern::kUniform);
     ASSERT_TRUE(generated.ok());
     TriangleMesh quarter_mesh = *generated;
-    quarter_mesh.vertices.rowwise() += Eigen::RowVector3d(0.5 * kQuarterWidth, 0.5 * kQuarterHeight, 0.0);
-    const std::vector<MirrorPlane> planes = {MirrorPlane{{0, 0, 0}, {1, 0, 0}}, MirrorPlane{{0, 0, 0}, {0, 1, 0}}};
+    quarter_mesh.vertices.rowwise() +=
+        Eigen::RowVector3d(0.5 * kQuarterWidth, 0.5 * kQuarterHeight, 0.0);
+    const std::vector<MirrorPlane> planes = {MirrorPlane{{0, 0, 0}, {1, 0, 0}},
+                                             MirrorPlane{{0, 0, 0}, {0, 1, 0}}};
     BoundaryConditions bc;
     bc.mirror_planes = planes;
     auto quarter = sheet_with(quarter_mesh, bc, bending);
@@ -124,7 +128,8 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     // exactly 2, as the lumped mass of a plane vertex is halved in the quarter.
     const Eigen::VectorXd r = restricted(whole_modes.vectors.col(w_mode));
     const double alpha = (r.dot(u_q) > 0 ? 1.0 : -1.0) / r.norm();
-    EXPECT_LT((u_q - alpha * r).cwiseAbs().maxCoeff(), 1e-6) << "modes differ beyond the eigensolver's accuracy";
+    EXPECT_LT((u_q - alpha * r).cwiseAbs().maxCoeff(), 1e-6)
+        << "modes differ beyond the eigensolver's accuracy";
     EXPECT_GT(std::abs(alpha), 1.5);
     EXPECT_LT(std::abs(alpha), 2.0);
 
@@ -146,7 +151,8 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     ASSERT_TRUE(quarter_run.ok()) << quarter_run.status().to_string();
     ASSERT_TRUE(quarter_run->completed) << quarter_run->failure.to_string();
     // The schedules' own conversions agree: the quarter's mode reaches a degree at 1/alpha of c.
-    EXPECT_NEAR(quarter_run->coefficient_per_degree * alpha / whole_run->coefficient_per_degree, 1.0, 1e-9);
+    EXPECT_NEAR(quarter_run->coefficient_per_degree * alpha / whole_run->coefficient_per_degree,
+                1.0, 1e-9);
 
     // Position error allowed by the stopping rule: |g|_inf <= tau F at each step of either run
     // (tau: the residual the solver stopped at — the tolerance, or its round-off floor where
@@ -155,31 +161,37 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     // both runs contribute.
     double tau = 0.0;
     for (int k = 0; k < kSteps; ++k) {
-      EXPECT_TRUE(whole_run->steps[k].converged && quarter_run->steps[k].converged) << "step " << k + 1;
+      EXPECT_TRUE(whole_run->steps[k].converged && quarter_run->steps[k].converged)
+          << "step " << k + 1;
       tau = std::max({tau, whole_run->steps[k].residual, quarter_run->steps[k].residual});
     }
     const Eigen::VectorXd& mass = whole->lumped_mass();
-    const double k_min = whole_modes.eigenvalues[whole_modes.rigid_mode_count] * mass.minCoeff() / kSofteningAllowance;
-    const double position_tolerance =
-        2.0 * std::sqrt(static_cast<double>(whole->dof_count())) * tau * whole->force_scale() / k_min;
+    const double k_min = whole_modes.eigenvalues[whole_modes.rigid_mode_count] * mass.minCoeff() /
+                         kSofteningAllowance;
+    const double position_tolerance = 2.0 * std::sqrt(static_cast<double>(whole->dof_count())) *
+                                      tau * whole->force_scale() / k_min;
     for (int k = 0; k < kSteps; ++k) {
       const StepRecord& w = whole_run->steps[k];
       const StepRecord& q = quarter_run->steps[k];
       EXPECT_NEAR(q.coefficient * alpha / w.coefficient, 1.0, 1e-12);
       // Step positions are centred at the vertex centroid: move the quarter back onto its
       // planes before mirroring it into the whole.
-      const Eigen::VectorXd xq = onto_mirror_planes(q.positions, quarter->reference_positions(), planes);
+      const Eigen::VectorXd xq =
+          onto_mirror_planes(q.positions, quarter->reference_positions(), planes);
       const TriangleMesh mirrored = mirror_whole(quarter_mesh, xq, planes);
       VertexMatrix from_quarter(whole->vertex_count(), 3);
-      for (int w_v = 0; w_v < whole->vertex_count(); ++w_v) from_quarter.row(w_v) = mirrored.vertices.row(copy_of[w_v]);
+      for (int w_v = 0; w_v < whole->vertex_count(); ++w_v)
+        from_quarter.row(w_v) = mirrored.vertices.row(copy_of[w_v]);
       const double distance = max_distance_after_alignment(from_quarter, unflatten(w.positions));
-      EXPECT_LE(distance, position_tolerance) << "step " << k + 1 << ", fold " << w.max_fold_angle_deg << " deg";
+      EXPECT_LE(distance, position_tolerance)
+          << "step " << k + 1 << ", fold " << w.max_fold_angle_deg << " deg";
       // Energies: the quarter holds a quarter of every kind (half of each mirror-plane hinge).
       // A position error dx changes a curvature ~ theta / l by ~ dx / l², a strain eps by
       // ~ dx / l, so the quadratic energies by the relative 2 dx / (l theta), 2 dx / (l eps).
       const double l = whole->mean_edge_length();
       const double theta = w.max_fold_angle_deg * std::numbers::pi / 180.0;
-      EXPECT_NEAR(4.0 * q.energy.bending / w.energy.bending, 1.0, 2.0 * position_tolerance / (l * theta))
+      EXPECT_NEAR(4.0 * q.energy.bending / w.energy.bending, 1.0,
+                  2.0 * position_tolerance / (l * theta))
           << "step " << k + 1;
       EXPECT_NEAR(4.0 * q.energy.membrane / w.energy.membrane, 1.0,
                   2.0 * position_tolerance / (l * w.max_in_plane_strain))

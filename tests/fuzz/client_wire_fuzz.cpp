@@ -28,8 +28,9 @@ void modes_result(const std::uint8_t* data, std::size_t size) {
   const modalfold::ModesResult result = modalfold::to_modes_result(wire);
   std::size_t members = 0;
   for (const auto& group : result.degenerate_groups) members += group.size();
-  modalfold::fuzz::require(members <= static_cast<std::size_t>(wire.degenerate_group_members_size()),
-                           "groups hold only members sent");
+  modalfold::fuzz::require(
+      members <= static_cast<std::size_t>(wire.degenerate_group_members_size()),
+      "groups hold only members sent");
 }
 
 void step(const std::uint8_t* data, std::size_t size) {
@@ -54,7 +55,8 @@ void mode_stream(const std::uint8_t* data, std::size_t size) {
   modalfold::ArrayAssembly array;
   modalfold::Status assembly;
   for (std::size_t at = 0; at + kLengthBytes <= size && assembly.ok();) {
-    const std::size_t length = std::min<std::size_t>(data[at] | (data[at + 1] << 8), size - at - kLengthBytes);
+    const std::size_t length =
+        std::min<std::size_t>(data[at] | (data[at + 1] << 8), size - at - kLengthBytes);
     v1::ArrayChunk chunk;
     const bool parsed = parse(data + at + kLengthBytes, length, chunk);
     at += kLengthBytes + length;

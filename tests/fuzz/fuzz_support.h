@@ -5,6 +5,7 @@
 
 #include <google/protobuf/stubs/logging.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -13,7 +14,6 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 
 namespace modalfold::fuzz {
 

@@ -29,7 +29,8 @@ bool valid(const std::string& id) { return server::is_valid_job_id(id) || server
 std::string file_name_for(std::string_view bytes) {
   const int size = static_cast<int>(bytes.size());
   modalfold::v1::StoredJob stored;
-  if (stored.ParseFromArray(bytes.data(), size) && valid(stored.job().id())) return stored.job().id() + ".pb";
+  if (stored.ParseFromArray(bytes.data(), size) && valid(stored.job().id()))
+    return stored.job().id() + ".pb";
   modalfold::v1::Job bare;
   if (bare.ParseFromArray(bytes.data(), size) && valid(bare.id())) return bare.id() + ".pb";
   return std::string(kFallbackId) + ".pb";
@@ -58,7 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   modalfold::fuzz::require(runner.ok(), "the runner opens whatever a job file holds");
   const bool loaded = (*runner)->size() == 1;
   const bool kept = std::filesystem::exists(file);
-  modalfold::fuzz::require(loaded == kept, "a file is loaded or moved aside, never both or neither");
+  modalfold::fuzz::require(loaded == kept,
+                           "a file is loaded or moved aside, never both or neither");
   runner->reset();
   modalfold::fuzz::require(modalfold::fuzz::take_entries(jobs) == 1, "nothing lost or added");
   return 0;

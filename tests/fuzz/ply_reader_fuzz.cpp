@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       return modalfold::parse_ply(modalfold::format_ply(mesh, format));
     };
   };
-  modalfold::fuzz::check_mesh_reader(modalfold::parse_ply(modalfold::fuzz::as_text(data, size)),
-                                     {round_trip(PlyFormat::kAscii), round_trip(PlyFormat::kBinaryLittleEndian)});
+  modalfold::fuzz::check_mesh_reader(
+      modalfold::parse_ply(modalfold::fuzz::as_text(data, size)),
+      {round_trip(PlyFormat::kAscii), round_trip(PlyFormat::kBinaryLittleEndian)});
   return 0;
 }

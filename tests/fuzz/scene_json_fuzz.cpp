@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const std::filesystem::path dir = modalfold::fuzz::scratch_dir("scene");
   mesh_file() = (dir / "sheet.obj").string();
   auto mesh = modalfold::rectangle_sheet(0.1, 0.1, 4, 4, modalfold::TriangulationPattern::kUniform);
-  modalfold::fuzz::require(mesh.ok() && modalfold::write_obj(*mesh, mesh_file()).ok(), "scratch mesh written");
+  modalfold::fuzz::require(mesh.ok() && modalfold::write_obj(*mesh, mesh_file()).ok(),
+                           "scratch mesh written");
   return 0;
 }
 

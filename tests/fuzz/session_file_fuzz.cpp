@@ -57,7 +57,8 @@ void load_session_file(std::string_view bytes) {
   modalfold::fuzz::require(store.ok(), "the store opens whatever a session file holds");
   const bool loaded = (*store)->size() == 1;
   const bool kept = std::filesystem::exists(file);
-  modalfold::fuzz::require(loaded == kept, "a file is loaded or moved aside, never both or neither");
+  modalfold::fuzz::require(loaded == kept,
+                           "a file is loaded or moved aside, never both or neither");
   if (loaded) {
     auto session = (*store)->get(file.stem().string(), identity.tenant);
     modalfold::fuzz::require(session.ok(), "a loaded session is found by its id, for its tenant");

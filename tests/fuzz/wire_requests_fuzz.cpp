@@ -85,7 +85,8 @@ void create_session(const v1::CreateSessionRequest& request) {
 }
 
 void compute_modes(const v1::ComputeModesRequest& request, const Session& session) {
-  auto plan = server::plan_compute_modes(request, session.scene, server::mode_limit(*session.sheet));
+  auto plan =
+      server::plan_compute_modes(request, session.scene, server::mode_limit(*session.sheet));
   if (!plan.ok() || !daemon().admission.cap(*plan).ok()) return;
   const auto bytes = server::mode_solve_bytes(server::sheet_size(*session.sheet), plan->options);
   (void)daemon().budget.fits(bytes, "ComputeModes");
@@ -100,8 +101,9 @@ void extrapolate(const v1::ExtrapolateRequest& request, const Session& session) 
   if (!plan.ok() || !daemon().admission.cap(*plan).ok()) return;
   // As the service claims it: the computation and the stream's buffer of events.
   const server::SheetSize size = server::sheet_size(*session.sheet);
-  const auto bytes = server::extrapolation_bytes(size, *plan, /*modes_cached=*/false) +
-                     server::extrapolation_stream_bytes(size, *plan, server::kStreamPayloadCapacity);
+  const auto bytes =
+      server::extrapolation_bytes(size, *plan, /*modes_cached=*/false) +
+      server::extrapolation_stream_bytes(size, *plan, server::kStreamPayloadCapacity);
   (void)daemon().budget.fits(bytes, "Extrapolate");
 }
 

@@ -133,9 +133,8 @@ TEST(ValidateMesh, RejectsNeedlesOfOrdinaryAreaAtAnyScale) {
 TEST(ValidateMesh, WarnsAboutSmallButAcceptedFaces) {
   // A well-shaped face 1e-4 the size of its neighbour (a graded fan, not a sliver).
   const double s = 1e-4;
-  TriangleMesh mesh =
-      make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-s, 0, 0}, {0, -s, 0}},
-                {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}});
+  TriangleMesh mesh = make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-s, 0, 0}, {0, -s, 0}},
+                                {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}});
   StatusOr<MeshReport> report = validate_mesh(mesh);
   ASSERT_TRUE(report.ok()) << report.status().to_string();
   ASSERT_EQ(report->warnings.size(), 1u);

@@ -16,7 +16,8 @@ namespace {
 using testing::modes_of;
 using testing::square_mesh;
 
-StatusOr<Sheet> sheet_with(TriangleMesh mesh, BoundaryConditions boundary, Material material = testing::paper_material(),
+StatusOr<Sheet> sheet_with(TriangleMesh mesh, BoundaryConditions boundary,
+                           Material material = testing::paper_material(),
                            BendingModel bending = BendingModel::kHinge) {
   SheetSpec spec;
   spec.mesh = std::move(mesh);
@@ -33,7 +34,8 @@ void expect_contained(const LinearModes& part, const LinearModes& whole, double 
     for (int j = whole.rigid_mode_count; j < whole.eigenvalues.size(); ++j) {
       best = std::min(best, std::abs(whole.eigenvalues[j] / part.eigenvalues[i] - 1.0));
     }
-    EXPECT_LE(best, tolerance) << "mode " << i << " eigenvalue " << part.eigenvalues[i] << " of " << part.eigenvalues.size();
+    EXPECT_LE(best, tolerance) << "mode " << i << " eigenvalue " << part.eigenvalues[i] << " of "
+                               << part.eigenvalues.size();
   }
 }
 
@@ -49,8 +51,10 @@ TEST(PeriodicBoundary, CellModesAppearInTwoByTwoTiling) {
     BoundaryConditions cell_bc, tiled_bc;
     cell_bc.periodic = lattice(0.1);
     tiled_bc.periodic = lattice(0.2);
-    auto cell = sheet_with(square_mesh(6, TriangulationPattern::kUniform, 0.1), cell_bc, testing::paper_material(), bending);
-    auto tiled = sheet_with(square_mesh(12, TriangulationPattern::kUniform, 0.2), tiled_bc, testing::paper_material(), bending);
+    auto cell = sheet_with(square_mesh(6, TriangulationPattern::kUniform, 0.1), cell_bc,
+                           testing::paper_material(), bending);
+    auto tiled = sheet_with(square_mesh(12, TriangulationPattern::kUniform, 0.2), tiled_bc,
+                            testing::paper_material(), bending);
     ASSERT_TRUE(cell.ok()) << cell.status().to_string();
     ASSERT_TRUE(tiled.ok()) << tiled.status().to_string();
     const LinearModes cell_modes = modes_of(*cell, 8);
@@ -70,7 +74,8 @@ TEST(PeriodicBoundary, UnmatchedVerticesAreListed) {
   const auto sheet = sheet_with(square_mesh(4, TriangulationPattern::kUniform, 0.1), bc);
   ASSERT_FALSE(sheet.ok());
   EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(sheet.status().message().find("no partner"), std::string::npos) << sheet.status().message();
+  EXPECT_NE(sheet.status().message().find("no partner"), std::string::npos)
+      << sheet.status().message();
 }
 
 /// The quarter [0, a]² of a square and its two mirror planes x = 0 and y = 0.
@@ -94,7 +99,8 @@ TEST(MirrorBoundary, QuarterModesAreTheDoublySymmetricModesOfTheWhole) {
     bc.mirror_planes = q.planes;
     auto quarter = sheet_with(q.mesh, bc, testing::paper_material(), bending);
     ASSERT_TRUE(quarter.ok()) << quarter.status().to_string();
-    TriangleMesh whole_mesh = weld_vertices(mirror_whole(q.mesh, flatten(q.mesh.vertices), q.planes), 1e-9);
+    TriangleMesh whole_mesh =
+        weld_vertices(mirror_whole(q.mesh, flatten(q.mesh.vertices), q.planes), 1e-9);
     ASSERT_TRUE(validate_mesh(whole_mesh).ok());
     EXPECT_EQ(whole_mesh.vertex_count(), 11 * 11);
     auto whole = sheet_with(whole_mesh, {}, testing::paper_material(), bending);
@@ -112,7 +118,8 @@ TEST(MirrorBoundary, PlaneCuttingTrianglesOrNotAnAxisIsRejected) {
   bc.mirror_planes = {MirrorPlane{{0.013, 0, 0}, {1, 0, 0}}};
   auto sheet = sheet_with(square_mesh(4), bc);
   ASSERT_FALSE(sheet.ok());
-  EXPECT_NE(sheet.status().message().find("cuts face"), std::string::npos) << sheet.status().message();
+  EXPECT_NE(sheet.status().message().find("cuts face"), std::string::npos)
+      << sheet.status().message();
   bc.mirror_planes = {MirrorPlane{{0.1, 0, 0}, {1, 1, 0}}};
   sheet = sheet_with(square_mesh(4), bc);
   ASSERT_FALSE(sheet.ok());
@@ -126,7 +133,8 @@ constexpr double kStripLength = 0.2, kStripWidth = 0.02, kStripYoungs = 4e6, kSt
 /// The strip with nx cells along it, clamped at x = −L/2: the first column of vertices
 /// pinned, and the out-of-plane DOF of the second.
 StatusOr<Sheet> cantilever(int nx) {
-  auto mesh = rectangle_sheet(kStripLength, kStripWidth, nx, nx / 10, TriangulationPattern::kAlternating);
+  auto mesh =
+      rectangle_sheet(kStripLength, kStripWidth, nx, nx / 10, TriangulationPattern::kAlternating);
   if (!mesh.ok()) return mesh.status();
   BoundaryConditions bc;
   for (int v = 0; v < mesh->vertex_count(); ++v) {
@@ -201,7 +209,8 @@ TEST(Pins, CantileverTipDeflectionApproachesBeamTheory) {
     const SolveResult solved = solver.solve(X, sheet->reference_rest_strains());
     ASSERT_EQ(solved.status, SolveStatus::kConverged) << nx;
     double deflection = 0.0;
-    for (int v : tip) deflection += (solved.positions[3 * v + 2] - X[3 * v + 2]) / static_cast<double>(tip.size());
+    for (int v : tip)
+      deflection += (solved.positions[3 * v + 2] - X[3 * v + 2]) / static_cast<double>(tip.size());
     const double error = std::abs(deflection / kTipDeflection - 1.0);
     EXPECT_LT(error, previous) << nx << ": deflection " << deflection;
     previous = error;

@@ -26,13 +26,15 @@ Eigen::VectorXd on_cylinder(const Sheet& sheet, double radius) {
 }
 
 double bending_stiffness(const IsotropicMaterial& m) {
-  return m.youngs_modulus * std::pow(m.thickness, 3) / (24.0 * (1.0 - m.poisson_ratio * m.poisson_ratio));
+  return m.youngs_modulus * std::pow(m.thickness, 3) /
+         (24.0 * (1.0 - m.poisson_ratio * m.poisson_ratio));
 }
 
 TEST(SheetAnalytic, EquibiaxialStretchOfExampleSquare) {
   // docs/model.md#membrane: 1 % equibiaxial stretch of square20x20 gives 2.020050e-2 J.
   const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"));
-  const double energy = sheet.energy(1.01 * sheet.reference_positions(), sheet.reference_rest_strains()).membrane;
+  const double energy =
+      sheet.energy(1.01 * sheet.reference_positions(), sheet.reference_rest_strains()).membrane;
   EXPECT_NEAR(energy, 2.020050e-2, 0.5e-7);
   // And the closed form A h Y eps² / (1 − nu), eps = (1.01² − 1)/2.
   const double eps = 0.5 * (1.01 * 1.01 - 1.0);
@@ -44,7 +46,8 @@ TEST(SheetAnalytic, HingeCylinderIsThreeNMinusOneOverNTimesContinuum) {
   for (int cells : {10, 20, 40}) {
     const Sheet sheet = make_sheet(square_mesh(cells), material);
     for (double radius : {0.5, 0.1}) {
-      const double energy = sheet.energy(on_cylinder(sheet, radius), sheet.reference_rest_strains()).bending;
+      const double energy =
+          sheet.energy(on_cylinder(sheet, radius), sheet.reference_rest_strains()).bending;
       const double continuum = bending_stiffness(material) * 0.04 / (radius * radius);
       EXPECT_NEAR(energy / continuum, 3.0 * (cells - 1) / cells, 1e-9) << cells << " " << radius;
     }
@@ -88,10 +91,12 @@ TEST(SheetAnalytic, ShapeOperatorCylinderCurvatureAndPlateEnergyConverge) {
       Vector18d local = Vector18d::Zero();
       for (int k = 0; k < 6; ++k) local.segment<3>(3 * k) = x.segment<3>(3 * e.vertices[k]);
       const Eigen::Vector3d S = shape_operator(local, e.rest);
-      worst = std::max(worst, std::abs(std::abs(S[0]) * radius - 1.0) + std::abs(S[1]) * radius + std::abs(S[2]) * radius);
+      worst = std::max(worst, std::abs(std::abs(S[0]) * radius - 1.0) + std::abs(S[1]) * radius +
+                                  std::abs(S[2]) * radius);
     }
     EXPECT_LT(worst, 1e-2) << cells;
-    const double error = std::abs(sheet.energy(x, sheet.reference_rest_strains()).bending / plate - 1.0);
+    const double error =
+        std::abs(sheet.energy(x, sheet.reference_rest_strains()).bending / plate - 1.0);
     EXPECT_LT(error, previous_error) << cells;
     previous_error = error;
   }
@@ -124,7 +129,8 @@ TEST(SheetAnalytic, MaterialScalesBeyondDoublePrecisionAreBadInputNamingWhich) {
     const auto sheet = Sheet::create(spec);
     ASSERT_FALSE(sheet.ok()) << c.quantity;
     EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(sheet.status().message().find(c.quantity), std::string::npos) << sheet.status().message();
+    EXPECT_NE(sheet.status().message().find(c.quantity), std::string::npos)
+        << sheet.status().message();
   }
   // A "sheet" thicker than it is wide is no thin sheet (a unit slip: a millimetre sheet on a
   // mesh in kilometres' worth of metres, or the reverse).
@@ -135,15 +141,18 @@ TEST(SheetAnalytic, MaterialScalesBeyondDoublePrecisionAreBadInputNamingWhich) {
     const auto sheet = Sheet::create(spec);
     ASSERT_FALSE(sheet.ok());
     EXPECT_EQ(sheet.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(sheet.status().message().find("material.thickness"), std::string::npos) << sheet.status().message();
+    EXPECT_NE(sheet.status().message().find("material.thickness"), std::string::npos)
+        << sheet.status().message();
   }
   // Stiff, soft, light and heavy materials well inside the range still make sheets.
-  for (const IsotropicMaterial& m : {IsotropicMaterial{1e12, 0.2, 1e-3, 500.0}, IsotropicMaterial{1.0, 0.2, 1e-3, 500.0},
-                                     IsotropicMaterial{4e6, 0.2, 1e-9, 1e-3}, IsotropicMaterial{4e6, 0.2, 1e-3, 2e4}}) {
+  for (const IsotropicMaterial& m :
+       {IsotropicMaterial{1e12, 0.2, 1e-3, 500.0}, IsotropicMaterial{1.0, 0.2, 1e-3, 500.0},
+        IsotropicMaterial{4e6, 0.2, 1e-9, 1e-3}, IsotropicMaterial{4e6, 0.2, 1e-3, 2e4}}) {
     SheetSpec spec;
     spec.mesh = square_mesh(4);
     spec.material = m;
-    EXPECT_TRUE(Sheet::create(spec).ok()) << m.youngs_modulus << " " << m.thickness << " " << m.density;
+    EXPECT_TRUE(Sheet::create(spec).ok())
+        << m.youngs_modulus << " " << m.thickness << " " << m.density;
   }
 }
 

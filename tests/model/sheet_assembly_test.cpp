@@ -32,7 +32,8 @@ TEST_P(AssemblyTest, GradientAndHessianMatchFiniteDifferences) {
   const Sheet sheet = make_sheet(square_mesh(4), paper_material(), GetParam());
   SheetAssembler assembler(sheet, DofMap::all_free(sheet.dof_count()));
   const Eigen::VectorXd x = folded_state(sheet, 0.02, rng);
-  Eigen::VectorXd rest = sheet.reference_rest_strains() + testing::random_vector(sheet.strain_count(), 0.3, rng);
+  Eigen::VectorXd rest =
+      sheet.reference_rest_strains() + testing::random_vector(sheet.strain_count(), 0.3, rng);
   Evaluation e;
   assembler.evaluate(x, rest, true, true, e);
   const double h = 1e-7;
@@ -70,7 +71,8 @@ TEST_P(AssemblyTest, EnergyInvariantUnderRigidMotion) {
     const Eigen::Matrix3d R = testing::random_rotation(rng);
     const Eigen::Vector3d t = testing::random_vector(3, 1.0, rng);
     Eigen::VectorXd y = x;
-    for (int v = 0; v < sheet.vertex_count(); ++v) y.segment<3>(3 * v) = R * x.segment<3>(3 * v) + t;
+    for (int v = 0; v < sheet.vertex_count(); ++v)
+      y.segment<3>(3 * v) = R * x.segment<3>(3 * v) + t;
     EXPECT_NEAR(sheet.energy(y, sheet.reference_rest_strains()).total(), w, 1e-9 * w);
   }
 }
@@ -89,15 +91,18 @@ TEST_P(AssemblyTest, ThreadedAssemblyIsDeterministicAndAgrees) {
   EXPECT_EQ(b.gradient, c.gradient);  // bit-identical for one thread count
   EXPECT_EQ(b.energy.total(), c.energy.total());
   EXPECT_LT((a.gradient - b.gradient).norm(), 1e-12 * a.gradient.norm());
-  EXPECT_LT((Eigen::MatrixXd(a.hessian) - Eigen::MatrixXd(b.hessian)).norm(), 1e-12 * Eigen::MatrixXd(a.hessian).norm());
+  EXPECT_LT((Eigen::MatrixXd(a.hessian) - Eigen::MatrixXd(b.hessian)).norm(),
+            1e-12 * Eigen::MatrixXd(a.hessian).norm());
 }
 
 TEST_P(AssemblyTest, ProjectedHessianIsPositiveSemiDefinite) {
   auto& rng = testing::test_rng();
   const Sheet sheet = make_sheet(square_mesh(4), paper_material(), GetParam());
-  SheetAssembler assembler(sheet, DofMap::all_free(sheet.dof_count()), {1, HessianProjection::kPerElement});
+  SheetAssembler assembler(sheet, DofMap::all_free(sheet.dof_count()),
+                           {1, HessianProjection::kPerElement});
   Evaluation e;
-  assembler.evaluate(folded_state(sheet, 0.05, rng), sheet.reference_rest_strains(), false, true, e);
+  assembler.evaluate(folded_state(sheet, 0.05, rng), sheet.reference_rest_strains(), false, true,
+                     e);
   EXPECT_GT(e.projected_elements, 0);
   const Eigen::MatrixXd H = Eigen::MatrixXd(SparseUpper(e.hessian.selfadjointView<Eigen::Upper>()));
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(H);

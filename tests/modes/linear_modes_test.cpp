@@ -1,4 +1,3 @@
-#include "core/mesh/mesh_generators.h"
 #include "core/modes/linear_modes.h"
 
 #include <gtest/gtest.h>
@@ -6,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"
 
@@ -16,14 +16,17 @@ using testing::make_sheet;
 
 // docs/model.md#linear-modes: the reference implementation on square20x20 (hinge, Y = 4 MPa, nu =
 // 0.2, h = 1 mm, rho = 500), modes 6..10.
-constexpr double kReferenceMassFree[] = {1.345626e-2, 2.468501e-2, 4.467634e-2, 8.496954e-2, 1.316644e-1};
+constexpr double kReferenceMassFree[] = {1.345626e-2, 2.468501e-2, 4.467634e-2, 8.496954e-2,
+                                         1.316644e-1};
 constexpr double kReferenceLumped[] = {340.6170, 613.4902, 1106.014, 2170.770, 3306.554};
 // Issue #3: match to 1e-6 relative (the figures carry 7 significant digits, <= 3.7e-7 rounding).
 constexpr double kReferenceTolerance = 1e-6;
 
 class ReferenceSquare : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { sheet_ = new Sheet(make_sheet(testing::example_mesh("square20x20.obj"))); }
+  static void SetUpTestSuite() {
+    sheet_ = new Sheet(make_sheet(testing::example_mesh("square20x20.obj")));
+  }
   static void TearDownTestSuite() { delete sheet_; }
   static Sheet* sheet_;
 };
@@ -82,7 +85,8 @@ TEST_F(ReferenceSquare, FreeSheetHasSixRigidModesOrthogonalEigenvectorsAndSmallR
   // Modes 6..29 are out of plane (docs/model.md#linear-modes).
   for (int i = 6; i < options.count; ++i) {
     double in_plane = 0.0;
-    for (int v = 0; v < sheet_->vertex_count(); ++v) in_plane += U.col(i).segment<2>(3 * v).squaredNorm();
+    for (int v = 0; v < sheet_->vertex_count(); ++v)
+      in_plane += U.col(i).segment<2>(3 * v).squaredNorm();
     EXPECT_LT(in_plane, 1e-12) << i;
   }
 }
@@ -90,7 +94,8 @@ TEST_F(ReferenceSquare, FreeSheetHasSixRigidModesOrthogonalEigenvectorsAndSmallR
 TEST(LinearModes, FourFoldSymmetricSquaresHaveDegeneratePairs) {
   // The cross and pinwheel triangulations keep the square's 90° rotation: its 2-D
   // representations give exactly degenerate pairs, which must be reported as groups.
-  for (TriangulationPattern pattern : {TriangulationPattern::kCross, TriangulationPattern::kRotational}) {
+  for (TriangulationPattern pattern :
+       {TriangulationPattern::kCross, TriangulationPattern::kRotational}) {
     const Sheet sheet = make_sheet(testing::square_mesh(10, pattern));
     ModeOptions options;
     options.count = 20;
@@ -106,12 +111,13 @@ TEST(LinearModes, FourFoldSymmetricSquaresHaveDegeneratePairs) {
 
 /// Squared M-norm share of mode i of `b` that lies in the eigenspace of `a` at the same
 /// eigenvalue (the modes of `a` within `cluster` relative of it): 1 when a holds that mode.
-double share_in_eigenspace(const LinearModes& a, const LinearModes& b, int i, const Eigen::VectorXd& mass,
-                           double cluster) {
+double share_in_eigenspace(const LinearModes& a, const LinearModes& b, int i,
+                           const Eigen::VectorXd& mass, double cluster) {
   const Eigen::VectorXd u = b.vectors.col(i);
   double captured = 0.0;
   for (int j = 0; j < a.eigenvalues.size(); ++j) {
-    if (std::abs(a.eigenvalues[j] - b.eigenvalues[i]) > cluster * std::abs(b.eigenvalues[i])) continue;
+    if (std::abs(a.eigenvalues[j] - b.eigenvalues[i]) > cluster * std::abs(b.eigenvalues[i]))
+      continue;
     const Eigen::VectorXd v = a.vectors.col(j);
     const double p = v.dot(mass.cwiseProduct(u));
     captured += p * p / v.dot(mass.cwiseProduct(v));
@@ -127,7 +133,8 @@ TEST(LinearModes, DecoupledBlocksGiveTheWholeProblemsModes) {
   // it must be asked again.
   for (double thickness : {1e-3, 8e-2}) {
     for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
-      SCOPED_TRACE(std::to_string(thickness) + (bending == BendingModel::kHinge ? " hinge" : " shape operator"));
+      SCOPED_TRACE(std::to_string(thickness) +
+                   (bending == BendingModel::kHinge ? " hinge" : " shape operator"));
       const Sheet sheet = make_sheet(testing::square_mesh(12, TriangulationPattern::kUniform, 1.0),
                                      testing::paper_material(thickness), bending);
       ModeOptions options;
@@ -135,17 +142,21 @@ TEST(LinearModes, DecoupledBlocksGiveTheWholeProblemsModes) {
       const auto split = compute_linear_modes(sheet, options);
       options.split_decoupled = false;
       const auto whole = compute_linear_modes(sheet, options);
-      ASSERT_TRUE(split.ok() && whole.ok()) << split.status().to_string() << whole.status().to_string();
+      ASSERT_TRUE(split.ok() && whole.ok())
+          << split.status().to_string() << whole.status().to_string();
       EXPECT_EQ(split->blocks, 2);
       EXPECT_EQ(whole->blocks, 1);
       ASSERT_EQ(split->rigid_mode_count, 6);
       ASSERT_EQ(whole->rigid_mode_count, 6);
       int in_plane_flexible = 0;
       for (int i = 6; i < options.count; ++i) {
-        EXPECT_NEAR(split->eigenvalues[i] / whole->eigenvalues[i], 1.0, 1e-9) << thickness << " " << i;
-        EXPECT_NEAR(share_in_eigenspace(*whole, *split, i, sheet.lumped_mass(), 1e-6), 1.0, 1e-8) << i;
+        EXPECT_NEAR(split->eigenvalues[i] / whole->eigenvalues[i], 1.0, 1e-9)
+            << thickness << " " << i;
+        EXPECT_NEAR(share_in_eigenspace(*whole, *split, i, sheet.lumped_mass(), 1e-6), 1.0, 1e-8)
+            << i;
         double out_of_plane = 0.0;
-        for (int v = 0; v < sheet.vertex_count(); ++v) out_of_plane += std::pow(split->vectors(3 * v + 2, i), 2);
+        for (int v = 0; v < sheet.vertex_count(); ++v)
+          out_of_plane += std::pow(split->vectors(3 * v + 2, i), 2);
         if (out_of_plane < 1e-12) ++in_plane_flexible;
       }
       for (int i = 0; i < options.count; ++i) EXPECT_LE(split->residuals[i], 1e-8) << i;
@@ -164,7 +175,8 @@ TEST(LinearModes, CurvedRestShapeIsSolvedWhole) {
   // fields stretch it, so the first shift is far too low; the second, from the first
   // flexible eigenvalue, must find all six rigid modes (the first found three).
   TriangleMesh mesh = testing::square_mesh(10);
-  for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) mesh.vertices(v, 2) = 2.0 * std::pow(mesh.vertices(v, 0), 2);
+  for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v)
+    mesh.vertices(v, 2) = 2.0 * std::pow(mesh.vertices(v, 0), 2);
   const auto modes = modes_with_count(make_sheet(mesh), 12);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   EXPECT_EQ(modes->blocks, 1);
@@ -202,7 +214,8 @@ TEST(LinearModes, SimplySupportedSheetKeepsItsThreeInPlaneRigidModes) {
     ASSERT_TRUE(modes.ok()) << modes.status().to_string();
     EXPECT_EQ(modes->blocks, split ? 2 : 1);
     EXPECT_EQ(modes->rigid_mode_count, 3) << split;
-    for (int i = 0; i < options.count; ++i) EXPECT_LE(modes->residuals[i], 1e-8) << split << " " << i;
+    for (int i = 0; i < options.count; ++i)
+      EXPECT_LE(modes->residuals[i], 1e-8) << split << " " << i;
   }
 }
 
@@ -219,9 +232,8 @@ TEST_F(ReferenceSquare, DeterministicAcrossRuns) {
 TEST_F(ReferenceSquare, CancellationIsHonoured) {
   ModeOptions options;
   options.count = 20;
-  const auto modes = compute_linear_modes(*sheet_, options, [](const ModeProgress& p) {
-    return p.phase != ModePhase::kEigensolve;
-  });
+  const auto modes = compute_linear_modes(
+      *sheet_, options, [](const ModeProgress& p) { return p.phase != ModePhase::kEigensolve; });
   ASSERT_FALSE(modes.ok());
   EXPECT_EQ(modes.status().code(), StatusCode::kCancelled);
 }
@@ -242,7 +254,8 @@ TEST(LinearModes, RejectsBadCount) {
   options.count = 1;
   const auto none = compute_linear_modes(immobile, options);
   EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(none.status().message().find("free degrees of freedom"), std::string::npos) << none.status().message();
+  EXPECT_NE(none.status().message().find("free degrees of freedom"), std::string::npos)
+      << none.status().message();
 }
 
 TEST(LinearModes, EveryModeOfASmallSheetAgreesWithTheSmallestFew) {
@@ -273,7 +286,8 @@ TEST(LinearModes, LongStripIsResolvedDownToTheRoundOffFloor) {
   // residual of a converged pair sits at the round-off of evaluating it, 7e-6 here (it used
   // to fail as "the eigen solve did not resolve it" against a fixed 1e-6).
   SheetSpec spec;
-  spec.mesh = std::move(rectangle_sheet(0.8, 0.004, 800, 4, TriangulationPattern::kUniform)).value();
+  spec.mesh =
+      std::move(rectangle_sheet(0.8, 0.004, 800, 4, TriangulationPattern::kUniform)).value();
   const Sheet strip = std::move(Sheet::create(std::move(spec))).value();
   ModeOptions options;
   options.count = 10;
@@ -321,7 +335,8 @@ TEST(LinearModes, VertexNoFaceUsesStaysPutAndAddsNoMode) {
   ASSERT_TRUE(b.ok()) << b.status().to_string();
   EXPECT_EQ(a->rigid_mode_count, 6);
   for (int i = 0; i < options.count; ++i) {
-    EXPECT_NEAR(a->eigenvalues[i], b->eigenvalues[i], 1e-9 * b->eigenvalues[options.count - 1]) << "mode " << i;
+    EXPECT_NEAR(a->eigenvalues[i], b->eigenvalues[i], 1e-9 * b->eigenvalues[options.count - 1])
+        << "mode " << i;
     EXPECT_EQ(a->vectors.col(i).segment<3>(3 * stray).norm(), 0.0) << "mode " << i;
   }
 }
@@ -375,7 +390,8 @@ TEST(LinearModes, MicronThinSheetKeepsSixRigidModesAndBendsAsThicknessSquared) {
   EXPECT_EQ(a->rigid_mode_count, 6);
   EXPECT_EQ(b->rigid_mode_count, 6);
   for (int i = 0; i < options.count; ++i) EXPECT_LE(b->residuals[i], 1e-8) << i;
-  for (int i = 6; i < 10; ++i) EXPECT_NEAR(b->eigenvalues[i] / a->eigenvalues[i], 1e-6, 1e-6 * 1e-5) << i;
+  for (int i = 6; i < 10; ++i)
+    EXPECT_NEAR(b->eigenvalues[i] / a->eigenvalues[i], 1e-6, 1e-6 * 1e-5) << i;
 }
 
 TEST(LinearModes, SheetTooThinForDoublePrecisionIsANumericalFailureNamingWhy) {
@@ -383,30 +399,35 @@ TEST(LinearModes, SheetTooThinForDoublePrecisionIsANumericalFailureNamingWhy) {
   // (3e-22) even the trial Rayleigh quotient of the out-of-plane block is lost, and the
   // failure says why just the same.
   for (const double thickness : {1e-8, 1e-12}) {
-    const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, 0.2, thickness, 500});
+    const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"),
+                                   IsotropicMaterial{4e6, 0.2, thickness, 500});
     ModeOptions options;
     options.count = 12;
     const auto modes = compute_linear_modes(sheet, options);
     ASSERT_FALSE(modes.ok()) << thickness;
     EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
-    EXPECT_NE(modes.status().message().find("of the membrane's"), std::string::npos) << modes.status().message();
-    EXPECT_NE(modes.status().message().find("beyond double precision"), std::string::npos) << modes.status().message();
+    EXPECT_NE(modes.status().message().find("of the membrane's"), std::string::npos)
+        << modes.status().message();
+    EXPECT_NE(modes.status().message().find("beyond double precision"), std::string::npos)
+        << modes.status().message();
   }
 }
 
 TEST(LinearModes, UnresolvedPairIsAFailureNotAnAnswer) {
   // Poisson's ratio within 1e-10 of -1: the membrane's shear and bulk stiffnesses differ by
   // 1e10 and Spectra returns pairs with residuals near 1. Reported, never returned as modes.
-  const Sheet sheet =
-      make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, -0.9999999999, 1e-3, 500});
+  const Sheet sheet = make_sheet(testing::example_mesh("square20x20.obj"),
+                                 IsotropicMaterial{4e6, -0.9999999999, 1e-3, 500});
   ModeOptions options;
   options.count = 20;
   const auto modes = compute_linear_modes(sheet, options);
   ASSERT_FALSE(modes.ok());
   EXPECT_EQ(modes.status().code(), StatusCode::kNumericalFailure);
-  EXPECT_NE(modes.status().message().find("eigen residual"), std::string::npos) << modes.status().message();
+  EXPECT_NE(modes.status().message().find("eigen residual"), std::string::npos)
+      << modes.status().message();
   // A ratio merely close to the limit still resolves every pair.
-  const Sheet auxetic = make_sheet(testing::example_mesh("square20x20.obj"), IsotropicMaterial{4e6, -0.9999, 1e-3, 500});
+  const Sheet auxetic = make_sheet(testing::example_mesh("square20x20.obj"),
+                                   IsotropicMaterial{4e6, -0.9999, 1e-3, 500});
   const auto resolved = compute_linear_modes(auxetic, options);
   ASSERT_TRUE(resolved.ok()) << resolved.status().to_string();
   EXPECT_LE(resolved->residuals.maxCoeff(), 1e-8);

@@ -14,6 +14,8 @@
 //   triangulation has a stiffer, anisotropic continuum limit (docs/model.md#hinge-bending's 3× for
 //   cylinders across the grid lines is the same effect).
 
+#include "bench/tradeoff/plate_theory.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,7 +24,6 @@
 #include <numbers>
 #include <utility>
 
-#include "bench/tradeoff/plate_theory.h"
 #include "core/model/sheet.h"
 #include "support/sheets.h"
 
@@ -82,7 +83,8 @@ Measured measure(int cells, BendingModel bending) {
   const Sheet sheet = supported_sheet(cells, bending);
   Measured m;
   m.modes = testing::modes_of(sheet, kModeCount);
-  m.plate = compare_with_plate(sheet.mesh(), m.modes.eigenvalues, m.modes.vectors, m.modes.rigid_mode_count, plate());
+  m.plate = compare_with_plate(sheet.mesh(), m.modes.eigenvalues, m.modes.vectors,
+                               m.modes.rigid_mode_count, plate());
   return m;
 }
 
@@ -92,11 +94,14 @@ class SupportedSquare : public ::testing::Test {
   static void SetUpTestSuite() {
     runs_ = new std::map<std::pair<int, BendingModel>, Measured>;
     for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
-      for (int cells : kResolutions) runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
+      for (int cells : kResolutions)
+        runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
     }
   }
   static void TearDownTestSuite() { delete runs_; }
-  static const Measured& measured(int cells, BendingModel bending) { return runs_->at({cells, bending}); }
+  static const Measured& measured(int cells, BendingModel bending) {
+    return runs_->at({cells, bending});
+  }
   static std::map<std::pair<int, BendingModel>, Measured>* runs_;
 };
 std::map<std::pair<int, BendingModel>, Measured>* SupportedSquare::runs_ = nullptr;
@@ -113,7 +118,9 @@ TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
     const PlateMode& mode = modes[static_cast<size_t>(i)];
     EXPECT_EQ(mode.m * mode.m + mode.n * mode.n, expected_sum_of_squares[i]) << i;
     const double s = expected_sum_of_squares[i];
-    EXPECT_NEAR(mode.eigenvalue / (D * k * k * s * s / (material.density * material.thickness)), 1.0, 1e-14) << i;
+    EXPECT_NEAR(mode.eigenvalue / (D * k * k * s * s / (material.density * material.thickness)),
+                1.0, 1e-14)
+        << i;
   }
   const auto groups = bench::plate_degenerate_groups(plate());
   const std::vector<std::vector<int>> expected{{0}, {1, 2}, {3}, {4, 5}, {6, 7}, {8, 9}};
@@ -122,7 +129,8 @@ TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
 
 TEST(SimplySupportedPlate, RectangleOrdersModesByWavenumber) {
   // a = 2b: λ ∝ (m²/4 + n²)² = 1.25², 2², 3.25², 4.25² for (1,1), (2,1), (3,1), (1,2).
-  const auto modes = bench::simply_supported_plate_modes(2 * kSide, kSide, testing::paper_material(), 4);
+  const auto modes =
+      bench::simply_supported_plate_modes(2 * kSide, kSide, testing::paper_material(), 4);
   ASSERT_EQ(modes.size(), 4u);
   const std::pair<int, int> expected[] = {{1, 1}, {2, 1}, {3, 1}, {1, 2}};
   for (int i = 0; i < 4; ++i) {
@@ -135,7 +143,8 @@ TEST_F(SupportedSquare, PinningOnlyTheOutOfPlaneDofGivesTheSameTransverseSpectru
   // Flat rest state: in-plane and transverse motion decouple, so holding u, v on the edges
   // changes only the (far stiffer) in-plane modes; z-only pins leave the 3 in-plane rigid ones.
   constexpr int kCells = 20;
-  const LinearModes z_only = testing::modes_of(supported_sheet(kCells, BendingModel::kShapeOperator, false), kModeCount);
+  const LinearModes z_only =
+      testing::modes_of(supported_sheet(kCells, BendingModel::kShapeOperator, false), kModeCount);
   const LinearModes& all = measured(kCells, BendingModel::kShapeOperator).modes;
   EXPECT_EQ(all.rigid_mode_count, 0);
   ASSERT_EQ(z_only.rigid_mode_count, 3);

@@ -12,7 +12,8 @@ namespace {
 TEST(StrainSpaceMode, IsTheDirectionalDerivativeOfTheRestStrains) {
   auto& rng = testing::test_rng();
   for (BendingModel model : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
-    const Sheet sheet = testing::make_sheet(testing::square_mesh(5), testing::paper_material(), model);
+    const Sheet sheet =
+        testing::make_sheet(testing::square_mesh(5), testing::paper_material(), model);
     Eigen::VectorXd u = testing::random_vector(sheet.dof_count(), 1.0, rng);
     u.normalize();
     const Eigen::VectorXd eps = strain_space_mode(sheet, u);

@@ -52,7 +52,8 @@ TEST(SceneConvert, EveryPattern) {
     scene.mutable_mesh()->mutable_rectangle()->set_pattern(pattern);
     auto converted = to_sheet_spec(scene, "");
     ASSERT_TRUE(converted.ok()) << pattern << ": " << converted.status().to_string();
-    EXPECT_EQ(converted->spec.mesh.face_count(), std::string(pattern) == "cross" ? 64 : 32) << pattern;
+    EXPECT_EQ(converted->spec.mesh.face_count(), std::string(pattern) == "cross" ? 64 : 32)
+        << pattern;
   }
 }
 

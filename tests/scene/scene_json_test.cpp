@@ -1,11 +1,12 @@
+#include "scene/scene_json.h"
+
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
-#include "scene/scene_json.h"
 #include "scene_test_util.h"
 
 namespace modalfold::scene {
@@ -55,7 +56,8 @@ TEST(SceneJson, WritesProtoFieldNames) {
 }
 
 TEST(SceneJson, AcceptsLowerCamelCaseKeys) {
-  auto parsed = parse_scene_json(R"({"mesh": {"rectangle": {"nx": 3}}, "run": {"maxFoldAngleDeg": 45}})");
+  auto parsed =
+      parse_scene_json(R"({"mesh": {"rectangle": {"nx": 3}}, "run": {"maxFoldAngleDeg": 45}})");
   ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
   EXPECT_EQ(parsed->mesh().rectangle().nx(), 3);
   EXPECT_EQ(parsed->run().max_fold_angle_deg(), 45);
@@ -67,7 +69,8 @@ TEST(SceneJson, RunPlanTakesTheLinearisedAngleAndTheToleranceByName) {
   ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
   EXPECT_EQ(parsed->run().max_linearised_fold_angle_deg(), 120);
   EXPECT_EQ(parsed->run().fold_angle_tolerance_deg(), 0.2);
-  EXPECT_EQ(parsed->run().max_fold_angle_deg(), 0) << "unset: the linearised angle ends the schedule";
+  EXPECT_EQ(parsed->run().max_fold_angle_deg(), 0)
+      << "unset: the linearised angle ends the schedule";
 }
 
 TEST(SceneJson, RejectsUnknownFieldNamingIt) {

@@ -61,7 +61,8 @@ std::vector<Rule> rules() {
        "mesh.rectangle.width: must be > 0 [m], got 0"},
       {"height", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_height(-0.5); },
        "mesh.rectangle.height: must be > 0 [m], got -0.5"},
-      {"width not finite", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_width(kNan); },
+      {"width not finite",
+       [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_width(kNan); },
        "mesh.rectangle.width: must be finite, got nan"},
       {"nx", [](v1::Scene& s) { s.mutable_mesh()->mutable_rectangle()->set_nx(0); },
        "mesh.rectangle.nx: must be >= 1, got 0"},
@@ -203,7 +204,8 @@ std::vector<Rule> rules() {
        "boundary.clamped_edge_from: no vertex lies within", true},
       {"clamp tolerance alone",
        [](v1::Scene& s) { s.mutable_boundary()->set_clamp_tolerance(0.1); },
-       "boundary.clamp_tolerance: set without clamped_edge_from/to or hinged_edge_from/to, got 0.1"},
+       "boundary.clamp_tolerance: set without clamped_edge_from/to or hinged_edge_from/to, got "
+       "0.1"},
       {"hinged edge degenerate",
        [](v1::Scene& s) {
          for (double v : {0.1, 0., 0.}) s.mutable_boundary()->add_hinged_edge_from(v);
@@ -262,7 +264,7 @@ std::vector<Rule> rules() {
        "run.max_linearised_fold_angle_deg: set only one of it and run.max_fold_angle_deg"},
       {"run fold angle tolerance",
        [](v1::Scene& s) { s.mutable_run()->set_fold_angle_tolerance_deg(-1); },
-       "run.fold_angle_tolerance_deg: must be finite and >= 0 (0 = 0.5), got -1"}, 
+       "run.fold_angle_tolerance_deg: must be finite and >= 0 (0 = 0.5), got -1"},
       {"run steps", [](v1::Scene& s) { s.mutable_run()->set_steps(-1); },
        "run.steps: must be in [0, 10000] (0 = 10), got -1"},
   };
@@ -274,7 +276,8 @@ TEST(SceneValidation, EveryRuleNamesFieldAndValue) {
     rule.mutate(scene);
     auto converted = to_sheet_spec(scene, "");
     ASSERT_FALSE(converted.ok()) << rule.name;
-    EXPECT_EQ(converted.status().code(), rule.code) << rule.name << ": " << converted.status().message();
+    EXPECT_EQ(converted.status().code(), rule.code)
+        << rule.name << ": " << converted.status().message();
     if (rule.substring) {
       EXPECT_EQ(converted.status().message().rfind(rule.message, 0), 0u)
           << rule.name << ": " << converted.status().message();

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
-
-#include <string>
 
 namespace modalfold::scene {
 namespace {

@@ -73,7 +73,8 @@ TEST(Admission, ExtrapolationCaps) {
     return admission.cap(*plan).status();
   };
   EXPECT_TRUE(capped(testing::extrapolate_request("s", 6, 30, 50)).ok());
-  expect_over_cap(capped(testing::extrapolate_request("s", 6, 30, 51)), "schedule.steps", "--max-steps");
+  expect_over_cap(capped(testing::extrapolate_request("s", 6, 30, 51)), "schedule.steps",
+                  "--max-steps");
   expect_over_cap(capped(testing::extrapolate_request("s", 30, 30, 5)), "modes", "--max-modes");
   auto iterations = testing::extrapolate_request("s", 6, 30, 5);
   iterations.mutable_solver()->set_newton_max_iterations(201);
@@ -106,7 +107,7 @@ TEST(Admission, DesignCaps) {
 TEST(Admission, ScenesAreCheckedBeforeTheyAreBuilt) {
   MemoryBudget budget(kGiB);
   const Admission admission(small_limits(), budget);
-  EXPECT_TRUE(admission.check_scene(testing::small_scene(20)).ok());  // 800 faces
+  EXPECT_TRUE(admission.check_scene(testing::small_scene(20)).ok());        // 800 faces
   const Status too_many = admission.check_scene(testing::small_scene(23));  // 1058 faces
   EXPECT_EQ(too_many.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(too_many.message(), "mesh: 1058 faces exceed the limit of 1000 (--max-faces)");

@@ -28,7 +28,8 @@ constexpr std::int64_t kAllowedGrowth = 8 << 20;
 v1::CreateSessionRequest big_request() {
   v1::CreateSessionRequest request;
   *request.mutable_scene() = testing::small_scene();
-  auto* vertices = request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
+  auto* vertices =
+      request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
   vertices->Resize(static_cast<int>(kBodyBytes / sizeof(double)), 0.0);
   return request;
 }
@@ -54,7 +55,8 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
   // Loopback TCP, a unix socket, and an address other hosts reach (plaintext with a token
   // starts there with a warning).
   int run = 0;
-  for (const std::string& listen : {std::string("127.0.0.1:0"), unix_socket, std::string("0.0.0.0:0")}) {
+  for (const std::string& listen :
+       {std::string("127.0.0.1:0"), unix_socket, std::string("0.0.0.0:0")}) {
     SCOPED_TRACE(listen);
     const std::filesystem::path log = dir.path() / ("daemon" + std::to_string(++run) + ".log");
     testing::Daemon daemon({"--listen", listen, "--auth-tokens", (dir.path() / "tenants").string(),
@@ -67,7 +69,8 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
               grpc::StatusCode::UNAUTHENTICATED);
     const std::int64_t before = testing::peak_rss_bytes(daemon.pid());
     ASSERT_GT(before, 0);
-    for (const char* authorization : {static_cast<const char*>(nullptr), "Bearer wrong", "alice-secret"}) {
+    for (const char* authorization :
+         {static_cast<const char*>(nullptr), "Bearer wrong", "alice-secret"}) {
       const grpc::Status status = create(target, big, authorization);
       EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
     }
@@ -77,8 +80,10 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
     // The control: with the token the body is received and parsed (then refused: its 6M
     // vertices exceed --max-vertices), and the peak shows it.
     const grpc::Status authenticated = create(target, big, "Bearer alice-secret");
-    EXPECT_EQ(authenticated.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << authenticated.error_message();
-    EXPECT_GT(testing::peak_rss_bytes(daemon.pid()) - unauthenticated, static_cast<std::int64_t>(kBodyBytes))
+    EXPECT_EQ(authenticated.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << authenticated.error_message();
+    EXPECT_GT(testing::peak_rss_bytes(daemon.pid()) - unauthenticated,
+              static_cast<std::int64_t>(kBodyBytes))
         << "the measurement cannot tell a parsed body";
   }
 }

@@ -1,12 +1,11 @@
 #include "server/auth.h"
 
-#include "server/ids.h"
-#include "server/tenants.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 
+#include "server/ids.h"
+#include "server/tenants.h"
 #include "test_server.h"
 
 namespace modalfold::server {
@@ -50,7 +49,10 @@ TEST(Auth, TenantsFile) {
   ASSERT_TRUE(both.ok());
   EXPECT_EQ(*TokenAuthenticator(*both).tenant_of("Bearer d"), kDefaultTenant);
   // Quotas of a tenant's own, after its token; the ones it does not set stay unset.
-  auto own = parse_tenant_tokens("alice a sessions=2 memory-share=512M\nbob b computations=0 memory-share=0.25 queued-jobs=7\n", "t", {});
+  auto own = parse_tenant_tokens(
+      "alice a sessions=2 memory-share=512M\nbob b computations=0 memory-share=0.25 "
+      "queued-jobs=7\n",
+      "t", {});
   ASSERT_TRUE(own.ok()) << own.status().message();
   const TenantQuotaOverrides& alice = (*own)[0].quotas;
   EXPECT_EQ(alice.sessions, 2);
@@ -63,7 +65,8 @@ TEST(Auth, TenantsFile) {
   EXPECT_FALSE(bob.sessions);
   ASSERT_TRUE(bob.memory_share);
   EXPECT_EQ(bob.memory_share->of(std::int64_t{4} << 30), std::int64_t{1} << 30);
-  EXPECT_EQ(own_caps(*own, &TenantQuotaOverrides::sessions), (std::map<std::string, int>{{"alice", 2}}));
+  EXPECT_EQ(own_caps(*own, &TenantQuotaOverrides::sessions),
+            (std::map<std::string, int>{{"alice", 2}}));
 
   const std::pair<const char*, const char*> bad[] = {
       {"alice\n", "'t' line 1: expected \"tenant-name token [sessions=N]"},
@@ -78,7 +81,8 @@ TEST(Auth, TenantsFile) {
     auto result = parse_tenant_tokens(text, "t", {});
     ASSERT_FALSE(result.ok()) << text;
     EXPECT_EQ(result.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(result.status().message().find(message), std::string::npos) << result.status().message();
+    EXPECT_NE(result.status().message().find(message), std::string::npos)
+        << result.status().message();
   }
   EXPECT_TRUE(is_valid_tenant_name("team-a.prod_1"));
   EXPECT_FALSE(is_valid_tenant_name(std::string(65, 'a')));

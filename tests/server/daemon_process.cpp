@@ -1,15 +1,14 @@
 #include "daemon_process.h"
 
 #include <fcntl.h>
-#include <sched.h>
+#include <grpcpp/grpcpp.h>
 #include <linux/fs.h>
+#include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <grpcpp/grpcpp.h>
 
 #include <algorithm>
 #include <csignal>
@@ -44,7 +43,9 @@ void join_mount_namespace(const char* ns) {
   ::close(fd);
 }
 
-std::string proc_path(pid_t pid, const char* what) { return "/proc/" + std::to_string(pid) + "/" + what; }
+std::string proc_path(pid_t pid, const char* what) {
+  return "/proc/" + std::to_string(pid) + "/" + what;
+}
 
 }  // namespace
 
@@ -60,8 +61,9 @@ Daemon::Daemon(const std::vector<std::string>& args, const std::filesystem::path
   for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
   argv.push_back(nullptr);
   const std::string mount_dir = private_mount_.string();
-  const std::string namespace_to_join =
-      faults.mount_namespace_of > 0 ? proc_path(faults.mount_namespace_of, "ns/mnt") : std::string();
+  const std::string namespace_to_join = faults.mount_namespace_of > 0
+                                            ? proc_path(faults.mount_namespace_of, "ns/mnt")
+                                            : std::string();
   pid_ = ::fork();
   if (pid_ == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
@@ -146,9 +148,10 @@ SmallFilesystem::SmallFilesystem(const std::filesystem::path& dir, unsigned long
   if (pid_ == 0) {
     ::close(ready[0]);
     ::close(hold[1]);
-    const char made = ::unshare(CLONE_NEWNS) == 0 &&
-                      ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0 &&
-                      ::mount("tmpfs", where.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, options.c_str()) == 0;
+    const char made =
+        ::unshare(CLONE_NEWNS) == 0 &&
+        ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0 &&
+        ::mount("tmpfs", where.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, options.c_str()) == 0;
     (void)!::write(ready[1], &made, 1);
     char byte = 0;
     (void)!::read(hold[0], &byte, 1);  // returns when the test closes its end (or ends)

@@ -103,7 +103,7 @@ TEST(EventQueue, ShedsTheOldestWaitingPayloadBeyondItsCapacityAndKeepsTheNewest)
   Record record;
   for (int id = 0; id < 6; ++id) {
     ASSERT_EQ(queue.next(record, 5ms), EventQueue<Record>::Next::kEvent);
-    EXPECT_EQ(record.id, id);  // every record arrives, in order...
+    EXPECT_EQ(record.id, id);              // every record arrives, in order...
     EXPECT_EQ(record.shed, id < 3) << id;  // ...the oldest ones without their payload
     EXPECT_EQ(record.payload, id == 3 || id == 4) << id;
   }

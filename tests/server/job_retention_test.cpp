@@ -45,7 +45,8 @@ v1::Job wait_done(JobRunner& runner, const std::string& id, const std::string& t
 /// Job records in `dir` (not the temp file of a write in progress).
 std::size_t files_in(const std::filesystem::path& dir) {
   std::size_t n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) n += entry.path().extension() == ".pb";
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    n += entry.path().extension() == ".pb";
   return n;
 }
 
@@ -121,7 +122,8 @@ TEST(JobRetention, StartCancelCyclesStayWithinTheCapOnDiskAndAfterARestart) {
     stored.mutable_job()->set_done(true);
     stored.mutable_job()->set_updated_unix_ms(unix_ms_now() - 1000 + i);
     stored.set_tenant("alice");
-    ASSERT_TRUE(write_message_atomically(dir.path() / "jobs" / (stored.job().id() + ".pb"), stored).ok());
+    ASSERT_TRUE(
+        write_message_atomically(dir.path() / "jobs" / (stored.job().id() + ".pb"), stored).ok());
   }
   WorkerPool pool(1, 4);
   auto runner = std::move(JobRunner::open(pool, options)).value();
@@ -177,9 +179,10 @@ TEST(JobRetention, AFailedSerializationKeepsThePreviousFile) {
   JobRunnerOptions options;
   options.data_dir = dir.str();
   auto fail_after_first = std::make_shared<std::atomic<int>>(0);
-  options.serialize = [fail_after_first](const google::protobuf::MessageLite& message)
-      -> StatusOr<std::string> {
-    if (fail_after_first->fetch_add(1) >= 1) return internal_error("injected serialization failure");
+  options.serialize =
+      [fail_after_first](const google::protobuf::MessageLite& message) -> StatusOr<std::string> {
+    if (fail_after_first->fetch_add(1) >= 1)
+      return internal_error("injected serialization failure");
     return serialize_message(message);
   };
   WorkerPool pool(1, 4);

@@ -116,7 +116,8 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   EXPECT_EQ(done.result().rigid_parameters(0), last.iteration());
   EXPECT_EQ(done.result().initial_objective(), 1.0);
   EXPECT_EQ(done.result().stop_reason(), "cancelled");
-  EXPECT_EQ(runner->cancel("0123456789abcdef0123456789abcdef").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(runner->cancel("0123456789abcdef0123456789abcdef").status().code(),
+            StatusCode::kNotFound);
   pool.stop();
 }
 
@@ -222,7 +223,7 @@ TEST(JobRunner, JobIdsStartWithTheirSessionsId) {
   }
   // Nothing but "<32 hex>-<32 hex>" names a session.
   for (const std::string& bad : {session, session + "-", session + "-" + session + "0",
-                                std::string(32, 'A') + "-" + session, session + "_" + session}) {
+                                 std::string(32, 'A') + "-" + session, session + "_" + session}) {
     EXPECT_FALSE(is_valid_job_id(bad)) << bad;
     EXPECT_TRUE(session_of_job_id(bad).empty()) << bad;
   }
@@ -270,7 +271,8 @@ TEST(JobRunner, RestartMarksUnfinishedJobsFailed) {
   // The FAILED state was written back, as a record with its tenant (the bare Job of an
   // older build was read as the default tenant's).
   v1::StoredJob on_disk;
-  ASSERT_TRUE(on_disk.ParseFromString(*read_whole_file(dir.path() / "jobs" / (running_id + ".pb"))));
+  ASSERT_TRUE(
+      on_disk.ParseFromString(*read_whole_file(dir.path() / "jobs" / (running_id + ".pb"))));
   EXPECT_EQ(on_disk.job().state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(on_disk.tenant(), kDefaultTenant);
   pool.stop();

@@ -74,7 +74,8 @@ class LoadClient {
       : ledger_(ledger), home_(std::move(home)), random_(seed) {}
 
   void run(const std::string& target, const std::atomic<bool>& stop, std::atomic<int>& in_flight) {
-    auto stub = v1::ModalFold::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+    auto stub =
+        v1::ModalFold::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
     while (!stop.load()) {
       ++in_flight;
       one_call(*stub);
@@ -85,12 +86,24 @@ class LoadClient {
  private:
   void one_call(v1::ModalFold::Stub& stub) {
     switch (std::uniform_int_distribution<int>(0, 5)(random_)) {
-      case 0: create(stub); break;
-      case 1: modes(stub); break;
-      case 2: extrapolate(stub); break;
-      case 3: design(stub, /*watch=*/true); break;
-      case 4: design(stub, /*watch=*/false); break;
-      default: delete_spare(stub); break;
+      case 0:
+        create(stub);
+        break;
+      case 1:
+        modes(stub);
+        break;
+      case 2:
+        extrapolate(stub);
+        break;
+      case 3:
+        design(stub, /*watch=*/true);
+        break;
+      case 4:
+        design(stub, /*watch=*/false);
+        break;
+      default:
+        delete_spare(stub);
+        break;
     }
   }
 
@@ -192,7 +205,8 @@ void check_acknowledged(v1::ModalFold::Stub& stub, Ledger& ledger, Checked& chec
     ASSERT_TRUE(status.ok()) << "session " << id << " lost: " << status.error_message();
     ++checked.sessions;
     if (modes == 0) continue;
-    ASSERT_GE(session.cached_modes().count("lumped") ? session.cached_modes().at("lumped") : 0, modes)
+    ASSERT_GE(session.cached_modes().count("lumped") ? session.cached_modes().at("lumped") : 0,
+              modes)
         << "session " << id << " lost its modes";
     const std::string mode = testing::get_mode_bytes(stub, id, kModes - 1);
     EXPECT_FALSE(mode.empty()) << id;
@@ -215,9 +229,9 @@ void check_acknowledged(v1::ModalFold::Stub& stub, Ledger& ledger, Checked& chec
     ASSERT_TRUE(status.ok()) << "job " << id << " lost: " << status.error_message();
     ASSERT_TRUE(job.done()) << "job " << id << " not done after a restart: " << job.state();
     if (const auto seen = ledger.jobs_seen_done.find(id); seen != ledger.jobs_seen_done.end()) {
-      EXPECT_EQ(job.state(), seen->second) << "job " << id << " was reported done as "
-                                           << v1::JobState_Name(seen->second) << ", found "
-                                           << v1::JobState_Name(job.state()) << ": " << job.error();
+      EXPECT_EQ(job.state(), seen->second)
+          << "job " << id << " was reported done as " << v1::JobState_Name(seen->second)
+          << ", found " << v1::JobState_Name(job.state()) << ": " << job.error();
       ++checked.jobs_seen_done;
     }
     std::string outcome = v1::JobState_Name(job.state());
@@ -269,9 +283,18 @@ std::string figures(const Checked& checked) {
 TEST(KillUnderLoad, EverythingAcknowledgedSurvivesSigkill) {
   testing::TempDir dir;
   const std::filesystem::path data = dir.path() / "data";
-  const std::vector<std::string> args = {"--listen", "127.0.0.1:0", "--data-dir", data.string(),
-                                         "--workers", "2", "--max-sessions", "1000",
-                                         "--max-jobs-per-tenant", "0", "--max-queued-jobs", "1000"};
+  const std::vector<std::string> args = {"--listen",
+                                         "127.0.0.1:0",
+                                         "--data-dir",
+                                         data.string(),
+                                         "--workers",
+                                         "2",
+                                         "--max-sessions",
+                                         "1000",
+                                         "--max-jobs-per-tenant",
+                                         "0",
+                                         "--max-queued-jobs",
+                                         "1000"};
   Ledger ledger;
   Checked checked;
   std::mt19937 random(kSeed);
@@ -279,7 +302,8 @@ TEST(KillUnderLoad, EverythingAcknowledgedSurvivesSigkill) {
   for (int round = 0; round <= kKills; ++round) {
     testing::Daemon daemon(args, dir.path() / fmt::format("daemon-{}.log", round));
     ASSERT_NE(daemon.port(), 0) << "start " << round << " failed:\n"
-                                << testing::text_of(dir.path() / fmt::format("daemon-{}.log", round));
+                                << testing::text_of(dir.path() /
+                                                    fmt::format("daemon-{}.log", round));
     ++checked.starts;
     auto stub = daemon.stub();
     check_acknowledged(*stub, ledger, checked);
@@ -303,8 +327,8 @@ TEST(KillUnderLoad, EverythingAcknowledgedSurvivesSigkill) {
     for (auto& client : clients) {
       threads.emplace_back([&, target = daemon.target()] { client.run(target, stop, in_flight); });
     }
-    std::this_thread::sleep_for(
-        std::chrono::milliseconds(std::uniform_int_distribution<int>(kMinRoundMs, kMaxRoundMs)(random)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(
+        std::uniform_int_distribution<int>(kMinRoundMs, kMaxRoundMs)(random)));
     checked.calls_in_flight_at_kills += in_flight.load();
     daemon.kill(SIGKILL);
     stop = true;

@@ -19,7 +19,8 @@ TEST(LogEscape, LineBreaksAndTerminalEscapesCannotForgeLines) {
   const std::string shown = escape_for_log(hostile);
   EXPECT_EQ(shown, "abc\\nrpc GetJob id=x -> OK\\r\\t\\x1b[2J\\xc2\\x9b\\\"\\\\\\x7f");
   for (const char c : shown) {
-    EXPECT_TRUE(c >= 0x20 && c < 0x7f) << "byte " << static_cast<int>(static_cast<unsigned char>(c));
+    EXPECT_TRUE(c >= 0x20 && c < 0x7f)
+        << "byte " << static_cast<int>(static_cast<unsigned char>(c));
   }
   EXPECT_EQ(escape_for_log(std::string("a\0b", 3)), "a\\x00b");
 }

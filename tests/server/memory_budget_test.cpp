@@ -102,9 +102,10 @@ TEST(MemoryBudget, ReleasedWhenTheTaskHoldingItThrowsOrNeverRuns) {
     std::promise<void> gate, started;
     std::shared_future<void> open = gate.get_future().share();
     ASSERT_TRUE(pool.submit([open, &started] {
-      started.set_value();
-      open.wait();
-    }).ok());
+                      started.set_value();
+                      open.wait();
+                    })
+                    .ok());
     started.get_future().wait();
     ASSERT_TRUE(pool.submit([] {}).ok());  // the queue is full now
     auto reservation = budget.reserve(6 * kMiB, "refused", Clock::now());
@@ -127,7 +128,8 @@ TEST(MemoryBudget, ATenantOverItsShareWaitsWhileAnotherTenantIsGranted) {
   ASSERT_FALSE(over.ok());
   EXPECT_EQ(over.status().code(), StatusCode::kResourceExhausted);
   const std::string& message = over.status().message();
-  for (const char* part : {"alice", "20 MiB", "30 MiB", "40 MiB", "100 MiB", "--tenant-memory-share", "retry later"}) {
+  for (const char* part :
+       {"alice", "20 MiB", "30 MiB", "40 MiB", "100 MiB", "--tenant-memory-share", "retry later"}) {
     EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
   }
   // ...while bob's share is his own.
@@ -164,13 +166,15 @@ TEST(MemoryBudget, RefusesAtOnceWhatExceedsATenantsWholeShare) {
 
 TEST(MemoryBudget, PartsAreGrantedTogetherAndReleasedEachByItsHolder) {
   MemoryBudget budget(100 * kMiB, 60 * kMiB);
-  auto parts = budget.reserve_parts({30 * kMiB, 20 * kMiB}, MemoryClaim{"Extrapolate", "alice"}, Clock::now());
+  auto parts = budget.reserve_parts({30 * kMiB, 20 * kMiB}, MemoryClaim{"Extrapolate", "alice"},
+                                    Clock::now());
   ASSERT_TRUE(parts.ok());
   ASSERT_EQ(parts->size(), 2u);
   EXPECT_EQ(budget.reserved(), 50 * kMiB);
   EXPECT_EQ(budget.reservations(), 2);
   // Together over the share: neither part is granted.
-  EXPECT_FALSE(budget.reserve_parts({5 * kMiB, 10 * kMiB}, MemoryClaim{"x", "alice"}, Clock::now()).ok());
+  EXPECT_FALSE(
+      budget.reserve_parts({5 * kMiB, 10 * kMiB}, MemoryClaim{"x", "alice"}, Clock::now()).ok());
   EXPECT_EQ(budget.reserved(), 50 * kMiB);
   (*parts)[0].reset();  // the computation ends; its stream's buffer is still held
   EXPECT_EQ(budget.reserved(), 20 * kMiB);
@@ -230,7 +234,8 @@ TEST(ComputationLease, OneHolderAtATimeAndWaitingIsCancellable) {
   ASSERT_TRUE(first.ok());
   EXPECT_FALSE(lease.try_lock());
   std::atomic<bool> give_up{false};
-  auto waiter = std::async(std::launch::async, [&] { return lease.acquire([&] { return give_up.load(); }); });
+  auto waiter =
+      std::async(std::launch::async, [&] { return lease.acquire([&] { return give_up.load(); }); });
   EXPECT_EQ(waiter.wait_for(100ms), std::future_status::timeout);
   give_up = true;
   ASSERT_EQ(waiter.wait_for(2s), std::future_status::ready);

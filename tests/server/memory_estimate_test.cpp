@@ -35,10 +35,14 @@ ModeOptions modes(int count, int threads = 1, int krylov = 0) {
 
 TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
   for (int cells : {10, 40, 100}) {
-    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(2 * cells), modes(20)));
-    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(40)));
-    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(20, 8)));
-    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)), mode_solve_bytes(square(cells), modes(20, 1, 200)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)),
+              mode_solve_bytes(square(2 * cells), modes(20)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)),
+              mode_solve_bytes(square(cells), modes(40)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)),
+              mode_solve_bytes(square(cells), modes(20, 8)));
+    EXPECT_LT(mode_solve_bytes(square(cells), modes(20)),
+              mode_solve_bytes(square(cells), modes(20, 1, 200)));
   }
   // The cases of the issue: 1024 threads on a 100×100 sheet cost gigabytes (one Hessian per
   // thread), 15000 modes of a 70×70 sheet or a 100000-vector Krylov basis even more.
@@ -58,20 +62,23 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
   plan.request.steps = 1000;
   // A slow reader's buffer: every step's record, positions of at most the buffered steps.
   const std::int64_t buffered = extrapolation_stream_bytes(square(40), plan, 64);
-  EXPECT_GT(extrapolation_bytes(square(40), plan, true) + buffered, without + 1000 * 24 * square(40).vertices);
+  EXPECT_GT(extrapolation_bytes(square(40), plan, true) + buffered,
+            without + 1000 * 24 * square(40).vertices);
   EXPECT_GE(buffered, 1000 * 100 + 64 * 24 * square(40).vertices);
   EXPECT_LT(buffered, 1000 * 1024 + 65 * 24 * square(40).vertices);
   plan.request.keep_positions = false;
   plan.positions_every = 0;
   plan.request.steps = 10;
   plan.mode_options = modes(200);  // computing many modes first costs more than the fold
-  EXPECT_GT(extrapolation_bytes(square(40), plan, false), extrapolation_bytes(square(40), plan, true));
+  EXPECT_GT(extrapolation_bytes(square(40), plan, false),
+            extrapolation_bytes(square(40), plan, true));
 }
 
 TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {
   for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
     for (int cells : {4, 20}) {
-      const Sheet sheet = testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
+      const Sheet sheet =
+          testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
       const SheetAssembler assembler(sheet, sheet.mode_dofs());
       const std::int64_t actual = assembler.pattern().nonZeros();
       const std::int64_t bound = hessian_nonzeros(sheet_size(sheet));
@@ -91,7 +98,8 @@ std::int64_t status_kib(const std::string& field) {
 
 /// Peak resident memory `work` adds, measured in a forked child: after `setup`, the peak
 /// (VmHWM) is reset to the current RSS, then `work` runs. -1 if it cannot be measured.
-std::int64_t peak_growth_bytes(const std::function<void()>& setup, const std::function<void()>& work) {
+std::int64_t peak_growth_bytes(const std::function<void()>& setup,
+                               const std::function<void()>& work) {
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) return -1;
   const pid_t pid = ::fork();
@@ -133,7 +141,8 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
 TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
   std::unique_ptr<Sheet> sheet;
   const std::int64_t growth = peak_growth_bytes(
-      [] {}, [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(100))); });
+      [] {},
+      [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(100))); });
   ASSERT_GT(growth, 0);
   const std::int64_t estimate = session_bytes(101 * 101, 2 * 100 * 100);
   EXPECT_GE(estimate, growth);

@@ -20,8 +20,8 @@ using namespace std::chrono_literals;
 
 constexpr int kCycles = 40;
 constexpr int kDeleteEvery = 4;
-constexpr int kJobCap = 4;       ///< --max-jobs-per-tenant
-constexpr int kCells = 150;      ///< the session's sheet: its target mesh is ~0.55 MB a record
+constexpr int kJobCap = 4;   ///< --max-jobs-per-tenant
+constexpr int kCells = 150;  ///< the session's sheet: its target mesh is ~0.55 MB a record
 /// A record held in memory costs at most this many times its file (the parsed message, the
 /// Job copy served to callers, the allocator's slack).
 constexpr int kMemoryPerRecordByte = 4;
@@ -48,9 +48,16 @@ v1::StartDesignJobRequest big_job(const v1::Session& session, const v1::InlineMe
 TEST(RestartMemory, StartCancelCyclesLeaveARestartBoundedByTheRetentionCap) {
   testing::TempDir dir;
   const std::string data = (dir.path() / "data").string();
-  const std::vector<std::string> args = {"--listen", "127.0.0.1:0", "--data-dir", data, "--workers", "1",
-                                         "--max-jobs-per-tenant", std::to_string(kJobCap),
-                                         "--max-vertices", "30000"};
+  const std::vector<std::string> args = {"--listen",
+                                         "127.0.0.1:0",
+                                         "--data-dir",
+                                         data,
+                                         "--workers",
+                                         "1",
+                                         "--max-jobs-per-tenant",
+                                         std::to_string(kJobCap),
+                                         "--max-vertices",
+                                         "30000"};
   std::int64_t fresh_peak = 0;
   std::int64_t history_bytes = 0;
   {
@@ -88,25 +95,31 @@ TEST(RestartMemory, StartCancelCyclesLeaveARestartBoundedByTheRetentionCap) {
       // Wait for its end, so that the cap may drop it once it is done.
       v1::GetJobRequest get;
       get.set_job_id(job.id());
-      ASSERT_TRUE(testing::eventually([&] {
-        v1::Job seen;
-        return stub->GetJob(testing::context(10s).get(), get, &seen).ok() && seen.done();
-      }, 30s)) << cycle;
+      ASSERT_TRUE(testing::eventually(
+          [&] {
+            v1::Job seen;
+            return stub->GetJob(testing::context(10s).get(), get, &seen).ok() && seen.done();
+          },
+          30s))
+          << cycle;
       if (cycle % kDeleteEvery == 0) {
         v1::DeleteJobRequest remove;
         remove.set_job_id(job.id());
         v1::DeleteJobResponse removed;
         EXPECT_TRUE(stub->DeleteJob(testing::context(10s).get(), remove, &removed).ok()) << cycle;
       }
-      ASSERT_LE(std::distance(std::filesystem::directory_iterator(std::filesystem::path(data) / "jobs"),
-                              std::filesystem::directory_iterator()),
-                kJobCap + 1) << cycle;  // + 1: a temp file of a write in progress
+      ASSERT_LE(
+          std::distance(std::filesystem::directory_iterator(std::filesystem::path(data) / "jobs"),
+                        std::filesystem::directory_iterator()),
+          kJobCap + 1)
+          << cycle;  // + 1: a temp file of a write in progress
     }
     // The restart then loads the job records alone (the session's Sheet would outweigh them).
     v1::DeleteSessionRequest remove_session;
     remove_session.set_session_id(session.id());
     v1::DeleteSessionResponse removed_session;
-    ASSERT_TRUE(stub->DeleteSession(testing::context(10s).get(), remove_session, &removed_session).ok());
+    ASSERT_TRUE(
+        stub->DeleteSession(testing::context(10s).get(), remove_session, &removed_session).ok());
     daemon.kill(SIGKILL);
   }
   const std::int64_t retained_bytes = bytes_in(std::filesystem::path(data) / "jobs");

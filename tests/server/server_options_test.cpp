@@ -1,8 +1,8 @@
 #include "server/server_options.h"
 
-#include "server/listen_policy.h"
-
 #include <gtest/gtest.h>
+
+#include "server/listen_policy.h"
 
 namespace modalfold::server {
 namespace {
@@ -20,11 +20,13 @@ TEST(ServerOptions, Defaults) {
 }
 
 TEST(ServerOptions, EveryFlag) {
-  auto parsed = parse_server_flags({"--listen", "0.0.0.0:7000", "--data-dir", "/var/lib/mf",
-                                    "--workers=4", "--max-sessions", "10", "--max-vertices",
-                                    "2000", "--max-queued-jobs", "5", "--session-ttl", "30m",
-                                    "--tls-cert", "c.pem", "--tls-key", "k.pem",
-                                    "--auth-token-file", "t.txt", "--log-level", "debug"});
+  auto parsed =
+      parse_server_flags({"--listen",    "0.0.0.0:7000",      "--data-dir", "/var/lib/mf",
+                          "--workers=4", "--max-sessions",    "10",         "--max-vertices",
+                          "2000",        "--max-queued-jobs", "5",          "--session-ttl",
+                          "30m",         "--tls-cert",        "c.pem",      "--tls-key",
+                          "k.pem",       "--auth-token-file", "t.txt",      "--log-level",
+                          "debug"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServerOptions& o = parsed->options;
   EXPECT_EQ(o.listen, "0.0.0.0:7000");
@@ -43,9 +45,10 @@ TEST(ServerOptions, EveryFlag) {
 }
 
 TEST(ServerOptions, TenantRetentionAndInsecureFlags) {
-  auto parsed = parse_server_flags({"--auth-tokens", "tenants.txt", "--max-sessions-per-tenant", "3",
-                                    "--max-queued-jobs-per-tenant=2", "--max-computations-per-tenant",
-                                    "1", "--job-ttl", "48h", "--max-jobs-per-tenant", "0", "--insecure"});
+  auto parsed =
+      parse_server_flags({"--auth-tokens", "tenants.txt", "--max-sessions-per-tenant", "3",
+                          "--max-queued-jobs-per-tenant=2", "--max-computations-per-tenant", "1",
+                          "--job-ttl", "48h", "--max-jobs-per-tenant", "0", "--insecure"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServiceOptions& s = parsed->options.service;
   EXPECT_EQ(s.auth_tokens_file, "tenants.txt");
@@ -64,10 +67,12 @@ TEST(ServerOptions, TenantRetentionAndInsecureFlags) {
 }
 
 TEST(ListenPolicy, OnlyLoopbackMayRunWithoutTokens) {
-  for (const char* local : {"127.0.0.1:50051", "127.1.2.3:0", "[::1]:50051", "localhost:1", "unix:/tmp/s", ""}) {
+  for (const char* local :
+       {"127.0.0.1:50051", "127.1.2.3:0", "[::1]:50051", "localhost:1", "unix:/tmp/s", ""}) {
     EXPECT_TRUE(is_loopback_listen(local)) << local;
   }
-  for (const char* remote : {"0.0.0.0:50051", "[::]:50051", "10.0.0.5:50051", "example.org:1", ":50051"}) {
+  for (const char* remote :
+       {"0.0.0.0:50051", "[::]:50051", "10.0.0.5:50051", "example.org:1", ":50051"}) {
     EXPECT_FALSE(is_loopback_listen(remote)) << remote;
   }
   ServerOptions o;
@@ -92,15 +97,34 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
   ASSERT_TRUE(defaults.ok());
   const ServiceOptions& d = defaults->options.service;
   EXPECT_GE(d.max_vertices, 320 * 320);  // the memory budget, not this, gates big meshes
-  EXPECT_EQ(d.max_memory_bytes, 0);       // 0 = from the cgroup / physical memory
+  EXPECT_EQ(d.max_memory_bytes, 0);      // 0 = from the cgroup / physical memory
   EXPECT_EQ(d.limits.max_job_duration, 0ms);
   EXPECT_EQ(d.stream_idle_timeout, 60s);
 
-  auto parsed = parse_server_flags(
-      {"--max-memory", "1536M", "--max-threads-per-job", "3", "--max-modes", "400", "--max-steps",
-       "900", "--max-newton-iterations", "77", "--max-design-iterations", "55", "--max-faces",
-       "12345", "--max-job-seconds", "90", "--stream-idle-timeout", "15s", "--max-receive-bytes",
-       "1048576", "--max-concurrent-streams", "8", "--max-rpc-threads", "16"});
+  auto parsed = parse_server_flags({"--max-memory",
+                                    "1536M",
+                                    "--max-threads-per-job",
+                                    "3",
+                                    "--max-modes",
+                                    "400",
+                                    "--max-steps",
+                                    "900",
+                                    "--max-newton-iterations",
+                                    "77",
+                                    "--max-design-iterations",
+                                    "55",
+                                    "--max-faces",
+                                    "12345",
+                                    "--max-job-seconds",
+                                    "90",
+                                    "--stream-idle-timeout",
+                                    "15s",
+                                    "--max-receive-bytes",
+                                    "1048576",
+                                    "--max-concurrent-streams",
+                                    "8",
+                                    "--max-rpc-threads",
+                                    "16"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServiceOptions& s = parsed->options.service;
   EXPECT_EQ(s.max_memory_bytes, std::int64_t{1536} << 20);
@@ -115,8 +139,10 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
   EXPECT_EQ(s.max_receive_bytes, 1048576);
   EXPECT_EQ(s.max_concurrent_streams, 8);
   EXPECT_EQ(s.max_rpc_threads, 16);
-  EXPECT_EQ(parse_server_flags({"--max-memory", "4G"})->options.service.max_memory_bytes, std::int64_t{4} << 30);
-  EXPECT_EQ(parse_server_flags({"--max-memory", "2GiB"})->options.service.max_memory_bytes, std::int64_t{2} << 30);
+  EXPECT_EQ(parse_server_flags({"--max-memory", "4G"})->options.service.max_memory_bytes,
+            std::int64_t{4} << 30);
+  EXPECT_EQ(parse_server_flags({"--max-memory", "2GiB"})->options.service.max_memory_bytes,
+            std::int64_t{2} << 30);
   for (const char* bad : {"0", "-1G", "4X", "G", "1.5G"}) {
     auto refused = parse_server_flags({"--max-memory", bad});
     ASSERT_FALSE(refused.ok()) << bad;
@@ -128,7 +154,9 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
 }
 
 TEST(ServerOptions, TenantMemoryShareIsAFractionOrASize) {
-  const auto share = [](const char* value) { return parse_server_flags({"--tenant-memory-share", value}); };
+  const auto share = [](const char* value) {
+    return parse_server_flags({"--tenant-memory-share", value});
+  };
   auto defaults = parse_server_flags({});
   ASSERT_TRUE(defaults.ok());
   EXPECT_EQ(defaults->options.service.tenant_memory_share_fraction, 0.0);
@@ -168,17 +196,22 @@ TEST(ServerOptions, BadFlagsSayWhich) {
       {{"--workers", "100000"}, "--workers: expected an integer in [1, 1024], got \"100000\""},
       // gRPC would take 99999 modulo 65536 and serve on port 34463.
       {{"--listen", "127.0.0.1:99999"},
-       "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got \"127.0.0.1:99999\""},
+       "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got "
+       "\"127.0.0.1:99999\""},
       {{"--listen", "localhost"},
        "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got \"localhost\""},
       {{"--session-ttl", "9223372036854775807h"},
-       "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got \"9223372036854775807h\""},
+       "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got "
+       "\"9223372036854775807h\""},
       {{"--max-sessions", "many"}, "--max-sessions: expected an integer >= 1, got \"many\""},
-      {{"--session-ttl", "1d"}, "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got \"1d\""},
-      {{"--log-level", "loud"}, "--log-level: expected trace, debug, info, warn or error, got \"loud\""},
+      {{"--session-ttl", "1d"},
+       "--session-ttl: expected a duration like 24h, 30m, 90s or 500ms, got \"1d\""},
+      {{"--log-level", "loud"},
+       "--log-level: expected trace, debug, info, warn or error, got \"loud\""},
       {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key must be given together"},
   };
-  for (const char* good : {"[::1]:0", "0.0.0.0:65535", "unix:/tmp/modalfoldd.sock", "localhost:50051"}) {
+  for (const char* good :
+       {"[::1]:0", "0.0.0.0:65535", "unix:/tmp/modalfoldd.sock", "localhost:50051"}) {
     EXPECT_TRUE(parse_server_flags({"--listen", good}).ok()) << good;
   }
   for (const auto& [args, message] : rows) {

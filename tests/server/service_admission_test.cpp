@@ -3,6 +3,7 @@
 /// busy session, and a client that stops reading.
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -17,8 +18,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "core/model/sheet.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -55,7 +54,8 @@ class CappedDaemon {
       ::setrlimit(RLIMIT_AS, &cap);
       const int null = ::open("/dev/null", O_WRONLY);
       ::dup2(null, STDOUT_FILENO);
-      std::vector<std::string> args{MODALFOLDD_PATH, "--listen", "unix:" + socket_.string(), "--log-level", "error"};
+      std::vector<std::string> args{MODALFOLDD_PATH, "--listen", "unix:" + socket_.string(),
+                                    "--log-level", "error"};
       args.insert(args.end(), flags.begin(), flags.end());
       std::vector<char*> argv;
       for (auto& arg : args) argv.push_back(arg.data());
@@ -64,7 +64,8 @@ class CappedDaemon {
       ::_exit(127);
     }
     channel_ = grpc::CreateChannel("unix:" + socket_.string(), grpc::InsecureChannelCredentials());
-    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + 20s)) << "daemon did not start";
+    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + 20s))
+        << "daemon did not start";
   }
   ~CappedDaemon() {
     ::kill(pid_, SIGKILL);
@@ -116,8 +117,9 @@ grpc::Status create_call_from_bytes(const std::shared_ptr<grpc::Channel>& channe
   auto ctx = context(20s);
   grpc::ByteBuffer response;
   std::promise<grpc::Status> done;
-  generic.UnaryCall(ctx.get(), "/modalfold.v1.ModalFold/CreateSession", grpc::StubOptions(), &request,
-                    &response, [&done](grpc::Status status) { done.set_value(std::move(status)); });
+  generic.UnaryCall(ctx.get(), "/modalfold.v1.ModalFold/CreateSession", grpc::StubOptions(),
+                    &request, &response,
+                    [&done](grpc::Status status) { done.set_value(std::move(status)); });
   return done.get_future().get();
 }
 
@@ -138,8 +140,9 @@ v1::StartDesignJobRequest design_request(const std::string& session, std::vector
   return request;
 }
 
-std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel, const std::string& s20,
-                               const std::string& s70, const std::string& s100) {
+std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel,
+                               const std::string& s20, const std::string& s70,
+                               const std::string& s100) {
   std::vector<Hostile> cases;
   const auto add = [&](std::string name, std::function<grpc::Status(v1::ModalFold::Stub&)> call) {
     cases.push_back({std::move(name), std::move(call)});
@@ -149,8 +152,10 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel, co
     request.mutable_solver()->set_threads(1024);
     return modes_call(stub, request);
   });
-  add("15000 modes of 70x70", [=](auto& stub) { return modes_call(stub, modes_request(s70, 15000)); });
-  add("1000 modes of 100x100", [=](auto& stub) { return modes_call(stub, modes_request(s100, 1000)); });
+  add("15000 modes of 70x70",
+      [=](auto& stub) { return modes_call(stub, modes_request(s70, 15000)); });
+  add("1000 modes of 100x100",
+      [=](auto& stub) { return modes_call(stub, modes_request(s100, 1000)); });
   add("Krylov 100000 on 70x70", [=](auto& stub) {
     auto request = modes_request(s70, 20);
     request.mutable_solver()->set_krylov_size(100000);
@@ -197,8 +202,10 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel, co
   add("100000 steps", [=](auto& stub) {
     return extrapolate_call(stub, testing::extrapolate_request(s20, 6, 90, 100000));
   });
-  add("design on mode 14999 of 70x70", [=](auto& stub) { return design_call(stub, design_request(s70, {14999})); });
-  add("design on mode 999 of 100x100", [=](auto& stub) { return design_call(stub, design_request(s100, {999})); });
+  add("design on mode 14999 of 70x70",
+      [=](auto& stub) { return design_call(stub, design_request(s70, {14999})); });
+  add("design on mode 999 of 100x100",
+      [=](auto& stub) { return design_call(stub, design_request(s100, {999})); });
   add("design with 1024 threads on 100x100", [=](auto& stub) {
     auto request = design_request(s100, {6});
     request.mutable_spec()->mutable_solver()->set_threads(1024);
@@ -247,9 +254,11 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel, co
     return std::make_shared<const grpc::ByteBuffer>(&slice, 1);
   };
   constexpr int kBytesPerFace = 3;
-  for (const int faces : {kReceiveLimit / kBytesPerFace - kReceiveLimit / 64, kReceiveLimit / kBytesPerFace + 1}) {
+  for (const int faces :
+       {kReceiveLimit / kBytesPerFace - kReceiveLimit / 64, kReceiveLimit / kBytesPerFace + 1}) {
     const auto request = faces_request(faces);
-    add(fmt::format("{} faces, {} bytes against a limit of {}", faces, request->Length(), kReceiveLimit),
+    add(fmt::format("{} faces, {} bytes against a limit of {}", faces, request->Length(),
+                    kReceiveLimit),
         [request, channel](auto&) { return create_call_from_bytes(channel, *request); });
   }
   add("page of a million sessions", [](auto& stub) {
@@ -264,9 +273,9 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel, co
 TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
   // 1 GiB of budget under a 3 GiB address space: today's daemon (no admission) meets
   // bad_alloc or a failed thread start on the first cases, or computes for minutes.
-  CappedDaemon daemon(3 * kGiB, {"--workers", "2", "--max-memory", "1G", "--max-threads-per-job", "1024",
-                                 "--max-receive-bytes", std::to_string(kReceiveLimit), "--max-faces",
-                                 std::to_string(kMaxFaces)});
+  CappedDaemon daemon(3 * kGiB, {"--workers", "2", "--max-memory", "1G", "--max-threads-per-job",
+                                 "1024", "--max-receive-bytes", std::to_string(kReceiveLimit),
+                                 "--max-faces", std::to_string(kMaxFaces)});
   auto stub = v1::ModalFold::NewStub(daemon.channel());
   std::vector<std::string> ids;
   for (int cells : {20, 70, 100}) {
@@ -294,7 +303,8 @@ TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
   auto request = modes_request(ids[2], 10);
   request.mutable_solver()->set_threads(1024);
   const grpc::Status refused = modes_call(*stub, request);
-  EXPECT_NE(refused.error_message().find("estimated"), std::string::npos) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("estimated"), std::string::npos)
+      << refused.error_message();
   EXPECT_NE(refused.error_message().find("1 GiB"), std::string::npos) << refused.error_message();
 
   auto health = grpc::health::v1::Health::NewStub(daemon.channel());
@@ -371,15 +381,17 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
   const auto start_time = std::chrono::steady_clock::now();
   auto ctx = context();
-  auto reader = stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6, 170, 5000));
+  auto reader =
+      stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6, 170, 5000));
   auto result = testing::read_all(*reader);
   EXPECT_LT(std::chrono::steady_clock::now() - start_time, 10s);
-  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << result.status.error_message();
+  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED)
+      << result.status.error_message();
   EXPECT_NE(result.status.error_message().find("--max-job-seconds"), std::string::npos);
   int steps = 0;
   for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
-  EXPECT_GT(steps, 0);      // the steps so far reached the client
-  EXPECT_LT(steps, 5000);   // and it did stop
+  EXPECT_GT(steps, 0);     // the steps so far reached the client
+  EXPECT_LT(steps, 5000);  // and it did stop
 }
 
 TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
@@ -395,7 +407,8 @@ TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
   EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_LT(std::chrono::steady_clock::now() - start_time, 2s);
   // The waiting call never took a worker, and leaves nothing behind once its deadline passed.
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
   busy.unlock();
   EXPECT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
 }
@@ -421,10 +434,12 @@ TEST_F(AdmissionService, ASheetOf320x320IsAdmittedWhereMemoryAllowsAndRefusedWhe
   {
     auto ctx = context(60s);
     auto reader = stub_->ComputeModes(ctx.get(), modes_request(fitting.id(), kModes));
-    EXPECT_TRUE(testing::eventually([&] {
-      estimate = budget->reserved();
-      return server_->server().running_computations() == 1 && estimate > 0;
-    }, 20s));
+    EXPECT_TRUE(testing::eventually(
+        [&] {
+          estimate = budget->reserved();
+          return server_->server().running_computations() == 1 && estimate > 0;
+        },
+        20s));
     ctx->TryCancel();
     EXPECT_EQ(testing::read_all(*reader).status.error_code(), grpc::StatusCode::CANCELLED);
   }
@@ -441,8 +456,10 @@ TEST_F(AdmissionService, ASheetOf320x320IsAdmittedWhereMemoryAllowsAndRefusedWhe
   const grpc::Status refused = modes_call(*stub_, modes_request(refused_session.id(), kModes));
   EXPECT_LT(std::chrono::steady_clock::now() - start_time, 1s);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
-  for (const std::string& part : {format_bytes(estimate), format_bytes(small_budget), std::string("--max-memory")}) {
-    EXPECT_NE(refused.error_message().find(part), std::string::npos) << part << ": " << refused.error_message();
+  for (const std::string& part :
+       {format_bytes(estimate), format_bytes(small_budget), std::string("--max-memory")}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos)
+        << part << ": " << refused.error_message();
   }
   EXPECT_EQ(server_->server().running_computations(), 0);
   EXPECT_EQ(server_->server().memory_budget().reservations(), 0);
@@ -463,11 +480,11 @@ TEST_F(AdmissionService, ARequestThatWouldOvercommitWaitsWithoutStartingThenRuns
   const v1::Session session = testing::create_session(*stub_, scene);
   MemoryBudget& budget = server_->server().memory_budget();
   // Another computation in flight holds as much.
-  auto in_flight = budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
+  auto in_flight =
+      budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
   ASSERT_TRUE(in_flight.ok());
-  auto call = std::async(std::launch::async, [&] {
-    return testing::compute_modes(*stub_, session.id(), 20).status;
-  });
+  auto call = std::async(std::launch::async,
+                         [&] { return testing::compute_modes(*stub_, session.id(), 20).status; });
   ASSERT_TRUE(testing::eventually([&] { return server_->server().calls_in_flight() == 1; }, 5s));
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(call.wait_for(0s), std::future_status::timeout);  // waiting...
@@ -483,7 +500,7 @@ TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsA
   constexpr int kSteps = 600;
   constexpr int kSmallWindow = 64 << 10;
   ServerOptions options = testing::test_options();
-  options.service.workers = 1;  // the stalled stream's worker is the only one
+  options.service.workers = 1;                // the stalled stream's worker is the only one
   options.service.stream_idle_timeout = 0ms;  // never given up on: the reader comes back
   start(options);
   const v1::Session session = testing::create_session(*stub_, square_scene(60));
@@ -496,15 +513,17 @@ TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsA
   // The window stays small, so the stream stalls soon.
   own_connection.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
   own_connection.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, kSmallWindow);
-  auto stalled_stub = v1::ModalFold::NewStub(
-      grpc::CreateCustomChannel(server_->target(), grpc::InsecureChannelCredentials(), own_connection));
+  auto stalled_stub = v1::ModalFold::NewStub(grpc::CreateCustomChannel(
+      server_->target(), grpc::InsecureChannelCredentials(), own_connection));
   // One attempt: returns how many steps' positions the stalled reader lost.
   const auto stall_once = [&]() -> int {
     auto stalled_ctx = context(60s);
     auto stalled = stalled_stub->Extrapolate(stalled_ctx.get(), request);
     // Nobody reads it. Its computation still runs to its end and frees the one worker...
-    EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
-    EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 20s));
+    EXPECT_TRUE(
+        testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
+    EXPECT_TRUE(
+        testing::eventually([&] { return server_->server().running_computations() == 0; }, 20s));
     // ...so another client's computation is not delayed behind it.
     const v1::Session other = testing::create_session(*stub_);
     const auto start_time = std::chrono::steady_clock::now();
@@ -542,7 +561,8 @@ TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsA
   int dropped = 0;
   for (int attempt = 0; attempt < kAttempts && dropped == 0; ++attempt) dropped = stall_once();
   EXPECT_GT(dropped, 0);
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().memory_budget().reserved() == 0; }, 2s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server_->server().memory_budget().reserved() == 0; }, 2s));
 }
 
 TEST_F(AdmissionService, AReaderThatAsksForEveryPositionGetsThemAllAtItsOwnPace) {
@@ -559,13 +579,14 @@ TEST_F(AdmissionService, AReaderThatAsksForEveryPositionGetsThemAllAtItsOwnPace)
   grpc::ChannelArguments small_window;
   small_window.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
   small_window.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 64 << 10);
-  auto slow_stub = v1::ModalFold::NewStub(
-      grpc::CreateCustomChannel(server_->target(), grpc::InsecureChannelCredentials(), small_window));
+  auto slow_stub = v1::ModalFold::NewStub(grpc::CreateCustomChannel(
+      server_->target(), grpc::InsecureChannelCredentials(), small_window));
   auto ctx = context(60s);
   auto reader = slow_stub->Extrapolate(ctx.get(), request);
   // The reader pauses, the computation waits for it; every step's positions arrive once it
   // reads (without every_position a stalled reader loses them, as above).
-  ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
+  ASSERT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 1; }, 10s));
   std::this_thread::sleep_for(1s);
   int with_positions = 0;
   v1::ExtrapolateEvent event;
@@ -615,7 +636,8 @@ TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {
   EXPECT_TRUE(result.status.ok()) << result.status.error_message();
   EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
   // The server gives up on both: their computations stop though nobody cancelled them.
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 10s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 0; }, 10s));
   for (auto& call : stalled) {
     v1::ExtrapolateEvent event;
     bool completed = false;

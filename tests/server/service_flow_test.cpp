@@ -138,7 +138,8 @@ TEST_F(ServiceFlow, CreateModesModeExtrapolate) {
 TEST_F(ServiceFlow, ExtrapolateComputesModesOnDemand) {
   const v1::Session session = testing::create_session(*stub_, testing::small_scene(4));
   auto ctx = context();
-  auto stream = read_all(*stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 7, 20, 2)));
+  auto stream = read_all(
+      *stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 7, 20, 2)));
   ASSERT_TRUE(stream.status.ok()) << stream.status.error_message();
   v1::Session fetched;
   v1::GetSessionRequest get;
@@ -226,7 +227,8 @@ TEST_F(ServiceFlow, ClientCancelStopsTheComputation) {
   }
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
   // The worker notices within one Newton iteration (plus the 50 ms poll).
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
   EXPECT_LT(std::chrono::steady_clock::now() - cancelled_at, 2s);
   // The session is free again: another computation runs at once.
   auto ctx2 = context(10s);
@@ -240,7 +242,8 @@ TEST_F(ServiceFlow, DeadlineExceededStopsTheComputation) {
   auto ctx = context(300ms);
   auto result = read_all(*stub_->Extrapolate(ctx.get(), long_request(session.id())));
   EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  EXPECT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
 }
 
 TEST_F(ServiceFlow, EightConcurrentClients) {
@@ -260,12 +263,14 @@ TEST_F(ServiceFlow, EightConcurrentClients) {
         return;
       }
       auto ctx = context(60s);
-      auto stream = read_all(*stub->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6 + c % 3)));
+      auto stream = read_all(
+          *stub->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6 + c % 3)));
       if (!stream.status.ok() || !stream.events.back().has_summary()) {
         ADD_FAILURE() << "client " << c << " extrapolate: " << stream.status.error_message();
         return;
       }
-      if (testing::get_mode_bytes(*stub, session.id(), 6).size() != 8u * session.summary().dof_count()) {
+      if (testing::get_mode_bytes(*stub, session.id(), 6).size() !=
+          8u * session.summary().dof_count()) {
         ADD_FAILURE() << "client " << c << " GetMode size";
         return;
       }
@@ -302,8 +307,12 @@ TEST_F(ServiceFlow, ClientProposedSessionId) {
   EXPECT_EQ(taken.error_code(), grpc::StatusCode::ALREADY_EXISTS);
   EXPECT_NE(taken.error_message().find(proposed), std::string::npos) << taken.error_message();
 
-  const std::string malformed[] = {"", "abc", std::string(32, 'A'), std::string(33, 'a'),
-                                   std::string(31, '0') + "g", "../" + std::string(29, '0')};
+  const std::string malformed[] = {"",
+                                   "abc",
+                                   std::string(32, 'A'),
+                                   std::string(33, 'a'),
+                                   std::string(31, '0') + "g",
+                                   "../" + std::string(29, '0')};
   for (const std::string& bad : malformed) {
     v1::Session refused;
     const grpc::Status status = create(&bad, &refused);
@@ -335,11 +344,13 @@ TEST_F(ServiceFlow, SessionsListAndDelete) {
   del.set_session_id(a.id());
   v1::DeleteSessionResponse deleted;
   ASSERT_TRUE(stub_->DeleteSession(context().get(), del, &deleted).ok());
-  EXPECT_EQ(stub_->DeleteSession(context().get(), del, &deleted).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub_->DeleteSession(context().get(), del, &deleted).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   v1::GetSessionRequest get;
   get.set_session_id(a.id());
   v1::Session fetched;
-  EXPECT_EQ(stub_->GetSession(context().get(), get, &fetched).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub_->GetSession(context().get(), get, &fetched).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   get.set_session_id(b.id());
   EXPECT_TRUE(stub_->GetSession(context().get(), get, &fetched).ok());
 }
@@ -350,7 +361,8 @@ TEST_F(ServiceFlow, ShutdownDrainsThenCancelsALongStream) {
   // hold the worker (coalesced progress), and did under ctest -j2. A 16x16 sheet's steps
   // take several times as long, and a Newton iteration stays short enough for the cancel.
   constexpr int kLongStreamCells = 16;
-  const v1::Session session = testing::create_session(*stub_, testing::small_scene(kLongStreamCells));
+  const v1::Session session =
+      testing::create_session(*stub_, testing::small_scene(kLongStreamCells));
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
   grpc::ClientContext ctx;
   auto reader = stub_->Extrapolate(&ctx, long_request(session.id()));
@@ -376,7 +388,8 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
   ASSERT_TRUE(state.ok());
   // The modes task lets go of its registration just after its stream ends; until it has,
   // "one computation running" below could be that task and not the extrapolation.
-  ASSERT_TRUE(testing::eventually([&] { return server_->server().running_computations() == 0; }, 5s));
+  ASSERT_TRUE(
+      testing::eventually([&] { return server_->server().running_computations() == 0; }, 5s));
   // Holding the session's computation lease keeps the extrapolation below in flight (waiting
   // for the session on its RPC thread) until we let it go, whatever the machine's speed.
   std::unique_lock hold((*state)->computation_mutex());
@@ -402,7 +415,8 @@ TEST_F(ServiceFlow, DrainReportsNotServingWhileCallsInFlightFinish) {
 
   const auto start = std::chrono::steady_clock::now();
   server_->server().shutdown();
-  EXPECT_LT(std::chrono::steady_clock::now() - start, testing::test_options().service.shutdown_grace);
+  EXPECT_LT(std::chrono::steady_clock::now() - start,
+            testing::test_options().service.shutdown_grace);
 }
 
 TEST(EmbeddedServer, InProcessChannel) {

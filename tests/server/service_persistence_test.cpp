@@ -10,8 +10,8 @@
 #include <csignal>
 #include <fstream>
 
-#include "server/durable_file.h"
 #include "daemon_process.h"
+#include "server/durable_file.h"
 #include "test_server.h"
 
 namespace modalfold::server {
@@ -49,7 +49,8 @@ TEST(ServicePersistence, RestartKeepsSessionsAndModesBitIdentical) {
     auto modes = testing::compute_modes(*stub, id, 20);
     ASSERT_TRUE(modes.status.ok());
     modes_before = modes.events.back().result();
-    for (int mode = 0; mode < 20; ++mode) mode_bytes.push_back(testing::get_mode_bytes(*stub, id, mode));
+    for (int mode = 0; mode < 20; ++mode)
+      mode_bytes.push_back(testing::get_mode_bytes(*stub, id, mode));
     before = get_session(*stub, id);
     server->server().shutdown();
   }
@@ -122,7 +123,8 @@ TEST(ServicePersistence, JobsInterruptedByACrashAreFailed) {
   job.set_id(id);
   job.set_state(v1::JOB_STATE_QUEUED);
   std::filesystem::create_directories(dir.path() / "jobs");
-  ASSERT_TRUE(write_file_atomically(dir.path() / "jobs" / (id + ".pb"), job.SerializeAsString()).ok());
+  ASSERT_TRUE(
+      write_file_atomically(dir.path() / "jobs" / (id + ".pb"), job.SerializeAsString()).ok());
   auto server = testing::TestServer::start(durable_options(dir));
   auto stub = server->stub();
   v1::GetJobRequest request;
@@ -147,8 +149,8 @@ TEST(ServicePersistence, KillNineNeverEvictsASessionUsedWithinItsTtl) {
   using namespace std::chrono_literals;
   testing::TempDir dir;
   constexpr auto kTtl = 3s;
-  const std::vector<std::string> args = {"--listen", "127.0.0.1:0", "--data-dir", dir.str(),
-                                         "--workers", "1", "--session-ttl", "3s"};
+  const std::vector<std::string> args = {"--listen",  "127.0.0.1:0", "--data-dir",    dir.str(),
+                                         "--workers", "1",           "--session-ttl", "3s"};
   std::vector<std::string> used;
   std::string idle;
   {
@@ -156,7 +158,8 @@ TEST(ServicePersistence, KillNineNeverEvictsASessionUsedWithinItsTtl) {
     ASSERT_NE(daemon.port(), 0) << text_of(dir.path() / "first.log");
     auto stub = v1::ModalFold::NewStub(grpc::CreateChannel(
         "127.0.0.1:" + std::to_string(daemon.port()), grpc::InsecureChannelCredentials()));
-    for (int i = 0; i < 2; ++i) used.push_back(testing::create_session(*stub, testing::small_scene(3)).id());
+    for (int i = 0; i < 2; ++i)
+      used.push_back(testing::create_session(*stub, testing::small_scene(3)).id());
     idle = testing::create_session(*stub, testing::small_scene(3)).id();
     // Use two sessions for longer than the TTL, then kill the daemon mid-loop.
     const auto end = std::chrono::steady_clock::now() + kTtl + 1s;

@@ -1,11 +1,10 @@
 // Bearer-token authentication and TLS, accepted and rejected; the daemon's flags and its
 // graceful exit on SIGTERM.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fcntl.h>
 
 #include <csignal>
 #include <fstream>
@@ -39,7 +38,8 @@ TEST(ServiceSecurity, BearerToken) {
   const grpc::Status missing = list_sessions(*stub, nullptr);
   EXPECT_EQ(missing.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_NE(missing.error_message().find("authorization"), std::string::npos);
-  EXPECT_EQ(list_sessions(*stub, "Bearer correct-horsE").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(list_sessions(*stub, "Bearer correct-horsE").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(list_sessions(*stub, "correct-horse").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(list_sessions(*stub, "Bearer ").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   // Streaming calls are checked too.
@@ -59,7 +59,8 @@ TEST(ServiceSecurity, BearerToken) {
 v1::CreateSessionRequest oversized_request(std::size_t bytes) {
   v1::CreateSessionRequest request;
   *request.mutable_scene() = testing::small_scene();
-  auto* vertices = request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
+  auto* vertices =
+      request.mutable_scene()->mutable_mesh()->mutable_inline_mesh()->mutable_vertices();
   vertices->Resize(static_cast<int>(bytes / sizeof(double)), 0.0);
   return request;
 }
@@ -103,13 +104,15 @@ TEST(ServiceSecurity, Tls) {
     ssl.pem_root_certs = root;
     grpc::ChannelArguments args;
     args.SetSslTargetNameOverride("localhost");
-    return v1::ModalFold::NewStub(grpc::CreateCustomChannel(target, grpc::SslCredentials(ssl), args));
+    return v1::ModalFold::NewStub(
+        grpc::CreateCustomChannel(target, grpc::SslCredentials(ssl), args));
   };
   EXPECT_TRUE(list_sessions(*stub_with(slurp(dir.path() / "server.crt")), nullptr).ok());
   // A client that trusts another certificate, and a plaintext client, are both refused.
   EXPECT_EQ(list_sessions(*stub_with(slurp(dir.path() / "stranger.crt")), nullptr, 2s).error_code(),
             grpc::StatusCode::UNAVAILABLE);
-  auto plaintext = v1::ModalFold::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  auto plaintext =
+      v1::ModalFold::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
   EXPECT_EQ(list_sessions(*plaintext, nullptr, 2s).error_code(), grpc::StatusCode::UNAVAILABLE);
 
   ServerOptions broken = options;
@@ -167,7 +170,8 @@ TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {
   options.service.auth_tokens_file = (dir.path() / "dup").string();
   auto started = ModalFoldServer::BuildAndStart(options);
   ASSERT_FALSE(started.ok());
-  EXPECT_NE(started.status().message().find("line 2"), std::string::npos) << started.status().message();
+  EXPECT_NE(started.status().message().find("line 2"), std::string::npos)
+      << started.status().message();
   // Quotas of a tenant's own: each bad field stops the start, naming the line and the field.
   const std::vector<std::pair<std::string, std::string>> bad_lines = {
       {"bob b-token sessions=-1", "sessions: expected a whole number >= 0"},
@@ -180,7 +184,9 @@ TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {
       {"bob", "expected \"tenant-name token [sessions=N]"},
   };
   for (const auto& [line, error] : bad_lines) {
-    std::ofstream(dir.path() / "quotas") << "# tenants\nalice a-token queued-jobs=2 memory-share=0.5\n" << line << "\n";
+    std::ofstream(dir.path() / "quotas")
+        << "# tenants\nalice a-token queued-jobs=2 memory-share=0.5\n"
+        << line << "\n";
     options.service.auth_tokens_file = (dir.path() / "quotas").string();
     auto refused = ModalFoldServer::BuildAndStart(options);
     ASSERT_FALSE(refused.ok()) << line;
@@ -223,7 +229,8 @@ std::pair<int, std::string> run_daemon(const std::vector<std::string>& args,
 TEST(Daemon, BadFlagExitsTwoWithOneLine) {
   const auto [code, output] = run_daemon({"--workers", "zero"});
   EXPECT_EQ(code, 2);
-  EXPECT_EQ(output, "modalfoldd: --workers: expected an integer in [1, 1024], got \"zero\" (see --help)\n");
+  EXPECT_EQ(output,
+            "modalfoldd: --workers: expected an integer in [1, 1024], got \"zero\" (see --help)\n");
   EXPECT_EQ(run_daemon({"--help"}).first, 0);
 }
 
@@ -232,14 +239,16 @@ TEST(Daemon, NonLoopbackPlaintextWithoutATokenRefusesToStart) {
   EXPECT_EQ(code, 2);
   EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
   EXPECT_EQ(output.rfind("modalfoldd: --listen 0.0.0.0:0: other hosts can connect and no token is "
-                         "configured", 0),
+                         "configured",
+                         0),
             0u)
       << output;
   EXPECT_NE(output.find("--insecure"), std::string::npos) << output;
   // The library refuses the same options.
   ServerOptions options = testing::test_options();
   options.listen = "0.0.0.0:0";
-  EXPECT_EQ(ModalFoldServer::BuildAndStart(options).status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(ModalFoldServer::BuildAndStart(options).status().code(),
+            StatusCode::kFailedPrecondition);
 }
 
 TEST(Daemon, InsecureStartsWithAWarningAndPlaintextTokensWarn) {
@@ -247,7 +256,8 @@ TEST(Daemon, InsecureStartsWithAWarningAndPlaintextTokensWarn) {
     const auto [code, output] = run_daemon({"--listen", "0.0.0.0:0", "--insecure"}, 700ms);
     EXPECT_EQ(code, 0) << output;
     EXPECT_NE(output.find("modalfoldd serving"), std::string::npos) << output;
-    EXPECT_NE(output.find("--insecure: serving 0.0.0.0:0 without authentication"), std::string::npos)
+    EXPECT_NE(output.find("--insecure: serving 0.0.0.0:0 without authentication"),
+              std::string::npos)
         << output;
   }
   testing::TempDir dir;

@@ -73,13 +73,15 @@ class ServiceTenants : public ::testing::Test {
       // The sheet of ServiceFlow's cancellation tests: 5000 steps run for many seconds.
       const std::string session = test.create(stub, kCarol, nullptr, 6).id();
       reader_ = std::thread([this, &stub, session] {
-        auto stream = stub.Extrapolate(ctx_.get(), testing::extrapolate_request(session, 6, 90, 5000));
+        auto stream =
+            stub.Extrapolate(ctx_.get(), testing::extrapolate_request(session, 6, 90, 5000));
         v1::ExtrapolateEvent event;
         while (stream->Read(&event)) {
         }
         stream->Finish();
       });
-      EXPECT_TRUE(testing::eventually([&] { return server.server().running_computations() == 1; }, 10s));
+      EXPECT_TRUE(
+          testing::eventually([&] { return server.server().running_computations() == 1; }, 10s));
     }
     ~Busy() { stop(); }
     void stop() {
@@ -143,7 +145,8 @@ TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
   v1::GetSessionRequest get_session;
   get_session.set_session_id(session.id());
   v1::Session fetched;
-  EXPECT_EQ(stub->GetSession(as(kBob).get(), get_session, &fetched).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub->GetSession(as(kBob).get(), get_session, &fetched).error_code(),
+            StatusCode::NOT_FOUND);
   v1::ListSessionsResponse sessions;
   ASSERT_TRUE(stub->ListSessions(as(kBob).get(), {}, &sessions).ok());
   EXPECT_EQ(sessions.sessions_size(), 0);
@@ -243,8 +246,8 @@ TEST_F(ServiceTenants, JobAndComputationQuotasArePerTenant) {
   cancel.set_job_id(job.id());
   ASSERT_TRUE(stub->CancelJob(as(kAlice).get(), cancel, &job).ok());
   busy.stop();
-  EXPECT_TRUE(testing::eventually(
-      [&] { return compute_modes(*stub, kAlice, alices.id()).ok(); }, 20s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return compute_modes(*stub, kAlice, alices.id()).ok(); }, 20s));
   EXPECT_TRUE(compute_modes(*stub, kBob, bobs.id()).ok());
 }
 
@@ -314,7 +317,8 @@ TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
   const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
   MemoryBudget& budget = server->server().memory_budget();
   // Another computation in flight holds the room: alice's call waits for memory...
-  auto in_flight = budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
+  auto in_flight =
+      budget.reserve(estimate, "another computation", std::chrono::steady_clock::now());
   ASSERT_TRUE(in_flight.ok());
   auto alice_waits =
       std::async(std::launch::async, [&] { return compute_modes(*stub, kAlice, alices.id()); });
@@ -369,14 +373,15 @@ TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
   const grpc::Status refused = testing::read_all(*stub->ComputeModes(big_ctx.get(), big)).status;
   EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
   for (const std::string& part : {std::string("tenant alice's share"), format_bytes(big_estimate),
-                                 format_bytes(budget.tenant_share()),
-                                 format_bytes(budget.total()), std::string("--tenant-memory-share")}) {
-    EXPECT_NE(refused.error_message().find(part), std::string::npos) << part << ": " << refused.error_message();
+                                  format_bytes(budget.tenant_share()), format_bytes(budget.total()),
+                                  std::string("--tenant-memory-share")}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos)
+        << part << ": " << refused.error_message();
   }
 
   // Alice's other computation in flight holds most of her share: her call waits...
-  auto alices_other =
-      budget.reserve(estimate, MemoryClaim{"alice's other computation", "alice"}, std::chrono::steady_clock::now());
+  auto alices_other = budget.reserve(estimate, MemoryClaim{"alice's other computation", "alice"},
+                                     std::chrono::steady_clock::now());
   ASSERT_TRUE(alices_other.ok());
   auto alice_waits =
       std::async(std::launch::async, [&] { return compute_modes(*stub, kAlice, alices.id()); });
@@ -384,7 +389,8 @@ TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
   // ...while bob's, in the same budget, runs to its end.
   const grpc::Status bob_done = compute_modes(*stub, kBob, bobs.id());
   EXPECT_TRUE(bob_done.ok()) << bob_done.error_message();
-  EXPECT_TRUE(testing::eventually([&] { return server->server().running_computations() == 0; }, 2s));
+  EXPECT_TRUE(
+      testing::eventually([&] { return server->server().running_computations() == 0; }, 2s));
   EXPECT_EQ(alice_waits.wait_for(0s), std::future_status::timeout);  // still waiting, not running
   EXPECT_EQ(server->server().calls_in_flight(), 1);
   alices_other = Status(cancelled("finished"));
@@ -400,10 +406,10 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   testing::TempDir dir;
   ServerOptions o = options(dir);
   // Alice: one session and a memory share below the big request's estimate. Bob: the flags'.
-  std::ofstream(dir.path() / "own") << "alice alice-token-0123456789 sessions=1 memory-share="
-                                    << (big_estimate - 1) << "\n"
-                                    << "bob bob-token-9876543210\n"
-                                    << "carol carol-token-5555555555 computations=0 sessions=3\n";
+  std::ofstream(dir.path() / "own")
+      << "alice alice-token-0123456789 sessions=1 memory-share=" << (big_estimate - 1) << "\n"
+      << "bob bob-token-9876543210\n"
+      << "carol carol-token-5555555555 computations=0 sessions=3\n";
   o.service.auth_tokens_file = (dir.path() / "own").string();
   o.service.max_sessions_per_tenant = 2;
   o.service.max_memory_bytes = 4 * big_estimate;
@@ -420,7 +426,8 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   grpc::Status second;
   create(*stub, kAlice, &second);
   EXPECT_EQ(second.error_code(), StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_NE(second.error_message().find("tenant alice has 1 sessions"), std::string::npos) << second.error_message();
+  EXPECT_NE(second.error_message().find("tenant alice has 1 sessions"), std::string::npos)
+      << second.error_message();
   const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
   create(*stub, kBob);
   grpc::Status bobs_third;
@@ -435,9 +442,11 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   auto alice_ctx = as(kAlice);
   const grpc::Status refused = testing::read_all(*stub->ComputeModes(alice_ctx.get(), big)).status;
   EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
-  for (const std::string& part : {std::string("tenant alice's share is ") + format_bytes(big_estimate - 1),
-                                 std::string("its memory-share in --auth-tokens"), format_bytes(big_estimate)}) {
-    EXPECT_NE(refused.error_message().find(part), std::string::npos) << part << ": " << refused.error_message();
+  for (const std::string& part :
+       {std::string("tenant alice's share is ") + format_bytes(big_estimate - 1),
+        std::string("its memory-share in --auth-tokens"), format_bytes(big_estimate)}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos)
+        << part << ": " << refused.error_message();
   }
   EXPECT_TRUE(compute_modes(*stub, kAlice, alices.id()).ok());  // a smaller one fits her share
   big.set_session_id(bobs.id());

@@ -21,8 +21,10 @@ TEST(SessionStore, ContactDistanceMustSuitTheMesh) {
   auto store = open_store({});
   const std::pair<double, std::string> rows[] = {
       // Too thin: the barrier's stiffness overflowed (a crash in the predictor, at 1e-300 m).
-      {1e-300, "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
-      {1e-9, "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
+      {1e-300,
+       "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
+      {1e-9,
+       "contact.activation_distance: must be 0 (derived) or at least 1e-06 x the mean edge length"},
       // Too thick: neighbouring elements would sit in the barrier at rest.
       {10.0, "contact.activation_distance: must be below 0.5 x the mean edge length"},
   };
@@ -47,7 +49,8 @@ TEST(SessionStore, ContactDistanceMustSuitTheMesh) {
   slivers.mutable_contact()->set_activation_distance(3e-3);
   const auto inside = store->create(slivers);
   ASSERT_EQ(inside.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(inside.status().message().find("above the sheet's clearance at rest"), std::string::npos)
+  EXPECT_NE(inside.status().message().find("above the sheet's clearance at rest"),
+            std::string::npos)
       << inside.status().message();
   slivers.mutable_contact()->set_activation_distance(2e-4);
   EXPECT_TRUE(store->create(slivers).ok());
@@ -120,7 +123,8 @@ TEST(SessionStore, RefusesMeshPathsUnlessAllowed) {
 
 TEST(SessionStore, IdleSessionsExpire) {
   // The store's clock is stepped by hand: lifetimes are exact, and no test time is slept.
-  auto now = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  auto now =
+      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   SessionStoreOptions options;
   options.ttl = std::chrono::minutes(10);
   options.clock = [now] { return *now; };
@@ -179,8 +183,10 @@ TEST(SessionStore, PersistsAndReloadsMovingCorruptFilesAside) {
   EXPECT_EQ((*loaded)->modes(MassModel::kLumped)->vectors.cols(), 2);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / "x.pb.tmp-1234"));
   // The unreadable file is kept for inspection, out of the way of the next start.
-  EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / "00000000000000000000000000000000.pb"));
-  EXPECT_TRUE(std::filesystem::exists(dir.path() / "sessions" / "00000000000000000000000000000000.pb.corrupt"));
+  EXPECT_FALSE(
+      std::filesystem::exists(dir.path() / "sessions" / "00000000000000000000000000000000.pb"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "sessions" /
+                                      "00000000000000000000000000000000.pb.corrupt"));
 
   ASSERT_TRUE(store->remove(id).ok());
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "sessions" / (id + ".pb")));

@@ -42,7 +42,8 @@ std::vector<std::string> daemon_args(const std::filesystem::path& data) {
 /// chattr +i (or -i) on the directories the daemon writes its records in.
 bool set_immutable_tree(const std::filesystem::path& data, bool immutable) {
   bool done = true;
-  for (const char* sub : {"sessions", "jobs"}) done = testing::set_immutable(data / sub, immutable) && done;
+  for (const char* sub : {"sessions", "jobs"})
+    done = testing::set_immutable(data / sub, immutable) && done;
   return done;
 }
 
@@ -51,8 +52,8 @@ struct Stored {
   std::string session;  ///< with kModes modes at least
   int cached_modes = 0;
   std::string mode_bytes;  ///< of mode kModes - 1
-  std::string spare;  ///< a session without modes
-  std::string job;    ///< done
+  std::string spare;       ///< a session without modes
+  std::string job;         ///< done
 };
 
 Stored store_some(v1::ModalFold::Stub& stub) {
@@ -61,7 +62,9 @@ Stored store_some(v1::ModalFold::Stub& stub) {
   stored.spare = testing::create_session(stub, testing::small_scene(3)).id();
   EXPECT_TRUE(testing::compute_modes(stub, stored.session, kModes).status.ok());
   v1::Job job;
-  EXPECT_TRUE(stub.StartDesignJob(testing::context().get(), testing::design_request(stored.session), &job).ok());
+  EXPECT_TRUE(
+      stub.StartDesignJob(testing::context().get(), testing::design_request(stored.session), &job)
+          .ok());
   stored.job = job.id();
   v1::WatchJobRequest watch;
   watch.set_job_id(job.id());
@@ -93,7 +96,8 @@ void expect_served(v1::ModalFold::Stub& stub, const Stored& stored) {
   ASSERT_TRUE(cached.status.ok()) << cached.status.error_message();
   EXPECT_TRUE(cached.events.back().result().cached());
   auto ctx = testing::context();
-  auto fold = testing::read_all(*stub.Extrapolate(ctx.get(), testing::extrapolate_request(stored.session)));
+  auto fold =
+      testing::read_all(*stub.Extrapolate(ctx.get(), testing::extrapolate_request(stored.session)));
   EXPECT_TRUE(fold.status.ok()) << fold.status.error_message();
   v1::GetJobRequest job_request;
   job_request.set_job_id(stored.job);
@@ -179,13 +183,13 @@ TEST(StorageFaults, FullDiskRefusesNewRecordsAndKeepsTheStoredOnes) {
   }
   expect_whole_after_restart(dir, data, stored, "restart.log");
   report("faults-disk-full",
-      "* **Disk full** (`StorageFaults.FullDisk...`): a file-size limit of 64 bytes set on the "
-      "running daemon (prlimit RLIMIT_FSIZE, SIGXFSZ ignored: every write fails with EFBIG). "
-      "CreateSession and StartDesignJob: RESOURCE_EXHAUSTED \"cannot store the session/job: "
-      "... File too large\", nothing half-made listed; stored session, its cached modes "
-      "(bit-identical GetMode), Extrapolate, the done job: served; modes of a session without "
-      "any: computed and served unstored; after kill -9 and a restart: all stored records "
-      "whole, no temp file, nothing moved aside.\n");
+         "* **Disk full** (`StorageFaults.FullDisk...`): a file-size limit of 64 bytes set on the "
+         "running daemon (prlimit RLIMIT_FSIZE, SIGXFSZ ignored: every write fails with EFBIG). "
+         "CreateSession and StartDesignJob: RESOURCE_EXHAUSTED \"cannot store the session/job: "
+         "... File too large\", nothing half-made listed; stored session, its cached modes "
+         "(bit-identical GetMode), Extrapolate, the done job: served; modes of a session without "
+         "any: computed and served unstored; after kill -9 and a restart: all stored records "
+         "whole, no temp file, nothing moved aside.\n");
 }
 
 /// Writes `file` until the file system refuses; returns the errno it refused with.
@@ -220,7 +224,8 @@ TEST(StorageFaults, NoSpaceLeftRefusesNewRecordsAndKeepsTheStoredOnes) {
     auto stub = daemon.stub();
     stored = store_some(*stub);
     // The records are on the tmpfs, not on the directory the test sees as `data`.
-    ASSERT_TRUE(std::filesystem::exists(small.seen_from_here(data / "sessions" / (stored.session + ".pb"))));
+    ASSERT_TRUE(std::filesystem::exists(
+        small.seen_from_here(data / "sessions" / (stored.session + ".pb"))));
     ASSERT_FALSE(std::filesystem::exists(data / "sessions"));
     ASSERT_EQ(fill_until_refused(filler), ENOSPC);
     expect_refused(*stub, stored, grpc::StatusCode::RESOURCE_EXHAUSTED, "No space left on device");
@@ -241,16 +246,17 @@ TEST(StorageFaults, NoSpaceLeftRefusesNewRecordsAndKeepsTheStoredOnes) {
     ASSERT_EQ(fill_until_refused(filler), ENOSPC);
     daemon.kill(SIGKILL);
   }
-  expect_whole_after_restart(dir, data, stored, "restart.log", in_small, small.seen_from_here(data));
+  expect_whole_after_restart(dir, data, stored, "restart.log", in_small,
+                             small.seen_from_here(data));
   report("faults-no-space",
-      "* **No space left** (`StorageFaults.NoSpaceLeft...`): the data dir on a 4 MiB tmpfs (its "
-      "own mount namespace), filled to the last byte by the test after the records were "
-      "stored: CreateSession and StartDesignJob RESOURCE_EXHAUSTED \"cannot store the "
-      "session/job: ... No space left on device\", nothing half-made listed; stored session, "
-      "cached modes (bit-identical GetMode), Extrapolate, the done job: served; modes of a "
-      "session without any: computed and served unstored; the filler removed, a new session is "
-      "stored and deleted by the same daemon; filled again, kill -9 and a restart on the full "
-      "file system: all stored records whole and served, no temp file, nothing moved aside.\n");
+         "* **No space left** (`StorageFaults.NoSpaceLeft...`): the data dir on a 4 MiB tmpfs (its "
+         "own mount namespace), filled to the last byte by the test after the records were "
+         "stored: CreateSession and StartDesignJob RESOURCE_EXHAUSTED \"cannot store the "
+         "session/job: ... No space left on device\", nothing half-made listed; stored session, "
+         "cached modes (bit-identical GetMode), Extrapolate, the done job: served; modes of a "
+         "session without any: computed and served unstored; the filler removed, a new session is "
+         "stored and deleted by the same daemon; filled again, kill -9 and a restart on the full "
+         "file system: all stored records whole and served, no temp file, nothing moved aside.\n");
 }
 
 TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
@@ -267,13 +273,15 @@ TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
     stored = store_some(*stub);
     immutable = set_immutable_tree(data, true);
     if (immutable) {
-      expect_refused(*stub, stored, grpc::StatusCode::FAILED_PRECONDITION, "Operation not permitted");
+      expect_refused(*stub, stored, grpc::StatusCode::FAILED_PRECONDITION,
+                     "Operation not permitted");
       // A delete that cannot remove the file fails, and the session is still served.
       v1::DeleteSessionRequest remove;
       remove.set_session_id(stored.spare);
       v1::DeleteSessionResponse removed;
       const grpc::Status deleted = stub->DeleteSession(testing::context().get(), remove, &removed);
-      EXPECT_EQ(deleted.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << deleted.error_message();
+      EXPECT_EQ(deleted.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+          << deleted.error_message();
       v1::GetSessionRequest get;
       get.set_session_id(stored.spare);
       v1::Session session;
@@ -322,8 +330,9 @@ TEST(StorageFaults, ReadOnlyDataDirRefusesWritesAndServesTheRest) {
                 "(FAILED_PRECONDITION \"... Read-only file system\"). "
               : "No private mount namespace here: the daemon started on the data dir asserted "
                 "only that it serves the stored records. ";
-  text += "Both: stored sessions, cached modes (bit-identical), Extrapolate, the done job served; "
-          "modes computed and served unstored; after a restart all is whole.\n";
+  text +=
+      "Both: stored sessions, cached modes (bit-identical), Extrapolate, the done job served; "
+      "modes computed and served unstored; after a restart all is whole.\n";
   report("faults-read-only", text);
 }
 

@@ -85,8 +85,8 @@ std::string get_mode_bytes(v1::ModalFold::Stub& stub, const std::string& session
   return bytes;
 }
 
-v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mode,
-                                           double degrees, int steps) {
+v1::ExtrapolateRequest extrapolate_request(const std::string& session_id, int mode, double degrees,
+                                           int steps) {
   v1::ExtrapolateRequest request;
   request.set_session_id(session_id);
   request.add_modes()->set_mode(mode);

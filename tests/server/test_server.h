@@ -7,8 +7,8 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "modalfold/v1/service.grpc.pb.h"
@@ -38,8 +38,8 @@ class TestServer {
 v1::Scene small_scene(int cells = 6);
 
 /// A context whose deadline is `timeout` from now.
-std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds timeout =
-                                                 std::chrono::seconds(30));
+std::unique_ptr<grpc::ClientContext> context(
+    std::chrono::milliseconds timeout = std::chrono::seconds(30));
 
 /// CreateSession, asserting success; returns the session.
 v1::Session create_session(v1::ModalFold::Stub& stub, const v1::Scene& scene = small_scene());

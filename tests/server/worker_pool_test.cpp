@@ -28,9 +28,10 @@ TEST(WorkerPool, FullQueueIsResourceExhausted) {
   std::shared_future<void> gate = release.get_future().share();
   std::promise<void> started;
   ASSERT_TRUE(pool.submit([&, gate] {
-    started.set_value();
-    gate.wait();
-  }).ok());
+                    started.set_value();
+                    gate.wait();
+                  })
+                  .ok());
   started.get_future().wait();  // the worker is busy; the queue is empty
   ASSERT_TRUE(pool.submit([gate] { gate.wait(); }).ok());
   ASSERT_TRUE(pool.submit([gate] { gate.wait(); }).ok());

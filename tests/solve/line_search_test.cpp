@@ -57,15 +57,15 @@ TEST(LineSearch, RoundOffHookIsAskedOnlyForAFirstTrialLostInRoundOff) {
     return true;
   };
   // The first trial's energy equals e0 up to one ulp: no Armijo decrease, but round-off.
-  const auto flat = armijo_backtracking(NewtonOptions{}, e0, -1e-3, 1.0,
-                                        [&](double) { return std::nextafter(e0, 2.0); }, hook);
+  const auto flat = armijo_backtracking(
+      NewtonOptions{}, e0, -1e-3, 1.0, [&](double) { return std::nextafter(e0, 2.0); }, hook);
   EXPECT_TRUE(flat.accepted);
   EXPECT_EQ(flat.alpha, 1.0);
   EXPECT_EQ(asked, 1);
   // A clear increase is not round-off: the hook is not asked and the search backtracks.
   asked = 0;
-  const auto rising = armijo_backtracking(NewtonOptions{}, e0, -1.0, 1.0,
-                                          [&](double alpha) { return e0 + alpha; }, hook);
+  const auto rising = armijo_backtracking(
+      NewtonOptions{}, e0, -1.0, 1.0, [&](double alpha) { return e0 + alpha; }, hook);
   EXPECT_FALSE(rising.accepted);
   EXPECT_EQ(asked, 0);
 }

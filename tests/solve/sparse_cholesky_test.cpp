@@ -45,7 +45,7 @@ TEST(SparseCholesky, SolveWithoutAFactorizationIsNaNNotACrash) {
   EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());  // never analysed
   cholesky.analyze(h);
   EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());  // analysed, not factored
-  ASSERT_FALSE(cholesky.factorize(h, -1e300));            // not positive definite
+  ASSERT_FALSE(cholesky.factorize(h, -1e300));           // not positive definite
   EXPECT_TRUE(cholesky.solve(b).array().isNaN().all());
   ASSERT_TRUE(cholesky.factorize(h));
   EXPECT_TRUE(cholesky.solve(Eigen::VectorXd(right_hand_side(h.rows() + 1))).array().isNaN().all());
@@ -143,7 +143,8 @@ TEST(SparseCholesky, EachThreadCountGivesTheSameBitsEveryTime) {
   for (int threads : {1, 2}) {
     const Eigen::VectorXd first = solve_at(h, b, threads);
     EXPECT_TRUE(same_bits(first, solve_at(h, b, threads))) << threads << " threads";
-    EXPECT_LT((h.selfadjointView<Eigen::Upper>() * first - b).norm(), 1e-8 * b.norm()) << threads << " threads";
+    EXPECT_LT((h.selfadjointView<Eigen::Upper>() * first - b).norm(), 1e-8 * b.norm())
+        << threads << " threads";
   }
   EXPECT_EQ(SparseCholesky(CholeskyMethod::kAuto, 0).threads(), 1);
 }

@@ -1,8 +1,8 @@
 #include "core/solve/trust_region.h"
 
-#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <vector>
 
@@ -57,11 +57,13 @@ TEST(TrustRegionStep, LongNewtonStepIsShiftedOntoTheBoundary) {
   EXPECT_GT(step.shift, 0.0);
   EXPECT_NEAR(step.step.norm(), radius, 0.2 * radius);
   // The step solves the shifted system (no rescaling was needed).
-  const Eigen::Vector2d residual = Eigen::Vector2d{(1.0 + step.shift) * step.step[0], (100.0 + step.shift) * step.step[1]} + g;
+  const Eigen::Vector2d residual =
+      Eigen::Vector2d{(1.0 + step.shift) * step.step[0], (100.0 + step.shift) * step.step[1]} + g;
   EXPECT_LT(residual.norm(), 1e-10);
   // At least the decrease of the steepest-descent step to the boundary (the Cauchy point).
   const Eigen::Vector2d cauchy = -radius * g.normalized();
-  const double cauchy_model = g.dot(cauchy) + 0.5 * (cauchy[0] * cauchy[0] + 100.0 * cauchy[1] * cauchy[1]);
+  const double cauchy_model =
+      g.dot(cauchy) + 0.5 * (cauchy[0] * cauchy[0] + 100.0 * cauchy[1] * cauchy[1]);
   EXPECT_LT(step.predicted(), cauchy_model);
 }
 
@@ -90,7 +92,7 @@ TEST(TrustRegionStep, NoShiftUpToTheLimitFactorsLeavesNoStep) {
 }
 
 TEST(TrustRadius, RatioTestShrinksKeepsAndGrows) {
-  EXPECT_DOUBLE_EQ(next_trust_radius(1.0, -3.0, 0.8), 0.25 * 0.8);   // energy rose
+  EXPECT_DOUBLE_EQ(next_trust_radius(1.0, -3.0, 0.8), 0.25 * 0.8);    // energy rose
   EXPECT_DOUBLE_EQ(next_trust_radius(1.0, 0.1, 1.0), 0.25);           // poor model
   EXPECT_DOUBLE_EQ(next_trust_radius(1.0, 0.5, 1.0), 1.0);            // fair model
   EXPECT_DOUBLE_EQ(next_trust_radius(1.0, 0.9, 1.0), 2.0);            // good, on the boundary
@@ -103,8 +105,12 @@ struct DoubleWell {
   static double energy(const Eigen::VectorXd& p) {
     return p[0] * p[0] + 0.25 * std::pow(p[1], 4) - 0.5 * p[1] * p[1];
   }
-  static Eigen::VectorXd gradient(const Eigen::VectorXd& p) { return vec({2.0 * p[0], std::pow(p[1], 3) - p[1]}); }
-  static Matrix hessian(const Eigen::VectorXd& p) { return upper_of({{2.0, 0.0}, {0.0, 3.0 * p[1] * p[1] - 1.0}}); }
+  static Eigen::VectorXd gradient(const Eigen::VectorXd& p) {
+    return vec({2.0 * p[0], std::pow(p[1], 3) - p[1]});
+  }
+  static Matrix hessian(const Eigen::VectorXd& p) {
+    return upper_of({{2.0, 0.0}, {0.0, 3.0 * p[1] * p[1] - 1.0}});
+  }
 };
 
 TEST(TrustRegionNewton, LeavesTheSaddleOfADoubleWellForAMinimum) {

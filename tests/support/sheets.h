@@ -17,7 +17,8 @@ inline IsotropicMaterial paper_material(double thickness = 1e-3) {
   return IsotropicMaterial{4e6, 0.2, thickness, 500.0};
 }
 
-inline TriangleMesh square_mesh(int cells, TriangulationPattern pattern = TriangulationPattern::kUniform,
+inline TriangleMesh square_mesh(int cells,
+                                TriangulationPattern pattern = TriangulationPattern::kUniform,
                                 double size = 0.2) {
   auto mesh = rectangle_sheet(size, size, cells, cells, pattern);
   EXPECT_TRUE(mesh.ok()) << mesh.status().to_string();

@@ -7,9 +7,9 @@
 #include <tuple>
 
 #include "core/contact/ccd/bounding_sphere.h"
+#include "core/contact/ccd/separating_axis.h"
 #include "core/contact/distance/edge_edge_distance.h"
 #include "core/contact/distance/point_triangle_distance.h"
-#include "core/contact/ccd/separating_axis.h"
 
 namespace modalfold {
 namespace {
@@ -179,7 +179,8 @@ Aabb swept_box_of(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
 }
 
 /// Candidate pairs from per-primitive boxes (boxes of the contact points, edges and faces).
-ContactCandidates candidates_from_boxes(const ContactMesh& mesh, const std::vector<Aabb>& point_boxes,
+ContactCandidates candidates_from_boxes(const ContactMesh& mesh,
+                                        const std::vector<Aabb>& point_boxes,
                                         const std::vector<Aabb>& edge_boxes,
                                         const std::vector<Aabb>& face_boxes) {
   ContactCandidates out;
@@ -246,7 +247,8 @@ ContactCandidates swept_box_candidates(const ContactMesh& mesh, const Eigen::Vec
   return candidates_from_boxes(mesh, point_boxes, edge_boxes, face_boxes);
 }
 
-ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges) {
+ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces,
+                              std::vector<std::array<int, 2>> edges) {
   ContactMesh mesh;
   mesh.vertex_count = vertex_count;
   const std::vector<char> used = vertices_used_by(faces, vertex_count);
@@ -347,8 +349,8 @@ double ContactBroadPhase::motion_since_build(const Eigen::VectorXd& y) const {
   const Eigen::Vector3d c = translation_of(y, &x_build_, mesh_.vertex_count);
   double motion2 = 0.0;
   for (int v = 0; v < mesh_.vertex_count; ++v) {
-    motion2 = std::max(
-        motion2, (y.segment<3>(3 * v) - x_build_.segment<3>(3 * v) - c).squaredNorm());
+    motion2 =
+        std::max(motion2, (y.segment<3>(3 * v) - x_build_.segment<3>(3 * v) - c).squaredNorm());
   }
   return std::sqrt(motion2);
 }
@@ -385,7 +387,8 @@ ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eige
   if (!(typical_edge_length_ > 0.0)) {
     double sum = 0.0;
     for (const auto& e : mesh_.edges) sum += (vertex(x, e[1]) - vertex(x, e[0])).norm();
-    typical_edge_length_ = mesh_.edges.empty() ? 0.0 : sum / static_cast<double>(mesh_.edges.size());
+    typical_edge_length_ =
+        mesh_.edges.empty() ? 0.0 : sum / static_cast<double>(mesh_.edges.size());
   }
   if (dx == nullptr) return box_candidates(mesh_, x, inflation);
   // Distances do not see a common translation: sweeping x + t (dx − c) moves every state of
@@ -464,7 +467,8 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   // such pairs: boxes overlap well beyond their primitives, and the axis clears the
   // neighbours side by side in the sheet that the spheres do not.
   std::vector<BoundingSphere> face_spheres(static_cast<size_t>(mesh_.faces.rows()));
-  for (int f = 0; f < mesh_.faces.rows(); ++f) face_spheres[f] = bounding_sphere<3>(x, face_vertices(mesh_, f));
+  for (int f = 0; f < mesh_.faces.rows(); ++f)
+    face_spheres[f] = bounding_sphere<3>(x, face_vertices(mesh_, f));
   std::vector<BoundingSphere> edge_spheres(mesh_.edges.size());
   for (size_t e = 0; e < mesh_.edges.size(); ++e) {
     edge_spheres[e] = bounding_sphere<2>(x, {mesh_.edges[e][0], mesh_.edges[e][1]});

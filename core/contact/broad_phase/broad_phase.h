@@ -20,11 +20,12 @@
 /// build also records its clearance, a lower bound on the distance of every pair at the
 /// build state (the smallest kept distance, or the radius when none is kept): at a later
 /// state no pair is closer than clearance − 2 · motion, which lets the contact term skip
-/// all pair work while the sheet is certified far from itself. For a step x → x + dx (continuous collision detection), swept_candidates() gives
-/// the pairs that can come within a distance ξ anywhere on the straight path: the kept lists
-/// when the motion still allows, otherwise pairs of boxes that bound each primitive at x and
-/// at x + dx. A swept search grown by reach + margin also covers the state the step ends in,
-/// and adopt() turns it into the next lists without a second search.
+/// all pair work while the sheet is certified far from itself. For a step x → x + dx (continuous
+/// collision detection), swept_candidates() gives the pairs that can come within a distance ξ
+/// anywhere on the straight path: the kept lists when the motion still allows, otherwise pairs of
+/// boxes that bound each primitive at x and at x + dx. A swept search grown by reach + margin also
+/// covers the state the step ends in, and adopt() turns it into the next lists without a second
+/// search.
 
 #include <Eigen/Core>
 #include <array>
@@ -87,7 +88,8 @@ struct ContactMesh {
   std::vector<std::array<int, 2>> edges;
   std::vector<int> points;
 };
-ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces, std::vector<std::array<int, 2>> edges);
+ContactMesh make_contact_mesh(int vertex_count, FaceMatrix faces,
+                              std::vector<std::array<int, 2>> edges);
 
 inline std::array<int, 3> face_vertices(const ContactMesh& mesh, int f) {
   return {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};

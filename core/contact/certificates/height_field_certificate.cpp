@@ -150,7 +150,8 @@ HeightFieldCertificate::HeightFieldCertificate(const ContactMesh& mesh)
   if (std::adjacent_find(directed.begin(), directed.end()) != directed.end()) return;
   std::vector<int> next(vertex_count_, -1);  // along the boundary loop
   for (const auto& e : directed) {
-    if (std::binary_search(directed.begin(), directed.end(), std::array<int, 2>{e[1], e[0]})) continue;
+    if (std::binary_search(directed.begin(), directed.end(), std::array<int, 2>{e[1], e[0]}))
+      continue;
     if (next[e[0]] >= 0) return;  // two boundary arcs meet at a vertex: not a disk
     next[e[0]] = e[1];
     boundary_.push_back(e);
@@ -183,8 +184,7 @@ HeightFieldCertificate::HeightFieldCertificate(const ContactMesh& mesh)
     if (find(u) == u) ++components;
   }
   const size_t edge_count = (directed.size() + boundary_.size()) / 2;
-  if (components != 1 ||
-      used_count - static_cast<long>(edge_count) + face_count != 1) {
+  if (components != 1 || used_count - static_cast<long>(edge_count) + face_count != 1) {
     return;
   }
   for (const auto& e : boundary_) on_boundary_[e[0]] = 1;

@@ -65,8 +65,8 @@ class HeightFieldCertificate {
   /// vertex is farther apart than `distance` unless it has a thin vertex as its point
   /// (point–triangle) or as an endpoint of either edge (edge–edge): a vertex's bound r_v
   /// covers its pairs as a point or an endpoint.
-  bool embeds(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance,
-              size_t max_thin, std::vector<int>& thin) const;
+  bool embeds(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance, size_t max_thin,
+              std::vector<int>& thin) const;
 
  private:
   /// Shared by the entry points: dx == nullptr for a single state; thin == nullptr to fail

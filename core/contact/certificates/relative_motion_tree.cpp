@@ -42,8 +42,10 @@ Eigen::Matrix3d best_fit_rotation(const ContactMesh& mesh, const Eigen::VectorXd
   from /= static_cast<double>(mesh.points.size());
   to /= static_cast<double>(mesh.points.size());
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (int v : mesh.points) covariance += (middle(v) - to) * (reference.segment<3>(3 * v) - from).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  for (int v : mesh.points)
+    covariance += (middle(v) - to) * (reference.segment<3>(3 * v) - from).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
   if (rotation.determinant() < 0.0) {
     Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
@@ -70,11 +72,13 @@ RelativeMotionTree::RelativeMotionTree(const ContactMesh& mesh, const Eigen::Vec
   std::unordered_map<std::uint64_t, int> face_of_edge;
   face_of_edge.reserve(3 * static_cast<size_t>(face_count));
   for (int f = face_count - 1; f >= 0; --f) {
-    for (int i = 0; i < 3; ++i) face_of_edge[edge_key(mesh.faces(f, i), mesh.faces(f, (i + 1) % 3))] = f;
+    for (int i = 0; i < 3; ++i)
+      face_of_edge[edge_key(mesh.faces(f, i), mesh.faces(f, (i + 1) % 3))] = f;
   }
   std::vector<std::vector<int>> owned_points(static_cast<size_t>(face_count)),
       owned_edges(static_cast<size_t>(face_count));
-  for (int v : mesh.points) owned_points[static_cast<size_t>(point_owner[static_cast<size_t>(v)])].push_back(v);
+  for (int v : mesh.points)
+    owned_points[static_cast<size_t>(point_owner[static_cast<size_t>(v)])].push_back(v);
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
     const auto it = face_of_edge.find(edge_key(mesh.edges[e][0], mesh.edges[e][1]));
     if (it == face_of_edge.end()) return;
@@ -84,7 +88,8 @@ RelativeMotionTree::RelativeMotionTree(const ContactMesh& mesh, const Eigen::Vec
   for (int f = 0; f < face_count; ++f) {
     centroids[static_cast<size_t>(f)] =
         (x.segment<3>(3 * mesh.faces(f, 0)) + x.segment<3>(3 * mesh.faces(f, 1)) +
-         x.segment<3>(3 * mesh.faces(f, 2))) / 3.0;
+         x.segment<3>(3 * mesh.faces(f, 2))) /
+        3.0;
   }
   faces_.resize(static_cast<size_t>(face_count));
   for (int f = 0; f < face_count; ++f) faces_[static_cast<size_t>(f)] = f;
@@ -110,7 +115,8 @@ int RelativeMotionTree::build(int begin, int end, const std::vector<Eigen::Vecto
     }
   } else {
     Aabb box = Aabb::empty();
-    for (int i = begin; i < end; ++i) box.grow(centroids[static_cast<size_t>(faces_[static_cast<size_t>(i)])]);
+    for (int i = begin; i < end; ++i)
+      box.grow(centroids[static_cast<size_t>(faces_[static_cast<size_t>(i)])]);
     int axis = 0;
     (box.max - box.min).maxCoeff(&axis);
     const int middle = begin + (end - begin) / 2;
@@ -152,13 +158,16 @@ void RelativeMotionTree::fit_boxes(const ContactMesh& mesh, Value&& value,
 
 void RelativeMotionTree::set_reference(const ContactMesh& mesh, const Eigen::VectorXd& reference) {
   reference_ = reference;
-  fit_boxes(mesh, [&](int v) -> Eigen::Vector3d { return reference.segment<3>(3 * v); },
-            reference_boxes_);
+  fit_boxes(
+      mesh, [&](int v) -> Eigen::Vector3d { return reference.segment<3>(3 * v); },
+      reference_boxes_);
 }
 
-std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
-    const ContactMesh& mesh, const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double radius,
-    double distance, size_t max_visits) const {
+std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactMesh& mesh,
+                                                                  const Eigen::VectorXd& x,
+                                                                  const Eigen::VectorXd* dx,
+                                                                  double radius, double distance,
+                                                                  size_t max_visits) const {
   if (!available_ || reference_.size() != x.size()) return std::nullopt;
   const auto vertex_count = static_cast<size_t>(mesh.vertex_count);
   // Distances see neither a translation nor a rotation: displacements are taken after
@@ -176,8 +185,12 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
   // Displacement boxes at each end of the path. The ends stay apart: the relative
   // displacement peaks at one end or the other, and a box over both would mix the start of
   // one vertex with the end of another.
-  fit_boxes(mesh, [&](int v) -> const Eigen::Vector3d& { return start_[static_cast<size_t>(v)]; }, start_boxes_);
-  fit_boxes(mesh, [&](int v) -> const Eigen::Vector3d& { return end_[static_cast<size_t>(v)]; }, end_boxes_);
+  fit_boxes(
+      mesh, [&](int v) -> const Eigen::Vector3d& { return start_[static_cast<size_t>(v)]; },
+      start_boxes_);
+  fit_boxes(
+      mesh, [&](int v) -> const Eigen::Vector3d& { return end_[static_cast<size_t>(v)]; },
+      end_boxes_);
   auto node_relative = [&](size_t a, size_t b) {
     return std::max(largest_difference(start_boxes_[a], start_boxes_[b]),
                     largest_difference(end_boxes_[a], end_boxes_[b]));
@@ -194,8 +207,8 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
     for (int i = 0; i < np; ++i) {
       for (int j = 0; j < nq; ++j) {
         const auto a = static_cast<size_t>(p[i]), b = static_cast<size_t>(q[j]);
-        largest2 = std::max({largest2, (start_[a] - start_[b]).squaredNorm(),
-                             (end_[a] - end_[b]).squaredNorm()});
+        largest2 = std::max(
+            {largest2, (start_[a] - start_[b]).squaredNorm(), (end_[a] - end_[b]).squaredNorm()});
       }
     }
     return std::sqrt(largest2);
@@ -232,13 +245,16 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
   };
   auto leaf_pairs = [&](const Node& a, const Node& b, bool self) {
     for (int i = a.point_begin; i < a.point_end; ++i)
-      for (int j = b.face_begin; j < b.face_end; ++j) point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
+      for (int j = b.face_begin; j < b.face_end; ++j)
+        point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
     if (!self) {
       for (int i = b.point_begin; i < b.point_end; ++i)
-        for (int j = a.face_begin; j < a.face_end; ++j) point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
+        for (int j = a.face_begin; j < a.face_end; ++j)
+          point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
     }
     for (int i = a.edge_begin; i < a.edge_end; ++i)
-      for (int j = self ? i + 1 : b.edge_begin; j < b.edge_end; ++j) edge_edge(edges_[static_cast<size_t>(i)], edges_[static_cast<size_t>(j)]);
+      for (int j = self ? i + 1 : b.edge_begin; j < b.edge_end; ++j)
+        edge_edge(edges_[static_cast<size_t>(i)], edges_[static_cast<size_t>(j)]);
   };
   // Pairs of nodes to examine; first == second: the node's pairs among its own primitives.
   std::vector<std::pair<int, int>> stack{{0, 0}};
@@ -260,13 +276,16 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(
       }
       continue;
     }
-    if (dropped(relative, gap(reference_boxes_[static_cast<size_t>(ia)], reference_boxes_[static_cast<size_t>(ib)]))) continue;
+    if (dropped(relative, gap(reference_boxes_[static_cast<size_t>(ia)],
+                              reference_boxes_[static_cast<size_t>(ib)])))
+      continue;
     if (a.leaf() && b.leaf()) {
       leaf_pairs(a, b, false);
       continue;
     }
     // Split the node with more faces (the other if it is a leaf).
-    const bool split_a = !a.leaf() && (b.leaf() || a.face_end - a.face_begin >= b.face_end - b.face_begin);
+    const bool split_a =
+        !a.leaf() && (b.leaf() || a.face_end - a.face_begin >= b.face_end - b.face_begin);
     if (split_a) {
       stack.push_back({a.left, ib});
       stack.push_back({a.right, ib});

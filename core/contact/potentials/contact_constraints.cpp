@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 
-#include "core/contact/potentials/barrier.h"
 #include "core/contact/distance/edge_edge_distance.h"
 #include "core/contact/distance/edge_edge_mollifier.h"
 #include "core/contact/distance/point_edge_distance.h"
 #include "core/contact/distance/point_triangle_distance.h"
+#include "core/contact/potentials/barrier.h"
 #include "core/energy/psd_projection.h"
 
 namespace modalfold {

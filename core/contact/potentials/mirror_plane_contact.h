@@ -48,7 +48,9 @@ class MirrorPlaneContact {
     int vertex = -1;
     Eigen::Vector3d normal = Eigen::Vector3d::Zero();
     double offset = 0.0;
-    double at(const Eigen::VectorXd& x) const { return normal.dot(x.segment<3>(3 * vertex)) - offset; }
+    double at(const Eigen::VectorXd& x) const {
+      return normal.dot(x.segment<3>(3 * vertex)) - offset;
+    }
   };
   std::vector<Gap> gaps_;
 };

@@ -225,7 +225,6 @@ bool SelfContactPotential::lists_hold_by_relative_motion(const Eigen::VectorXd& 
   return missed.has_value() && missed->size() == 0;
 }
 
-
 double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {
   // Off (kAuto): keep pairs from crossing into d̂ unseen; on: keep them apart.
   const double xi = active_ ? 0.0 : dhat_;
@@ -271,8 +270,9 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   if (!reused) {
     steps_.remember_path(x, dx, inflation, std::move(storage));
   }
-  return std::min(mirror_step,
-                  time_of_impact(x, dx, xi, reused ? broad_.candidates() : steps_.path_candidates()));
+  return std::min(
+      mirror_step,
+      time_of_impact(x, dx, xi, reused ? broad_.candidates() : steps_.path_candidates()));
 }
 
 double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,

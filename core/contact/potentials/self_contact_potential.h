@@ -22,15 +22,15 @@
 #include <optional>
 #include <vector>
 
-#include "core/contact/ccd/bounding_sphere.h"
 #include "core/contact/broad_phase/broad_phase.h"
-#include "core/contact/potentials/contact_constraints.h"
-#include "core/contact/contact_potential.h"
+#include "core/contact/ccd/bounding_sphere.h"
 #include "core/contact/certificates/height_field_certificate.h"
+#include "core/contact/certificates/relative_motion_tree.h"
+#include "core/contact/contact_potential.h"
+#include "core/contact/potentials/contact_constraints.h"
 #include "core/contact/potentials/mirror_plane_contact.h"
 #include "core/contact/potentials/periodic_patch.h"
 #include "core/contact/potentials/step_memory.h"
-#include "core/contact/certificates/relative_motion_tree.h"
 
 namespace modalfold {
 
