@@ -319,7 +319,7 @@ double admission_check_seconds(const v1::Scene& scene) {
 struct SymbolicAnalysis {
   double seconds = 0;
   std::int64_t factor_values = 0;
-  std::int64_t model_values = 0;  ///< the fill model's (memory_estimate.h)
+  std::int64_t model_values = 0;  ///< the whole pattern's fill model (memory_estimate.h)
 };
 SymbolicAnalysis symbolic_analysis(const v1::Scene& scene) {
   constexpr int kAnalyses = 5;
@@ -334,7 +334,7 @@ SymbolicAnalysis symbolic_analysis(const v1::Scene& scene) {
     out.factor_values = cholesky.factor_values();
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kAnalyses;
-  out.model_values = server::factor_nonzeros(server::sheet_size(sheet));
+  out.model_values = server::equilibrium_factor_nonzeros(server::sheet_size(sheet));
   return out;
 }
 
@@ -420,7 +420,7 @@ int main() {
               fmt::format("{:.1f} ms", 1e3 * small_wall).c_str());
   const SymbolicAnalysis analysis = symbolic_analysis(scene);
   std::printf("| Symbolic analysis per session (pattern + CHOLMOD analyze; not used: %lld factor "
-              "values, the fill model's %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",
+              "values, the whole pattern's model %lld) | %s | %.1f%% of core's ComputeModes | | | |\n",
               static_cast<long long>(analysis.factor_values),
               static_cast<long long>(analysis.model_values),
               fmt::format("{:.1f} ms", 1e3 * analysis.seconds).c_str(), 100.0 * analysis.seconds / mode_cost[0].wall);

@@ -33,6 +33,13 @@ constexpr std::int64_t kAccumulatorsPerThread = 2;
 /// supernodal factor on square sheets (tests/server/memory_estimate_test.cpp checks it).
 constexpr double kFillPerLog2Vertices = 0.6;
 constexpr double kMinFill = 4.0;
+/// An equilibrium solve factors the whole pattern, in-plane and out-of-plane coupled, which
+/// the block model above undercounts by up to 2.2× (hinge, 100×100). Measured with
+/// SparseCholesky on square sheets from 10×10 to 560×560, the whole factor's values
+/// (relaxed supernodes' padding included) per vertex per log2(vertices)² stay within 3.9–6.0
+/// for hinge and shape-operator bending alike (the vertex graph's ordering sets the fill, not
+/// the bending stencil); the largest, 5.98 (shape operator, 10×10), rounded up.
+constexpr double kWholeFactorValuesPerVertexLog2Squared = 6.2;
 /// A supernodal factor stores its values and, per supernode, its row indices; CHOLMOD's
 /// workspace is a few vectors of the order's size.
 constexpr std::int64_t kFactorBytesPerNonzero = kValueBytes + kIndexBytes;
@@ -68,8 +75,8 @@ std::int64_t sparse_matrix_bytes(std::int64_t nonzeros, std::int64_t columns) {
   return nonzeros * (kValueBytes + kIndexBytes) + (columns + 1) * kIndexBytes;
 }
 
-std::int64_t factor_bytes(const SheetSize& size) {
-  return factor_nonzeros(size) * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
+std::int64_t factor_bytes(const SheetSize& size, std::int64_t nonzeros) {
+  return nonzeros * kFactorBytesPerNonzero + kFactorWorkspaceVectors * size.free_dofs * kValueBytes;
 }
 
 /// The assembler: pattern, value slots, per-thread accumulators, the assembled Hessian.
@@ -109,6 +116,12 @@ std::int64_t factor_nonzeros(const SheetSize& size) {
   return static_cast<std::int64_t>(fill * static_cast<double>(hessian_nonzeros(size)));
 }
 
+std::int64_t equilibrium_factor_nonzeros(const SheetSize& size) {
+  const double log2_vertices = std::log2(static_cast<double>(std::max<std::int64_t>(size.vertices, 2)));
+  return static_cast<std::int64_t>(kWholeFactorValuesPerVertexLog2Squared * static_cast<double>(size.vertices) *
+                                   log2_vertices * log2_vertices);
+}
+
 std::int64_t mode_result_bytes(const SheetSize& size, int count) {
   return std::int64_t{count} * size.vertices * kVectorBytesPerVertex;
 }
@@ -123,7 +136,7 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
   // The basis, its Ritz vectors and the block's copy of them; the projected matrices.
   const std::int64_t lanczos = (krylov + 2 * wanted) * n * kValueBytes + 3 * krylov * krylov * kValueBytes;
   const bool dense = count + kLanczosGuardModes > n - 2 && n <= kDenseMaxDofs;
-  const std::int64_t eigensolve = dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size);
+  const std::int64_t eigensolve = dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size, factor_nonzeros(size));
   // The blocks' own stiffness copies (split_decoupled) sit beside the assembled Hessian.
   const std::int64_t blocks = sparse_matrix_bytes(hessian_nonzeros(size), n);
   return kComputationOverhead + assembly_bytes(size, options.threads) + blocks + eigensolve +
@@ -131,7 +144,7 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
 }
 
 std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
-  return assembly_bytes(size, threads) + factor_bytes(size) +
+  return assembly_bytes(size, threads) + factor_bytes(size, equilibrium_factor_nonzeros(size)) +
          kNewtonVectors * 3 * size.vertices * kValueBytes +
          (contact ? kContactBytesPerFace * size.faces : 0);
 }

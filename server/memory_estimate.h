@@ -6,8 +6,10 @@
 ///     couples at most 3 pairs per face, shape-operator bending 6) and 6 per vertex;
 ///   * the assembler: its value slots, and 2 accumulators of the Hessian's values per thread
 ///     (SheetAssembler sums one copy per thread, so memory grows linearly with threads);
-///   * the sparse Cholesky factor: the Hessian's nonzeros times a fill that grows with
-///     log2(vertices), as nested dissection on a 2-D mesh does;
+///   * the sparse Cholesky factor: for a modes solve (a flat sheet's two blocks), the
+///     Hessian's nonzeros times a fill that grows with log2(vertices), as nested dissection on
+///     a 2-D mesh does; for an equilibrium solve (the whole pattern, which fills more), values
+///     per vertex growing with log2(vertices)², calibrated on square sheets;
 ///   * the Lanczos basis (Krylov size × free DOFs), its Ritz vectors and the modes kept;
 ///   * a dense eigensolve's n² matrices where compute_linear_modes must solve densely;
 ///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps (every
@@ -40,6 +42,9 @@ std::int64_t hessian_nonzeros(const SheetSize& size);
 /// The fill model's count of the Cholesky factor's nonzeros (rpc_bench sets it beside
 /// CHOLMOD's symbolic analysis).
 std::int64_t factor_nonzeros(const SheetSize& size);
+/// The model's count of the values of an equilibrium solve's factor: the whole pattern's
+/// (StaticSolver factors the solver's DOFs, in-plane and out-of-plane together).
+std::int64_t equilibrium_factor_nonzeros(const SheetSize& size);
 
 /// compute_linear_modes with `options` (count, Krylov size, threads), its result included.
 std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options);

@@ -5,6 +5,7 @@
 #include "server/memory_estimate.h"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +14,8 @@
 #include <string>
 
 #include "core/model/sheet_assembler.h"
+#include "core/solve/sparse_cholesky.h"
+#include "core/solve/static_solver.h"
 #include "tests/support/sheets.h"
 
 namespace modalfold::server {
@@ -81,6 +84,28 @@ TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {
   }
 }
 
+TEST(MemoryEstimate, BoundsAnEquilibriumSolvesFactor) {
+  // The whole pattern StaticSolver analyses (the solver's DOFs), analysed by the real
+  // SparseCholesky. The model's coefficient is the largest measured from 10×10 to 560×560;
+  // on these sizes the measured ones are 5.0–5.9, so the estimate is within 1.24× of the
+  // factor: 1.5× leaves room for another CHOLMOD's ordering and fails a model twice too high.
+  constexpr double kMaxOverestimate = 1.5;
+  for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
+    for (int cells : {20, 100}) {
+      const Sheet sheet = testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
+      const SheetAssembler assembler(sheet, sheet.solver_dofs());
+      SparseCholesky cholesky;
+      cholesky.analyze(assembler.pattern());
+      const std::int64_t measured = cholesky.factor_values();
+      const std::int64_t estimate = equilibrium_factor_nonzeros(sheet_size(sheet));
+      RecordProperty("factor_values_" + std::to_string(static_cast<int>(bending)) + "_" + std::to_string(cells),
+                     std::to_string(measured));
+      EXPECT_GE(estimate, measured) << cells;
+      EXPECT_LE(static_cast<double>(estimate), kMaxOverestimate * static_cast<double>(measured)) << cells;
+    }
+  }
+}
+
 std::int64_t status_kib(const std::string& field) {
   std::ifstream in("/proc/self/status");
   for (std::string line; std::getline(in, line);) {
@@ -97,6 +122,9 @@ std::int64_t peak_growth_bytes(const std::function<void()>& setup, const std::fu
   const pid_t pid = ::fork();
   if (pid == 0) {
     setup();
+    // Heap the parent freed but kept resident (an earlier test's factor) would be reused
+    // without raising the peak: give it back first.
+    ::malloc_trim(0);
     std::ofstream("/proc/self/clear_refs") << "5";  // VmHWM := VmRSS
     const std::int64_t before = status_kib("VmHWM");
     work();
@@ -125,6 +153,44 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
     const std::int64_t estimate = mode_solve_bytes(sheet_size(reference), options);
     RecordProperty("peak_growth_bytes", std::to_string(growth));
     RecordProperty("estimate_bytes", std::to_string(estimate));
+    EXPECT_GE(estimate, growth) << "threads " << threads;
+    EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
+  }
+}
+
+/// Newton iterations of the equilibrium test: enough for full factorizations and shifted
+/// retries, few enough to keep it under a second.
+constexpr int kNewtonIterations = 4;
+
+TEST(MemoryEstimate, AnEquilibriumSolveOfA60x60SheetStaysWithinTheEstimate) {
+  constexpr int kCells = 60;
+  for (int threads : {1, 2}) {
+    std::unique_ptr<Sheet> sheet;
+    Eigen::VectorXd start, rest;
+    NewtonOptions options;
+    options.threads = threads;
+    // Bent along x toward rest angles of a further bend: every iteration assembles and factors.
+    const auto bent = [&](double bend) {
+      Eigen::VectorXd x = sheet->reference_positions();
+      for (int v = 0; v < sheet->vertex_count(); ++v) x[3 * v + 2] = bend * x[3 * v] * x[3 * v];
+      return x;
+    };
+    const std::int64_t growth = peak_growth_bytes(
+        [&] {
+          sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(kCells)));
+          start = bent(2.0);
+          rest = sheet->hinge_angles(bent(2.4));
+        },
+        [&] {
+          StaticSolver solver(*sheet, options);
+          const SolveResult result = solver.solve(start, rest, {}, kNewtonIterations);
+          ASSERT_TRUE(result.positions.allFinite());
+        });
+    ASSERT_GT(growth, 0) << "peak RSS not measurable";
+    const Sheet reference = testing::make_sheet(testing::square_mesh(kCells));
+    const std::int64_t estimate = equilibrium_bytes(sheet_size(reference), threads, false);
+    RecordProperty("peak_growth_bytes_" + std::to_string(threads), std::to_string(growth));
+    RecordProperty("estimate_bytes_" + std::to_string(threads), std::to_string(estimate));
     EXPECT_GE(estimate, growth) << "threads " << threads;
     EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
   }
