@@ -102,6 +102,11 @@ TEST(JobRetention, StartCancelCyclesStayWithinTheCapOnDiskAndAfterARestart) {
       ASSERT_TRUE(job.ok()) << i << ": " << job.status().to_string();
       ASSERT_TRUE(runner->cancel(job->id(), "alice").ok());
       wait_done(*runner, job->id(), "alice");
+      // A job cancelled while queued is done at once, but its task keeps its place in the
+      // pool's queue until the worker takes and drops it (under TSAN on a busy machine, after
+      // several cycles): these cycles measure retention, not how fast the queue drains.
+      ASSERT_TRUE(
+          testing::eventually([&] { return pool.queued() == 0 && pool.running() == 0; }, 5s));
       ASSERT_LE(runner->size(), 5);
       ASSERT_LE(files_in(dir.path() / "jobs"), 5u);
     }
