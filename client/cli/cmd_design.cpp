@@ -194,7 +194,7 @@ Command add_design_command(CLI::App& app) {
   command->add_flag("--json", flags->json, "JSON lines per iteration, then a final summary line");
   command->add_option("--out", flags->out, "Write design.json and the folded design.obj here");
   add_connection_flags(*command, flags->connection, /*scene_command=*/true);
-  return {command, [flags] { return run_design(*flags); }};
+  return {command, [shared_flags = flags] { return run_design(*shared_flags); }};
 }
 
 }  // namespace modalfold::cli

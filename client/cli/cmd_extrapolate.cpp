@@ -190,7 +190,7 @@ Command add_extrapolate_command(CLI::App& app) {
   add_tile_flag(*command, flags->tile);
   add_mesh_format_flag(*command, flags->mesh_format);
   add_connection_flags(*command, flags->connection, /*scene_command=*/true);
-  return {command, [flags] { return run_extrapolate(*flags); }};
+  return {command, [shared_flags = flags] { return run_extrapolate(*shared_flags); }};
 }
 
 }  // namespace modalfold::cli

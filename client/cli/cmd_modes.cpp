@@ -92,7 +92,7 @@ Command add_modes_command(CLI::App& app) {
       ->check(CLI::IsMember({"lumped", "none"}));
   command->add_flag("--json", flags->json, "Print one JSON object instead of a table");
   add_connection_flags(*command, flags->connection, /*scene_command=*/true);
-  return {command, [flags] { return run_modes(*flags); }};
+  return {command, [shared_flags = flags] { return run_modes(*shared_flags); }};
 }
 
 }  // namespace modalfold::cli
