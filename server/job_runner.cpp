@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <optional>
 #include <set>
 
 #include "core/common/log_escape.h"
@@ -20,6 +21,8 @@ struct JobEntry {
   std::uint64_t version = 1;
   std::uint64_t persisted_version = 0;
   std::string cancel_reason;
+  /// The queued task's, once submitted: cancelling the job while it is queued withdraws it.
+  std::optional<WorkerPool::Ticket> ticket;
 };
 
 namespace {
@@ -296,9 +299,12 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
         quota_of(options_.own_active_jobs_caps, tenant, options_.max_active_jobs_per_tenant);
     if (cap > 0 && active >= cap) {
       return Status(StatusCode::kResourceExhausted,
-                    fmt::format("tenant {} has {} jobs queued or running, its limit; wait for one "
-                                "to finish or cancel one",
-                                tenant, active));
+                    fmt::format("tenant {} has {} jobs queued or running, its limit ({}); wait "
+                                "for one to finish or cancel one",
+                                tenant, active,
+                                options_.own_active_jobs_caps.contains(tenant)
+                                    ? "queued-jobs= in --auth-tokens"
+                                    : "--max-queued-jobs-per-tenant"));
     }
     if (options_.max_jobs_per_tenant > 0 && active >= options_.max_jobs_per_tenant) {
       return Status(
@@ -316,7 +322,13 @@ StatusOr<v1::Job> JobRunner::start(const std::string& session_id, const v1::Desi
   if (!submitted.ok()) {
     submitted = {submitted.code(), fmt::format("cannot store the job: {}", submitted.message())};
   } else {
-    submitted = pool_.submit([this, entry, task = std::move(task)] { run(entry, task); });
+    auto ticket =
+        pool_.submit_withdrawable([this, entry, task = std::move(task)] { run(entry, task); });
+    submitted = ticket.status();
+    if (ticket.ok()) {
+      std::lock_guard lock(mutex_);
+      entry->ticket = *ticket;
+    }
   }
   if (!submitted.ok()) {
     {
@@ -438,6 +450,7 @@ std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_siz
 StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& tenant) {
   std::shared_ptr<JobEntry> entry;
   v1::Job snapshot;
+  std::optional<WorkerPool::Ticket> queued;
   {
     std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
@@ -446,12 +459,14 @@ StatusOr<v1::Job> JobRunner::cancel(const std::string& id, const std::string& te
     if (entry->job.state() == v1::JOB_STATE_QUEUED) {
       finish(entry->job, v1::JOB_STATE_CANCELLED, "cancelled before it started");
       changed_locked(*entry);
+      queued = entry->ticket;
     } else if (entry->job.state() == v1::JOB_STATE_RUNNING) {
       if (entry->cancel_reason.empty()) entry->cancel_reason = "cancelled by CancelJob";
       entry->token->cancel();
     }
     snapshot = entry->job;
   }
+  withdraw(queued);
   (void)persist(*entry);  // logged; the job goes on
   return snapshot;
 }
@@ -473,18 +488,23 @@ Status JobRunner::remove(const std::string& id, const std::string& tenant) {
       return {removed.code(), fmt::format("cannot delete job {}: {}", id, removed.message())};
     }
   }
-  std::lock_guard lock(mutex_);
-  const auto it = jobs_.find(id);
-  if (!owned(it)) return no_job(id);
-  JobEntry& entry = *it->second;
-  if (!is_done(entry.job.state())) {
-    if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
-    entry.token->cancel();
-    // Watchers see it end; the record is gone for every later call.
-    finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
-    changed_locked(entry);
+  std::optional<WorkerPool::Ticket> queued;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (!owned(it)) return no_job(id);
+    JobEntry& entry = *it->second;
+    if (entry.job.state() == v1::JOB_STATE_QUEUED) queued = entry.ticket;
+    if (!is_done(entry.job.state())) {
+      if (entry.cancel_reason.empty()) entry.cancel_reason = "deleted by DeleteJob";
+      entry.token->cancel();
+      // Watchers see it end; the record is gone for every later call.
+      finish(entry.job, v1::JOB_STATE_CANCELLED, entry.cancel_reason);
+      changed_locked(entry);
+    }
+    jobs_.erase(it);
   }
-  jobs_.erase(it);
+  withdraw(queued);
   return {};
 }
 
@@ -492,6 +512,7 @@ void JobRunner::cancel_all(const std::string& reason) { cancel_session("", reaso
 
 void JobRunner::cancel_session(const std::string& session_id, const std::string& reason) {
   std::vector<std::shared_ptr<JobEntry>> changed;
+  std::vector<std::optional<WorkerPool::Ticket>> queued;
   {
     std::lock_guard lock(mutex_);
     for (const auto& [id, entry] : jobs_) {
@@ -500,13 +521,20 @@ void JobRunner::cancel_session(const std::string& session_id, const std::string&
         finish(entry->job, v1::JOB_STATE_CANCELLED, reason);
         changed_locked(*entry);
         changed.push_back(entry);
+        queued.push_back(entry->ticket);
       } else if (entry->job.state() == v1::JOB_STATE_RUNNING) {
         if (entry->cancel_reason.empty()) entry->cancel_reason = reason;
         entry->token->cancel();
       }
     }
   }
+  for (const auto& ticket : queued) withdraw(ticket);
   for (const auto& entry : changed) (void)persist(*entry);
+}
+
+void JobRunner::withdraw(const std::optional<WorkerPool::Ticket>& ticket) {
+  // A worker that took the task first finds the job done and drops it (run()).
+  if (ticket) (void)pool_.withdraw(*ticket);
 }
 
 StatusOr<JobRunner::Watch> JobRunner::wait_for_change(const std::string& id,

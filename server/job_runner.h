@@ -31,6 +31,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,8 +91,9 @@ class JobRunner {
   std::vector<v1::Job> list(const std::string& session_id, int page_size,
                             const std::string& page_token, std::string* next_page_token,
                             const std::string& tenant = kDefaultTenant);
-  /// A queued job is CANCELLED at once; a running one is asked to stop (its state changes when
-  /// the task returns). Done jobs are returned unchanged.
+  /// A queued job is CANCELLED at once and its task leaves the pool's queue, which frees its
+  /// place and what the task holds (its tenant's computation slot); a running one is asked
+  /// to stop (its state changes when the task returns). Done jobs are returned unchanged.
   StatusOr<v1::Job> cancel(const std::string& id, const std::string& tenant = kDefaultTenant);
   /// Removes the record and its file at once; a job not done is cancelled (a running task
   /// stops within one iteration, and its end is no longer recorded).
@@ -128,6 +130,9 @@ class JobRunner {
   /// Removes the files of dropped jobs (takes persist_mutex_).
   void delete_files(const std::vector<std::string>& ids);
   void run(const std::shared_ptr<JobEntry>& entry, const JobTask& task);
+  /// Takes a cancelled job's task out of the pool's queue, freeing its place and what the task
+  /// holds (its tenant's computation slot) at once. Called without mutex_.
+  void withdraw(const std::optional<WorkerPool::Ticket>& ticket);
   /// Caller holds mutex_: stamps, bumps the version, wakes watchers.
   void changed_locked(JobEntry& entry);
   /// Writes the entry's state unless a newer one is on disk; a failure is logged and returned

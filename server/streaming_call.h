@@ -77,8 +77,8 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
   auto token = make_cancel_token();
   auto registration = registry.add(token);
   const auto max_duration = limits.max_duration;
-  Status submitted =
-      pool.submit([queue, token, registration, max_duration, work = std::move(work)] {
+  StatusOr<WorkerPool::Ticket> submitted =
+      pool.submit_withdrawable([queue, token, registration, max_duration, work = std::move(work)] {
         if (!queue->mark_started()) return;  // the client left while the task was queued
         token->set_time_limit(max_duration);
         Status status;
@@ -93,11 +93,16 @@ grpc::Status run_streaming_call(grpc::ServerContext& context,
         queue->finish(std::move(status));
       });
   registration.reset();  // the task holds it now (or nobody, if it was not queued)
-  if (!submitted.ok()) return to_grpc_status(submitted);
+  if (!submitted.ok()) return to_grpc_status(submitted.status());
 
   const auto stop = [&](grpc::Status why) {
     token->cancel();
-    if (queue->abandon()) queue->wait_finished();
+    if (queue->abandon()) {
+      queue->wait_finished();
+    } else {
+      // Still queued: its place in the queue and what it holds (the tenant's slot) go now.
+      (void)pool.withdraw(*submitted);
+    }
     return why;
   };
   std::unique_ptr<StreamWatchdog::Watch> watch;

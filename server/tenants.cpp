@@ -138,9 +138,11 @@ StatusOr<std::shared_ptr<TenantComputations::Slot>> TenantComputations::acquire(
     const int cap = quota_of(own_caps_, tenant, max_per_tenant_);
     if (cap > 0 && count >= cap) {
       return Status(StatusCode::kResourceExhausted,
-                    fmt::format("tenant {} has {} computations in flight, its limit; wait for "
-                                "one to finish or cancel one",
-                                tenant, count));
+                    fmt::format("tenant {} has {} computations in flight, its limit ({}); wait "
+                                "for one to finish or cancel one",
+                                tenant, count,
+                                own_caps_.contains(tenant) ? "computations= in --auth-tokens"
+                                                           : "--max-computations-per-tenant"));
     }
     ++count;
   }

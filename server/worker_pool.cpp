@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <exception>
 
 namespace modalfold::server {
@@ -15,18 +16,37 @@ WorkerPool::WorkerPool(int workers, int max_queued) : max_queued_(max_queued) {
 WorkerPool::~WorkerPool() { stop(); }
 
 Status WorkerPool::submit(std::function<void()> task) {
+  return submit_withdrawable(std::move(task)).status();
+}
+
+StatusOr<WorkerPool::Ticket> WorkerPool::submit_withdrawable(std::function<void()> task) {
+  Ticket ticket = 0;
   {
     std::lock_guard lock(mutex_);
     if (stopping_) return failed_precondition("the server is shutting down");
     if (static_cast<int>(queue_.size()) >= max_queued_) {
-      return {StatusCode::kResourceExhausted,
-              fmt::format("the work queue is full ({} waiting, {} running); retry later",
-                          queue_.size(), running_)};
+      return Status(StatusCode::kResourceExhausted,
+                    fmt::format("the work queue is full ({} waiting, {} running); retry later",
+                                queue_.size(), running_));
     }
-    queue_.push_back(std::move(task));
+    ticket = next_ticket_++;
+    queue_.push_back({ticket, std::move(task)});
   }
   wake_.notify_one();
-  return {};
+  return ticket;
+}
+
+bool WorkerPool::withdraw(Ticket ticket) {
+  std::function<void()> withdrawn;  // destroyed after the lock: its captures may take locks
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = std::find_if(queue_.begin(), queue_.end(),
+                                 [&](const Queued& queued) { return queued.ticket == ticket; });
+    if (it == queue_.end()) return false;
+    withdrawn = std::move(it->task);
+    queue_.erase(it);
+  }
+  return true;
 }
 
 void WorkerPool::stop() {
@@ -59,7 +79,7 @@ void WorkerPool::work() {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping and drained
-      task = std::move(queue_.front());
+      task = std::move(queue_.front().task);
       queue_.pop_front();
       ++running_;
     }

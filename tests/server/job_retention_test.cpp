@@ -102,11 +102,6 @@ TEST(JobRetention, StartCancelCyclesStayWithinTheCapOnDiskAndAfterARestart) {
       ASSERT_TRUE(job.ok()) << i << ": " << job.status().to_string();
       ASSERT_TRUE(runner->cancel(job->id(), "alice").ok());
       wait_done(*runner, job->id(), "alice");
-      // A job cancelled while queued is done at once, but its task keeps its place in the
-      // pool's queue until the worker takes and drops it (under TSAN on a busy machine, after
-      // several cycles): these cycles measure retention, not how fast the queue drains.
-      ASSERT_TRUE(
-          testing::eventually([&] { return pool.queued() == 0 && pool.running() == 0; }, 5s));
       ASSERT_LE(runner->size(), 5);
       ASSERT_LE(files_in(dir.path() / "jobs"), 5u);
     }
@@ -134,6 +129,47 @@ TEST(JobRetention, StartCancelCyclesStayWithinTheCapOnDiskAndAfterARestart) {
   auto runner = std::move(JobRunner::open(pool, options)).value();
   EXPECT_EQ(runner->size(), 6);  // alice's 5 newest and bob's one
   EXPECT_EQ(files_in(dir.path() / "jobs"), 6u);
+  pool.stop();
+}
+
+TEST(JobRetention, CancellingAQueuedJobFreesItsQueuePlaceAndWhatItsTaskHoldsAtOnce) {
+  // One worker, busy for the whole test, and a queue of two: without the withdrawal every
+  // cancelled job would keep its place until the worker took it, and the third start would
+  // be RESOURCE_EXHAUSTED.
+  constexpr int kQueuePlaces = 2;
+  constexpr int kCycles = 50;
+  WorkerPool pool(1, kQueuePlaces);
+  auto runner = std::move(JobRunner::open(pool, {})).value();
+  auto busy = runner->start(new_id(), {}, endless_task(), "bob");
+  ASSERT_TRUE(busy.ok());
+  ASSERT_TRUE(testing::eventually([&] { return pool.running() == 1; }, 5s));
+  auto held = std::make_shared<int>(0);  // stands for the tenant's computation slot
+  const auto holding_task = [&] {
+    return [task = endless_task(), held](JobContext& job) { return task(job); };
+  };
+  for (int i = 0; i < kCycles; ++i) {
+    auto job = runner->start(new_id(), {}, holding_task(), "alice");
+    ASSERT_TRUE(job.ok()) << i << ": " << job.status().to_string();
+    EXPECT_EQ(pool.queued(), 1);
+    EXPECT_EQ(held.use_count(), 2);
+    // Cancel, delete and the session's end each take the task out of the queue.
+    switch (i % 3) {
+      case 0:
+        ASSERT_TRUE(runner->cancel(job->id(), "alice").ok());
+        EXPECT_EQ(runner->get(job->id(), "alice")->state(), v1::JOB_STATE_CANCELLED);
+        break;
+      case 1:
+        ASSERT_TRUE(runner->remove(job->id(), "alice").ok());
+        break;
+      default:
+        runner->cancel_session(job->session_id(), "session deleted");
+        break;
+    }
+    ASSERT_EQ(pool.queued(), 0) << i;
+    ASSERT_EQ(held.use_count(), 1) << i << ": the cancelled job's task still holds its captures";
+  }
+  EXPECT_EQ(pool.running(), 1);  // bob's job, untouched
+  runner->cancel_all("test over");
   pool.stop();
 }
 

@@ -65,13 +65,15 @@ class ServiceTenants : public ::testing::Test {
     return o;
   }
 
-  /// Carol's long extrapolation on the one worker, cancelled when the object goes.
+  /// A long extrapolation of `who`'s (carol's unless said) on a worker, cancelled when the
+  /// object goes.
   class Busy {
    public:
-    Busy(ServiceTenants& test, testing::TestServer& server, v1::ModalFold::Stub& stub)
-        : ctx_(as(kCarol, 120s)) {
+    Busy(ServiceTenants& test, testing::TestServer& server, v1::ModalFold::Stub& stub,
+         const char* who = kCarol)
+        : ctx_(as(who, 120s)) {
       // The sheet of ServiceFlow's cancellation tests: 5000 steps run for many seconds.
-      const std::string session = test.create(stub, kCarol, nullptr, 6).id();
+      const std::string session = test.create(stub, who, nullptr, 6).id();
       reader_ = std::thread([this, &stub, session] {
         auto stream =
             stub.Extrapolate(ctx_.get(), testing::extrapolate_request(session, 6, 90, 5000));
@@ -242,13 +244,114 @@ TEST_F(ServiceTenants, JobAndComputationQuotasArePerTenant) {
   v1::CancelJobRequest cancel;
   cancel.set_job_id(bobs_job.id());
   ASSERT_TRUE(stub->CancelJob(as(kBob).get(), cancel, &bobs_job).ok());
-  // Once alice's job is cancelled and the worker has dropped it, her slot is free again.
+  // Once alice's queued job is cancelled her slot is free again at once, though the worker is
+  // still busy: she can start another.
+  cancel.set_job_id(job.id());
+  ASSERT_TRUE(stub->CancelJob(as(kAlice).get(), cancel, &job).ok());
+  ASSERT_TRUE(start_job(*stub, kAlice, alices.id(), &job).ok());
   cancel.set_job_id(job.id());
   ASSERT_TRUE(stub->CancelJob(as(kAlice).get(), cancel, &job).ok());
   busy.stop();
   EXPECT_TRUE(
       testing::eventually([&] { return compute_modes(*stub, kAlice, alices.id()).ok(); }, 20s));
   EXPECT_TRUE(compute_modes(*stub, kBob, bobs.id()).ok());
+}
+
+TEST_F(ServiceTenants, AComputationsQuotaOfItsOwnHoldsForThatTenantAlone) {
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  std::ofstream(dir.path() / "own") << "alice alice-token-0123456789 computations=1\n"
+                                    << "bob bob-token-9876543210\n";
+  o.service.auth_tokens_file = (dir.path() / "own").string();
+  o.service.workers = 2;  // alice's extrapolation on one, bob's calls on the other
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session alices = create(*stub, kAlice);
+  const v1::Session bobs = create(*stub, kBob);
+  Busy alices_computation(*this, *server, *stub, kAlice);
+  // Alice's one computation is in flight: her next is refused at once, naming her quota...
+  const grpc::Status refused = compute_modes(*stub, kAlice, alices.id());
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  for (const std::string part :
+       {"tenant alice has 1 computations in flight", "computations= in --auth-tokens"}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos)
+        << part << ": " << refused.error_message();
+  }
+  v1::Job second;
+  EXPECT_EQ(start_job(*stub, kAlice, alices.id(), &second).error_code(),
+            StatusCode::RESOURCE_EXHAUSTED);
+  // ...while bob, with no quota of his own (nor a flag's), runs several at once.
+  v1::Job bobs_job;
+  ASSERT_TRUE(start_job(*stub, kBob, bobs.id(), &bobs_job).ok());
+  const grpc::Status bobs_modes = compute_modes(*stub, kBob, bobs.id());
+  EXPECT_TRUE(bobs_modes.ok()) << bobs_modes.error_message();
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(bobs_job.id());
+  ASSERT_TRUE(stub->CancelJob(as(kBob).get(), cancel, &bobs_job).ok());
+  // Alice's extrapolation stops within an iteration and gives her slot back.
+  alices_computation.stop();
+  EXPECT_TRUE(
+      testing::eventually([&] { return compute_modes(*stub, kAlice, alices.id()).ok(); }, 20s));
+}
+
+TEST_F(ServiceTenants, AQueuedJobsQuotaOfItsOwnHoldsForThatTenantAlone) {
+  testing::TempDir dir;
+  ServerOptions o = options(dir);
+  constexpr int kBobsQueuedJobs = 2;
+  std::ofstream(dir.path() / "own")
+      << "alice alice-token-0123456789\n"
+      << "bob bob-token-9876543210 queued-jobs=" << kBobsQueuedJobs << "\n"
+      << "carol carol-token-5555555555\n"
+      << "dave dave-token-3141592653 computations=1\n";
+  o.service.auth_tokens_file = (dir.path() / "own").string();
+  constexpr int kQueuePlaces = 8;
+  o.service.max_queued_jobs = kQueuePlaces;
+  auto server = testing::TestServer::start(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = server->stub();
+  const v1::Session alices = create(*stub, kAlice);
+  const v1::Session bobs = create(*stub, kBob);
+  constexpr char kDave[] = "Bearer dave-token-3141592653";
+  const v1::Session daves = create(*stub, kDave);
+  Busy busy(*this, *server, *stub);  // the one worker: every job below stays queued
+  std::vector<std::pair<const char*, std::string>> started;
+  const auto start = [&](const char* who, const std::string& session) {
+    v1::Job job;
+    const grpc::Status status = start_job(*stub, who, session, &job);
+    if (status.ok()) started.emplace_back(who, job.id());
+    return status;
+  };
+  for (int i = 0; i < kBobsQueuedJobs; ++i) ASSERT_TRUE(start(kBob, bobs.id()).ok()) << i;
+  const grpc::Status refused = start(kBob, bobs.id());
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  for (const std::string part :
+       {"tenant bob has 2 jobs queued or running", "queued-jobs= in --auth-tokens"}) {
+    EXPECT_NE(refused.error_message().find(part), std::string::npos)
+        << part << ": " << refused.error_message();
+  }
+  // Alice has no quota of her own (nor a flag's): more queued jobs than bob may have.
+  for (int i = 0; i <= kBobsQueuedJobs; ++i) ASSERT_TRUE(start(kAlice, alices.id()).ok()) << i;
+  v1::CancelJobRequest cancel;
+  for (const auto& [who, id] : started) {
+    cancel.set_job_id(id);
+    v1::Job job;
+    ASSERT_TRUE(stub->CancelJob(as(who).get(), cancel, &job).ok());
+  }
+  // Cancelled queued jobs leave the queue and give their slot back at once: with no worker
+  // free, many start+cancel cycles of dave's (one computation at a time) never find the
+  // queue full nor his slot taken.
+  for (int i = 0; i < 3 * kQueuePlaces; ++i) {
+    v1::Job job;
+    const grpc::Status status = start_job(*stub, kDave, daves.id(), &job);
+    ASSERT_TRUE(status.ok()) << i << ": " << status.error_message();
+    cancel.set_job_id(job.id());
+    ASSERT_TRUE(stub->CancelJob(as(kDave).get(), cancel, &job).ok());
+    EXPECT_EQ(job.state(), v1::JOB_STATE_CANCELLED);
+  }
+  // Bob's quota is free again too.
+  EXPECT_TRUE(start(kBob, bobs.id()).ok());
+  busy.stop();
 }
 
 TEST_F(ServiceTenants, StartCancelCyclesKeepRecordsAndDiskUnderTheCap) {
