@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/model/sheet.h"
 
@@ -94,6 +95,32 @@ std::int64_t assembly_bytes(const SheetSize& size, int threads) {
   return 2 * sparse_matrix_bytes(nonzeros, n) + slots + accumulators + t * kPerThreadOverhead;
 }
 
+/// Whether compute_linear_modes may split the modes into out-of-plane and in-plane blocks
+/// (decoupled_blocks in linear_modes.cpp splits when the stiffness couples them nowhere):
+/// only for a rest state in a plane z = const without rest strains (a curved or pre-folded
+/// rest couples them), and a DOF map whose reduced DOFs each keep to one of the two (no free
+/// lattice's weights, no identification across axes). Errs toward false, whose model is the
+/// larger.
+bool modes_may_decouple(const Sheet& sheet) {
+  const DofMap& dofs = sheet.mode_dofs();
+  if (dofs.is_weighted()) return false;
+  constexpr signed char kUnassigned = -1;
+  std::vector<signed char> out_of_plane(static_cast<std::size_t>(dofs.free_count()), kUnassigned);
+  for (int dof = 0; dof < dofs.dof_count(); ++dof) {
+    const int r = dofs.reduced_index(dof);
+    if (r < 0) continue;
+    const signed char axis = dof % 3 == 2 ? 1 : 0;
+    signed char& seen = out_of_plane[static_cast<std::size_t>(r)];
+    if (seen != kUnassigned && seen != axis) return false;
+    seen = axis;
+  }
+  const Eigen::VectorXd& x = sheet.reference_positions();
+  for (int v = 1; v < sheet.vertex_count(); ++v) {
+    if (x[3 * v + 2] != x[2]) return false;
+  }
+  return (sheet.reference_rest_strains().array() == 0.0).all();
+}
+
 }  // namespace
 
 SheetSize sheet_size(const Sheet& sheet) {
@@ -102,6 +129,7 @@ SheetSize sheet_size(const Sheet& sheet) {
   size.faces = sheet.mesh().face_count();
   size.free_dofs = sheet.mode_dofs().free_count();
   size.shape_operator_bending = sheet.bending() != BendingModel::kHinge;
+  size.modes_decouple = modes_may_decouple(sheet);
   return size;
 }
 
@@ -141,8 +169,13 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
   const std::int64_t lanczos =
       (krylov + 2 * wanted) * n * kValueBytes + 3 * krylov * krylov * kValueBytes;
   const bool dense = count + kLanczosGuardModes > n - 2 && n <= kDenseMaxDofs;
-  const std::int64_t eigensolve = dense ? kDenseMatrices * n * n * kValueBytes
-                                        : lanczos + factor_bytes(size, factor_nonzeros(size));
+  // Split only when asked and when the smaller, out-of-plane block (a third of the DOFs)
+  // holds the modes wanted (decoupled_blocks); else one factorization of the whole pattern.
+  const bool split =
+      size.modes_decouple && options.split_decoupled && count + kLanczosGuardModes + 2 <= n / 3;
+  const std::int64_t factor = split ? factor_nonzeros(size) : equilibrium_factor_nonzeros(size);
+  const std::int64_t eigensolve =
+      dense ? kDenseMatrices * n * n * kValueBytes : lanczos + factor_bytes(size, factor);
   // The blocks' own stiffness copies (split_decoupled) sit beside the assembled Hessian.
   const std::int64_t blocks = sparse_matrix_bytes(hessian_nonzeros(size), n);
   return kComputationOverhead + assembly_bytes(size, options.threads) + blocks + eigensolve +

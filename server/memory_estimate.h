@@ -6,10 +6,12 @@
 ///     couples at most 3 pairs per face, shape-operator bending 6) and 6 per vertex;
 ///   * the assembler: its value slots, and 2 accumulators of the Hessian's values per thread
 ///     (SheetAssembler sums one copy per thread, so memory grows linearly with threads);
-///   * the sparse Cholesky factor: for a modes solve (a flat sheet's two blocks), the
-///     Hessian's nonzeros times a fill that grows with log2(vertices), as nested dissection on
-///     a 2-D mesh does; for an equilibrium solve (the whole pattern, which fills more), values
-///     per vertex growing with log2(vertices)², calibrated on square sheets;
+///   * the sparse Cholesky factor: for a modes solve of a flat sheet (its out-of-plane and
+///     in-plane blocks factored apart), the Hessian's nonzeros times a fill that grows with
+///     log2(vertices), as nested dissection on a 2-D mesh does; for an equilibrium solve, and
+///     a modes solve whose blocks couple (a curved rest shape, a free lattice), the whole
+///     pattern, which fills more: values per vertex growing with log2(vertices)², calibrated
+///     on square sheets;
 ///   * the Lanczos basis (Krylov size × free DOFs), its Ritz vectors and the modes kept;
 ///   * a dense eigensolve's n² matrices where compute_linear_modes must solve densely;
 ///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps (every
@@ -34,6 +36,10 @@ struct SheetSize {
   std::int64_t faces = 0;
   std::int64_t free_dofs = 0;           ///< of the modes' DOF map (≤ 3 × vertices)
   bool shape_operator_bending = false;  ///< 6-vertex bending stencils instead of 4-vertex hinges
+  /// The modes' out-of-plane and in-plane blocks may be solved apart (linear_modes.h): a
+  /// flat, unstrained rest state and a DOF map that keeps the axes apart. False (the safe
+  /// side) = one factorization of the whole pattern.
+  bool modes_decouple = false;
 };
 SheetSize sheet_size(const Sheet& sheet);
 

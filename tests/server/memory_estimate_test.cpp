@@ -9,8 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <string>
 
 #include "core/model/sheet_assembler.h"
@@ -25,7 +27,7 @@ constexpr std::int64_t kMiB = std::int64_t{1} << 20;
 
 SheetSize square(int cells) {
   const std::int64_t vertices = std::int64_t{cells + 1} * (cells + 1);
-  return SheetSize{vertices, 2 * std::int64_t{cells} * cells, 3 * vertices, false};
+  return SheetSize{vertices, 2 * std::int64_t{cells} * cells, 3 * vertices, false, true};
 }
 
 ModeOptions modes(int count, int threads = 1, int krylov = 0) {
@@ -125,7 +127,9 @@ std::int64_t status_kib(const std::string& field) {
 }
 
 /// Peak resident memory `work` adds, measured in a forked child: after `setup`, the peak
-/// (VmHWM) is reset to the current RSS, then `work` runs. -1 if it cannot be measured.
+/// (VmHWM) is reset to the current RSS, then `work` runs. -1 if it cannot be measured, or
+/// when `work` fails: the child's gtest assertions do not reach this process, so `work`
+/// reports a failure by _exit(1).
 std::int64_t peak_growth_bytes(const std::function<void()>& setup,
                                const std::function<void()>& work) {
   int pipe_fds[2];
@@ -167,6 +171,51 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
     EXPECT_GE(estimate, growth) << "threads " << threads;
     EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
   }
+}
+
+/// A cells × cells square rolled onto a cylinder along y: a quarter turn across its width,
+/// so that no block of its stiffness decouples and compute_linear_modes factors the whole.
+TriangleMesh rolled_square(int cells) {
+  constexpr double kTurn = 0.5 * std::numbers::pi;
+  TriangleMesh mesh = testing::square_mesh(cells);
+  const double width = mesh.vertices.col(0).maxCoeff() - mesh.vertices.col(0).minCoeff();
+  const double radius = width / kTurn;
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const double angle = mesh.vertices(v, 0) / radius;
+    mesh.vertices(v, 0) = radius * std::sin(angle);
+    mesh.vertices(v, 2) = radius * (1 - std::cos(angle));
+  }
+  return mesh;
+}
+
+TEST(MemoryEstimate, TheModesOfARolledSheetFactorTheWholePatternAndStayWithinTheEstimate) {
+  // Its modes do not split (one factorization of the whole pattern, which the flat sheet's
+  // block model undercounts), the flat sheet's do; the estimate knows which. (Modes are
+  // computed in the forked child only: libgomp's threads do not survive a fork.)
+  constexpr int kCells = 60;
+  const Sheet flat = testing::make_sheet(testing::square_mesh(kCells));
+  const Sheet rolled = testing::make_sheet(rolled_square(kCells));
+  EXPECT_TRUE(sheet_size(flat).modes_decouple);
+  EXPECT_FALSE(sheet_size(rolled).modes_decouple);
+  const ModeOptions options = modes(20);
+  SheetSize as_if_flat = sheet_size(rolled);
+  as_if_flat.modes_decouple = true;
+  EXPECT_GT(mode_solve_bytes(sheet_size(rolled), options), mode_solve_bytes(as_if_flat, options));
+
+  std::unique_ptr<Sheet> sheet;
+  const std::int64_t growth = peak_growth_bytes(
+      [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(rolled_square(kCells))); },
+      [&] {
+        const auto result = compute_linear_modes(*sheet, options);
+        if (!result.ok() || result->blocks != 1) ::_exit(1);  // the parent sees no growth
+      });
+  ASSERT_GT(growth, 0) << "peak RSS not measurable, or the modes failed or split";
+  const std::int64_t estimate = mode_solve_bytes(sheet_size(rolled), options);
+  RecordProperty("rolled_peak_growth_bytes", std::to_string(growth));
+  RecordProperty("rolled_estimate_bytes", std::to_string(estimate));
+  RecordProperty("rolled_flat_model_bytes", std::to_string(mode_solve_bytes(as_if_flat, options)));
+  EXPECT_GE(estimate, growth);
+  EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "growth " << growth;
 }
 
 /// Newton iterations of the equilibrium test: enough for full factorizations and shifted
