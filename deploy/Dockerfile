@@ -51,13 +51,15 @@ VOLUME /var/lib/modalfold
 # files of deploy/make-secrets.sh (token, tls.crt, tls.key, ca.crt), e.g.
 #   bash deploy/make-secrets.sh && sudo chown -R 10001:10001 deploy/secrets
 #   docker run -v "$PWD/deploy/secrets:/run/secrets/modalfold:ro" -p 127.0.0.1:50051:50051 modalfold:dev
-# Without them it does not start. Health needs no token, only the CA.
+# Without them it does not start. The HEALTHCHECK asks the health port, inside the
+# container only (--health-listen 127.0.0.1:50052: health alone, plaintext, no token).
 HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
-  CMD ["modalfold", "health", "--server", "127.0.0.1:50051", "--tls-ca", "/run/secrets/modalfold/ca.crt"]
+  CMD ["modalfold", "health", "--server", "127.0.0.1:50052"]
 
 # Container defaults; further flags (--workers, --auth-tokens, ...) are appended
 # by `docker run IMAGE ...` or compose's `command:`. Kubernetes replaces the whole
 # command line from its ConfigMap (deploy/k8s/statefulset.yaml).
-ENTRYPOINT ["modalfoldd", "--listen", "0.0.0.0:50051", "--data-dir", "/var/lib/modalfold", \
+ENTRYPOINT ["modalfoldd", "--listen", "0.0.0.0:50051", "--health-listen", "127.0.0.1:50052", \
+            "--data-dir", "/var/lib/modalfold", \
             "--auth-token-file", "/run/secrets/modalfold/token", \
             "--tls-cert", "/run/secrets/modalfold/tls.crt", "--tls-key", "/run/secrets/modalfold/tls.key"]

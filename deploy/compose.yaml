@@ -3,7 +3,8 @@
 #   bash deploy/make-secrets.sh                        # deploy/secrets/: token, TLS, CA
 #   sudo chown 10001:10001 deploy/secrets/token deploy/secrets/tls.key   # the container's user
 #   docker compose -f deploy/compose.yaml up -d --build
-#   modalfold health --server 127.0.0.1:50051 --tls-ca deploy/secrets/ca.crt
+#   modalfold health --server 127.0.0.1:50051 --tls-ca deploy/secrets/ca.crt \
+#     --token-file deploy/secrets/token
 #   modalfold sessions list --server 127.0.0.1:50051 --tls-ca deploy/secrets/ca.crt \
 #     --token-file deploy/secrets/token
 #
@@ -17,7 +18,7 @@ services:
       context: ..
       dockerfile: deploy/Dockerfile
     # Appended to the image's ENTRYPOINT, which already sets --listen 0.0.0.0:50051,
-    # --data-dir /var/lib/modalfold, and the token and TLS files of /run/secrets/modalfold/
+    # --health-listen 127.0.0.1:50052 (inside the container only), --data-dir /var/lib/modalfold, and the token and TLS files of /run/secrets/modalfold/
     # (mounted below from deploy/secrets/).
     command:
       - --workers
@@ -49,8 +50,8 @@ services:
       - source: modalfold_ca
         target: /run/secrets/modalfold/ca.crt
     healthcheck:
-      test: ["CMD", "modalfold", "health", "--server", "127.0.0.1:50051",
-             "--tls-ca", "/run/secrets/modalfold/ca.crt"]
+      # The health port of the ENTRYPOINT: health alone, plaintext, no token.
+      test: ["CMD", "modalfold", "health", "--server", "127.0.0.1:50052"]
       interval: 30s
       timeout: 5s
       retries: 3

@@ -10,8 +10,6 @@ namespace modalfold::server {
 namespace {
 
 constexpr std::string_view kBearer = "Bearer ";
-/// Calls to this prefix need a token; health and reflection do not.
-constexpr std::string_view kGuardedPathPrefix = "/modalfold.v1.ModalFold/";
 
 std::string trim(const std::string& text) {
   const auto begin = text.find_first_not_of(" \t\r\n");
@@ -90,9 +88,8 @@ grpc::Status TokenAuthenticator::authenticate(const grpc::ServerContext& context
   return grpc::Status::OK;
 }
 
-grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view path,
+grpc::Status check_call_token(const TokenAuthenticator& auth,
                               std::optional<std::string_view> authorization) {
-  if (path.substr(0, kGuardedPathPrefix.size()) != kGuardedPathPrefix) return grpc::Status::OK;
   if (!auth.enabled()) return grpc::Status::OK;
   if (!authorization) {
     return {grpc::StatusCode::UNAUTHENTICATED,
@@ -106,15 +103,11 @@ grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view p
 
 grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata, grpc::AuthContext*,
                                              OutputMetadata*, OutputMetadata*) {
-  const auto path = metadata.find(":path");
-  // Without the path the call cannot be told apart from a probe; the handler still checks.
-  if (path == metadata.end()) return grpc::Status::OK;
   std::optional<std::string_view> authorization;
   if (const auto it = metadata.find(kAuthorizationMetadataKey.data()); it != metadata.end()) {
     authorization = std::string_view(it->second.data(), it->second.size());
   }
-  return check_call_token(*auth_, std::string_view(path->second.data(), path->second.size()),
-                          authorization);
+  return check_call_token(*auth_, authorization);
 }
 
 }  // namespace modalfold::server

@@ -5,12 +5,13 @@
 /// belongs to kDefaultTenant. Tokens are compared in constant time.
 ///
 /// Checked twice: first on the call's metadata, before its message is read or parsed, by
-/// gRPC's auth hook on every listening port — TokenMetadataProcessor over TLS, the processor
+/// gRPC's auth hook on the listening port — TokenMetadataProcessor over TLS, the processor
 /// of TokenCheckedPlaintextCredentials (plaintext_credentials.h) over plaintext — so an
-/// unauthenticated ModalFold call never has its body received as a message; then at the top
-/// of each handler, which maps the token to its tenant (and is the only check on the
-/// in-process channel, which has no listening port). The standard health service
-/// (grpc.health.v1) and server reflection stay open, so probes need no secret.
+/// unauthenticated call never has its body received as a message, whatever its service
+/// (ModalFold, health, reflection); then at the top of each ModalFold handler, which maps
+/// the token to its tenant (and is the only check on the in-process channel, which has no
+/// listening port). Probes without a secret use the health port (--health-listen), which
+/// serves health alone with a receive limit of a few KiB (modalfold_server.h).
 
 #include <grpcpp/security/auth_metadata_processor.h>
 #include <grpcpp/server_context.h>
@@ -60,9 +61,9 @@ class TokenAuthenticator {
   std::vector<TenantToken> tokens_;
 };
 
-/// gRPC's auth hook (ServerCredentials::SetAuthMetadataProcessor): refuses a ModalFold call
-/// without a valid token from its metadata alone, before its message is received, so an
-/// unauthenticated caller never gets a request body parsed. Other services pass.
+/// gRPC's auth hook (ServerCredentials::SetAuthMetadataProcessor): refuses a call without a
+/// valid token from its metadata alone, before its message is received, so an
+/// unauthenticated caller never gets a request body parsed.
 class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
  public:
   explicit TokenMetadataProcessor(std::shared_ptr<const TokenAuthenticator> auth)
@@ -78,11 +79,10 @@ class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
 /// The metadata key of the token.
 inline constexpr std::string_view kAuthorizationMetadataKey = "authorization";
 
-/// The check of a call from its metadata alone (both auth hooks use it): OK for calls to
-/// other services than ModalFold (health, reflection) and for ModalFold calls whose
-/// `authorization` is a configured tenant's bearer token; UNAUTHENTICATED otherwise.
-/// `path` is the call's ":path", e.g. "/modalfold.v1.ModalFold/ListSessions".
-grpc::Status check_call_token(const TokenAuthenticator& auth, std::string_view path,
+/// The check of a call from its metadata alone (both auth hooks use it): OK without tokens
+/// configured, or when `authorization` is a configured tenant's bearer token;
+/// UNAUTHENTICATED otherwise, for every service.
+grpc::Status check_call_token(const TokenAuthenticator& auth,
                               std::optional<std::string_view> authorization);
 
 /// Equal contents, in time that depends only on the lengths.

@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/generic/async_generic_service.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/impl/server_builder_option.h>
+#include <grpcpp/impl/server_builder_plugin.h>
 #include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
@@ -83,11 +86,38 @@ StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials(
   return tls;
 }
 
-void set_health(grpc::Server& server, bool serving) {
-  if (auto* health = server.GetHealthCheckService()) {
+void set_health(grpc::Server* server, bool serving) {
+  if (server == nullptr) return;
+  if (auto* health = server->GetHealthCheckService()) {
     health->SetServingStatus("", serving);
     health->SetServingStatus(kServiceName, serving);
   }
+}
+
+/// Keeps builder plugins (server reflection, which every builder gets) off a server.
+class NoPluginsOption final : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    plugins->clear();
+  }
+};
+
+/// The health port: the default health service alone (no reflection, no ModalFold),
+/// plaintext and without a token, and a receive limit a health check fits in but no large
+/// body does, so an unauthenticated caller there is refused anything big before it is parsed.
+/// `unmatched` answers every other method UNIMPLEMENTED without reading its message; gRPC
+/// also needs a service of the builder's own to poll for calls (the health service is only
+/// added when the server starts).
+std::unique_ptr<grpc::Server> start_health_server(const std::string& address,
+                                                  grpc::CallbackGenericService& unmatched,
+                                                  int* port) {
+  grpc::ServerBuilder builder;
+  builder.SetOption(std::make_unique<NoPluginsOption>());
+  builder.RegisterCallbackGenericService(&unmatched);
+  builder.SetMaxReceiveMessageSize(kHealthMaxReceiveBytes);
+  builder.AddListeningPort(address, grpc::InsecureServerCredentials(), port);
+  return builder.BuildAndStart();
 }
 
 SessionStoreOptions session_store_options(const ServiceOptions& s, const TokenAuthenticator& auth) {
@@ -186,13 +216,30 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   builder.RegisterService(self->service_.get());
   if (!options.listen.empty()) builder.AddListeningPort(options.listen, *creds, &self->port_);
   self->server_ = builder.BuildAndStart();
-  if (!self->server_ || (!options.listen.empty() && self->port_ == 0)) {
+  if (!options.health_listen.empty()) {
+    self->health_unmatched_ = std::make_unique<grpc::CallbackGenericService>();
+    self->health_server_ =
+        start_health_server(options.health_listen, *self->health_unmatched_, &self->health_port_);
+  }
+  const bool listening = self->server_ && (options.listen.empty() || self->port_ != 0);
+  const bool health_listening =
+      options.health_listen.empty() || (self->health_server_ && self->health_port_ != 0);
+  if (!listening || !health_listening) {
     self->server_.reset();
+    self->health_server_.reset();
     self->jobs_->cancel_all("the server failed to start");
     self->pool_->stop();
-    return invalid_argument(fmt::format("--listen: cannot listen on \"{}\"", options.listen));
+    return !listening
+               ? invalid_argument(fmt::format("--listen: cannot listen on \"{}\"", options.listen))
+               : invalid_argument(fmt::format("--health-listen: cannot listen on \"{}\"",
+                                              options.health_listen));
   }
-  set_health(*self->server_, true);
+  set_health(self->server_.get(), true);
+  set_health(self->health_server_.get(), true);
+  if (self->health_server_) {
+    spdlog::info("modalfoldd: health alone on {} (health port {}; plaintext, no token)",
+                 options.health_listen, self->health_port_);
+  }
   for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
   log_tenants(tenants, *self->budget_);
   spdlog::info(
@@ -220,7 +267,8 @@ void ModalFoldServer::begin_drain() {
   draining_ = true;
   spdlog::info("modalfoldd shutting down: draining {} calls in flight for up to {} ms",
                service_->calls_in_flight(), options_.service.shutdown_grace.count());
-  set_health(*server_, false);
+  set_health(server_.get(), false);
+  set_health(health_server_.get(), false);
   service_->refuse_new_calls();
 }
 
@@ -240,6 +288,10 @@ void ModalFoldServer::shutdown() {
   jobs_->cancel_all("the server shut down");
   server_->Shutdown(std::chrono::system_clock::now() + kCancelledCallsGrace);
   server_->Wait();
+  if (health_server_) {
+    health_server_->Shutdown(std::chrono::system_clock::now());
+    health_server_->Wait();
+  }
   pool_->stop();
   sessions_->flush();
   spdlog::info("modalfoldd stopped");

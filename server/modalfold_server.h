@@ -1,7 +1,11 @@
 #pragma once
 /// The running server: owns the session store, the worker pool, the job runner, the
 /// service and the grpc::Server, wired from ServerOptions. Health checking (grpc.health.v1,
-/// SERVING for "" and "modalfold.v1.ModalFold") and server reflection are on.
+/// SERVING for "" and "modalfold.v1.ModalFold") and server reflection are on; with tokens,
+/// every call to the main port needs one (auth.h), health and reflection included. With
+/// --health-listen a second grpc::Server serves health alone: plaintext, no token, requests
+/// of at most kHealthMaxReceiveBytes (larger ones are RESOURCE_EXHAUSTED, never parsed), for
+/// probes and load balancers that hold no secret.
 ///
 /// Shutdown order: drain — health NOT_SERVING (still answered, so probes and proxies see
 /// the replica leave), new ModalFold calls refused (UNAVAILABLE), calls in flight and jobs
@@ -18,6 +22,7 @@
 /// max_receive_bytes are refused before they are parsed.
 
 #include <grpcpp/channel.h>
+#include <grpcpp/generic/async_generic_service.h>
 #include <grpcpp/server.h>
 
 #include <memory>
@@ -48,6 +53,8 @@ class ModalFoldServer {
 
   /// The port actually bound (useful with port 0), or 0 without a listener.
   int port() const { return port_; }
+  /// The health port bound (--health-listen), or 0 without one.
+  int health_port() const { return health_port_; }
   /// A channel to this server that does not touch the network.
   std::shared_ptr<grpc::Channel> in_process_channel();
   /// Graceful shutdown (see above). Idempotent; safe to call from any thread but a handler.
@@ -76,7 +83,11 @@ class ModalFoldServer {
   std::unique_ptr<JobRunner> jobs_;
   std::unique_ptr<ModalFoldService> service_;
   std::unique_ptr<grpc::Server> server_;
+  /// The health server's answer to every other method (outlives the server).
+  std::unique_ptr<grpc::CallbackGenericService> health_unmatched_;
+  std::unique_ptr<grpc::Server> health_server_;  ///< null without --health-listen
   int port_ = 0;
+  int health_port_ = 0;
   std::mutex shutdown_mutex_;
   bool shut_down_ = false;
   std::mutex drain_mutex_;  ///< separate: begin_drain() runs inside shutdown()'s lock

@@ -21,15 +21,12 @@ struct ProcessorState {
 
 void process(void* state, grpc_auth_context*, const grpc_metadata* md, std::size_t num_md,
              grpc_process_auth_metadata_done_cb done, void* user_data) {
-  std::string_view path;
   std::optional<std::string_view> authorization;
   for (std::size_t i = 0; i < num_md; ++i) {
-    const std::string_view key = view(md[i].key);
-    if (key == ":path") path = view(md[i].value);
-    if (key == kAuthorizationMetadataKey) authorization = view(md[i].value);
+    if (view(md[i].key) == kAuthorizationMetadataKey) authorization = view(md[i].value);
   }
   const grpc::Status status =
-      check_call_token(*static_cast<ProcessorState*>(state)->auth, path, authorization);
+      check_call_token(*static_cast<ProcessorState*>(state)->auth, authorization);
   done(user_data, nullptr, 0, nullptr, 0, static_cast<grpc_status_code>(status.error_code()),
        status.ok() ? nullptr : status.error_message().c_str());
 }

@@ -5,10 +5,10 @@
 /// implements plaintext as a security connector of its own, so its server auth filter runs
 /// on plaintext connections too once the core credentials carry a processor. These
 /// credentials are exactly that: core insecure credentials with a C processor that applies
-/// check_call_token (auth.h) to the call's metadata. A ModalFold call without a valid token
-/// is refused before the server asks the transport for its message: the body is never
-/// parsed, never allocated as a message, and at most one HTTP/2 stream window of it (64 KiB)
-/// is buffered by the transport. Health checks and reflection pass without a token.
+/// check_call_token (auth.h) to the call's metadata. A call without a valid token (to any
+/// service: ModalFold, health, reflection) is refused before the server asks the transport
+/// for its message: the body is never parsed, never allocated as a message, and at most one
+/// HTTP/2 stream window of it (64 KiB) is buffered by the transport.
 
 #include <grpcpp/security/server_credentials.h>
 

@@ -120,6 +120,15 @@ Setter count_setter(int& target, int min, int max = std::numeric_limits<int>::ma
   };
 }
 
+/// A listening address (check_listen_address).
+Setter address_setter(std::string& target) {
+  return [&target](const std::string& flag, const std::string& value) -> Status {
+    MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
+    target = value;
+    return {};
+  };
+}
+
 /// A non-empty string.
 Setter text_setter(std::string& target) {
   return [&target](const std::string& flag, const std::string& value) -> Status {
@@ -170,12 +179,8 @@ void add_limit_flags(ServiceOptions& s, int& max_job_seconds, FlagTable& flags) 
 void add_service_flags(ServerOptions& o, FlagTable& flags) {
   ServiceOptions& s = o.service;
   flags.insert({
-      {"--listen",
-       [&o](const std::string& flag, const std::string& value) -> Status {
-         MODALFOLD_RETURN_IF_ERROR(check_listen_address(flag, value));
-         o.listen = value;
-         return {};
-       }},
+      {"--listen", address_setter(o.listen)},
+      {"--health-listen", address_setter(o.health_listen)},
       {"--data-dir", text_setter(s.data_dir)},
       {"--workers", count_setter(s.workers, 1, kMaxWorkers)},
       {"--max-sessions", count_setter(s.max_sessions, 1)},
@@ -271,7 +276,10 @@ std::string server_usage() {
 
 Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server reflection).
 
-  --listen ADDR            address to listen on (default 127.0.0.1:50051)
+  --listen ADDR            address to listen on (default 127.0.0.1:50051); with tokens,
+                           every call there needs one (health and reflection too)
+  --health-listen ADDR     serve grpc.health.v1 alone on ADDR too: plaintext, no token,
+                           requests of at most 4 KiB (for probes; default: none)
   --data-dir DIR           keep sessions and jobs in DIR (default: memory only)
   --workers N              computation threads, 1 to 1024 (default 2)
   --max-sessions N         sessions held at once (default 64)

@@ -2,6 +2,8 @@
 /// modalfoldd's configuration, parsed from its flags (and nothing else):
 ///
 ///   --listen ADDR           address to listen on (default 127.0.0.1:50051; port 0 = any free)
+///   --health-listen ADDR    also serve grpc.health.v1 alone there: plaintext, no token, a
+///                           kHealthMaxReceiveBytes receive limit (default: no such port)
 ///   --data-dir DIR          keep sessions and jobs in DIR (default: memory only)
 ///   --workers N             computation threads (default 2)
 ///   --max-sessions N        sessions held at once (default 64)
@@ -37,6 +39,10 @@
 #include "server/tenant_quotas.h"
 
 namespace modalfold::server {
+
+/// The health port's receive limit: a HealthCheckRequest is a service name (ours is 22
+/// bytes), so anything near this is not a health check, and is refused before it is parsed.
+inline constexpr int kHealthMaxReceiveBytes = 4 * 1024;
 
 /// Everything the service needs, with or without a network listener (EmbeddedServer).
 struct ServiceOptions {
@@ -86,6 +92,8 @@ struct ServiceOptions {
 
 struct ServerOptions {
   std::string listen = "127.0.0.1:50051";  ///< "" = no listening port (in-process only)
+  /// A port serving only the health service, for probes without a token; "" = none.
+  std::string health_listen;
   std::string tls_cert_file;
   std::string tls_key_file;
   std::string log_level = "info";

@@ -104,7 +104,7 @@ static_resources:
           explicit_http_config:
             http2_protocol_options: {}
       # The daemons serve TLS only (and refuse plaintext): verify them against the CA.
-      # Health checks use this transport too.
+      # Health checks go elsewhere: see transport_socket_matches below.
       transport_socket:
         name: envoy.transport_sockets.tls
         typed_config:
@@ -116,11 +116,22 @@ static_resources:
               match_typed_subject_alt_names:
                 - san_type: DNS
                   matcher: {suffix: ".modalfoldd-headless.modalfold.svc.cluster.local"}
+      # Health checks ask each daemon's health port (--health-listen 0.0.0.0:50052 in
+      # deploy/k8s/configmap.yaml): health alone, plaintext, no token, which Envoy does not
+      # hold. The main port wants a token for every call, health included.
+      transport_socket_matches:
+        - name: health-plaintext
+          match: {modalfold-health: plaintext}
+          transport_socket:
+            name: envoy.transport_sockets.raw_buffer
+            typed_config:
+              "@type": type.googleapis.com/envoy.extensions.transport_sockets.raw_buffer.v3.RawBuffer
       health_checks:
         - timeout: 2s
           interval: 5s
           unhealthy_threshold: 2
           healthy_threshold: 1
+          transport_socket_match_criteria: {modalfold-health: plaintext}
           grpc_health_check:
             service_name: modalfold.v1.ModalFold
       load_assignment:
@@ -132,13 +143,16 @@ static_resources:
                     socket_address:
                       address: modalfoldd-0.modalfoldd-headless.modalfold.svc.cluster.local
                       port_value: 50051
+                  health_check_config: {port_value: 50052}
               - endpoint:
                   address:
                     socket_address:
                       address: modalfoldd-1.modalfoldd-headless.modalfold.svc.cluster.local
                       port_value: 50051
+                  health_check_config: {port_value: 50052}
               - endpoint:
                   address:
                     socket_address:
                       address: modalfoldd-2.modalfoldd-headless.modalfold.svc.cluster.local
                       port_value: 50051
+                  health_check_config: {port_value: 50052}

@@ -12,6 +12,9 @@ metadata:
     app.kubernetes.io/part-of: modalfold
 data:
   listen: "0.0.0.0:50051"
+  # Health alone, plaintext and without a token (requests up to 4 KiB): for the probes and
+  # for Envoy's health checks, which hold no token. On the pod's address for Envoy.
+  health-listen: "0.0.0.0:50052"
   data-dir: /var/lib/modalfold
   # One job per core of the pod's CPU limit (statefulset.yaml).
   workers: "2"

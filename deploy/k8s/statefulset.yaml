@@ -52,6 +52,8 @@ spec:
           args:
             - --listen
             - $(MODALFOLD_LISTEN)
+            - --health-listen
+            - $(MODALFOLD_HEALTH_LISTEN)
             - --data-dir
             - $(MODALFOLD_DATA_DIR)
             - --workers
@@ -77,6 +79,8 @@ spec:
           env:
             - name: MODALFOLD_LISTEN
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: listen}}
+            - name: MODALFOLD_HEALTH_LISTEN
+              valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: health-listen}}
             - name: MODALFOLD_DATA_DIR
               valueFrom: {configMapKeyRef: {name: modalfoldd-flags, key: data-dir}}
             - name: MODALFOLD_WORKERS
@@ -109,28 +113,28 @@ spec:
             - name: grpc
               containerPort: 50051
               protocol: TCP
-          # The daemon serves TLS only, which the kubelet's native gRPC probes cannot speak:
-          # the probes run the image's CLI against grpc.health.v1.Health over TLS (no token:
-          # Health stays open), trusting the CA of the mounted Secret.
+            - name: health
+              containerPort: 50052
+              protocol: TCP
+          # The probes run the image's CLI against the health port (--health-listen): health
+          # alone, plaintext, no token. The main port serves TLS and wants a token for
+          # every call, health included.
           startupProbe:
             # Reloading many sessions from the volume may take a while after a restart.
             exec:
-              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
-                        "--tls-ca", "/run/secrets/modalfold/ca.crt"]
+              command: ["modalfold", "health", "--server", "127.0.0.1:50052"]
             periodSeconds: 5
             timeoutSeconds: 5
             failureThreshold: 36
           livenessProbe:
             exec:
-              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
-                        "--tls-ca", "/run/secrets/modalfold/ca.crt"]
+              command: ["modalfold", "health", "--server", "127.0.0.1:50052"]
             periodSeconds: 10
             timeoutSeconds: 5
             failureThreshold: 3
           readinessProbe:
             exec:
-              command: ["modalfold", "health", "--server", "127.0.0.1:50051",
-                        "--tls-ca", "/run/secrets/modalfold/ca.crt",
+              command: ["modalfold", "health", "--server", "127.0.0.1:50052",
                         "--service", "modalfold.v1.ModalFold"]
             periodSeconds: 5
             timeoutSeconds: 3

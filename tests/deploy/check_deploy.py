@@ -35,12 +35,15 @@ except ImportError:
     sys.exit("check_deploy: python3-yaml is missing (deploy/install-deps.sh installs it)")
 
 PORT = 50051
+# --health-listen: health alone, plaintext, no token, for probes and Envoy's health checks.
+HEALTH_PORT = 50052
 SESSION_KEY = "x-modalfold-session"
 DATA_DIR = "/var/lib/modalfold"
 
 # The daemon's flags, from the service contract; each takes one value.
 DAEMON_FLAGS = {
     "listen": re.compile(r"^\S+:\d+$"),
+    "health-listen": re.compile(r"^\S+:\d+$"),
     "data-dir": re.compile(r"^/\S*$"),
     "workers": re.compile(r"^[1-9]\d*$"),
     "max-sessions": re.compile(r"^[1-9]\d*$"),
@@ -239,9 +242,9 @@ def check_flags(flags, where, problems):
         problems.expect(bool(rule.match(value)), where, f"--{name} {value!r} is not a valid value")
 
 
-def listen_port(flags):
+def listen_port(flags, flag="listen"):
     for name, value in flags:
-        if name == "listen":
+        if name == flag:
             host, _, port = value.rpartition(":")
             return host, int(port) if port.isdigit() else None
     return None, None
@@ -448,19 +451,18 @@ def check_statefulset(statefulset, configmap, by_kind, problems):
     flags = dict(configmap_flags(configmap))
 
     ports = [p.get("containerPort") for p in container.get("ports", [])]
-    problems.expect(ports == [PORT], where, f"container ports {ports}, expected [{PORT}]")
+    problems.expect(ports == [PORT, HEALTH_PORT], where, f"container ports {ports}, expected [{PORT}, {HEALTH_PORT}]")
     mounts = {m["mountPath"]: m["name"] for m in container.get("volumeMounts", [])}
     for probe in ("startupProbe", "livenessProbe", "readinessProbe"):
-        # The kubelet's native gRPC probes speak no TLS: the CLI probes over TLS instead.
+        # The health port: health alone, plaintext, no token (the main port wants one).
         command = [str(w) for w in ((container.get(probe) or {}).get("exec") or {}).get("command", [])]
         if problems.expect(command[:2] == ["modalfold", "health"], where,
-                           f"{probe} must exec `modalfold health` (the daemon serves TLS only)"):
+                           f"{probe} must exec `modalfold health`"):
             joined = " ".join(command)
-            problems.expect(f"--server 127.0.0.1:{PORT}" in joined, where, f"{probe} must probe 127.0.0.1:{PORT}")
-            ca = command[command.index("--tls-ca") + 1] if "--tls-ca" in command[:-1] else None
-            problems.expect(ca is not None and ca.rpartition("/")[0] in mounts, where,
-                            f"{probe} must pass --tls-ca with the CA of a mounted Secret")
-            problems.expect("--token-file" not in command, where, f"{probe}: health needs no token")
+            problems.expect(f"--server 127.0.0.1:{HEALTH_PORT}" in joined, where,
+                            f"{probe} must probe the health port 127.0.0.1:{HEALTH_PORT}")
+            problems.expect("--tls-ca" not in command, where, f"{probe}: the health port is plaintext")
+            problems.expect("--token-file" not in command, where, f"{probe}: the health port needs no token")
 
     pod_security = pod.get("securityContext", {})
     container_security = container.get("securityContext", {})
@@ -626,10 +628,20 @@ def check_envoy(repo, statefulset, namespace, problems):
                     where, "the cluster must speak TLS to the daemons and verify them (trusted_ca)")
     checks = cluster.get("health_checks", [])
     problems.expect(any("grpc_health_check" in c for c in checks), where, "no gRPC health check")
+    # Health checks go to the health port, plaintext: the main port wants a token Envoy lacks.
+    plaintext = [m.get("match") for m in cluster.get("transport_socket_matches", [])
+                 if (m.get("transport_socket") or {}).get("name") == "envoy.transport_sockets.raw_buffer"]
+    for health_check in checks:
+        problems.expect(health_check.get("transport_socket_match_criteria") in plaintext, where,
+                        "health checks must select a plaintext (raw_buffer) transport_socket_matches entry")
     endpoints = envoy_endpoints(cluster)
     for endpoint in endpoints:
         problems.expect(endpoint.get("port_value") == PORT, where,
                         f"endpoint {endpoint.get('address')} port {endpoint.get('port_value')}, expected {PORT}")
+    health_ports = [(e["endpoint"].get("health_check_config") or {}).get("port_value")
+                    for group in cluster["load_assignment"]["endpoints"] for e in group["lb_endpoints"]]
+    problems.expect(health_ports == [HEALTH_PORT] * len(endpoints), where,
+                    f"endpoints' health_check_config ports {health_ports}, expected {HEALTH_PORT} each")
     if statefulset is not None:
         name = statefulset["metadata"]["name"]
         expected = [f"{name}-{i}.{statefulset['spec']['serviceName']}.{namespace}.svc.cluster.local"
@@ -653,10 +665,9 @@ def check_dockerfile_runtime(repo, problems):
     problems.expect(volumes == [DATA_DIR], where, f"VOLUME {volumes}, expected [{DATA_DIR}]")
     health = [a for k, a in runtime if k == "HEALTHCHECK"]
     if problems.expect(len(health) == 1, where, "expected one HEALTHCHECK"):
-        problems.expect(f"127.0.0.1:{PORT}" in health[0] and "health" in health[0], where,
-                        f"HEALTHCHECK must run `modalfold health --server 127.0.0.1:{PORT}`")
-        problems.expect(f"{SECRETS_DIR}/ca.crt" in health[0], where,
-                        f"HEALTHCHECK must trust {SECRETS_DIR}/ca.crt (the daemon serves TLS)")
+        problems.expect(f"127.0.0.1:{HEALTH_PORT}" in health[0] and "health" in health[0], where,
+                        f"HEALTHCHECK must run `modalfold health --server 127.0.0.1:{HEALTH_PORT}` "
+                        "(the health port: no token)")
     entrypoint = [exec_form(a) for k, a in runtime if k == "ENTRYPOINT"]
     if problems.expect(len(entrypoint) == 1 and entrypoint[0], where, "expected one exec-form ENTRYPOINT"):
         argv = entrypoint[0]
@@ -665,6 +676,9 @@ def check_dockerfile_runtime(repo, problems):
         check_flags(flags, where + " ENTRYPOINT", problems)
         problems.expect(listen_port(flags) == ("0.0.0.0", PORT), where,
                         f"ENTRYPOINT must --listen 0.0.0.0:{PORT}, has {listen_port(flags)}")
+        problems.expect(listen_port(flags, "health-listen") == ("127.0.0.1", HEALTH_PORT), where,
+                        f"ENTRYPOINT must --health-listen 127.0.0.1:{HEALTH_PORT} (for HEALTHCHECK, "
+                        f"inside the container), has {listen_port(flags, 'health-listen')}")
         problems.expect(("data-dir", DATA_DIR) in flags, where, f"ENTRYPOINT must set --data-dir {DATA_DIR}")
         for flag in SECRET_FLAGS:
             problems.expect(dict(flags).get(flag, "").startswith(SECRETS_DIR + "/"), where,
@@ -690,7 +704,10 @@ def check_compose(repo, entrypoint_flags, problems):
     published = [str(p).rsplit(":", 1)[-1] for p in service.get("ports", [])]
     problems.expect(published == [str(PORT)], where, f"published container ports {published}, expected [{PORT}]")
     test = " ".join(str(w) for w in (service.get("healthcheck") or {}).get("test", []))
-    problems.expect(f"--server 127.0.0.1:{PORT}" in test, where, f"healthcheck must probe 127.0.0.1:{PORT}")
+    problems.expect(f"--server 127.0.0.1:{HEALTH_PORT}" in test, where,
+                    f"healthcheck must probe the health port 127.0.0.1:{HEALTH_PORT}")
+    problems.expect(listen_port(entrypoint_flags + flags, "health-listen")[1] == HEALTH_PORT, where,
+                    f"--health-listen must be on port {HEALTH_PORT} for the healthcheck")
     volumes = [str(v).split(":") for v in service.get("volumes", [])]
     problems.expect(any(v[-1] == DATA_DIR and v[0] in (compose.get("volumes") or {}) for v in volumes), where,
                     f"{DATA_DIR} is not a named volume declared under volumes:")
@@ -706,9 +723,8 @@ def check_compose(repo, entrypoint_flags, problems):
         path = effective.get(flag, "")
         problems.expect(path in targets, where,
                         f"--{flag} {path!r} is not a mounted compose secret (TLS and a token by default)")
-    ca = re.search(r"--tls-ca (\S+)", test)
-    problems.expect(ca is not None and ca.group(1) in targets, where,
-                    "healthcheck must pass --tls-ca with the mounted CA (the daemon serves TLS)")
+    problems.expect("--tls-ca" not in test and "--token-file" not in test, where,
+                    "healthcheck: the health port is plaintext and needs no token")
 
 
 def check_unit(repo, problems):
@@ -755,6 +771,8 @@ def check_manifests(repo):
         flags = configmap_flags(configmap)
         check_flags(flags, where, problems)
         problems.expect(listen_port(flags) == ("0.0.0.0", PORT), where, f"listen must be 0.0.0.0:{PORT}")
+        problems.expect(listen_port(flags, "health-listen") == ("0.0.0.0", HEALTH_PORT), where,
+                        f"health-listen must be 0.0.0.0:{HEALTH_PORT} (Envoy's health checks reach it)")
         problems.expect(dict(flags).get("data-dir") == DATA_DIR, where, f"data-dir must be {DATA_DIR}")
     if statefulset is not None and configmap is not None:
         check_statefulset_args(statefulset, configmap, problems)
@@ -827,7 +845,7 @@ def make_secrets(repo, directory):
         raise RuntimeError(f"deploy/make-secrets.sh failed ({result.returncode}): {result.stderr.strip()}")
 
 
-def rewrite_for_loopback(repo, flags, port, scratch):
+def rewrite_for_loopback(repo, flags, port, health_port, scratch):
     """The flags with everything host-specific pointed into `scratch` on loopback; the
     token and TLS files are the ones deploy/make-secrets.sh makes there."""
     rewritten = []
@@ -837,6 +855,8 @@ def rewrite_for_loopback(repo, flags, port, scratch):
     for name, value in flags:
         if name == "listen":
             value = f"127.0.0.1:{port}"
+        elif name == "health-listen":
+            value = f"127.0.0.1:{health_port}"
         elif name == "data-dir":
             value = str(scratch / "data")
             os.makedirs(value, exist_ok=True)
@@ -875,18 +895,23 @@ def run_daemon(repo, label, daemon, cli, flags, probe_with_token, args, problems
     with tempfile.TemporaryDirectory(prefix="modalfold-deploy-check-") as scratch_name:
         scratch = Path(scratch_name)
         port = free_loopback_port()
+        health_port = free_loopback_port()
         try:
-            flags = rewrite_for_loopback(repo, flags, port, scratch)
+            flags = rewrite_for_loopback(repo, flags, port, health_port, scratch)
         except (RuntimeError, subprocess.TimeoutExpired) as error:
             problems.add(label, str(error))
             return
         token_file = dict(flags).get("auth-token-file")
         ca_file = str(scratch / "secrets" / "ca.crt") if "tls-cert" in dict(flags) else None
         argv = [daemon] + [w for name, value in flags for w in (f"--{name}", value)]
+        # Probes without a token ask the health port (plaintext), as the Kubernetes ones do.
+        probe_port, probe_ca = port, ca_file
+        if not probe_with_token and "health-listen" in dict(flags):
+            probe_port, probe_ca = health_port, None
 
         # Nothing listens yet: a probe that passes now would prove nothing later.
-        if probe_health(cli, port, token_file, args.probe_timeout, ca_file) == 0:
-            problems.add(label, f"`modalfold health` exits 0 with nothing listening on 127.0.0.1:{port}")
+        if probe_health(cli, probe_port, token_file, args.probe_timeout, probe_ca) == 0:
+            problems.add(label, f"`modalfold health` exits 0 with nothing listening on 127.0.0.1:{probe_port}")
             return
 
         log_path = scratch / "daemon.log"
@@ -902,8 +927,8 @@ def run_daemon(repo, label, daemon, cli, flags, probe_with_token, args, problems
             healthy = False
             while time.monotonic() < deadline and process.poll() is None:
                 remaining = max(0.5, deadline - time.monotonic())
-                if probe_health(cli, port, token_file if probe_with_token else None,
-                                min(args.probe_timeout, remaining), ca_file) == 0:
+                if probe_health(cli, probe_port, token_file if probe_with_token else None,
+                                min(args.probe_timeout, remaining), probe_ca) == 0:
                     healthy = True
                     break
                 time.sleep(0.2)
@@ -914,12 +939,15 @@ def run_daemon(repo, label, daemon, cli, flags, probe_with_token, args, problems
                 elif not probe_with_token and token_file and probe_health(cli, port, token_file,
                                                                           args.probe_timeout, ca_file) == 0:
                     problems.add(label, "health answers only with the token; the Kubernetes probes send "
-                                        "none, so pods would never become Ready: serve grpc.health.v1.Health "
-                                        "without authentication")
+                                        "none, so pods would never become Ready: set health-listen (the "
+                                        "health port serves health without a token)")
                 else:
                     problems.add(label, f"no SERVING answer within {args.start_timeout:g} s\n"
                                         f"  command: {shlex.join(argv)}\n  log:\n    {log_tail(log_path)}")
                 return
+            # With a token the main port answers nothing without it, health included.
+            if token_file and probe_health(cli, port, None, args.probe_timeout, ca_file) == 0:
+                problems.add(label, f"127.0.0.1:{port} answers health without the token")
             process.send_signal(signal.SIGTERM)
             try:
                 status = process.wait(timeout=args.stop_timeout)

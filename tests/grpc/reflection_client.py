@@ -5,8 +5,10 @@ No code generated from proto/: the script asks the daemon's reflection service
 (grpc.reflection.v1alpha, what libgrpc++ serves) for the file descriptors of
 modalfold.v1.ModalFold, builds the message classes from them at run time, and calls
 CreateSession, GetSession, ComputeModes (a server stream) and DeleteSession with requests
-written in proto3 JSON, carrying the bearer token as `authorization` metadata. It checks
-the answers a free sheet must give, and that a call without the token is refused.
+written in proto3 JSON. Every call carries the bearer token as `authorization` metadata,
+reflection's too: with tokens the daemon serves nothing without one. It checks the answers
+a free sheet must give, and that a call without the token, reflection or ModalFold, is
+refused as UNAUTHENTICATED.
 
 Needs Debian's python3-grpcio and python3-protobuf. Exit 0 when all holds, else 1.
 """
@@ -86,21 +88,23 @@ def reflection_messages():
             message_class(pool, "grpc.reflection.v1alpha.ServerReflectionResponse"))
 
 
-def ask_reflection(channel, requests):
+def ask_reflection(channel, requests, metadata):
     """One ServerReflectionInfo stream: a response per request (given as field -> value)."""
     request_class, response_class = reflection_messages()
     call = channel.stream_stream(REFLECTION_METHOD, request_serializer=request_class.SerializeToString,
                                  response_deserializer=response_class.FromString)
-    responses = list(call(iter([request_class(**r) for r in requests]), timeout=CALL_SECONDS))
+    responses = list(call(iter([request_class(**r) for r in requests]), timeout=CALL_SECONDS,
+                          metadata=metadata))
     for response in responses:
         if response.WhichOneof("message_response") == "error_response":
             raise RuntimeError(f"reflection: {response.error_response.error_message}")
     return responses
 
 
-def service_pool(channel):
+def service_pool(channel, metadata):
     """A descriptor pool holding modalfold.v1 as the server describes it (with dependencies)."""
-    listed, files = ask_reflection(channel, [{"list_services": ""}, {"file_containing_symbol": SERVICE}])
+    listed, files = ask_reflection(channel, [{"list_services": ""}, {"file_containing_symbol": SERVICE}],
+                                   metadata)
     names = [s.name for s in listed.list_services_response.service]
     if SERVICE not in names:
         raise RuntimeError(f"reflection lists {names}, not {SERVICE}")
@@ -154,8 +158,16 @@ def check(condition, what, problems):
 
 def exercise(address, token, problems):
     with grpc.insecure_channel(address) as channel:
-        pool = service_pool(channel)
-        stub = DynamicStub(channel, pool, SERVICE, [("authorization", f"Bearer {token}")])
+        authorization = [("authorization", f"Bearer {token}")]
+        for metadata, what in (([], "without a token"), ([("authorization", "Bearer wrong")], "with a wrong token")):
+            try:
+                ask_reflection(channel, [{"list_services": ""}], metadata)
+                problems.append(f"reflection {what} was not refused")
+            except grpc.RpcError as error:
+                check(error.code() == grpc.StatusCode.UNAUTHENTICATED,
+                      f"reflection {what}: {error.code()}, expected UNAUTHENTICATED", problems)
+        pool = service_pool(channel, authorization)
+        stub = DynamicStub(channel, pool, SERVICE, authorization)
 
         try:
             stub.call("ListSessions", "{}", metadata=[])

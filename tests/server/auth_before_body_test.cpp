@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "tests/server/daemon_process.h"
 #include "tests/server/test_server.h"
 
@@ -86,6 +87,38 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
               static_cast<std::int64_t>(kBodyBytes))
         << "the measurement cannot tell a parsed body";
   }
+}
+
+TEST(AuthBeforeBody, TheDaemonsHealthPortRefusesALargeRequestAndAnswersProbes) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "tenants") << "alice alice-secret\n";
+  const std::filesystem::path log = dir.path() / "daemon.log";
+  testing::Daemon daemon({"--listen", "127.0.0.1:0", "--health-listen", "127.0.0.1:0",
+                          "--auth-tokens", (dir.path() / "tenants").string()},
+                         log);
+  ASSERT_NE(daemon.health_port(), 0) << testing::text_of(log);
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(kReceiveLimit);
+  auto health = grpc::health::v1::Health::NewStub(
+      grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(daemon.health_port()),
+                                grpc::InsecureChannelCredentials(), args));
+  const auto check = [&](const std::string& service) {
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    grpc::health::v1::HealthCheckResponse response;
+    const grpc::Status status = health->Check(context(30s).get(), request, &response);
+    return std::pair{status, response.status()};
+  };
+  const auto [normal, serving] = check("");
+  ASSERT_TRUE(normal.ok()) << normal.error_message();
+  EXPECT_EQ(serving, grpc::health::v1::HealthCheckResponse::SERVING);
+  // Refused by the port's receive limit, before it is parsed (gRPC 1.51's transport still
+  // receives the whole message first: docs/operations.md).
+  const auto [big, unused] = check(std::string(kBodyBytes, 'x'));
+  EXPECT_EQ(big.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.error_message();
+  const auto [after, still_serving] = check("modalfold.v1.ModalFold");
+  ASSERT_TRUE(after.ok()) << after.error_message();
+  EXPECT_EQ(still_serving, grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 }  // namespace

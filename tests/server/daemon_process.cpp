@@ -86,6 +86,11 @@ Daemon::Daemon(const std::vector<std::string>& args, const std::filesystem::path
         return port_ != 0;
       },
       kStartTimeout);
+  // Logged before the start line.
+  const std::regex health_line(R"(\(health port (\d+);)");
+  std::smatch match;
+  const std::string text = text_of(log);
+  if (std::regex_search(text, match, health_line)) health_port_ = std::stoi(match[1]);
 }
 
 Daemon::~Daemon() { kill(SIGKILL); }

@@ -65,6 +65,8 @@ class Daemon {
 
   /// 0 when the daemon did not print its start line within the start timeout.
   int port() const { return port_; }
+  /// The health port (--health-listen), from its start line; 0 without one.
+  int health_port() const { return health_port_; }
   pid_t pid() const { return pid_; }
   std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   std::unique_ptr<v1::ModalFold::Stub> stub() const;
@@ -80,6 +82,7 @@ class Daemon {
  private:
   pid_t pid_ = -1;
   int port_ = 0;
+  int health_port_ = 0;
   std::filesystem::path private_mount_;
 };
 

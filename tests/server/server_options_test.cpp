@@ -15,21 +15,23 @@ TEST(ServerOptions, Defaults) {
   EXPECT_EQ(parsed->options.listen, "127.0.0.1:50051");
   EXPECT_EQ(parsed->options.service.session_ttl, 24h);
   EXPECT_TRUE(parsed->options.service.data_dir.empty());
+  EXPECT_TRUE(parsed->options.health_listen.empty());
   EXPECT_FALSE(parsed->options.service.allow_mesh_paths);
   EXPECT_FALSE(parsed->help);
 }
 
 TEST(ServerOptions, EveryFlag) {
   auto parsed =
-      parse_server_flags({"--listen",    "0.0.0.0:7000",      "--data-dir", "/var/lib/mf",
-                          "--workers=4", "--max-sessions",    "10",         "--max-vertices",
-                          "2000",        "--max-queued-jobs", "5",          "--session-ttl",
-                          "30m",         "--tls-cert",        "c.pem",      "--tls-key",
-                          "k.pem",       "--auth-token-file", "t.txt",      "--log-level",
-                          "debug"});
+      parse_server_flags({"--listen",    "0.0.0.0:7000",      "--data-dir",  "/var/lib/mf",
+                          "--workers=4", "--max-sessions",    "10",          "--max-vertices",
+                          "2000",        "--max-queued-jobs", "5",           "--session-ttl",
+                          "30m",         "--tls-cert",        "c.pem",       "--tls-key",
+                          "k.pem",       "--auth-token-file", "t.txt",       "--log-level",
+                          "debug",       "--health-listen",   "0.0.0.0:7001"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServerOptions& o = parsed->options;
   EXPECT_EQ(o.listen, "0.0.0.0:7000");
+  EXPECT_EQ(o.health_listen, "0.0.0.0:7001");
   EXPECT_EQ(o.service.data_dir, "/var/lib/mf");
   EXPECT_EQ(o.service.workers, 4);
   EXPECT_EQ(o.service.max_sessions, 10);
@@ -198,6 +200,9 @@ TEST(ServerOptions, BadFlagsSayWhich) {
       {{"--listen", "127.0.0.1:99999"},
        "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got "
        "\"127.0.0.1:99999\""},
+      {{"--health-listen", "127.0.0.1:"},
+       "--health-listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got "
+       "\"127.0.0.1:\""},
       {{"--listen", "localhost"},
        "--listen: expected HOST:PORT with a port in [0, 65535] (or unix:PATH), got \"localhost\""},
       {{"--session-ttl", "9223372036854775807h"},

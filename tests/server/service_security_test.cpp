@@ -49,10 +49,67 @@ TEST(ServiceSecurity, BearerToken) {
   auto ctx = context();
   EXPECT_EQ(testing::read_all(*stub->ComputeModes(ctx.get(), modes)).status.error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
-  // Health stays open for probes.
+  // Health on this port needs the token too (probes without one use --health-listen).
   auto health = grpc::health::v1::Health::NewStub(server->channel());
   grpc::health::v1::HealthCheckResponse response;
-  EXPECT_TRUE(health->Check(context().get(), {}, &response).ok());
+  EXPECT_EQ(health->Check(context().get(), {}, &response).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  auto with_token = context();
+  with_token->AddMetadata("authorization", "Bearer correct-horse");
+  ASSERT_TRUE(health->Check(with_token.get(), {}, &response).ok());
+  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+grpc::Status check_health(grpc::health::v1::Health::Stub& health, const std::string& service,
+                          grpc::health::v1::HealthCheckResponse* response) {
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  return health.Check(context().get(), request, response);
+}
+
+TEST(ServiceSecurity, TheHealthPortServesHealthAloneWithoutATokenAndOnlySmallRequests) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "tenants") << "alice alice-secret\n";
+  ServerOptions options = testing::test_options();
+  options.service.auth_tokens_file = (dir.path() / "tenants").string();
+  options.health_listen = "127.0.0.1:0";
+  auto server = testing::TestServer::start(options);
+  ASSERT_NE(server, nullptr);
+  ASSERT_NE(server->server().health_port(), 0);
+  ASSERT_NE(server->server().health_port(), server->server().port());
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(1 << 20);
+  auto channel =
+      grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server->server().health_port()),
+                                grpc::InsecureChannelCredentials(), args);
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  // A probe needs no token there...
+  grpc::health::v1::HealthCheckResponse response;
+  for (const std::string service : {"", "modalfold.v1.ModalFold"}) {
+    ASSERT_TRUE(check_health(*health, service, &response).ok()) << service;
+    EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING) << service;
+  }
+  // ...but a request beyond the port's small limit is refused before it is parsed,
+  const grpc::Status big =
+      check_health(*health, std::string(kHealthMaxReceiveBytes + 1, 'x'), &response);
+  EXPECT_EQ(big.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.error_message();
+  // and nothing but health is served: not ModalFold, even with a token.
+  auto stub = v1::ModalFold::NewStub(channel);
+  EXPECT_EQ(list_sessions(*stub, "Bearer alice-secret").error_code(),
+            grpc::StatusCode::UNIMPLEMENTED);
+  // The drain shows there as on the main port.
+  server->server().begin_drain();
+  ASSERT_TRUE(check_health(*health, "", &response).ok());
+  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+}
+
+TEST(ServiceSecurity, AHealthPortThatCannotBeBoundRefusesToStart) {
+  ServerOptions options = testing::test_options();
+  options.health_listen = "192.0.2.1:1";  // TEST-NET-1: no local interface has it
+  auto started = ModalFoldServer::BuildAndStart(options);
+  ASSERT_FALSE(started.ok());
+  EXPECT_NE(started.status().message().find("--health-listen"), std::string::npos)
+      << started.status().to_string();
 }
 
 /// A big CreateSession: a mesh of `bytes` of coordinates.
@@ -151,7 +208,8 @@ TEST(ServiceSecurity, OverTlsTheTokenIsCheckedBeforeTheMessageIsRead) {
     const grpc::Status status = stub->CreateSession(ctx.get(), big, &session);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
   }
-  // With the token the same call reaches the limit; small calls work; health stays open.
+  // With the token the same call reaches the limit; small calls work; health needs the token
+  // here too.
   auto ctx = context();
   ctx->AddMetadata("authorization", "Bearer alice-secret");
   v1::Session session;
@@ -160,7 +218,11 @@ TEST(ServiceSecurity, OverTlsTheTokenIsCheckedBeforeTheMessageIsRead) {
   EXPECT_TRUE(list_sessions(*stub, "Bearer alice-secret").ok());
   auto health = grpc::health::v1::Health::NewStub(channel);
   grpc::health::v1::HealthCheckResponse response;
-  EXPECT_TRUE(health->Check(context().get(), {}, &response).ok());
+  EXPECT_EQ(health->Check(context().get(), {}, &response).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  auto with_token = context();
+  with_token->AddMetadata("authorization", "Bearer alice-secret");
+  EXPECT_TRUE(health->Check(with_token.get(), {}, &response).ok());
 }
 
 TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {
