@@ -55,8 +55,12 @@ constexpr std::int64_t kDenseMatrices = 4;
 /// Vectors of the free DOFs an equilibrium solve keeps (Newton step, gradient, line search,
 /// predictor, saddle escape, rest strains...).
 constexpr std::int64_t kNewtonVectors = 32;
-/// Contact's broad-phase trees, candidate and active pair lists, per face.
-constexpr std::int64_t kContactBytesPerFace = 2048;
+/// Contact's broad-phase trees, candidate and active pair lists, and what the barrier's
+/// couplings add to the Hessian and its factor, per face. Measured on a 40×40 sheet's
+/// tips-meet fold (mode 30 to 210°, 14 steps, contact on): the peak grew 47–51 MB against
+/// 18 MB with contact off, about 9.2 KiB per face; the previous 2 KiB per face left the
+/// estimate (41 MB) below the peak. Rounded up with room for denser contact.
+constexpr std::int64_t kContactBytesPerFace = 16 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
 /// Per assembler thread beyond its buffers: an OpenMP worker's stack and arena slack.

@@ -16,7 +16,7 @@
 ///   * a dense eigensolve's n² matrices where compute_linear_modes must solve densely;
 ///   * kept positions (24 bytes per vertex per step) and the stream's buffered steps (every
 ///     step's record, and the positions of as many steps as the stream buffers);
-///   * contact lists, per face, when contact is not off.
+///   * contact lists and the fill of the barrier's couplings, per face, when contact is not off.
 /// Estimates err high: a request admitted must fit; the test measures one against the peak.
 
 #include <cstdint>

@@ -74,6 +74,7 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
   plan.request.keep_positions = false;
   plan.positions_every = 0;
   plan.request.steps = 10;
+  plan.request.contact.mode = ContactMode::kOff;
   plan.mode_options = modes(200);  // computing many modes first costs more than the fold
   EXPECT_GT(extrapolation_bytes(square(40), plan, false),
             extrapolation_bytes(square(40), plan, true));
