@@ -1,5 +1,6 @@
 target_sources(modalfold_core PRIVATE
   line_search.cpp
+  merged_hessian.cpp
   newton_loop.cpp
   shifted_factorization.cpp
   sparse_cholesky.cpp

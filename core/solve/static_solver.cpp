@@ -86,26 +86,7 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
       entries.clear();
       extra_->add_derivatives(x, gradient, entries);
       out.gradient += dofs.restrict_sum(gradient);
-      std::vector<Eigen::Triplet<double>>& reduced = merged_entries_;
-      reduced.clear();
-      reduced.reserve(entries.size() + out.hessian.nonZeros());
-      for (int c = 0; c < out.hessian.outerSize(); ++c) {
-        for (SparseUpper::InnerIterator it(out.hessian, c); it; ++it)
-          reduced.emplace_back(it.row(), it.col(), it.value());
-      }
-      // Pᵀ H P entry by entry (one weight-1 entry per DOF except on a free lattice's seam).
-      for (const auto& t : entries) {
-        for (const DofEntry& r : dofs.entries(t.row())) {
-          for (const DofEntry& q : dofs.entries(t.col())) {
-            if (r.index <= q.index)
-              reduced.emplace_back(r.index, q.index, r.weight * q.weight * t.value());
-          }
-        }
-      }
-      combined_.resize(out.hessian.rows(), out.hessian.cols());
-      combined_.setFromTriplets(reduced.begin(), reduced.end());
-      combined_.makeCompressed();
-      hessian = &combined_;
+      hessian = &combined_.merge(out.hessian, entries, dofs);
     }
   }
   if (derivatives) {

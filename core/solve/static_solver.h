@@ -8,6 +8,7 @@
 
 #include "core/model/sheet_assembler.h"
 #include "core/solve/extra_potential.h"
+#include "core/solve/merged_hessian.h"
 #include "core/solve/newton.h"
 #include "core/solve/newton_loop.h"
 #include "core/solve/shifted_factorization.h"
@@ -86,10 +87,10 @@ class StaticSolver {
   SparseCholesky cholesky_;
   Evaluation evaluation_;
   ExtraPotential* extra_ = nullptr;
-  SparseUpper combined_;  ///< elastic + extra Hessian, when the extra term is active
-  /// The extra term's Hessian entries and the merged entries, kept between iterations so
-  /// that their capacity is reused (each is a few MB once many contacts are active).
-  std::vector<Eigen::Triplet<double>> extra_entries_, merged_entries_;
+  MergedHessian combined_;  ///< elastic + extra Hessian, when the extra term is active
+  /// The extra term's Hessian entries, kept between iterations so that their capacity is
+  /// reused (tens of MB once many contacts are active: fresh pages cost more than filling).
+  std::vector<Eigen::Triplet<double>> extra_entries_;
   std::vector<int> analysed_outer_, analysed_inner_;
   const SparseUpper* current_hessian_ = nullptr;
   double last_shift_ = 0.0;
