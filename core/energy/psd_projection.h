@@ -12,4 +12,11 @@ bool project_to_psd(Matrix9d& hessian);
 bool project_to_psd(Matrix12d& hessian);
 bool project_to_psd(Matrix18d& hessian);
 
+/// The same for the Hessian of a function of `vertices` points (2 to 4; the first
+/// 3 · vertices rows and columns of `hessian`, the rest zero) that a common translation does
+/// not change, such as a distance: its range lies in the 3 (vertices − 1) dimensions
+/// orthogonal to the translations, so the projection is done there, on a matrix 3 smaller
+/// (the same result up to rounding, the eigendecomposition 2.4× to 8× cheaper).
+bool project_translation_invariant_to_psd(Matrix12d& hessian, int vertices);
+
 }  // namespace modalfold

@@ -324,6 +324,31 @@ TEST(ContactPotential, GradientMatchesFiniteDifferencesOfTheEnergyAcrossConstrai
   }
 }
 
+TEST(ContactPotential, UpdateAtALineSearchTrialTakesOverTheTrialsConstraints) {
+  const Crowded scene = crowded_scene(23.0);
+  const Eigen::VectorXd trial =
+      scene.x + testing::random_vector(static_cast<int>(scene.x.size()), 0.1 * scene.dhat, rng());
+  // The line search's way: the energy at the trial builds its constraints, the update there
+  // takes them over; against an update at the trial that builds its own.
+  SelfContactPotential searched(scene.sheet, ContactOptions{ContactMode::kOn, scene.dhat});
+  SelfContactPotential fresh(scene.sheet, ContactOptions{ContactMode::kOn, scene.dhat});
+  ASSERT_TRUE(searched.update(scene.x));
+  ASSERT_TRUE(fresh.update(scene.x));
+  const double trial_energy = searched.energy(trial);
+  ASSERT_TRUE(searched.update(trial));
+  ASSERT_TRUE(fresh.update(trial));
+  ASSERT_LT(fresh.min_distance(), scene.dhat);
+  EXPECT_EQ(searched.min_distance(), fresh.min_distance());
+  ASSERT_EQ(searched.constraints().size(), fresh.constraints().size());
+  for (size_t k = 0; k < fresh.constraints().size(); ++k) {
+    EXPECT_EQ(searched.constraints()[k].kind, fresh.constraints()[k].kind);
+    EXPECT_EQ(searched.constraints()[k].vertices, fresh.constraints()[k].vertices);
+    EXPECT_EQ(searched.constraints()[k].multiplicity, fresh.constraints()[k].multiplicity);
+  }
+  EXPECT_EQ(searched.energy(trial), fresh.energy(trial));
+  EXPECT_EQ(trial_energy, fresh.energy(trial));
+}
+
 TEST(ContactPotential, EnergyIsC1WhileEdgesTurnThroughParallel) {
   // Two edges crossing at a fixed gap, the upper one turned through parallel: the edge–edge
   // term is mollified within ~1.8° of parallel (its distance switches cases at parallel), and

@@ -264,7 +264,8 @@ void constraint_barrier_derivatives(const ContactConstraint& c, const Eigen::Vec
   }
   gradient *= c.multiplicity;
   hessian *= c.multiplicity;
-  if (project) project_to_psd(hessian);
+  // Distances (and the mollifier) do not see a common translation of the stencil.
+  if (project) project_translation_invariant_to_psd(hessian, c.vertex_count());
   // Exactly symmetric (the blocks above and the projection's V D Vᵀ agree only to rounding),
   // so that both triangles of the assembled matrix carry the same values.
   hessian = 0.5 * (hessian + hessian.transpose()).eval();

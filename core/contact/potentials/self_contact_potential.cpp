@@ -111,7 +111,13 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
       broad_.update(x);
     }
   }
-  constraints_ = constraints_of(broad_.candidates(), x, min_distance_);
+  if (x.size() == x_trial_.size() && x == x_trial_ && trial_min_distance_ < dhat_) {
+    constraints_.swap(trial_constraints_);
+    min_distance_ = trial_min_distance_;
+    x_trial_.resize(0);
+  } else {
+    constraints_ = constraints_of(broad_.candidates(), x, min_distance_);
+  }
   min_distance_ = std::min(min_distance_, mirror_.min_gap(x));
   x_update_ = x;
   updated_ = true;
@@ -126,17 +132,19 @@ bool SelfContactPotential::update(const Eigen::VectorXd& x) {
 }
 
 const std::vector<ContactConstraint>& SelfContactPotential::constraints_at(
-    const Eigen::VectorXd& x, std::vector<ContactConstraint>& storage) const {
+    const Eigen::VectorXd& x) const {
   if (updated_ && x.size() == x_update_.size() && x == x_update_) return constraints_;
-  double ignored = 0.0;
+  if (x.size() == x_trial_.size() && x == x_trial_) return trial_constraints_;
+  double& min_distance = trial_min_distance_;
   if (broad_.covers(x, dhat_)) {
-    storage = constraints_of(broad_.candidates(), x, ignored);
+    trial_constraints_ = constraints_of(broad_.candidates(), x, min_distance);
   } else if (steps_.path_coverage(x) >= dhat_) {
-    storage = constraints_of(steps_.path_candidates(), x, ignored);
+    trial_constraints_ = constraints_of(steps_.path_candidates(), x, min_distance);
   } else {
-    storage = constraints_of(box_candidates(broad_.mesh(), x, dhat_), x, ignored);
+    trial_constraints_ = constraints_of(box_candidates(broad_.mesh(), x, dhat_), x, min_distance);
   }
-  return storage;
+  x_trial_ = x;
+  return trial_constraints_;
 }
 
 std::vector<ContactConstraint> SelfContactPotential::constraints_of(
@@ -152,26 +160,27 @@ std::vector<ContactConstraint> SelfContactPotential::constraints_of(
 
 double SelfContactPotential::energy(const Eigen::VectorXd& x) const {
   if (!active_) return 0.0;
-  std::vector<ContactConstraint> storage;
   const double s_hat = dhat_ * dhat_;
   double sum = 0.0;
-  for (const auto& c : constraints_at(x, storage)) sum += constraint_barrier(c, x, s_hat);
+  for (const auto& c : constraints_at(x)) sum += constraint_barrier(c, x, s_hat);
   return kappa_ * (sum + mirror_.energy(x, s_hat));
 }
 
 void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                                            std::vector<Eigen::Triplet<double>>& hessian) const {
   if (!active_) return;
-  std::vector<ContactConstraint> storage;
   const double s_hat = dhat_ * dhat_;
   mirror_.add_derivatives(x, s_hat, kappa_, !exact_hessian_, gradient, hessian);
   Vector12d g;
   Matrix12d H;
-  const std::vector<ContactConstraint>& constraints = constraints_at(x, storage);
+  const std::vector<ContactConstraint>& constraints = constraints_at(x);
   size_t entry_count = hessian.size();
   for (const auto& c : constraints)
     entry_count += static_cast<size_t>(9 * c.vertex_count() * c.vertex_count());
-  hessian.reserve(entry_count);
+  // Grown geometrically: a vector the caller keeps then settles at its largest size instead
+  // of moving to fresh (page-faulting) memory whenever a few more constraints are active.
+  if (entry_count > hessian.capacity())
+    hessian.reserve(std::max(entry_count, hessian.capacity() + hessian.capacity() / 2));
   for (const auto& c : constraints) {
     constraint_barrier_derivatives(c, x, s_hat, !exact_hessian_, g, H);
     const int n = c.vertex_count();

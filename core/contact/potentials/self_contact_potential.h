@@ -120,10 +120,10 @@ class SelfContactPotential final : public ExtraPotential {
   void set_far_certificate(bool enabled) { far_certificate_ = enabled; }
 
  private:
-  /// The constraints at x: the last update's when x is that state, else rebuilt (with a
-  /// fresh candidate search when the kept lists do not cover x).
-  const std::vector<ContactConstraint>& constraints_at(
-      const Eigen::VectorXd& x, std::vector<ContactConstraint>& storage) const;
+  /// The constraints at x: the last update's when x is that state, the last trial's when x
+  /// is that one, else rebuilt into the trial cache (with a fresh candidate search when the
+  /// kept lists do not cover x).
+  const std::vector<ContactConstraint>& constraints_at(const Eigen::VectorXd& x) const;
 
   /// The pairs the height-field certificate leaves to check at x (dx == nullptr) or on the
   /// path x + t dx within `distance`: none when it clears everything, those of its thin
@@ -168,6 +168,13 @@ class SelfContactPotential final : public ExtraPotential {
   std::vector<ContactConstraint> constraints_;
   double min_distance_;
   double previous_min_distance_;
+  /// The constraints constraints_at built last away from the update's state (a line-search
+  /// trial), where, and the smallest distance over the candidates measured there: the
+  /// update at that state (the accepted trial) takes them over when that distance is below
+  /// d̂, as every candidate set covering d̂ then gives the same constraints and minimum.
+  mutable Eigen::VectorXd x_trial_;
+  mutable std::vector<ContactConstraint> trial_constraints_;
+  mutable double trial_min_distance_ = 0.0;
   /// The last swept search, and the last steps certified far and held by the tree, at
   /// band + kStepCertificateSlack d̂ (a cache: the interface's const methods refill it).
   mutable ContactStepMemory steps_;
