@@ -307,6 +307,39 @@ Eigen::VectorXd shape_operator_strains(const SheetElements& elements, const Eige
   return strains;
 }
 
+std::shared_ptr<SheetElements> build_sheet_elements(
+    const TriangleMesh& mesh, const MeshTopology& topology, const MaterialConstants& material,
+    const BoundarySetup& boundary, BendingModel bending, Eigen::VectorXd& lumped_mass) {
+  const MaterialConstants& mc = material;
+  auto elements = std::make_shared<SheetElements>();
+  elements->vertex_count = mesh.vertex_count();
+  elements->images = boundary.images;
+  elements->free_lattice = boundary.free_lattice;
+  elements->periodic_representative.resize(mesh.vertex_count());
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    elements->periodic_representative[v] = boundary.representative[3 * v] / 3;
+  elements->lattice_offset = boundary.lattice_offset;
+  elements->membrane_stiffness = mc.thickness * mc.plane_stress;
+  elements->bending_stiffness = mc.plane_stress;
+  add_membrane_elements(mesh, mc, *elements, lumped_mass);
+  add_hinge_elements(mesh, topology, mc, boundary, *elements);
+  if (bending == BendingModel::kShapeOperator) {
+    add_shape_operator_elements(mesh, mc, boundary, *elements);
+  }
+  return elements;
+}
+
+Status check_thin_sheet(const MaterialConstants& material, const TriangleMesh& mesh) {
+  const double size = mesh.bounding_box_diagonal();
+  if (!(material.thickness < size)) {
+    return invalid_argument("material.thickness: " + scientific(material.thickness) +
+                            " m is not below the sheet's size " + scientific(size) +
+                            " m (bounding-box diagonal): not a thin sheet (check the units of "
+                            "the thickness and of the mesh)");
+  }
+  return {};
+}
+
 StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   if (spec.mesh.vertex_count() == 0 || spec.mesh.face_count() == 0) {
     return invalid_argument("mesh: empty (need at least one triangle)");
@@ -332,22 +365,9 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
       setup_boundary(mesh, sheet.topology_, sheet.spec_.boundary, sheet.mean_edge_length_);
   if (!boundary.ok()) return boundary.status();
 
-  auto elements = std::make_shared<SheetElements>();
-  elements->vertex_count = mesh.vertex_count();
-  elements->images = boundary->images;
-  elements->free_lattice = boundary->free_lattice;
-  elements->periodic_representative.resize(mesh.vertex_count());
-  for (int v = 0; v < mesh.vertex_count(); ++v)
-    elements->periodic_representative[v] = boundary->representative[3 * v] / 3;
-  elements->lattice_offset = boundary->lattice_offset;
-  elements->membrane_stiffness = mc.thickness * mc.plane_stress;
-  elements->bending_stiffness = mc.plane_stress;
   sheet.lumped_mass_ = Eigen::VectorXd::Zero(sheet.dof_count());
-  add_membrane_elements(mesh, mc, *elements, sheet.lumped_mass_);
-  add_hinge_elements(mesh, sheet.topology_, mc, *boundary, *elements);
-  if (sheet.spec_.bending == BendingModel::kShapeOperator) {
-    add_shape_operator_elements(mesh, mc, *boundary, *elements);
-  }
+  const std::shared_ptr<const SheetElements> elements = build_sheet_elements(
+      mesh, sheet.topology_, mc, *boundary, sheet.spec_.bending, sheet.lumped_mass_);
   sheet.elements_ = elements;
 
   // Rest strains of the reference configuration: nothing may assume a flat sheet.
@@ -362,13 +382,7 @@ StatusOr<Sheet> Sheet::create(SheetSpec spec) {
   sheet.membrane_force_scale_ = mc.thickness *
                                 std::max(mc.plane_stress(0, 0), mc.plane_stress(1, 1)) *
                                 sheet.mean_edge_length_;
-  const double size = mesh.bounding_box_diagonal();
-  if (!(mc.thickness < size)) {
-    return invalid_argument("material.thickness: " + scientific(mc.thickness) +
-                            " m is not below the sheet's size " + scientific(size) +
-                            " m (bounding-box diagonal): not a thin sheet (check the units of "
-                            "the thickness and of the mesh)");
-  }
+  MODALFOLD_RETURN_IF_ERROR(check_thin_sheet(mc, mesh));
   MODALFOLD_RETURN_IF_ERROR(check_representable_scales(
       sheet.membrane_force_scale_ / sheet.mean_edge_length_, sheet.force_scale_,
       sheet.lumped_mass_.sum() /

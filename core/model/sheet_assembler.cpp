@@ -116,51 +116,39 @@ void accumulate_range(const SheetElements& el, const Elements& elements, int beg
   }
 }
 
-}  // namespace
-
-SheetAssembler::SheetAssembler(const Sheet& sheet, DofMap dofs, AssemblyOptions options)
-    : sheet_(&sheet), dofs_(std::move(dofs)), options_(options) {
-  build_pattern();
-}
-
-void SheetAssembler::build_pattern() {
-  const SheetElements& el = sheet_->elements();
-  const bool hinge_model = sheet_->bending() == BendingModel::kHinge;
-  const int n = dofs_.free_count();
-  const bool weighted = dofs_.is_weighted();
-  // Visits every element's upper-triangle entries (row <= column) of the reduced Hessian.
-  auto for_each_entry = [&](const auto& visit) {
-    auto visit_elements = [&](const auto& elements) {
-      for (const auto& element : elements) {
-        constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
-        if (weighted) {
-          const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
-          for (const auto& row_p : rows) {
-            for (const auto& row_q : rows) {
-              for (const DofEntry& p : row_p) {
-                for (const DofEntry& q : row_q) {
-                  if (p.index <= q.index) visit(p.index, q.index);
-                }
-              }
+/// Visits the upper-triangle entries (row <= column) that the elements add to the reduced
+/// Hessian, as visit(row, column), repeats included.
+template <class Elements, class Visit>
+void visit_upper_entries(const SheetElements& el, const DofMap& dofs, const Elements& elements,
+                         const Visit& visit) {
+  const bool weighted = dofs.is_weighted();
+  for (const auto& element : elements) {
+    constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+    if (weighted) {
+      const auto rows = local_entries<kVertices>(el, dofs, element.vertices);
+      for (const auto& row_p : rows) {
+        for (const auto& row_q : rows) {
+          for (const DofEntry& p : row_p) {
+            for (const DofEntry& q : row_q) {
+              if (p.index <= q.index) visit(p.index, q.index);
             }
-          }
-          continue;
-        }
-        const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
-        for (int p : r) {
-          for (int q : r) {
-            if (p >= 0 && q >= 0 && p <= q) visit(p, q);
           }
         }
       }
-    };
-    visit_elements(el.membrane);
-    if (hinge_model)
-      visit_elements(el.hinges);
-    else
-      visit_elements(el.shape_operators);
-  };
+      continue;
+    }
+    const auto r = reduced_dofs<kVertices>(dofs, el.vertex_count, element.vertices);
+    for (int p : r) {
+      for (int q : r) {
+        if (p >= 0 && q >= 0 && p <= q) visit(p, q);
+      }
+    }
+  }
+}
 
+/// The n × n upper pattern of the entries for_each_entry(visit) visits, values zero.
+template <class ForEachEntry>
+SparseUpper upper_pattern(int n, const ForEachEntry& for_each_entry) {
   // Two passes, counting each column's entries and then placing them into one array of that
   // exact size: growing a list of the ~10^6 entries instead (every element's upper triangle
   // on the 40x40 sheet) spent most of the construction copying and faulting in pages.
@@ -186,74 +174,101 @@ void SheetAssembler::build_pattern() {
   }
   const int unique_count = column_outer.back();
 
-  pattern_.resize(n, n);
-  pattern_.resizeNonZeros(unique_count);
-  int* outer = pattern_.outerIndexPtr();
-  int* inner = pattern_.innerIndexPtr();
-  std::copy(column_outer.begin(), column_outer.end(), outer);
-  std::copy(all_rows, all_rows + unique_count, inner);
-  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + unique_count, 0.0);
+  SparseUpper pattern(n, n);
+  pattern.resizeNonZeros(unique_count);
+  std::copy(column_outer.begin(), column_outer.end(), pattern.outerIndexPtr());
+  std::copy(all_rows, all_rows + unique_count, pattern.innerIndexPtr());
+  std::fill(pattern.valuePtr(), pattern.valuePtr() + unique_count, 0.0);
+  return pattern;
+}
 
-  auto slot_of = [&](int row, int col) {
-    const int* begin = inner + outer[col];
-    const int* end = inner + outer[col + 1];
-    return static_cast<std::int32_t>(std::lower_bound(begin, end, row) - inner);
-  };
-  auto build_weighted_slots = [&](const auto& elements, ElementSlots& slots) {
-    slots.weighted = true;
-    slots.offsets.assign(1, 0);
-    slots.gradient_offsets.assign(1, 0);
-    for (const auto& element : elements) {
-      constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
-      constexpr int kLocal = 3 * kVertices;
-      const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
-      for (int q = 0; q < kLocal; ++q) {
-        for (const DofEntry& eq : rows[q]) {
-          slots.gradient_local.push_back(static_cast<std::uint16_t>(q));
-          slots.gradient_index.push_back(eq.index);
-          slots.gradient_weight.push_back(eq.weight);
-          for (int p = 0; p < kLocal; ++p) {
-            for (const DofEntry& ep : rows[p]) {
-              if (ep.index > eq.index) continue;
-              slots.local.push_back(static_cast<std::uint16_t>(q * kLocal + p));
-              slots.value.push_back(slot_of(ep.index, eq.index));
-              slots.weight.push_back(ep.weight * eq.weight);
-            }
+/// Index of entry (row, col) in the pattern's value array (the entry must be in it).
+std::int32_t pattern_slot(const SparseUpper& pattern, int row, int col) {
+  const int* inner = pattern.innerIndexPtr();
+  const int* begin = inner + pattern.outerIndexPtr()[col];
+  const int* end = inner + pattern.outerIndexPtr()[col + 1];
+  return static_cast<std::int32_t>(std::lower_bound(begin, end, row) - inner);
+}
+
+}  // namespace
+
+SheetAssembler::SheetAssembler(const Sheet& sheet, DofMap dofs, AssemblyOptions options)
+    : sheet_(&sheet), dofs_(std::move(dofs)), options_(options) {
+  build_pattern();
+}
+
+template <class Elements>
+void SheetAssembler::build_weighted_slots(const Elements& elements, ElementSlots& slots) const {
+  const SheetElements& el = sheet_->elements();
+  slots.weighted = true;
+  slots.offsets.assign(1, 0);
+  slots.gradient_offsets.assign(1, 0);
+  for (const auto& element : elements) {
+    constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+    constexpr int kLocal = 3 * kVertices;
+    const auto rows = local_entries<kVertices>(el, dofs_, element.vertices);
+    for (int q = 0; q < kLocal; ++q) {
+      for (const DofEntry& eq : rows[q]) {
+        slots.gradient_local.push_back(static_cast<std::uint16_t>(q));
+        slots.gradient_index.push_back(eq.index);
+        slots.gradient_weight.push_back(eq.weight);
+        for (int p = 0; p < kLocal; ++p) {
+          for (const DofEntry& ep : rows[p]) {
+            if (ep.index > eq.index) continue;
+            slots.local.push_back(static_cast<std::uint16_t>(q * kLocal + p));
+            slots.value.push_back(pattern_slot(pattern_, ep.index, eq.index));
+            slots.weight.push_back(ep.weight * eq.weight);
           }
         }
       }
-      slots.offsets.push_back(static_cast<std::int32_t>(slots.value.size()));
-      slots.gradient_offsets.push_back(static_cast<std::int32_t>(slots.gradient_index.size()));
     }
-  };
-  auto build_slots = [&](const auto& elements, ElementSlots& slots) {
-    if (weighted) {
-      build_weighted_slots(elements, slots);
-      return;
-    }
-    using Element = typename std::decay_t<decltype(elements)>::value_type;
-    constexpr int kUpperEntries = [] {
-      constexpr int kLocal = 3 * static_cast<int>(std::tuple_size_v<decltype(Element::vertices)>);
-      return kLocal * (kLocal + 1) / 2;
-    }();
-    slots.offsets.reserve(elements.size() + 1);
-    slots.offsets.assign(1, 0);
-    slots.local.reserve(elements.size() * kUpperEntries);  // exact unless DOFs are fixed
-    slots.value.reserve(elements.size() * kUpperEntries);
-    for (const auto& element : elements) {
-      constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
-      constexpr int kLocal = 3 * kVertices;
-      const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
-      for (int q = 0; q < kLocal; ++q) {
-        for (int p = 0; p < kLocal; ++p) {
-          if (r[p] < 0 || r[q] < 0 || r[p] > r[q]) continue;
-          slots.local.push_back(static_cast<std::uint16_t>(q * kLocal + p));
-          slots.value.push_back(slot_of(r[p], r[q]));
-        }
+    slots.offsets.push_back(static_cast<std::int32_t>(slots.value.size()));
+    slots.gradient_offsets.push_back(static_cast<std::int32_t>(slots.gradient_index.size()));
+  }
+}
+
+template <class Elements>
+void SheetAssembler::build_slots(const Elements& elements, ElementSlots& slots) const {
+  if (dofs_.is_weighted()) {
+    build_weighted_slots(elements, slots);
+    return;
+  }
+  const SheetElements& el = sheet_->elements();
+  using Element = typename Elements::value_type;
+  constexpr int kUpperEntries = [] {
+    constexpr int kLocal = 3 * static_cast<int>(std::tuple_size_v<decltype(Element::vertices)>);
+    return kLocal * (kLocal + 1) / 2;
+  }();
+  slots.offsets.reserve(elements.size() + 1);
+  slots.offsets.assign(1, 0);
+  slots.local.reserve(elements.size() * kUpperEntries);  // exact unless DOFs are fixed
+  slots.value.reserve(elements.size() * kUpperEntries);
+  for (const auto& element : elements) {
+    constexpr int kVertices = std::tuple_size_v<std::decay_t<decltype(element.vertices)>>;
+    constexpr int kLocal = 3 * kVertices;
+    const auto r = reduced_dofs<kVertices>(dofs_, el.vertex_count, element.vertices);
+    for (int q = 0; q < kLocal; ++q) {
+      for (int p = 0; p < kLocal; ++p) {
+        if (r[p] < 0 || r[q] < 0 || r[p] > r[q]) continue;
+        slots.local.push_back(static_cast<std::uint16_t>(q * kLocal + p));
+        slots.value.push_back(pattern_slot(pattern_, r[p], r[q]));
       }
-      slots.offsets.push_back(static_cast<std::int32_t>(slots.value.size()));
     }
+    slots.offsets.push_back(static_cast<std::int32_t>(slots.value.size()));
+  }
+}
+
+void SheetAssembler::build_pattern() {
+  const SheetElements& el = sheet_->elements();
+  const bool hinge_model = sheet_->bending() == BendingModel::kHinge;
+  auto for_each_entry = [&](const auto& visit) {
+    visit_upper_entries(el, dofs_, el.membrane, visit);
+    if (hinge_model)
+      visit_upper_entries(el, dofs_, el.hinges, visit);
+    else
+      visit_upper_entries(el, dofs_, el.shape_operators, visit);
   };
+  pattern_ = upper_pattern(dofs_.free_count(), for_each_entry);
   build_slots(el.membrane, membrane_slots_);
   if (hinge_model)
     build_slots(el.hinges, hinge_slots_);

@@ -71,7 +71,14 @@ class SheetAssembler {
     std::vector<std::int32_t> gradient_index;
     std::vector<double> gradient_weight;
   };
+  /// The reduced Hessian's upper pattern, then each element kind's slots into it.
   void build_pattern();
+  /// Element slots into pattern_: each element's upper local entries, or with a weighted DOF
+  /// map (build_weighted_slots) its weighted entries and gradient scatter.
+  template <class Elements>
+  void build_slots(const Elements& elements, ElementSlots& slots) const;
+  template <class Elements>
+  void build_weighted_slots(const Elements& elements, ElementSlots& slots) const;
 
   const Sheet* sheet_;
   DofMap dofs_;

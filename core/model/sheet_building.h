@@ -2,15 +2,19 @@
 /// The steps of Sheet::create (sheet.h) that build the sheet's elements from its mesh,
 /// material and boundary set-up, each a function of its own. They run in this order: the
 /// mean edge length, the membrane elements with the lumped mass, the hinges, and (for the
-/// shape-operator model) the shape-operator elements.
+/// shape-operator model) the shape-operator elements; build_sheet_elements runs the element
+/// steps, check_thin_sheet refuses a sheet that is not thin.
 
 #include <Eigen/Core>
+#include <memory>
 
+#include "core/common/status.h"
 #include "core/material/material.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/triangle_mesh.h"
 #include "core/model/boundary_setup.h"
 #include "core/model/sheet_elements.h"
+#include "core/model/sheet_spec.h"
 
 namespace modalfold {
 
@@ -36,5 +40,16 @@ void add_shape_operator_elements(const TriangleMesh& mesh, const MaterialConstan
 /// The shape operators [S00, S11, S01] of every face at positions x (3 per face, in each
 /// face's material frame): the rest strains of the shape-operator model at the rest state.
 Eigen::VectorXd shape_operator_strains(const SheetElements& elements, const Eigen::VectorXd& x);
+
+/// The sheet's elements: the boundary set-up's images and lattice, the stiffness matrices, and
+/// the membrane, hinge and (for `bending` = shape operator) shape-operator elements. Adds each
+/// face's lumped mass to `lumped_mass` (3n, per DOF).
+std::shared_ptr<SheetElements> build_sheet_elements(
+    const TriangleMesh& mesh, const MeshTopology& topology, const MaterialConstants& material,
+    const BoundarySetup& boundary, BendingModel bending, Eigen::VectorXd& lumped_mass);
+
+/// INVALID_ARGUMENT unless the material's thickness is below the mesh's bounding-box
+/// diagonal (a thicker "sheet" is a unit mistake, not a shell).
+Status check_thin_sheet(const MaterialConstants& material, const TriangleMesh& mesh);
 
 }  // namespace modalfold
