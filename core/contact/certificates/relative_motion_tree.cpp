@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
+#include <utility>
 
 namespace modalfold {
 namespace {
@@ -163,12 +164,8 @@ void RelativeMotionTree::set_reference(const ContactMesh& mesh, const Eigen::Vec
       reference_boxes_);
 }
 
-std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactMesh& mesh,
-                                                                  const Eigen::VectorXd& x,
-                                                                  const Eigen::VectorXd* dx,
-                                                                  double radius, double distance,
-                                                                  size_t max_visits) const {
-  if (!available_ || reference_.size() != x.size()) return std::nullopt;
+void RelativeMotionTree::fit_displacements(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                                           const Eigen::VectorXd* dx) const {
   const auto vertex_count = static_cast<size_t>(mesh.vertex_count);
   // Distances see neither a translation nor a rotation: displacements are taken after
   // turning the state back by the rotation that best fits the path's middle to the
@@ -191,84 +188,87 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactM
   fit_boxes(
       mesh, [&](int v) -> const Eigen::Vector3d& { return end_[static_cast<size_t>(v)]; },
       end_boxes_);
-  auto node_relative = [&](size_t a, size_t b) {
-    return std::max(largest_difference(start_boxes_[a], start_boxes_[b]),
-                    largest_difference(end_boxes_[a], end_boxes_[b]));
-  };
-  // A pair left out of the lists stays beyond `distance` when its relative displacement is
-  // below `slack` (it started beyond `radius`), or when its reference gap exceeds `distance`
-  // plus that displacement.
-  const double slack = radius - distance;
-  auto dropped = [&](double relative, double reference_gap) {
-    return relative < slack || reference_gap - relative > distance;
-  };
-  auto relative_of = [&](const int* p, int np, const int* q, int nq) {
-    double largest2 = 0.0;
-    for (int i = 0; i < np; ++i) {
-      for (int j = 0; j < nq; ++j) {
-        const auto a = static_cast<size_t>(p[i]), b = static_cast<size_t>(q[j]);
-        largest2 = std::max(
-            {largest2, (start_[a] - start_[b]).squaredNorm(), (end_[a] - end_[b]).squaredNorm()});
-      }
+}
+
+double RelativeMotionTree::node_relative(size_t a, size_t b) const {
+  return std::max(largest_difference(start_boxes_[a], start_boxes_[b]),
+                  largest_difference(end_boxes_[a], end_boxes_[b]));
+}
+
+double RelativeMotionTree::primitive_relative(const int* p, int np, const int* q, int nq) const {
+  double largest2 = 0.0;
+  for (int i = 0; i < np; ++i) {
+    for (int j = 0; j < nq; ++j) {
+      const auto a = static_cast<size_t>(p[i]), b = static_cast<size_t>(q[j]);
+      largest2 = std::max(
+          {largest2, (start_[a] - start_[b]).squaredNorm(), (end_[a] - end_[b]).squaredNorm()});
     }
-    return std::sqrt(largest2);
-  };
-  auto reference_box = [&](const int* p, int np) {
-    Aabb box = Aabb::empty();
-    for (int i = 0; i < np; ++i) box.grow(reference_.segment<3>(3 * p[i]));
-    return box;
-  };
-  ContactCandidates out;
-  size_t visits = 0;
-  auto point_face = [&](int v, int f) {
-    ++visits;
-    if (face_has_vertex(mesh, f, v)) return;
-    const std::array<int, 3> corners = face_vertices(mesh, f);
-    const double relative = relative_of(&v, 1, corners.data(), 3);
-    if (relative < slack) return;
-    if (dropped(relative, gap(reference_box(&v, 1), reference_box(corners.data(), 3)))) return;
-    const PointTriangleCandidate pair{v, f};
-    if (dropped(relative, std::sqrt(squared_distance(mesh, reference_, pair)))) return;
-    out.point_triangle.push_back(pair);
-  };
-  auto edge_edge = [&](int a, int b) {
-    ++visits;
-    if (edges_share_vertex(mesh, a, b)) return;
-    const auto& ea = mesh.edges[static_cast<size_t>(a)];
-    const auto& eb = mesh.edges[static_cast<size_t>(b)];
-    const double relative = relative_of(ea.data(), 2, eb.data(), 2);
-    if (relative < slack) return;
-    if (dropped(relative, gap(reference_box(ea.data(), 2), reference_box(eb.data(), 2)))) return;
-    const EdgeEdgeCandidate pair{std::min(a, b), std::max(a, b)};
-    if (dropped(relative, std::sqrt(squared_distance(mesh, reference_, pair)))) return;
-    out.edge_edge.push_back(pair);
-  };
-  auto leaf_pairs = [&](const Node& a, const Node& b, bool self) {
-    for (int i = a.point_begin; i < a.point_end; ++i)
-      for (int j = b.face_begin; j < b.face_end; ++j)
-        point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
-    if (!self) {
-      for (int i = b.point_begin; i < b.point_end; ++i)
-        for (int j = a.face_begin; j < a.face_end; ++j)
-          point_face(points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
-    }
-    for (int i = a.edge_begin; i < a.edge_end; ++i)
-      for (int j = self ? i + 1 : b.edge_begin; j < b.edge_end; ++j)
-        edge_edge(edges_[static_cast<size_t>(i)], edges_[static_cast<size_t>(j)]);
-  };
+  }
+  return std::sqrt(largest2);
+}
+
+Aabb RelativeMotionTree::reference_box(const int* p, int np) const {
+  Aabb box = Aabb::empty();
+  for (int i = 0; i < np; ++i) box.grow(reference_.segment<3>(3 * p[i]));
+  return box;
+}
+
+void RelativeMotionTree::point_face(Search& search, int v, int f) const {
+  ++search.visits;
+  const ContactMesh& mesh = search.mesh;
+  if (face_has_vertex(mesh, f, v)) return;
+  const std::array<int, 3> corners = face_vertices(mesh, f);
+  const double relative = primitive_relative(&v, 1, corners.data(), 3);
+  if (relative < search.slack) return;
+  if (search.dropped(relative, gap(reference_box(&v, 1), reference_box(corners.data(), 3)))) return;
+  const PointTriangleCandidate pair{v, f};
+  if (search.dropped(relative, std::sqrt(squared_distance(mesh, reference_, pair)))) return;
+  search.out.point_triangle.push_back(pair);
+}
+
+void RelativeMotionTree::edge_edge(Search& search, int a, int b) const {
+  ++search.visits;
+  const ContactMesh& mesh = search.mesh;
+  if (edges_share_vertex(mesh, a, b)) return;
+  const auto& ea = mesh.edges[static_cast<size_t>(a)];
+  const auto& eb = mesh.edges[static_cast<size_t>(b)];
+  const double relative = primitive_relative(ea.data(), 2, eb.data(), 2);
+  if (relative < search.slack) return;
+  if (search.dropped(relative, gap(reference_box(ea.data(), 2), reference_box(eb.data(), 2))))
+    return;
+  const EdgeEdgeCandidate pair{std::min(a, b), std::max(a, b)};
+  if (search.dropped(relative, std::sqrt(squared_distance(mesh, reference_, pair)))) return;
+  search.out.edge_edge.push_back(pair);
+}
+
+void RelativeMotionTree::leaf_pairs(Search& search, const Node& a, const Node& b, bool self) const {
+  for (int i = a.point_begin; i < a.point_end; ++i)
+    for (int j = b.face_begin; j < b.face_end; ++j)
+      point_face(search, points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
+  if (!self) {
+    for (int i = b.point_begin; i < b.point_end; ++i)
+      for (int j = a.face_begin; j < a.face_end; ++j)
+        point_face(search, points_[static_cast<size_t>(i)], faces_[static_cast<size_t>(j)]);
+  }
+  for (int i = a.edge_begin; i < a.edge_end; ++i)
+    for (int j = self ? i + 1 : b.edge_begin; j < b.edge_end; ++j)
+      edge_edge(search, edges_[static_cast<size_t>(i)], edges_[static_cast<size_t>(j)]);
+}
+
+bool RelativeMotionTree::descend(Search& search, size_t max_visits) const {
   // Pairs of nodes to examine; first == second: the node's pairs among its own primitives.
   std::vector<std::pair<int, int>> stack{{0, 0}};
   while (!stack.empty()) {
-    if (++visits > max_visits) return std::nullopt;
+    if (++search.visits > max_visits) return false;
     const auto [ia, ib] = stack.back();
     stack.pop_back();
     const Node& a = nodes_[static_cast<size_t>(ia)];
     const Node& b = nodes_[static_cast<size_t>(ib)];
     const double relative = node_relative(static_cast<size_t>(ia), static_cast<size_t>(ib));
     if (ia == ib) {
-      if (relative < slack) continue;
+      if (relative < search.slack) continue;
       if (a.leaf()) {
-        leaf_pairs(a, a, true);
+        leaf_pairs(search, a, a, true);
       } else {
         stack.push_back({a.left, a.left});
         stack.push_back({a.right, a.right});
@@ -276,11 +276,11 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactM
       }
       continue;
     }
-    if (dropped(relative, gap(reference_boxes_[static_cast<size_t>(ia)],
-                              reference_boxes_[static_cast<size_t>(ib)])))
+    if (search.dropped(relative, gap(reference_boxes_[static_cast<size_t>(ia)],
+                                     reference_boxes_[static_cast<size_t>(ib)])))
       continue;
     if (a.leaf() && b.leaf()) {
-      leaf_pairs(a, b, false);
+      leaf_pairs(search, a, b, false);
       continue;
     }
     // Split the node with more faces (the other if it is a leaf).
@@ -294,8 +294,19 @@ std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactM
       stack.push_back({ia, b.right});
     }
   }
-  if (visits > max_visits) return std::nullopt;
-  return out;
+  return search.visits <= max_visits;
+}
+
+std::optional<ContactCandidates> RelativeMotionTree::pairs_beyond(const ContactMesh& mesh,
+                                                                  const Eigen::VectorXd& x,
+                                                                  const Eigen::VectorXd* dx,
+                                                                  double radius, double distance,
+                                                                  size_t max_visits) const {
+  if (!available_ || reference_.size() != x.size()) return std::nullopt;
+  fit_displacements(mesh, x, dx);
+  Search search{mesh, radius - distance, distance, {}, 0};
+  if (!descend(search, max_visits)) return std::nullopt;
+  return std::move(search.out);
 }
 
 }  // namespace modalfold

@@ -74,6 +74,37 @@ class RelativeMotionTree {
   template <typename Value>
   void fit_boxes(const ContactMesh& mesh, Value&& value, std::vector<Aabb>& boxes) const;
 
+  /// One pairs_beyond query: what it lists and how many node and primitive pair tests it
+  /// made. A pair left out of the lists stays beyond `distance` when its relative
+  /// displacement is below `slack` = radius − distance (it started beyond `radius`), or when
+  /// its reference gap exceeds `distance` plus that displacement.
+  struct Search {
+    const ContactMesh& mesh;
+    double slack = 0.0;
+    double distance = 0.0;
+    ContactCandidates out;
+    size_t visits = 0;
+    bool dropped(double relative, double reference_gap) const {
+      return relative < slack || reference_gap - relative > distance;
+    }
+  };
+  /// Fills start_, end_ and their boxes: each vertex's displacement from the reference at
+  /// both ends of the path, with the path's best-fit rotation taken out.
+  void fit_displacements(const ContactMesh& mesh, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd* dx) const;
+  /// Bound on the relative displacement of any vertex of node a and any of node b.
+  double node_relative(size_t a, size_t b) const;
+  /// Largest relative displacement between the vertices p[0..np) and q[0..nq).
+  double primitive_relative(const int* p, int np, const int* q, int nq) const;
+  /// Box of the vertices p[0..np) at the reference.
+  Aabb reference_box(const int* p, int np) const;
+  void point_face(Search& search, int v, int f) const;
+  void edge_edge(Search& search, int a, int b) const;
+  /// The primitive pairs between leaves a and b (self: a's pairs among its own primitives).
+  void leaf_pairs(Search& search, const Node& a, const Node& b, bool self) const;
+  /// Walks the pairs of nodes from the root; false when it took more than max_visits tests.
+  bool descend(Search& search, size_t max_visits) const;
+
   Eigen::VectorXd reference_;
   std::vector<Aabb> reference_boxes_;  ///< per node, its vertices at the reference state
   /// Scratch of pairs_beyond: displacements per vertex and their boxes per node, at each end.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "core/contact/distance/edge_edge_distance.h"
 #include "core/contact/distance/edge_edge_mollifier.h"
@@ -99,6 +100,77 @@ int ContactConstraint::vertex_count() const {
   return 4;
 }
 
+ContactConstraint point_triangle_constraint(int vertex, const std::array<int, 3>& triangle,
+                                            PointTriangleDistanceType type) {
+  const int v = vertex;
+  const auto& t = triangle;
+  using T = PointTriangleDistanceType;
+  switch (type) {
+    case T::kP_T0:
+      return vertex_vertex(v, t[0]);
+    case T::kP_T1:
+      return vertex_vertex(v, t[1]);
+    case T::kP_T2:
+      return vertex_vertex(v, t[2]);
+    case T::kP_E0:
+      return edge_vertex(v, t[0], t[1]);
+    case T::kP_E1:
+      return edge_vertex(v, t[1], t[2]);
+    case T::kP_E2:
+      return edge_vertex(v, t[2], t[0]);
+    case T::kP_T:
+      break;
+  }
+  ContactConstraint c;
+  c.kind = ContactKind::kFaceVertex;
+  c.vertices = {v, t[0], t[1], t[2]};
+  return c;
+}
+
+ContactConstraint edge_edge_constraint(const std::array<int, 2>& a, const std::array<int, 2>& b,
+                                       EdgeEdgeDistanceType type) {
+  using T = EdgeEdgeDistanceType;
+  switch (type) {
+    case T::kEA0_EB0:
+      return vertex_vertex(a[0], b[0]);
+    case T::kEA0_EB1:
+      return vertex_vertex(a[0], b[1]);
+    case T::kEA1_EB0:
+      return vertex_vertex(a[1], b[0]);
+    case T::kEA1_EB1:
+      return vertex_vertex(a[1], b[1]);
+    case T::kEA_EB0:
+      return edge_vertex(b[0], a[0], a[1]);
+    case T::kEA_EB1:
+      return edge_vertex(b[1], a[0], a[1]);
+    case T::kEA0_EB:
+      return edge_vertex(a[0], b[0], b[1]);
+    case T::kEA1_EB:
+      return edge_vertex(a[1], b[0], b[1]);
+    case T::kEA_EB:
+      break;
+  }
+  ContactConstraint c;
+  c.kind = ContactKind::kEdgeEdge;
+  c.vertices = {a[0], a[1], b[0], b[1]};
+  return c;
+}
+
+std::vector<ContactConstraint> merge_duplicate_constraints(
+    std::vector<ContactConstraint> constraints) {
+  std::sort(constraints.begin(), constraints.end(), constraint_less);
+  std::vector<ContactConstraint> merged;
+  merged.reserve(constraints.size());
+  for (const auto& c : constraints) {
+    if (!merged.empty() && same_constraint(merged.back(), c)) {
+      ++merged.back().multiplicity;
+    } else {
+      merged.push_back(c);
+    }
+  }
+  return merged;
+}
+
 std::vector<ContactConstraint> build_contact_constraints(
     const ContactMesh& mesh, const ContactCandidates& candidates, const Eigen::VectorXd& x,
     double s_hat, const std::vector<double>& rest_edge_length2, double& min_distance) {
@@ -106,40 +178,14 @@ std::vector<ContactConstraint> build_contact_constraints(
   double min_d2 = std::numeric_limits<double>::infinity();
   for (const auto& pair : candidates.point_triangle) {
     const int v = pair.vertex;
-    const int t[3] = {mesh.faces(pair.face, 0), mesh.faces(pair.face, 1), mesh.faces(pair.face, 2)};
+    const std::array<int, 3> t = {mesh.faces(pair.face, 0), mesh.faces(pair.face, 1),
+                                  mesh.faces(pair.face, 2)};
     const Eigen::Vector3d p = at(x, v), t0 = at(x, t[0]), t1 = at(x, t[1]), t2 = at(x, t[2]);
     const PointTriangleDistanceType type = point_triangle_distance_type(p, t0, t1, t2);
     const double d2 = point_triangle_distance(p, t0, t1, t2, type);
     min_d2 = std::min(min_d2, d2);
     if (!(d2 < s_hat)) continue;
-    using T = PointTriangleDistanceType;
-    switch (type) {
-      case T::kP_T0:
-        out.push_back(vertex_vertex(v, t[0]));
-        break;
-      case T::kP_T1:
-        out.push_back(vertex_vertex(v, t[1]));
-        break;
-      case T::kP_T2:
-        out.push_back(vertex_vertex(v, t[2]));
-        break;
-      case T::kP_E0:
-        out.push_back(edge_vertex(v, t[0], t[1]));
-        break;
-      case T::kP_E1:
-        out.push_back(edge_vertex(v, t[1], t[2]));
-        break;
-      case T::kP_E2:
-        out.push_back(edge_vertex(v, t[2], t[0]));
-        break;
-      case T::kP_T: {
-        ContactConstraint c;
-        c.kind = ContactKind::kFaceVertex;
-        c.vertices = {v, t[0], t[1], t[2]};
-        out.push_back(c);
-        break;
-      }
-    }
+    out.push_back(point_triangle_constraint(v, t, type));
   }
   for (const auto& pair : candidates.edge_edge) {
     const auto& a = mesh.edges[pair.edge0];
@@ -159,54 +205,10 @@ std::vector<ContactConstraint> build_contact_constraints(
       out.push_back(c);
       continue;
     }
-    using T = EdgeEdgeDistanceType;
-    switch (type) {
-      case T::kEA0_EB0:
-        out.push_back(vertex_vertex(a[0], b[0]));
-        break;
-      case T::kEA0_EB1:
-        out.push_back(vertex_vertex(a[0], b[1]));
-        break;
-      case T::kEA1_EB0:
-        out.push_back(vertex_vertex(a[1], b[0]));
-        break;
-      case T::kEA1_EB1:
-        out.push_back(vertex_vertex(a[1], b[1]));
-        break;
-      case T::kEA_EB0:
-        out.push_back(edge_vertex(b[0], a[0], a[1]));
-        break;
-      case T::kEA_EB1:
-        out.push_back(edge_vertex(b[1], a[0], a[1]));
-        break;
-      case T::kEA0_EB:
-        out.push_back(edge_vertex(a[0], b[0], b[1]));
-        break;
-      case T::kEA1_EB:
-        out.push_back(edge_vertex(a[1], b[0], b[1]));
-        break;
-      case T::kEA_EB: {
-        ContactConstraint c;
-        c.kind = ContactKind::kEdgeEdge;
-        c.vertices = {a[0], a[1], b[0], b[1]};
-        out.push_back(c);
-        break;
-      }
-    }
+    out.push_back(edge_edge_constraint(a, b, type));
   }
   min_distance = std::sqrt(min_d2);
-  // Merge duplicates, counting them.
-  std::sort(out.begin(), out.end(), constraint_less);
-  std::vector<ContactConstraint> merged;
-  merged.reserve(out.size());
-  for (const auto& c : out) {
-    if (!merged.empty() && same_constraint(merged.back(), c)) {
-      ++merged.back().multiplicity;
-    } else {
-      merged.push_back(c);
-    }
-  }
-  return merged;
+  return merge_duplicate_constraints(std::move(out));
 }
 
 double constraint_distance2(const ContactConstraint& c, const Eigen::VectorXd& x) {

@@ -24,6 +24,8 @@
 #include <vector>
 
 #include "core/contact/broad_phase/broad_phase.h"
+#include "core/contact/distance/edge_edge_distance.h"
+#include "core/contact/distance/point_triangle_distance.h"
 #include "core/energy/stencil_types.h"
 
 namespace modalfold {
@@ -39,6 +41,21 @@ struct ContactConstraint {
 
   int vertex_count() const;
 };
+
+/// The constraint on the closest features of a point–triangle pair whose distance has case
+/// `type`: point–point, point–edge or point–face (edge and vertex indices sorted).
+ContactConstraint point_triangle_constraint(int vertex, const std::array<int, 3>& triangle,
+                                            PointTriangleDistanceType type);
+
+/// The constraint on the closest features of an edge–edge pair whose distance has case `type`
+/// (not mollified): point–point, point–edge or the whole edge–edge.
+ContactConstraint edge_edge_constraint(const std::array<int, 2>& a, const std::array<int, 2>& b,
+                                       EdgeEdgeDistanceType type);
+
+/// The constraints sorted by kind and vertices, identical ones merged into one whose
+/// multiplicity counts them.
+std::vector<ContactConstraint> merge_duplicate_constraints(
+    std::vector<ContactConstraint> constraints);
 
 /// Builds the constraints of the candidates at x with squared distance below s_hat = d̂².
 /// `edge_mollifier_threshold[e0][e1]` is computed from the rest lengths: pass the squared
