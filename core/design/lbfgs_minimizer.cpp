@@ -4,6 +4,8 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
+#include <utility>
 #include <vector>
 
 namespace modalfold {
@@ -47,6 +49,81 @@ struct Trial {
   Eigen::VectorXd z, g;
 };
 
+/// The next trial inside the bracket [lo, hi]: the minimiser of the quadratic through f(lo),
+/// f'(lo), f(hi) when f(hi) is known, else bisection; kept away from both ends.
+double next_inside_bracket(const Trial& lo, double lo_slope, double hi, double f_hi) {
+  const double width = hi - lo.alpha;
+  double next = lo.alpha + 0.5 * width;
+  if (std::isfinite(f_hi)) {
+    const double curvature = f_hi - lo.f - lo_slope * width;
+    if (curvature > 0.0) next = lo.alpha - lo_slope * width * width / (2.0 * curvature);
+  }
+  return std::clamp(next, lo.alpha + kLowSafeguard * width, lo.alpha + kHighSafeguard * width);
+}
+
+struct LineSearchOutcome {
+  std::optional<Trial> point;      ///< nullopt: no trial gave sufficient decrease
+  bool evaluation_failed = false;  ///< some trial could not be evaluated
+};
+
+/// Bracketing weak-Wolfe search along d from `start` (alpha = 0, slope f'(0) < 0), first
+/// trial `alpha`: lo satisfies Armijo (initially alpha = 0), hi does not (or could not be
+/// evaluated). Out of trials, the best point with sufficient decrease. A failed evaluation
+/// lowers `step_cap`; every evaluation is counted in `counts`.
+LineSearchOutcome weak_wolfe_search(const LbfgsObjective& objective, const Trial& start,
+                                    const Eigen::VectorXd& d, double slope, double alpha,
+                                    const LbfgsOptions& options, double& step_cap,
+                                    LbfgsResult& counts) {
+  const double infinity = std::numeric_limits<double>::infinity();
+  const double d_norm = d.norm();
+  LineSearchOutcome outcome;
+  Trial lo = start;
+  double lo_slope = slope;
+  double hi = infinity, f_hi = infinity;
+  Trial trial;
+  for (int t = 0; t < options.max_line_search; ++t) {
+    trial.alpha = alpha;
+    trial.z = start.z + alpha * d;
+    trial.g.resize(start.z.size());
+    const std::optional<double> value = objective(trial.z, trial.g);
+    ++counts.evaluations;
+    if (!value || !std::isfinite(*value)) {
+      ++counts.failed_evaluations;
+      outcome.evaluation_failed = true;
+      step_cap = std::min(step_cap, kFailureCap * alpha * d_norm);
+      hi = alpha;
+      f_hi = infinity;
+    } else if (*value > start.f + options.armijo * alpha * slope) {
+      hi = alpha;
+      f_hi = *value;
+    } else {
+      trial.f = *value;
+      const double trial_slope = trial.g.dot(d);
+      if (trial_slope >= options.wolfe * slope) {
+        outcome.point = std::move(trial);
+        return outcome;
+      }
+      lo = trial;  // sufficient decrease, but still steeply downhill: go further
+      lo_slope = trial_slope;
+    }
+    alpha = hi == infinity ? kExtrapolation * alpha : next_inside_bracket(lo, lo_slope, hi, f_hi);
+  }
+  if (lo.alpha != 0.0) outcome.point = std::move(lo);
+  return outcome;
+}
+
+/// Adds the step's (s, y) pair to the memory when its curvature keeps H positive definite,
+/// dropping the oldest beyond `capacity`.
+void remember(std::deque<Pair>& memory, Eigen::VectorXd s, Eigen::VectorXd y, int capacity) {
+  Pair pair{std::move(s), std::move(y), 0.0};
+  const double sy = pair.s.dot(pair.y);
+  if (sy > kCurvatureFloor * pair.s.norm() * pair.y.norm()) {
+    pair.rho = 1.0 / sy;
+    memory.push_back(std::move(pair));
+    if (static_cast<int>(memory.size()) > capacity) memory.pop_front();
+  }
+}
+
 }  // namespace
 
 LbfgsResult minimize_lbfgs(const LbfgsObjective& objective, const Eigen::VectorXd& z0, double f0,
@@ -57,8 +134,8 @@ LbfgsResult minimize_lbfgs(const LbfgsObjective& objective, const Eigen::VectorX
   result.f = f0;
   result.gradient = g0;
   std::deque<Pair> memory;
-  const double infinity = std::numeric_limits<double>::infinity();
-  double step_cap = infinity;  ///< longest first trial, learnt from failed evaluations
+  // The longest first trial, learnt from failed evaluations.
+  double step_cap = std::numeric_limits<double>::infinity();
 
   for (int k = 1; k <= options.max_iterations; ++k) {
     const Eigen::VectorXd& z = result.z;
@@ -77,70 +154,15 @@ LbfgsResult minimize_lbfgs(const LbfgsObjective& objective, const Eigen::VectorX
     const double d_norm = d.norm();
     double alpha = memory.empty() ? options.first_step_length / d_norm : 1.0;
     alpha = std::min(alpha, step_cap / d_norm);
-    bool failed = false;
-
-    // Bracketing weak-Wolfe search: lo satisfies Armijo (initially alpha = 0), hi does not
-    // (or could not be evaluated).
-    Trial lo{0.0, result.f, z, g};
-    double lo_slope = slope;
-    double hi = infinity, f_hi = infinity;
-    bool accepted = false;
-    Trial trial;
-    for (int t = 0; t < options.max_line_search; ++t) {
-      trial.alpha = alpha;
-      trial.z = z + alpha * d;
-      trial.g.resize(z.size());
-      const std::optional<double> value = objective(trial.z, trial.g);
-      ++result.evaluations;
-      if (!value || !std::isfinite(*value)) {
-        ++result.failed_evaluations;
-        failed = true;
-        step_cap = std::min(step_cap, kFailureCap * alpha * d_norm);
-        hi = alpha;
-        f_hi = infinity;
-      } else if (*value > result.f + options.armijo * alpha * slope) {
-        hi = alpha;
-        f_hi = *value;
-      } else {
-        trial.f = *value;
-        const double trial_slope = trial.g.dot(d);
-        if (trial_slope >= options.wolfe * slope) {
-          accepted = true;
-          break;
-        }
-        lo = trial;  // sufficient decrease, but still steeply downhill: go further
-        lo_slope = trial_slope;
-      }
-      if (hi == infinity) {
-        alpha = kExtrapolation * alpha;
-        continue;
-      }
-      // Inside [lo, hi]: minimiser of the quadratic through f(lo), f'(lo), f(hi) when f(hi) is
-      // known, else bisection; kept away from both ends.
-      const double width = hi - lo.alpha;
-      double next = lo.alpha + 0.5 * width;
-      if (std::isfinite(f_hi)) {
-        const double curvature = f_hi - lo.f - lo_slope * width;
-        if (curvature > 0.0) next = lo.alpha - lo_slope * width * width / (2.0 * curvature);
-      }
-      alpha = std::clamp(next, lo.alpha + kLowSafeguard * width, lo.alpha + kHighSafeguard * width);
+    LineSearchOutcome search = weak_wolfe_search(objective, Trial{0.0, result.f, z, g}, d, slope,
+                                                 alpha, options, step_cap, result);
+    if (!search.point) {
+      result.status = LbfgsStatus::kLineSearchFailed;
+      return result;
     }
-    if (!accepted) {
-      if (lo.alpha == 0.0) {
-        result.status = LbfgsStatus::kLineSearchFailed;
-        return result;
-      }
-      trial = std::move(lo);  // out of trials: the best point with sufficient decrease
-    }
-
-    if (!failed) step_cap *= kCapRelax;
-    Pair pair{trial.z - z, trial.g - g, 0.0};
-    const double sy = pair.s.dot(pair.y);
-    if (sy > kCurvatureFloor * pair.s.norm() * pair.y.norm()) {
-      pair.rho = 1.0 / sy;
-      memory.push_back(std::move(pair));
-      if (static_cast<int>(memory.size()) > options.memory) memory.pop_front();
-    }
+    Trial& trial = *search.point;
+    if (!search.evaluation_failed) step_cap *= kCapRelax;
+    remember(memory, trial.z - z, trial.g - g, options.memory);
     result.z = std::move(trial.z);
     result.f = trial.f;
     result.gradient = std::move(trial.g);
