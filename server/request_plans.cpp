@@ -186,12 +186,12 @@ StatusOr<ModeReadPlan> plan_get_mode(const v1::GetModeRequest& request, const v1
   return plan;
 }
 
-StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& request,
-                                               const v1::Scene& scene, const Sheet& sheet) {
-  const ModeLimit limit = mode_limit(sheet);
+namespace {
+
+/// The request's modes and weights (0 = 1) into core's request; returns the highest index.
+StatusOr<int> convert_mode_weights(const v1::ExtrapolateRequest& request, const ModeLimit& limit,
+                                   ExtrapolationRequest& core) {
   if (request.modes_size() == 0) return field_error("modes", "must list at least one mode");
-  ExtrapolationPlan plan;
-  ExtrapolationRequest& core = plan.request;
   int highest = 0;
   for (int i = 0; i < request.modes_size(); ++i) {
     const v1::ModeWeight& in = request.modes(i);
@@ -200,26 +200,26 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
     core.modes.push_back({in.mode(), in.weight() == 0 ? 1.0 : in.weight()});
     highest = std::max(highest, in.mode());
   }
-  switch (request.method()) {
+  return highest;
+}
+
+StatusOr<ExtrapolationMethod> convert_extrapolation_method(v1::ExtrapolationMethod method) {
+  switch (method) {
     case v1::EXTRAPOLATION_METHOD_UNSPECIFIED:
     case v1::EXTRAPOLATION_METHOD_STRAIN_SPACE:
-      core.method = ExtrapolationMethod::kStrainSpace;
-      break;
+      return ExtrapolationMethod::kStrainSpace;
     case v1::EXTRAPOLATION_METHOD_LINEAR:
-      core.method = ExtrapolationMethod::kLinear;
-      break;
+      return ExtrapolationMethod::kLinear;
     case v1::EXTRAPOLATION_METHOD_COMPLIANT:
-      core.method = ExtrapolationMethod::kCompliant;
-      break;
+      return ExtrapolationMethod::kCompliant;
     default:
-      return field_error("method",
-                         fmt::format("unknown value {}", static_cast<int>(request.method())));
+      return field_error("method", fmt::format("unknown value {}", static_cast<int>(method)));
   }
-  auto settings = call_settings(scene, request.has_solver() ? &request.solver() : nullptr,
-                                request.mass(), "solver", "mass");
-  if (!settings.ok()) return settings.status();
+}
 
-  const v1::Schedule& schedule = request.schedule();
+/// The schedule's end and fold-angle tolerance into core's request; checks its step count,
+/// which the caller applies after the quality preset.
+Status convert_schedule(const v1::Schedule& schedule, ExtrapolationRequest& core) {
   switch (schedule.end_case()) {
     case v1::Schedule::kMaxCoefficient:
       core.max_coefficient = schedule.max_coefficient();
@@ -248,12 +248,11 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
     return field_error("schedule.steps", fmt::format("must be in [0, {}] (0 = preset), got {}",
                                                      scene::kMaxSteps, schedule.steps()));
   }
-  scene::apply_quality(settings->quality, core);
-  if (schedule.steps() > 0) core.steps = schedule.steps();
-  core.adaptive = !schedule.fixed_steps();
-  core.contact =
-      scene::contact_options(scene::to_contact_options(scene.contact()), settings->quality, sheet);
+  return {};
+}
 
+/// How often and how precisely the positions stream.
+Status convert_positions(const v1::ExtrapolateRequest& request, ExtrapolationPlan& plan) {
   if (request.positions_every() < 0) {
     return field_error("positions_every",
                        fmt::format("must be >= 0 (0 = never), got {}", request.positions_every()));
@@ -262,13 +261,40 @@ StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& req
   plan.positions_every = request.positions_every();
   plan.precision = request.positions_precision() == v1::PRECISION_FLOAT ? v1::PRECISION_FLOAT
                                                                         : v1::PRECISION_DOUBLE;
-  core.keep_positions = plan.positions_every > 0;
+  plan.request.keep_positions = plan.positions_every > 0;
+  return {};
+}
+
+}  // namespace
+
+StatusOr<ExtrapolationPlan> plan_extrapolation(const v1::ExtrapolateRequest& request,
+                                               const v1::Scene& scene, const Sheet& sheet) {
+  const ModeLimit limit = mode_limit(sheet);
+  ExtrapolationPlan plan;
+  ExtrapolationRequest& core = plan.request;
+  const StatusOr<int> highest = convert_mode_weights(request, limit, core);
+  if (!highest.ok()) return highest.status();
+  const StatusOr<ExtrapolationMethod> method = convert_extrapolation_method(request.method());
+  if (!method.ok()) return method.status();
+  core.method = *method;
+  auto settings = call_settings(scene, request.has_solver() ? &request.solver() : nullptr,
+                                request.mass(), "solver", "mass");
+  if (!settings.ok()) return settings.status();
+
+  const v1::Schedule& schedule = request.schedule();
+  MODALFOLD_RETURN_IF_ERROR(convert_schedule(schedule, core));
+  scene::apply_quality(settings->quality, core);
+  if (schedule.steps() > 0) core.steps = schedule.steps();
+  core.adaptive = !schedule.fixed_steps();
+  core.contact =
+      scene::contact_options(scene::to_contact_options(scene.contact()), settings->quality, sheet);
+  MODALFOLD_RETURN_IF_ERROR(convert_positions(request, plan));
   // The request's own rules, once, in core (the mode indices against the computed modes
   // wait for extrapolate()).
   MODALFOLD_RETURN_IF_ERROR(validate_extrapolation_request(core));
 
   plan.mode_options = settings->quality.modes;
-  plan.mode_options.count = on_demand_count(highest, limit);
+  plan.mode_options.count = on_demand_count(*highest, limit);
   return plan;
 }
 
