@@ -28,6 +28,11 @@ set_tests_properties(deploy_dockerfile_matches_ci deploy_manifests_parse deploy_
 add_test(NAME style_clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/format-check.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(style_clang_format PROPERTIES LABELS style TIMEOUT 120)
 
+# No production function (core, scene, server, client) is longer than 80 lines.
+add_test(NAME style_function_length
+         COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/function-length.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(style_function_length PROPERTIES LABELS style TIMEOUT 60)
+
 if(TARGET modalfoldd AND TARGET modalfold)
   # Two daemon runs, each bounded: 10 s to SERVING, 15 s to exit after SIGTERM.
   add_test(NAME deploy_daemon_flags
