@@ -315,6 +315,20 @@ def load_yaml_documents(path, problems, where):
 # (a) dockerfile-matches-ci
 
 
+def build_dir_after_deps(commands, where, problems, missing):
+    """The tree deploy/build.sh builds in `commands` when deploy/install-deps.sh runs first,
+    else None (and the problem is recorded; `missing` formats the name of a script not called)."""
+    deps = script_calls(commands, "deploy/install-deps.sh")
+    build = script_calls(commands, "deploy/build.sh")
+    problems.expect(bool(deps), where, missing.format("deploy/install-deps.sh"))
+    problems.expect(bool(build), where, missing.format("deploy/build.sh"))
+    if not (deps and build):
+        return None
+    problems.expect(deps[0][0] < build[0][0], where,
+                    "deploy/install-deps.sh must run before deploy/build.sh")
+    return build[0][1][0] if build[0][1] else "build"
+
+
 def check_dockerfile_matches_ci(repo):
     problems = Problems()
     where_df = repo.rel(repo.dockerfile)
@@ -331,14 +345,9 @@ def check_dockerfile_matches_ci(repo):
             problems.expect(froms[-1].split()[0] == "debian:bookworm-slim", where_df,
                             f"runtime stage must be FROM debian:bookworm-slim, is {froms[-1]!r}")
         builder_runs = shell_commands("\n".join(a for s, k, a in instructions if k == "RUN" and s == 0))
-        deps = script_calls(builder_runs, "deploy/install-deps.sh")
-        build = script_calls(builder_runs, "deploy/build.sh")
-        problems.expect(bool(deps), where_df, "no RUN step of the builder stage calls deploy/install-deps.sh")
-        problems.expect(bool(build), where_df, "no RUN step of the builder stage calls deploy/build.sh")
-        if deps and build:
-            problems.expect(deps[0][0] < build[0][0], where_df,
-                            "deploy/install-deps.sh must run before deploy/build.sh")
-            build_dir_image = build[0][1][0] if build[0][1] else "build"
+        build_dir_image = build_dir_after_deps(builder_runs, where_df, problems,
+                                               "no RUN step of the builder stage calls {}")
+        if build_dir_image is not None:
             # The runtime stage must copy the binaries out of that build tree.
             copies = " ".join(a for s, k, a in instructions if k == "COPY" and s > 0 and "--from=" in a)
             for binary in ("server/modalfoldd", "client/modalfold"):
@@ -365,14 +374,9 @@ def check_dockerfile_matches_ci(repo):
                                "deploy/build.sh like deploy/Dockerfile does (the lead writes .ci/run)")
     else:
         commands = shell_commands(repo.ci_run.read_text())
-        deps = script_calls(commands, "deploy/install-deps.sh")
-        build = script_calls(commands, "deploy/build.sh")
-        problems.expect(bool(deps), where_ci, "does not call deploy/install-deps.sh (the Dockerfile does)")
-        problems.expect(bool(build), where_ci, "does not call deploy/build.sh (the Dockerfile does)")
-        if deps and build:
-            problems.expect(deps[0][0] < build[0][0], where_ci,
-                            "deploy/install-deps.sh must run before deploy/build.sh")
-            build_dir_ci = build[0][1][0] if build[0][1] else "build"
+        build_dir_ci = build_dir_after_deps(commands, where_ci, problems,
+                                            "does not call {} (the Dockerfile does)")
+        if build_dir_ci is not None:
             for words in commands:
                 if words[:1] == ["ctest"] and "--test-dir" in words[:-1]:
                     test_dir = words[words.index("--test-dir") + 1]
