@@ -26,6 +26,7 @@
 
 #include "bench/tradeoff/plate_theory.h"
 #include "core/model/sheet.h"
+#include "plate_runs.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -81,11 +82,8 @@ Measured measure(int cells, BendingModel bending) {
 class Cantilever : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    runs_ = new std::map<std::pair<int, BendingModel>, Measured>;
-    for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
-      for (int cells : kResolutions)
-        runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
-    }
+    runs_ = new std::map<std::pair<int, BendingModel>, Measured>(
+        testing::measure_both_models<Measured>(kResolutions, measure));
     // The figures beside Leissa's, for the record (ctest --output-on-failure -V shows them).
     for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
       for (int cells : kResolutions) {

@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "core/model/sheet.h"
+#include "plate_runs.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -92,11 +93,8 @@ Measured measure(int cells, BendingModel bending) {
 class SupportedSquare : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    runs_ = new std::map<std::pair<int, BendingModel>, Measured>;
-    for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
-      for (int cells : kResolutions)
-        runs_->emplace(std::make_pair(cells, bending), measure(cells, bending));
-    }
+    runs_ = new std::map<std::pair<int, BendingModel>, Measured>(
+        testing::measure_both_models<Measured>(kResolutions, measure));
   }
   static void TearDownTestSuite() { delete runs_; }
   static const Measured& measured(int cells, BendingModel bending) {
