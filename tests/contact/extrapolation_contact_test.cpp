@@ -16,10 +16,7 @@ namespace {
 using testing::modes_of;
 
 ExtrapolationRequest request_for(int mode, double degrees, int steps, ContactMode contact) {
-  ExtrapolationRequest request;
-  request.modes = {{mode, 1.0}};
-  request.max_linearised_fold_angle_deg = degrees;
-  request.steps = steps;
+  ExtrapolationRequest request = testing::one_mode_fold(mode, degrees, steps);
   request.contact.mode = contact;
   return request;
 }

@@ -15,11 +15,8 @@ using testing::paper_material;
 using testing::modes_of;
 
 ExtrapolationRequest request_for(int mode, ExtrapolationMethod method, double degrees, int steps) {
-  ExtrapolationRequest request;
-  request.modes = {{mode, 1.0}};
+  ExtrapolationRequest request = testing::one_mode_fold(mode, degrees, steps);
   request.method = method;
-  request.max_linearised_fold_angle_deg = degrees;
-  request.steps = steps;
   return request;
 }
 

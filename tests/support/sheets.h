@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/mesh_validation.h"
@@ -71,6 +72,15 @@ inline LinearModes modes_of(const Sheet& sheet, int count) {
   auto modes = compute_linear_modes(sheet, options);
   EXPECT_TRUE(modes.ok()) << modes.status().to_string();
   return modes.ok() ? *modes : LinearModes{};
+}
+
+/// A fold along one mode (weight 1) to `degrees` of linearised fold angle in `steps` steps.
+inline ExtrapolationRequest one_mode_fold(int mode, double degrees, int steps) {
+  ExtrapolationRequest request;
+  request.modes = {{mode, 1.0}};
+  request.max_linearised_fold_angle_deg = degrees;
+  request.steps = steps;
+  return request;
 }
 
 /// Reference positions with their centroid at the origin.
