@@ -134,15 +134,7 @@ TEST(SceneConvert, IsotropicAndOrthotropicMaterials) {
   ASSERT_TRUE(converted.ok()) << converted.status().to_string();
   EXPECT_EQ(std::get<IsotropicMaterial>(converted->spec.material).thickness, 1e-4);
 
-  v1::OrthotropicMaterial* o = scene.mutable_material()->mutable_orthotropic();
-  o->set_youngs_modulus_0(4e5);
-  o->set_youngs_modulus_1(4e6);
-  o->set_poisson_ratio_01(0.2);
-  o->set_shear_modulus_01(5e5);
-  o->set_thickness(1e-3);
-  o->set_density(500);
-  o->set_direction_angle_deg(90);
-  scene.set_bending(v1::BENDING_MODEL_SHAPE_OPERATOR);
+  testing::orthotropic_material(scene)->set_direction_angle_deg(90);
   converted = to_sheet_spec(scene, "");
   ASSERT_TRUE(converted.ok()) << converted.status().to_string();
   const auto& ortho = std::get<OrthotropicMaterial>(converted->spec.material);

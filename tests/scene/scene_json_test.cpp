@@ -18,15 +18,7 @@ v1::Scene full_scene() {
   v1::Scene scene = testing::small_scene();
   scene.mutable_mesh()->set_scale(0.001);
   scene.mutable_mesh()->mutable_rectangle()->set_pattern("alternating");
-  v1::OrthotropicMaterial* m = scene.mutable_material()->mutable_orthotropic();
-  m->set_youngs_modulus_0(4e5);
-  m->set_youngs_modulus_1(4e6);
-  m->set_poisson_ratio_01(0.2);
-  m->set_shear_modulus_01(5e5);
-  m->set_thickness(1e-3);
-  m->set_density(500);
-  m->set_direction_angle_deg(30);
-  scene.set_bending(v1::BENDING_MODEL_SHAPE_OPERATOR);
+  testing::orthotropic_material(scene)->set_direction_angle_deg(30);
   v1::VertexPin* pin = scene.mutable_boundary()->add_pins();
   pin->set_vertex(3);
   pin->add_axes(std::string("x"));

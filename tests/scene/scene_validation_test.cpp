@@ -30,17 +30,7 @@ v1::IsotropicMaterial* iso(v1::Scene& s) {
   return m;
 }
 
-v1::OrthotropicMaterial* ortho(v1::Scene& s) {
-  v1::OrthotropicMaterial* m = s.mutable_material()->mutable_orthotropic();
-  m->set_youngs_modulus_0(4e5);
-  m->set_youngs_modulus_1(4e6);
-  m->set_poisson_ratio_01(0.2);
-  m->set_shear_modulus_01(5e5);
-  m->set_thickness(1e-3);
-  m->set_density(500);
-  s.set_bending(v1::BENDING_MODEL_SHAPE_OPERATOR);
-  return m;
-}
+v1::OrthotropicMaterial* ortho(v1::Scene& s) { return testing::orthotropic_material(s); }
 
 void inline_square(v1::Scene& s) {
   v1::InlineMesh* m = s.mutable_mesh()->mutable_inline_mesh();
