@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
+#include <vector>
 
 #include "contact_test_util.h"
 #include "core/contact/distance/edge_edge_distance.h"
@@ -197,6 +199,43 @@ TEST(ConstraintBarrier, DerivativesMatchFiniteDifferencesForEveryKind) {
     ++checked[static_cast<int>(c.kind)];
   }
   for (int k = 0; k < 4; ++k) EXPECT_GE(checked[k], 50) << k;
+}
+
+TEST(ContactConstraints, ClosestFeaturesOfAPairBecomeTheirOwnConstraint) {
+  using PT = PointTriangleDistanceType;
+  const ContactConstraint to_edge = point_triangle_constraint(5, {1, 7, 3}, PT::kP_E2);
+  EXPECT_EQ(to_edge.kind, ContactKind::kEdgeVertex);
+  EXPECT_EQ(to_edge.vertices, (std::array<int, 4>{5, 1, 3, -1}));  // the edge t2–t0, sorted
+  const ContactConstraint to_corner = point_triangle_constraint(5, {1, 7, 3}, PT::kP_T1);
+  EXPECT_EQ(to_corner.kind, ContactKind::kVertexVertex);
+  EXPECT_EQ(to_corner.vertices, (std::array<int, 4>{5, 7, -1, -1}));
+  const ContactConstraint to_face = point_triangle_constraint(5, {1, 7, 3}, PT::kP_T);
+  EXPECT_EQ(to_face.kind, ContactKind::kFaceVertex);
+  EXPECT_EQ(to_face.vertices, (std::array<int, 4>{5, 1, 7, 3}));
+
+  using EE = EdgeEdgeDistanceType;
+  const ContactConstraint end_to_edge = edge_edge_constraint({4, 2}, {9, 6}, EE::kEA1_EB);
+  EXPECT_EQ(end_to_edge.kind, ContactKind::kEdgeVertex);
+  EXPECT_EQ(end_to_edge.vertices, (std::array<int, 4>{2, 6, 9, -1}));
+  const ContactConstraint whole = edge_edge_constraint({4, 2}, {9, 6}, EE::kEA_EB);
+  EXPECT_EQ(whole.kind, ContactKind::kEdgeEdge);
+  EXPECT_EQ(whole.vertices, (std::array<int, 4>{4, 2, 9, 6}));
+  EXPECT_EQ(whole.mollifier_threshold, 0.0);
+}
+
+TEST(ContactConstraints, IdenticalConstraintsMergeIntoOneCountedByItsMultiplicity) {
+  // A point near the edge two triangles share, seen from both, and a point near a corner.
+  using PT = PointTriangleDistanceType;
+  const std::vector<ContactConstraint> merged =
+      merge_duplicate_constraints({point_triangle_constraint(0, {1, 2, 3}, PT::kP_E0),
+                                   point_triangle_constraint(0, {4, 2, 1}, PT::kP_E1),
+                                   point_triangle_constraint(0, {1, 2, 3}, PT::kP_T0)});
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].kind, ContactKind::kVertexVertex);  // sorted by kind first
+  EXPECT_EQ(merged[0].multiplicity, 1);
+  EXPECT_EQ(merged[1].kind, ContactKind::kEdgeVertex);
+  EXPECT_EQ(merged[1].vertices, (std::array<int, 4>{0, 1, 2, -1}));
+  EXPECT_EQ(merged[1].multiplicity, 2);
 }
 
 }  // namespace
