@@ -158,6 +158,11 @@ void print_error(const std::string& message) {
   std::cerr << "modalfold: " << line << std::endl;
 }
 
+void add_mass_flag(CLI::App& command, std::string& mass) {
+  command.add_option("--mass", mass, "Mass model of the modes: lumped (default) or none")
+      ->check(CLI::IsMember({"lumped", "none"}));
+}
+
 void add_connection_flags(CLI::App& command, ConnectionFlags& flags, bool scene_command) {
   command.footer(kExitStatusHelp);
   CLI::Option* server =
@@ -255,32 +260,37 @@ StatusOr<v1::Scene> load_scene(const SceneFlags& flags) {
 void install_interrupt_handler() { std::signal(SIGINT, on_sigint); }
 bool interrupted() { return g_interrupted != 0; }
 
-StatusOr<std::vector<int>> parse_int_list(const std::string& text, const std::string& flag) {
-  std::vector<int> values;
+namespace {
+
+/// The comma-separated values of `text`, each parsed whole by from_chars; `what` ends the
+/// message naming a part that is not one.
+template <class T>
+StatusOr<std::vector<T>> parse_list(const std::string& text, const std::string& flag,
+                                    const std::string& what) {
+  std::vector<T> values;
   for (const std::string& part : split_commas(text)) {
-    int value = 0;
+    T value = 0;
     const char* end = part.data() + part.size();
     const auto [ptr, ec] = std::from_chars(part.data(), end, value);
     if (part.empty() || ec != std::errc() || ptr != end) {
-      return invalid_argument(flag + ": '" + part + "' is not an integer (expected e.g. 6,7,9)");
+      return invalid_argument(flag + ": '" + part + "' is not " + what);
     }
     values.push_back(value);
   }
   return values;
 }
 
+}  // namespace
+
+StatusOr<std::vector<int>> parse_int_list(const std::string& text, const std::string& flag) {
+  return parse_list<int>(text, flag, "an integer (expected e.g. 6,7,9)");
+}
+
 StatusOr<std::vector<double>> parse_double_list(const std::string& text, const std::string& flag,
                                                 int count) {
-  std::vector<double> values;
-  for (const std::string& part : split_commas(text)) {
-    double value = 0;
-    const char* end = part.data() + part.size();
-    const auto [ptr, ec] = std::from_chars(part.data(), end, value);
-    if (part.empty() || ec != std::errc() || ptr != end) {
-      return invalid_argument(flag + ": '" + part + "' is not a number");
-    }
-    values.push_back(value);
-  }
+  StatusOr<std::vector<double>> parsed = parse_list<double>(text, flag, "a number");
+  if (!parsed.ok()) return parsed.status();
+  const std::vector<double>& values = *parsed;
   if (count > 0 && static_cast<int>(values.size()) != count) {
     return invalid_argument(flag + ": expected " + std::to_string(count) +
                             " comma-separated numbers, got " + std::to_string(values.size()));

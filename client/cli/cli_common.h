@@ -89,6 +89,9 @@ struct SceneFlags {
 };
 void add_scene_flags(CLI::App& command, SceneFlags& flags);
 
+/// --mass of a command that computes modes: lumped (the default) or none.
+void add_mass_flag(CLI::App& command, std::string& mass);
+
 /// A subcommand on SCENE (`modalfold NAME SCENE ...`) with its scene flags registered, and
 /// its flags, shared with the run callback. `Flags` holds the scene flags as `scene`.
 template <class Flags>

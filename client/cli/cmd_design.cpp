@@ -189,8 +189,7 @@ Command add_design_command(CLI::App& app) {
       ->add_option("--max-iterations", flags->max_iterations,
                    fmt::format("L-BFGS iterations (default {})", scene::kDefaultDesignIterations))
       ->check(kPositive);
-  command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")
-      ->check(CLI::IsMember({"lumped", "none"}));
+  add_mass_flag(*command, flags->mass);
   command->add_flag("--json", flags->json, "JSON lines per iteration, then a final summary line");
   command->add_option("--out", flags->out, "Write design.json and the folded design.obj here");
   add_connection_flags(*command, flags->connection, /*scene_command=*/true);

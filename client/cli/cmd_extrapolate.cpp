@@ -183,8 +183,7 @@ Command add_extrapolate_command(CLI::App& app) {
                     "No adaptive sub-steps: a step whose solve fails ends the run");
   command->add_option("--method", flags->method, "strain-space (default), linear or compliant")
       ->check(CLI::IsMember({"strain-space", "linear", "compliant"}));
-  command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")
-      ->check(CLI::IsMember({"lumped", "none"}));
+  add_mass_flag(*command, flags->mass);
   command->add_option("--out", flags->out, "Write step_001.obj ... and steps.csv into this folder");
   command->add_flag("--json", flags->json, "One JSON object per step and line on stdout");
   add_tile_flag(*command, flags->tile);

@@ -308,8 +308,7 @@ Command add_run_command(CLI::App& app) {
       ->add_option("--steps", flags->steps,
                    fmt::format("Steps per fold (default {})", scene::kDefaultRunSteps))
       ->check(kPositive);
-  command->add_option("--mass", flags->mass, "Mass model of the modes: lumped (default) or none")
-      ->check(CLI::IsMember({"lumped", "none"}));
+  add_mass_flag(*command, flags->mass);
   add_tile_flag(*command, flags->tile);
   add_mesh_format_flag(*command, flags->mesh_format);
   add_connection_flags(*command, flags->connection, /*scene_command=*/true);
