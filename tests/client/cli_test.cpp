@@ -35,20 +35,19 @@ const std::vector<std::string> kStepFields = {"step",
                                               "residual",
                                               "converged",
                                               "stable"};
-const std::vector<std::string> kCsvColumns = {"step",
-                                              "coefficient",
-                                              "max_fold_angle_deg",
-                                              "aimed_fold_angle_deg",
-                                              "energy_membrane",
-                                              "energy_bending",
-                                              "energy_contact",
-                                              "energy_total",
-                                              "max_in_plane_strain",
-                                              "displacement_norm",
-                                              "newton_iterations",
-                                              "residual",
-                                              "converged",
-                                              "stable"};
+/// The CSV's columns: the step fields with the energy split into its parts.
+std::vector<std::string> csv_columns() {
+  std::vector<std::string> columns;
+  for (const std::string& field : kStepFields) {
+    if (field != "energy") {
+      columns.push_back(field);
+      continue;
+    }
+    for (const char* part : {"energy_membrane", "energy_bending", "energy_contact", "energy_total"})
+      columns.push_back(part);
+  }
+  return columns;
+}
 
 class Cli : public ::testing::Test {
  protected:
@@ -195,7 +194,7 @@ TEST_F(Cli, ExtrapolateOutWritesStepMeshesAndCsv) {
   std::set<std::string> header;
   std::stringstream columns(csv[0]);
   for (std::string column; std::getline(columns, column, ',');) header.insert(column);
-  for (const std::string& column : kCsvColumns) EXPECT_TRUE(header.count(column)) << column;
+  for (const std::string& column : csv_columns()) EXPECT_TRUE(header.count(column)) << column;
 }
 
 TEST_F(Cli, MeshFileBecomesADefaultScene) {

@@ -48,6 +48,13 @@ v1::ExtrapolateRequest fold_request(const std::string& session_id, int mode, int
   return request;
 }
 
+/// A client of the daemon at its address, without TLS or a token.
+StatusOr<Client> connect_plain(const Daemon& daemon) {
+  RemoteOptions options;
+  options.address = daemon.address();
+  return Client::connect_remote(options);
+}
+
 Client embedded_client() {
   StatusOr<Client> client = start_embedded_client();
   EXPECT_TRUE(client.ok()) << client.status().to_string();
@@ -670,9 +677,7 @@ TEST(RemoteClient, SameModesAsEmbedded) {
   TempDir dir;
   Daemon daemon(MODALFOLDD_PATH, dir.path());
   ASSERT_TRUE(daemon.running()) << daemon.log();
-  RemoteOptions options;
-  options.address = daemon.address();
-  StatusOr<Client> remote = Client::connect_remote(options);
+  StatusOr<Client> remote = connect_plain(daemon);
   ASSERT_TRUE(remote.ok());
   StatusOr<HealthStatus> health = remote->health();
   ASSERT_TRUE(health.ok()) << health.status().to_string();
@@ -703,9 +708,7 @@ TEST(RemoteClient, MeshFilesGoInlineAndPathsAreRefused) {
   TempDir dir;
   Daemon daemon(MODALFOLDD_PATH, dir.path());
   ASSERT_TRUE(daemon.running()) << daemon.log();
-  RemoteOptions options;
-  options.address = daemon.address();
-  StatusOr<Client> remote = Client::connect_remote(options);
+  StatusOr<Client> remote = connect_plain(daemon);
   ASSERT_TRUE(remote.ok());
   v1::Scene scene;
   scene.set_name("from file");
