@@ -25,6 +25,8 @@
 #include <tuple>
 #include <utility>
 
+#include "bench/bench_sheets.h"
+#include "bench/bench_timing.h"
 #include "core/contact/potentials/periodic_image_contact.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
@@ -43,27 +45,7 @@ namespace {
 /// Repetitions per measurement; the minimum is reported (least disturbed by other load).
 constexpr int kRepetitions = 7;
 
-/// Wall seconds of f.
-double timed(const std::function<void()>& f) {
-  const auto start = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double seconds(const std::function<void()>& f) {
-  double best = 1e300;
-  for (int r = 0; r < kRepetitions; ++r) best = std::min(best, timed(f));
-  return best;
-}
-
-Sheet square_sheet(int cells) {
-  SheetSpec spec;
-  spec.mesh =
-      std::move(rectangle_sheet(0.2, 0.2, cells, cells, TriangulationPattern::kUniform)).value();
-  spec.material = IsotropicMaterial{4e6, 0.2, 1e-3, 500.0};
-  spec.bending = BendingModel::kHinge;
-  return std::move(Sheet::create(std::move(spec))).value();
-}
+double seconds(const std::function<void()>& f) { return bench::fastest_of(f, kRepetitions); }
 
 struct State {
   Eigen::VectorXd x;          ///< converged positions
@@ -102,7 +84,7 @@ double one_iteration_seconds(StaticSolver& solver, const Sheet& sheet, const Sta
       make_contact_potential(sheet, ContactOptions{mode, 0.0});
   if (contact != nullptr) contact->update(state.x);
   solver.set_extra_potential(contact.get());
-  const double elapsed = timed([&] { (void)solver.solve(state.x, state.rest_next); });
+  const double elapsed = bench::seconds_of([&] { (void)solver.solve(state.x, state.rest_next); });
   solver.set_extra_potential(nullptr);
   return elapsed;
 }
@@ -180,12 +162,12 @@ WholeRuns whole_runs(const Sheet& sheet, const LinearModes& modes, Extrapolation
   with_auto.contact.mode = ContactMode::kAuto;
   std::tie(out.seconds_off, out.seconds_auto) = interleaved(
       [&] {
-        return timed([&] {
+        return bench::seconds_of([&] {
           out.iterations_off = extrapolate(sheet, modes, request)->total_newton_iterations;
         });
       },
       [&] {
-        return timed([&] {
+        return bench::seconds_of([&] {
           const auto run = extrapolate(sheet, modes, with_auto);
           out.iterations_auto = run->total_newton_iterations;
           out.share.add(*run);
@@ -209,14 +191,8 @@ void periodic_image_rows() {
   periodic.free_lattice = true;
   spec.boundary.periodic = periodic;
   const Sheet cell = std::move(Sheet::create(std::move(spec))).value();
-  ModeOptions mode_options;
-  mode_options.count = 12;
-  const LinearModes modes = std::move(compute_linear_modes(cell, mode_options)).value();
-  ExtrapolationRequest fold;
-  fold.modes = {{3, 1.0}};
-  fold.max_linearised_fold_angle_deg = 170.0;
-  fold.steps = 10;
-  fold.contact.mode = ContactMode::kOn;
+  const LinearModes modes = bench::lowest_modes(cell, 12);
+  ExtrapolationRequest fold = bench::contact_fold(3, 170.0, 10);
   ExtrapolationRequest with_images = fold;
   fold.contact.periodic_images = false;
   int iterations_cell = 0, iterations_images = 0;
@@ -224,14 +200,14 @@ void periodic_image_rows() {
   Eigen::VectorXd last;
   const auto [cell_seconds, images_seconds] = interleaved(
       [&] {
-        return timed([&] {
+        return bench::seconds_of([&] {
           const auto run = extrapolate(cell, modes, fold);
           iterations_cell = run->total_newton_iterations;
           share_cell.add(*run);
         });
       },
       [&] {
-        return timed([&] {
+        return bench::seconds_of([&] {
           const auto run = extrapolate(cell, modes, with_images);
           iterations_images = run->total_newton_iterations;
           share_images.add(*run);
@@ -284,17 +260,11 @@ int main(int argc, char** argv) {
     return 0;
   }
   const int cells = 40;
-  const Sheet sheet = square_sheet(cells);
-  ModeOptions mode_options;
-  mode_options.count = 32;
-  const LinearModes modes = std::move(compute_linear_modes(sheet, mode_options)).value();
+  const Sheet sheet = bench::square_sheet(cells);
+  const LinearModes modes = bench::lowest_modes(sheet, 32);
 
   // Compacted: mode 30, 15° per step, 8 steps (the tips meet near step 5).
-  ExtrapolationRequest compact;
-  compact.modes = {{30, 1.0}};
-  compact.max_linearised_fold_angle_deg = 120.0;
-  compact.steps = 8;
-  compact.contact.mode = ContactMode::kOn;
+  const ExtrapolationRequest compact = bench::contact_fold(30, 120.0, 8);
   const auto compacted = extrapolate(sheet, modes, compact);
   if (!compacted.ok() || compacted->steps.empty()) {
     std::printf("compaction failed: %s\n", compacted.ok() ? compacted->failure.to_string().c_str()

@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 
+#include "bench/bench_timing.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
@@ -34,16 +35,7 @@ constexpr double kFoldAngleDeg = 60.0;
 /// Two eigenvalues are the same mode when this close (relative), as in the periodic tests.
 constexpr double kSameEigenvalue = 1e-6;
 
-double seconds(const std::function<void()>& f) {
-  double best = 1e300;
-  for (int r = 0; r < kRepetitions; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    best = std::min(
-        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  return best;
-}
+double seconds(const std::function<void()>& f) { return bench::fastest_of(f, kRepetitions); }
 
 Sheet square_sheet(double size, int cells, bool periodic, bool free_lattice = false) {
   SheetSpec spec;

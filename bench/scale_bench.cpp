@@ -24,6 +24,7 @@
 #include <string>
 #include <utility>
 
+#include "bench/bench_sheets.h"
 #include "bench/bench_timing.h"
 #include "core/contact/contact_potential.h"
 #include "core/folding/extrapolation.h"
@@ -58,36 +59,10 @@ double timed_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-double timed(const std::function<void()>& f) {
-  const auto start = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double fastest(const std::function<void()>& f) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < kRepetitions; ++r) best = std::min(best, timed(f));
-  return best;
-}
-
-/// Process CPU seconds of f: on a loaded machine it grows far less than wall time does.
-double cpu_timed(const std::function<void()>& f) {
-  const double start = bench::process_cpu_seconds();
-  f();
-  return bench::process_cpu_seconds() - start;
-}
+double fastest(const std::function<void()>& f) { return bench::fastest_of(f, kRepetitions); }
 
 double fastest_cpu(const std::function<void()>& f) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < kRepetitions; ++r) best = std::min(best, cpu_timed(f));
-  return best;
-}
-
-Sheet square_sheet(int cells) {
-  SheetSpec spec;
-  spec.mesh =
-      std::move(rectangle_sheet(0.2, 0.2, cells, cells, TriangulationPattern::kUniform)).value();
-  return std::move(Sheet::create(std::move(spec))).value();
+  return bench::fastest_of(f, kRepetitions, bench::process_cpu_seconds);
 }
 
 Eigen::VectorXd bent(const Sheet& sheet, double bend) {
@@ -214,7 +189,7 @@ void iteration_rows(const Case& c) {
 /// own process: the peak is the computation's alone).
 int modes_row(int cells) {
   const auto start = std::chrono::steady_clock::now();
-  const Sheet sheet = square_sheet(cells);
+  const Sheet sheet = bench::square_sheet(cells);
   const double build = timed_since(start);
   ModeOptions options;
   options.count = kLargeModeCount;
@@ -301,13 +276,17 @@ std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& s
                                             const Eigen::VectorXd& rest_next, ContactMode mode) {
   std::unique_ptr<ExtraPotential> contact =
       make_contact_potential(sheet, ContactOptions{mode, 0.0});
-  if (contact == nullptr) return {cpu_timed([&] { (void)solver.solve(x, rest_next); }), 0.0};
+  if (contact == nullptr)
+    return {
+        bench::seconds_of([&] { (void)solver.solve(x, rest_next); }, bench::process_cpu_seconds),
+        0.0};
   contact->update(x);
   TimedExtraPotential timed_contact(*contact);
   solver.set_extra_potential(&timed_contact);
   double wall = 0.0;
-  const double seconds =
-      cpu_timed([&] { wall = timed([&] { (void)solver.solve(x, rest_next); }); });
+  const double seconds = bench::seconds_of(
+      [&] { wall = bench::seconds_of([&] { (void)solver.solve(x, rest_next); }); },
+      bench::process_cpu_seconds);
   solver.set_extra_potential(nullptr);
   return {seconds, timed_contact.seconds() / wall};
 }
@@ -315,7 +294,7 @@ std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& s
 /// `--contact STATEFILE`: one Newton iteration with contact active against the same without
 /// (target <= 2x), at the snap-through state.
 int contact_rows(const std::string& path) {
-  const Sheet sheet = square_sheet(40);
+  const Sheet sheet = bench::square_sheet(40);
   Eigen::VectorXd x, rest, rest_next;
   if (!contact_state(sheet, path, x, rest, rest_next)) {
     std::fprintf(stderr, "scale_bench: the contact state could not be computed\n");
@@ -366,7 +345,7 @@ int main(int argc, char** argv) {
   sheets.reserve(sizes.size());  // cases point into it
   std::vector<Case> cases;
   for (const auto& [label, cells] : sizes) {
-    sheets.push_back(square_sheet(cells));
+    sheets.push_back(bench::square_sheet(cells));
     const Sheet& sheet = sheets.back();
     cases.push_back({label, &sheet, bent(sheet, kBend),
                      sheet.hinge_angles(bent(sheet, kTargetBendFactor * kBend))});
