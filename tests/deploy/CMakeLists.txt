@@ -33,6 +33,11 @@ add_test(NAME style_function_length
          COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/function-length.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(style_function_length PROPERTIES LABELS style TIMEOUT 60)
 
+# docs/architecture.md names every source file; nothing cites model notes outside the repo.
+add_test(NAME style_architecture_map
+         COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/architecture-check.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(style_architecture_map PROPERTIES LABELS style TIMEOUT 60)
+
 if(TARGET modalfoldd AND TARGET modalfold)
   # Two daemon runs, each bounded: 10 s to SERVING, 15 s to exit after SIGTERM.
   add_test(NAME deploy_daemon_flags
