@@ -12,14 +12,13 @@ namespace {
 using export_test::make_folded_sheet;
 using export_test::make_test_dir;
 using export_test::make_test_sequence;
-using export_test::read_text;
 using Json = nlohmann::json;
 
 Json write_and_parse(const FoldingSequence& sequence, int key_frame) {
   const std::string path = (make_test_dir() / "sheet.fold").string();
   const Status status = write_fold(sequence, path, key_frame);
   EXPECT_TRUE(status.ok()) << status.to_string();
-  return Json::parse(read_text(path));  // throws (fails the test) on invalid JSON
+  return Json::parse(export_test::read_text(path));  // throws (fails the test) on invalid JSON
 }
 
 long count(const Json& values, const std::string& letter) {

@@ -15,7 +15,7 @@ using testing::fd_gradient;
 using testing::fd_jacobian;
 using testing::relative_error;
 
-constexpr double kPi = std::numbers::pi;
+constexpr double kRadiansPerDegree = std::numbers::pi / 180.0;
 constexpr double kDerivativeTolerance = 1e-6;
 
 /// A hinge along the x axis: face0 flat in z = 0 (flap0 at +y), flap1 rotated by `fold` about
@@ -53,7 +53,7 @@ TEST(DihedralAngle, FlatPairIsZero) { EXPECT_DOUBLE_EQ(dihedral_angle(hinge_with
 
 TEST(DihedralAngle, MatchesConstructedFoldAndSign) {
   for (double deg : {-175.0, -120.0, -30.0, 10.0, 45.0, 90.0, 150.0, 175.0, 179.0}) {
-    const double fold = deg * kPi / 180.0;
+    const double fold = deg * kRadiansPerDegree;
     EXPECT_NEAR(dihedral_angle(hinge_with_fold(fold)), -fold, 1e-12) << deg;
   }
 }
@@ -86,7 +86,7 @@ TEST(DihedralAngle, DerivativesMatchFiniteDifferencesOnRandomStencils) {
 TEST(DihedralAngle, DerivativesMatchNearHalfTurnAndUnderLargeRotations) {
   auto& rng = testing::test_rng();
   for (double deg : {90.0, 150.0, 170.0, 175.0, -175.0, 179.0}) {
-    const Vector12d x = hinge_with_fold(deg * kPi / 180.0, 0.8);
+    const Vector12d x = hinge_with_fold(deg * kRadiansPerDegree, 0.8);
     expect_derivatives_match(
         transformed(x, testing::random_rotation(rng), testing::random_vector(3, 2.0, rng)));
   }
