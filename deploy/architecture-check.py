@@ -3,8 +3,8 @@
 
 Every tracked source file under core/, scene/, server/, client/ and bench/ must be named in
 docs/architecture.md (by its name without the ending: `sheet` names sheet.h and sheet.cpp),
-and no tracked file may cite the model notes outside the repository (`MODEL.md`, `../shared`):
-docs/model.md is the one in the repository.
+and no tracked file may cite the model notes kept outside the repository (by their file name
+or by a relative path up into the shared folder): docs/model.md is the one in the repository.
 
     deploy/architecture-check.py [REPO]
 
