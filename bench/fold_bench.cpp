@@ -71,6 +71,8 @@ constexpr Variant kVariants[] = {
      false},
     {"trust-region-tangent", "trust region, first step along the tangent",
      NewtonMethod::kTrustRegion, true},
+    {"geodesic", "line search along the geodesic-accelerated curve, first step from the flat sheet",
+     NewtonMethod::kGeodesicAcceleration, false},
     {"snap-half", "line search from the flat sheet, a snap taken at a failed half step",
      NewtonMethod::kLineSearch, false, 0.5},
     {"snap-quarter", "line search from the flat sheet, a snap taken at a failed quarter step",
@@ -123,9 +125,9 @@ void row(const std::string& label, const FoldFigures& f, bool fold = true) {
   char last_energy[32] = "–";
   if (fold) {
     std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
-    std::snprintf(last_energy, sizeof(last_energy), "%.6g", f.last_energy);
+    std::snprintf(last_energy, sizeof(last_energy), "%.10g", f.last_energy);
   }
-  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %12s | %d | %s |\n", label.c_str(), f.steps,
+  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %16s | %d | %s |\n", label.c_str(), f.steps,
               f.iterations, f.seconds, last_fold, last_energy, f.snapped,
               f.all_stable ? "yes" : "no");
 }

@@ -1,4 +1,5 @@
 target_sources(modalfold_core PRIVATE
+  geodesic_acceleration.cpp
   line_search.cpp
   newton_loop.cpp
   shifted_factorization.cpp

@@ -27,6 +27,13 @@ enum class NewtonMethod {
   /// 6's first step settles in a higher minimum (0.01110 J against 0.01045 J, 6.1 against
   /// 7.0 degrees): hence not the default.
   kTrustRegion,
+  /// kLineSearch's step bent along the valley it follows (geodesic_acceleration.h): the
+  /// curve x + αp + ½α²a, a the second-order correction of the Newton step p from two extra
+  /// gradients and one back-solve, with Armijo backtracking along the curve. Measured
+  /// (fold_bench --variant geodesic): the first steps off the flat 40x40 sheet, modes 6-12,
+  /// take 408 iterations against 450, to the same minima; the main job 1475 against 1458,
+  /// three of its four folds ending on other branches: hence not the default.
+  kGeodesicAcceleration,
 };
 
 struct NewtonOptions {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/model/sheet.h"
+#include "core/solve/geodesic_acceleration.h"
 #include "core/solve/line_search.h"
 #include "core/solve/trust_region.h"
 
@@ -158,9 +159,9 @@ class StaticSolver::Iteration final : public NewtonProblem {
   }
 
   NewtonStep step(const Eigen::VectorXd& x, double energy) override {
-    return solver_.method_ == NewtonMethod::kLineSearch
-               ? solver_.line_search_step(x, rest_, *solver_.current_hessian_, energy)
-               : solver_.trust_region_step(x, rest_, *solver_.current_hessian_, energy);
+    return solver_.method_ == NewtonMethod::kTrustRegion
+               ? solver_.trust_region_step(x, rest_, *solver_.current_hessian_, energy)
+               : solver_.line_search_step(x, rest_, *solver_.current_hessian_, energy);
   }
 
   const Eigen::VectorXd& candidate() const override { return solver_.candidate_; }
@@ -182,18 +183,23 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
                     iteration_limit, callback);
 }
 
-bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
-                                 double max_force) {
+const Eigen::VectorXd& StaticSolver::total_gradient(const Eigen::VectorXd& state,
+                                                    const Eigen::VectorXd& rest) {
   Evaluation& trial = trial_evaluation_;
-  assembler_.evaluate(candidate, rest, true, false, trial);
+  assembler_.evaluate(state, rest, true, false, trial);
   if (extra_ != nullptr && extra_->active()) {
     // The current gradient includes the extra term's force; compare like with like.
-    Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(candidate.size());
+    Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(state.size());
     std::vector<Eigen::Triplet<double>> unused;
-    extra_->add_derivatives(candidate, extra_gradient, unused);
+    extra_->add_derivatives(state, extra_gradient, unused);
     trial.gradient += assembler_.dofs().restrict_sum(extra_gradient);
   }
-  return max_abs(trial.gradient) < max_force;
+  return trial.gradient;
+}
+
+bool StaticSolver::reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
+                                 double max_force) {
+  return max_abs(total_gradient(candidate, rest)) < max_force;
 }
 
 NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
@@ -210,13 +216,35 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   }
   const Eigen::VectorXd step = -cholesky_.solve(g);
   const double slope = g.dot(step);
+  const bool extra_active = extra_ != nullptr && extra_->active();
+  Eigen::VectorXd acceleration;
+  if (method_ == NewtonMethod::kGeodesicAcceleration) {
+    auto gradient_at = [&](const Eigen::VectorXd& offset) -> Eigen::VectorXd {
+      // The extra term is defined only where the straight path there stays valid.
+      if (extra_active && extra_->max_step(x, dofs.expand(offset)) < 1.0)
+        return Eigen::VectorXd::Constant(offset.size(), std::numeric_limits<double>::quiet_NaN());
+      candidate_ = x;
+      dofs.add_reduced(offset, candidate_);
+      return total_gradient(candidate_, rest);
+    };
+    acceleration = geodesic_acceleration(
+        g, step, gradient_at, [&](const Eigen::VectorXd& rhs) { return cholesky_.solve(rhs); });
+  }
 
-  // Armijo backtracking on the energy, from the largest step the extra term allows.
+  // Armijo backtracking on the energy (along the curve, its slope at 0 the step's), from the
+  // largest step the extra term allows.
   const double alpha0 =
       extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
   auto energy_at = [&](double alpha) {
     candidate_ = x;
     dofs.add_reduced(alpha * step, candidate_);
+    if (acceleration.size() > 0) {
+      // Off the straight path, the extra term holds if the second leg, from the straight
+      // point to the curve's, is valid too (the two legs join x to the trial point).
+      const Eigen::VectorXd bend = curvilinear_offset(step, acceleration, alpha) - alpha * step;
+      if (!extra_active || extra_->max_step(candidate_, dofs.expand(bend)) >= 1.0)
+        dofs.add_reduced(bend, candidate_);
+    }
     return total_energy(candidate_, rest);
   };
   // Where the energy change is round-off, a first step that reduces the force is progress.

@@ -66,6 +66,8 @@ class StaticSolver {
   const SparseUpper& evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
                                     bool derivatives, Evaluation& out);
   double total_energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest);
+  /// The free-DOF force at `state` (elastic + extra), kept in trial_evaluation_.
+  const Eigen::VectorXd& total_gradient(const Eigen::VectorXd& state, const Eigen::VectorXd& rest);
   /// Whether the force at `candidate` (elastic + extra) is below `max_force` (max |component|).
   bool reduces_force(const Eigen::VectorXd& candidate, const Eigen::VectorXd& rest,
                      double max_force);

@@ -1,36 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
-#include "core/modes/strain_space_mode.h"
-#include "core/solve/static_solver.h"
-#include "support/sheets.h"
+#include "solve/fold_problem.h"
 
 namespace modalfold {
 namespace {
 
-/// A sheet folded by moving its rest angles along a strain-space mode, started from the
-/// flat sheet plus the linear mode (far from equilibrium: the membrane stretched).
-struct FoldProblem {
-  Sheet sheet = testing::make_sheet(testing::square_mesh(8));
-  Eigen::VectorXd rest, start;
-
-  explicit FoldProblem(double fold_deg) {
-    const LinearModes modes = testing::modes_of(sheet, 8);
-    const Eigen::VectorXd u = modes.vectors.col(modes.rigid_mode_count);
-    const double rate = hinge_angle_rate(sheet, u).cwiseAbs().maxCoeff();
-    const double c = fold_deg * (std::numbers::pi / 180.0) / rate;
-    rest = sheet.reference_rest_strains() + c * strain_space_mode(sheet, u);
-    start = sheet.reference_positions() + c * u;
-  }
-};
+using testing::FoldProblem;
 
 SolveResult solve_with(const FoldProblem& problem, NewtonMethod method) {
-  NewtonOptions options;
-  options.max_iterations = 200;
-  StaticSolver solver(problem.sheet, options, method);
-  return solver.solve(problem.start, problem.rest);
+  return testing::solve_with(problem, method, problem.start);
 }
 
 TEST(TrustRegionNewton, ReachesTheLineSearchMinimumOnASmallSheet) {
