@@ -221,7 +221,8 @@ int main(int argc, char** argv) {
     ModeOptions options;
     options.count = count;
     LinearModes modes;
-    const double t = seconds_per_call([&] { modes = *compute_linear_modes(*sheet, options); });
+    const Sheet& modes_sheet = *sheet;  // a lambda cannot capture a structured binding (clang 14)
+    const double t = seconds_per_call([&] { modes = *compute_linear_modes(modes_sheet, options); });
     std::printf("| %s | %.1f ms | %d |\n", label, 1e3 * t, modes.restarts);
   }
 

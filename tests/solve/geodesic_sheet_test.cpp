@@ -15,7 +15,8 @@ constexpr double kFirstStepDeg = 20.0;
 
 TEST(GeodesicAccelerationNewton, TakesTheFirstStepOffTheFlatSheetInFewerIterations) {
   const FoldProblem problem(kFirstStepDeg);
-  const SolveResult straight = testing::solve_with(problem, NewtonMethod::kLineSearch, problem.flat);
+  const SolveResult straight =
+      testing::solve_with(problem, NewtonMethod::kLineSearch, problem.flat);
   const SolveResult curved =
       testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, problem.flat);
   ASSERT_TRUE(straight.converged()) << solve_status_name(straight.status);
