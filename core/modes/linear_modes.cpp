@@ -7,11 +7,13 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
+#include "core/modes/in_plane_rigid_modes.h"
 #include "core/modes/linear_mode_steps.h"
 #include "core/solve/sparse_cholesky.h"
 
@@ -76,7 +78,7 @@ class MassScaledShiftInvert {
         mass_(mass),
         progress_(progress),
         operation_offset_(operation_offset),
-        cholesky_(CholeskyMethod::kAuto, threads) {
+        cholesky_(CholeskyMethod::kAuto, threads, CholeskyOrdering::kNestedDissection) {
     shifted_ = stiffness_;
     for (int c = 0; c < stiffness_.outerSize(); ++c) {
       diagonal_slots_.push_back(stiffness_.outerIndexPtr()[c + 1] - 1);  // upper: diagonal is last
@@ -124,29 +126,6 @@ class MassScaledShiftInvert {
   int factorizations_ = 0;
   mutable int operations_ = 0;
 };
-
-/// Rigid motions of the reference state on the reduced DOFs (columns: 3 translations,
-/// 3 infinitesimal rotations about the centroid).
-Eigen::MatrixXd rigid_basis(const Sheet& sheet, const DofMap& dofs) {
-  const Eigen::VectorXd& X = sheet.reference_positions();
-  const int n = sheet.vertex_count();
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (int v = 0; v < n; ++v) centroid += X.segment<3>(3 * v);
-  centroid /= n;
-  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(3 * n, 6);
-  for (int v = 0; v < n; ++v) {
-    const Eigen::Vector3d p = X.segment<3>(3 * v) - centroid;
-    for (int k = 0; k < 3; ++k) {
-      full(3 * v + k, k) = 1.0;
-      Eigen::Vector3d omega = Eigen::Vector3d::Zero();
-      omega[k] = 1.0;
-      full.block<3, 1>(3 * v, 3 + k) = omega.cross(p);
-    }
-  }
-  Eigen::MatrixXd reduced(dofs.free_count(), 6);
-  for (int k = 0; k < 6; ++k) reduced.col(k) = dofs.restrict_vector(full.col(k));
-  return reduced;
-}
 
 /// Smallest Rayleigh quotient uᵀKu / uᵀMu over the smooth trial fields u = |X − X̄|² e_k (and a
 /// pseudo-random field),
@@ -308,31 +287,6 @@ std::vector<std::vector<int>> decoupled_blocks(const DofMap& dofs, const SparseU
   return blocks;
 }
 
-/// The rows and columns `indices` (increasing) of an upper-triangle matrix: still upper and
-/// sorted, since the order is kept.
-SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& indices) {
-  std::vector<int> local(static_cast<size_t>(K.rows()), -1);
-  for (size_t k = 0; k < indices.size(); ++k) local[indices[k]] = static_cast<int>(k);
-  const int m = static_cast<int>(indices.size());
-  SparseUpper sub(m, m);
-  std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
-  std::vector<int> inner;
-  std::vector<double> values;
-  for (int k = 0; k < m; ++k) {
-    for (SparseUpper::InnerIterator it(K, indices[k]); it; ++it) {
-      if (local[it.row()] < 0) continue;
-      inner.push_back(local[it.row()]);
-      values.push_back(it.value());
-    }
-    outer[k + 1] = static_cast<int>(inner.size());
-  }
-  sub.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-  std::copy(outer.begin(), outer.end(), sub.outerIndexPtr());
-  std::copy(inner.begin(), inner.end(), sub.innerIndexPtr());
-  std::copy(values.begin(), values.end(), sub.valuePtr());
-  return sub;
-}
-
 /// A numerical failure of the eigen solve, with the sheet's bending/membrane force ratio:
 /// rigid eigenvalues are zero only up to round-off of the membrane stiffness, and bending
 /// eigenvalues fall against it as that ratio.
@@ -407,6 +361,66 @@ StatusOr<BlockModes> solve_one_block(const Sheet& sheet, const ModeProblem& prob
     break;
   }
   return solved;
+}
+
+/// The `count`-th smallest of the blocks' eigenvalues; NaN when they hold fewer.
+double count_th_smallest(const std::vector<const Eigen::VectorXd*>& values, int count) {
+  std::vector<double> all;
+  for (const Eigen::VectorXd* block : values) all.insert(all.end(), block->begin(), block->end());
+  if (static_cast<int>(all.size()) < count) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(all.begin(), all.begin() + (count - 1), all.end());
+  return all[static_cast<size_t>(count - 1)];
+}
+
+/// The in-plane block's pairs without its eigen solve, where that is exact: its rigid modes
+/// built directly (rigid to round-off, else nullopt), when the block's flexible modes are
+/// proven to lie above the count-th smallest of the out-of-plane block's pairs and these.
+/// nullopt when that cannot be shown: the block is then solved as the out-of-plane one.
+std::optional<BlockModes> rigid_in_plane_block(const Sheet& sheet, const ModeProblem& problem,
+                                               const ModeBlock& block,
+                                               const BlockModes& out_of_plane,
+                                               const ModeOptions& options, LinearModes& modes) {
+  std::optional<BlockModes> rigid = in_plane_rigid_modes(sheet, block);
+  if (!rigid) return std::nullopt;
+  const double bound = rigid_bound(problem, options, block.trial);
+  for (double value : rigid->values) {
+    if (!(std::abs(value) <= bound)) return std::nullopt;
+  }
+  const double threshold = count_th_smallest({&out_of_plane.values, &rigid->values}, options.count);
+  // The trial quotient bounds the first flexible eigenvalue from above: at or below the
+  // threshold a flexible in-plane mode is among the wanted ones, and no proof can succeed.
+  if (!(threshold < block.trial)) return std::nullopt;
+  ++modes.factorizations;
+  if (!flexible_modes_lie_above(sheet, block, rigid->vectors, std::max(threshold, 0.0),
+                                options.threads))
+    return std::nullopt;
+  rigid->factorizations = 1;
+  return rigid;
+}
+
+/// The rows and columns `indices` (increasing) of an upper-triangle matrix: still upper and
+/// sorted, since the order is kept.
+SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& indices) {
+  std::vector<int> local(static_cast<size_t>(K.rows()), -1);
+  for (size_t k = 0; k < indices.size(); ++k) local[indices[k]] = static_cast<int>(k);
+  const int m = static_cast<int>(indices.size());
+  SparseUpper sub(m, m);
+  std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
+  std::vector<int> inner;
+  std::vector<double> values;
+  for (int k = 0; k < m; ++k) {
+    for (SparseUpper::InnerIterator it(K, indices[k]); it; ++it) {
+      if (local[it.row()] < 0) continue;
+      inner.push_back(local[it.row()]);
+      values.push_back(it.value());
+    }
+    outer[k + 1] = static_cast<int>(inner.size());
+  }
+  sub.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), sub.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), sub.innerIndexPtr());
+  std::copy(values.begin(), values.end(), sub.valuePtr());
+  return sub;
 }
 
 }  // namespace
@@ -511,18 +525,25 @@ StatusOr<std::vector<BlockModes>> solve_mode_blocks(const Sheet& sheet, const Mo
     return Status();
   };
   try {
-    for (size_t b = 0; b < blocks.size(); ++b) {
-      if (Status status = solve(b); !status.ok()) return status;
+    if (Status status = solve(0); !status.ok()) return status;
+    if (split) {
+      if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations}))
+        return cancelled("mode computation cancelled");
+      if (auto rigid = rigid_in_plane_block(sheet, problem, blocks[1], solved[0], options, modes)) {
+        solved[1] = std::move(*rigid);
+        asked[1] = options.count;  // proven: the block holds no more of the smallest
+        modes.in_plane_rigid_only = true;
+      } else if (Status status = solve(1); !status.ok()) {
+        return status;
+      }
     }
     // A block asked for fewer than count modes may hold more of the smallest: ask again,
     // twice as many, while its largest found is not above the count-th smallest overall.
     while (split) {
-      std::vector<double> all;
-      for (const BlockModes& block : solved)
-        all.insert(all.end(), block.values.begin(), block.values.end());
-      if (static_cast<int>(all.size()) < options.count) break;  // reported by pick_smallest_modes
-      std::nth_element(all.begin(), all.begin() + (options.count - 1), all.end());
-      const double threshold = all[options.count - 1];
+      std::vector<const Eigen::VectorXd*> values;
+      for (const BlockModes& block : solved) values.push_back(&block.values);
+      const double threshold = count_th_smallest(values, options.count);
+      if (std::isnan(threshold)) break;  // too few pairs: reported by pick_smallest_modes
       bool grew = false;
       for (size_t b = 0; b < blocks.size(); ++b) {
         if (asked[b] >= options.count || solved[b].values.size() == 0 ||

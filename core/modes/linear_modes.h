@@ -4,7 +4,8 @@
 /// reference implementation does), by Spectra's shift-invert Lanczos with a CHOLMOD
 /// factorization of K - sigma M. Rigid modes are counted from the spectrum, never assumed.
 /// A flat sheet's out-of-plane and in-plane motions decouple at rest; each block is then
-/// solved alone (ModeOptions::split_decoupled).
+/// solved alone (ModeOptions::split_decoupled); the in-plane block's rigid motions are built
+/// directly where its flexible modes are proven stiffer than every wanted one.
 
 #include <Eigen/Core>
 #include <vector>
@@ -53,6 +54,9 @@ struct LinearModes {
   int factorizations = 0;
   /// 2 when the out-of-plane and in-plane blocks were solved apart (split_decoupled), else 1.
   int blocks = 1;
+  /// True when the in-plane block's pairs are its three rigid motions, built directly, with
+  /// its flexible modes proven to lie above the returned ones (no in-plane eigen solve).
+  bool in_plane_rigid_only = false;
 };
 
 /// The most modes compute_linear_modes can return for the sheet: its free modal DOFs (pins,

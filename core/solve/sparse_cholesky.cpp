@@ -100,7 +100,8 @@ struct SparseCholesky::Impl {
 
   int threads;
 
-  Impl(CholeskyMethod method, int blas_threads) : threads(std::max(1, blas_threads)) {
+  Impl(CholeskyMethod method, int blas_threads, CholeskyOrdering ordering)
+      : threads(std::max(1, blas_threads)) {
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;
@@ -116,6 +117,10 @@ struct SparseCholesky::Impl {
       case CholeskyMethod::kSupernodal:
         common.supernodal = CHOLMOD_SUPERNODAL;
         break;
+    }
+    if (ordering == CholeskyOrdering::kNestedDissection) {
+      common.nmethods = 1;
+      common.method[0].ordering = CHOLMOD_METIS;
     }
   }
   ~Impl() {
@@ -143,8 +148,8 @@ struct SparseCholesky::Impl {
   }
 };
 
-SparseCholesky::SparseCholesky(CholeskyMethod method, int threads)
-    : impl_(std::make_unique<Impl>(method, threads)) {}
+SparseCholesky::SparseCholesky(CholeskyMethod method, int threads, CholeskyOrdering ordering)
+    : impl_(std::make_unique<Impl>(method, threads, ordering)) {}
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;

@@ -17,13 +17,21 @@ enum class CholeskyMethod {
   kSupernodal,
 };
 
+enum class CholeskyOrdering {
+  kAuto,  ///< CHOLMOD's default: AMD, and METIS too when AMD's fill is high
+  /// METIS nested dissection alone: on a 2-D mesh's graph it fills less than AMD even where
+  /// AMD's fill does not trigger CHOLMOD's own METIS trial, at a slower analysis.
+  kNestedDissection,
+};
+
 class SparseCholesky {
  public:
   using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
   /// `threads`: the BLAS threads of the supernodal factorization's dense kernels (values
   /// below 1 count as 1). Results are bit-identical for a given count.
-  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto, int threads = 1);
+  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto, int threads = 1,
+                          CholeskyOrdering ordering = CholeskyOrdering::kAuto);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;

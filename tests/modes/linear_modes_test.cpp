@@ -13,6 +13,7 @@ namespace modalfold {
 namespace {
 
 using testing::make_sheet;
+using testing::share_in_eigenspace;
 
 // docs/model.md#linear-modes: the reference implementation on square20x20 (hinge, Y = 4 MPa, nu =
 // 0.2, h = 1 mm, rho = 500), modes 6..10.
@@ -107,22 +108,6 @@ TEST(LinearModes, FourFoldSymmetricSquaresHaveDegeneratePairs) {
       EXPECT_NEAR(modes->eigenvalues[group.front()] / modes->eigenvalues[group.back()], 1.0, 1e-6);
     }
   }
-}
-
-/// Squared M-norm share of mode i of `b` that lies in the eigenspace of `a` at the same
-/// eigenvalue (the modes of `a` within `cluster` relative of it): 1 when a holds that mode.
-double share_in_eigenspace(const LinearModes& a, const LinearModes& b, int i,
-                           const Eigen::VectorXd& mass, double cluster) {
-  const Eigen::VectorXd u = b.vectors.col(i);
-  double captured = 0.0;
-  for (int j = 0; j < a.eigenvalues.size(); ++j) {
-    if (std::abs(a.eigenvalues[j] - b.eigenvalues[i]) > cluster * std::abs(b.eigenvalues[i]))
-      continue;
-    const Eigen::VectorXd v = a.vectors.col(j);
-    const double p = v.dot(mass.cwiseProduct(u));
-    captured += p * p / v.dot(mass.cwiseProduct(v));
-  }
-  return captured / u.dot(mass.cwiseProduct(u));
 }
 
 TEST(LinearModes, DecoupledBlocksGiveTheWholeProblemsModes) {

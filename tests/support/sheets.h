@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_io.h"
@@ -71,6 +73,31 @@ inline LinearModes modes_of(const Sheet& sheet, int count) {
   auto modes = compute_linear_modes(sheet, options);
   EXPECT_TRUE(modes.ok()) << modes.status().to_string();
   return modes.ok() ? *modes : LinearModes{};
+}
+
+/// Squared M-norm share of `u` in the span of the M-orthogonal modes `columns` of `a`: 1 when
+/// those modes hold u.
+inline double share_in_modes(const LinearModes& a, const std::vector<int>& columns,
+                             const Eigen::VectorXd& u, const Eigen::VectorXd& mass) {
+  double captured = 0.0;
+  for (int j : columns) {
+    const Eigen::VectorXd v = a.vectors.col(j);
+    const double p = v.dot(mass.cwiseProduct(u));
+    captured += p * p / v.dot(mass.cwiseProduct(v));
+  }
+  return captured / u.dot(mass.cwiseProduct(u));
+}
+
+/// Squared M-norm share of mode i of `b` that lies in the eigenspace of `a` at the same
+/// eigenvalue (the modes of `a` within `cluster` relative of it): 1 when a holds that mode.
+inline double share_in_eigenspace(const LinearModes& a, const LinearModes& b, int i,
+                                  const Eigen::VectorXd& mass, double cluster) {
+  std::vector<int> columns;
+  for (int j = 0; j < a.eigenvalues.size(); ++j) {
+    if (std::abs(a.eigenvalues[j] - b.eigenvalues[i]) <= cluster * std::abs(b.eigenvalues[i]))
+      columns.push_back(j);
+  }
+  return share_in_modes(a, columns, b.vectors.col(i), mass);
 }
 
 /// Reference positions with their centroid at the origin.
