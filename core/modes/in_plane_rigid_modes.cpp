@@ -86,6 +86,29 @@ std::vector<int> spread_vertices(const Sheet& sheet, int count) {
   return points;
 }
 
+/// The block's DOFs eliminated vertex by vertex in `vertex_order`, x before y, the penalised
+/// ones last (their clique then fills nothing); empty when the order misses a DOF.
+std::vector<int> in_plane_order(const DofMap& dofs, const std::vector<int>& local,
+                                const std::vector<int>& penalised,
+                                const std::vector<int>& vertex_order) {
+  const int m =
+      static_cast<int>(std::count_if(local.begin(), local.end(), [](int k) { return k >= 0; }));
+  std::vector<char> last(static_cast<size_t>(m), 0);
+  for (int k : penalised) last[static_cast<size_t>(k)] = 1;
+  std::vector<int> order;
+  order.reserve(static_cast<size_t>(m));
+  for (int v : vertex_order) {
+    for (int axis = 0; axis < kInPlaneAxes; ++axis) {
+      const int r = dofs.reduced_index(3 * v + axis);
+      const int k = r < 0 ? -1 : local[static_cast<size_t>(r)];
+      if (k >= 0 && !last[static_cast<size_t>(k)]) order.push_back(k);
+    }
+  }
+  if (static_cast<int>(order.size() + penalised.size()) != m) return {};
+  order.insert(order.end(), penalised.begin(), penalised.end());
+  return order;
+}
+
 }  // namespace
 
 Eigen::MatrixXd rigid_basis(const Sheet& sheet, const DofMap& dofs) {
@@ -135,7 +158,8 @@ std::optional<BlockModes> in_plane_rigid_modes(const Sheet& sheet, const ModeBlo
 }
 
 bool flexible_modes_lie_above(const Sheet& sheet, const ModeBlock& block,
-                              const Eigen::MatrixXd& rigid, double sigma, int threads) {
+                              const Eigen::MatrixXd& rigid, double sigma, int threads,
+                              const std::vector<int>& vertex_order) {
   const DofMap& dofs = sheet.mode_dofs();
   std::vector<int> local(static_cast<size_t>(dofs.free_count()), -1);
   for (size_t k = 0; k < block.rows.size(); ++k) local[block.rows[k]] = static_cast<int>(k);
@@ -181,7 +205,12 @@ bool flexible_modes_lie_above(const Sheet& sheet, const ModeBlock& block,
   shifted.setFromTriplets(entries.begin(), entries.end());
   entries = {};
   SparseCholesky cholesky(CholeskyMethod::kAuto, threads, CholeskyOrdering::kNestedDissection);
-  cholesky.analyze(shifted);
+  const std::vector<int> order = in_plane_order(dofs, local, penalised, vertex_order);
+  if (order.empty()) {
+    cholesky.analyze(shifted);
+  } else {
+    cholesky.analyze(shifted, order);
+  }
   return cholesky.factorize(shifted, 0.0);
 }
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <vector>
 
 #include "core/modes/linear_mode_steps.h"
 
@@ -32,8 +33,12 @@ std::optional<BlockModes> in_plane_rigid_modes(const Sheet& sheet, const ModeBlo
 /// spread over the sheet. By Weyl's inequality for a rank-3 positive perturbation, the
 /// smallest eigenvalue of K + W (above σ) is at most the block's fourth, its first flexible
 /// one. False when the factorization fails, which proves nothing either way (the caller then
-/// solves the block). `rigid`: in_plane_rigid_modes' vectors.
+/// solves the block). `rigid`: in_plane_rigid_modes' vectors. `vertex_order`: vertices in a
+/// fill-reducing order (the out-of-plane block's factorization's: the in-plane stencil is
+/// part of the bending one), expanded to their in-plane DOFs instead of ordering this
+/// block's larger graph again; METIS orders it when empty or when it misses a vertex.
 bool flexible_modes_lie_above(const Sheet& sheet, const ModeBlock& block,
-                              const Eigen::MatrixXd& rigid, double sigma, int threads);
+                              const Eigen::MatrixXd& rigid, double sigma, int threads,
+                              const std::vector<int>& vertex_order = {});
 
 }  // namespace modalfold

@@ -59,6 +59,8 @@ struct BlockModes {
   int restarts = 0;
   int factorizations = 0;
   int operations = 0;
+  /// The factorization's fill-reducing order of the block's DOFs (empty if solved densely).
+  std::vector<int> ordering;
 };
 
 /// Solves every block for enough pairs that the options.count smallest overall are among

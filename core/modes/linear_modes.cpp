@@ -101,6 +101,7 @@ class MassScaledShiftInvert {
   bool factored() const { return factored_; }
   int factorizations() const { return factorizations_; }
   int operations() const { return operations_; }
+  std::vector<int> ordering() const { return cholesky_.ordering(); }
 
   void perform_op(const double* x_in, double* y_out) const {
     ++operations_;
@@ -227,6 +228,7 @@ StatusOr<BlockModes> solve_block(const SparseUpper& K, const Eigen::VectorXd& ma
   block.restarts = static_cast<int>(eigs.num_iterations());
   block.factorizations = op.factorizations();
   block.operations = op.operations();
+  block.ordering = op.ordering();
   if (eigs.info() != Spectra::CompInfo::Successful) {
     const int converged = static_cast<int>(eigs.eigenvalues().size());
     return dense_instead_of(numerical_failure(
@@ -372,12 +374,27 @@ double count_th_smallest(const std::vector<const Eigen::VectorXd*>& values, int 
   return all[static_cast<size_t>(count - 1)];
 }
 
+/// The vertices of the out-of-plane block in the order its factorization eliminated them
+/// (one z DOF each, no identified DOFs where the in-plane shortcut applies).
+std::vector<int> vertex_order(const DofMap& dofs, const ModeBlock& block,
+                              const std::vector<int>& ordering) {
+  std::vector<int> vertex_of(static_cast<size_t>(dofs.free_count()), -1);
+  for (int dof = 0; dof < dofs.dof_count(); ++dof) {
+    if (dofs.reduced_index(dof) >= 0) vertex_of[dofs.reduced_index(dof)] = dof / 3;
+  }
+  std::vector<int> vertices;
+  vertices.reserve(ordering.size());
+  for (int k : ordering) vertices.push_back(vertex_of[block.rows[static_cast<size_t>(k)]]);
+  return vertices;
+}
+
 /// The in-plane block's pairs without its eigen solve, where that is exact: its rigid modes
 /// built directly (rigid to round-off, else nullopt), when the block's flexible modes are
 /// proven to lie above the count-th smallest of the out-of-plane block's pairs and these.
 /// nullopt when that cannot be shown: the block is then solved as the out-of-plane one.
 std::optional<BlockModes> rigid_in_plane_block(const Sheet& sheet, const ModeProblem& problem,
                                                const ModeBlock& block,
+                                               const ModeBlock& out_of_plane_block,
                                                const BlockModes& out_of_plane,
                                                const ModeOptions& options, LinearModes& modes) {
   std::optional<BlockModes> rigid = in_plane_rigid_modes(sheet, block);
@@ -391,8 +408,9 @@ std::optional<BlockModes> rigid_in_plane_block(const Sheet& sheet, const ModePro
   // threshold a flexible in-plane mode is among the wanted ones, and no proof can succeed.
   if (!(threshold < block.trial)) return std::nullopt;
   ++modes.factorizations;
-  if (!flexible_modes_lie_above(sheet, block, rigid->vectors, std::max(threshold, 0.0),
-                                options.threads))
+  if (!flexible_modes_lie_above(
+          sheet, block, rigid->vectors, std::max(threshold, 0.0), options.threads,
+          vertex_order(sheet.mode_dofs(), out_of_plane_block, out_of_plane.ordering)))
     return std::nullopt;
   rigid->factorizations = 1;
   return rigid;
@@ -529,7 +547,8 @@ StatusOr<std::vector<BlockModes>> solve_mode_blocks(const Sheet& sheet, const Mo
     if (split) {
       if (progress && !progress(ModeProgress{ModePhase::kFactorize, operations}))
         return cancelled("mode computation cancelled");
-      if (auto rigid = rigid_in_plane_block(sheet, problem, blocks[1], solved[0], options, modes)) {
+      if (auto rigid = rigid_in_plane_block(sheet, problem, blocks[1], blocks[0], solved[0],
+                                            options, modes)) {
         solved[1] = std::move(*rigid);
         asked[1] = options.count;  // proven: the block holds no more of the smallest
         modes.in_plane_rigid_only = true;

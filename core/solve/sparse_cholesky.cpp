@@ -163,6 +163,29 @@ void SparseCholesky::analyze(const Matrix& upper) {
   impl_->is_factorized = false;
 }
 
+void SparseCholesky::analyze(const Matrix& upper, const std::vector<int>& order) {
+  assert(upper.isCompressed() && static_cast<Eigen::Index>(order.size()) == upper.rows());
+  if (impl_->factor != nullptr) cholmod_free_factor(&impl_->factor, &impl_->common);
+  cholmod_sparse a = Impl::view(upper);
+  const SerialRegionScope serial;
+  cholmod_common& common = impl_->common;
+  const int methods = common.nmethods;
+  const int first = common.method[0].ordering;
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_GIVEN;
+  impl_->factor = cholmod_analyze_p(&a, const_cast<int*>(order.data()), nullptr, 0, &common);
+  common.nmethods = methods;
+  common.method[0].ordering = first;
+  impl_->is_factorized = false;
+}
+
+std::vector<int> SparseCholesky::ordering() const {
+  const cholmod_factor* factor = impl_->factor;
+  if (factor == nullptr) return {};
+  const int* perm = static_cast<const int*>(factor->Perm);
+  return std::vector<int>(perm, perm + factor->n);
+}
+
 int SparseCholesky::threads() const { return impl_->threads; }
 
 bool SparseCholesky::analyzed() const { return impl_->factor != nullptr; }

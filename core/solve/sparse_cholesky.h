@@ -8,6 +8,7 @@
 #include <Eigen/SparseCore>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace modalfold {
 
@@ -42,7 +43,12 @@ class SparseCholesky {
 
   /// Symbolic analysis (fill-reducing ordering) of the pattern of `upper`.
   void analyze(const Matrix& upper);
+  /// Symbolic analysis with the caller's fill-reducing order (`order[k]`: the column
+  /// eliminated k-th), e.g. one computed for a related pattern; no ordering of its own.
+  void analyze(const Matrix& upper, const std::vector<int>& order);
   bool analyzed() const;
+  /// After analyze(): the fill-reducing order used, as `order` above; empty before.
+  std::vector<int> ordering() const;
   /// Numeric factorization of upper + shift·I. Returns false when that matrix is not
   /// positive definite; the previous factor is then invalid.
   bool factorize(const Matrix& upper, double shift = 0.0);

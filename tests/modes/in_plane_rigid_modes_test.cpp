@@ -4,7 +4,6 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
-
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -102,7 +101,8 @@ TEST(InPlaneRigidModes, SplitSolveGivesTheWholeSolvesModesThinAndThickWithAndWit
           if (out_of_plane < 1e-12) ++in_plane_flexible;
         }
         EXPECT_EQ(thickness == kThick, in_plane_flexible > 0);
-        EXPECT_EQ(split.in_plane_rigid_only, support != Support::kMirrorPlane && thickness == kThin);
+        EXPECT_EQ(split.in_plane_rigid_only,
+                  support != Support::kMirrorPlane && thickness == kThin);
         for (int i = split.rigid_mode_count; i < kCount; ++i) {
           EXPECT_NEAR(split.eigenvalues[i] / whole.eigenvalues[i], 1.0, 1e-9) << i;
           EXPECT_NEAR(share_in_eigenspace(whole, split, i, sheet.lumped_mass(), 1e-6), 1.0, 1e-8)
@@ -163,7 +163,8 @@ class InPlaneBlock : public ::testing::TestWithParam<bool> {
 
 TEST_P(InPlaneBlock, RigidModesAreTheThreeInPlaneMotionsMassOrthonormal) {
   ASSERT_EQ(rigid_.vectors.cols(), 3);
-  const Eigen::MatrixXd gram = rigid_.vectors.transpose() * in_plane_.mass.asDiagonal() * rigid_.vectors;
+  const Eigen::MatrixXd gram =
+      rigid_.vectors.transpose() * in_plane_.mass.asDiagonal() * rigid_.vectors;
   EXPECT_LT((gram - Eigen::Matrix3d::Identity()).norm(), 1e-12);
   // K annihilates them to round-off: ||K r|| against ||K|| ||r||.
   const Eigen::MatrixXd Kr = in_plane_.stiffness.selfadjointView<Eigen::Upper>() * rigid_.vectors;
@@ -186,8 +187,10 @@ TEST_P(InPlaneBlock, FlexibleBoundHoldsBelowTheFirstFlexibleEigenvalueAndFailsAb
   EXPECT_LT(std::abs(spectrum.eigenvalues()[2]), 1e-8 * spectrum.eigenvalues()[3]);
   const double first_flexible = spectrum.eigenvalues()[3];
   ASSERT_GT(first_flexible, 0.0);
-  EXPECT_TRUE(flexible_modes_lie_above(*sheet_, in_plane_, rigid_.vectors, 0.5 * first_flexible, 1));
-  EXPECT_FALSE(flexible_modes_lie_above(*sheet_, in_plane_, rigid_.vectors, 1.01 * first_flexible, 1));
+  EXPECT_TRUE(
+      flexible_modes_lie_above(*sheet_, in_plane_, rigid_.vectors, 0.5 * first_flexible, 1));
+  EXPECT_FALSE(
+      flexible_modes_lie_above(*sheet_, in_plane_, rigid_.vectors, 1.01 * first_flexible, 1));
 }
 
 INSTANTIATE_TEST_SUITE_P(IsotropicAndOrthotropic, InPlaneBlock, ::testing::Bool());
