@@ -100,7 +100,8 @@ struct SparseCholesky::Impl {
 
   int threads;
 
-  Impl(CholeskyMethod method, int blas_threads) : threads(std::max(1, blas_threads)) {
+  Impl(CholeskyMethod method, int blas_threads, CholeskyOrdering ordering)
+      : threads(std::max(1, blas_threads)) {
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;
@@ -116,6 +117,10 @@ struct SparseCholesky::Impl {
       case CholeskyMethod::kSupernodal:
         common.supernodal = CHOLMOD_SUPERNODAL;
         break;
+    }
+    if (ordering == CholeskyOrdering::kNestedDissection) {
+      common.nmethods = 1;
+      common.method[0].ordering = CHOLMOD_METIS;
     }
   }
   ~Impl() {
@@ -143,8 +148,8 @@ struct SparseCholesky::Impl {
   }
 };
 
-SparseCholesky::SparseCholesky(CholeskyMethod method, int threads)
-    : impl_(std::make_unique<Impl>(method, threads)) {}
+SparseCholesky::SparseCholesky(CholeskyMethod method, int threads, CholeskyOrdering ordering)
+    : impl_(std::make_unique<Impl>(method, threads, ordering)) {}
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
@@ -156,6 +161,29 @@ void SparseCholesky::analyze(const Matrix& upper) {
   const SerialRegionScope serial;
   impl_->factor = cholmod_analyze(&a, &impl_->common);
   impl_->is_factorized = false;
+}
+
+void SparseCholesky::analyze(const Matrix& upper, const std::vector<int>& order) {
+  assert(upper.isCompressed() && static_cast<Eigen::Index>(order.size()) == upper.rows());
+  if (impl_->factor != nullptr) cholmod_free_factor(&impl_->factor, &impl_->common);
+  cholmod_sparse a = Impl::view(upper);
+  const SerialRegionScope serial;
+  cholmod_common& common = impl_->common;
+  const int methods = common.nmethods;
+  const int first = common.method[0].ordering;
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_GIVEN;
+  impl_->factor = cholmod_analyze_p(&a, const_cast<int*>(order.data()), nullptr, 0, &common);
+  common.nmethods = methods;
+  common.method[0].ordering = first;
+  impl_->is_factorized = false;
+}
+
+std::vector<int> SparseCholesky::ordering() const {
+  const cholmod_factor* factor = impl_->factor;
+  if (factor == nullptr) return {};
+  const int* perm = static_cast<const int*>(factor->Perm);
+  return std::vector<int>(perm, perm + factor->n);
 }
 
 int SparseCholesky::threads() const { return impl_->threads; }

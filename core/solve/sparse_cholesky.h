@@ -8,6 +8,7 @@
 #include <Eigen/SparseCore>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace modalfold {
 
@@ -17,13 +18,21 @@ enum class CholeskyMethod {
   kSupernodal,
 };
 
+enum class CholeskyOrdering {
+  kAuto,  ///< CHOLMOD's default: AMD, and METIS too when AMD's fill is high
+  /// METIS nested dissection alone: on a 2-D mesh's graph it fills less than AMD even where
+  /// AMD's fill does not trigger CHOLMOD's own METIS trial, at a slower analysis.
+  kNestedDissection,
+};
+
 class SparseCholesky {
  public:
   using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
   /// `threads`: the BLAS threads of the supernodal factorization's dense kernels (values
   /// below 1 count as 1). Results are bit-identical for a given count.
-  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto, int threads = 1);
+  explicit SparseCholesky(CholeskyMethod method = CholeskyMethod::kAuto, int threads = 1,
+                          CholeskyOrdering ordering = CholeskyOrdering::kAuto);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
@@ -34,7 +43,12 @@ class SparseCholesky {
 
   /// Symbolic analysis (fill-reducing ordering) of the pattern of `upper`.
   void analyze(const Matrix& upper);
+  /// Symbolic analysis with the caller's fill-reducing order (`order[k]`: the column
+  /// eliminated k-th), e.g. one computed for a related pattern; no ordering of its own.
+  void analyze(const Matrix& upper, const std::vector<int>& order);
   bool analyzed() const;
+  /// After analyze(): the fill-reducing order used, as `order` above; empty before.
+  std::vector<int> ordering() const;
   /// Numeric factorization of upper + shift·I. Returns false when that matrix is not
   /// positive definite; the previous factor is then invalid.
   bool factorize(const Matrix& upper, double shift = 0.0);
