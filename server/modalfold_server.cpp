@@ -120,6 +120,17 @@ std::unique_ptr<grpc::Server> start_health_server(const std::string& address,
   return builder.BuildAndStart();
 }
 
+Status check_service_options(const ServiceOptions& s) {
+  if (s.workers < 1 || s.max_sessions < 1 || s.max_vertices < 3 || s.max_queued_jobs < 1 ||
+      s.max_memory_bytes < 0 || s.max_receive_bytes < 1 || s.max_concurrent_streams < 1 ||
+      s.max_rpc_threads < 1) {
+    return invalid_argument(
+        "workers, max_sessions, max_queued_jobs, max_receive_bytes, max_concurrent_streams and "
+        "max_rpc_threads must be >= 1, max_vertices >= 3, max_memory_bytes >= 0");
+  }
+  return Status::ok_status();
+}
+
 SessionStoreOptions session_store_options(const ServiceOptions& s, const TokenAuthenticator& auth) {
   SessionStoreOptions store;
   store.data_dir = s.data_dir;
@@ -165,18 +176,32 @@ void log_tenants(const std::vector<TenantToken>& tenants, const MemoryBudget& bu
   }
 }
 
+/// What the daemon says when it has started: its ports, transport, workers, data dir and
+/// budget, every --listen warning and each tenant's share (health_port 0: no health port).
+void log_start(const ServerOptions& options, int port, int health_port,
+               const std::vector<TenantToken>& tenants, const MemoryBudget& budget,
+               int threads_per_job) {
+  const ServiceOptions& s = options.service;
+  if (health_port != 0) {
+    spdlog::info("modalfoldd: health alone on {} (health port {}; plaintext, no token)",
+                 options.health_listen, health_port);
+  }
+  for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
+  log_tenants(tenants, budget);
+  spdlog::info(
+      "modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
+      "{} threads per job)",
+      options.listen.empty() ? "in-process only" : options.listen, port,
+      options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,
+      s.data_dir.empty() ? "none" : s.data_dir, format_bytes(budget.total()), threads_per_job);
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
     const ServerOptions& options) {
   const ServiceOptions& s = options.service;
-  if (s.workers < 1 || s.max_sessions < 1 || s.max_vertices < 3 || s.max_queued_jobs < 1 ||
-      s.max_memory_bytes < 0 || s.max_receive_bytes < 1 || s.max_concurrent_streams < 1 ||
-      s.max_rpc_threads < 1) {
-    return invalid_argument(
-        "workers, max_sessions, max_queued_jobs, max_receive_bytes, max_concurrent_streams and "
-        "max_rpc_threads must be >= 1, max_vertices >= 3, max_memory_bytes >= 0");
-  }
+  MODALFOLD_RETURN_IF_ERROR(check_service_options(s));
   std::unique_ptr<ModalFoldServer> self(new ModalFoldServer());
   self->options_ = options;
 
@@ -236,19 +261,8 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   }
   set_health(self->server_.get(), true);
   set_health(self->health_server_.get(), true);
-  if (self->health_server_) {
-    spdlog::info("modalfoldd: health alone on {} (health port {}; plaintext, no token)",
-                 options.health_listen, self->health_port_);
-  }
-  for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
-  log_tenants(tenants, *self->budget_);
-  spdlog::info(
-      "modalfoldd serving on {} (port {}, {}, {} workers, data dir {}, memory budget {}, "
-      "{} threads per job)",
-      options.listen.empty() ? "in-process only" : options.listen, self->port_,
-      options.tls_cert_file.empty() ? "plaintext" : "TLS", s.workers,
-      s.data_dir.empty() ? "none" : s.data_dir, format_bytes(self->budget_->total()),
-      self->admission_->limits().max_threads_per_job);
+  log_start(options, self->port_, self->health_server_ ? self->health_port_ : 0, tenants,
+            *self->budget_, self->admission_->limits().max_threads_per_job);
   return self;
 }
 

@@ -35,10 +35,7 @@ const MergedHessian::Matrix& MergedHessian::merge(const Matrix& sheet,
   return merged_;
 }
 
-void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet>& extra,
-                                  const DofMap& dofs) {
-  ++pattern_builds_;
-  const int n = static_cast<int>(sheet.cols());
+void MergedHessian::reduce_extra(const std::vector<Triplet>& extra, const DofMap& dofs) {
   // The reduced contributions Pᵀ H P with row <= col, in triplet order.
   reduced_.clear();
   reduced_row_.clear();
@@ -60,6 +57,9 @@ void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet
       }
     }
   }
+}
+
+void MergedHessian::sort_by_column(int n) {
   // Contributions by column (a stable counting sort).
   column_start_.assign(static_cast<size_t>(n) + 1, 0);
   for (std::int32_t c : reduced_col_) ++column_start_[static_cast<size_t>(c) + 1];
@@ -68,6 +68,14 @@ void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet
   by_column_.resize(reduced_.size());
   for (size_t i = 0; i < reduced_.size(); ++i)
     by_column_[static_cast<size_t>(new_rows_[reduced_col_[i]]++)] = static_cast<std::int32_t>(i);
+}
+
+void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet>& extra,
+                                  const DofMap& dofs) {
+  ++pattern_builds_;
+  const int n = static_cast<int>(sheet.cols());
+  reduce_extra(extra, dofs);
+  sort_by_column(n);
 
   // Each column's rows: the sheet's, then the extra's that the sheet lacks, merged in order.
   const int* sheet_outer = sheet.outerIndexPtr();

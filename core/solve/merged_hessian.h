@@ -38,6 +38,10 @@ class MergedHessian {
  private:
   bool same_sequence(const std::vector<Triplet>& extra) const;
   void build_pattern(const Matrix& sheet, const std::vector<Triplet>& extra, const DofMap& dofs);
+  /// The extra triplets reduced to free DOFs (Pᵀ H P, row <= col), in triplet order.
+  void reduce_extra(const std::vector<Triplet>& extra, const DofMap& dofs);
+  /// The reduced contributions ordered by column (a stable counting sort), `n` columns.
+  void sort_by_column(int n);
 
   /// One reduced contribution of an extra triplet: value slot += weight × triplet value.
   struct Contribution {
