@@ -26,6 +26,7 @@ target_sources(modalfold_server PRIVATE
   convert.cpp
   design_task.cpp
   embedded_server.cpp
+  grpc_limits.cpp
   listen_policy.cpp
   logging.cpp
   memory_estimate.cpp

@@ -6,7 +6,6 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/impl/server_builder_option.h>
 #include <grpcpp/impl/server_builder_plugin.h>
-#include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
@@ -16,6 +15,7 @@
 #include "server/admission.h"
 #include "server/auth.h"
 #include "server/durable_file.h"
+#include "server/grpc_limits.h"
 #include "server/job_runner.h"
 #include "server/listen_policy.h"
 #include "server/memory_budget.h"
@@ -34,35 +34,6 @@ constexpr const char* kServiceName = "modalfold.v1.ModalFold";
 constexpr std::chrono::seconds kCancelledCallsGrace{1};
 /// How often the drain looks whether calls are still in flight.
 constexpr std::chrono::milliseconds kDrainPollInterval{10};
-/// gRPC's own buffers (requests being received, responses being sent) may use this share
-/// of the memory budget, on top of it: a 64 MiB request is 1/32 of a 2 GiB budget.
-constexpr double kRpcMemoryShare = 0.25;
-/// Keepalive: the server pings a connection idle this long and drops it if the ping is not
-/// answered within the timeout; a client may ping no more often than kMinClientPingInterval
-/// (a few strikes and its connection is closed), so pings cannot be used to flood.
-constexpr std::chrono::minutes kKeepaliveTime{2};
-constexpr std::chrono::seconds kKeepaliveTimeout{20};
-constexpr std::chrono::seconds kMinClientPingInterval{10};
-constexpr int kMaxPingStrikes = 2;
-
-void apply_grpc_limits(const ServiceOptions& s, std::int64_t budget, grpc::ServerBuilder& builder) {
-  grpc::ResourceQuota quota("modalfoldd");
-  quota.Resize(static_cast<std::size_t>(kRpcMemoryShare * static_cast<double>(budget)));
-  quota.SetMaxThreads(s.max_rpc_threads);
-  builder.SetResourceQuota(quota);
-  builder.SetMaxReceiveMessageSize(s.max_receive_bytes);
-  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, s.max_concurrent_streams);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
-                             static_cast<int>(std::chrono::milliseconds(kKeepaliveTime).count()));
-  builder.AddChannelArgument(
-      GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
-      static_cast<int>(std::chrono::milliseconds(kKeepaliveTimeout).count()));
-  builder.AddChannelArgument(
-      GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
-      static_cast<int>(std::chrono::milliseconds(kMinClientPingInterval).count()));
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
-}
-
 /// The listening port's credentials. With tokens, every transport checks them on a call's
 /// metadata before its message is read (auth.h): TLS through gRPC's auth processor, plaintext
 /// (loopback, unix sockets, --insecure) through TokenCheckedPlaintextCredentials.
@@ -104,8 +75,9 @@ class NoPluginsOption final : public grpc::ServerBuilderOption {
 };
 
 /// The health port: the default health service alone (no reflection, no ModalFold),
-/// plaintext and without a token, and a receive limit a health check fits in but no large
-/// body does, so an unauthenticated caller there is refused anything big before it is parsed.
+/// plaintext and without a token, and limits of its own a health check fits in but no large
+/// body does (grpc_limits.h): an unauthenticated caller there is refused anything big before
+/// it is parsed, and what a flood of them makes gRPC buffer is cut back to a small quota.
 /// `unmatched` answers every other method UNIMPLEMENTED without reading its message; gRPC
 /// also needs a service of the builder's own to poll for calls (the health service is only
 /// added when the server starts).
@@ -115,7 +87,7 @@ std::unique_ptr<grpc::Server> start_health_server(const std::string& address,
   grpc::ServerBuilder builder;
   builder.SetOption(std::make_unique<NoPluginsOption>());
   builder.RegisterCallbackGenericService(&unmatched);
-  builder.SetMaxReceiveMessageSize(kHealthMaxReceiveBytes);
+  apply_grpc_limits(health_port_limits(), builder);
   builder.AddListeningPort(address, grpc::InsecureServerCredentials(), port);
   return builder.BuildAndStart();
 }
@@ -237,7 +209,7 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   builder.SetMaxSendMessageSize(s.max_message_bytes);
-  apply_grpc_limits(s, self->budget_->total(), builder);
+  apply_grpc_limits(main_port_limits(s, self->budget_->total()), builder);
   builder.RegisterService(self->service_.get());
   if (!options.listen.empty()) builder.AddListeningPort(options.listen, *creds, &self->port_);
   self->server_ = builder.BuildAndStart();

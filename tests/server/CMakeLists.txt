@@ -29,6 +29,7 @@ modalfold_add_test(server_test
     auth_test.cpp
     convert_test.cpp
     daemon_process.cpp
+    health_port_memory_test.cpp
     memory_estimate_test.cpp
     request_plans_test.cpp
     server_options_test.cpp
