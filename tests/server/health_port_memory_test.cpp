@@ -2,7 +2,8 @@
 /// unauthenticated caller can make it hold must be small: many concurrent oversized health
 /// requests, over several connections, may not grow the daemon's peak resident memory by
 /// more than a few MiB, and afterwards health still answers SERVING and the main port still
-/// serves. Measured on the real daemon (its /proc/<pid>/status).
+/// serves. Measured on the real daemon (its /proc/<pid>/status). And one connection holds one
+/// call at a time there (the stream cap that keeps gRPC's reclaimer ahead of a flood).
 
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -103,6 +104,35 @@ TEST(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsSer
   const grpc::Status listed =
       daemon.stub()->ListSessions(context(30s).get(), v1::ListSessionsRequest(), &sessions);
   EXPECT_TRUE(listed.ok()) << listed.error_message();
+}
+
+TEST(HealthPortMemory, AConnectionHoldsOneCallAtATime) {
+  testing::TempDir dir;
+  const std::filesystem::path log = dir.path() / "daemon.log";
+  testing::Daemon daemon({"--listen", "127.0.0.1:0", "--health-listen", "127.0.0.1:0"}, log);
+  ASSERT_NE(daemon.health_port(), 0) << testing::text_of(log);
+  auto stub = health_stub(daemon.health_port());
+  // A Watch stays open: it holds the connection's one stream.
+  grpc::ClientContext watching;
+  HealthCheckRequest request;
+  auto watch = stub->Watch(&watching, request);
+  HealthCheckResponse response;
+  ASSERT_TRUE(watch->Read(&response));
+  EXPECT_EQ(response.status(), HealthCheckResponse::SERVING);
+  // A second call on the same connection waits for a stream until its deadline.
+  const auto waiting = std::chrono::steady_clock::now();
+  auto short_deadline = context(500ms);
+  const grpc::Status queued = stub->Check(short_deadline.get(), request, &response);
+  EXPECT_EQ(queued.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << queued.error_message();
+  EXPECT_GE(std::chrono::steady_clock::now() - waiting, 500ms);
+  // Another connection is served meanwhile, and this one once the Watch ends.
+  auto other = health_stub(daemon.health_port());
+  EXPECT_TRUE(check(*other, "", &response).ok());
+  watching.TryCancel();
+  EXPECT_EQ(watch->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  const grpc::Status after = check(*stub, "", &response);
+  ASSERT_TRUE(after.ok()) << after.error_message();
+  EXPECT_EQ(response.status(), HealthCheckResponse::SERVING);
 }
 
 }  // namespace
