@@ -74,11 +74,17 @@ std::vector<grpc::Status> flood(int port) {
   return statuses;
 }
 
-TEST(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsServing) {
-  testing::TempDir dir;
-  const std::filesystem::path log = dir.path() / "daemon.log";
-  testing::Daemon daemon({"--listen", "127.0.0.1:0", "--health-listen", "127.0.0.1:0"}, log);
-  ASSERT_NE(daemon.health_port(), 0) << testing::text_of(log);
+/// modalfoldd with a health port, both on loopback, without tokens.
+class HealthPortMemory : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_NE(daemon_.health_port(), 0) << testing::text_of(log_); }
+  testing::TempDir dir_;
+  std::filesystem::path log_ = dir_.path() / "daemon.log";
+  testing::Daemon daemon_{{"--listen", "127.0.0.1:0", "--health-listen", "127.0.0.1:0"}, log_};
+};
+
+TEST_F(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsServing) {
+  const testing::Daemon& daemon = daemon_;
   auto probe = health_stub(daemon.health_port());
   HealthCheckResponse response;
   // Warm up the health server's connection handling with a normal check first.
@@ -106,11 +112,8 @@ TEST(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsSer
   EXPECT_TRUE(listed.ok()) << listed.error_message();
 }
 
-TEST(HealthPortMemory, AConnectionHoldsOneCallAtATime) {
-  testing::TempDir dir;
-  const std::filesystem::path log = dir.path() / "daemon.log";
-  testing::Daemon daemon({"--listen", "127.0.0.1:0", "--health-listen", "127.0.0.1:0"}, log);
-  ASSERT_NE(daemon.health_port(), 0) << testing::text_of(log);
+TEST_F(HealthPortMemory, AConnectionHoldsOneCallAtATime) {
+  const testing::Daemon& daemon = daemon_;
   auto stub = health_stub(daemon.health_port());
   // A Watch stays open: it holds the connection's one stream.
   grpc::ClientContext watching;
