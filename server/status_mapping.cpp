@@ -1,33 +1,49 @@
 #include "server/status_mapping.h"
 
+#include "core/common/enum_table.h"
+
 namespace modalfold::server {
 
+namespace {
+
+using Grpc = grpc::StatusCode;
+/// A numerical failure is ABORTED: the input was well formed, the computation gave up.
+constexpr TableRow<StatusCode, grpc::StatusCode> kGrpcCodes[] = {
+    {StatusCode::kOk, Grpc::OK},
+    {StatusCode::kInvalidArgument, Grpc::INVALID_ARGUMENT},
+    {StatusCode::kNotFound, Grpc::NOT_FOUND},
+    {StatusCode::kFailedPrecondition, Grpc::FAILED_PRECONDITION},
+    {StatusCode::kNumericalFailure, Grpc::ABORTED},
+    {StatusCode::kCancelled, Grpc::CANCELLED},
+    {StatusCode::kResourceExhausted, Grpc::RESOURCE_EXHAUSTED},
+    {StatusCode::kInternal, Grpc::INTERNAL},
+    {StatusCode::kAlreadyExists, Grpc::ALREADY_EXISTS},
+    {StatusCode::kUnavailable, Grpc::UNAVAILABLE},
+    {StatusCode::kUnauthenticated, Grpc::UNAUTHENTICATED}};
+
+constexpr TableRow<grpc::StatusCode, const char*> kGrpcCodeNames[] = {
+    {Grpc::OK, "OK"},
+    {Grpc::CANCELLED, "CANCELLED"},
+    {Grpc::UNKNOWN, "UNKNOWN"},
+    {Grpc::INVALID_ARGUMENT, "INVALID_ARGUMENT"},
+    {Grpc::DEADLINE_EXCEEDED, "DEADLINE_EXCEEDED"},
+    {Grpc::NOT_FOUND, "NOT_FOUND"},
+    {Grpc::ALREADY_EXISTS, "ALREADY_EXISTS"},
+    {Grpc::PERMISSION_DENIED, "PERMISSION_DENIED"},
+    {Grpc::UNAUTHENTICATED, "UNAUTHENTICATED"},
+    {Grpc::RESOURCE_EXHAUSTED, "RESOURCE_EXHAUSTED"},
+    {Grpc::FAILED_PRECONDITION, "FAILED_PRECONDITION"},
+    {Grpc::ABORTED, "ABORTED"},
+    {Grpc::OUT_OF_RANGE, "OUT_OF_RANGE"},
+    {Grpc::UNIMPLEMENTED, "UNIMPLEMENTED"},
+    {Grpc::INTERNAL, "INTERNAL"},
+    {Grpc::UNAVAILABLE, "UNAVAILABLE"},
+    {Grpc::DATA_LOSS, "DATA_LOSS"}};
+
+}  // namespace
+
 grpc::StatusCode to_grpc_code(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return grpc::StatusCode::OK;
-    case StatusCode::kInvalidArgument:
-      return grpc::StatusCode::INVALID_ARGUMENT;
-    case StatusCode::kNotFound:
-      return grpc::StatusCode::NOT_FOUND;
-    case StatusCode::kFailedPrecondition:
-      return grpc::StatusCode::FAILED_PRECONDITION;
-    case StatusCode::kNumericalFailure:
-      return grpc::StatusCode::ABORTED;
-    case StatusCode::kCancelled:
-      return grpc::StatusCode::CANCELLED;
-    case StatusCode::kResourceExhausted:
-      return grpc::StatusCode::RESOURCE_EXHAUSTED;
-    case StatusCode::kInternal:
-      return grpc::StatusCode::INTERNAL;
-    case StatusCode::kAlreadyExists:
-      return grpc::StatusCode::ALREADY_EXISTS;
-    case StatusCode::kUnavailable:
-      return grpc::StatusCode::UNAVAILABLE;
-    case StatusCode::kUnauthenticated:
-      return grpc::StatusCode::UNAUTHENTICATED;
-  }
-  return grpc::StatusCode::UNKNOWN;
+  return lookup_or(kGrpcCodes, code, grpc::StatusCode::UNKNOWN);
 }
 
 grpc::Status to_grpc_status(const Status& status) {
@@ -38,45 +54,7 @@ grpc::Status to_grpc_status(const Status& status) {
 }
 
 const char* grpc_code_name(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::StatusCode::OK:
-      return "OK";
-    case grpc::StatusCode::CANCELLED:
-      return "CANCELLED";
-    case grpc::StatusCode::UNKNOWN:
-      return "UNKNOWN";
-    case grpc::StatusCode::INVALID_ARGUMENT:
-      return "INVALID_ARGUMENT";
-    case grpc::StatusCode::DEADLINE_EXCEEDED:
-      return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND:
-      return "NOT_FOUND";
-    case grpc::StatusCode::ALREADY_EXISTS:
-      return "ALREADY_EXISTS";
-    case grpc::StatusCode::PERMISSION_DENIED:
-      return "PERMISSION_DENIED";
-    case grpc::StatusCode::UNAUTHENTICATED:
-      return "UNAUTHENTICATED";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED:
-      return "RESOURCE_EXHAUSTED";
-    case grpc::StatusCode::FAILED_PRECONDITION:
-      return "FAILED_PRECONDITION";
-    case grpc::StatusCode::ABORTED:
-      return "ABORTED";
-    case grpc::StatusCode::OUT_OF_RANGE:
-      return "OUT_OF_RANGE";
-    case grpc::StatusCode::UNIMPLEMENTED:
-      return "UNIMPLEMENTED";
-    case grpc::StatusCode::INTERNAL:
-      return "INTERNAL";
-    case grpc::StatusCode::UNAVAILABLE:
-      return "UNAVAILABLE";
-    case grpc::StatusCode::DATA_LOSS:
-      return "DATA_LOSS";
-    default:
-      break;
-  }
-  return "UNKNOWN";
+  return lookup_or(kGrpcCodeNames, code, "UNKNOWN");
 }
 
 }  // namespace modalfold::server

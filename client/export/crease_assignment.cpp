@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "client/export/folding_sequence.h"
+#include "core/common/enum_table.h"
 
 namespace modalfold {
 
@@ -18,15 +19,9 @@ double fold_angle_degrees(double hinge_angle_rad) {
 }
 
 const char* fold_assignment(CreaseKind kind) {
-  switch (kind) {
-    case CreaseKind::kMountain:
-      return "M";
-    case CreaseKind::kValley:
-      return "V";
-    case CreaseKind::kFlat:
-      return "F";
-  }
-  return "U";
+  static constexpr TableRow<CreaseKind, const char*> kAssignments[] = {
+      {CreaseKind::kMountain, "M"}, {CreaseKind::kValley, "V"}, {CreaseKind::kFlat, "F"}};
+  return lookup_or(kAssignments, kind, "U");
 }
 
 }  // namespace modalfold

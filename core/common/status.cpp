@@ -1,33 +1,28 @@
 #include "core/common/status.h"
 
+#include "core/common/enum_table.h"
+
 namespace modalfold {
 
+namespace {
+
+constexpr TableRow<StatusCode, const char*> kStatusCodeNames[] = {
+    {StatusCode::kOk, "OK"},
+    {StatusCode::kInvalidArgument, "INVALID_ARGUMENT"},
+    {StatusCode::kNotFound, "NOT_FOUND"},
+    {StatusCode::kFailedPrecondition, "FAILED_PRECONDITION"},
+    {StatusCode::kNumericalFailure, "NUMERICAL_FAILURE"},
+    {StatusCode::kCancelled, "CANCELLED"},
+    {StatusCode::kResourceExhausted, "RESOURCE_EXHAUSTED"},
+    {StatusCode::kInternal, "INTERNAL"},
+    {StatusCode::kAlreadyExists, "ALREADY_EXISTS"},
+    {StatusCode::kUnavailable, "UNAVAILABLE"},
+    {StatusCode::kUnauthenticated, "UNAUTHENTICATED"}};
+
+}  // namespace
+
 const char* status_code_name(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return "OK";
-    case StatusCode::kInvalidArgument:
-      return "INVALID_ARGUMENT";
-    case StatusCode::kNotFound:
-      return "NOT_FOUND";
-    case StatusCode::kFailedPrecondition:
-      return "FAILED_PRECONDITION";
-    case StatusCode::kNumericalFailure:
-      return "NUMERICAL_FAILURE";
-    case StatusCode::kCancelled:
-      return "CANCELLED";
-    case StatusCode::kResourceExhausted:
-      return "RESOURCE_EXHAUSTED";
-    case StatusCode::kInternal:
-      return "INTERNAL";
-    case StatusCode::kAlreadyExists:
-      return "ALREADY_EXISTS";
-    case StatusCode::kUnavailable:
-      return "UNAVAILABLE";
-    case StatusCode::kUnauthenticated:
-      return "UNAUTHENTICATED";
-  }
-  return "UNKNOWN";
+  return lookup_or(kStatusCodeNames, code, "UNKNOWN");
 }
 
 std::string Status::to_string() const {

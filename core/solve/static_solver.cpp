@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/common/enum_table.h"
 #include "core/model/sheet.h"
 #include "core/solve/geodesic_acceleration.h"
 #include "core/solve/line_search.h"
@@ -41,19 +42,13 @@ double round_off_residual_floor(const Sheet& sheet) {
 }
 
 const char* solve_status_name(SolveStatus status) {
-  switch (status) {
-    case SolveStatus::kConverged:
-      return "converged";
-    case SolveStatus::kStalled:
-      return "stalled";
-    case SolveStatus::kMaxIterations:
-      return "max_iterations";
-    case SolveStatus::kDiverged:
-      return "diverged";
-    case SolveStatus::kCancelled:
-      return "cancelled";
-  }
-  return "unknown";
+  static constexpr TableRow<SolveStatus, const char*> kNames[] = {
+      {SolveStatus::kConverged, "converged"},
+      {SolveStatus::kStalled, "stalled"},
+      {SolveStatus::kMaxIterations, "max_iterations"},
+      {SolveStatus::kDiverged, "diverged"},
+      {SolveStatus::kCancelled, "cancelled"}};
+  return lookup_or(kNames, status, "unknown");
 }
 
 StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options, NewtonMethod method)
