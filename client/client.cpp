@@ -19,6 +19,7 @@
 #include "client/rpc_status.h"
 #include "client/session_metadata.h"
 #include "client/wire_convert.h"
+#include "core/common/enum_table.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "modalfold/v1/service.grpc.pb.h"
 #include "server/ids.h"
@@ -78,17 +79,12 @@ class PageGuard {
 }  // namespace
 
 const char* health_status_name(HealthStatus status) {
-  switch (status) {
-    case HealthStatus::kUnknown:
-      return "UNKNOWN";
-    case HealthStatus::kServing:
-      return "SERVING";
-    case HealthStatus::kNotServing:
-      return "NOT_SERVING";
-    case HealthStatus::kServiceUnknown:
-      return "SERVICE_UNKNOWN";
-  }
-  return "UNKNOWN";
+  static constexpr TableRow<HealthStatus, const char*> kNames[] = {
+      {HealthStatus::kUnknown, "UNKNOWN"},
+      {HealthStatus::kServing, "SERVING"},
+      {HealthStatus::kNotServing, "NOT_SERVING"},
+      {HealthStatus::kServiceUnknown, "SERVICE_UNKNOWN"}};
+  return lookup_or(kNames, status, "UNKNOWN");
 }
 
 struct Client::Impl {
@@ -176,6 +172,71 @@ struct Client::Impl {
     prepare(context, CallKind::kUnary, session_id);
     return from_grpc_status(call(context), target);
   }
+
+  /// Whether a unary call may be repeated after UNAVAILABLE (idempotent) or not (it creates).
+  enum class Repeat { kIdempotent, kOnce };
+
+  /// A unary call whose reply is a record the routing learns from (a Session or a Job):
+  /// `method` is the stub's method, e.g. &v1::ModalFold::Stub::GetJob.
+  template <class Reply, class Request, class Method>
+  StatusOr<Reply> record_call(Repeat repeat, const std::string& session_id, const Request& request,
+                              Method method) {
+    Reply reply;
+    const auto call = [&](grpc::ClientContext& context) {
+      return (stub.get()->*method)(&context, request, &reply);
+    };
+    MODALFOLD_RETURN_IF_ERROR(repeat == Repeat::kIdempotent ? unary_with_retry(session_id, call)
+                                                            : unary_once(session_id, call));
+    remember(reply);
+    return reply;
+  }
+
+  /// Every page of a List call, each item remembered for routing. `call(context, request,
+  /// response)` fetches one page; `items(response)` is that page's repeated field.
+  template <class Item, class Response, class Request, class Call, class Items>
+  StatusOr<std::vector<Item>> all_pages(const std::string& rpc, const std::string& session_id,
+                                        Request request, Call&& call, Items&& items) {
+    std::vector<Item> all;
+    PageGuard pages(rpc);
+    do {
+      Response response;
+      MODALFOLD_RETURN_IF_ERROR(unary_with_retry(session_id, [&](grpc::ClientContext& context) {
+        return call(context, request, response);
+      }));
+      auto& page = *items(response);
+      for (Item& item : page) {
+        remember(item);
+        all.push_back(std::move(item));
+      }
+      MODALFOLD_RETURN_IF_ERROR(pages.next(page.size(), response.next_page_token()));
+      request.set_page_token(response.next_page_token());
+    } while (!request.page_token().empty());
+    return all;
+  }
+
+  /// How a server stream ended: the call's status, and whether `on_event` stopped it.
+  struct StreamEnd {
+    grpc::Status status;
+    bool stopped = false;
+  };
+
+  /// Reads one server stream to its end. `on_event` returning false stops it: the call is
+  /// cancelled at once and no further event is read.
+  template <class Event, class Open, class OnEvent>
+  StreamEnd read_stream(const std::string& session_id, Open&& open, OnEvent&& on_event) {
+    grpc::ClientContext context;
+    prepare(context, CallKind::kStream, session_id);
+    std::unique_ptr<grpc::ClientReader<Event>> reader = open(context);
+    Event event;
+    bool stopped = false;
+    while (!stopped && reader->Read(&event)) {
+      if (!on_event(event)) {
+        stopped = true;
+        context.TryCancel();
+      }
+    }
+    return StreamEnd{reader->Finish(), stopped};
+  }
 };
 
 Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -245,43 +306,25 @@ StatusOr<v1::Session> Client::create_session(const v1::Scene& scene) {
   *request.mutable_scene() = scene;
   // The id is chosen here and sent as the routing key, so a proxy hashing on that key places
   // the session on the replica that every later call of it reaches (server/ids.h).
-  const std::string proposed_id = server::new_id();
-  v1::Session session;
-  MODALFOLD_RETURN_IF_ERROR(impl_->unary_once(proposed_id, [&](grpc::ClientContext& context) {
-    return impl_->stub->CreateSession(&context, request, &session);
-  }));
-  impl_->remember(session);
-  return session;
+  return impl_->record_call<v1::Session>(Impl::Repeat::kOnce, server::new_id(), request,
+                                         &v1::ModalFold::Stub::CreateSession);
 }
 
 StatusOr<v1::Session> Client::get_session(const std::string& session_id) {
   v1::GetSessionRequest request;
   request.set_session_id(session_id);
-  v1::Session session;
-  MODALFOLD_RETURN_IF_ERROR(impl_->unary_with_retry(session_id, [&](grpc::ClientContext& context) {
-    return impl_->stub->GetSession(&context, request, &session);
-  }));
-  impl_->remember(session);
-  return session;
+  return impl_->record_call<v1::Session>(Impl::Repeat::kIdempotent, session_id, request,
+                                         &v1::ModalFold::Stub::GetSession);
 }
 
 StatusOr<std::vector<v1::Session>> Client::list_sessions() {
-  std::vector<v1::Session> sessions;
-  v1::ListSessionsRequest request;
-  PageGuard pages("ListSessions");
-  do {
-    v1::ListSessionsResponse response;
-    MODALFOLD_RETURN_IF_ERROR(impl_->unary_with_retry("", [&](grpc::ClientContext& context) {
-      return impl_->stub->ListSessions(&context, request, &response);
-    }));
-    for (v1::Session& session : *response.mutable_sessions()) {
-      impl_->remember(session);
-      sessions.push_back(std::move(session));
-    }
-    MODALFOLD_RETURN_IF_ERROR(pages.next(response.sessions_size(), response.next_page_token()));
-    request.set_page_token(response.next_page_token());
-  } while (!request.page_token().empty());
-  return sessions;
+  return impl_->all_pages<v1::Session, v1::ListSessionsResponse>(
+      "ListSessions", "", v1::ListSessionsRequest{},
+      [&](grpc::ClientContext& context, const v1::ListSessionsRequest& request,
+          v1::ListSessionsResponse& response) {
+        return impl_->stub->ListSessions(&context, request, &response);
+      },
+      [](v1::ListSessionsResponse& response) { return response.mutable_sessions(); });
 }
 
 Status Client::delete_session(const std::string& session_id) {
@@ -307,27 +350,19 @@ StatusOr<ModesResult> Client::compute_modes(const std::string& session_id, int c
   request.set_mass(mass);
   *request.mutable_solver() = settings;
 
-  grpc::ClientContext context;
-  impl_->prepare(context, Impl::CallKind::kStream, session_id);
-  std::unique_ptr<grpc::ClientReader<v1::ComputeModesEvent>> reader =
-      impl_->stub->ComputeModes(&context, request);
-  v1::ComputeModesEvent event;
   std::optional<ModesResult> result;
-  bool cancelled_by_caller = false;
-  while (reader->Read(&event)) {
-    if (event.has_result()) {
-      result = to_modes_result(event.result());
-    } else if (on_progress && !cancelled_by_caller) {
-      ModesProgress progress{event.phase(), event.iterations()};
-      if (!on_progress(progress)) {
-        cancelled_by_caller = true;
-        context.TryCancel();
-      }
-    }
-  }
-  const grpc::Status status = reader->Finish();
-  if (cancelled_by_caller) return cancelled("mode computation cancelled by the caller");
-  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(status, impl_->target));
+  const Impl::StreamEnd end = impl_->read_stream<v1::ComputeModesEvent>(
+      session_id,
+      [&](grpc::ClientContext& context) { return impl_->stub->ComputeModes(&context, request); },
+      [&](const v1::ComputeModesEvent& event) {
+        if (event.has_result()) {
+          result = to_modes_result(event.result());
+          return true;
+        }
+        return !on_progress || on_progress(ModesProgress{event.phase(), event.iterations()});
+      });
+  if (end.stopped) return cancelled("mode computation cancelled by the caller");
+  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(end.status, impl_->target));
   if (!result) return internal_error("ComputeModes ended without a result");
   return *result;
 }
@@ -341,23 +376,17 @@ StatusOr<std::vector<double>> Client::get_mode(const std::string& session_id, in
   request.set_mass(mass);
   request.set_precision(v1::PRECISION_DOUBLE);
 
-  grpc::ClientContext context;
-  impl_->prepare(context, Impl::CallKind::kStream, session_id);
-  std::unique_ptr<grpc::ClientReader<v1::ArrayChunk>> reader =
-      impl_->stub->GetMode(&context, request);
   ArrayAssembly assembly;
   Status assembled;
-  v1::ArrayChunk chunk;
-  while (reader->Read(&chunk)) {
-    assembled = assembly.add(chunk);
-    if (!assembled.ok()) {
-      context.TryCancel();  // a broken array: stop receiving it
-      break;
-    }
-  }
-  const grpc::Status status = reader->Finish();
+  const Impl::StreamEnd end = impl_->read_stream<v1::ArrayChunk>(
+      session_id,
+      [&](grpc::ClientContext& context) { return impl_->stub->GetMode(&context, request); },
+      [&](const v1::ArrayChunk& chunk) {
+        assembled = assembly.add(chunk);
+        return assembled.ok();  // a broken array: stop receiving it
+      });
   MODALFOLD_RETURN_IF_ERROR(assembled);
-  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(status, impl_->target));
+  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(end.status, impl_->target));
   return std::move(assembly).finish("mode " + std::to_string(mode));
 }
 
@@ -366,41 +395,30 @@ StatusOr<std::vector<double>> Client::get_mode(const std::string& session_id, in
 StatusOr<ExtrapolationSummary> Client::extrapolate(
     const v1::ExtrapolateRequest& request, const StepCallback& on_step,
     const ExtrapolationProgressCallback& on_progress) {
-  grpc::ClientContext context;
-  impl_->prepare(context, Impl::CallKind::kStream, request.session_id());
-  std::unique_ptr<grpc::ClientReader<v1::ExtrapolateEvent>> reader =
-      impl_->stub->Extrapolate(&context, request);
-  v1::ExtrapolateEvent event;
   std::optional<ExtrapolationSummary> summary;
-  bool cancelled_by_caller = false;
-  const auto cancel = [&] {
-    cancelled_by_caller = true;
-    context.TryCancel();
-  };
-  while (reader->Read(&event)) {
-    if (cancelled_by_caller) break;
-    switch (event.event_case()) {
-      case v1::ExtrapolateEvent::kStep:
-        if (on_step && !on_step(event.step())) cancel();
-        break;
-      case v1::ExtrapolateEvent::kProgress:
-        if (on_progress) {
-          const v1::NewtonProgress& wire = event.progress();
-          ExtrapolationProgress progress{wire.step(), wire.iteration(), wire.energy(),
-                                         wire.residual()};
-          if (!on_progress(progress)) cancel();
+  const Impl::StreamEnd end = impl_->read_stream<v1::ExtrapolateEvent>(
+      request.session_id(),
+      [&](grpc::ClientContext& context) { return impl_->stub->Extrapolate(&context, request); },
+      [&](const v1::ExtrapolateEvent& event) {
+        switch (event.event_case()) {
+          case v1::ExtrapolateEvent::kStep:
+            return !on_step || on_step(event.step());
+          case v1::ExtrapolateEvent::kProgress: {
+            const v1::NewtonProgress& wire = event.progress();
+            return !on_progress ||
+                   on_progress(ExtrapolationProgress{wire.step(), wire.iteration(), wire.energy(),
+                                                     wire.residual()});
+          }
+          case v1::ExtrapolateEvent::kSummary:
+            summary = to_extrapolation_summary(event.summary());
+            return true;
+          case v1::ExtrapolateEvent::EVENT_NOT_SET:
+            return true;
         }
-        break;
-      case v1::ExtrapolateEvent::kSummary:
-        summary = to_extrapolation_summary(event.summary());
-        break;
-      case v1::ExtrapolateEvent::EVENT_NOT_SET:
-        break;
-    }
-  }
-  const grpc::Status status = reader->Finish();
-  if (cancelled_by_caller) return cancelled("extrapolation cancelled by the caller");
-  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(status, impl_->target));
+        return true;
+      });
+  if (end.stopped) return cancelled("extrapolation cancelled by the caller");
+  MODALFOLD_RETURN_IF_ERROR(from_grpc_status(end.status, impl_->target));
   if (!summary) return internal_error("Extrapolate ended without a summary");
   return *summary;
 }
@@ -412,56 +430,35 @@ StatusOr<v1::Job> Client::start_design_job(const std::string& session_id,
   v1::StartDesignJobRequest request;
   request.set_session_id(session_id);
   *request.mutable_spec() = spec;
-  v1::Job job;
-  MODALFOLD_RETURN_IF_ERROR(impl_->unary_once(session_id, [&](grpc::ClientContext& context) {
-    return impl_->stub->StartDesignJob(&context, request, &job);
-  }));
-  impl_->remember(job);
-  return job;
+  return impl_->record_call<v1::Job>(Impl::Repeat::kOnce, session_id, request,
+                                     &v1::ModalFold::Stub::StartDesignJob);
 }
 
 StatusOr<v1::Job> Client::get_job(const std::string& job_id) {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
-  v1::Job job;
-  MODALFOLD_RETURN_IF_ERROR(impl_->unary_with_retry(
-      impl_->session_of_job(job_id),
-      [&](grpc::ClientContext& context) { return impl_->stub->GetJob(&context, request, &job); }));
-  impl_->remember(job);
-  return job;
+  return impl_->record_call<v1::Job>(Impl::Repeat::kIdempotent, impl_->session_of_job(job_id),
+                                     request, &v1::ModalFold::Stub::GetJob);
 }
 
 StatusOr<std::vector<v1::Job>> Client::list_jobs(const std::string& session_id) {
-  std::vector<v1::Job> jobs;
   v1::ListJobsRequest request;
   request.set_session_id(session_id);
-  PageGuard pages("ListJobs");
-  do {
-    v1::ListJobsResponse response;
-    MODALFOLD_RETURN_IF_ERROR(
-        impl_->unary_with_retry(session_id, [&](grpc::ClientContext& context) {
-          return impl_->stub->ListJobs(&context, request, &response);
-        }));
-    for (v1::Job& job : *response.mutable_jobs()) {
-      impl_->remember(job);
-      jobs.push_back(std::move(job));
-    }
-    MODALFOLD_RETURN_IF_ERROR(pages.next(response.jobs_size(), response.next_page_token()));
-    request.set_page_token(response.next_page_token());
-  } while (!request.page_token().empty());
-  return jobs;
+  return impl_->all_pages<v1::Job, v1::ListJobsResponse>(
+      "ListJobs", session_id, std::move(request),
+      [&](grpc::ClientContext& context, const v1::ListJobsRequest& page_request,
+          v1::ListJobsResponse& response) {
+        return impl_->stub->ListJobs(&context, page_request, &response);
+      },
+      [](v1::ListJobsResponse& response) { return response.mutable_jobs(); });
 }
 
 StatusOr<v1::Job> Client::cancel_job(const std::string& job_id) {
   v1::CancelJobRequest request;
   request.set_job_id(job_id);
-  v1::Job job;
   // Idempotent: cancelling a cancelled (or finished) job returns it unchanged.
-  MODALFOLD_RETURN_IF_ERROR(
-      impl_->unary_with_retry(impl_->session_of_job(job_id), [&](grpc::ClientContext& context) {
-        return impl_->stub->CancelJob(&context, request, &job);
-      }));
-  return job;
+  return impl_->record_call<v1::Job>(Impl::Repeat::kIdempotent, impl_->session_of_job(job_id),
+                                     request, &v1::ModalFold::Stub::CancelJob);
 }
 
 Status Client::delete_job(const std::string& job_id) {

@@ -61,6 +61,13 @@ CLI::App* add_action(CLI::App& parent, const std::string& name, const std::strin
   return action;
 }
 
+/// The end of a delete action: the error, or one line naming what is gone.
+int report_deleted(const Status& deleted, const std::string& id) {
+  if (!deleted.ok()) return fail(deleted);
+  std::cout << "deleted " << id << std::endl;
+  return kExitOk;
+}
+
 }  // namespace
 
 Command add_sessions_command(CLI::App& app) {
@@ -92,12 +99,8 @@ Command add_sessions_command(CLI::App& app) {
               std::cout << to_json(*session, /*pretty=*/true) << std::endl;
               return kExitOk;
             }
-            if (remove->parsed()) {
-              const Status deleted = client->delete_session(flags->id);
-              if (!deleted.ok()) return fail(deleted);
-              std::cout << "deleted " << flags->id << std::endl;
-              return kExitOk;
-            }
+            if (remove->parsed())
+              return report_deleted(client->delete_session(flags->id), flags->id);
             return fail(invalid_argument("sessions: expected list, show or delete"));
           }};
 }
@@ -154,12 +157,7 @@ Command add_jobs_command(CLI::App& app) {
           std::cout << final_json(*job).dump() << std::endl;
           return report_job_outcome(*job);
         }
-        if (remove->parsed()) {
-          const Status deleted = client->delete_job(flags->id);
-          if (!deleted.ok()) return fail(deleted);
-          std::cout << "deleted " << flags->id << std::endl;
-          return kExitOk;
-        }
+        if (remove->parsed()) return report_deleted(client->delete_job(flags->id), flags->id);
         return fail(invalid_argument("jobs: expected list, watch, cancel, result or delete"));
       }};
 }
