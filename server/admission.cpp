@@ -68,6 +68,24 @@ int Admission::clamp_threads(int requested) const {
   return std::clamp(requested, 1, limits_.max_threads_per_job);
 }
 
+Status Admission::cap_mode_count(std::string_view field, int count) const {
+  if (count <= limits_.max_modes) return Status::ok_status();
+  return over_cap(field, "modes (to reach the highest index asked for)", count, limits_.max_modes,
+                  "--max-modes");
+}
+
+StatusOr<AppliedLimits> Admission::cap_newton(std::string_view field, NewtonOptions& newton,
+                                              ModeOptions& mode_options) const {
+  if (newton.max_iterations > limits_.max_newton_iterations) {
+    return over_cap(field, "iterations", newton.max_iterations, limits_.max_newton_iterations,
+                    "--max-newton-iterations");
+  }
+  AppliedLimits applied{newton.threads, clamp_threads(newton.threads)};
+  newton.threads = applied.threads;
+  mode_options.threads = clamp_threads(mode_options.threads);
+  return applied;
+}
+
 StatusOr<AppliedLimits> Admission::cap(ModesPlan& plan) const {
   ModeOptions& options = plan.options;
   if (options.count > limits_.max_modes) {
@@ -80,42 +98,21 @@ StatusOr<AppliedLimits> Admission::cap(ModesPlan& plan) const {
 
 StatusOr<AppliedLimits> Admission::cap(ExtrapolationPlan& plan) const {
   ExtrapolationRequest& request = plan.request;
-  if (plan.mode_options.count > limits_.max_modes) {
-    return over_cap("modes", "modes (to reach the highest index asked for)",
-                    plan.mode_options.count, limits_.max_modes, "--max-modes");
-  }
+  MODALFOLD_RETURN_IF_ERROR(cap_mode_count("modes", plan.mode_options.count));
   if (request.steps > limits_.max_steps) {
     return over_cap("schedule.steps", "steps", request.steps, limits_.max_steps, "--max-steps");
   }
-  if (request.newton.max_iterations > limits_.max_newton_iterations) {
-    return over_cap("solver.newton_max_iterations", "iterations", request.newton.max_iterations,
-                    limits_.max_newton_iterations, "--max-newton-iterations");
-  }
-  AppliedLimits applied{request.newton.threads, clamp_threads(request.newton.threads)};
-  request.newton.threads = applied.threads;
-  plan.mode_options.threads = clamp_threads(plan.mode_options.threads);
-  return applied;
+  return cap_newton("solver.newton_max_iterations", request.newton, plan.mode_options);
 }
 
 StatusOr<AppliedLimits> Admission::cap(DesignPlan& plan) const {
   DesignOptions& options = plan.options;
-  if (plan.mode_options.count > limits_.max_modes) {
-    return over_cap("spec.modes", "modes (to reach the highest index asked for)",
-                    plan.mode_options.count, limits_.max_modes, "--max-modes");
-  }
+  MODALFOLD_RETURN_IF_ERROR(cap_mode_count("spec.modes", plan.mode_options.count));
   if (options.max_iterations > limits_.max_design_iterations) {
     return over_cap("spec.max_iterations", "iterations", options.max_iterations,
                     limits_.max_design_iterations, "--max-design-iterations");
   }
-  if (options.newton.max_iterations > limits_.max_newton_iterations) {
-    return over_cap("spec.solver.newton_max_iterations", "iterations",
-                    options.newton.max_iterations, limits_.max_newton_iterations,
-                    "--max-newton-iterations");
-  }
-  AppliedLimits applied{options.newton.threads, clamp_threads(options.newton.threads)};
-  options.newton.threads = applied.threads;
-  plan.mode_options.threads = clamp_threads(plan.mode_options.threads);
-  return applied;
+  return cap_newton("spec.solver.newton_max_iterations", options.newton, plan.mode_options);
 }
 
 Status Admission::check_scene(const v1::Scene& scene) const {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/common/status.h"
@@ -70,6 +71,12 @@ class Admission {
 
  private:
   int clamp_threads(int requested) const;
+  /// The modes a fold or design computes, to reach the highest index asked for (`field`).
+  Status cap_mode_count(std::string_view field, int count) const;
+  /// The Newton solves of a fold or design (`field`: their iterations), then the threads of
+  /// them and of the mode computation; the Newton threads are what the reply reports.
+  StatusOr<AppliedLimits> cap_newton(std::string_view field, NewtonOptions& newton,
+                                     ModeOptions& mode_options) const;
 
   AdmissionLimits limits_;
   MemoryBudget& budget_;

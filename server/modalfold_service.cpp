@@ -7,6 +7,7 @@
 #include <exception>
 #include <optional>
 
+#include "core/common/enum_table.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
 #include "core/modes/strain_space_mode.h"
@@ -31,20 +32,22 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 const char* phase_name(ModePhase phase) {
-  switch (phase) {
-    case ModePhase::kAssemble:
-      return "assemble";
-    case ModePhase::kFactorize:
-      return "factorize";
-    case ModePhase::kEigensolve:
-      return "eigensolve";
-    case ModePhase::kDone:
-      return "done";
-  }
-  return "unknown";
+  static constexpr TableRow<ModePhase, const char*> kNames[] = {
+      {ModePhase::kAssemble, "assemble"},
+      {ModePhase::kFactorize, "factorize"},
+      {ModePhase::kEigensolve, "eigensolve"},
+      {ModePhase::kDone, "done"}};
+  return lookup_or(kNames, phase, "unknown");
 }
 
 grpc::Status invalid(const Status& status) { return to_grpc_status(status); }
+
+/// The answer of a call whose reply is one job: its error, or the job as `response`.
+grpc::Status reply_with(StatusOr<v1::Job> job, v1::Job& response) {
+  if (!job.ok()) return to_grpc_status(job.status());
+  response = std::move(job).value();
+  return grpc::Status::OK;
+}
 
 /// A call waits for admission until its deadline (kMaxAdmissionWait at most) or its cancel.
 AdmissionWait wait_of(grpc::ServerContext& context) {
@@ -448,10 +451,7 @@ grpc::Status ModalFoldService::GetJob(grpc::ServerContext* context,
                                       const v1::GetJobRequest* request, v1::Job* response) {
   return handle("GetJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
-    auto job = jobs_.get(request->job_id(), log.tenant());
-    if (!job.ok()) return to_grpc_status(job.status());
-    *response = std::move(job).value();
-    return grpc::Status::OK;
+    return reply_with(jobs_.get(request->job_id(), log.tenant()), *response);
   });
 }
 
@@ -474,10 +474,7 @@ grpc::Status ModalFoldService::CancelJob(grpc::ServerContext* context,
                                          const v1::CancelJobRequest* request, v1::Job* response) {
   return handle("CancelJob", context, request->job_id(), [&](RpcLog& log) {
     if (Status s = check_id_given("job_id", request->job_id()); !s.ok()) return invalid(s);
-    auto job = jobs_.cancel(request->job_id(), log.tenant());
-    if (!job.ok()) return to_grpc_status(job.status());
-    *response = std::move(job).value();
-    return grpc::Status::OK;
+    return reply_with(jobs_.cancel(request->job_id(), log.tenant()), *response);
   });
 }
 

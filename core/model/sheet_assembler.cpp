@@ -70,6 +70,23 @@ void scatter_weighted_gradient(const Slots& slots, int e, const Local& g,
   }
 }
 
+/// Adds one element's local force on its N vertices, pulled back through their images, to a
+/// vector over the free DOFs.
+template <int N, class Element, class Slots, class Local>
+void add_element_force(const SheetElements& el, const DofMap& dofs, const Slots& slots, int e,
+                       const Element& element, Local local, Eigen::VectorXd& result) {
+  if (has_linear_image<N>(el, element.vertices))
+    pull_back<N>(el, element.vertices, &local, nullptr);
+  if (dofs.is_weighted()) {
+    scatter_weighted_gradient(slots, e, local, result);
+    return;
+  }
+  const auto r = reduced_dofs<N>(dofs, el.vertex_count, element.vertices);
+  for (int p = 0; p < 3 * N; ++p) {
+    if (r[p] >= 0) result[r[p]] += local[p];
+  }
+}
+
 /// Per-thread accumulation target.
 struct Accumulator {
   double energy = 0.0;
@@ -360,34 +377,18 @@ Eigen::VectorXd SheetAssembler::rest_strain_force_derivative(
     for (size_t e = 0; e < el.hinges.size(); ++e) {
       if (direction[e] == 0.0) continue;
       const auto& h = el.hinges[e];
-      Vector12d local = direction[e] * hinge_rest_angle_force_derivative(
-                                           gather_positions<4>(el, x, h.vertices), h.weight);
-      if (has_linear_image<4>(el, h.vertices)) pull_back<4>(el, h.vertices, &local, nullptr);
-      if (dofs_.is_weighted()) {
-        scatter_weighted_gradient(hinge_slots_, static_cast<int>(e), local, result);
-        continue;
-      }
-      const auto r = reduced_dofs<4>(dofs_, el.vertex_count, h.vertices);
-      for (int p = 0; p < 12; ++p) {
-        if (r[p] >= 0) result[r[p]] += local[p];
-      }
+      const Vector12d local = direction[e] * hinge_rest_angle_force_derivative(
+                                                 gather_positions<4>(el, x, h.vertices), h.weight);
+      add_element_force<4>(el, dofs_, hinge_slots_, static_cast<int>(e), h, local, result);
     }
   } else {
     for (size_t e = 0; e < el.shape_operators.size(); ++e) {
       const Eigen::Vector3d d = direction.segment<3>(3 * e);
       if (d.isZero(0.0)) continue;
       const auto& s = el.shape_operators[e];
-      Vector18d local = shape_operator_rest_force_derivative(gather_positions<6>(el, x, s.vertices),
-                                                             s.rest, el.bending_stiffness, d);
-      if (has_linear_image<6>(el, s.vertices)) pull_back<6>(el, s.vertices, &local, nullptr);
-      if (dofs_.is_weighted()) {
-        scatter_weighted_gradient(shape_slots_, static_cast<int>(e), local, result);
-        continue;
-      }
-      const auto r = reduced_dofs<6>(dofs_, el.vertex_count, s.vertices);
-      for (int p = 0; p < 18; ++p) {
-        if (r[p] >= 0) result[r[p]] += local[p];
-      }
+      const Vector18d local = shape_operator_rest_force_derivative(
+          gather_positions<6>(el, x, s.vertices), s.rest, el.bending_stiffness, d);
+      add_element_force<6>(el, dofs_, shape_slots_, static_cast<int>(e), s, local, result);
     }
   }
   return result;

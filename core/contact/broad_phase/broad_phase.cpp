@@ -473,6 +473,14 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
   for (size_t e = 0; e < mesh_.edges.size(); ++e) {
     edge_spheres[e] = bounding_sphere<2>(x, {mesh_.edges[e][0], mesh_.edges[e][1]});
   }
+  // A pair past both tests is kept if its exact distance is within `radius`.
+  const auto keep_if_within = [&](const auto& c, auto& list) {
+    const double d2 = squared_distance(mesh_, x, c);
+    if (d2 <= radius2) {
+      list.push_back(c);
+      clearance2 = std::min(clearance2, d2);
+    }
+  };
   for (const auto& c : superset.point_triangle) {
     const BoundingSphere point = bounding_sphere<1>(x, {c.vertex});
     const BoundingSphere& face = face_spheres[static_cast<size_t>(c.face)];
@@ -481,11 +489,7 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
                                      face.center) > radius) {
       continue;
     }
-    const double d2 = squared_distance(mesh_, x, c);
-    if (d2 <= radius2) {
-      kept.point_triangle.push_back(c);
-      clearance2 = std::min(clearance2, d2);
-    }
+    keep_if_within(c, kept.point_triangle);
   }
   for (const auto& c : superset.edge_edge) {
     const BoundingSphere& sphere_a = edge_spheres[static_cast<size_t>(c.edge0)];
@@ -496,11 +500,7 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
                                      sphere_b.center) > radius) {
       continue;
     }
-    const double d2 = squared_distance(mesh_, x, c);
-    if (d2 <= radius2) {
-      kept.edge_edge.push_back(c);
-      clearance2 = std::min(clearance2, d2);
-    }
+    keep_if_within(c, kept.edge_edge);
   }
   candidates_ = std::move(kept);
   x_build_ = x;
