@@ -16,6 +16,7 @@ namespace {
 
 using testing::gradient_error;
 using testing::hessian_error;
+using testing::of_stacked4;
 using testing::split4;
 
 std::mt19937& rng() {
@@ -101,21 +102,15 @@ TEST(Mollifier, DerivativesMatchFiniteDifferencesAndItIsC1AtItsThreshold) {
     const auto [a0, a1, b0, b1] = split4(x);
     const double cross = edge_edge_cross_squarednorm(a0, a1, b0, b1);
     const double threshold = 1.5 * cross + 1e-3;
-    auto f = [&](const Eigen::VectorXd& y) {
-      const auto v = split4(y);
-      return edge_edge_mollifier(v[0], v[1], v[2], v[3], threshold);
-    };
-    auto g = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
-      const auto v = split4(y);
-      return edge_edge_mollifier_gradient(v[0], v[1], v[2], v[3], threshold);
-    };
+    const auto f =
+        of_stacked4([&](const auto&... v) { return edge_edge_mollifier(v..., threshold); });
+    const auto g = of_stacked4<Eigen::VectorXd>(
+        [&](const auto&... v) { return edge_edge_mollifier_gradient(v..., threshold); });
     EXPECT_LE(gradient_error(f, x, g(x), 1e-6), 1e-6);
     EXPECT_LE(hessian_error(g, x, edge_edge_mollifier_hessian(a0, a1, b0, b1, threshold), 1e-6),
               1e-6);
-    auto cg = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
-      const auto v = split4(y);
-      return edge_edge_cross_squarednorm_gradient(v[0], v[1], v[2], v[3]);
-    };
+    const auto cg = of_stacked4<Eigen::VectorXd>(
+        [](const auto&... v) { return edge_edge_cross_squarednorm_gradient(v...); });
     EXPECT_LE(hessian_error(cg, x, edge_edge_cross_squarednorm_hessian(a0, a1, b0, b1), 1e-6),
               1e-6);
   }

@@ -98,6 +98,13 @@ struct CrumpledScene {
   Eigen::VectorXd x = crumpled(mesh, 2e-3);
   double reach = 0.004;
   double margin = 0.004;
+
+  /// A broad phase over the scene with its lists built at x.
+  ContactBroadPhase built_broad_phase() const {
+    ContactBroadPhase broad(cm, reach, margin);
+    broad.update(x);
+    return broad;
+  }
 };
 
 TEST(BroadPhase, KeptListsCoverSmallMotionsAndRebuildAfterLargeOnes) {
@@ -156,11 +163,10 @@ TEST(BroadPhase, KeptListsAreExactlyThePairsWithinTheRadiusAndGiveTheClearance) 
 }
 
 TEST(BroadPhase, SweptCandidatesContainEveryPairThatComesCloseOnThePath) {
-  const TriangleMesh mesh = testing::square_mesh(8);
-  const ContactMesh cm = contact_mesh(mesh);
-  ContactBroadPhase broad(cm, 0.004, 0.004);
-  const Eigen::VectorXd x = crumpled(mesh, 2e-3);
-  broad.update(x);
+  const CrumpledScene scene;
+  const ContactMesh& cm = scene.cm;
+  const Eigen::VectorXd& x = scene.x;
+  ContactBroadPhase broad = scene.built_broad_phase();
   for (double size : {1e-4, 3e-2}) {  // reuses the kept lists, then needs a swept search
     const Eigen::VectorXd dx = testing::random_vector(x.size(), size, rng());
     const double xi = 0.004;
@@ -178,11 +184,10 @@ TEST(BroadPhase, LongCoherentStepsAreComparedByTheirRelativeMotion) {
   // A crowded sheet carried 20 edge lengths by a rigid rotation and translation with small
   // relative noise: the tree search still finds every pair that comes close on the path, and
   // far fewer candidates than boxes swept in absolute terms would give.
-  const TriangleMesh mesh = testing::square_mesh(8);
-  const ContactMesh cm = contact_mesh(mesh);
-  ContactBroadPhase broad(cm, 0.004, 0.004);
-  const Eigen::VectorXd x = crumpled(mesh, 2e-3);
-  broad.update(x);
+  const CrumpledScene scene;
+  const ContactMesh& cm = scene.cm;
+  const Eigen::VectorXd& x = scene.x;
+  ContactBroadPhase broad = scene.built_broad_phase();
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   Eigen::VectorXd dx(x.size());

@@ -41,6 +41,17 @@ TriangleMesh merge(const TriangleMesh& a, const TriangleMesh& b) {
   return m;
 }
 
+/// `top` turned by `rotation_deg` about z, then moved by `offset`: a small sheet placed over a
+/// plane, at any angle to its grid.
+void place_over(TriangleMesh& top, double rotation_deg, const Eigen::RowVector3d& offset) {
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(rotation_deg * std::acos(-1.0) / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  for (int v = 0; v < top.vertex_count(); ++v) {
+    top.vertices.row(v) = (R * top.vertices.row(v).transpose()).transpose() + offset;
+  }
+}
+
 /// The potential emits both triangles (see add_derivatives): summing its entries gives the
 /// Hessian, which must come out exactly symmetric.
 Eigen::MatrixXd dense_hessian(const std::vector<Eigen::Triplet<double>>& entries, int n) {
@@ -197,14 +208,8 @@ TEST(ContactPotential, TrianglePushedFlatOntoAnotherRestsAtTheBalanceDistanceEve
 void sheet_on_plane(double rotation_deg) {
   TriangleMesh plane = testing::square_mesh(6, TriangulationPattern::kUniform, 0.2);
   TriangleMesh top = testing::square_mesh(3, TriangulationPattern::kUniform, 0.08);
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(rotation_deg * std::acos(-1.0) / 180.0, Eigen::Vector3d::UnitZ())
-          .toRotationMatrix();
   const double dhat = 0.004;
-  for (int v = 0; v < top.vertex_count(); ++v) {
-    top.vertices.row(v) = (R * top.vertices.row(v).transpose()).transpose() +
-                          Eigen::RowVector3d(0.003, 0.002, 3.0 * dhat);
-  }
+  place_over(top, rotation_deg, Eigen::RowVector3d(0.003, 0.002, 3.0 * dhat));
   const Sheet sheet = sheet_of(merge(plane, top));
   SelfContactPotential contact(sheet, ContactOptions{ContactMode::kOn, dhat});
   const int n = sheet.dof_count(), first = 3 * plane.vertex_count();
@@ -251,14 +256,8 @@ struct Crowded {
 Crowded crowded_scene(double rotation_deg) {
   TriangleMesh plane = testing::square_mesh(4, TriangulationPattern::kUniform, 0.1);
   TriangleMesh top = testing::square_mesh(3, TriangulationPattern::kUniform, 0.06);
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(rotation_deg * std::acos(-1.0) / 180.0, Eigen::Vector3d::UnitZ())
-          .toRotationMatrix();
   const double dhat = 0.01;
-  for (int v = 0; v < top.vertex_count(); ++v) {
-    top.vertices.row(v) = (R * top.vertices.row(v).transpose()).transpose() +
-                          Eigen::RowVector3d(0.004, 0.0, 0.5 * dhat);
-  }
+  place_over(top, rotation_deg, Eigen::RowVector3d(0.004, 0.0, 0.5 * dhat));
   Sheet sheet = sheet_of(merge(plane, top));
   Eigen::VectorXd x = sheet.reference_positions();
   for (int v = plane.vertex_count(); v < sheet.vertex_count(); ++v) {

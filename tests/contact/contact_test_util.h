@@ -62,6 +62,16 @@ inline std::array<Eigen::Vector3d, 4> split4(const Eigen::VectorXd& x) {
   return {x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9)};
 }
 
+/// `of_points(p0, p1, p2, p3)` as a function of the four points stacked in one 12-vector, the
+/// form the finite-difference checks differentiate.
+template <class Result = double, class OfPoints>
+std::function<Result(const Eigen::VectorXd&)> of_stacked4(OfPoints of_points) {
+  return [of_points](const Eigen::VectorXd& y) -> Result {
+    const auto v = split4(y);
+    return of_points(v[0], v[1], v[2], v[3]);
+  };
+}
+
 /// Relative error of an analytic gradient against central differences of f.
 inline double gradient_error(const std::function<double(const Eigen::VectorXd&)>& f,
                              const Eigen::VectorXd& x, const Eigen::VectorXd& analytic, double h) {

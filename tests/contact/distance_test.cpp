@@ -15,11 +15,19 @@ using testing::brute_edge_edge;
 using testing::brute_point_triangle;
 using testing::gradient_error;
 using testing::hessian_error;
+using testing::of_stacked4;
 using testing::random_vector;
 using testing::split4;
 
 constexpr double kFdStep = 1e-6;
 constexpr double kFdTolerance = 1e-6;
+/// The pattern search finds each minimum to ~1e-15 in the parameters: its squared distance
+/// agrees with the exact one to round-off, relative to 1 + the distance.
+constexpr double kBruteTolerance = 1e-10;
+
+void expect_matches_brute(double exact, double brute, int trial) {
+  EXPECT_NEAR(exact, brute, kBruteTolerance * (1.0 + brute)) << trial;
+}
 
 std::mt19937& rng() {
   static std::mt19937 generator(7031u);
@@ -62,7 +70,7 @@ TEST(PointTriangleDistance, MatchesBruteForceInEveryRegion) {
     const auto [p, t0, t1, t2] = split4(random_point_triangle());
     const double exact = point_triangle_distance(p, t0, t1, t2);
     const double brute = brute_point_triangle(p, t0, t1, t2);
-    EXPECT_NEAR(exact, brute, 1e-10 * (1.0 + brute)) << trial;
+    expect_matches_brute(exact, brute, trial);
     EXPECT_LE(exact, brute + 1e-14) << trial;
     seen.insert(point_triangle_distance_type(p, t0, t1, t2));
   }
@@ -74,14 +82,10 @@ TEST(PointTriangleDistance, DerivativesMatchFiniteDifferencesInEveryRegion) {
     const Eigen::VectorXd x = random_point_triangle();
     const auto [p, t0, t1, t2] = split4(x);
     const PointTriangleDistanceType type = point_triangle_distance_type(p, t0, t1, t2);
-    auto f = [&](const Eigen::VectorXd& y) {
-      const auto v = split4(y);
-      return point_triangle_distance(v[0], v[1], v[2], v[3], type);
-    };
-    auto g = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
-      const auto v = split4(y);
-      return point_triangle_distance_gradient(v[0], v[1], v[2], v[3], type);
-    };
+    const auto f =
+        of_stacked4([&](const auto&... v) { return point_triangle_distance(v..., type); });
+    const auto g = of_stacked4<Eigen::VectorXd>(
+        [&](const auto&... v) { return point_triangle_distance_gradient(v..., type); });
     EXPECT_LE(gradient_error(f, x, g(x), kFdStep), kFdTolerance) << trial << " type " << int(type);
     EXPECT_LE(hessian_error(g, x, point_triangle_distance_hessian(p, t0, t1, t2, type), kFdStep),
               kFdTolerance)
@@ -105,10 +109,7 @@ TEST(PointTriangleDistance, GradientIsContinuousAlongSweepsThroughAllRegions) {
       Eigen::VectorXd x(12);
       x << p, t0, t1, t2;
       const Eigen::VectorXd g = point_triangle_distance_gradient(p, t0, t1, t2);
-      auto f = [&](const Eigen::VectorXd& y) {
-        const auto v = split4(y);
-        return point_triangle_distance(v[0], v[1], v[2], v[3]);
-      };
+      const auto f = of_stacked4([](const auto&... v) { return point_triangle_distance(v...); });
       if (k % 50 == 0) {
         EXPECT_LE(gradient_error(f, x, g, kFdStep), 1e-5) << k;
       }
@@ -155,7 +156,7 @@ TEST(PointEdgeDistance, MatchesBruteForceAndFiniteDifferences) {
     Eigen::VectorXd x = random_vector(9, 1.0, rng());
     const Eigen::Vector3d p = x.segment<3>(0), e0 = x.segment<3>(3), e1 = x.segment<3>(6);
     const double brute = testing::brute_point_segment(p, e0, e1);
-    EXPECT_NEAR(point_edge_distance(p, e0, e1), brute, 1e-10 * (1.0 + brute));
+    expect_matches_brute(point_edge_distance(p, e0, e1), brute, trial);
     seen.insert(point_edge_distance_type(p, e0, e1));
     auto f = [&](const Eigen::VectorXd& y) {
       return point_edge_distance(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6));
@@ -182,9 +183,8 @@ TEST(EdgeEdgeDistance, MatchesBruteForceInEveryCaseIncludingParallel) {
   std::set<EdgeEdgeDistanceType> seen;
   for (int trial = 0; trial < 600; ++trial) {
     const auto [a0, a1, b0, b1] = split4(random_edge_pair());
-    const double exact = edge_edge_distance(a0, a1, b0, b1);
-    const double brute = brute_edge_edge(a0, a1, b0, b1);
-    EXPECT_NEAR(exact, brute, 1e-10 * (1.0 + brute)) << trial;
+    expect_matches_brute(edge_edge_distance(a0, a1, b0, b1), brute_edge_edge(a0, a1, b0, b1),
+                         trial);
     seen.insert(edge_edge_distance_type(a0, a1, b0, b1));
   }
   EXPECT_EQ(seen.size(), 9u);
@@ -208,14 +208,9 @@ TEST(EdgeEdgeDistance, DerivativesMatchFiniteDifferencesInEveryCase) {
     const EdgeEdgeDistanceType type = edge_edge_distance_type(a0, a1, b0, b1);
     if (type == EdgeEdgeDistanceType::kEA_EB && sin2 < 1e-6) continue;
     ++checked;
-    auto f = [&](const Eigen::VectorXd& y) {
-      const auto v = split4(y);
-      return edge_edge_distance(v[0], v[1], v[2], v[3], type);
-    };
-    auto g = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
-      const auto v = split4(y);
-      return edge_edge_distance_gradient(v[0], v[1], v[2], v[3], type);
-    };
+    const auto f = of_stacked4([&](const auto&... v) { return edge_edge_distance(v..., type); });
+    const auto g = of_stacked4<Eigen::VectorXd>(
+        [&](const auto&... v) { return edge_edge_distance_gradient(v..., type); });
     EXPECT_LE(gradient_error(f, x, g(x), kFdStep), kFdTolerance) << trial << " type " << int(type);
     EXPECT_LE(hessian_error(g, x, edge_edge_distance_hessian(a0, a1, b0, b1, type), 1e-7),
               kFdTolerance)

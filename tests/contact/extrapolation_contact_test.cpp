@@ -21,6 +21,18 @@ ExtrapolationRequest request_for(int mode, double degrees, int steps, ContactMod
   return request;
 }
 
+/// The same fold of a sheet with contact off and on kAuto: what kAuto changes.
+struct OffAndAuto {
+  StatusOr<ExtrapolationResult> off;
+  StatusOr<ExtrapolationResult> automatic;
+};
+
+OffAndAuto fold_off_and_auto(const Sheet& sheet, int mode, double degrees, int steps) {
+  const LinearModes modes = modes_of(sheet, 12);
+  return {extrapolate(sheet, modes, request_for(mode, degrees, steps, ContactMode::kOff)),
+          extrapolate(sheet, modes, request_for(mode, degrees, steps, ContactMode::kAuto))};
+}
+
 TEST(ExtrapolationContact, ModeThirtyTipsMeetWithoutInterpenetratingAndTheShapeSettles) {
   // The paper's Fig. 5 (supplement Sec. 4.1): mode 30 of a square sheet folds two opposite
   // tips onto each other at the centre. Without contact the 20×20 sheet passes through itself
@@ -70,9 +82,7 @@ TEST(ExtrapolationContact, AutoModeIsBitIdenticalToOffWhenNothingComesNear) {
   // the roll stays open (about 300° of turning, a gap of several centimetres): nothing comes
   // near, and kAuto must cost nothing and change nothing.
   const Sheet sheet = testing::make_sheet(testing::square_mesh(20));
-  const LinearModes modes = modes_of(sheet, 12);
-  const auto off = extrapolate(sheet, modes, request_for(7, 15.0, 6, ContactMode::kOff));
-  const auto automatic = extrapolate(sheet, modes, request_for(7, 15.0, 6, ContactMode::kAuto));
+  const auto [off, automatic] = fold_off_and_auto(sheet, 7, 15.0, 6);
   ASSERT_TRUE(off.ok() && automatic.ok());
   ASSERT_TRUE(off->completed && automatic->completed);
   ASSERT_EQ(off->steps.size(), automatic->steps.size());
@@ -108,9 +118,7 @@ TEST(ExtrapolationContact, SliverCellsAreNotInContactAtRestAndFoldAsWithoutConta
   EXPECT_LE(contact.activation_distance(), kRestClearanceFraction * clearance);
   EXPECT_FALSE(contact.update(sheet.reference_positions()));
 
-  const LinearModes modes = modes_of(sheet, 12);
-  const auto off = extrapolate(sheet, modes, request_for(6, 30.0, 3, ContactMode::kOff));
-  const auto automatic = extrapolate(sheet, modes, request_for(6, 30.0, 3, ContactMode::kAuto));
+  const auto [off, automatic] = fold_off_and_auto(sheet, 6, 30.0, 3);
   ASSERT_TRUE(off.ok() && automatic.ok());
   ASSERT_TRUE(off->completed && automatic->completed) << automatic->failure.to_string();
   ASSERT_EQ(off->steps.size(), automatic->steps.size());
@@ -123,9 +131,7 @@ TEST(ExtrapolationContact, SliverCellsAreNotInContactAtRestAndFoldAsWithoutConta
 
 TEST(ExtrapolationContact, AutoModeSwitchesOnAndPreventsTheRollFromPassingThroughItself) {
   const Sheet sheet = testing::make_sheet(testing::square_mesh(12));
-  const LinearModes modes = modes_of(sheet, 12);
-  const auto off = extrapolate(sheet, modes, request_for(7, 45.0, 6, ContactMode::kOff));
-  const auto automatic = extrapolate(sheet, modes, request_for(7, 45.0, 6, ContactMode::kAuto));
+  const auto [off, automatic] = fold_off_and_auto(sheet, 7, 45.0, 6);
   ASSERT_TRUE(off.ok() && automatic.ok());
   ASSERT_TRUE(automatic->completed) << automatic->failure.to_string();
   EXPECT_TRUE(mesh_self_intersects(sheet.mesh(), off->steps.back().positions));
