@@ -34,6 +34,12 @@ ExtrapolationRequest measured_request(int mode, double degrees, int steps) {
   return request;
 }
 
+/// The fold `request` asks of the kCells square (default material and bending model).
+StatusOr<ExtrapolationResult> fold_square(const ExtrapolationRequest& request) {
+  const Sheet sheet = make_sheet(square_mesh(kCells));
+  return extrapolate(sheet, modes_of(sheet, kModeCount), request);
+}
+
 /// The last step lands within the tolerance of the angle asked, the others near k DEG / steps.
 void expect_reached(const ExtrapolationResult& result, const ExtrapolationRequest& request,
                     const std::string& what) {
@@ -83,21 +89,17 @@ INSTANTIATE_TEST_SUITE_P(BothBendingModels, MeasuredFoldAngle,
                                            Case{BendingModel::kShapeOperator, 9, 45.0}));
 
 TEST(MeasuredFoldAngleSchedule, TighterToleranceIsMet) {
-  const Sheet sheet = make_sheet(square_mesh(kCells));
-  const LinearModes modes = modes_of(sheet, kModeCount);
   ExtrapolationRequest request = measured_request(9, 45.0, 3);
   request.fold_angle_tolerance_deg = 0.05;
-  const auto result = extrapolate(sheet, modes, request);
+  const auto result = fold_square(request);
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   expect_reached(*result, request, "tolerance 0.05");
 }
 
 TEST(MeasuredFoldAngleSchedule, LinearBaselineReachesTheMeasuredAngleToo) {
-  const Sheet sheet = make_sheet(square_mesh(kCells));
-  const LinearModes modes = modes_of(sheet, kModeCount);
   ExtrapolationRequest request = measured_request(7, 60.0, 3);
   request.method = ExtrapolationMethod::kLinear;
-  const auto result = extrapolate(sheet, modes, request);
+  const auto result = fold_square(request);
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   expect_reached(*result, request, "linear");
 }
@@ -105,13 +107,11 @@ TEST(MeasuredFoldAngleSchedule, LinearBaselineReachesTheMeasuredAngleToo) {
 TEST(MeasuredFoldAngleSchedule, LinearisedScheduleKeepsItsMeaning) {
   // Linearised: coefficients evenly spread, c_k = k DEG / steps * coefficient_per_degree;
   // the measured angle is whatever the fold gives (not the angle asked).
-  const Sheet sheet = make_sheet(square_mesh(kCells));
-  const LinearModes modes = modes_of(sheet, kModeCount);
   ExtrapolationRequest request;
   request.modes = {{7, 1.0}};
   request.max_linearised_fold_angle_deg = 90.0;
   request.steps = 3;
-  const auto result = extrapolate(sheet, modes, request);
+  const auto result = fold_square(request);
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   ASSERT_TRUE(result->completed) << result->failure.to_string();
   for (const StepRecord& step : result->steps) {
@@ -124,9 +124,7 @@ TEST(MeasuredFoldAngleSchedule, LinearisedScheduleKeepsItsMeaning) {
 TEST(MeasuredFoldAngleSchedule, AngleBeyondASnapThroughStopsSayingTheAngleReached) {
   // Mode 7 of the 10 x 10 sheet (hinge model) levels off near 47 degrees, then a hinge snaps
   // to 178 (the linearised schedule shows the jump at c ~ 3.3): 90 measured is not on it.
-  const Sheet sheet = make_sheet(square_mesh(kCells));
-  const LinearModes modes = modes_of(sheet, kModeCount);
-  const auto result = extrapolate(sheet, modes, measured_request(7, 90.0, 4));
+  const auto result = fold_square(measured_request(7, 90.0, 4));
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   EXPECT_FALSE(result->completed);
   EXPECT_EQ(result->failure.code(), StatusCode::kNumericalFailure);
@@ -140,12 +138,10 @@ TEST(MeasuredFoldAngleSchedule, AngleBeyondASnapThroughStopsSayingTheAngleReache
 
 TEST(MeasuredFoldAngleSchedule, UnreachableAngleStopsSayingTheAngleReached) {
   // A Newton budget too small for any fold: the schedule cannot reach the angle and says so.
-  const Sheet sheet = make_sheet(square_mesh(kCells));
-  const LinearModes modes = modes_of(sheet, kModeCount);
   ExtrapolationRequest request = measured_request(6, 90.0, 2);
   request.adaptive = false;
   request.newton.max_iterations = 1;
-  const auto result = extrapolate(sheet, modes, request);
+  const auto result = fold_square(request);
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   EXPECT_FALSE(result->completed);
   EXPECT_EQ(result->failure.code(), StatusCode::kNumericalFailure);

@@ -56,9 +56,7 @@ TEST(ParsePly, AsciiSkipsOtherPropertiesAndElementsAndFansPolygons) {
       "0 3 0 2 1 0.1\n";
   const TriangleMesh mesh = parse_ok(text);
   ASSERT_EQ(mesh.vertex_count(), 4);
-  EXPECT_EQ(mesh.vertices(2, 0), 1.0);
-  EXPECT_EQ(mesh.vertices(2, 1), 1.0);
-  EXPECT_EQ(mesh.vertices(2, 2), 0.5);
+  EXPECT_TRUE(mesh.vertices.row(2) == Eigen::RowVector3d(1.0, 1.0, 0.5)) << mesh.vertices.row(2);
   FaceMatrix expected(3, 3);
   expected << 0, 1, 2, 0, 2, 3, 0, 2, 1;
   EXPECT_EQ(mesh.faces, expected);
@@ -97,9 +95,7 @@ std::string binary_square(const std::string& count_type, const std::string& item
 void expect_binary_square(const std::string& bytes) {
   const TriangleMesh mesh = parse_ok(bytes);
   ASSERT_EQ(mesh.vertex_count(), 4);
-  EXPECT_EQ(mesh.vertices(3, 0), 0.25);
-  EXPECT_EQ(mesh.vertices(3, 1), 1.0);
-  EXPECT_EQ(mesh.vertices(3, 2), 0.5);
+  EXPECT_TRUE(mesh.vertices.row(3) == Eigen::RowVector3d(0.25, 1.0, 0.5)) << mesh.vertices.row(3);
   FaceMatrix expected(2, 3);
   expected << 0, 1, 2, 0, 2, 3;
   EXPECT_EQ(mesh.faces, expected);

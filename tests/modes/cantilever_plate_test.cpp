@@ -79,15 +79,14 @@ Measured measure(int cells, BendingModel bending) {
   return m;
 }
 
-class Cantilever : public ::testing::Test {
+class Cantilever : public testing::PlateRunsSuite<Measured> {
  protected:
   static void SetUpTestSuite() {
-    runs_ = new std::map<std::pair<int, BendingModel>, Measured>(
-        testing::measure_both_models<Measured>(kResolutions, measure));
+    measure_once(kResolutions, measure);
     // The figures beside Leissa's, for the record (ctest --output-on-failure -V shows them).
     for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {
       for (int cells : kResolutions) {
-        const Measured& m = runs_->at({cells, bending});
+        const Measured& m = measured(cells, bending);
         std::printf("%-14s %2dx%-2d", bending == BendingModel::kHinge ? "hinge" : "shape operator",
                     cells, cells);
         for (int k = 0; k < kCompared; ++k)
@@ -96,13 +95,7 @@ class Cantilever : public ::testing::Test {
       }
     }
   }
-  static void TearDownTestSuite() { delete runs_; }
-  static const Measured& measured(int cells, BendingModel bending) {
-    return runs_->at({cells, bending});
-  }
-  static std::map<std::pair<int, BendingModel>, Measured>* runs_;
 };
-std::map<std::pair<int, BendingModel>, Measured>* Cantilever::runs_ = nullptr;
 
 TEST_F(Cantilever, ClampLeavesNoRigidMode) {
   for (BendingModel bending : {BendingModel::kShapeOperator, BendingModel::kHinge}) {

@@ -40,25 +40,25 @@ StatusOr<LinearModes> modes_with_count(const Sheet& sheet, int count) {
   return compute_linear_modes(sheet, options);
 }
 
-TEST_F(ReferenceSquare, MassFreeEigenvaluesMatchReference) {
+/// Modes 6..10 of `sheet` under `mass` against the reference implementation's figures.
+void expect_reference_eigenvalues(const Sheet& sheet, MassModel mass,
+                                  const double (&reference)[5]) {
   ModeOptions options;
   options.count = 11;
-  options.mass = MassModel::kNone;
-  const auto modes = compute_linear_modes(*sheet_, options);
+  options.mass = mass;
+  const auto modes = compute_linear_modes(sheet, options);
   ASSERT_TRUE(modes.ok()) << modes.status().to_string();
   for (int i = 0; i < 5; ++i) {
-    EXPECT_NEAR(modes->eigenvalues[6 + i] / kReferenceMassFree[i], 1.0, kReferenceTolerance) << i;
+    EXPECT_NEAR(modes->eigenvalues[6 + i] / reference[i], 1.0, kReferenceTolerance) << i;
   }
 }
 
+TEST_F(ReferenceSquare, MassFreeEigenvaluesMatchReference) {
+  expect_reference_eigenvalues(*sheet_, MassModel::kNone, kReferenceMassFree);
+}
+
 TEST_F(ReferenceSquare, LumpedMassEigenvaluesMatchReference) {
-  ModeOptions options;
-  options.count = 11;
-  const auto modes = compute_linear_modes(*sheet_, options);
-  ASSERT_TRUE(modes.ok()) << modes.status().to_string();
-  for (int i = 0; i < 5; ++i) {
-    EXPECT_NEAR(modes->eigenvalues[6 + i] / kReferenceLumped[i], 1.0, kReferenceTolerance) << i;
-  }
+  expect_reference_eigenvalues(*sheet_, MassModel::kLumped, kReferenceLumped);
 }
 
 TEST_F(ReferenceSquare, FreeSheetHasSixRigidModesOrthogonalEigenvectorsAndSmallResiduals) {

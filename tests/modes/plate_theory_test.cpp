@@ -90,19 +90,10 @@ Measured measure(int cells, BendingModel bending) {
 }
 
 /// Both models at every resolution of kResolutions, computed once for the suite.
-class SupportedSquare : public ::testing::Test {
+class SupportedSquare : public testing::PlateRunsSuite<Measured> {
  protected:
-  static void SetUpTestSuite() {
-    runs_ = new std::map<std::pair<int, BendingModel>, Measured>(
-        testing::measure_both_models<Measured>(kResolutions, measure));
-  }
-  static void TearDownTestSuite() { delete runs_; }
-  static const Measured& measured(int cells, BendingModel bending) {
-    return runs_->at({cells, bending});
-  }
-  static std::map<std::pair<int, BendingModel>, Measured>* runs_;
+  static void SetUpTestSuite() { measure_once(kResolutions, measure); }
 };
-std::map<std::pair<int, BendingModel>, Measured>* SupportedSquare::runs_ = nullptr;
 
 TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
   // (m² + n²)² on a square: 4, 25, 25, 64, 100, 100, 169, 169, 289, 289 times λ₁₁ / 4.

@@ -13,12 +13,16 @@ using testing::FoldProblem;
 /// the membrane it rotates.
 constexpr double kFirstStepDeg = 20.0;
 
+/// The geodesic-accelerated solve of the problem's fold from `start`.
+SolveResult curved_solve(const FoldProblem& problem, const Eigen::VectorXd& start) {
+  return testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, start);
+}
+
 TEST(GeodesicAccelerationNewton, TakesTheFirstStepOffTheFlatSheetInFewerIterations) {
   const FoldProblem problem(kFirstStepDeg);
   const SolveResult straight =
       testing::solve_with(problem, NewtonMethod::kLineSearch, problem.flat);
-  const SolveResult curved =
-      testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, problem.flat);
+  const SolveResult curved = curved_solve(problem, problem.flat);
   ASSERT_TRUE(straight.converged()) << solve_status_name(straight.status);
   ASSERT_TRUE(curved.converged()) << solve_status_name(curved.status);
   EXPECT_LT(curved.iterations, straight.iterations);
@@ -34,11 +38,9 @@ TEST(GeodesicAccelerationNewton, TakesTheFirstStepOffTheFlatSheetInFewerIteratio
 TEST(GeodesicAccelerationNewton, ItsSolutionIsAStrictLocalMinimum) {
   // A fresh solve from the returned state has nothing left to do, and the state is stable.
   const FoldProblem problem(kFirstStepDeg);
-  const SolveResult curved =
-      testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, problem.flat);
+  const SolveResult curved = curved_solve(problem, problem.flat);
   ASSERT_TRUE(curved.converged());
-  const SolveResult again =
-      testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, curved.positions);
+  const SolveResult again = curved_solve(problem, curved.positions);
   ASSERT_TRUE(again.converged());
   EXPECT_EQ(again.iterations, 0);
   EXPECT_TRUE(again.stable);
@@ -47,10 +49,8 @@ TEST(GeodesicAccelerationNewton, ItsSolutionIsAStrictLocalMinimum) {
 
 TEST(GeodesicAccelerationNewton, IsDeterministic) {
   const FoldProblem problem(kFirstStepDeg);
-  const SolveResult first =
-      testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, problem.flat);
-  const SolveResult second =
-      testing::solve_with(problem, NewtonMethod::kGeodesicAcceleration, problem.flat);
+  const SolveResult first = curved_solve(problem, problem.flat);
+  const SolveResult second = curved_solve(problem, problem.flat);
   ASSERT_TRUE(first.converged());
   EXPECT_EQ(first.iterations, second.iterations);
   EXPECT_TRUE(first.positions == second.positions);
