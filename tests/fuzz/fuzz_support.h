@@ -46,6 +46,16 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   return dir;
 }
 
+/// The start of a fuzzer of a store's files: quiet logs, and a fresh data dir holding the
+/// store's own folder `store` (e.g. "sessions"), returned.
+inline std::filesystem::path init_store_fuzzer(const std::string& store) {
+  quiet_logs();
+  quiet_protobuf_logs();
+  std::filesystem::path dir = scratch_dir(store);
+  std::filesystem::create_directories(dir / store);
+  return dir;
+}
+
 /// Writes `bytes` to `path` (replacing it); aborts if it cannot, as the run would be meaningless.
 inline void write_file(const std::filesystem::path& path, std::string_view bytes) {
   std::FILE* file = std::fopen(path.c_str(), "wb");

@@ -39,10 +39,7 @@ std::string file_name_for(std::string_view bytes) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  modalfold::fuzz::quiet_logs();
-  modalfold::fuzz::quiet_protobuf_logs();
-  data_dir() = modalfold::fuzz::scratch_dir("jobs");
-  std::filesystem::create_directories(data_dir() / "jobs");
+  data_dir() = modalfold::fuzz::init_store_fuzzer("jobs");
   return 0;
 }
 

@@ -85,10 +85,7 @@ void load_touch_log(std::string_view bytes) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  modalfold::fuzz::quiet_logs();
-  modalfold::fuzz::quiet_protobuf_logs();
-  data_dir() = modalfold::fuzz::scratch_dir("sessions");
-  std::filesystem::create_directories(data_dir() / "sessions");
+  data_dir() = modalfold::fuzz::init_store_fuzzer("sessions");
   return 0;
 }
 

@@ -3,23 +3,24 @@ Paths come from the environment ctest sets (tests/python/CMakeLists.txt)."""
 
 import json
 import os
-import re
-import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 import modalfold
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+import loopback_daemon  # noqa: E402
+from loopback_daemon import SERVING, START_SECONDS  # noqa: E402
+
 DAEMON = os.environ.get("MODALFOLDD", "modalfoldd")
 CLI = os.environ.get("MODALFOLD_CLI", "modalfold")
 EXAMPLES = os.environ.get("MODALFOLD_EXAMPLES", "examples")
-START_TIMEOUT_S = 30
-STOP_TIMEOUT_S = 15
-_SERVING = re.compile(r"serving on .*\(port (\d+)")
 
 
 class Daemon:
@@ -33,9 +34,9 @@ class Daemon:
         with open(self.log_path, "wb") as log:
             self._process = subprocess.Popen([DAEMON, "--listen", listen, "--workers", "2", *flags],
                                              stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + START_TIMEOUT_S
+        deadline = time.monotonic() + START_SECONDS
         while True:
-            match = _SERVING.search(self.log())
+            match = SERVING.search(self.log())
             if match:
                 self.address = f"127.0.0.1:{match.group(1)}"
                 return
@@ -49,13 +50,7 @@ class Daemon:
             return log.read()
 
     def stop(self):
-        if self._process.poll() is None:
-            self._process.send_signal(signal.SIGTERM)
-            try:
-                self._process.wait(timeout=STOP_TIMEOUT_S)
-            except subprocess.TimeoutExpired:
-                self._process.kill()
-                self._process.wait()
+        loopback_daemon.stop(self._process)
         self._dir.cleanup()
 
     def __enter__(self):

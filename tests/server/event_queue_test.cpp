@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <optional>
 #include <thread>
 
 #include "test_support.h"
@@ -13,6 +14,13 @@ namespace {
 using namespace std::chrono_literals;
 using Queue = EventQueue<int>;
 
+/// The next event within `wait`, or nothing (timeout, or the end).
+std::optional<int> next_event(Queue& queue, std::chrono::milliseconds wait) {
+  int event = 0;
+  if (queue.next(event, wait) != Queue::Next::kEvent) return std::nullopt;
+  return event;
+}
+
 TEST(EventQueue, DeliversInOrderThenFinishes) {
   Queue queue(4);
   ASSERT_TRUE(queue.mark_started());
@@ -20,10 +28,8 @@ TEST(EventQueue, DeliversInOrderThenFinishes) {
   EXPECT_TRUE(queue.push(2));
   queue.finish(cancelled("stop"));
   int event = 0;
-  EXPECT_EQ(queue.next(event, 10ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 1);
-  EXPECT_EQ(queue.next(event, 10ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 2);
+  EXPECT_EQ(next_event(queue, 10ms), 1);
+  EXPECT_EQ(next_event(queue, 10ms), 2);
   EXPECT_EQ(queue.next(event, 10ms), Queue::Next::kFinished);
   EXPECT_EQ(queue.status().code(), StatusCode::kCancelled);
 }
@@ -41,18 +47,14 @@ TEST(EventQueue, CoalescesProgressNewestWins) {
   EXPECT_TRUE(queue.push(2, Delivery::kLatest));
   EXPECT_TRUE(queue.push(3, Delivery::kLatest));
   int event = 0;
-  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 1);
-  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 3);
+  EXPECT_EQ(next_event(queue, 5ms), 1);
+  EXPECT_EQ(next_event(queue, 5ms), 3);
   EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kTimeout);
   // A kept event is never replaced: progress after it is queued behind it.
   EXPECT_TRUE(queue.push(4));
   EXPECT_TRUE(queue.push(5, Delivery::kLatest));
-  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 4);
-  EXPECT_EQ(queue.next(event, 5ms), Queue::Next::kEvent);
-  EXPECT_EQ(event, 5);
+  EXPECT_EQ(next_event(queue, 5ms), 4);
+  EXPECT_EQ(next_event(queue, 5ms), 5);
 }
 
 TEST(EventQueue, NeverBlocksTheProducerAndKeepsEveryRecord) {

@@ -22,11 +22,16 @@ v1::ExtrapolateRequest fold_mode_six() {
   return request;
 }
 
+/// The sheet the service builds from `scene`.
+StatusOr<Sheet> sheet_of(const v1::Scene& scene) {
+  auto converted = scene::to_sheet_spec(scene, "");
+  if (!converted.ok()) return converted.status();
+  return Sheet::create(converted->spec);
+}
+
 TEST(RequestPlans, EveryPresetKnobReachesTheExtrapolation) {
   v1::Scene scene = testing::small_scene(4);
-  auto converted = scene::to_sheet_spec(scene, "");
-  ASSERT_TRUE(converted.ok()) << converted.status().to_string();
-  auto sheet = Sheet::create(converted->spec);
+  auto sheet = sheet_of(scene);
   ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
   for (v1::Quality quality : {v1::QUALITY_DRAFT, v1::QUALITY_BALANCED, v1::QUALITY_PRECISE}) {
     v1::ExtrapolateRequest request = fold_mode_six();
@@ -48,9 +53,7 @@ TEST(RequestPlans, EveryPresetKnobReachesTheExtrapolation) {
 
 TEST(RequestPlans, EachScheduleEndReachesCoreUnderItsOwnName) {
   v1::Scene scene = testing::small_scene(4);
-  auto converted = scene::to_sheet_spec(scene, "");
-  ASSERT_TRUE(converted.ok()) << converted.status().to_string();
-  auto sheet = Sheet::create(converted->spec);
+  auto sheet = sheet_of(scene);
   ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
 
   auto linearised = plan_extrapolation(fold_mode_six(), scene, *sheet);
@@ -77,9 +80,7 @@ TEST(RequestPlans, EachScheduleEndReachesCoreUnderItsOwnName) {
 TEST(RequestPlans, TheRequestsOwnStepsAndTheScenesContactDistanceWin) {
   v1::Scene scene = testing::small_scene(4);
   scene.mutable_contact()->set_activation_distance(2e-3);
-  auto converted = scene::to_sheet_spec(scene, "");
-  ASSERT_TRUE(converted.ok()) << converted.status().to_string();
-  auto sheet = Sheet::create(converted->spec);
+  auto sheet = sheet_of(scene);
   ASSERT_TRUE(sheet.ok()) << sheet.status().to_string();
   v1::ExtrapolateRequest request = fold_mode_six();
   request.mutable_schedule()->set_steps(3);

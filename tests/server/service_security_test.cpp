@@ -26,6 +26,20 @@ grpc::Status list_sessions(v1::ModalFold::Stub& stub, const char* authorization,
   return stub.ListSessions(ctx.get(), {}, &response);
 }
 
+/// Health on the service's own port needs the token too (probes without one use
+/// --health-listen): refused without `authorization`, answered with it; the status answered.
+grpc::health::v1::HealthCheckResponse::ServingStatus health_with_token_only(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& authorization) {
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  grpc::health::v1::HealthCheckResponse response;
+  EXPECT_EQ(health->Check(context().get(), {}, &response).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  auto with_token = context();
+  with_token->AddMetadata("authorization", authorization);
+  EXPECT_TRUE(health->Check(with_token.get(), {}, &response).ok());
+  return response.status();
+}
+
 TEST(ServiceSecurity, BearerToken) {
   testing::TempDir dir;
   std::ofstream(dir.path() / "token") << "correct-horse\n";
@@ -49,15 +63,8 @@ TEST(ServiceSecurity, BearerToken) {
   auto ctx = context();
   EXPECT_EQ(testing::read_all(*stub->ComputeModes(ctx.get(), modes)).status.error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
-  // Health on this port needs the token too (probes without one use --health-listen).
-  auto health = grpc::health::v1::Health::NewStub(server->channel());
-  grpc::health::v1::HealthCheckResponse response;
-  EXPECT_EQ(health->Check(context().get(), {}, &response).error_code(),
-            grpc::StatusCode::UNAUTHENTICATED);
-  auto with_token = context();
-  with_token->AddMetadata("authorization", "Bearer correct-horse");
-  ASSERT_TRUE(health->Check(with_token.get(), {}, &response).ok());
-  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_EQ(health_with_token_only(server->channel(), "Bearer correct-horse"),
+            grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 grpc::Status check_health(grpc::health::v1::Health::Stub& health, const std::string& service,
@@ -216,13 +223,8 @@ TEST(ServiceSecurity, OverTlsTheTokenIsCheckedBeforeTheMessageIsRead) {
   EXPECT_EQ(stub->CreateSession(ctx.get(), big, &session).error_code(),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_TRUE(list_sessions(*stub, "Bearer alice-secret").ok());
-  auto health = grpc::health::v1::Health::NewStub(channel);
-  grpc::health::v1::HealthCheckResponse response;
-  EXPECT_EQ(health->Check(context().get(), {}, &response).error_code(),
-            grpc::StatusCode::UNAUTHENTICATED);
-  auto with_token = context();
-  with_token->AddMetadata("authorization", "Bearer alice-secret");
-  EXPECT_TRUE(health->Check(with_token.get(), {}, &response).ok());
+  EXPECT_EQ(health_with_token_only(channel, "Bearer alice-secret"),
+            grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 TEST(ServiceSecurity, TenantsFileErrorsRefuseToStart) {

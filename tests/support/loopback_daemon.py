@@ -14,6 +14,18 @@ START_SECONDS = 30  # a loaded 2-core CI machine; the daemon itself starts in we
 STOP_SECONDS = 15
 
 
+def stop(process):
+    """SIGTERM (the daemon's graceful exit), then SIGKILL if it has not exited in STOP_SECONDS."""
+    if process is None or process.poll() is not None:
+        return
+    process.send_signal(signal.SIGTERM)
+    try:
+        process.wait(timeout=STOP_SECONDS)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+
+
 class LoopbackDaemon:
     """with LoopbackDaemon(path, scratch_dir) as daemon: ... daemon.address ..."""
 
@@ -46,11 +58,5 @@ class LoopbackDaemon:
         raise RuntimeError(f"{self.program} did not start serving:\n{self.log()}")
 
     def __exit__(self, *exc):
-        if self.process is not None and self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
-            try:
-                self.process.wait(timeout=STOP_SECONDS)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        stop(self.process)
         return False
