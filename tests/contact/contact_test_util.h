@@ -72,6 +72,17 @@ std::function<Result(const Eigen::VectorXd&)> of_stacked4(OfPoints of_points) {
   };
 }
 
+/// Two runs of one drive (`states` after each step, `steps` their sizes) took the same steps
+/// to the same states, bit for bit: what a search spared must change nothing.
+template <class Run>
+void expect_same_path(const Run& run, const Run& reference) {
+  ASSERT_EQ(run.states.size(), reference.states.size());
+  for (size_t k = 0; k < run.states.size(); ++k) {
+    EXPECT_EQ(run.steps[k], reference.steps[k]) << "step " << k;
+    EXPECT_TRUE(run.states[k] == reference.states[k]) << "step " << k;
+  }
+}
+
 /// Relative error of an analytic gradient against central differences of f.
 inline double gradient_error(const std::function<double(const Eigen::VectorXd&)>& f,
                              const Eigen::VectorXd& x, const Eigen::VectorXd& analytic, double h) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "contact_test_util.h"
 #include "core/contact/distance/triangle_intersection.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/mesh/mesh_validation.h"
@@ -81,11 +82,7 @@ TEST(FarCertificate, NeverMissesAnApproachAndChangesNothingAgainstAlwaysSweeping
   EXPECT_EQ(certified.first_active, reference.first_active);
   EXPECT_FALSE(certified.ever_intersected);
   EXPECT_FALSE(reference.ever_intersected);
-  ASSERT_EQ(certified.states.size(), reference.states.size());
-  for (size_t k = 0; k < certified.states.size(); ++k) {
-    EXPECT_EQ(certified.steps[k], reference.steps[k]) << "step " << k;
-    EXPECT_TRUE(certified.states[k] == reference.states[k]) << "step " << k;
-  }
+  testing::expect_same_path(certified, reference);
   // The certificates did cover the far part of the approach: the clearance skip was
   // exercised, and with the relative-motion tree keeping the lists (the upper sheet moves
   // rigidly) nearly every pair search of the reference was spared. Once contact is on,

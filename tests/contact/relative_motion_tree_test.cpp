@@ -9,6 +9,7 @@
 #include <set>
 #include <utility>
 
+#include "contact_test_util.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "support/contact_meshes.h"
 #include "support/finite_difference.h"
@@ -292,11 +293,7 @@ TEST(RelativeMotionTree, SparesTheSearchesOfASmoothRollAndChangesNoStep) {
   const RollDrive reference = roll_on(sheet, square, false);
   EXPECT_FALSE(kept.ever_active);
   EXPECT_FALSE(reference.ever_active);
-  ASSERT_EQ(kept.states.size(), reference.states.size());
-  for (size_t k = 0; k < kept.states.size(); ++k) {
-    EXPECT_EQ(kept.steps[k], reference.steps[k]) << "step " << k;
-    EXPECT_TRUE(kept.states[k] == reference.states[k]) << "step " << k;
-  }
+  testing::expect_same_path(kept, reference);
   // The reference searched at every other step; the tree kept the first lists.
   EXPECT_GT(reference.searches, 10);
   EXPECT_LE(kept.searches, 2);
