@@ -27,12 +27,14 @@
 #include "bench/bench_sheets.h"
 #include "bench/bench_timing.h"
 #include "core/contact/contact_potential.h"
+#include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
 #include "core/modes/strain_space_mode.h"
+#include "core/solve/merged_hessian.h"
 #include "core/solve/shifted_factorization.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
@@ -51,6 +53,9 @@ constexpr double kBend = 0.3;
 constexpr double kTargetBendFactor = 1.2;
 /// Newton iterations timed per solve (the state does not converge in fewer).
 constexpr int kTimedIterations = 3;
+
+/// Activation distances, in d̂, of the padded patterns the contact parts compare.
+constexpr double kPaddingFactors[] = {1.0, 1.25, 1.5, 2.0};
 
 /// Modes asked of the large sheet (the row).
 constexpr int kLargeModeCount = 20;
@@ -267,13 +272,61 @@ bool contact_state(const Sheet& sheet, const std::string& path, Eigen::VectorXd&
   return true;
 }
 
+/// An ExtraPotential that forwards to another and records the CPU seconds of each call, by
+/// method, in call order: where the contact iteration's time goes inside the solve.
+class CallTimedPotential final : public ExtraPotential {
+ public:
+  explicit CallTimedPotential(ExtraPotential& inner) : inner_(inner) {}
+  bool update(const Eigen::VectorXd& x) override {
+    return timed("update", [&] { return inner_.update(x); });
+  }
+  bool active() const override { return inner_.active(); }
+  double energy(const Eigen::VectorXd& x) const override {
+    return timed("energy", [&] { return inner_.energy(x); });
+  }
+  void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
+                       std::vector<Eigen::Triplet<double>>& hessian) const override {
+    timed("derivatives", [&] {
+      inner_.add_derivatives(x, gradient, hessian);
+      return 0;
+    });
+  }
+  double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
+    return timed("step bound", [&] { return inner_.max_step(x, dx); });
+  }
+  double min_distance() const override { return inner_.min_distance(); }
+  /// "name ms, name ms, ..." in call order.
+  std::string calls() const {
+    std::string out;
+    for (const auto& [name, seconds] : calls_) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, "%s%s %.1f", out.empty() ? "" : ", ", name,
+                    1e3 * seconds);
+      out += buffer;
+    }
+    return out;
+  }
+
+ private:
+  template <typename F>
+  auto timed(const char* name, F&& f) const -> decltype(f()) {
+    const double start = bench::process_cpu_seconds();
+    auto result = f();
+    calls_.emplace_back(name, bench::process_cpu_seconds() - start);
+    return result;
+  }
+  ExtraPotential& inner_;
+  mutable std::vector<std::pair<const char*, double>> calls_;
+};
+
 /// CPU seconds of one Newton iteration from the state toward the next rest strains (a solve
 /// capped at one iteration with a one-trial line search, as in contact_bench) with a
 /// contact term in `mode` primed at the state, and the share of its wall time spent inside
 /// the term (the term times itself in wall time).
 std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& sheet,
                                             const Eigen::VectorXd& x,
-                                            const Eigen::VectorXd& rest_next, ContactMode mode) {
+                                            const Eigen::VectorXd& rest_next, ContactMode mode,
+                                            std::string* calls = nullptr) {
   std::unique_ptr<ExtraPotential> contact =
       make_contact_potential(sheet, ContactOptions{mode, 0.0});
   if (contact == nullptr)
@@ -281,14 +334,151 @@ std::pair<double, double> contact_iteration(StaticSolver& solver, const Sheet& s
         bench::seconds_of([&] { (void)solver.solve(x, rest_next); }, bench::process_cpu_seconds),
         0.0};
   contact->update(x);
-  TimedExtraPotential timed_contact(*contact);
+  CallTimedPotential call_timed(*contact);
+  TimedExtraPotential timed_contact(call_timed);
   solver.set_extra_potential(&timed_contact);
   double wall = 0.0;
   const double seconds = bench::seconds_of(
       [&] { wall = bench::seconds_of([&] { (void)solver.solve(x, rest_next); }); },
       bench::process_cpu_seconds);
   solver.set_extra_potential(nullptr);
+  if (calls != nullptr) *calls = call_timed.calls();
   return {seconds, timed_contact.seconds() / wall};
+}
+
+/// CPU seconds of f, the fastest of kRepetitions, each after `prepare` (untimed).
+double fastest_cpu_after(const std::function<void()>& prepare, const std::function<void()>& f) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < kRepetitions; ++r) {
+    prepare();
+    best = std::min(best, bench::seconds_of(f, bench::process_cpu_seconds));
+  }
+  return best;
+}
+
+/// A kAuto contact term with activation distance `dhat` (0: derived) updated at x.
+std::unique_ptr<SelfContactPotential> primed_contact(
+    const Sheet& sheet, const Eigen::VectorXd& x, double dhat = 0.0,
+    ContactHessian hessian = ContactHessian::kAdaptive) {
+  auto contact = std::make_unique<SelfContactPotential>(
+      sheet, ContactOptions{ContactMode::kAuto, dhat}, hessian);
+  contact->update(x);
+  return contact;
+}
+
+/// The contact term's own parts at x: a fresh term's first update, its projected and exact
+/// derivatives (into buffers that kept their memory, as the solver's does).
+void contact_term_parts(const Sheet& sheet, const Eigen::VectorXd& x,
+                        std::vector<Eigen::Triplet<double>>& entries, Eigen::VectorXd& gradient) {
+  std::unique_ptr<SelfContactPotential> contact;
+  const double update = fastest_cpu_after(
+      [&] { contact = std::make_unique<SelfContactPotential>(sheet, ContactOptions{}); },
+      [&] { contact->update(x); });
+  auto derivatives_of = [&](const SelfContactPotential& term) {
+    return fastest_cpu_after(
+        [&] {
+          gradient = Eigen::VectorXd::Zero(x.size());
+          entries.clear();
+        },
+        [&] { term.add_derivatives(x, gradient, entries); });
+  };
+  const double exact = derivatives_of(*primed_contact(sheet, x, 0.0, ContactHessian::kExact));
+  const double projected = derivatives_of(*contact);  // entries: the projected ones
+  std::printf(
+      "| a fresh term's update | %.1f |\n| derivatives, projected / exact | %.1f / %.1f |\n",
+      1e3 * update, 1e3 * projected, 1e3 * exact);
+}
+
+/// CHOLMOD's analysis and factorization of `merged` under AMD and nested dissection, against
+/// the elastic matrix's.
+void factor_parts(const SparseUpper& merged, const SparseUpper& elastic) {
+  for (const auto& [name, ordering] :
+       {std::pair{"AMD", CholeskyOrdering::kAuto},
+        std::pair{"nested dissection", CholeskyOrdering::kNestedDissection}}) {
+    double analysis[2], factor[2], values[2];
+    for (int k = 0; k < 2; ++k) {
+      const SparseUpper& m = k == 0 ? merged : elastic;
+      SparseCholesky cholesky(CholeskyMethod::kAuto, 1, ordering);
+      analysis[k] = fastest_cpu([&] { cholesky.analyze(m); });
+      factor[k] = fastest_cpu([&] { (void)cholesky.factorize(m); });
+      values[k] = 1e-6 * static_cast<double>(cholesky.factor_values());
+    }
+    std::printf(
+        "| %s: analysis, factorization, factor values (elastic alone) | %.1f, %.1f, "
+        "%.2fM (%.1f, %.1f, %.2fM) |\n",
+        name, 1e3 * analysis[0], 1e3 * factor[0], values[0], 1e3 * analysis[1], 1e3 * factor[1],
+        values[1]);
+  }
+}
+
+/// What a merged pattern padded with the pairs within f d̂ (explicit zeros for those beyond
+/// d̂) costs the factorization: the pattern of a term with activation distance f d̂.
+void padded_pattern_rows(const Sheet& sheet, const Eigen::VectorXd& x, const Evaluation& elastic,
+                         const DofMap& dofs) {
+  const double dhat = primed_contact(sheet, x)->activation_distance();
+  for (double f : kPaddingFactors) {
+    std::unique_ptr<SelfContactPotential> wide =
+        primed_contact(sheet, x, f * dhat, ContactHessian::kProjected);
+    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(x.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    wide->add_derivatives(x, gradient, entries);
+    MergedHessian padded;
+    const SparseUpper& m = padded.merge(elastic.hessian, entries, dofs);
+    SparseCholesky cholesky;
+    cholesky.analyze(m);
+    const double factor = fastest_cpu([&] { (void)cholesky.factorize(m); });
+    std::printf(
+        "| pattern of the pairs within %.2f d̂ (%zu): entries, factor values, "
+        "factorization | %ldk, %.2fM, %.1f |\n",
+        f, wide->constraints().size(), static_cast<long>(m.nonZeros() / 1000),
+        1e-6 * static_cast<double>(cholesky.factor_values()), 1e3 * factor);
+  }
+}
+
+/// The contact iteration's parts at the state (CPU ms, the fastest of kRepetitions): the
+/// term's update and derivatives, the merge into the elastic Hessian (a new pattern, then
+/// the same), the analysis and factorization, padded patterns, and the step bound along the
+/// Newton step with a line-search trial's energy (each on a term primed afresh).
+void contact_parts(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::VectorXd& rest) {
+  SheetAssembler assembler(sheet, sheet.solver_dofs());
+  const DofMap& dofs = assembler.dofs();
+  Evaluation elastic;
+  assembler.evaluate(x, rest, true, true, elastic);
+  std::printf("\n| part (CPU ms) | value |\n|---|---|\n");
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd gradient;
+  contact_term_parts(sheet, x, entries, gradient);
+  // A new pattern on a merge that kept its memory: alternated with the entries less their
+  // last constraint's (at most 36 triplets).
+  const std::vector<Eigen::Triplet<double>> fewer(entries.begin(), entries.end() - 36);
+  MergedHessian merged;
+  const double new_pattern =
+      fastest_cpu_after([&] { (void)merged.merge(elastic.hessian, fewer, dofs); },
+                        [&] { (void)merged.merge(elastic.hessian, entries, dofs); });
+  const double same_pattern =
+      fastest_cpu([&] { (void)merged.merge(elastic.hessian, entries, dofs); });
+  std::printf("| merge, new pattern / same | %.1f / %.1f |\n", 1e3 * new_pattern,
+              1e3 * same_pattern);
+  const SparseUpper& total = merged.matrix();
+  factor_parts(total, elastic.hessian);
+  padded_pattern_rows(sheet, x, elastic, dofs);
+  SparseCholesky cholesky;
+  cholesky.analyze(total);
+  NewtonOptions options;
+  ShiftLadder ladder;
+  (void)factor_with_diagonal_shift(cholesky, total, options, ladder);
+  const Eigen::VectorXd force = elastic.gradient + dofs.restrict_sum(gradient);
+  const Eigen::VectorXd step = dofs.expand(-cholesky.solve(force));
+  std::unique_ptr<SelfContactPotential> contact;
+  double alpha = 1.0;
+  const double bound =
+      fastest_cpu_after([&] { contact = primed_contact(sheet, x); },
+                        [&] { alpha = std::min(1.0, contact->max_step(x, step)); });
+  const Eigen::VectorXd trial = x + alpha * step;
+  const double energy = fastest_cpu_after([&] { contact = primed_contact(sheet, x); },
+                                          [&] { (void)contact->energy(trial); });
+  std::printf("| step bound (step %.3f) / trial energy | %.1f / %.1f |\n", alpha, 1e3 * bound,
+              1e3 * energy);
 }
 
 /// `--contact STATEFILE`: one Newton iteration with contact active against the same without
@@ -305,13 +495,15 @@ int contact_rows(const std::string& path) {
   options.max_line_search_steps = 1;
   StaticSolver solver(sheet, options);
   double off = std::numeric_limits<double>::infinity(), on = off, inside = 0.0;
+  std::string calls, fastest_calls;
   for (int r = 0; r < kRepetitions; ++r) {  // alternated, so that a drift in load reaches both
     off = std::min(off, contact_iteration(solver, sheet, x, rest_next, ContactMode::kOff).first);
     const auto [seconds, in_term] =
-        contact_iteration(solver, sheet, x, rest_next, ContactMode::kAuto);
+        contact_iteration(solver, sheet, x, rest_next, ContactMode::kAuto, &calls);
     if (seconds < on) {
       on = seconds;
       inside = in_term;
+      fastest_calls = calls;
     }
   }
   std::printf(
@@ -320,6 +512,8 @@ int contact_rows(const std::string& path) {
       "%.2f |\n",
       kContactMode, kContactStep, kContactFoldDegrees, kFoldSteps, 1e3 * off, 1e3 * on,
       1e2 * inside, on / off);
+  std::printf("\nInside the term, in call order (CPU ms): %s\n", fastest_calls.c_str());
+  contact_parts(sheet, x, rest_next);
   return 0;
 }
 

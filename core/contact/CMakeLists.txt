@@ -14,6 +14,7 @@ target_sources(modalfold_core PRIVATE
   ccd/ccd.cpp
   potentials/barrier.cpp
   potentials/contact_constraints.cpp
+  potentials/projected_barrier_hessian.cpp
   potentials/step_memory.cpp
   potentials/self_contact_potential.cpp
   potentials/mirror_plane_contact.cpp

@@ -11,4 +11,5 @@ modalfold_add_test(contact_test SOURCES
   relative_motion_tree_test.cpp
   pair_filter_test.cpp
   periodic_image_contact_test.cpp
-  step_memory_test.cpp)
+  step_memory_test.cpp
+  projected_barrier_hessian_test.cpp)

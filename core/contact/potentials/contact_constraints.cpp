@@ -10,6 +10,7 @@
 #include "core/contact/distance/point_edge_distance.h"
 #include "core/contact/distance/point_triangle_distance.h"
 #include "core/contact/potentials/barrier.h"
+#include "core/contact/potentials/projected_barrier_hessian.h"
 #include "core/energy/psd_projection.h"
 
 namespace modalfold {
@@ -40,32 +41,33 @@ bool constraint_less(const ContactConstraint& a, const ContactConstraint& b) {
   return a.vertices < b.vertices;
 }
 
-/// Squared distance and its first two derivatives (local 12-vector) of a constraint.
+/// Squared distance and its first two derivatives (local 12-vector) of a constraint; no
+/// Hessian where `H` is null.
 void distance_derivatives(const ContactConstraint& c, const Eigen::VectorXd& x, double& d2,
-                          Vector12d& g, Matrix12d& H) {
+                          Vector12d& g, Matrix12d* H) {
   const auto& v = c.vertices;
   g.setZero();
-  H.setZero();
+  if (H != nullptr) H->setZero();
   switch (c.kind) {
     case ContactKind::kVertexVertex: {
       const Eigen::Vector3d p = at(x, v[0]), q = at(x, v[1]);
       d2 = point_point_distance(p, q);
       g.head<6>() = point_point_distance_gradient(p, q);
-      H.topLeftCorner<6, 6>() = point_point_distance_hessian(p, q);
+      if (H != nullptr) H->topLeftCorner<6, 6>() = point_point_distance_hessian(p, q);
       return;
     }
     case ContactKind::kEdgeVertex: {
       const Eigen::Vector3d p = at(x, v[0]), a = at(x, v[1]), b = at(x, v[2]);
       d2 = point_line_distance(p, a, b);
       g.head<9>() = point_line_distance_gradient(p, a, b);
-      H.topLeftCorner<9, 9>() = point_line_distance_hessian(p, a, b);
+      if (H != nullptr) H->topLeftCorner<9, 9>() = point_line_distance_hessian(p, a, b);
       return;
     }
     case ContactKind::kFaceVertex: {
       const Eigen::Vector3d p = at(x, v[0]), a = at(x, v[1]), b = at(x, v[2]), t = at(x, v[3]);
       d2 = point_plane_distance(p, a, b, t);
       g = point_plane_distance_gradient(p, a, b, t);
-      H = point_plane_distance_hessian(p, a, b, t);
+      if (H != nullptr) *H = point_plane_distance_hessian(p, a, b, t);
       return;
     }
     case ContactKind::kEdgeEdge: {
@@ -74,15 +76,36 @@ void distance_derivatives(const ContactConstraint& c, const Eigen::VectorXd& x, 
         const EdgeEdgeDistanceType type = edge_edge_distance_type(a0, a1, b0, b1);
         d2 = edge_edge_distance(a0, a1, b0, b1, type);
         g = edge_edge_distance_gradient(a0, a1, b0, b1, type);
-        H = edge_edge_distance_hessian(a0, a1, b0, b1, type);
+        if (H != nullptr) *H = edge_edge_distance_hessian(a0, a1, b0, b1, type);
       } else {
         d2 = line_line_distance(a0, a1, b0, b1);
         g = line_line_distance_gradient(a0, a1, b0, b1);
-        H = line_line_distance_hessian(a0, a1, b0, b1);
+        if (H != nullptr) *H = line_line_distance_hessian(a0, a1, b0, b1);
       }
       return;
     }
   }
+}
+
+/// Relative slack of the box filter below: a pair is left unmeasured only when its box gap
+/// exceeds the thresholds by far more than the round-off of a measured squared distance
+/// (about 1e-16 (L / d̂)² relative for coordinates of size L), so that the measurement could
+/// not have decided otherwise.
+constexpr double kBoxGapSlack = 1e-6;
+
+/// Squared gap between two axis-aligned boxes: a lower bound on the squared distance between
+/// any points inside them, at a fraction of a distance's cost.
+double box_gap2(const Eigen::Vector3d& low_a, const Eigen::Vector3d& high_a,
+                const Eigen::Vector3d& low_b, const Eigen::Vector3d& high_b) {
+  return (low_b - high_a).cwiseMax(low_a - high_b).cwiseMax(0.0).squaredNorm();
+}
+
+/// Whether a pair whose squared distance is at least `gap2` can neither be a constraint
+/// (below s_hat) nor lower the smallest squared distance measured so far: most candidates
+/// of the kept lists (three quarters on a folded 40x40 sheet) are never measured, and the
+/// constraints and the smallest distance are exactly those of measuring them all.
+bool cannot_matter(double gap2, double s_hat, double min_d2) {
+  return gap2 >= (1.0 + kBoxGapSlack) * std::max(s_hat, min_d2);
 }
 
 }  // namespace
@@ -181,6 +204,9 @@ std::vector<ContactConstraint> build_contact_constraints(
     const std::array<int, 3> t = {mesh.faces(pair.face, 0), mesh.faces(pair.face, 1),
                                   mesh.faces(pair.face, 2)};
     const Eigen::Vector3d p = at(x, v), t0 = at(x, t[0]), t1 = at(x, t[1]), t2 = at(x, t[2]);
+    const Eigen::Vector3d t_low = t0.cwiseMin(t1).cwiseMin(t2),
+                          t_high = t0.cwiseMax(t1).cwiseMax(t2);
+    if (cannot_matter(box_gap2(p, p, t_low, t_high), s_hat, min_d2)) continue;
     const PointTriangleDistanceType type = point_triangle_distance_type(p, t0, t1, t2);
     const double d2 = point_triangle_distance(p, t0, t1, t2, type);
     min_d2 = std::min(min_d2, d2);
@@ -191,6 +217,9 @@ std::vector<ContactConstraint> build_contact_constraints(
     const auto& a = mesh.edges[pair.edge0];
     const auto& b = mesh.edges[pair.edge1];
     const Eigen::Vector3d a0 = at(x, a[0]), a1 = at(x, a[1]), b0 = at(x, b[0]), b1 = at(x, b[1]);
+    if (cannot_matter(box_gap2(a0.cwiseMin(a1), a0.cwiseMax(a1), b0.cwiseMin(b1), b0.cwiseMax(b1)),
+                      s_hat, min_d2))
+      continue;
     const EdgeEdgeDistanceType type = edge_edge_distance_type(a0, a1, b0, b1);
     const double d2 = edge_edge_distance(a0, a1, b0, b1, type);
     min_d2 = std::min(min_d2, d2);
@@ -243,15 +272,28 @@ double constraint_barrier(const ContactConstraint& c, const Eigen::VectorXd& x, 
 void constraint_barrier_derivatives(const ContactConstraint& c, const Eigen::VectorXd& x,
                                     double s_hat, bool project, Vector12d& gradient,
                                     Matrix12d& hessian) {
+  const bool mollified = c.kind == ContactKind::kEdgeEdge && c.mollifier_threshold > 0.0;
+  // Projected, a fixed-type distance's term has its closed form (projected_barrier_hessian.h),
+  // which needs no distance Hessian unless the closest-point problem is degenerate.
+  const bool closed_form = project && !mollified;
   double d2 = 0.0;
   Vector12d g;
   Matrix12d H;
-  distance_derivatives(c, x, d2, g, H);
+  distance_derivatives(c, x, d2, g, closed_form ? nullptr : &H);
   const double b = barrier(d2, s_hat);
   const double db = barrier_first_derivative(d2, s_hat);
   const double ddb = barrier_second_derivative(d2, s_hat);
   // ∇b(d²) = b′ ∇d², ∇²b(d²) = b″ ∇d² ∇d²ᵀ + b′ ∇²d².
   gradient = db * g;
+  if (closed_form) {
+    const double m = c.multiplicity;
+    if (projected_barrier_hessian(c, x, m * db, m * ddb, hessian)) {
+      gradient *= m;
+      hessian = 0.5 * (hessian + hessian.transpose()).eval();
+      return;
+    }
+    distance_derivatives(c, x, d2, g, &H);
+  }
   hessian = ddb * (g * g.transpose()) + db * H;
   if (c.kind == ContactKind::kEdgeEdge && c.mollifier_threshold > 0.0) {
     const auto& v = c.vertices;
