@@ -77,8 +77,8 @@ TEST(ProjectedBarrierHessian, LeavesDegenerateProblemsToTheNumericalProjection) 
   // Parallel lines: the closest points are not unique.
   x << 0, 0, 0, 1, 0, 0, 0, 0.1, 0, 1, 0.1, 0;
   Matrix12d hessian = Matrix12d::Identity();
-  EXPECT_FALSE(projected_barrier_hessian(constraint_of(ContactKind::kEdgeEdge, 1), x, -1.0, 1.0,
-                                         hessian));
+  EXPECT_FALSE(
+      projected_barrier_hessian(constraint_of(ContactKind::kEdgeEdge, 1), x, -1.0, 1.0, hessian));
   EXPECT_EQ(hessian, Matrix12d::Identity());
   // A mollified edge–edge term is not of fixed type.
   ContactConstraint mollified = constraint_of(ContactKind::kEdgeEdge, 1);

@@ -46,16 +46,18 @@ bool project_form(const ClosestPointForm<V, M>& form, const Eigen::Matrix<double
   Eigen::Matrix<double, 3 * V, kColumns> u = Eigen::Matrix<double, 3 * V, kColumns>::Zero();
   for (int i = 0; i < V; ++i) {
     u.template block<3, 3>(3 * i, 0) = c[i] * Eigen::Matrix3d::Identity();
-    if constexpr (M > 0)
-      u.template block<3, M>(3 * i, 3) = 2.0 * (c[i] * t + r * form.d.row(i));
+    if constexpr (M > 0) u.template block<3, M>(3 * i, 3) = 2.0 * (c[i] * t + r * form.d.row(i));
   }
-  Eigen::Matrix<double, kColumns, kColumns> core = Eigen::Matrix<double, kColumns, kColumns>::Zero();
+  Eigen::Matrix<double, kColumns, kColumns> core =
+      Eigen::Matrix<double, kColumns, kColumns>::Zero();
   core.template topLeftCorner<3, 3>() =
       4.0 * ddb * (r * r.transpose()) + 2.0 * db * Eigen::Matrix3d::Identity();
   if constexpr (M > 0) core.template bottomRightCorner<M, M>() = -db * w_inverse;
-  // Columns of unit length (J's and Φ's scales differ by an edge length): U = V N, and
-  // C becomes N C N.
+  // Columns of unit length (J's and Φ's scales differ by an edge length): U = Û N with N
+  // the column norms, and C becomes N C N. A zero column (r = 0: the pair in contact, where
+  // the barrier is infinite) has no closed form.
   const Eigen::Matrix<double, kColumns, 1> norms = u.colwise().norm().transpose();
+  if (!(norms.minCoeff() > 0.0)) return false;
   u *= norms.cwiseInverse().asDiagonal();
   core = norms.asDiagonal() * core * norms.asDiagonal();
   // With UᵀU = L Lᵀ, Q = U L⁻ᵀ is orthonormal and the Hessian is Q (Lᵀ C L) Qᵀ.
