@@ -62,6 +62,8 @@ function(modalfold_add_proto_library name)
     list(APPEND proto_files ${ARG_ROOT}/${proto})
   endforeach()
   add_library(${name} STATIC ${sources})
+  # protoc gives every generated file the same internal names (schemas, ...): one per TU.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   target_include_directories(${name} SYSTEM PUBLIC $<BUILD_INTERFACE:${ARG_OUT}>)
   if(ARG_INSTALL_INCLUDE)
     target_include_directories(${name} SYSTEM PUBLIC $<INSTALL_INTERFACE:${ARG_INSTALL_INCLUDE}>)

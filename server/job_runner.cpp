@@ -10,6 +10,7 @@
 
 #include "core/common/log_escape.h"
 #include "modalfold/v1/storage.pb.h"
+#include "server/list_paging.h"
 #include "server/tenant_quotas.h"
 
 namespace modalfold::server {
@@ -27,10 +28,8 @@ struct JobEntry {
 
 namespace {
 
-constexpr int kDefaultPageSize = 50;
 /// error_code of a job stopped by --max-job-seconds (as gRPC names the code).
 constexpr const char* kDeadlineExceededCode = "DEADLINE_EXCEEDED";
-constexpr int kMaxPageSize = 1000;
 
 Status no_job(const std::string& id) {
   return not_found(fmt::format("job_id: no job \"{}\"", escape_for_log(id)));
@@ -416,7 +415,7 @@ std::vector<v1::Job> JobRunner::list(const std::string& session_id, int page_siz
                                      const std::string& page_token_in, std::string* next_page_token,
                                      const std::string& tenant) {
   const std::string page_token = page_token_in;  // may alias *next_page_token
-  page_size = page_size <= 0 ? kDefaultPageSize : std::min(page_size, kMaxPageSize);
+  page_size = served_page_size(page_size);
   expire();
   std::vector<const v1::Job*> matching;
   std::lock_guard lock(mutex_);

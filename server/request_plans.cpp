@@ -12,6 +12,7 @@
 #include "scene/run_defaults.h"
 #include "scene/scene_contact.h"
 #include "scene/solver_settings.h"
+#include "server/list_paging.h"
 
 namespace modalfold::server {
 namespace {
@@ -20,7 +21,6 @@ using scene::field_error;
 using scene::field_vector3;
 using scene::indexed;
 
-constexpr int kMaxPageSize = 1000;
 constexpr int kMaxChunkValues = 1 << 22;
 constexpr int kDefaultChunkValues = 65536;
 
@@ -136,8 +136,8 @@ Status check_id_given(std::string_view field, const std::string& id) {
 
 Status check_page_size(std::string_view field, int page_size) {
   if (page_size < 0 || page_size > kMaxPageSize) {
-    return field_error(field,
-                       fmt::format("must be in [0, {}] (0 = 50), got {}", kMaxPageSize, page_size));
+    return field_error(field, fmt::format("must be in [0, {}] (0 = {}), got {}", kMaxPageSize,
+                                          kDefaultPageSize, page_size));
   }
   return {};
 }

@@ -12,14 +12,13 @@
 #include "server/convert.h"
 #include "server/durable_file.h"
 #include "server/ids.h"
+#include "server/list_paging.h"
 #include "server/stored_modes.h"
 #include "server/tenant_quotas.h"
 
 namespace modalfold::server {
 namespace {
 
-constexpr int kDefaultPageSize = 50;
-constexpr int kMaxPageSize = 1000;
 /// The touch log records a session's use at most once per TTL / kTouchesPerTtl.
 constexpr int kTouchesPerTtl = 10;
 constexpr char kTouchLogName[] = "touch.log";
@@ -299,7 +298,7 @@ std::vector<v1::Session> SessionStore::list(int page_size, const std::string& pa
                                             std::string* next_page_token,
                                             const std::string& tenant) {
   const std::string page_token = page_token_in;  // may alias *next_page_token
-  page_size = page_size <= 0 ? kDefaultPageSize : std::min(page_size, kMaxPageSize);
+  page_size = served_page_size(page_size);
   std::vector<v1::Session> page;
   next_page_token->clear();
   std::vector<std::string> evicted;

@@ -133,6 +133,11 @@ int modes_to_fold(int available, int highest, int plan_count) {
                   std::max(highest + 1, plan_count > 0 ? plan_count : scene::kDefaultModeCount));
 }
 
+int fail(const Status& status) {
+  print_error(status.message());
+  return exit_code_for(status);
+}
+
 int exit_code_for(const Status& status) {
   if (status.ok()) return kExitOk;
   switch (status.code()) {

@@ -37,6 +37,9 @@ int exit_code_for(const Status& status);
 /// Prints the one error line `modalfold: <message>` on stderr (newlines folded).
 void print_error(const std::string& message);
 
+/// Reports a failed Status as its error line and returns its exit code.
+int fail(const Status& status);
+
 /// --server, --token-file, --tls-ca, --deadline, --data-dir, --quiet: on every subcommand.
 struct ConnectionFlags {
   std::string server;  ///< empty = embedded in-process server

@@ -21,11 +21,6 @@ struct AdminFlags {
   std::string service;
 };
 
-int fail(const Status& status) {
-  print_error(status.message());
-  return exit_code_for(status);
-}
-
 std::string to_json(const google::protobuf::Message& message, bool pretty) {
   google::protobuf::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;

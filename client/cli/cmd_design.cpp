@@ -40,11 +40,6 @@ struct DesignFlags {
   std::string out;
 };
 
-int fail(const Status& status) {
-  print_error(status.message());
-  return exit_code_for(status);
-}
-
 /// Everything from the flags that needs no server: the spec without the target mesh.
 StatusOr<v1::DesignSpec> spec_from_flags(const DesignFlags& flags) {
   v1::DesignSpec spec;

@@ -37,11 +37,6 @@ struct ExtrapolateFlags {
   bool json = false;
 };
 
-int fail(const Status& status) {
-  print_error(status.message());
-  return exit_code_for(status);
-}
-
 /// The request the flags describe (session id aside); a bad --mode is refused.
 StatusOr<v1::ExtrapolateRequest> extrapolate_request(const ExtrapolateFlags& flags) {
   v1::ExtrapolateRequest request;

@@ -43,11 +43,6 @@ std::string folder_name(std::string name) {
   return name;
 }
 
-int fail(const Status& status) {
-  print_error(status.message());
-  return exit_code_for(status);
-}
-
 /// The scene's run plan with the flags on top (fold modes may still be empty: the first
 /// flexible ones, known once the modes are computed).
 struct Plan {

@@ -13,6 +13,9 @@ inline constexpr int kGlyphWidth = 5;
 inline constexpr int kGlyphHeight = 7;
 inline constexpr int kGlyphAdvance = kGlyphWidth + 1;
 inline constexpr int kLineAdvance = kGlyphHeight + 2;
+/// The margin kept around a block of text in every image of the report (plots, renders), in
+/// font pixels: one value, so labels sit alike in all of them.
+inline constexpr int kPaddingFontPx = 4;
 
 /// Width in pixels of text drawn at the given integer scale (no trailing spacing column).
 int text_width(std::string_view text, int scale);

@@ -8,7 +8,7 @@ namespace modalfold {
 namespace {
 
 constexpr double kPixelCentre = 0.5;
-constexpr double kMaxChannel = 255.0;
+constexpr double kMaxChannelValue = 255.0;
 
 double edge_function(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double x, double y) {
   return (b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x());
@@ -19,7 +19,7 @@ size_t depth_index(const DepthBuffer& depth, int x, int y) {
 }
 
 Rgb to_rgb(const Eigen::Vector3d& colour) {
-  const Eigen::Vector3d c = colour.cwiseMax(0.0).cwiseMin(kMaxChannel);
+  const Eigen::Vector3d c = colour.cwiseMax(0.0).cwiseMin(kMaxChannelValue);
   return {static_cast<uint8_t>(std::lround(c.x())), static_cast<uint8_t>(std::lround(c.y())),
           static_cast<uint8_t>(std::lround(c.z()))};
 }

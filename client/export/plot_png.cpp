@@ -26,7 +26,6 @@ constexpr int kDashLengthPx = 8;
 /// Marker side = 2 * line thickness + 1, so markers read as points, not line thickening.
 constexpr int kMarkerSizePx = 2 * kLineThicknessPx + 1;
 /// Layout in font pixels (times PlotSpec::text_scale).
-constexpr int kPaddingFontPx = 4;
 constexpr int kTickLengthFontPx = 3;
 constexpr int kLegendSampleFontPx = 12;
 constexpr Rgb kAxisColour{30, 30, 30};

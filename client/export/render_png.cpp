@@ -22,7 +22,6 @@ constexpr double kFitMarginFraction = 0.06;
 /// the nearest surface: enough to win against their own faces, too little to show through.
 constexpr double kEdgeDepthBiasFraction = 2e-3;
 /// Colour bar and label layout, in font pixels (multiplied by RenderOptions::text_scale).
-constexpr int kPaddingFontPx = 4;
 constexpr int kBarWidthFontPx = 8;
 /// Digits of the coefficient and strain labels.
 constexpr int kLabelSignificantDigits = 3;
@@ -56,8 +55,8 @@ Eigen::MatrixX3d face_normals(const VertexMatrix& positions, const FaceMatrix& f
 }
 
 /// Area-weighted unit vertex normals, #V by 3 (zero rows for vertices in no face).
-Eigen::MatrixX3d vertex_normals(const Eigen::MatrixX3d& face_normal, const FaceMatrix& faces,
-                                Eigen::Index vertex_count) {
+Eigen::MatrixX3d face_weighted_vertex_normals(const Eigen::MatrixX3d& face_normal,
+                                              const FaceMatrix& faces, Eigen::Index vertex_count) {
   Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(vertex_count, 3);
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
     for (int corner = 0; corner < 3; ++corner) normals.row(faces(f, corner)) += face_normal.row(f);
@@ -92,9 +91,10 @@ void draw_mesh(Image& image, DepthBuffer& depth, const Viewport& viewport,
   if (light.norm() > 0.0) light.normalize();
 
   const Eigen::MatrixX3d face_normal = face_normals(positions, faces);
-  const Eigen::MatrixX3d vertex_normal = options.shading == Shading::kGouraud
-                                             ? vertex_normals(face_normal, faces, positions.rows())
-                                             : Eigen::MatrixX3d();
+  const Eigen::MatrixX3d vertex_normal =
+      options.shading == Shading::kGouraud
+          ? face_weighted_vertex_normals(face_normal, faces, positions.rows())
+          : Eigen::MatrixX3d();
   std::vector<Eigen::Vector3d> screen(static_cast<size_t>(positions.rows()));
   for (Eigen::Index v = 0; v < positions.rows(); ++v) {
     screen[static_cast<size_t>(v)] = project(camera, positions.row(v).transpose());

@@ -10,7 +10,7 @@ namespace {
 /// truncated after θ^4 is exact to round-off (next term ~θ^6 / 10^5).
 constexpr double kSeriesAngle = 1e-2;
 
-Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
+Eigen::Matrix3d rotation_generator(const Eigen::Vector3d& w) {
   Eigen::Matrix3d m;
   m << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
   return m;
@@ -37,17 +37,17 @@ RodriguesCoefficients rodrigues_coefficients(double theta) {
 
 Eigen::Matrix3d rotation_matrix(const Eigen::Vector3d& omega) {
   const RodriguesCoefficients k = rodrigues_coefficients(omega.norm());
-  const Eigen::Matrix3d w = cross_matrix(omega);
+  const Eigen::Matrix3d w = rotation_generator(omega);
   return Eigen::Matrix3d::Identity() + k.a * w + k.b * w * w;
 }
 
 std::array<Eigen::Matrix3d, 3> rotation_matrix_derivatives(const Eigen::Vector3d& omega) {
   const RodriguesCoefficients k = rodrigues_coefficients(omega.norm());
-  const Eigen::Matrix3d w = cross_matrix(omega);
+  const Eigen::Matrix3d w = rotation_generator(omega);
   const Eigen::Matrix3d w2 = w * w;
   std::array<Eigen::Matrix3d, 3> d;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Matrix3d e = cross_matrix(Eigen::Vector3d::Unit(i));
+    const Eigen::Matrix3d e = rotation_generator(Eigen::Vector3d::Unit(i));
     // d/domega_i of A(θ) [w] + B(θ) [w]^2, with dθ/domega_i = omega_i / θ.
     d[i] = k.a * e + k.b * (e * w + w * e) + omega[i] * (k.c * w + k.d * w2);
   }

@@ -18,6 +18,9 @@
 
 namespace modalfold {
 
+/// The fewest corners a face of either format may have (fewer is refused, more are fanned).
+inline constexpr int kMinPolygonSize = 3;
+
 enum class PlyFormat { kAscii, kBinaryLittleEndian };
 
 /// Reads a mesh file, by extension (.obj or .ply, any case). NOT_FOUND if the file does

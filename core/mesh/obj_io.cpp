@@ -15,7 +15,6 @@ using mesh_detail::parse_double;
 using mesh_detail::parse_int64;
 
 constexpr int kCoordinatesPerVertex = 3;
-constexpr int kMinPolygonSize = 3;
 
 /// The optional "/vt", "/vt/vn" or "//vn" after a face's vertex index: read, then ignored.
 bool is_valid_index_tail(std::string_view tail) {

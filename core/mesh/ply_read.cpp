@@ -16,8 +16,6 @@ using mesh_detail::PlyElement;
 using mesh_detail::PlyHeader;
 using mesh_detail::PlyProperty;
 
-constexpr int kMinPolygonSize = 3;
-
 /// Where the mesh data sits in the header's elements and properties.
 struct PlyLayout {
   const PlyElement* vertex = nullptr;

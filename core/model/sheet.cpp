@@ -66,7 +66,9 @@ Status check_representable_scales(double membrane_stiffness, double bending_forc
   return {};
 }
 
-Eigen::Vector3d vertex(const TriangleMesh& mesh, int v) { return mesh.vertices.row(v).transpose(); }
+Eigen::Vector3d rest_vertex(const TriangleMesh& mesh, int v) {
+  return mesh.vertices.row(v).transpose();
+}
 
 std::array<Eigen::Vector3d, 2> material_frame(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1,
                                               const Eigen::Vector3d& X2, double angle) {
@@ -100,9 +102,9 @@ std::vector<int> rigid_elimination_dofs(const TriangleMesh& mesh) {
   std::vector<int> best;
   double best_conditioning = -1.0;
   do {
-    const Eigen::Vector3d a = vertex(mesh, corners[0]);
-    const Eigen::Vector3d b = vertex(mesh, corners[1]);
-    const Eigen::Vector3d c = vertex(mesh, corners[2]);
+    const Eigen::Vector3d a = rest_vertex(mesh, corners[0]);
+    const Eigen::Vector3d b = rest_vertex(mesh, corners[1]);
+    const Eigen::Vector3d c = rest_vertex(mesh, corners[2]);
     const Eigen::Vector3d ab = b - a;
     const Eigen::Vector3d normal = ab.cross(c - a);
     int along;
@@ -118,7 +120,7 @@ std::vector<int> rigid_elimination_dofs(const TriangleMesh& mesh) {
     Eigen::Matrix<double, 6, 6> constraint;
     for (int row = 0; row < 6; ++row) {
       const int v = dofs[row] / 3, axis = dofs[row] % 3;
-      const Eigen::Vector3d p = vertex(mesh, v) - a;
+      const Eigen::Vector3d p = rest_vertex(mesh, v) - a;
       for (int t = 0; t < 3; ++t) constraint(row, t) = axis == t ? 1.0 : 0.0;
       for (int r = 0; r < 3; ++r) {
         Eigen::Vector3d omega = Eigen::Vector3d::Zero();
@@ -224,7 +226,7 @@ std::vector<int> constrained_rigid_elimination_dofs(const Sheet& sheet,
 double mean_rest_edge_length(const TriangleMesh& mesh, const MeshTopology& topology) {
   double total_length = 0.0;
   for (const auto& edge : topology.edges) {
-    total_length += (vertex(mesh, edge[1]) - vertex(mesh, edge[0])).norm();
+    total_length += (rest_vertex(mesh, edge[1]) - rest_vertex(mesh, edge[0])).norm();
   }
   return total_length / static_cast<double>(std::max<size_t>(1, topology.edges.size()));
 }
@@ -234,11 +236,11 @@ void add_membrane_elements(const TriangleMesh& mesh, const MaterialConstants& ma
   const MaterialConstants& mc = material;
   for (int f = 0; f < mesh.face_count(); ++f) {
     const std::array<int, 3> v = {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
-    const auto frame = material_frame(vertex(mesh, v[0]), vertex(mesh, v[1]), vertex(mesh, v[2]),
-                                      mc.direction_angle);
+    const auto frame = material_frame(rest_vertex(mesh, v[0]), rest_vertex(mesh, v[1]),
+                                      rest_vertex(mesh, v[2]), mc.direction_angle);
     elements.face_frames.push_back(frame);
-    MembraneElement element{v, membrane_rest(vertex(mesh, v[0]), vertex(mesh, v[1]),
-                                             vertex(mesh, v[2]), frame[0], frame[1])};
+    MembraneElement element{v, membrane_rest(rest_vertex(mesh, v[0]), rest_vertex(mesh, v[1]),
+                                             rest_vertex(mesh, v[2]), frame[0], frame[1])};
     const double vertex_mass = mc.density * mc.thickness * element.rest.area / 3.0;
     for (int k = 0; k < 3; ++k) lumped_mass.segment<3>(3 * v[k]).array() += vertex_mass;
     elements.membrane.push_back(element);
@@ -251,7 +253,7 @@ void add_hinge_elements(const TriangleMesh& mesh, const MeshTopology& topology,
   const MaterialConstants& mc = material;
   auto face_area = [&](int f) { return elements.membrane[static_cast<size_t>(f)].rest.area; };
   for (const Hinge& h : topology.hinges) {
-    const double length = (vertex(mesh, h.edge_v1) - vertex(mesh, h.edge_v0)).norm();
+    const double length = (rest_vertex(mesh, h.edge_v1) - rest_vertex(mesh, h.edge_v0)).norm();
     elements.hinges.push_back(
         {{h.edge_v0, h.edge_v1, h.flap0, h.flap1},
          hinge_weight(mc.hinge_stiffness, length, face_area(h.face0), face_area(h.face1))});
@@ -260,19 +262,20 @@ void add_hinge_elements(const TriangleMesh& mesh, const MeshTopology& topology,
   // the same area.
   for (size_t extra = 0; extra < boundary.extra_hinges.size(); ++extra) {
     const auto& codes = boundary.extra_hinges[extra];
-    const double length = (vertex(mesh, codes[1]) - vertex(mesh, codes[0])).norm();
+    const double length = (rest_vertex(mesh, codes[1]) - rest_vertex(mesh, codes[0])).norm();
     const int n = mesh.vertex_count();
     auto far_face_area = [&]() {
       // The face of the ghost flap is congruent to a real face: (edge ends' partners, flap).
-      const Eigen::Vector3d a = vertex(mesh, codes[0]), b = vertex(mesh, codes[1]);
+      const Eigen::Vector3d a = rest_vertex(mesh, codes[0]), b = rest_vertex(mesh, codes[1]);
       const int flap = codes[3] % n;
       const VertexImage& image = elements.images[codes[3] / n];
-      const Eigen::Vector3d f = image.linear * vertex(mesh, flap) + image.offset;
+      const Eigen::Vector3d f = image.linear * rest_vertex(mesh, flap) + image.offset;
       return 0.5 * (b - a).cross(f - a).norm();
     };
-    const double near_area = 0.5 * (vertex(mesh, codes[1]) - vertex(mesh, codes[0]))
-                                       .cross(vertex(mesh, codes[2]) - vertex(mesh, codes[0]))
-                                       .norm();
+    const double near_area =
+        0.5 * (rest_vertex(mesh, codes[1]) - rest_vertex(mesh, codes[0]))
+                  .cross(rest_vertex(mesh, codes[2]) - rest_vertex(mesh, codes[0]))
+                  .norm();
     elements.hinges.push_back(
         {codes, boundary.extra_hinge_shares[extra] *
                     hinge_weight(mc.hinge_stiffness, length, near_area, far_face_area())});
@@ -291,8 +294,8 @@ void add_shape_operator_elements(const TriangleMesh& mesh, const MaterialConstan
     }
     const auto& frame = elements.face_frames[f];
     element.rest = shape_operator_rest(
-        vertex(mesh, element.vertices[0]), vertex(mesh, element.vertices[1]),
-        vertex(mesh, element.vertices[2]), frame[0], frame[1], material.thickness, has_flap);
+        rest_vertex(mesh, element.vertices[0]), rest_vertex(mesh, element.vertices[1]),
+        rest_vertex(mesh, element.vertices[2]), frame[0], frame[1], material.thickness, has_flap);
     elements.shape_operators.push_back(element);
   }
 }

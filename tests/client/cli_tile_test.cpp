@@ -24,7 +24,7 @@ constexpr double kSamePoint = 1e-12;
 constexpr int kCellQuads = 10;
 constexpr double kLattice = 0.1;
 
-std::string scene(const std::string& name) {
+std::string example_scene(const std::string& name) {
   return std::string(MODALFOLD_EXAMPLES_DIR) + "/scenes/" + name;
 }
 
@@ -65,8 +65,8 @@ class CliTile : public ::testing::Test {
   }
   void expect_tile_error(const std::string& scene_file, const std::string& tile) {
     const ProcessResult result =
-        modalfold({"extrapolate", scene(scene_file), "--mode", "3", "--max-linearised-angle", "10",
-                   "--steps", "1", "--tile", tile, "-q"});
+        modalfold({"extrapolate", example_scene(scene_file), "--mode", "3",
+                   "--max-linearised-angle", "10", "--steps", "1", "--tile", tile, "-q"});
     EXPECT_EQ(result.exit_code, 2) << tile << ": " << result.err;
     const std::vector<std::string> lines = lines_of(result.err);
     ASSERT_EQ(lines.size(), 1u) << tile << ": " << result.err;
@@ -77,9 +77,15 @@ class CliTile : public ::testing::Test {
   /// tiled/; returns the tiled run (the cell run is expected to succeed).
   ProcessResult fold_cell_and_patch(const std::string& scene_file, const std::string& tile,
                                     const std::string& output_flag) {
-    const std::vector<std::string> fold = {
-        "extrapolate", scene(scene_file), "--mode", "3",        "--max-linearised-angle",
-        "20",          "--steps",         "2",      output_flag};
+    const std::vector<std::string> fold = {"extrapolate",
+                                           example_scene(scene_file),
+                                           "--mode",
+                                           "3",
+                                           "--max-linearised-angle",
+                                           "20",
+                                           "--steps",
+                                           "2",
+                                           output_flag};
     std::vector<std::string> cell_args = fold, tiled_args = fold;
     cell_args.insert(cell_args.end(), {"--out", (dir_ / "cell").string()});
     tiled_args.insert(tiled_args.end(), {"--out", (dir_ / "tiled").string(), "--tile", tile});
@@ -123,7 +129,7 @@ TEST_F(CliTile, FoldedCellDoesNotPassThroughItsNeighbours) {
   // tests/contact/periodic_image_contact_test.cpp compares the two).
   constexpr int kSteps = 10;
   const ProcessResult run =
-      modalfold({"extrapolate", scene("periodic_cell_free_lattice.json"), "--mode", "3",
+      modalfold({"extrapolate", example_scene("periodic_cell_free_lattice.json"), "--mode", "3",
                  "--max-linearised-angle", "170", "--steps", std::to_string(kSteps), "--contact",
                  "on", "--tile", "3x3", "--out", (dir_ / "tiled").string(), "-q"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -183,7 +189,7 @@ TEST_F(CliTile, FreeLatticeStepsReportTheirLatticeAndTheTileFollowsIt) {
 TEST_F(CliTile, MirroredRunShowsTheSymmetricWhole) {
   const std::string out = (dir_ / "quarter").string();
   const ProcessResult result =
-      modalfold({"run", scene("quarter_square.json"), "--modes", "1", "--steps", "2",
+      modalfold({"run", example_scene("quarter_square.json"), "--modes", "1", "--steps", "2",
                  "--max-linearised-angle", "20", "--tile", "1x1", "--out", out, "-q"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const TriangleMesh whole = read(out + "/mode_1/step_002.obj");

@@ -19,7 +19,7 @@ using testing::hessian_error;
 using testing::of_stacked4;
 using testing::split4;
 
-std::mt19937& rng() {
+std::mt19937& barrier_rng() {
   static std::mt19937 generator(4242u);
   return generator;
 }
@@ -98,7 +98,7 @@ TEST(Mollifier, DerivativesMatchFiniteDifferencesAndItIsC1AtItsThreshold) {
   EXPECT_NEAR(mollifier_first_derivative(eps * (1 - 1e-9), eps), 0.0, 1e-8);
   // As a function of the 12 DOFs (cross norm and mollifier).
   for (int trial = 0; trial < 50; ++trial) {
-    Eigen::VectorXd x = testing::random_vector(12, 1.0, rng());
+    Eigen::VectorXd x = testing::random_vector(12, 1.0, barrier_rng());
     const auto [a0, a1, b0, b1] = split4(x);
     const double cross = edge_edge_cross_squarednorm(a0, a1, b0, b1);
     const double threshold = 1.5 * cross + 1e-3;
@@ -129,13 +129,14 @@ TEST(ConstraintBarrier, DerivativesMatchFiniteDifferencesForEveryKind) {
     // A unit-size stencil with its closest features at a random distance below d̂.
     Eigen::VectorXd x(12);
     x << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0;
-    x += testing::random_vector(12, 0.1, rng());
-    const double gap = dhat * std::uniform_real_distribution<double>(0.05, 0.95)(rng());
+    x += testing::random_vector(12, 0.1, barrier_rng());
+    const double gap = dhat * std::uniform_real_distribution<double>(0.05, 0.95)(barrier_rng());
     if (c.kind == ContactKind::kEdgeEdge) {
       const bool near_parallel = trial % 8 == 3;
       const double angle =
-          near_parallel ? std::pow(10.0, -std::uniform_real_distribution<double>(1.0, 3.0)(rng()))
-                        : 1.0;
+          near_parallel
+              ? std::pow(10.0, -std::uniform_real_distribution<double>(1.0, 3.0)(barrier_rng()))
+              : 1.0;
       x << 0, 0, 0, 1, 0, 0, 0.2, -0.3 * std::sin(angle), gap, 0.2 + std::cos(angle),
           0.7 * std::sin(angle), gap;
       if (near_parallel) {

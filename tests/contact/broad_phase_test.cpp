@@ -14,7 +14,7 @@
 namespace modalfold {
 namespace {
 
-std::mt19937& rng() {
+std::mt19937& broad_phase_rng() {
   static std::mt19937 generator(5150u);
   return generator;
 }
@@ -29,7 +29,7 @@ Eigen::VectorXd crumpled(const TriangleMesh& mesh, double noise) {
     x[3 * v] *= 0.2;
     x[3 * v + 2] = 0.02 * std::sin(40.0 * x[3 * v + 1]);
   }
-  return x + testing::random_vector(x.size(), noise, rng());
+  return x + testing::random_vector(x.size(), noise, broad_phase_rng());
 }
 
 bool shares_vertex(const std::array<int, 2>& a, const std::array<int, 2>& b) {
@@ -117,7 +117,8 @@ TEST(BroadPhase, KeptListsCoverSmallMotionsAndRebuildAfterLargeOnes) {
   // Each vertex moves less than margin / 2: no rebuild, still every pair within reach.
   Eigen::VectorXd y = x;
   for (int v = 0; v < cm.vertex_count; ++v) {
-    y.segment<3>(3 * v) += testing::random_vector(3, 1.0, rng()).normalized() * 0.45 * margin;
+    y.segment<3>(3 * v) +=
+        testing::random_vector(3, 1.0, broad_phase_rng()).normalized() * 0.45 * margin;
   }
   EXPECT_FALSE(broad.update(y));
   EXPECT_TRUE(broad.covers(y, reach));
@@ -168,7 +169,7 @@ TEST(BroadPhase, SweptCandidatesContainEveryPairThatComesCloseOnThePath) {
   const Eigen::VectorXd& x = scene.x;
   ContactBroadPhase broad = scene.built_broad_phase();
   for (double size : {1e-4, 3e-2}) {  // reuses the kept lists, then needs a swept search
-    const Eigen::VectorXd dx = testing::random_vector(x.size(), size, rng());
+    const Eigen::VectorXd dx = testing::random_vector(x.size(), size, broad_phase_rng());
     const double xi = 0.004;
     ContactCandidates storage;
     const ContactCandidates& swept = broad.swept_candidates(x, dx, xi, xi, storage);
@@ -195,7 +196,7 @@ TEST(BroadPhase, LongCoherentStepsAreComparedByTheirRelativeMotion) {
     dx.segment<3>(3 * v) =
         (R - Eigen::Matrix3d::Identity()) * x.segment<3>(3 * v) + Eigen::Vector3d(0.3, -0.2, 0.1);
   }
-  dx += testing::random_vector(x.size(), 1e-3, rng());
+  dx += testing::random_vector(x.size(), 1e-3, broad_phase_rng());
   const double xi = 0.004;
   ContactCandidates storage;
   const ContactCandidates& swept = broad.swept_candidates(x, dx, xi, xi, storage);
@@ -210,8 +211,8 @@ TEST(BroadPhase, LongCoherentStepsAreComparedByTheirRelativeMotion) {
 TEST(BroadPhase, OverlappingBoxesMatchBruteForce) {
   std::vector<Aabb> a(300), b(200);
   auto random_box = [&](double size) {
-    const Eigen::Vector3d c = testing::random_vector(3, 1.0, rng());
-    const Eigen::Vector3d e = (testing::random_vector(3, size, rng())).cwiseAbs();
+    const Eigen::Vector3d c = testing::random_vector(3, 1.0, broad_phase_rng());
+    const Eigen::Vector3d e = (testing::random_vector(3, size, broad_phase_rng())).cwiseAbs();
     return Aabb{c - e, c + e};
   };
   for (auto& box : a) box = random_box(0.1);

@@ -19,7 +19,7 @@
 namespace modalfold {
 namespace {
 
-std::mt19937& rng() {
+std::mt19937& potential_rng() {
   static std::mt19937 generator(31337u);
   return generator;
 }
@@ -261,7 +261,7 @@ Crowded crowded_scene(double rotation_deg) {
   Sheet sheet = sheet_of(merge(plane, top));
   Eigen::VectorXd x = sheet.reference_positions();
   for (int v = plane.vertex_count(); v < sheet.vertex_count(); ++v) {
-    x.segment<3>(3 * v) += testing::random_vector(3, 0.2 * dhat, rng());
+    x.segment<3>(3 * v) += testing::random_vector(3, 0.2 * dhat, potential_rng());
   }
   return {std::move(sheet), x, dhat};
 }
@@ -325,8 +325,8 @@ TEST(ContactPotential, GradientMatchesFiniteDifferencesOfTheEnergyAcrossConstrai
 
 TEST(ContactPotential, UpdateAtALineSearchTrialTakesOverTheTrialsConstraints) {
   const Crowded scene = crowded_scene(23.0);
-  const Eigen::VectorXd trial =
-      scene.x + testing::random_vector(static_cast<int>(scene.x.size()), 0.1 * scene.dhat, rng());
+  const Eigen::VectorXd trial = scene.x + testing::random_vector(static_cast<int>(scene.x.size()),
+                                                                 0.1 * scene.dhat, potential_rng());
   // The line search's way: the energy at the trial builds its constraints, the update there
   // takes them over; against an update at the trial that builds its own.
   SelfContactPotential searched(scene.sheet, ContactOptions{ContactMode::kOn, scene.dhat});

@@ -29,37 +29,40 @@ void expect_matches_brute(double exact, double brute, int trial) {
   EXPECT_NEAR(exact, brute, kBruteTolerance * (1.0 + brute)) << trial;
 }
 
-std::mt19937& rng() {
+std::mt19937& distance_rng() {
   static std::mt19937 generator(7031u);
   return generator;
 }
 
-double uniform(double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng());
+double distance_uniform(double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(distance_rng());
 }
 
 /// A random triangle of unit scale and a point around it, so that every region occurs.
 Eigen::VectorXd random_point_triangle() {
   Eigen::VectorXd x(12);
-  x.segment<9>(3) = random_vector(9, 1.0, rng());
+  x.segment<9>(3) = random_vector(9, 1.0, distance_rng());
   const Eigen::Vector3d t0 = x.segment<3>(3), e0 = x.segment<3>(6) - t0, e1 = x.segment<3>(9) - t0;
   const Eigen::Vector3d n = e0.cross(e1).normalized();
-  x.segment<3>(0) = t0 + uniform(-1.0, 2.0) * e0 + uniform(-1.0, 2.0) * e1 + uniform(-1.0, 1.0) * n;
+  x.segment<3>(0) = t0 + distance_uniform(-1.0, 2.0) * e0 + distance_uniform(-1.0, 2.0) * e1 +
+                    distance_uniform(-1.0, 1.0) * n;
   return x;
 }
 
 /// Two random segments; with probability 1/4 nearly parallel (angle 10^-k), and 1/8 exactly.
 Eigen::VectorXd random_edge_pair() {
-  Eigen::VectorXd x = random_vector(12, 1.0, rng());
-  const double kind = uniform(0.0, 1.0);
+  Eigen::VectorXd x = random_vector(12, 1.0, distance_rng());
+  const double kind = distance_uniform(0.0, 1.0);
   if (kind < 0.375) {
     const Eigen::Vector3d a = x.segment<3>(3) - x.segment<3>(0);
-    Eigen::Vector3d tilt = random_vector(3, 1.0, rng());
+    Eigen::Vector3d tilt = random_vector(3, 1.0, distance_rng());
     tilt -= tilt.dot(a) / a.squaredNorm() * a;
-    const double angle = kind < 0.125 ? 0.0 : std::pow(10.0, -uniform(1.0, 8.0));
-    const Eigen::Vector3d b = uniform(0.3, 1.5) * (a + angle * a.norm() * tilt.normalized());
-    x.segment<3>(6) = x.segment<3>(0) + uniform(-1.0, 1.0) * a + 0.3 * random_vector(3, 1.0, rng());
-    x.segment<3>(9) = x.segment<3>(6) + (uniform(0.0, 1.0) < 0.5 ? b : -b);
+    const double angle = kind < 0.125 ? 0.0 : std::pow(10.0, -distance_uniform(1.0, 8.0));
+    const Eigen::Vector3d b =
+        distance_uniform(0.3, 1.5) * (a + angle * a.norm() * tilt.normalized());
+    x.segment<3>(6) = x.segment<3>(0) + distance_uniform(-1.0, 1.0) * a +
+                      0.3 * random_vector(3, 1.0, distance_rng());
+    x.segment<3>(9) = x.segment<3>(6) + (distance_uniform(0.0, 1.0) < 0.5 ? b : -b);
   }
   return x;
 }
@@ -138,7 +141,7 @@ TEST(PointTriangleDistance, NearDegenerateConfigurations) {
   const Eigen::Vector3d p(0.5, 0.3, 0.2);
   EXPECT_NEAR(point_triangle_distance(p, s0, s1, s2), brute_point_triangle(p, s0, s1, s2), 1e-10);
   // Scale and rigid-motion invariance.
-  const Eigen::Matrix3d R = testing::random_rotation(rng());
+  const Eigen::Matrix3d R = testing::random_rotation(distance_rng());
   const Eigen::Vector3d shift(3, -2, 7);
   for (int trial = 0; trial < 50; ++trial) {
     const auto [q, a, b, c] = split4(random_point_triangle());
@@ -153,7 +156,7 @@ TEST(PointTriangleDistance, NearDegenerateConfigurations) {
 TEST(PointEdgeDistance, MatchesBruteForceAndFiniteDifferences) {
   std::set<PointEdgeDistanceType> seen;
   for (int trial = 0; trial < 200; ++trial) {
-    Eigen::VectorXd x = random_vector(9, 1.0, rng());
+    Eigen::VectorXd x = random_vector(9, 1.0, distance_rng());
     const Eigen::Vector3d p = x.segment<3>(0), e0 = x.segment<3>(3), e1 = x.segment<3>(6);
     const double brute = testing::brute_point_segment(p, e0, e1);
     expect_matches_brute(point_edge_distance(p, e0, e1), brute, trial);
@@ -169,7 +172,7 @@ TEST(PointEdgeDistance, MatchesBruteForceAndFiniteDifferences) {
   }
   EXPECT_EQ(seen.size(), 3u);
   // Point–point derivatives.
-  const Eigen::VectorXd y = random_vector(6, 1.0, rng());
+  const Eigen::VectorXd y = random_vector(6, 1.0, distance_rng());
   auto f = [](const Eigen::VectorXd& z) { return point_point_distance(z.head<3>(), z.tail<3>()); };
   auto g = [](const Eigen::VectorXd& z) -> Eigen::VectorXd {
     return point_point_distance_gradient(z.head<3>(), z.tail<3>());

@@ -17,11 +17,11 @@
 namespace modalfold {
 namespace {
 
-constexpr int kCells = 8;
-constexpr double kSize = 0.2;
-constexpr double kCell = kSize / kCells;
+constexpr int kHeightFieldCells = 8;
+constexpr double kHeightFieldSheetSize = 0.2;
+constexpr double kHeightFieldCellSize = kHeightFieldSheetSize / kHeightFieldCells;
 
-std::mt19937& rng() {
+std::mt19937& height_field_rng() {
   static std::mt19937 generator(7321u);
   return generator;
 }
@@ -47,7 +47,7 @@ double brute_clearance(const ContactMesh& mesh, const Eigen::VectorXd& x) {
 
 /// The largest distance the certificate clears at x (bisection; 0 if none).
 double certified_distance(const HeightFieldCertificate& certificate, const Eigen::VectorXd& x) {
-  double lo = 0.0, hi = kSize;
+  double lo = 0.0, hi = kHeightFieldSheetSize;
   for (int k = 0; k < 60; ++k) {
     const double mid = 0.5 * (lo + hi);
     (certificate.certifies(x, mid) ? lo : hi) = mid;
@@ -59,30 +59,32 @@ double certified_distance(const HeightFieldCertificate& certificate, const Eigen
 /// with in-plane noise, turned by a random rotation and moved.
 Eigen::VectorXd random_height_field(const TriangleMesh& mesh, double height) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double kx = 40.0 * u(rng()), ky = 40.0 * u(rng()), phase = 3.0 * u(rng());
-  const double amplitude = height * std::abs(u(rng())), tilt = u(rng());
+  const double kx = 40.0 * u(height_field_rng()), ky = 40.0 * u(height_field_rng()),
+               phase = 3.0 * u(height_field_rng());
+  const double amplitude = height * std::abs(u(height_field_rng())), tilt = u(height_field_rng());
   Eigen::VectorXd x = positions(mesh);
   for (int v = 0; v < mesh.vertex_count(); ++v) {
     const double px = x[3 * v], py = x[3 * v + 1];
     x[3 * v + 2] = amplitude * std::sin(kx * px + phase) * std::cos(ky * py) + tilt * px;
   }
-  x += testing::random_vector(x.size(), 0.15 * kCell, rng());
-  const Eigen::Matrix3d r = testing::random_rotation(rng());
-  const Eigen::Vector3d shift(u(rng()), u(rng()), u(rng()));
+  x += testing::random_vector(x.size(), 0.15 * kHeightFieldCellSize, height_field_rng());
+  const Eigen::Matrix3d r = testing::random_rotation(height_field_rng());
+  const Eigen::Vector3d shift(u(height_field_rng()), u(height_field_rng()), u(height_field_rng()));
   for (int v = 0; v < mesh.vertex_count(); ++v)
     x.segment<3>(3 * v) = r * x.segment<3>(3 * v) + shift;
   return x;
 }
 
 TEST(HeightFieldCertificate, IsAvailableOnlyForAConsistentlyOrientedDisk) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   EXPECT_TRUE(HeightFieldCertificate(contact_mesh(square)).available());
 
   // Two sheets side by side: two components.
   TriangleMesh pair;
   pair.vertices.resize(2 * square.vertex_count(), 3);
   TriangleMesh moved = square;
-  moved.vertices.col(0).array() += 2.0 * kSize;
+  moved.vertices.col(0).array() += 2.0 * kHeightFieldSheetSize;
   pair.vertices << square.vertices, moved.vertices;
   pair.faces.resize(2 * square.face_count(), 3);
   pair.faces << square.faces, (square.faces.array() + square.vertex_count()).matrix();
@@ -94,7 +96,7 @@ TEST(HeightFieldCertificate, IsAvailableOnlyForAConsistentlyOrientedDisk) {
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (int i = 0; i < 3; ++i)
       centroid += square.vertices.row(square.faces(f, i)).transpose() / 3.0;
-    if (centroid.head<2>().cwiseAbs().maxCoeff() > 0.2 * kSize) kept.push_back(f);
+    if (centroid.head<2>().cwiseAbs().maxCoeff() > 0.2 * kHeightFieldSheetSize) kept.push_back(f);
   }
   TriangleMesh holed = square;
   holed.faces.resize(static_cast<Eigen::Index>(kept.size()), 3);
@@ -118,29 +120,32 @@ TEST(HeightFieldCertificate, IsAvailableOnlyForAConsistentlyOrientedDisk) {
 }
 
 TEST(HeightFieldCertificate, ClearsAFlatSheetUpToItsTrueClearanceAndNoFurther) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
   const Eigen::VectorXd x = positions(square);
   const double clearance = brute_clearance(mesh, x);
   // Flat, the nearest pairs are a vertex and the faces across its link: the star radius.
-  EXPECT_NEAR(clearance, kCell / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(clearance, kHeightFieldCellSize / std::sqrt(2.0), 1e-12);
   EXPECT_TRUE(certificate.certifies(x, 0.999 * clearance));
   EXPECT_FALSE(certificate.certifies(x, clearance));
   // Distances do not see a rigid motion, nor does the certificate.
-  const Eigen::Matrix3d r = testing::random_rotation(rng());
+  const Eigen::Matrix3d r = testing::random_rotation(height_field_rng());
   Eigen::VectorXd y = x;
   for (int v = 0; v < square.vertex_count(); ++v) y.segment<3>(3 * v) = r * x.segment<3>(3 * v);
   EXPECT_TRUE(certificate.certifies(y, 0.999 * clearance));
 }
 
 TEST(HeightFieldCertificate, NeverClearsADistanceSomePairIsWithin) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
   int certified = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::VectorXd x = random_height_field(square, (trial % 4 + 1) * 0.5 * kCell);
+    const Eigen::VectorXd x =
+        random_height_field(square, (trial % 4 + 1) * 0.5 * kHeightFieldCellSize);
     const double cleared = certified_distance(certificate, x);
     if (cleared > 0.0) ++certified;
     EXPECT_LT(cleared, brute_clearance(mesh, x)) << "trial " << trial;
@@ -150,14 +155,15 @@ TEST(HeightFieldCertificate, NeverClearsADistanceSomePairIsWithin) {
 }
 
 TEST(HeightFieldCertificate, NeverClearsAPathThatComesWithinTheDistance) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
   constexpr int kSamples = 40;
   int certified = 0;
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd x = random_height_field(square, kCell);
-    const Eigen::VectorXd dx = random_height_field(square, kCell) - x;
+    const Eigen::VectorXd x = random_height_field(square, kHeightFieldCellSize);
+    const Eigen::VectorXd dx = random_height_field(square, kHeightFieldCellSize) - x;
     const double cleared = certified_distance(certificate, x);
     if (!(cleared > 0.0)) continue;
     // Scale the step so that some paths are cleared and some are not.
@@ -177,12 +183,13 @@ TEST(HeightFieldCertificate, NeverClearsAPathThatComesWithinTheDistance) {
 TEST(HeightFieldCertificate, ChecksThePathNotOnlyItsEnds) {
   // A half turn in the plane by straight lines: both ends are the flat sheet turned, but
   // halfway every vertex passes through the centre.
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
   const Eigen::VectorXd x = positions(square);
   const Eigen::VectorXd dx = -2.0 * x;
-  const double distance = 0.5 * kCell;
+  const double distance = 0.5 * kHeightFieldCellSize;
   EXPECT_TRUE(certificate.certifies(x, distance));
   EXPECT_TRUE(certificate.certifies(Eigen::VectorXd(x + dx), distance));
   EXPECT_FALSE(certificate.certifies(x, dx, distance));
@@ -206,10 +213,11 @@ Eigen::VectorXd folded_over(const TriangleMesh& square, double gap) {
 }
 
 TEST(HeightFieldCertificate, RefusesASheetFoldedOverItself) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
-  const double gap = 0.2 * kCell;
+  const double gap = 0.2 * kHeightFieldCellSize;
   const Eigen::VectorXd x = folded_over(square, gap);
   EXPECT_LT(brute_clearance(mesh, x), 1.5 * gap);
   EXPECT_FALSE(certificate.certifies(x, 1e-9));
@@ -286,13 +294,14 @@ void expect_left_pairs_covered(const ContactMesh& mesh, const Eigen::VectorXd& y
 TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesAndTheQueryFindsThem) {
   // Steep waves: the projection still embeds the sheet, but squeezes the stars on the
   // slopes below the distance.
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
-  const double distance = 0.5 * kCell;
+  const double distance = 0.5 * kHeightFieldCellSize;
   int partial = 0;
   for (int trial = 0; trial < 150; ++trial) {
-    const Eigen::VectorXd x = random_height_field(square, (trial % 3 + 2) * kCell);
+    const Eigen::VectorXd x = random_height_field(square, (trial % 3 + 2) * kHeightFieldCellSize);
     std::vector<int> thin;
     if (!certificate.embeds(x, nullptr, distance, static_cast<size_t>(square.vertex_count()), thin))
       continue;
@@ -306,16 +315,17 @@ TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesAndTheQueryFinds
 }
 
 TEST(HeightFieldCertificate, LeavesOnlyThePairsOfItsThinVerticesOnAPath) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   const HeightFieldCertificate certificate(mesh);
-  const double distance = 0.5 * kCell;
+  const double distance = 0.5 * kHeightFieldCellSize;
   constexpr int kSamples = 20;
   int partial = 0;
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd x = random_height_field(square, 2.0 * kCell);
+    const Eigen::VectorXd x = random_height_field(square, 2.0 * kHeightFieldCellSize);
     const Eigen::VectorXd step =
-        (0.05 * (trial % 5 + 1)) * (random_height_field(square, 2.0 * kCell) - x);
+        (0.05 * (trial % 5 + 1)) * (random_height_field(square, 2.0 * kHeightFieldCellSize) - x);
     std::vector<int> thin;
     if (!certificate.embeds(x, &step, distance, static_cast<size_t>(square.vertex_count()), thin))
       continue;
@@ -336,13 +346,13 @@ TEST(HeightFieldCertificate, ASqueezedStarIsFoundByTheRestrictedQueryAsByTheSear
   // solver goes (max_step, update): the certificate leaves that star thin, the restricted
   // query finds the vertex nearing the face beyond, and kAuto switches on at the same step,
   // with the same steps, as the always-search reference.
-  const Sheet sheet =
-      testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
+  const Sheet sheet = testing::make_sheet(testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize));
   const Eigen::VectorXd x0 = sheet.reference_positions();
   // An interior vertex and the direction to the midpoint of an edge opposite it.
-  const int v = (kCells / 2) * (kCells + 1) + kCells / 2;
+  const int v = (kHeightFieldCells / 2) * (kHeightFieldCells + 1) + kHeightFieldCells / 2;
   const Eigen::Vector3d target =
-      0.5 * (x0.segment<3>(3 * (v + 1)) + x0.segment<3>(3 * (v + kCells + 1)));
+      0.5 * (x0.segment<3>(3 * (v + 1)) + x0.segment<3>(3 * (v + kHeightFieldCells + 1)));
   struct Run {
     std::vector<double> steps;
     int first_active = -1;
@@ -379,15 +389,15 @@ TEST(HeightFieldCertificate, SparesAGentleFoldEveryPairSearchAndChangesNoStep) {
   // kAuto driving a square sheet from flat into a shallow trough, a step at a time as the
   // solver does (max_step, then update at the state reached): with the certificate no pair
   // search runs at all, and every step and activation is the always-search reference's.
-  const Sheet sheet =
-      testing::make_sheet(testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize));
+  const Sheet sheet = testing::make_sheet(testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize));
   auto drive = [&](bool certificate, std::vector<double>& steps) {
     SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
     contact.set_far_certificate(certificate);
     Eigen::VectorXd x = sheet.reference_positions();
     Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
     for (int v = 0; v < sheet.vertex_count(); ++v)
-      dx[3 * v + 2] = 0.002 * x[3 * v] * x[3 * v] / kSize;
+      dx[3 * v + 2] = 0.002 * x[3 * v] * x[3 * v] / kHeightFieldSheetSize;
     EXPECT_FALSE(contact.update(x));
     for (int k = 0; k < 20; ++k) {
       const double t = contact.max_step(x, dx);
@@ -407,11 +417,13 @@ TEST(HeightFieldCertificate, ACertifiedStepVouchesOnlyForTheStatesOnIt) {
   // max_step clears a small step of the flat sheet at the band, which spares the update at
   // its end a check; an update at a state off the step (folded over, within d̂ of itself)
   // must still find the contact.
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square = testing::square_mesh(
+      kHeightFieldCells, TriangulationPattern::kUniform, kHeightFieldSheetSize);
   const Sheet sheet = testing::make_sheet(square);
   SelfContactPotential contact(sheet, ContactOptions{ContactMode::kAuto, 0.0});
   const Eigen::VectorXd x = sheet.reference_positions();
-  const Eigen::VectorXd dx = testing::random_vector(x.size(), 0.01 * kCell, rng());
+  const Eigen::VectorXd dx =
+      testing::random_vector(x.size(), 0.01 * kHeightFieldCellSize, height_field_rng());
   EXPECT_FALSE(contact.update(x));
   EXPECT_EQ(contact.max_step(x, dx), 1.0);
   EXPECT_FALSE(contact.update(x + dx));

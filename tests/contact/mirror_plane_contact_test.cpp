@@ -15,32 +15,32 @@
 namespace modalfold {
 namespace {
 
-constexpr int kCells = 4;
-constexpr double kSize = 0.2;
+constexpr int kMirrorCells = 4;
+constexpr double kMirrorSheetSize = 0.2;
 constexpr double kDhat = 0.01;
 
 /// A 4×4 square sheet ([-0.1, 0.1]²) that is one half of a whole mirrored across x = −0.1;
 /// the normal points away from the sheet, so the side must come from the sheet itself.
 Sheet mirrored_sheet() {
   SheetSpec spec;
-  spec.mesh = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  spec.mesh = testing::square_mesh(kMirrorCells, TriangulationPattern::kUniform, kMirrorSheetSize);
   spec.material = testing::paper_material();
   spec.bending = BendingModel::kHinge;
   spec.boundary.mirror_planes.push_back(
-      MirrorPlane{Eigen::Vector3d(-0.5 * kSize, 0.0, 0.0), -Eigen::Vector3d::UnitX()});
+      MirrorPlane{Eigen::Vector3d(-0.5 * kMirrorSheetSize, 0.0, 0.0), -Eigen::Vector3d::UnitX()});
   auto sheet = Sheet::create(std::move(spec));
   EXPECT_TRUE(sheet.ok()) << sheet.status().to_string();
   return std::move(sheet).value();
 }
 
-int vertex_at(int i, int j) { return j * (kCells + 1) + i; }
+int vertex_at(int i, int j) { return j * (kMirrorCells + 1) + i; }
 
 /// Reference positions with the second column (one edge off the plane) moved to the given
 /// gaps from the plane, as fractions of d̂; the other columns stay beyond d̂.
 Eigen::VectorXd near_plane(const Sheet& sheet, const std::vector<double>& gap_fractions) {
   Eigen::VectorXd x = sheet.reference_positions();
   for (int j = 0; j < static_cast<int>(gap_fractions.size()); ++j) {
-    x[3 * vertex_at(1, j)] = -0.5 * kSize + gap_fractions[j] * kDhat;
+    x[3 * vertex_at(1, j)] = -0.5 * kMirrorSheetSize + gap_fractions[j] * kDhat;
   }
   return x;
 }
@@ -65,7 +65,7 @@ TEST(MirrorPlaneContact, EnergyIsTheBarrierOfEachFreeVertexGapToThePlane) {
   // Far from the plane: no energy; across it: infinite.
   EXPECT_EQ(mirror.energy(sheet.reference_positions(), s_hat), 0.0);
   Eigen::VectorXd crossed = x;
-  crossed[3 * vertex_at(1, 2)] = -0.5 * kSize - 1e-4;
+  crossed[3 * vertex_at(1, 2)] = -0.5 * kMirrorSheetSize - 1e-4;
   EXPECT_EQ(mirror.energy(crossed, s_hat), std::numeric_limits<double>::infinity());
 }
 
@@ -74,7 +74,7 @@ TEST(MirrorPlaneContact, GradientAndHessianMatchFiniteDifferences) {
   const MirrorPlaneContact mirror(sheet);
   // Off-axis motion too: the gap must depend on the plane-normal coordinate only.
   Eigen::VectorXd x = near_plane(sheet, {0.3, 0.55, 0.8, 1.4, 0.95});
-  for (int j = 0; j <= kCells; ++j) x[3 * vertex_at(1, j) + 2] = 0.01 * j;
+  for (int j = 0; j <= kMirrorCells; ++j) x[3 * vertex_at(1, j) + 2] = 0.01 * j;
   const double s_hat = kDhat * kDhat;
   const double scale = 3.5;
   const int n = static_cast<int>(x.size());
@@ -111,7 +111,7 @@ TEST(MirrorPlaneContact, TimeOfImpactIsWhereTheFirstGapReachesTheDistance) {
   const Sheet sheet = mirrored_sheet();
   const MirrorPlaneContact mirror(sheet);
   const Eigen::VectorXd x = sheet.reference_positions();
-  const double h = kSize / kCells;
+  const double h = kMirrorSheetSize / kMirrorCells;
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
   dx[3 * vertex_at(1, 1)] = -2.0 * h;  // crosses the plane at t = 1/2
   dx[3 * vertex_at(2, 3)] = -1.0 * h;  // stays one edge away
@@ -124,24 +124,25 @@ TEST(MirrorPlaneContact, TimeOfImpactIsWhereTheFirstGapReachesTheDistance) {
 
 TEST(MirrorPlaneContact, SelfContactTermStopsTheSheetAtItsMirrorPlaneAndPushesBack) {
   const Sheet sheet = mirrored_sheet();
-  const double h = kSize / kCells;
+  const double h = kMirrorSheetSize / kMirrorCells;
   SelfContactPotential automatic(sheet, ContactOptions{ContactMode::kAuto, kDhat});
   const Eigen::VectorXd x = sheet.reference_positions();
   EXPECT_FALSE(automatic.update(x));  // one edge (5 d̂) from the plane: off
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(x.size());
-  for (int j = 0; j <= kCells; ++j) dx[3 * vertex_at(1, j)] = -2.0 * h;  // through the plane
+  for (int j = 0; j <= kMirrorCells; ++j) dx[3 * vertex_at(1, j)] = -2.0 * h;  // through the plane
   // Off: stopped before d̂, so that the barrier sees the vertices arrive.
   const double t_off = automatic.max_step(x, dx);
   EXPECT_GT(t_off, 0.0);
   EXPECT_LT(t_off, (h - kDhat) / (2.0 * h));
   const Eigen::VectorXd y = x + t_off * dx;
   EXPECT_TRUE(automatic.update(y));  // now within the band
-  EXPECT_LE(automatic.min_distance(), y[3 * vertex_at(1, 0)] + 0.5 * kSize + 1e-15);
+  EXPECT_LE(automatic.min_distance(), y[3 * vertex_at(1, 0)] + 0.5 * kMirrorSheetSize + 1e-15);
   // On: the same step stops before the plane, not before d̂.
   const double t_on = automatic.max_step(y, dx);
   EXPECT_GT(t_on, 0.0);
   const Eigen::VectorXd z = y + t_on * dx;
-  for (int j = 0; j <= kCells; ++j) EXPECT_GT(z[3 * vertex_at(1, j)], -0.5 * kSize) << j;
+  for (int j = 0; j <= kMirrorCells; ++j)
+    EXPECT_GT(z[3 * vertex_at(1, j)], -0.5 * kMirrorSheetSize) << j;
   // Inside d̂ the term has energy and pushes the vertices back off the plane (+x).
   SelfContactPotential on(sheet, ContactOptions{ContactMode::kOn, kDhat}, ContactHessian::kExact);
   const Eigen::VectorXd w = near_plane(sheet, {0.3, 0.55, 0.8, 1.4, 0.95});

@@ -17,15 +17,16 @@ constexpr int kTrials = 4000;
 /// Path states sampled per trial for the brute-force distance along the path.
 constexpr int kPathSamples = 64;
 
-std::mt19937& rng() {
+std::mt19937& filter_rng() {
   static std::mt19937 generator(7712u);
   return generator;
 }
-double uniform(double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng());
+double filter_uniform(double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(filter_rng());
 }
-Eigen::Vector3d random3(double scale) {
-  return Eigen::Vector3d(uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale));
+Eigen::Vector3d filter_random3(double scale) {
+  return Eigen::Vector3d(filter_uniform(-scale, scale), filter_uniform(-scale, scale),
+                         filter_uniform(-scale, scale));
 }
 
 /// Four vertices (a point and a triangle, or two edges): some flat in one plane side by side,
@@ -38,14 +39,14 @@ struct Pair {
 };
 Pair random_pair(bool flat) {
   Pair p;
-  const Eigen::Vector3d offset = uniform(0.0, 2.0) * random3(1.0).normalized();
-  const Eigen::Vector3d drift = random3(1.0);
-  const double noise = uniform(0.0, 0.5);
+  const Eigen::Vector3d offset = filter_uniform(0.0, 2.0) * filter_random3(1.0).normalized();
+  const Eigen::Vector3d drift = filter_random3(1.0);
+  const double noise = filter_uniform(0.0, 0.5);
   for (int i = 0; i < 4; ++i) {
-    Eigen::Vector3d v = random3(0.5) + (i >= 2 ? offset : Eigen::Vector3d::Zero());
+    Eigen::Vector3d v = filter_random3(0.5) + (i >= 2 ? offset : Eigen::Vector3d::Zero());
     if (flat) v.z() = 0.0;
     p.x.segment<3>(3 * i) = v;
-    p.dx.segment<3>(3 * i) = drift + noise * random3(1.0);
+    p.dx.segment<3>(3 * i) = drift + noise * filter_random3(1.0);
   }
   return p;
 }
@@ -127,7 +128,7 @@ TEST(MovingSphere, HoldsEveryPointOfThePrimitiveAlongThePath) {
     const MovingSphere s = moving_sphere<3>(p.x, p.dx, {0, 1, 2});
     for (int k = 0; k <= kPathSamples; ++k) {
       const double t = static_cast<double>(k) / kPathSamples;
-      double w0 = uniform(0.0, 1.0), w1 = uniform(0.0, 1.0 - w0);
+      double w0 = filter_uniform(0.0, 1.0), w1 = filter_uniform(0.0, 1.0 - w0);
       const Eigen::Vector3d point =
           w0 * p.at(0, t) + w1 * p.at(1, t) + (1.0 - w0 - w1) * p.at(2, t);
       EXPECT_LE((point - (s.center + t * s.motion)).norm(), s.radius + t * s.spread);
@@ -142,7 +143,7 @@ TEST(MovingSphere, PathFartherThanIsConservativeForBothPairKinds) {
   int cleared = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const Pair p = random_pair(false);
-    const double gap = uniform(0.0, 0.5);
+    const double gap = filter_uniform(0.0, 0.5);
     const bool edges = trial % 2 == 1;
     const bool far = edges ? path_farther_than(moving_sphere<2>(p.x, p.dx, {0, 1}),
                                                moving_sphere<2>(p.x, p.dx, {2, 3}), gap)

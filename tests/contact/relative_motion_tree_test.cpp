@@ -18,15 +18,15 @@
 namespace modalfold {
 namespace {
 
-constexpr int kCells = 8;
-constexpr double kSize = 0.2;
-constexpr double kCell = kSize / kCells;
+constexpr int kTreeCells = 8;
+constexpr double kTreeSheetSize = 0.2;
+constexpr double kTreeCellSize = kTreeSheetSize / kTreeCells;
 /// Samples of a path in the brute-force check (distances at them bound the path's minimum
 /// from above, so a pair seen within the distance at a sample truly comes within it).
-constexpr int kPathSamples = 24;
+constexpr int kTreePathSamples = 24;
 constexpr size_t kUnlimited = size_t{1} << 40;
 
-std::mt19937& rng() {
+std::mt19937& tree_rng() {
   static std::mt19937 generator(90417u);
   return generator;
 }
@@ -36,10 +36,10 @@ using testing::contact_mesh;
 /// The square sheet rolled about the y axis through `turn` radians: past a half turn no
 /// plane sees it as a height field, and near a full turn its two ends meet.
 Eigen::VectorXd rolled(const TriangleMesh& square, double turn) {
-  const double radius = kSize / turn;
+  const double radius = kTreeSheetSize / turn;
   Eigen::VectorXd x(3 * square.vertex_count());
   for (int v = 0; v < square.vertex_count(); ++v) {
-    const double angle = (square.vertices(v, 0) + 0.5 * kSize) / radius;
+    const double angle = (square.vertices(v, 0) + 0.5 * kTreeSheetSize) / radius;
     x.segment<3>(3 * v) << radius * std::sin(angle), square.vertices(v, 1),
         radius * (1.0 - std::cos(angle));
   }
@@ -49,7 +49,8 @@ Eigen::VectorXd rolled(const TriangleMesh& square, double turn) {
 /// The square sheet rolled by three quarters of a turn, and a tree referred to that state.
 struct RolledSheet {
   RolledSheet() { tree.set_reference(mesh, reference); }
-  TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  TriangleMesh square =
+      testing::square_mesh(kTreeCells, TriangulationPattern::kUniform, kTreeSheetSize);
   ContactMesh mesh = contact_mesh(square);
   Eigen::VectorXd reference = rolled(square, 1.5 * std::numbers::pi);
   RelativeMotionTree tree{mesh, flatten(square.vertices)};
@@ -80,7 +81,7 @@ int expect_lists_every_closing_pair(const ContactMesh& mesh, const RelativeMotio
   const PairSet point_triangle = point_triangle_set(*listed);
   const PairSet edge_edge = edge_edge_set(*listed);
   std::vector<Eigen::VectorXd> samples;
-  const int count = dx != nullptr ? kPathSamples : 0;
+  const int count = dx != nullptr ? kTreePathSamples : 0;
   for (int k = 0; k <= count; ++k)
     samples.push_back(dx != nullptr ? Eigen::VectorXd(x + (static_cast<double>(k) / count) * *dx)
                                     : x);
@@ -110,21 +111,24 @@ int expect_lists_every_closing_pair(const ContactMesh& mesh, const RelativeMotio
 }
 
 TEST(RelativeMotionTree, ListsEveryPairThatClosesInAndWasLeftOut) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square =
+      testing::square_mesh(kTreeCells, TriangulationPattern::kUniform, kTreeSheetSize);
   const ContactMesh mesh = contact_mesh(square);
   RelativeMotionTree tree(mesh, flatten(square.vertices));
   ASSERT_TRUE(tree.available());
-  const double radius = 0.2 * kCell, distance = 0.1 * kCell;
+  const double radius = 0.2 * kTreeCellSize, distance = 0.1 * kTreeCellSize;
   int closing = 0;
   for (int trial = 0; trial < 6; ++trial) {
     // Rolled past a half turn, then rolled on until the ends meet or pass, with noise.
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    const Eigen::VectorXd reference = rolled(square, std::numbers::pi * (1.2 + 0.5 * u(rng())));
+    const Eigen::VectorXd reference =
+        rolled(square, std::numbers::pi * (1.2 + 0.5 * u(tree_rng())));
     tree.set_reference(mesh, reference);
-    const Eigen::VectorXd target = rolled(square, std::numbers::pi * (1.9 + 0.2 * u(rng()))) +
-                                   testing::random_vector(reference.size(), 0.05 * kCell, rng());
+    const Eigen::VectorXd target =
+        rolled(square, std::numbers::pi * (1.9 + 0.2 * u(tree_rng()))) +
+        testing::random_vector(reference.size(), 0.05 * kTreeCellSize, tree_rng());
     const Eigen::VectorXd start =
-        reference + testing::random_vector(reference.size(), 0.05 * kCell, rng());
+        reference + testing::random_vector(reference.size(), 0.05 * kTreeCellSize, tree_rng());
     const Eigen::VectorXd dx = target - start;
     closing += expect_lists_every_closing_pair(mesh, tree, reference, start, &dx, radius, distance);
     closing +=
@@ -138,14 +142,16 @@ TEST(RelativeMotionTree, ListsEveryPairThatClosesInAndWasLeftOut) {
   // too, which spreads the neighbours' distances across each radius tried).
   int closing_near = 0;
   for (int trial = 0; trial < 12; ++trial) {
-    const double near_radius = (0.3 + 0.05 * trial) * kCell, near_distance = 0.5 * near_radius;
+    const double near_radius = (0.3 + 0.05 * trial) * kTreeCellSize,
+                 near_distance = 0.5 * near_radius;
     const Eigen::VectorXd reference =
         rolled(square, 1.5 * std::numbers::pi) +
-        testing::random_vector(3 * square.vertex_count(), 0.2 * kCell, rng());
+        testing::random_vector(3 * square.vertex_count(), 0.2 * kTreeCellSize, tree_rng());
     tree.set_reference(mesh, reference);
     const Eigen::VectorXd start =
-        reference + testing::random_vector(reference.size(), 0.2 * kCell, rng());
-    const Eigen::VectorXd dx = testing::random_vector(reference.size(), 0.3 * kCell, rng());
+        reference + testing::random_vector(reference.size(), 0.2 * kTreeCellSize, tree_rng());
+    const Eigen::VectorXd dx =
+        testing::random_vector(reference.size(), 0.3 * kTreeCellSize, tree_rng());
     closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, &dx, near_radius,
                                                     near_distance);
     closing_near += expect_lists_every_closing_pair(mesh, tree, reference, start, nullptr,
@@ -197,11 +203,13 @@ TEST(RelativeMotionTree, ARigidMotionLeavesNothingAndCostsOneVisit) {
   Eigen::VectorXd moved = reference;
   for (int v = 0; v < square.vertex_count(); ++v)
     moved.segment<3>(3 * v) = turn * reference.segment<3>(3 * v) + Eigen::Vector3d(3.0, -2.0, 5.0);
-  const auto none = tree.pairs_beyond(mesh, moved, nullptr, 0.2 * kCell, 0.1 * kCell, 1);
+  const auto none =
+      tree.pairs_beyond(mesh, moved, nullptr, 0.2 * kTreeCellSize, 0.1 * kTreeCellSize, 1);
   ASSERT_TRUE(none.has_value());
   EXPECT_EQ(none->size(), 0u);
   const Eigen::VectorXd shift = Eigen::Vector3d(0.5, 0.0, 0.0).replicate(square.vertex_count(), 1);
-  const auto along = tree.pairs_beyond(mesh, moved, &shift, 0.2 * kCell, 0.1 * kCell, 1);
+  const auto along =
+      tree.pairs_beyond(mesh, moved, &shift, 0.2 * kTreeCellSize, 0.1 * kTreeCellSize, 1);
   ASSERT_TRUE(along.has_value());
   EXPECT_EQ(along->size(), 0u);
 }
@@ -212,7 +220,7 @@ TEST(RelativeMotionTree, ASmoothBendBeyondTheUniformBoundCostsLittle) {
   // Rolled on by 4%: the far end moves by more than the uniform bound allows (2 max |u − c|
   // above radius − distance for the best common translation c, the centre of the
   // displacements' box), neighbours nearly together.
-  const double radius = 0.5 * kCell, distance = 0.2 * kCell;
+  const double radius = 0.5 * kTreeCellSize, distance = 0.2 * kTreeCellSize;
   const Eigen::VectorXd bent = rolled(square, 1.56 * std::numbers::pi);
   Eigen::Matrix3Xd displacement(3, square.vertex_count());
   for (int v = 0; v < square.vertex_count(); ++v)
@@ -232,13 +240,17 @@ TEST(RelativeMotionTree, GivesUpBeyondItsBudgetOnARoughMotion) {
   const auto& [square, mesh, reference, tree] = rolled_sheet;
   // Every vertex on its own: neighbours' relative displacement reaches the slack everywhere.
   const Eigen::VectorXd rough =
-      reference + testing::random_vector(reference.size(), 0.5 * kCell, rng());
-  EXPECT_FALSE(tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kCell, 0.1 * kCell, 1000).has_value());
-  const auto all = tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kCell, 0.1 * kCell, kUnlimited);
+      reference + testing::random_vector(reference.size(), 0.5 * kTreeCellSize, tree_rng());
+  EXPECT_FALSE(
+      tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kTreeCellSize, 0.1 * kTreeCellSize, 1000)
+          .has_value());
+  const auto all =
+      tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kTreeCellSize, 0.1 * kTreeCellSize, kUnlimited);
   ASSERT_TRUE(all.has_value());
   EXPECT_GT(all->size(), 0u);
   // The same question twice, the same answer in the same order.
-  const auto again = tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kCell, 0.1 * kCell, kUnlimited);
+  const auto again =
+      tree.pairs_beyond(mesh, rough, nullptr, 0.2 * kTreeCellSize, 0.1 * kTreeCellSize, kUnlimited);
   ASSERT_EQ(again->point_triangle.size(), all->point_triangle.size());
   for (size_t i = 0; i < all->point_triangle.size(); ++i) {
     EXPECT_EQ(again->point_triangle[i].vertex, all->point_triangle[i].vertex);
@@ -287,7 +299,8 @@ RollDrive roll_on(const Sheet& sheet, const TriangleMesh& square, bool certifica
 }
 
 TEST(RelativeMotionTree, SparesTheSearchesOfASmoothRollAndChangesNoStep) {
-  const TriangleMesh square = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square =
+      testing::square_mesh(kTreeCells, TriangulationPattern::kUniform, kTreeSheetSize);
   const Sheet sheet = testing::make_sheet(square);
   const RollDrive kept = roll_on(sheet, square, true);
   const RollDrive reference = roll_on(sheet, square, false);
@@ -300,7 +313,8 @@ TEST(RelativeMotionTree, SparesTheSearchesOfASmoothRollAndChangesNoStep) {
 }
 
 TEST(RelativeMotionTree, IsUnavailableWhenAnEdgeLiesOnNoFace) {
-  const TriangleMesh square = testing::square_mesh(2, TriangulationPattern::kUniform, kSize);
+  const TriangleMesh square =
+      testing::square_mesh(2, TriangulationPattern::kUniform, kTreeSheetSize);
   ContactMesh mesh = contact_mesh(square);
   mesh.edges.push_back({0, square.vertex_count() - 1});
   const RelativeMotionTree tree(mesh, flatten(square.vertices));

@@ -33,6 +33,12 @@ add_test(NAME style_function_length
          COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/function-length.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(style_function_length PROPERTIES LABELS style TIMEOUT 60)
 
+# No two files of one target define the same internal name: the sanitizer tree is a unity
+# build (deploy/sanitizer-build.sh), where such names collide.
+add_test(NAME style_unity_names
+         COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/unity-names.py --self-test ${PROJECT_SOURCE_DIR})
+set_tests_properties(style_unity_names PROPERTIES LABELS style TIMEOUT 60)
+
 # docs/architecture.md names every source file; nothing cites model notes outside the repo.
 add_test(NAME style_architecture_map
          COMMAND ${MODALFOLD_PYTHON3} ${PROJECT_SOURCE_DIR}/deploy/architecture-check.py ${PROJECT_SOURCE_DIR})

@@ -17,7 +17,7 @@ using testing::relative_error;
 
 constexpr double kPi = std::numbers::pi;
 
-Vector12d hinge_with_fold(double fold) {
+Vector12d bending_hinge_with_fold(double fold) {
   Vector12d x;
   x << 0, 0, 0, 1, 0, 0, 0.4, 1, 0, 0.6, -std::cos(fold), std::sin(fold);
   return 0.01 * x;
@@ -47,15 +47,15 @@ TEST(HingeBending, WrapsRestAnglesOfAnySize) {
 
 TEST(HingeBending, EnergyIsWeightTimesSquaredAngleChange) {
   const double fold = 0.8, rest = -0.3, weight = 2e-3;
-  EXPECT_NEAR(hinge_energy(hinge_with_fold(fold), weight, rest), weight * std::pow(-fold - rest, 2),
-              1e-15);
-  EXPECT_NEAR(hinge_energy(hinge_with_fold(fold), weight, -fold), 0.0, 1e-20);
+  EXPECT_NEAR(hinge_energy(bending_hinge_with_fold(fold), weight, rest),
+              weight * std::pow(-fold - rest, 2), 1e-15);
+  EXPECT_NEAR(hinge_energy(bending_hinge_with_fold(fold), weight, -fold), 0.0, 1e-20);
 }
 
 TEST(HingeBending, SmoothAcrossHalfTurnWithRestAngleNearPi) {
   // A rest angle of 179° and a state at −179° differ by 2°, not 358°.
   const double rest = 179.0 * kPi / 180.0;
-  const Vector12d x = hinge_with_fold(179.0 * kPi / 180.0);  // theta = −179°
+  const Vector12d x = bending_hinge_with_fold(179.0 * kPi / 180.0);  // theta = −179°
   EXPECT_NEAR(hinge_energy(x, 1.0, rest), std::pow(2.0 * kPi / 180.0, 2), 1e-10);
 }
 
@@ -64,7 +64,7 @@ TEST(HingeBending, DerivativesMatchFiniteDifferences) {
   for (double deg : {0.0, 30.0, 90.0, 150.0, 175.0, -175.0}) {
     for (double rest : {0.0, 0.5, -2.5}) {
       const Vector12d x =
-          hinge_with_fold(deg * kPi / 180.0) + testing::random_vector(12, 5e-4, rng);
+          bending_hinge_with_fold(deg * kPi / 180.0) + testing::random_vector(12, 5e-4, rng);
       const double weight = 1.7e-4;
       Vector12d g;
       Matrix12d H;
@@ -83,7 +83,7 @@ TEST(HingeBending, DerivativesMatchFiniteDifferences) {
 }
 
 TEST(HingeBending, RestAngleForceDerivativeMatchesFiniteDifference) {
-  const Vector12d x = hinge_with_fold(0.6);
+  const Vector12d x = bending_hinge_with_fold(0.6);
   const double weight = 3e-4, rest = 0.1, h = 1e-7;
   Vector12d gp, gm;
   hinge_energy(x, weight, rest + h, &gp);

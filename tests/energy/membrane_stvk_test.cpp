@@ -12,7 +12,7 @@ using testing::fd_gradient;
 using testing::fd_jacobian;
 using testing::relative_error;
 
-constexpr double kDerivativeTolerance = 1e-6;
+constexpr double kMembraneDerivativeTolerance = 1e-6;
 
 struct Triangle {
   Vector9d X;
@@ -95,8 +95,8 @@ TEST(MembraneStvk, DerivativesMatchFiniteDifferences) {
         membrane_energy(Vector9d(y), t.rest, t.stiffness, &gy);
         return Eigen::VectorXd(gy);
       };
-      EXPECT_LT(relative_error(g, fd_gradient(f, x, h), 1e-30), kDerivativeTolerance);
-      EXPECT_LT(relative_error(H, fd_jacobian(grad, x, h), 1e-30), kDerivativeTolerance);
+      EXPECT_LT(relative_error(g, fd_gradient(f, x, h), 1e-30), kMembraneDerivativeTolerance);
+      EXPECT_LT(relative_error(H, fd_jacobian(grad, x, h), 1e-30), kMembraneDerivativeTolerance);
     }
   }
 }

@@ -128,8 +128,9 @@ TEST(ShapeOperator, OrthotropicEnergyMatchesGargFormula) {
   EXPECT_NEAR(shape_operator_energy(x, rest, C, Eigen::Vector3d::Zero()) / expected, 1.0, 1e-12);
 }
 
-void expect_derivatives_match(const Vector18d& x, const ShapeOperatorRest& rest,
-                              const Eigen::Matrix3d& C, const Eigen::Vector3d& rest_shape) {
+void expect_shape_operator_derivatives_match(const Vector18d& x, const ShapeOperatorRest& rest,
+                                             const Eigen::Matrix3d& C,
+                                             const Eigen::Vector3d& rest_shape) {
   Vector18d g;
   Matrix18d H;
   shape_operator_energy(x, rest, C, rest_shape, &g, &H);
@@ -158,7 +159,7 @@ TEST(ShapeOperator, DerivativesMatchFiniteDifferences) {
       for (int trial = 0; trial < 10; ++trial) {
         const Vector18d x =
             on_quadratic(X, 30.0, -10.0, 5.0) + testing::random_vector(18, 1e-3, rng);
-        expect_derivatives_match(x, rest, C, Eigen::Vector3d(5.0, -2.0, 1.0));
+        expect_shape_operator_derivatives_match(x, rest, C, Eigen::Vector3d(5.0, -2.0, 1.0));
       }
     }
   }

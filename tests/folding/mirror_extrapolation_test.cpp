@@ -28,8 +28,8 @@ constexpr double kQuarterWidth = 0.1;
 constexpr double kQuarterHeight = 0.06;
 /// The fold the schedule ends at [deg] and its steps: moderate, below the first
 /// symmetry-breaking bifurcation of the full sheet.
-constexpr double kFoldAngleDeg = 40.0;
-constexpr int kSteps = 4;
+constexpr double kMirrorFoldAngleDeg = 40.0;
+constexpr int kMirrorSteps = 4;
 /// The residual bound on positions uses the softest stiffness at rest; folding may soften
 /// the sheet, and this allowance covers it over a moderate schedule (an allowance, not a
 /// measurement: the bound is a worst case, Newton's last quadratic step leaves far less).
@@ -137,10 +137,10 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     // times larger, runs to c / alpha, so both rest strains are rest0 + c eps(r).
     ExtrapolationRequest request;
     request.method = ExtrapolationMethod::kStrainSpace;
-    request.steps = kSteps;
+    request.steps = kMirrorSteps;
     request.newton.tolerance = kNewtonTolerance;
     request.modes = {{w_mode, 1.0}};
-    request.max_linearised_fold_angle_deg = kFoldAngleDeg;
+    request.max_linearised_fold_angle_deg = kMirrorFoldAngleDeg;
     const auto whole_run = extrapolate(*whole, whole_modes, request);
     ASSERT_TRUE(whole_run.ok()) << whole_run.status().to_string();
     ASSERT_TRUE(whole_run->completed) << whole_run->failure.to_string();
@@ -160,7 +160,7 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
     // rest (Rayleigh quotient of K u = lambda M u on the non-rigid DOFs), softened by the fold;
     // both runs contribute.
     double tau = 0.0;
-    for (int k = 0; k < kSteps; ++k) {
+    for (int k = 0; k < kMirrorSteps; ++k) {
       EXPECT_TRUE(whole_run->steps[k].converged && quarter_run->steps[k].converged)
           << "step " << k + 1;
       tau = std::max({tau, whole_run->steps[k].residual, quarter_run->steps[k].residual});
@@ -170,7 +170,7 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
                          kSofteningAllowance;
     const double position_tolerance = 2.0 * std::sqrt(static_cast<double>(whole->dof_count())) *
                                       tau * whole->force_scale() / k_min;
-    for (int k = 0; k < kSteps; ++k) {
+    for (int k = 0; k < kMirrorSteps; ++k) {
       const StepRecord& w = whole_run->steps[k];
       const StepRecord& q = quarter_run->steps[k];
       EXPECT_NEAR(q.coefficient * alpha / w.coefficient, 1.0, 1e-12);
@@ -197,7 +197,7 @@ TEST(MirrorExtrapolation, QuarterFoldsLikeTheDoublySymmetricWhole) {
                   2.0 * position_tolerance / (l * w.max_in_plane_strain))
           << "step " << k + 1;
     }
-    EXPECT_GT(whole_run->steps.back().max_fold_angle_deg, 0.5 * kFoldAngleDeg);
+    EXPECT_GT(whole_run->steps.back().max_fold_angle_deg, 0.5 * kMirrorFoldAngleDeg);
   }
 }
 

@@ -135,7 +135,7 @@ TEST(ParsePly, NeverCrashesOnGarbageBodies) {
   }
 }
 
-struct BadInput {
+struct BadPlyInput {
   std::string bytes;
   std::string message;  ///< expected substring; the code is always INVALID_ARGUMENT
 };
@@ -150,7 +150,7 @@ const std::string kTriangleElements =
 const std::string kTriangleVertices = "0 0 0\n1 0 0\n0 1 0\n";
 
 TEST(ParsePly, RejectsMalformedInput) {
-  const std::vector<BadInput> cases = {
+  const std::vector<BadPlyInput> cases = {
       {"", "not a PLY file"},
       {"plx\nformat ascii 1.0\nend_header\n", "not a PLY file"},
       {"ply\nelement vertex 0\n" + kXyz + "end_header\n", "no format line"},
@@ -216,7 +216,7 @@ TEST(ParsePly, RejectsMalformedInput) {
            .str(),
        "face 0 (byte "},
   };
-  for (const BadInput& bad : cases) {
+  for (const BadPlyInput& bad : cases) {
     StatusOr<TriangleMesh> mesh = parse_ply(bad.bytes);
     ASSERT_FALSE(mesh.ok()) << bad.bytes;
     EXPECT_EQ(mesh.status().code(), StatusCode::kInvalidArgument) << bad.bytes;

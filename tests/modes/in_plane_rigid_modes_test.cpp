@@ -23,7 +23,7 @@ using testing::share_in_modes;
 
 /// The flat 1 m square of the decoupling test: at 1 mm its lowest 30 modes hold the in-plane
 /// block's 3 rigid ones only, at 8 cm also in-plane flexible ones.
-constexpr double kSide = 1.0;
+constexpr double kDecouplingSide = 1.0;
 constexpr int kCells = 12;
 constexpr double kThin = 1e-3;
 constexpr double kThick = 8e-2;
@@ -42,11 +42,11 @@ Material material_of(bool orthotropic, double thickness) {
 /// mirrored across its x = min edge (its x DOFs there held: no in-plane shortcut).
 Sheet square(bool orthotropic, double thickness, Support support) {
   SheetSpec spec;
-  spec.mesh = testing::square_mesh(kCells, TriangulationPattern::kUniform, kSide);
+  spec.mesh = testing::square_mesh(kCells, TriangulationPattern::kUniform, kDecouplingSide);
   spec.material = material_of(orthotropic, thickness);
   spec.bending = orthotropic ? BendingModel::kShapeOperator : BendingModel::kHinge;
   const double lo = spec.mesh.vertices.col(0).minCoeff();
-  const double tolerance = 1e-9 * kSide;
+  const double tolerance = 1e-9 * kDecouplingSide;
   if (support == Support::kSimplySupported) {
     const double hi = spec.mesh.vertices.col(0).maxCoeff();
     for (int v = 0; v < spec.mesh.vertex_count(); ++v) {

@@ -35,10 +35,10 @@ using bench::compare_with_plate;
 using bench::PlateComparison;
 using bench::PlateMode;
 
-constexpr double kSide = 0.2;    // [m]
-constexpr int kPlateModes = 10;  // flexible modes compared
-constexpr int kModeCount = 14;   // computed: a few beyond the compared ones
-constexpr int kResolutions[] = {10, 20, 40};
+constexpr double kPlateSide = 0.2;   // [m]
+constexpr int kPlateModes = 10;      // flexible modes compared
+constexpr int kPlateModeCount = 14;  // computed: a few beyond the compared ones
+constexpr int kPlateResolutions[] = {10, 20, 40};
 
 // Shape operator, first order: the error is A/N with A ≈ 1 for the lowest mode (measured
 // N·error → 0.98 at 160 cells); this bound allows 1.5× that constant over all 10 modes
@@ -54,18 +54,19 @@ constexpr double kMinSplittingRatio = 2.83;
 // Shapes: 1 − MAC at 40 cells is 1.4e-4 (decreasing ~5× per refinement).
 constexpr double kMinMacAt40 = 0.9995;
 // Hinge: the change of λ_h/λ per refinement shrinks ~3× (measured 0.16, 0.050, 0.016).
-constexpr double kMaxHingeChangeRatio = 0.5;
+constexpr double kPlateMaxHingeChangeRatio = 0.5;
 // Hinge vs plate: at least this factor on every compared mode (measured 2.8–5.3× at 10
 // cells, 3.5–5.3× at 40).
-constexpr double kMinHingeStiffening = 2.0;
+constexpr double kPlateMinHingeStiffening = 2.0;
 
 std::vector<PlateMode> plate() {
-  return bench::simply_supported_plate_modes(kSide, kSide, testing::paper_material(), kPlateModes);
+  return bench::simply_supported_plate_modes(kPlateSide, kPlateSide, testing::paper_material(),
+                                             kPlateModes);
 }
 
 Sheet supported_sheet(int cells, BendingModel bending, bool pin_in_plane = true) {
   SheetSpec spec;
-  spec.mesh = testing::square_mesh(cells, TriangulationPattern::kUniform, kSide);
+  spec.mesh = testing::square_mesh(cells, TriangulationPattern::kUniform, kPlateSide);
   spec.material = testing::paper_material();
   spec.bending = bending;
   spec.boundary = bench::simple_support(spec.mesh);
@@ -75,24 +76,24 @@ Sheet supported_sheet(int cells, BendingModel bending, bool pin_in_plane = true)
   return std::move(sheet).value();
 }
 
-struct Measured {
+struct PlateMeasured {
   LinearModes modes;
   PlateComparison plate;
 };
 
-Measured measure(int cells, BendingModel bending) {
+PlateMeasured measure_plate(int cells, BendingModel bending) {
   const Sheet sheet = supported_sheet(cells, bending);
-  Measured m;
-  m.modes = testing::modes_of(sheet, kModeCount);
+  PlateMeasured m;
+  m.modes = testing::modes_of(sheet, kPlateModeCount);
   m.plate = compare_with_plate(sheet.mesh(), m.modes.eigenvalues, m.modes.vectors,
                                m.modes.rigid_mode_count, plate());
   return m;
 }
 
 /// Both models at every resolution of kResolutions, computed once for the suite.
-class SupportedSquare : public testing::PlateRunsSuite<Measured> {
+class SupportedSquare : public testing::PlateRunsSuite<PlateMeasured> {
  protected:
-  static void SetUpTestSuite() { measure_once(kResolutions, measure); }
+  static void SetUpTestSuite() { measure_once(kPlateResolutions, measure_plate); }
 };
 
 TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
@@ -101,7 +102,7 @@ TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
   const IsotropicMaterial material = testing::paper_material();
   const double D = material.youngs_modulus * std::pow(material.thickness, 3) /
                    (12.0 * (1.0 - material.poisson_ratio * material.poisson_ratio));
-  const double k = std::numbers::pi * std::numbers::pi / (kSide * kSide);
+  const double k = std::numbers::pi * std::numbers::pi / (kPlateSide * kPlateSide);
   const std::vector<PlateMode> modes = plate();
   for (int i = 0; i < kPlateModes; ++i) {
     const PlateMode& mode = modes[static_cast<size_t>(i)];
@@ -119,7 +120,7 @@ TEST(SimplySupportedPlate, AnalyticSpectrumOfTheSquareHasItsPairs) {
 TEST(SimplySupportedPlate, RectangleOrdersModesByWavenumber) {
   // a = 2b: λ ∝ (m²/4 + n²)² = 1.25², 2², 3.25², 4.25² for (1,1), (2,1), (3,1), (1,2).
   const auto modes =
-      bench::simply_supported_plate_modes(2 * kSide, kSide, testing::paper_material(), 4);
+      bench::simply_supported_plate_modes(2 * kPlateSide, kPlateSide, testing::paper_material(), 4);
   ASSERT_EQ(modes.size(), 4u);
   const std::pair<int, int> expected[] = {{1, 1}, {2, 1}, {3, 1}, {1, 2}};
   for (int i = 0; i < 4; ++i) {
@@ -132,8 +133,8 @@ TEST_F(SupportedSquare, PinningOnlyTheOutOfPlaneDofGivesTheSameTransverseSpectru
   // Flat rest state: in-plane and transverse motion decouple, so holding u, v on the edges
   // changes only the (far stiffer) in-plane modes; z-only pins leave the 3 in-plane rigid ones.
   constexpr int kCells = 20;
-  const LinearModes z_only =
-      testing::modes_of(supported_sheet(kCells, BendingModel::kShapeOperator, false), kModeCount);
+  const LinearModes z_only = testing::modes_of(
+      supported_sheet(kCells, BendingModel::kShapeOperator, false), kPlateModeCount);
   const LinearModes& all = measured(kCells, BendingModel::kShapeOperator).modes;
   EXPECT_EQ(all.rigid_mode_count, 0);
   ASSERT_EQ(z_only.rigid_mode_count, 3);
@@ -144,7 +145,7 @@ TEST_F(SupportedSquare, PinningOnlyTheOutOfPlaneDofGivesTheSameTransverseSpectru
 
 TEST_F(SupportedSquare, ShapeOperatorConvergesToThePlateAtFirstOrder) {
   double previous = std::numeric_limits<double>::infinity();
-  for (int cells : kResolutions) {
+  for (int cells : kPlateResolutions) {
     const PlateComparison& c = measured(cells, BendingModel::kShapeOperator).plate;
     EXPECT_LT(c.max_abs_error(), previous) << cells;
     previous = c.max_abs_error();
@@ -171,11 +172,12 @@ TEST_F(SupportedSquare, ShapeOperatorFindsThePlatesDegeneratePairs) {
 TEST_F(SupportedSquare, HingeModelConvergesToAStifferLimitThanThePlate) {
   double ratio[3];
   for (int i = 0; i < 3; ++i) {
-    const PlateComparison& c = measured(kResolutions[i], BendingModel::kHinge).plate;
+    const PlateComparison& c = measured(kPlateResolutions[i], BendingModel::kHinge).plate;
     ratio[i] = 1.0 + c.relative_error[0];
-    EXPECT_GT(c.relative_error.minCoeff(), kMinHingeStiffening - 1.0) << kResolutions[i];
+    EXPECT_GT(c.relative_error.minCoeff(), kPlateMinHingeStiffening - 1.0) << kPlateResolutions[i];
   }
-  EXPECT_LT(std::abs(ratio[2] - ratio[1]), kMaxHingeChangeRatio * std::abs(ratio[1] - ratio[0]));
+  EXPECT_LT(std::abs(ratio[2] - ratio[1]),
+            kPlateMaxHingeChangeRatio * std::abs(ratio[1] - ratio[0]));
 }
 
 }  // namespace

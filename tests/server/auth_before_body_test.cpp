@@ -21,7 +21,7 @@ using namespace std::chrono_literals;
 using testing::context;
 
 constexpr std::size_t kBodyBytes = 48 << 20;
-constexpr int kReceiveLimit = 64 << 20;
+constexpr int kUnauthenticatedReceiveLimit = 64 << 20;
 /// What an unauthenticated call may add to the daemon's peak RSS: the transport buffers at
 /// most one HTTP/2 stream window (64 KiB) of the body; the rest is the allocator's noise.
 constexpr std::int64_t kAllowedGrowth = 8 << 20;
@@ -35,10 +35,10 @@ v1::CreateSessionRequest big_request() {
   return request;
 }
 
-grpc::Status create(const std::string& target, const v1::CreateSessionRequest& request,
-                    const char* authorization) {
+grpc::Status create_session_with(const std::string& target, const v1::CreateSessionRequest& request,
+                                 const char* authorization) {
   grpc::ChannelArguments args;
-  args.SetMaxSendMessageSize(kReceiveLimit);
+  args.SetMaxSendMessageSize(kUnauthenticatedReceiveLimit);
   auto stub = v1::ModalFold::NewStub(
       grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
   auto ctx = context(30s);
@@ -61,18 +61,18 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
     SCOPED_TRACE(listen);
     const std::filesystem::path log = dir.path() / ("daemon" + std::to_string(++run) + ".log");
     testing::Daemon daemon({"--listen", listen, "--auth-tokens", (dir.path() / "tenants").string(),
-                            "--max-receive-bytes", std::to_string(kReceiveLimit)},
+                            "--max-receive-bytes", std::to_string(kUnauthenticatedReceiveLimit)},
                            log);
     ASSERT_NE(daemon.port(), 0) << testing::text_of(log);
     const std::string target = listen == unix_socket ? unix_socket : daemon.target();
     // Warm up the daemon's connection handling with a small call first.
-    EXPECT_EQ(create(target, v1::CreateSessionRequest(), "Bearer wrong").error_code(),
+    EXPECT_EQ(create_session_with(target, v1::CreateSessionRequest(), "Bearer wrong").error_code(),
               grpc::StatusCode::UNAUTHENTICATED);
     const std::int64_t before = testing::peak_rss_bytes(daemon.pid());
     ASSERT_GT(before, 0);
     for (const char* authorization :
          {static_cast<const char*>(nullptr), "Bearer wrong", "alice-secret"}) {
-      const grpc::Status status = create(target, big, authorization);
+      const grpc::Status status = create_session_with(target, big, authorization);
       EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();
     }
     const std::int64_t unauthenticated = testing::peak_rss_bytes(daemon.pid());
@@ -80,7 +80,7 @@ TEST(AuthBeforeBody, OverPlaintextAnUnauthenticatedBodyIsNeitherReadNorParsed) {
         << "peak RSS " << before << " -> " << unauthenticated << " bytes";
     // The control: with the token the body is received and parsed (then refused: its 6M
     // vertices exceed --max-vertices), and the peak shows it.
-    const grpc::Status authenticated = create(target, big, "Bearer alice-secret");
+    const grpc::Status authenticated = create_session_with(target, big, "Bearer alice-secret");
     EXPECT_EQ(authenticated.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
         << authenticated.error_message();
     EXPECT_GT(testing::peak_rss_bytes(daemon.pid()) - unauthenticated,
@@ -98,7 +98,7 @@ TEST(AuthBeforeBody, TheDaemonsHealthPortRefusesALargeRequestAndAnswersProbes) {
                          log);
   ASSERT_NE(daemon.health_port(), 0) << testing::text_of(log);
   grpc::ChannelArguments args;
-  args.SetMaxSendMessageSize(kReceiveLimit);
+  args.SetMaxSendMessageSize(kUnauthenticatedReceiveLimit);
   auto health = grpc::health::v1::Health::NewStub(
       grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(daemon.health_port()),
                                 grpc::InsecureChannelCredentials(), args));

@@ -34,7 +34,7 @@ constexpr int kCallsPerConnection = 4;
 /// What they may add to the daemon's peak RSS, one oversized request: the health port's
 /// quota (256 KiB) and what arrives before gRPC's reclaimer cancels the streams past it
 /// (measured 2–11 MB on a loaded 2-core machine; without the quota, about 200 MB).
-constexpr std::int64_t kAllowedGrowth = 16 << 20;
+constexpr std::int64_t kAllowedHealthFloodGrowth = 16 << 20;
 
 /// A channel of its own (a local subchannel pool: channels with equal arguments would
 /// otherwise share one connection) that may send the oversized requests.
@@ -100,7 +100,8 @@ TEST_F(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsS
         << status.error_code() << ": " << status.error_message();
   }
   const std::int64_t after = testing::peak_rss_bytes(daemon.pid());
-  EXPECT_LT(after - before, kAllowedGrowth) << "peak RSS " << before << " -> " << after << " bytes";
+  EXPECT_LT(after - before, kAllowedHealthFloodGrowth)
+      << "peak RSS " << before << " -> " << after << " bytes";
 
   auto fresh = health_stub(daemon.health_port());
   const grpc::Status health = check(*fresh, "modalfold.v1.ModalFold", &response);

@@ -19,7 +19,7 @@ namespace {
 using namespace std::chrono_literals;
 
 /// Waits until the job is done; returns its final state.
-v1::Job wait_done(JobRunner& runner, const std::string& id) {
+v1::Job wait_until_done(JobRunner& runner, const std::string& id) {
   std::uint64_t seen = 0;
   for (int i = 0; i < 500; ++i) {
     auto watch = runner.wait_for_change(id, seen, 20ms);
@@ -100,7 +100,7 @@ TEST(JobRunner, CancelQueuedAndRunning) {
   EXPECT_TRUE(cancelled_queued->done());
 
   ASSERT_TRUE(runner->cancel(running->id()).ok());
-  const v1::Job done = wait_done(*runner, running->id());
+  const v1::Job done = wait_until_done(*runner, running->id());
   EXPECT_EQ(done.state(), v1::JOB_STATE_CANCELLED);
   EXPECT_EQ(done.error(), "cancelled by CancelJob");
   EXPECT_LT(done.history_size(), 100000);
@@ -130,7 +130,7 @@ TEST(JobRunner, TimeLimitEndsAJobDeadlineExceededKeepingItsLastIterate) {
   const auto start = std::chrono::steady_clock::now();
   auto job = (*runner)->start("s1", v1::DesignSpec(), counting_task(100000, 5ms));
   ASSERT_TRUE(job.ok());
-  const v1::Job done = wait_done(**runner, job->id());
+  const v1::Job done = wait_until_done(**runner, job->id());
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
   EXPECT_EQ(done.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(done.error_code(), "DEADLINE_EXCEEDED");
@@ -152,15 +152,15 @@ TEST(JobRunner, FailuresAndExceptionsBecomeFailedJobs) {
   auto rejecting = runner->start("s1", {}, [](JobContext&) -> StatusOr<v1::DesignResult> {
     return invalid_argument("initial_coefficients: too large");
   });
-  const v1::Job failed = wait_done(*runner, failing->id());
+  const v1::Job failed = wait_until_done(*runner, failing->id());
   EXPECT_EQ(failed.error(), "NUMERICAL_FAILURE: Newton diverged");
   EXPECT_EQ(failed.error_code(), "NUMERICAL_FAILURE");
-  const v1::Job thrown = wait_done(*runner, throwing->id());
+  const v1::Job thrown = wait_until_done(*runner, throwing->id());
   EXPECT_EQ(thrown.state(), v1::JOB_STATE_FAILED);
   EXPECT_NE(thrown.error().find("out of cheese"), std::string::npos);
   EXPECT_EQ(thrown.error_code(), "INTERNAL");
   // Bad input found inside the job is told apart from a numerical failure.
-  const v1::Job rejected = wait_done(*runner, rejecting->id());
+  const v1::Job rejected = wait_until_done(*runner, rejecting->id());
   EXPECT_EQ(rejected.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(rejected.error_code(), "INVALID_ARGUMENT");
   pool.stop();
@@ -227,8 +227,8 @@ TEST(JobRunner, JobIdsStartWithTheirSessionsId) {
     EXPECT_FALSE(is_valid_job_id(bad)) << bad;
     EXPECT_TRUE(session_of_job_id(bad).empty()) << bad;
   }
-  wait_done(*runner, first->id());
-  wait_done(*runner, second->id());
+  wait_until_done(*runner, first->id());
+  wait_until_done(*runner, second->id());
   pool.stop();
 }
 
@@ -240,7 +240,7 @@ TEST(JobRunner, RestartMarksUnfinishedJobsFailed) {
     auto runner = std::move(JobRunner::open(pool, {dir.str()})).value();
     auto finished = runner->start(new_id(), {}, counting_task(2));
     finished_id = finished->id();
-    wait_done(*runner, finished_id);
+    wait_until_done(*runner, finished_id);
     // Simulate a crash mid-run: a RUNNING job on disk that no process runs any more.
     v1::Job running;
     running_id = "0123456789abcdef0123456789abcdef";

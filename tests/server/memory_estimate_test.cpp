@@ -23,7 +23,7 @@
 namespace modalfold::server {
 namespace {
 
-constexpr std::int64_t kMiB = std::int64_t{1} << 20;
+constexpr std::int64_t kMebibyte = std::int64_t{1} << 20;
 
 SheetSize square(int cells) {
   const std::int64_t vertices = std::int64_t{cells + 1} * (cells + 1);
@@ -56,7 +56,7 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
   EXPECT_GT(mode_solve_bytes(square(70), modes(20, 1, 100000)), std::int64_t{1} << 30);
   // ...while a 320×320 sheet's 20 modes fit a 2 GiB budget.
   EXPECT_LT(mode_solve_bytes(square(320), modes(20)), 2 * (std::int64_t{1} << 30));
-  EXPECT_LT(session_bytes(square(320).vertices, square(320).faces), 1024 * kMiB);
+  EXPECT_LT(session_bytes(square(320).vertices, square(320).faces), 1024 * kMebibyte);
 
   ExtrapolationPlan plan;
   plan.mode_options = modes(20);
@@ -170,7 +170,8 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
     RecordProperty("peak_growth_bytes", std::to_string(growth));
     RecordProperty("estimate_bytes", std::to_string(estimate));
     EXPECT_GE(estimate, growth) << "threads " << threads;
-    EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
+    EXPECT_LE(estimate, 6 * growth + 16 * kMebibyte)
+        << "threads " << threads << ", growth " << growth;
   }
 }
 
@@ -216,7 +217,7 @@ TEST(MemoryEstimate, TheModesOfARolledSheetFactorTheWholePatternAndStayWithinThe
   RecordProperty("rolled_estimate_bytes", std::to_string(estimate));
   RecordProperty("rolled_flat_model_bytes", std::to_string(mode_solve_bytes(as_if_flat, options)));
   EXPECT_GE(estimate, growth);
-  EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "growth " << growth;
+  EXPECT_LE(estimate, 6 * growth + 16 * kMebibyte) << "growth " << growth;
 }
 
 /// Newton iterations of the equilibrium test: enough for full factorizations and shifted
@@ -253,7 +254,8 @@ TEST(MemoryEstimate, AnEquilibriumSolveOfA60x60SheetStaysWithinTheEstimate) {
     RecordProperty("peak_growth_bytes_" + std::to_string(threads), std::to_string(growth));
     RecordProperty("estimate_bytes_" + std::to_string(threads), std::to_string(estimate));
     EXPECT_GE(estimate, growth) << "threads " << threads;
-    EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
+    EXPECT_LE(estimate, 6 * growth + 16 * kMebibyte)
+        << "threads " << threads << ", growth " << growth;
   }
 }
 
@@ -265,7 +267,7 @@ TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
   ASSERT_GT(growth, 0);
   const std::int64_t estimate = session_bytes(101 * 101, 2 * 100 * 100);
   EXPECT_GE(estimate, growth);
-  EXPECT_LE(estimate, 8 * growth + 16 * kMiB) << growth;
+  EXPECT_LE(estimate, 8 * growth + 16 * kMebibyte) << growth;
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ namespace {
 using namespace std::chrono_literals;
 using testing::context;
 
-constexpr std::int64_t kGiB = std::int64_t{1} << 30;
+constexpr std::int64_t kGibibyte = std::int64_t{1} << 30;
 /// The catalogue daemon's --max-receive-bytes and --max-faces. The face-count cases sit at
 /// this limit, and the daemon receives and parses a message that size inside the timed call:
 /// 4 MiB keeps that well under the second on a loaded 2-core machine (8 MiB took up to 1.13 s
@@ -273,9 +273,10 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel,
 TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
   // 1 GiB of budget under a 3 GiB address space: today's daemon (no admission) meets
   // bad_alloc or a failed thread start on the first cases, or computes for minutes.
-  CappedDaemon daemon(3 * kGiB, {"--workers", "2", "--max-memory", "1G", "--max-threads-per-job",
-                                 "1024", "--max-receive-bytes", std::to_string(kReceiveLimit),
-                                 "--max-faces", std::to_string(kMaxFaces)});
+  CappedDaemon daemon(3 * kGibibyte,
+                      {"--workers", "2", "--max-memory", "1G", "--max-threads-per-job", "1024",
+                       "--max-receive-bytes", std::to_string(kReceiveLimit), "--max-faces",
+                       std::to_string(kMaxFaces)});
   auto stub = v1::ModalFold::NewStub(daemon.channel());
   std::vector<std::string> ids;
   for (int cells : {20, 70, 100}) {
@@ -427,7 +428,7 @@ TEST_F(AdmissionService, ASheetOf320x320IsAdmittedWhereMemoryAllowsAndRefusedWhe
   };
   // Under 2 GiB the estimate fits: the call is admitted (its estimate reserved, its task
   // running), then cancelled so that the test does not compute it.
-  const v1::Session fitting = start_with_budget(2 * kGiB);
+  const v1::Session fitting = start_with_budget(2 * kGibibyte);
   ASSERT_EQ(fitting.summary().vertex_count(), (kCells + 1) * (kCells + 1));
   MemoryBudget* budget = &server_->server().memory_budget();
   std::int64_t estimate = 0;
@@ -444,8 +445,8 @@ TEST_F(AdmissionService, ASheetOf320x320IsAdmittedWhereMemoryAllowsAndRefusedWhe
     EXPECT_EQ(testing::read_all(*reader).status.error_code(), grpc::StatusCode::CANCELLED);
   }
   RecordProperty("estimate_bytes", std::to_string(estimate));
-  ASSERT_GT(estimate, kGiB / 2);  // the mode solve's estimate, not a session build's
-  ASSERT_LT(estimate, 2 * kGiB);
+  ASSERT_GT(estimate, kGibibyte / 2);  // the mode solve's estimate, not a session build's
+  ASSERT_LT(estimate, 2 * kGibibyte);
   EXPECT_TRUE(testing::eventually([&] { return budget->reserved() == 0; }, 30s));
   server_.reset();
 

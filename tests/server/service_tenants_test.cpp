@@ -34,12 +34,12 @@ std::unique_ptr<grpc::ClientContext> as(const char* authorization,
 }
 
 /// The sheet of the memory tests, and compute_modes' count.
-constexpr int kCells = 12;
+constexpr int kTenantSheetCells = 12;
 constexpr int kModesCount = 8;
 
 /// ComputeModes' memory estimate for `count` modes of the kCells sheet.
 std::int64_t modes_estimate(int count) {
-  auto converted = scene::to_sheet_spec(testing::small_scene(kCells), "");
+  auto converted = scene::to_sheet_spec(testing::small_scene(kTenantSheetCells), "");
   EXPECT_TRUE(converted.ok());
   auto sheet = Sheet::create(converted->spec);
   EXPECT_TRUE(sheet.ok());
@@ -415,9 +415,9 @@ TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
   auto server = testing::TestServer::start(o);
   ASSERT_NE(server, nullptr);
   auto stub = server->stub();
-  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
-  const v1::Session alices_other = create(*stub, kAlice, nullptr, kCells);
-  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  const v1::Session alices = create(*stub, kAlice, nullptr, kTenantSheetCells);
+  const v1::Session alices_other = create(*stub, kAlice, nullptr, kTenantSheetCells);
+  const v1::Session bobs = create(*stub, kBob, nullptr, kTenantSheetCells);
   MemoryBudget& budget = server->server().memory_budget();
   // Another computation in flight holds the room: alice's call waits for memory...
   auto in_flight =
@@ -458,8 +458,8 @@ TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
   auto server = testing::TestServer::start(o);
   ASSERT_NE(server, nullptr);
   auto stub = server->stub();
-  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
-  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  const v1::Session alices = create(*stub, kAlice, nullptr, kTenantSheetCells);
+  const v1::Session bobs = create(*stub, kBob, nullptr, kTenantSheetCells);
   MemoryBudget& budget = server->server().memory_budget();
   ASSERT_EQ(budget.tenant_share(), estimate + estimate / 2);
 
@@ -525,13 +525,13 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   ASSERT_GT(budget.share_of("alice"), estimate);
 
   // Sessions: alice's own cap of 1, bob the flag's 2, carol her own 3.
-  const v1::Session alices = create(*stub, kAlice, nullptr, kCells);
+  const v1::Session alices = create(*stub, kAlice, nullptr, kTenantSheetCells);
   grpc::Status second;
   create(*stub, kAlice, &second);
   EXPECT_EQ(second.error_code(), StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(second.error_message().find("tenant alice has 1 sessions"), std::string::npos)
       << second.error_message();
-  const v1::Session bobs = create(*stub, kBob, nullptr, kCells);
+  const v1::Session bobs = create(*stub, kBob, nullptr, kTenantSheetCells);
   create(*stub, kBob);
   grpc::Status bobs_third;
   create(*stub, kBob, &bobs_third);

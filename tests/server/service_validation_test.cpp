@@ -38,7 +38,7 @@ grpc::Status create_with(std::function<void(v1::Scene&)> mutate, v1::ModalFold::
   return create(stub, request);
 }
 
-grpc::Status modes(v1::ModalFold::Stub& stub, v1::ComputeModesRequest request) {
+grpc::Status compute_modes_status(v1::ModalFold::Stub& stub, v1::ComputeModesRequest request) {
   auto ctx = context();
   return read_all(*stub.ComputeModes(ctx.get(), request)).status;
 }
@@ -160,7 +160,7 @@ std::vector<Row> rows() {
        [](Stub& s, Id id) {
          v1::ComputeModesRequest r;
          r.set_session_id(id);
-         return modes(s, r);
+         return compute_modes_status(s, r);
        },
        INVALID, "count: must be in [1, 146] (147 free degrees of freedom), got 0"},
       {"count too big",
@@ -168,7 +168,7 @@ std::vector<Row> rows() {
          v1::ComputeModesRequest r;
          r.set_session_id(id);
          r.set_count(1000);
-         return modes(s, r);
+         return compute_modes_status(s, r);
        },
        INVALID, "count: must be in [1, 146] (147 free degrees of freedom), got 1000"},
       {"modes mass",
@@ -177,7 +177,7 @@ std::vector<Row> rows() {
          r.set_session_id(id);
          r.set_count(5);
          r.set_mass(static_cast<v1::MassModel>(9));
-         return modes(s, r);
+         return compute_modes_status(s, r);
        },
        INVALID, "mass: unknown value 9"},
       {"modes solver",
@@ -186,7 +186,7 @@ std::vector<Row> rows() {
          r.set_session_id(id);
          r.set_count(5);
          r.mutable_solver()->set_eigen_tolerance(-1);
-         return modes(s, r);
+         return compute_modes_status(s, r);
        },
        INVALID, "solver.eigen_tolerance: must be in [0, 1) (0 = preset), got -1"},
       {"modes unknown session",
@@ -194,7 +194,7 @@ std::vector<Row> rows() {
          v1::ComputeModesRequest r;
          r.set_session_id(kUnknownId);
          r.set_count(5);
-         return modes(s, r);
+         return compute_modes_status(s, r);
        },
        NOT_FOUND, "no session"},
       {"get mode index",

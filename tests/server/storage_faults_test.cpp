@@ -30,7 +30,7 @@ using namespace std::chrono_literals;
 
 /// Below any record's size and the touch log's: every write of the daemon fails.
 constexpr unsigned long long kFullDiskBytes = 64;
-constexpr int kModes = 10;
+constexpr int kStoredModes = 10;
 /// The small file system: room for the records store_some() writes (a few hundred KiB) and
 /// little more, so that filling it costs nothing.
 constexpr unsigned long long kSmallFilesystemBytes = 4ull << 20;
@@ -60,7 +60,7 @@ Stored store_some(v1::ModalFold::Stub& stub) {
   Stored stored;
   stored.session = testing::create_session(stub, testing::small_scene(5)).id();
   stored.spare = testing::create_session(stub, testing::small_scene(3)).id();
-  EXPECT_TRUE(testing::compute_modes(stub, stored.session, kModes).status.ok());
+  EXPECT_TRUE(testing::compute_modes(stub, stored.session, kStoredModes).status.ok());
   v1::Job job;
   EXPECT_TRUE(
       stub.StartDesignJob(testing::context().get(), testing::design_request(stored.session), &job)
@@ -78,8 +78,8 @@ Stored store_some(v1::ModalFold::Stub& stub) {
   v1::Session session;
   EXPECT_TRUE(stub.GetSession(testing::context().get(), get, &session).ok());
   stored.cached_modes = session.cached_modes().at("lumped");
-  EXPECT_GE(stored.cached_modes, kModes);
-  stored.mode_bytes = testing::get_mode_bytes(stub, stored.session, kModes - 1);
+  EXPECT_GE(stored.cached_modes, kStoredModes);
+  stored.mode_bytes = testing::get_mode_bytes(stub, stored.session, kStoredModes - 1);
   return stored;
 }
 
@@ -90,9 +90,9 @@ void expect_served(v1::ModalFold::Stub& stub, const Stored& stored) {
   v1::Session session;
   ASSERT_TRUE(stub.GetSession(testing::context().get(), get, &session).ok());
   EXPECT_EQ(session.cached_modes().at("lumped"), stored.cached_modes);
-  EXPECT_TRUE(testing::get_mode_bytes(stub, stored.session, kModes - 1) == stored.mode_bytes)
-      << "mode " << kModes - 1 << " changed";
-  auto cached = testing::compute_modes(stub, stored.session, kModes);
+  EXPECT_TRUE(testing::get_mode_bytes(stub, stored.session, kStoredModes - 1) == stored.mode_bytes)
+      << "mode " << kStoredModes - 1 << " changed";
+  auto cached = testing::compute_modes(stub, stored.session, kStoredModes);
   ASSERT_TRUE(cached.status.ok()) << cached.status.error_message();
   EXPECT_TRUE(cached.events.back().result().cached());
   auto ctx = testing::context();
@@ -134,7 +134,7 @@ void expect_refused(v1::ModalFold::Stub& stub, const Stored& stored, grpc::Statu
 
 /// Modes of a session that has none are computed and served, though they cannot be stored.
 void expect_modes_served_unstored(v1::ModalFold::Stub& stub, const std::string& session) {
-  auto modes = testing::compute_modes(stub, session, kModes);
+  auto modes = testing::compute_modes(stub, session, kStoredModes);
   ASSERT_TRUE(modes.status.ok()) << modes.status.error_message();
   EXPECT_FALSE(modes.events.back().result().cached());
 }

@@ -11,7 +11,7 @@
 namespace modalfold {
 namespace {
 
-using Matrix = MergedHessian::Matrix;
+using MergedMatrix = MergedHessian::Matrix;
 using Triplet = MergedHessian::Triplet;
 
 constexpr int kFullDofs = 15;
@@ -26,13 +26,13 @@ DofMap test_dofs() {
 }
 
 /// A banded upper "sheet" matrix over the unknowns, values from `seed`.
-Matrix sheet_matrix(int n, double seed) {
+MergedMatrix sheet_matrix(int n, double seed) {
   std::vector<Triplet> entries;
   for (int j = 0; j < n; ++j) {
     entries.emplace_back(j, j, 4.0 + std::sin(seed + j));
     if (j > 0) entries.emplace_back(j - 1, j, std::cos(seed * j));
   }
-  Matrix m(n, n);
+  MergedMatrix m(n, n);
   m.setFromTriplets(entries.begin(), entries.end());
   m.makeCompressed();
   return m;
@@ -51,23 +51,23 @@ std::vector<Triplet> extra_entries(const std::vector<std::pair<int, int>>& pairs
 }
 
 /// The reference: one triplet list of the sheet's entries and then Pᵀ extra P (upper).
-Matrix triplet_assembly(const Matrix& sheet, const std::vector<Triplet>& extra,
-                        const DofMap& dofs) {
+MergedMatrix triplet_assembly(const MergedMatrix& sheet, const std::vector<Triplet>& extra,
+                              const DofMap& dofs) {
   std::vector<Triplet> all;
   for (int c = 0; c < sheet.outerSize(); ++c)
-    for (Matrix::InnerIterator it(sheet, c); it; ++it)
+    for (MergedMatrix::InnerIterator it(sheet, c); it; ++it)
       all.emplace_back(it.row(), it.col(), it.value());
   for (const Triplet& t : extra)
     for (const DofEntry& r : dofs.entries(t.row()))
       for (const DofEntry& q : dofs.entries(t.col()))
         if (r.index <= q.index) all.emplace_back(r.index, q.index, r.weight * q.weight * t.value());
-  Matrix m(sheet.rows(), sheet.cols());
+  MergedMatrix m(sheet.rows(), sheet.cols());
   m.setFromTriplets(all.begin(), all.end());
   m.makeCompressed();
   return m;
 }
 
-void expect_bit_identical(const Matrix& a, const Matrix& b) {
+void expect_bit_identical(const MergedMatrix& a, const MergedMatrix& b) {
   ASSERT_EQ(a.rows(), b.rows());
   ASSERT_EQ(a.nonZeros(), b.nonZeros());
   EXPECT_EQ(0,
@@ -81,7 +81,7 @@ const std::vector<std::pair<int, int>> kPairs = {{0, 5},  {1, 9},   {5, 0},  {2,
 
 TEST(MergedHessian, MatchesATripletAssemblyBitForBit) {
   const DofMap dofs = test_dofs();
-  const Matrix sheet = sheet_matrix(dofs.free_count(), 0.3);
+  const MergedMatrix sheet = sheet_matrix(dofs.free_count(), 0.3);
   const std::vector<Triplet> extra = extra_entries(kPairs, 1.1);
   MergedHessian merged;
   expect_bit_identical(merged.merge(sheet, extra, dofs), triplet_assembly(sheet, extra, dofs));
@@ -93,7 +93,7 @@ TEST(MergedHessian, KeepsItsPatternWhileTheEntriesRepeatAndRebuildsForANewPair) 
   MergedHessian merged;
   (void)merged.merge(sheet_matrix(dofs.free_count(), 0.3), extra_entries(kPairs, 1.1), dofs);
   // The same stencils at another state: new values, the same pattern, no new build.
-  const Matrix sheet = sheet_matrix(dofs.free_count(), 2.0);
+  const MergedMatrix sheet = sheet_matrix(dofs.free_count(), 2.0);
   const std::vector<Triplet> extra = extra_entries(kPairs, -0.4);
   expect_bit_identical(merged.merge(sheet, extra, dofs), triplet_assembly(sheet, extra, dofs));
   EXPECT_EQ(merged.pattern_builds(), 1);
@@ -101,7 +101,7 @@ TEST(MergedHessian, KeepsItsPatternWhileTheEntriesRepeatAndRebuildsForANewPair) 
   std::vector<std::pair<int, int>> more = kPairs;
   more.emplace_back(1, 13);
   const std::vector<Triplet> grown = extra_entries(more, 0.8);
-  const Matrix& m = merged.merge(sheet, grown, dofs);
+  const MergedMatrix& m = merged.merge(sheet, grown, dofs);
   EXPECT_EQ(merged.pattern_builds(), 2);
   expect_bit_identical(m, triplet_assembly(sheet, grown, dofs));
   const int row = dofs.reduced_index(1), col = dofs.reduced_index(13);
@@ -113,7 +113,7 @@ TEST(MergedHessian, KeepsItsPatternWhileTheEntriesRepeatAndRebuildsForANewPair) 
 
 TEST(MergedHessian, WithoutExtraEntriesIsTheSheetMatrix) {
   const DofMap dofs = test_dofs();
-  const Matrix sheet = sheet_matrix(dofs.free_count(), 0.9);
+  const MergedMatrix sheet = sheet_matrix(dofs.free_count(), 0.9);
   MergedHessian merged;
   expect_bit_identical(merged.merge(sheet, {}, dofs), sheet);
 }

@@ -22,8 +22,8 @@ Jet<12> line_line_jet(const Eigen::Vector3d& ea0, const Eigen::Vector3d& ea1,
       order);
 }
 
-Jet<12> point_point_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int slot_p, int slot_q,
-                        int order) {
+Jet<12> point_point_jet_between_edges(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                      int slot_p, int slot_q, int order) {
   Jet<6> jet;
   jet.value = point_point_distance(p, q);
   if (order >= 1) jet.gradient = point_point_distance_gradient(p, q);
@@ -31,8 +31,9 @@ Jet<12> point_point_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int 
   return contact_detail::embed<2, 4>(jet, {slot_p, slot_q}, order);
 }
 
-Jet<12> point_line_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                       int slot_p, int slot_a, int slot_b, int order) {
+Jet<12> point_line_jet_between_edges(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                     const Eigen::Vector3d& b, int slot_p, int slot_a, int slot_b,
+                                     int order) {
   Jet<9> jet;
   jet.value = point_line_distance(p, a, b);
   if (order >= 1) jet.gradient = point_line_distance_gradient(p, a, b);
@@ -46,21 +47,21 @@ Jet<12> edge_edge_jet(const Eigen::Vector3d& ea0, const Eigen::Vector3d& ea1,
   using T = EdgeEdgeDistanceType;
   switch (type) {
     case T::kEA0_EB0:
-      return point_point_jet(ea0, eb0, 0, 2, order);
+      return point_point_jet_between_edges(ea0, eb0, 0, 2, order);
     case T::kEA0_EB1:
-      return point_point_jet(ea0, eb1, 0, 3, order);
+      return point_point_jet_between_edges(ea0, eb1, 0, 3, order);
     case T::kEA1_EB0:
-      return point_point_jet(ea1, eb0, 1, 2, order);
+      return point_point_jet_between_edges(ea1, eb0, 1, 2, order);
     case T::kEA1_EB1:
-      return point_point_jet(ea1, eb1, 1, 3, order);
+      return point_point_jet_between_edges(ea1, eb1, 1, 3, order);
     case T::kEA_EB0:
-      return point_line_jet(eb0, ea0, ea1, 2, 0, 1, order);
+      return point_line_jet_between_edges(eb0, ea0, ea1, 2, 0, 1, order);
     case T::kEA_EB1:
-      return point_line_jet(eb1, ea0, ea1, 3, 0, 1, order);
+      return point_line_jet_between_edges(eb1, ea0, ea1, 3, 0, 1, order);
     case T::kEA0_EB:
-      return point_line_jet(ea0, eb0, eb1, 0, 2, 3, order);
+      return point_line_jet_between_edges(ea0, eb0, eb1, 0, 2, 3, order);
     case T::kEA1_EB:
-      return point_line_jet(ea1, eb0, eb1, 1, 2, 3, order);
+      return point_line_jet_between_edges(ea1, eb0, eb1, 1, 2, 3, order);
     case T::kEA_EB:
       break;
   }

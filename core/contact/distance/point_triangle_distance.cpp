@@ -25,7 +25,8 @@ Jet<12> point_plane_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& t0,
       contact_detail::plane_distance_jet(p - t0, t1 - t0, t2 - t0, order), kPointPlaneMap, order);
 }
 
-Jet<12> point_point_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int slot, int order) {
+Jet<12> point_point_jet_in_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int slot,
+                                    int order) {
   Jet<6> jet;
   jet.value = point_point_distance(p, q);
   if (order >= 1) jet.gradient = point_point_distance_gradient(p, q);
@@ -33,8 +34,8 @@ Jet<12> point_point_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int 
   return contact_detail::embed<2, 4>(jet, {0, slot}, order);
 }
 
-Jet<12> point_line_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                       int slot_a, int slot_b, int order) {
+Jet<12> point_line_jet_in_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b, int slot_a, int slot_b, int order) {
   Jet<9> jet;
   jet.value = point_line_distance(p, a, b);
   if (order >= 1) jet.gradient = point_line_distance_gradient(p, a, b);
@@ -47,17 +48,17 @@ Jet<12> point_triangle_jet(const Eigen::Vector3d& p, const Eigen::Vector3d& t0,
                            PointTriangleDistanceType type, int order) {
   switch (type) {
     case PointTriangleDistanceType::kP_T0:
-      return point_point_jet(p, t0, 1, order);
+      return point_point_jet_in_triangle(p, t0, 1, order);
     case PointTriangleDistanceType::kP_T1:
-      return point_point_jet(p, t1, 2, order);
+      return point_point_jet_in_triangle(p, t1, 2, order);
     case PointTriangleDistanceType::kP_T2:
-      return point_point_jet(p, t2, 3, order);
+      return point_point_jet_in_triangle(p, t2, 3, order);
     case PointTriangleDistanceType::kP_E0:
-      return point_line_jet(p, t0, t1, 1, 2, order);
+      return point_line_jet_in_triangle(p, t0, t1, 1, 2, order);
     case PointTriangleDistanceType::kP_E1:
-      return point_line_jet(p, t1, t2, 2, 3, order);
+      return point_line_jet_in_triangle(p, t1, t2, 2, 3, order);
     case PointTriangleDistanceType::kP_E2:
-      return point_line_jet(p, t2, t0, 3, 1, order);
+      return point_line_jet_in_triangle(p, t2, t0, 3, 1, order);
     case PointTriangleDistanceType::kP_T:
       break;
   }
