@@ -70,11 +70,13 @@ void scatter_weighted_gradient(const Slots& slots, int e, const Local& g,
   }
 }
 
-/// Per-thread accumulation target.
+/// Per-thread accumulation target. `values` is its own buffer, or the output's (thread 0's
+/// bending entries, see SheetAssembler::evaluate).
 struct Accumulator {
   double energy = 0.0;
   Eigen::VectorXd gradient;
-  Eigen::VectorXd values;
+  Eigen::VectorXd own_values;
+  double* values = nullptr;
   int projected = 0;
 };
 
@@ -111,6 +113,33 @@ void accumulate_range(const SheetElements& el, const Elements& elements, int beg
       } else {
         for (int k = slots.offsets[e]; k < slots.offsets[e + 1]; ++k)
           acc.values[slots.value[k]] += h[slots.local[k]];
+      }
+    }
+  }
+}
+
+/// Clears `out`'s Hessian (the pattern's, allocated on first use) and one membrane and one
+/// bending accumulator per thread. Thread 0's bending entries accumulate in the output
+/// itself: the final sum adds its membrane entries to them, b + m, which is m + b to the bit
+/// (addition commutes), as when both had their own buffer, with one Hessian-sized buffer
+/// fewer to clear and add.
+void prepare_accumulators(const SparseUpper& pattern, bool want_gradient, bool want_hessian,
+                          std::vector<Accumulator>& membrane, std::vector<Accumulator>& bending,
+                          Evaluation& out) {
+  const Eigen::Index n = pattern.rows(), nnz = pattern.nonZeros();
+  if (want_hessian) {
+    if (out.hessian.nonZeros() != nnz || out.hessian.rows() != n) out.hessian = pattern;
+    Eigen::Map<Eigen::VectorXd>(out.hessian.valuePtr(), nnz).setZero();
+  }
+  for (size_t t = 0; t < membrane.size(); ++t) {
+    for (Accumulator* acc : {&membrane[t], &bending[t]}) {
+      if (want_gradient) acc->gradient = Eigen::VectorXd::Zero(n);
+      if (!want_hessian) continue;
+      if (t == 0 && acc == &bending[0]) {
+        acc->values = out.hessian.valuePtr();
+      } else {
+        acc->own_values = Eigen::VectorXd::Zero(nnz);
+        acc->values = acc->own_values.data();
       }
     }
   }
@@ -155,7 +184,7 @@ SparseUpper upper_pattern(int n, const ForEachEntry& for_each_entry) {
   std::vector<int> column_start(static_cast<size_t>(n) + 1, 0);
   for_each_entry([&](int, int column) { ++column_start[static_cast<size_t>(column) + 1]; });
   for (int c = 0; c < n; ++c) column_start[c + 1] += column_start[c];
-  std::vector<int> column_rows(static_cast<size_t>(column_start.back()));
+  HugePageVector<int> column_rows(static_cast<size_t>(column_start.back()));
   {
     std::vector<int> next(column_start.begin(), column_start.end() - 1);
     for_each_entry(
@@ -285,12 +314,7 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
   const auto nnz = pattern_.nonZeros();
 
   std::vector<Accumulator> membrane_acc(threads), bending_acc(threads);
-  for (int t = 0; t < threads; ++t) {
-    for (Accumulator* acc : {&membrane_acc[t], &bending_acc[t]}) {
-      if (want_gradient) acc->gradient = Eigen::VectorXd::Zero(n);
-      if (want_hessian) acc->values = Eigen::VectorXd::Zero(nnz);
-    }
-  }
+  prepare_accumulators(pattern_, want_gradient, want_hessian, membrane_acc, bending_acc, out);
 
   auto membrane_kernel = [&](int e, Vector9d* g, Matrix9d* H) {
     const auto& m = el.membrane[e];
@@ -336,18 +360,17 @@ void SheetAssembler::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& r
   out.energy = EnergySplit{};
   out.projected_elements = 0;
   if (want_gradient) out.gradient = Eigen::VectorXd::Zero(n);
-  if (want_hessian) {
-    if (out.hessian.nonZeros() != nnz || out.hessian.rows() != n) out.hessian = pattern_;
-    Eigen::Map<Eigen::VectorXd>(out.hessian.valuePtr(), nnz).setZero();
-  }
   for (int t = 0; t < threads; ++t) {
     out.energy.membrane += membrane_acc[t].energy;
     out.energy.bending += bending_acc[t].energy;
     out.projected_elements += membrane_acc[t].projected + bending_acc[t].projected;
     if (want_gradient) out.gradient += membrane_acc[t].gradient + bending_acc[t].gradient;
-    if (want_hessian) {
-      Eigen::Map<Eigen::VectorXd>(out.hessian.valuePtr(), nnz) +=
-          membrane_acc[t].values + bending_acc[t].values;
+    if (!want_hessian) continue;
+    Eigen::Map<Eigen::VectorXd> values(out.hessian.valuePtr(), nnz);
+    if (t == 0) {
+      values += membrane_acc[0].own_values;
+    } else {
+      values += membrane_acc[t].own_values + bending_acc[t].own_values;
     }
   }
 }

@@ -16,6 +16,7 @@
 
 #include "core/model/dof_map.h"
 #include "core/model/energy_split.h"
+#include "core/solve/huge_page_memory.h"
 #include "core/solve/newton.h"
 
 namespace modalfold {
@@ -57,9 +58,11 @@ class SheetAssembler {
 
  private:
   struct ElementSlots {
-    std::vector<std::int32_t> offsets;  ///< element e uses entries [offsets[e], offsets[e+1])
-    std::vector<std::uint16_t> local;   ///< local flat index p * L + q
-    std::vector<std::int32_t> value;    ///< index into the pattern's value array
+    /// element e uses entries [offsets[e], offsets[e+1]); on huge pages (huge_page_memory.h),
+    /// these are the assembler's largest arrays
+    HugePageVector<std::int32_t> offsets;
+    HugePageVector<std::uint16_t> local;  ///< local flat index p * L + q
+    HugePageVector<std::int32_t> value;   ///< index into the pattern's value array
     /// Weighted maps only (DofMap::is_weighted, a free lattice): the Hessian entry's weight
     /// w_p w_q, and the gradient's scatter Pᵀ g — element e's local coordinate
     /// gradient_local[k] adds gradient_weight[k] × g to unknown gradient_index[k] for k in

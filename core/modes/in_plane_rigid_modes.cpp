@@ -109,6 +109,53 @@ std::vector<int> in_plane_order(const DofMap& dofs, const std::vector<int>& loca
   return order;
 }
 
+/// K − σM + W in one pass over K's columns: each penalised column's clique entries merged
+/// into K's (both sorted by row; a shared entry is (k − σm) + w, the order a triplet
+/// assembly sums them in), where triplets and their sort held about three copies of K.
+/// `G`: the penalty's rows over the penalised DOFs (W = penalty G Gᵀ there).
+SparseUpper penalised_shifted_stiffness(const ModeBlock& block, const std::vector<int>& penalised,
+                                        const Eigen::MatrixXd& G, double sigma, double penalty) {
+  const SparseUpper& K = block.stiffness;
+  const Eigen::Index n = K.cols();
+  std::vector<int> slot(static_cast<size_t>(n), -1);  // column's position among the penalised
+  for (size_t i = 0; i < penalised.size(); ++i)
+    slot[static_cast<size_t>(penalised[i])] = static_cast<int>(i);
+  SparseUpper shifted(n, n);
+  std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
+  std::vector<int> inner;
+  std::vector<double> values;
+  const size_t clique = penalised.size() * (penalised.size() + 1) / 2;
+  inner.reserve(static_cast<size_t>(K.nonZeros()) + clique);
+  values.reserve(inner.capacity());
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const int j = slot[static_cast<size_t>(c)];
+    size_t next = 0;  // the next penalised row of this column's clique entries
+    auto add_clique_rows_below = [&](Eigen::Index row) {
+      for (; j >= 0 && next <= static_cast<size_t>(j) && penalised[next] < row; ++next) {
+        inner.push_back(penalised[next]);
+        values.push_back(penalty * G.row(static_cast<Eigen::Index>(next)).dot(G.row(j)));
+      }
+    };
+    for (SparseUpper::InnerIterator it(K, c); it; ++it) {
+      add_clique_rows_below(it.row());
+      double value = it.value() - (it.row() == c ? sigma * block.mass[c] : 0.0);
+      if (j >= 0 && next <= static_cast<size_t>(j) && penalised[next] == it.row()) {
+        value += penalty * G.row(static_cast<Eigen::Index>(next)).dot(G.row(j));
+        ++next;
+      }
+      inner.push_back(static_cast<int>(it.row()));
+      values.push_back(value);
+    }
+    add_clique_rows_below(c + 1);
+    outer[static_cast<size_t>(c) + 1] = static_cast<int>(inner.size());
+  }
+  shifted.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), shifted.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), shifted.innerIndexPtr());
+  std::copy(values.begin(), values.end(), shifted.valuePtr());
+  return shifted;
+}
+
 }  // namespace
 
 Eigen::MatrixXd rigid_basis(const Sheet& sheet, const DofMap& dofs) {
@@ -186,24 +233,8 @@ bool flexible_modes_lie_above(const Sheet& sheet, const ModeBlock& block,
   const Eigen::LLT<Eigen::MatrixXd> gram(points_gram);
   if (gram.info() != Eigen::Success) return false;  // the points do not hold every rigid mode
   G = gram.solve(G.transpose()).transpose();
-  const double penalty = kPenaltyOverTrial * block.trial;
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(static_cast<size_t>(block.stiffness.nonZeros() + m * (m + 1) / 2));
-  for (Eigen::Index c = 0; c < block.stiffness.outerSize(); ++c) {
-    for (SparseUpper::InnerIterator it(block.stiffness, c); it; ++it) {
-      const double shift = it.row() == c ? sigma * block.mass[c] : 0.0;
-      entries.emplace_back(static_cast<int>(it.row()), static_cast<int>(c), it.value() - shift);
-    }
-  }
-  for (Eigen::Index j = 0; j < m; ++j) {
-    for (Eigen::Index i = 0; i <= j; ++i) {
-      entries.emplace_back(penalised[static_cast<size_t>(i)], penalised[static_cast<size_t>(j)],
-                           penalty * G.row(i).dot(G.row(j)));
-    }
-  }
-  SparseUpper shifted(block.stiffness.rows(), block.stiffness.cols());
-  shifted.setFromTriplets(entries.begin(), entries.end());
-  entries = {};
+  const SparseUpper shifted =
+      penalised_shifted_stiffness(block, penalised, G, sigma, kPenaltyOverTrial * block.trial);
   SparseCholesky cholesky(CholeskyMethod::kAuto, threads, CholeskyOrdering::kNestedDissection);
   const std::vector<int> order = in_plane_order(dofs, local, penalised, vertex_order);
   if (order.empty()) {

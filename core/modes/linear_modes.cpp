@@ -416,6 +416,20 @@ std::optional<BlockModes> rigid_in_plane_block(const Sheet& sheet, const ModePro
   return rigid;
 }
 
+/// |K| v for the symmetric K whose upper triangle is `upper`, without a copy of |K| (on a
+/// 100k-vertex sheet ~60 MB allocated and touched for one product per mode).
+Eigen::VectorXd absolute_product(const SparseUpper& upper, const Eigen::VectorXd& v) {
+  Eigen::VectorXd product = Eigen::VectorXd::Zero(upper.rows());
+  for (int c = 0; c < upper.outerSize(); ++c) {
+    for (SparseUpper::InnerIterator it(upper, c); it; ++it) {
+      const double magnitude = std::abs(it.value());
+      product[it.row()] += magnitude * v[c];
+      if (it.row() != c) product[c] += magnitude * v[it.row()];
+    }
+  }
+  return product;
+}
+
 /// The rows and columns `indices` (increasing) of an upper-triangle matrix: still upper and
 /// sorted, since the order is kept.
 SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& indices) {
@@ -426,6 +440,8 @@ SparseUpper principal_submatrix(const SparseUpper& K, const std::vector<int>& in
   std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
   std::vector<int> inner;
   std::vector<double> values;
+  inner.reserve(static_cast<size_t>(K.nonZeros()));
+  values.reserve(static_cast<size_t>(K.nonZeros()));
   for (int k = 0; k < m; ++k) {
     for (SparseUpper::InnerIterator it(K, indices[k]); it; ++it) {
       if (local[it.row()] < 0) continue;
@@ -477,7 +493,7 @@ StatusOr<ModeProblem> assemble_mode_problem(const Sheet& sheet, const ModeOption
   assembler.evaluate(sheet.reference_positions(), sheet.reference_rest_strains(), false, true,
                      evaluation);
   ModeProblem problem;
-  problem.stiffness = std::move(evaluation.hessian);
+  problem.stiffness.swap(evaluation.hessian);  // Eigen 3.4's sparse move assignment copies
   problem.mass = options.mass == MassModel::kLumped ? dofs.restrict_sum(sheet.lumped_mass())
                                                     : Eigen::VectorXd::Ones(n);
   problem.trial = trial_rayleigh_quotient(sheet, dofs, problem.stiffness, problem.mass);
@@ -638,7 +654,6 @@ Status check_modes(const Sheet& sheet, const ModeProblem& problem,
   modes.rigid_mode_count = 0;
   modes.residuals.resize(count);
   Eigen::VectorXd residual_floors(count);
-  const SparseUpper absolute_stiffness = K.cwiseAbs();
   for (int i = 0; i < count; ++i) {
     const Eigen::VectorXd u = dofs.restrict_vector(modes.vectors.col(i));
     const Eigen::VectorXd Ku = K.selfadjointView<Eigen::Upper>() * u;
@@ -649,8 +664,7 @@ Status check_modes(const Sheet& sheet, const ModeProblem& problem,
     const double scale = rigid ? problem.stiffness_norm * u.norm() : Ku.norm();
     modes.residuals[i] = (Ku - lambda * problem.mass.cwiseProduct(u)).norm() / scale;
     residual_floors[i] =
-        std::numeric_limits<double>::epsilon() *
-        (absolute_stiffness.selfadjointView<Eigen::Upper>() * u.cwiseAbs()).norm() / scale;
+        std::numeric_limits<double>::epsilon() * absolute_product(K, u.cwiseAbs()).norm() / scale;
   }
   for (int i = 0; i < count; ++i) {
     const double allowed =

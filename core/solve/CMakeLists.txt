@@ -1,5 +1,6 @@
 target_sources(modalfold_core PRIVATE
   geodesic_acceleration.cpp
+  huge_page_memory.cpp
   line_search.cpp
   merged_hessian.cpp
   newton_loop.cpp

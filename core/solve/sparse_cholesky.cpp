@@ -10,6 +10,8 @@
 #include <limits>
 #include <mutex>
 
+#include "core/solve/huge_page_memory.h"
+
 extern "C" void openblas_set_num_threads(int);
 
 namespace modalfold {
@@ -91,6 +93,19 @@ class BlasThreadsLease {
 /// 18.3 -> 12.7 ms, 80x80 85 -> 71 ms, 160x160 387 -> 343 ms.
 constexpr size_t kRelaxedSupernodeColumns[3] = {16, 64, 192};
 
+/// CHOLMOD allocates through SuiteSparse's one process-wide table of memory functions: set
+/// once, before the first CHOLMOD call, so that every block it frees came from the same
+/// functions (huge_page_memory.h: its large arrays on huge pages).
+void use_huge_page_memory() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    SuiteSparse_config.malloc_func = huge_page_malloc;
+    SuiteSparse_config.calloc_func = huge_page_calloc;
+    SuiteSparse_config.realloc_func = huge_page_realloc;
+    SuiteSparse_config.free_func = huge_page_free;
+  });
+}
+
 }  // namespace
 
 struct SparseCholesky::Impl {
@@ -102,6 +117,7 @@ struct SparseCholesky::Impl {
 
   Impl(CholeskyMethod method, int blas_threads, CholeskyOrdering ordering)
       : threads(std::max(1, blas_threads)) {
+    use_huge_page_memory();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;
