@@ -1,9 +1,9 @@
 #pragma once
-/// Memory for CHOLMOD's arrays (and other large arrays filled once), the large ones on transparent huge pages where the kernel
-/// offers them on request (`madvise` mode): a factor of a 100k-vertex sheet is hundreds of
-/// MB touched for the first time at its factorization, and on 4 KiB pages its page faults
-/// cost more than the factorization's arithmetic (measured at 320x320, 20 modes: process
-/// CPU time 10.1 -> 6.6 s with every allocation on huge pages). Where huge pages are not
+/// Memory for CHOLMOD's arrays (and other large arrays filled once), the large ones on transparent
+/// huge pages where the kernel offers them on request (`madvise` mode): a factor of a 100k-vertex
+/// sheet is hundreds of MB touched for the first time at its factorization, and on 4 KiB pages its
+/// page faults cost more than the factorization's arithmetic (measured at 320x320, 20 modes:
+/// process CPU time 10.1 -> 6.6 s with every allocation on huge pages). Where huge pages are not
 /// available the request is ignored and the memory is ordinary.
 
 #include <cstddef>

@@ -382,7 +382,7 @@ bool ContactBroadPhase::covers_path(const Eigen::VectorXd& x, const Eigen::Vecto
 }
 
 ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
-                                            double inflation) const {
+                                            double inflation, const SweptPairFilter* keep) const {
   ++searches_;
   if (!(typical_edge_length_ > 0.0)) {
     double sum = 0.0;
@@ -404,12 +404,12 @@ ContactCandidates ContactBroadPhase::search(const Eigen::VectorXd& x, const Eige
   if (std::sqrt(motion2) <= kGridSweptMotion * typical_edge_length_) {
     return swept_box_candidates(mesh_, x, relative, inflation);
   }
-  return tree_search(x, *dx, inflation);
+  return tree_search(x, *dx, inflation, keep);
 }
 
 ContactCandidates ContactBroadPhase::tree_search(const Eigen::VectorXd& x,
-                                                 const Eigen::VectorXd& dx,
-                                                 double inflation) const {
+                                                 const Eigen::VectorXd& dx, double inflation,
+                                                 const SweptPairFilter* keep) const {
   if (!trees_built_) {
     std::vector<PrimitiveTree::Item> points(mesh_.points.size()), edges(mesh_.edges.size()),
         faces(mesh_.faces.rows());
@@ -432,13 +432,15 @@ ContactCandidates ContactBroadPhase::tree_search(const Eigen::VectorXd& x,
         return face_has_vertex(mesh_, f, vertex_tree_.items()[static_cast<size_t>(p)][0]);
       },
       [&](int p, int f) {
-        out.point_triangle.push_back({vertex_tree_.items()[static_cast<size_t>(p)][0], f});
+        const PointTriangleCandidate pair{vertex_tree_.items()[static_cast<size_t>(p)][0], f};
+        if (keep == nullptr || keep->point_triangle(pair)) out.point_triangle.push_back(pair);
       });
   PrimitiveTree::pairs(
       edge_tree_, edge_tree_, true, inflation,
       [&](int a, int b) { return edges_share_vertex(mesh_, a, b); },
       [&](int a, int b) {
-        out.edge_edge.push_back({a, b});
+        const EdgeEdgeCandidate pair{a, b};
+        if (keep == nullptr || keep->edge_edge(pair)) out.edge_edge.push_back(pair);
       });
   return out;
 }
@@ -513,9 +515,10 @@ void ContactBroadPhase::keep_within(const ContactCandidates& superset, const Eig
 const ContactCandidates& ContactBroadPhase::swept_candidates(const Eigen::VectorXd& x,
                                                              const Eigen::VectorXd& dx,
                                                              double needed, double inflation,
-                                                             ContactCandidates& storage) const {
+                                                             ContactCandidates& storage,
+                                                             const SweptPairFilter* keep) const {
   if (covers_path(x, dx, needed)) return candidates_;
-  storage = search(x, &dx, std::max(needed, inflation));
+  storage = search(x, &dx, std::max(needed, inflation), keep);
   return storage;
 }
 

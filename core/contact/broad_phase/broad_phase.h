@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -132,6 +133,17 @@ ContactCandidates box_candidates_involving(const ContactMesh& mesh, const Eigen:
                                            const Eigen::VectorXd* dx, double inflation,
                                            const std::vector<char>& marked);
 
+/// Which pairs of a swept search by the trees to store: a long step's boxes overlap across
+/// the sheet, so its superset holds a fixed fraction of all pairs (quadratic in the mesh:
+/// measured ~100 MB at 80x80 and 12 GiB at 320x320 on the first step off a flat sheet), of
+/// which the callers use only those that come near on the path. Each function returns
+/// whether to keep the pair; a pair it drops must stay farther than every distance the
+/// lists are used for on the whole path.
+struct SweptPairFilter {
+  std::function<bool(const PointTriangleCandidate&)> point_triangle;
+  std::function<bool(const EdgeEdgeCandidate&)> edge_edge;
+};
+
 class ContactBroadPhase {
  public:
   /// reach, margin [m] > 0.
@@ -179,18 +191,20 @@ class ContactBroadPhase {
   /// `needed` or below on the path is included. Returns the kept lists when the motion
   /// allows; otherwise fills `storage` by a swept box search with boxes grown by
   /// `inflation` (>= needed), which then covers every pair within `inflation` on the path.
+  /// `keep` (optional) filters the pairs of a search by the trees before they are stored.
   const ContactCandidates& swept_candidates(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
                                             double needed, double inflation,
-                                            ContactCandidates& storage) const;
+                                            ContactCandidates& storage,
+                                            const SweptPairFilter* keep = nullptr) const;
 
  private:
   void keep_within(const ContactCandidates& superset, const Eigen::VectorXd& x, double radius);
   /// Pairs that can come within `inflation` on x + t dx (dx == nullptr: at x): by the grid,
   /// or by the trees for steps that move the sheet far (see kGridSweptMotion).
-  ContactCandidates search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx,
-                           double inflation) const;
+  ContactCandidates search(const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double inflation,
+                           const SweptPairFilter* keep = nullptr) const;
   ContactCandidates tree_search(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
-                                double inflation) const;
+                                double inflation, const SweptPairFilter* keep) const;
 
   ContactMesh mesh_;
   mutable PrimitiveTree vertex_tree_, edge_tree_, face_tree_;  ///< built at the first search

@@ -16,6 +16,13 @@ namespace modalfold {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+/// A long step's swept search keeps only the pairs that its moving spheres bring within this
+/// many times its inflation somewhere on the path (near_on_path): every use of the path's
+/// lists (the CCD at d̂, the line search's energies at d̂, the next lists within the
+/// inflation) skips the others anyway, and twice the inflation leaves room for rounding at
+/// the lists' edge. The kept pairs, and their order, are those the uses see: results do not
+/// change, and the superset's memory stops growing with the square of the mesh.
+constexpr double kSweptKeepGapFactor = 2.0;
 
 }  // namespace
 
@@ -274,7 +281,9 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   }
   const double inflation = band_ + broad_.margin();
   ContactCandidates storage;
-  const ContactCandidates& candidates = broad_.swept_candidates(x, dx, needed, inflation, storage);
+  const SweptPairFilter keep = near_on_path(x, dx, kSweptKeepGapFactor * inflation);
+  const ContactCandidates& candidates =
+      broad_.swept_candidates(x, dx, needed, inflation, storage, &keep);
   const bool reused = &candidates == &broad_.candidates();
   if (!reused) {
     steps_.remember_path(x, dx, inflation, std::move(storage));
@@ -282,6 +291,25 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   return std::min(
       mirror_step,
       time_of_impact(x, dx, xi, reused ? broad_.candidates() : steps_.path_candidates()));
+}
+
+SweptPairFilter SelfContactPotential::near_on_path(const Eigen::VectorXd& x,
+                                                   const Eigen::VectorXd& dx, double gap) const {
+  const ContactMesh& mesh = broad_.mesh();
+  face_spheres_.reset(static_cast<size_t>(mesh.faces.rows()));
+  edge_spheres_.reset(mesh.edges.size());
+  SweptPairFilter keep;
+  keep.point_triangle = [&mesh, &x, &dx, gap, this](const PointTriangleCandidate& pair) {
+    const MovingSphere point = moving_sphere<1>(x, dx, {pair.vertex});
+    const MovingSphere& face = face_spheres_.get(pair.face, x, dx, face_vertices(mesh, pair.face));
+    return !path_farther_than(point, face, gap);
+  };
+  keep.edge_edge = [&mesh, &x, &dx, gap, this](const EdgeEdgeCandidate& pair) {
+    const MovingSphere& a = edge_spheres_.get(pair.edge0, x, dx, mesh.edges[pair.edge0]);
+    const MovingSphere& b = edge_spheres_.get(pair.edge1, x, dx, mesh.edges[pair.edge1]);
+    return !path_farther_than(a, b, gap);
+  };
+  return keep;
 }
 
 double SelfContactPotential::time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,

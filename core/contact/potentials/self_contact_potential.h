@@ -142,6 +142,10 @@ class SelfContactPotential final : public ExtraPotential {
                                                 const Eigen::VectorXd& x,
                                                 double& min_distance) const;
   /// kStepSafety times the smallest CCD time over the candidates (1 if none is reached).
+  /// Keeps the pairs of a swept search that can come within `gap` on x + t dx, by the
+  /// moving spheres (kSweptKeepGapFactor in the .cpp says why that loses nothing).
+  SweptPairFilter near_on_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                               double gap) const;
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi,
                         const ContactCandidates& candidates) const;
 
