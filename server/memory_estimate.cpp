@@ -27,7 +27,8 @@ constexpr std::int64_t upper_entries(std::int64_t local) { return local * (local
 /// Bending elements per face: hinges live on interior edges (≤ 1.5 per face), shape
 /// operators one per face.
 constexpr double kHingesPerFace = 1.5;
-/// Each assembler thread accumulates membrane and bending in two buffers of its own.
+/// Each assembler thread accumulates membrane and bending in two buffers of its own (thread
+/// 0's bending ones in the output: one fewer, left in as room).
 constexpr std::int64_t kAccumulatorsPerThread = 2;
 /// Cholesky fill: nonzeros of the factor per Hessian nonzero, per log2(vertices) (nested
 /// dissection on a 2-D mesh gives n log n), never below kMinFill. Measured with CHOLMOD's
@@ -59,7 +60,12 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// couplings add to the Hessian and its factor, per face. Measured on a 40×40 sheet's
 /// tips-meet fold (mode 30 to 210°, 14 steps, contact on): the peak grew 47–51 MB against
 /// 18 MB with contact off, about 9.2 KiB per face; the previous 2 KiB per face left the
-/// estimate (41 MB) below the peak. Rounded up with room for denser contact.
+/// estimate (41 MB) below the peak. Rounded up with room for denser contact. The first step
+/// off a flat sheet (mode 6, issue #23's large-sheet fold) once stored a long step's whole
+/// swept superset, quadratic in the mesh (12.4 GiB at 320x320, against this model's 6 GiB);
+/// with the superset filtered (docs/contact.md) it is linear again: 48x48 (the test's case)
+/// 42 MB of growth against 122 MB estimated, 80x80 and 120x120 whole-process peaks of 200
+/// and 343 MB against 338 and 781 MB.
 constexpr std::int64_t kContactBytesPerFace = 16 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;

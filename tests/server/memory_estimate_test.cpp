@@ -15,6 +15,7 @@
 #include <numbers>
 #include <string>
 
+#include "core/folding/extrapolation.h"
 #include "core/model/sheet_assembler.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
@@ -255,6 +256,41 @@ TEST(MemoryEstimate, AnEquilibriumSolveOfA60x60SheetStaysWithinTheEstimate) {
     EXPECT_GE(estimate, growth) << "threads " << threads;
     EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "threads " << threads << ", growth " << growth;
   }
+}
+
+/// The fold of issue #23's large-sheet row at a size a test affords: mode 6 off the flat
+/// sheet with contact on, its first step a long Newton step whose swept contact search
+/// spans the sheet (that search's pairs grew with the square of the mesh: 12 GiB at
+/// 320x320). The curvature of a 320x320 sheet's 11.25° per 10 steps, on this one's edges.
+constexpr int kFoldCells = 48;
+constexpr int kFoldMode = 6;
+constexpr double kFoldStepDegrees = 1.125 * 320 / kFoldCells;
+
+TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
+  ExtrapolationPlan plan;
+  plan.mode_options = modes(20);
+  plan.request.modes = {{kFoldMode, 1.0}};
+  plan.request.max_linearised_fold_angle_deg = kFoldStepDegrees;
+  plan.request.steps = 1;
+  plan.request.contact.mode = ContactMode::kOn;
+  std::unique_ptr<Sheet> sheet;
+  const std::int64_t growth = peak_growth_bytes(
+      [&] {
+        sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(kFoldCells)));
+      },
+      [&] {
+        const auto linear = compute_linear_modes(*sheet, plan.mode_options);
+        if (!linear.ok()) ::_exit(1);
+        const auto fold = extrapolate(*sheet, *linear, plan.request);
+        if (!fold.ok() || fold->steps.empty()) ::_exit(1);
+      });
+  ASSERT_GT(growth, 0) << "peak RSS not measurable, or the fold failed";
+  const Sheet reference = testing::make_sheet(testing::square_mesh(kFoldCells));
+  const std::int64_t estimate = extrapolation_bytes(sheet_size(reference), plan, false);
+  RecordProperty("fold_peak_growth_bytes", std::to_string(growth));
+  RecordProperty("fold_estimate_bytes", std::to_string(estimate));
+  EXPECT_GE(estimate, growth);
+  EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "growth " << growth;
 }
 
 TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
