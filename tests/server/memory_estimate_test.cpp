@@ -292,7 +292,7 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
   RecordProperty("fold_peak_growth_bytes", std::to_string(growth));
   RecordProperty("fold_estimate_bytes", std::to_string(estimate));
   EXPECT_GE(estimate, growth);
-  EXPECT_LE(estimate, 6 * growth + 16 * kMiB) << "growth " << growth;
+  EXPECT_LE(estimate, 6 * growth + 16 * kMebibyte) << "growth " << growth;
 }
 
 TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
