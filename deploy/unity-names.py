@@ -26,6 +26,10 @@ WHOLE_FOLDER_GROUPS = ("core", "scene", "server")
 SINGLE_FILE_TARGETS = ("tests/fuzz",)
 
 IDENT = r"[A-Za-z_]\w*"
+# Libraries whose names a using-declaration may bring in over one of ours (grpc::StatusCode
+# over modalfold's StatusCode); our own detail namespaces hold the names the files mean.
+EXTERNAL_NAMESPACES = {"std", "grpc", "google", "nlohmann", "Eigen", "spdlog", "fmt", "absl",
+                       "CLI"}
 KEYWORDS = {"if", "for", "while", "switch", "return", "sizeof", "alignof", "decltype",
             "operator", "static_assert", "noexcept", "requires"}
 
@@ -72,10 +76,12 @@ def declared_name(statement):
     return names[-1] if len(names) >= 2 else None
 
 
-def internal_names(text):
-    """Names defined in anonymous namespaces or as file-scope statics, with their lines."""
+def internal_names(text, imports=None):
+    """Names defined in anonymous namespaces or as file-scope statics, with their lines; the
+    using-declarations and -directives at namespace scope go to `imports` (name, target)."""
     code = strip_comments_and_literals(text)
     found = []
+    imports = [] if imports is None else imports
     # Each open brace: ("anon" | "named" | "other"); a statement starts after ; { or }.
     stack = []
     statement_start = 0
@@ -86,6 +92,13 @@ def internal_names(text):
             statement = code[statement_start:i]
             at_namespace_scope = all(kind != "other" for kind in stack)
             in_anonymous = "anon" in stack
+            if at_namespace_scope and c == ";":
+                imported = re.fullmatch(r"using\s+((?:::)?(?:\w+::)+)(\w+)", " ".join(statement.split()))
+                if imported:
+                    imports.append((imported.group(2), imported.group(1) + imported.group(2)))
+                directive = re.fullmatch(r"using\s+namespace\s+([\w:]+)", " ".join(statement.split()))
+                if directive and not directive.group(1).endswith("literals"):
+                    imports.append(("namespace " + directive.group(1), None))
             if at_namespace_scope and c != "}":
                 s = " ".join(statement.split())
                 is_static = re.match(r"(inline\s+)?static\s", s) is not None
@@ -134,14 +147,24 @@ def group_of(path, repo):
 
 def collisions(repo):
     by_group = defaultdict(lambda: defaultdict(list))
+    imports_of = defaultdict(dict)  # group -> file -> [(name, target)]
+    words_of = defaultdict(dict)  # group -> file -> unqualified identifiers used
     for path in sorted(repo.rglob("*.cpp")):
         if any(part.startswith("build") or part.startswith(".") for part in path.relative_to(repo).parts):
             continue
         group = group_of(path, repo)
         if group is None:
             continue
-        for name, line, alias in internal_names(path.read_text(encoding="utf-8", errors="replace")):
-            by_group[group][name].append((path.relative_to(repo).as_posix(), line, alias))
+        text = path.read_text(encoding="utf-8", errors="replace")
+        rel = path.relative_to(repo).as_posix()
+        imports = []
+        for name, line, alias in internal_names(text, imports):
+            by_group[group][name].append((rel, line, alias))
+        imports_of[group][rel] = imports
+        # Unqualified names used as a type or a scope (followed by ::, < or a declared name):
+        # where another file's import would change their meaning or make them ambiguous.
+        words_of[group][rel] = set(re.findall(r"(?<![\w.>:])(" + IDENT + r")(?=::|\s*<|\s+[A-Za-z_&*])",
+                                              strip_comments_and_literals(text)))
     problems = []
     for group, names in sorted(by_group.items()):
         for name, places in sorted(names.items()):
@@ -152,6 +175,31 @@ def collisions(repo):
             if len(files) > 1:
                 where = ", ".join(f"{f}:{min(l for g, l, _ in places if g == f)}" for f in files)
                 problems.append(f"{group}: '{name}' is defined in {len(files)} files: {where}")
+    problems += import_collisions(imports_of, words_of)
+    return problems
+
+
+def import_collisions(imports_of, words_of):
+    """A using-declaration or -directive of one file reaches the files after it in its batch:
+    it may make another file's unqualified use of the same name mean something else."""
+    problems = []
+    for group, files in sorted(imports_of.items()):
+        if len(files) < 2:
+            continue
+        for rel, imports in sorted(files.items()):
+            for name, target in imports:
+                if target is not None and target.lstrip(":").split("::")[0] not in EXTERNAL_NAMESPACES:
+                    continue  # our own helper namespaces: other files' uses mean the same thing
+                if target is None:
+                    problems.append(f"{group}: '{name}' at namespace scope in {rel} reaches the "
+                                    "other files of its batch")
+                    continue
+                for other, other_imports in sorted(files.items()):
+                    if other == rel or name not in words_of[group][other]:
+                        continue
+                    if (name, target) not in other_imports:
+                        problems.append(f"{group}: 'using {target}' in {rel} would change what "
+                                        f"'{name}' means in {other}")
     return problems
 
 
@@ -185,6 +233,15 @@ int Fixture::count() const { return 0; }
                        "kText", "file_static"])
     if names != expected:
         print(f"unity-names self-test failed: found {names}, expected {expected}")
+        return False
+    importing, using = "namespace m {\nusing grpc::StatusCode;\n}", "auto c = StatusCode::kOk;"
+    imports = []
+    internal_names(importing, imports)
+    words = set(re.findall(r"(?<![\w.>:])(" + IDENT + r")(?=::)", using))
+    found = import_collisions({"g": {"a.cpp": imports, "b.cpp": []}},
+                              {"g": {"a.cpp": set(), "b.cpp": words}})
+    if len(found) != 1:
+        print(f"unity-names self-test failed: the imported StatusCode gave {found}")
         return False
     return True
 

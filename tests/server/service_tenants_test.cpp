@@ -18,7 +18,6 @@ namespace modalfold::server {
 namespace {
 
 using namespace std::chrono_literals;
-using grpc::StatusCode;
 
 constexpr char kAlice[] = "Bearer alice-token-0123456789";
 constexpr char kBob[] = "Bearer bob-token-9876543210";
@@ -148,7 +147,7 @@ TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
   get_session.set_session_id(session.id());
   v1::Session fetched;
   EXPECT_EQ(stub->GetSession(as(kBob).get(), get_session, &fetched).error_code(),
-            StatusCode::NOT_FOUND);
+            grpc::StatusCode::NOT_FOUND);
   v1::ListSessionsResponse sessions;
   ASSERT_TRUE(stub->ListSessions(as(kBob).get(), {}, &sessions).ok());
   EXPECT_EQ(sessions.sessions_size(), 0);
@@ -156,15 +155,16 @@ TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
   delete_session.set_session_id(session.id());
   v1::DeleteSessionResponse deleted;
   EXPECT_EQ(stub->DeleteSession(as(kBob).get(), delete_session, &deleted).error_code(),
-            StatusCode::NOT_FOUND);
-  EXPECT_EQ(compute_modes(*stub, kBob, session.id()).error_code(), StatusCode::NOT_FOUND);
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(compute_modes(*stub, kBob, session.id()).error_code(), grpc::StatusCode::NOT_FOUND);
   v1::Job bobs_job;
-  EXPECT_EQ(start_job(*stub, kBob, session.id(), &bobs_job).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(start_job(*stub, kBob, session.id(), &bobs_job).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 
   v1::GetJobRequest get_job;
   get_job.set_job_id(job.id());
   v1::Job seen;
-  EXPECT_EQ(stub->GetJob(as(kBob).get(), get_job, &seen).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub->GetJob(as(kBob).get(), get_job, &seen).error_code(), grpc::StatusCode::NOT_FOUND);
   for (const std::string& of_session : {std::string(), session.id()}) {
     v1::ListJobsRequest list;
     list.set_session_id(of_session);
@@ -174,17 +174,18 @@ TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
   }
   v1::CancelJobRequest cancel;
   cancel.set_job_id(job.id());
-  EXPECT_EQ(stub->CancelJob(as(kBob).get(), cancel, &seen).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub->CancelJob(as(kBob).get(), cancel, &seen).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   v1::WatchJobRequest watch;
   watch.set_job_id(job.id());
   auto watch_ctx = as(kBob);
   EXPECT_EQ(testing::read_all(*stub->WatchJob(watch_ctx.get(), watch)).status.error_code(),
-            StatusCode::NOT_FOUND);
+            grpc::StatusCode::NOT_FOUND);
   v1::DeleteJobRequest delete_job;
   delete_job.set_job_id(job.id());
   v1::DeleteJobResponse job_deleted;
   EXPECT_EQ(stub->DeleteJob(as(kBob).get(), delete_job, &job_deleted).error_code(),
-            StatusCode::NOT_FOUND);
+            grpc::StatusCode::NOT_FOUND);
 
   // Alice still has both, untouched; a token that is no tenant's gets nothing.
   ASSERT_TRUE(stub->GetSession(as(kAlice).get(), get_session, &fetched).ok());
@@ -193,10 +194,11 @@ TEST_F(ServiceTenants, NeitherSeesNorTouchesTheOthersSessionsAndJobs) {
   ASSERT_TRUE(stub->ListSessions(as(kAlice).get(), {}, &sessions).ok());
   EXPECT_EQ(sessions.sessions_size(), 1);
   EXPECT_EQ(stub->GetSession(as("Bearer carol").get(), get_session, &fetched).error_code(),
-            StatusCode::UNAUTHENTICATED);
+            grpc::StatusCode::UNAUTHENTICATED);
   // Alice deletes her job: cancelled and gone.
   ASSERT_TRUE(stub->DeleteJob(as(kAlice).get(), delete_job, &job_deleted).ok());
-  EXPECT_EQ(stub->GetJob(as(kAlice).get(), get_job, &seen).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub->GetJob(as(kAlice).get(), get_job, &seen).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServiceTenants, SessionQuotaIsPerTenant) {
@@ -210,7 +212,7 @@ TEST_F(ServiceTenants, SessionQuotaIsPerTenant) {
   create(*stub, kAlice);
   grpc::Status third;
   create(*stub, kAlice, &third);
-  EXPECT_EQ(third.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(third.error_message().find("tenant alice"), std::string::npos) << third.error_message();
   create(*stub, kBob);
   create(*stub, kBob);
@@ -232,10 +234,10 @@ TEST_F(ServiceTenants, JobAndComputationQuotasArePerTenant) {
   // Alice's one computation is in flight: a second job and a modes call are refused...
   v1::Job second;
   const grpc::Status refused_job = start_job(*stub, kAlice, alices.id(), &second);
-  EXPECT_EQ(refused_job.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused_job.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(refused_job.error_message().find("alice"), std::string::npos);
   const grpc::Status refused_modes = compute_modes(*stub, kAlice, alices.id());
-  EXPECT_EQ(refused_modes.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused_modes.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(refused_modes.error_message().find("computations in flight"), std::string::npos)
       << refused_modes.error_message();
   // ...while Bob's quota is his own.
@@ -272,7 +274,7 @@ TEST_F(ServiceTenants, AComputationsQuotaOfItsOwnHoldsForThatTenantAlone) {
   Busy alices_computation(*this, *server, *stub, kAlice);
   // Alice's one computation is in flight: her next is refused at once, naming her quota...
   const grpc::Status refused = compute_modes(*stub, kAlice, alices.id());
-  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   for (const std::string part :
        {"tenant alice has 1 computations in flight", "computations= in --auth-tokens"}) {
     EXPECT_NE(refused.error_message().find(part), std::string::npos)
@@ -280,7 +282,7 @@ TEST_F(ServiceTenants, AComputationsQuotaOfItsOwnHoldsForThatTenantAlone) {
   }
   v1::Job second;
   EXPECT_EQ(start_job(*stub, kAlice, alices.id(), &second).error_code(),
-            StatusCode::RESOURCE_EXHAUSTED);
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
   // ...while bob, with no quota of his own (nor a flag's), runs several at once.
   v1::Job bobs_job;
   ASSERT_TRUE(start_job(*stub, kBob, bobs.id(), &bobs_job).ok());
@@ -324,7 +326,7 @@ TEST_F(ServiceTenants, AQueuedJobsQuotaOfItsOwnHoldsForThatTenantAlone) {
   };
   for (int i = 0; i < kBobsQueuedJobs; ++i) ASSERT_TRUE(start(kBob, bobs.id()).ok()) << i;
   const grpc::Status refused = start(kBob, bobs.id());
-  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   for (const std::string part :
        {"tenant bob has 2 jobs queued or running", "queued-jobs= in --auth-tokens"}) {
     EXPECT_NE(refused.error_message().find(part), std::string::npos)
@@ -402,7 +404,8 @@ TEST_F(ServiceTenants, StartCancelCyclesKeepRecordsAndDiskUnderTheCap) {
   v1::GetSessionRequest get;
   get.set_session_id(session_id);
   v1::Session session;
-  EXPECT_EQ(stub->GetSession(as(kBob).get(), get, &session).error_code(), StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub->GetSession(as(kBob).get(), get, &session).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   EXPECT_TRUE(stub->GetSession(as(kAlice).get(), get, &session).ok());
 }
 
@@ -428,7 +431,7 @@ TEST_F(ServiceTenants, AComputationWaitingForMemoryHoldsItsTenantsSlot) {
   ASSERT_TRUE(testing::eventually([&] { return server->server().calls_in_flight() == 1; }, 5s));
   // ...holding her one slot, so her next call is refused at once, not queued for memory;
   const grpc::Status refused = compute_modes(*stub, kAlice, alices_other.id());
-  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(refused.error_message().find("computations in flight"), std::string::npos)
       << refused.error_message();
   // bob's slot is his own: his call waits for memory too.
@@ -474,7 +477,7 @@ TEST_F(ServiceTenants, MemoryShareHoldsPerTenant) {
   big.set_count(kManyModes);
   auto big_ctx = as(kAlice);
   const grpc::Status refused = testing::read_all(*stub->ComputeModes(big_ctx.get(), big)).status;
-  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   for (const std::string& part : {std::string("tenant alice's share"), format_bytes(big_estimate),
                                   format_bytes(budget.tenant_share()), format_bytes(budget.total()),
                                   std::string("--tenant-memory-share")}) {
@@ -528,14 +531,14 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   const v1::Session alices = create(*stub, kAlice, nullptr, kTenantSheetCells);
   grpc::Status second;
   create(*stub, kAlice, &second);
-  EXPECT_EQ(second.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(second.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(second.error_message().find("tenant alice has 1 sessions"), std::string::npos)
       << second.error_message();
   const v1::Session bobs = create(*stub, kBob, nullptr, kTenantSheetCells);
   create(*stub, kBob);
   grpc::Status bobs_third;
   create(*stub, kBob, &bobs_third);
-  EXPECT_EQ(bobs_third.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(bobs_third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   for (int i = 0; i < 3; ++i) create(*stub, kCarol);
 
   // Memory: the big request is over alice's own share (refused, naming it) and within bob's.
@@ -544,7 +547,7 @@ TEST_F(ServiceTenants, QuotasOfTheirOwnInTheTokensFileOverrideTheFlagsForThatTen
   big.set_session_id(alices.id());
   auto alice_ctx = as(kAlice);
   const grpc::Status refused = testing::read_all(*stub->ComputeModes(alice_ctx.get(), big)).status;
-  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   for (const std::string& part :
        {std::string("tenant alice's share is ") + format_bytes(big_estimate - 1),
         std::string("its memory-share in --auth-tokens"), format_bytes(big_estimate)}) {
