@@ -7,8 +7,7 @@
 #   (default)  the areas of default_areas below: every reader of files and scenes, the
 #              element energies and the sheet model; the libraries of every layer are built
 #              instrumented too, for the fuzz targets
-#   --all      every test area, the same list as the normal build (docs/reliability.md says
-#              which have run clean so far; the whole suite is not yet timed on idle cores)
+#   --all      every test area of the normal build but install (see below): a CI step
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
 #              it also holds the fuzz targets, which deploy/fuzz.sh can run from it
 # Needs the packages of deploy/install-deps.sh.
@@ -38,9 +37,12 @@ scope="${build_dir#"${repo_root}"/}"
 # shellcheck source=deploy/sanitizer-build.sh
 source "${repo_root}/deploy/sanitizer-build.sh"
 if (( all_areas )); then
-  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS
+  # Every area but install: its check builds a consumer project against the installed static
+  # libraries with the consumer's own flags, which cannot link instrumented objects (it is a
+  # packaging check, run by the normal build).
+  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED=install
 else
-  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${default_areas}"
+  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${default_areas}" -DMODALFOLD_TEST_AREAS_SKIPPED=
 fi
 # Each step timed by bash (wall, and user + sys of every process it ran: the CPU figure does
 # not depend on what else the machine runs); sanitize_report.py writes both into

@@ -24,6 +24,12 @@ endfunction()
 # Every area named must have a folder: a misspelt or removed one is an error, not a skip.
 set(MODALFOLD_TEST_AREAS "mesh;energy;model;solve;modes;folding;contact;design;scene;server;client;python;browser;deploy;install;grpc;bench"
     CACHE STRING "Test folders under tests/ to build")
+# Areas left out of that list: the sanitizer tree skips `install`, whose consumer project is
+# built against the installed libraries with flags of its own (an uninstrumented link).
+set(MODALFOLD_TEST_AREAS_SKIPPED "" CACHE STRING "Test folders left out of MODALFOLD_TEST_AREAS")
+foreach(area ${MODALFOLD_TEST_AREAS_SKIPPED})
+  list(REMOVE_ITEM MODALFOLD_TEST_AREAS ${area})
+endforeach()
 # Build trees configured before `material` left the list (it never had a folder: material
 # tests are in model/) still hold it in their cache.
 list(REMOVE_ITEM MODALFOLD_TEST_AREAS material)

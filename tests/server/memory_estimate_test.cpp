@@ -84,8 +84,8 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
 TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {
   for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
     for (int cells : {4, 20}) {
-      const Sheet sheet =
-          testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
+      const Sheet sheet = modalfold::testing::make_sheet(
+          modalfold::testing::square_mesh(cells), modalfold::testing::paper_material(), bending);
       const SheetAssembler assembler(sheet, sheet.mode_dofs());
       const std::int64_t actual = assembler.pattern().nonZeros();
       const std::int64_t bound = hessian_nonzeros(sheet_size(sheet));
@@ -103,8 +103,8 @@ TEST(MemoryEstimate, BoundsAnEquilibriumSolvesFactor) {
   constexpr double kMaxOverestimate = 1.5;
   for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
     for (int cells : {20, 100}) {
-      const Sheet sheet =
-          testing::make_sheet(testing::square_mesh(cells), testing::paper_material(), bending);
+      const Sheet sheet = modalfold::testing::make_sheet(
+          modalfold::testing::square_mesh(cells), modalfold::testing::paper_material(), bending);
       const SheetAssembler assembler(sheet, sheet.solver_dofs());
       SparseCholesky cholesky;
       cholesky.analyze(assembler.pattern());
@@ -163,10 +163,13 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
     std::unique_ptr<Sheet> sheet;
     const ModeOptions options = modes(20, threads);
     const std::int64_t growth = peak_growth_bytes(
-        [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(40))); },
+        [&] {
+          sheet = std::make_unique<Sheet>(
+              modalfold::testing::make_sheet(modalfold::testing::square_mesh(40)));
+        },
         [&] { ASSERT_TRUE(compute_linear_modes(*sheet, options).ok()); });
     ASSERT_GT(growth, 0) << "peak RSS not measurable";
-    const Sheet reference = testing::make_sheet(testing::square_mesh(40));
+    const Sheet reference = modalfold::testing::make_sheet(modalfold::testing::square_mesh(40));
     const std::int64_t estimate = mode_solve_bytes(sheet_size(reference), options);
     RecordProperty("peak_growth_bytes", std::to_string(growth));
     RecordProperty("estimate_bytes", std::to_string(estimate));
@@ -180,7 +183,7 @@ TEST(MemoryEstimate, ModesOfA40x40SheetStayWithinTheEstimate) {
 /// so that no block of its stiffness decouples and compute_linear_modes factors the whole.
 TriangleMesh rolled_square(int cells) {
   constexpr double kTurn = 0.5 * std::numbers::pi;
-  TriangleMesh mesh = testing::square_mesh(cells);
+  TriangleMesh mesh = modalfold::testing::square_mesh(cells);
   const double width = mesh.vertices.col(0).maxCoeff() - mesh.vertices.col(0).minCoeff();
   const double radius = width / kTurn;
   for (int v = 0; v < mesh.vertex_count(); ++v) {
@@ -196,8 +199,8 @@ TEST(MemoryEstimate, TheModesOfARolledSheetFactorTheWholePatternAndStayWithinThe
   // block model undercounts), the flat sheet's do; the estimate knows which. (Modes are
   // computed in the forked child only: libgomp's threads do not survive a fork.)
   constexpr int kCells = 60;
-  const Sheet flat = testing::make_sheet(testing::square_mesh(kCells));
-  const Sheet rolled = testing::make_sheet(rolled_square(kCells));
+  const Sheet flat = modalfold::testing::make_sheet(modalfold::testing::square_mesh(kCells));
+  const Sheet rolled = modalfold::testing::make_sheet(rolled_square(kCells));
   EXPECT_TRUE(sheet_size(flat).modes_decouple);
   EXPECT_FALSE(sheet_size(rolled).modes_decouple);
   const ModeOptions options = modes(20);
@@ -207,7 +210,9 @@ TEST(MemoryEstimate, TheModesOfARolledSheetFactorTheWholePatternAndStayWithinThe
 
   std::unique_ptr<Sheet> sheet;
   const std::int64_t growth = peak_growth_bytes(
-      [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(rolled_square(kCells))); },
+      [&] {
+        sheet = std::make_unique<Sheet>(modalfold::testing::make_sheet(rolled_square(kCells)));
+      },
       [&] {
         const auto result = compute_linear_modes(*sheet, options);
         if (!result.ok() || result->blocks != 1) ::_exit(1);  // the parent sees no growth
@@ -240,7 +245,8 @@ TEST(MemoryEstimate, AnEquilibriumSolveOfA60x60SheetStaysWithinTheEstimate) {
     };
     const std::int64_t growth = peak_growth_bytes(
         [&] {
-          sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(kCells)));
+          sheet = std::make_unique<Sheet>(
+              modalfold::testing::make_sheet(modalfold::testing::square_mesh(kCells)));
           start = bent(2.0);
           rest = sheet->hinge_angles(bent(2.4));
         },
@@ -250,7 +256,7 @@ TEST(MemoryEstimate, AnEquilibriumSolveOfA60x60SheetStaysWithinTheEstimate) {
           ASSERT_TRUE(result.positions.allFinite());
         });
     ASSERT_GT(growth, 0) << "peak RSS not measurable";
-    const Sheet reference = testing::make_sheet(testing::square_mesh(kCells));
+    const Sheet reference = modalfold::testing::make_sheet(modalfold::testing::square_mesh(kCells));
     const std::int64_t estimate = equilibrium_bytes(sheet_size(reference), threads, false);
     RecordProperty("peak_growth_bytes_" + std::to_string(threads), std::to_string(growth));
     RecordProperty("estimate_bytes_" + std::to_string(threads), std::to_string(estimate));
@@ -278,7 +284,8 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
   std::unique_ptr<Sheet> sheet;
   const std::int64_t growth = peak_growth_bytes(
       [&] {
-        sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(kFoldCells)));
+        sheet = std::make_unique<Sheet>(
+            modalfold::testing::make_sheet(modalfold::testing::square_mesh(kFoldCells)));
       },
       [&] {
         const auto linear = compute_linear_modes(*sheet, plan.mode_options);
@@ -287,7 +294,8 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
         if (!fold.ok() || fold->steps.empty()) ::_exit(1);
       });
   ASSERT_GT(growth, 0) << "peak RSS not measurable, or the fold failed";
-  const Sheet reference = testing::make_sheet(testing::square_mesh(kFoldCells));
+  const Sheet reference =
+      modalfold::testing::make_sheet(modalfold::testing::square_mesh(kFoldCells));
   const std::int64_t estimate = extrapolation_bytes(sheet_size(reference), plan, false);
   RecordProperty("fold_peak_growth_bytes", std::to_string(growth));
   RecordProperty("fold_estimate_bytes", std::to_string(estimate));
@@ -297,9 +305,12 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
 
 TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
   std::unique_ptr<Sheet> sheet;
-  const std::int64_t growth = peak_growth_bytes(
-      [] {},
-      [&] { sheet = std::make_unique<Sheet>(testing::make_sheet(testing::square_mesh(100))); });
+  const std::int64_t growth =
+      peak_growth_bytes([] {},
+                        [&] {
+                          sheet = std::make_unique<Sheet>(
+                              modalfold::testing::make_sheet(modalfold::testing::square_mesh(100)));
+                        });
   ASSERT_GT(growth, 0);
   const std::int64_t estimate = session_bytes(101 * 101, 2 * 100 * 100);
   EXPECT_GE(estimate, growth);
