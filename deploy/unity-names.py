@@ -9,7 +9,10 @@ file is added, so the rule is checked per group of files that may share a target
 folder under tests/ (one test executable per area), core (one library), scene, server, and
 each folder of client/ and bench/tradeoff (the benchmarks are one file each). No two files of
 a group may define the same internal name (a type alias written alike in both is allowed: it
-declares the same thing twice, which C++ permits).
+declares the same thing twice, which C++ permits); no namespace-scope import from another
+library (using grpc::StatusCode) may reach a file that uses that name; and no test file may
+use `N::` unqualified where a file of its folder opens a nested namespace of that name
+(modalfold::server::testing) that the file does not include.
 
 Usage: deploy/unity-names.py [REPO]   exit 1 and one line per collision if there are any;
        deploy/unity-names.py --self-test   checks the scanner on samples first.
@@ -176,7 +179,61 @@ def collisions(repo):
                 where = ", ".join(f"{f}:{min(l for g, l, _ in places if g == f)}" for f in files)
                 problems.append(f"{group}: '{name}' is defined in {len(files)} files: {where}")
     problems += import_collisions(imports_of, words_of)
+    problems += namespace_shadows(repo)
     return problems
+
+
+def opened_namespaces(code):
+    """Each named namespace the code opens (full path), with the code inside it:
+    [(path, body)]; `namespace a::b {` and nested `namespace a { namespace b {` alike."""
+    opened = []
+    stack = []  # per open brace: the namespace path it opened, or None
+    for m in re.finditer(r"\bnamespace\s+([\w:]+)\s*\{|[{}]", code):
+        if m.group(1):
+            outer = next((p for p in reversed(stack) if p), "")
+            path = f"{outer}::{m.group(1)}" if outer else m.group(1)
+            stack.append(path)
+            opened.append((path, m.end()))
+        elif m.group(0) == "{":
+            stack.append(next((p for p in reversed(stack) if p), None))
+        elif stack:
+            stack.pop()
+    return opened
+
+
+def namespace_shadows(repo):
+    """In a unity batch a namespace one file opens (modalfold::server::testing) is seen by the
+    files after it: inside modalfold::server, their `testing::` then means it, not the
+    modalfold::testing they include. Flags a file that uses such a name unqualified without
+    including (or being) a file that opens the nested namespace."""
+    problems = []
+    for folder in sorted({p.parent for p in repo.glob("tests/*/*.cpp")}):
+        files = {p: strip_comments_and_literals(p.read_text(encoding="utf-8", errors="replace"))
+                 for p in sorted(folder.glob("*.cpp")) + sorted(folder.glob("*.h"))}
+        declared = defaultdict(set)  # namespace path -> files that open it
+        for path, code in files.items():
+            for name, _ in opened_namespaces(code):
+                declared[name].add(path.name)
+        opened_by_header = defaultdict(set)  # any test header: a file including it sees its namespaces
+        for header in repo.glob("tests/**/*.h"):
+            for name, _ in opened_namespaces(strip_comments_and_literals(header.read_text(
+                    encoding="utf-8", errors="replace"))):
+                opened_by_header[name].add(header.name)
+        for path, code in files.items():
+            if path.suffix != ".cpp":
+                continue
+            included = set(re.findall(r'#include\s+"(?:[\w/]+/)?([\w.]+)"', path.read_text(
+                encoding="utf-8", errors="replace"))) | {path.name}
+            for enclosing, start in opened_namespaces(code):
+                for used in sorted(set(re.findall(r"(?<![\w:])(\w+)::", code[start:]))):
+                    nested = f"{enclosing}::{used}"
+                    if nested in declared and not ((declared[nested] | opened_by_header[nested]) & included):
+                        problems.append(
+                            f"{path.relative_to(repo).as_posix()}: '{used}::' inside {enclosing} "
+                            f"can mean {nested} (opened by {', '.join(sorted(declared[nested]))}) "
+                            f"in a unity batch; write the namespace in full")
+                        break
+    return sorted(set(problems))
 
 
 def import_collisions(imports_of, words_of):
@@ -256,7 +313,7 @@ def main(argv):
     for problem in problems:
         print(problem)
     if problems:
-        print(f"{len(problems)} internal names collide in a unity batch; rename one of each "
+        print(f"{len(problems)} names would collide or change meaning in a unity batch "
               "(deploy/unity-names.py says why)")
         return 1
     return 0
