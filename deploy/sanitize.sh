@@ -4,10 +4,9 @@
 # report fatal) and run there. Any report fails its test, so it fails the run.
 #
 # Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
-#   (default)  the areas of default_areas below: every reader of files and scenes, the
-#              element energies and the sheet model; the libraries of every layer are built
-#              instrumented too, for the fuzz targets
-#   --all      every test area of the normal build but install (see below): a CI step
+#   (default)  every area but those of skipped_by_default below (the CI step); the libraries
+#              of every layer are built instrumented, for the fuzz targets too
+#   --all      every test area of the normal build but install, contact and folding too
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
 #              it also holds the fuzz targets, which deploy/fuzz.sh can run from it
 # Needs the packages of deploy/install-deps.sh.
@@ -22,12 +21,11 @@ fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
-# The default areas: the quick ones (mesh and scene have run clean under ASan + UBSan;
-# energy and model are still to be run). The solver,
-# modes, folding, contact, design, server and client areas wait for --all until the whole
-# suite's instrumented run time is measured on idle cores (at -O1 with coverage a test can
-# take 30 times its normal time, and CI's budget is 45 minutes).
-readonly default_areas="mesh;energy;model;scene"
+# The default (the CI step): every area but install (below), contact and folding. Those two
+# are half of the instrumented tests' time (their long folds with contact: about 430 and 320
+# test-seconds at -O1, against 1,000 for all the others) and would take CI past its 45
+# minutes; --all runs them too, and they have run clean (docs/reliability.md).
+readonly skipped_by_default="install;contact;folding"
 
 [[ "${build_dir}" = /* ]] || build_dir="${repo_root}/${build_dir}"
 read -r load_at_start _ < /proc/loadavg
@@ -42,7 +40,7 @@ if (( all_areas )); then
   # packaging check, run by the normal build).
   configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED=install
 else
-  configure_sanitizer_tree "${build_dir}" -DMODALFOLD_TEST_AREAS="${default_areas}" -DMODALFOLD_TEST_AREAS_SKIPPED=
+  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED="${skipped_by_default}"
 fi
 # Each step timed by bash (wall, and user + sys of every process it ran: the CPU figure does
 # not depend on what else the machine runs); sanitize_report.py writes both into
@@ -61,11 +59,16 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_roo
 #  * Admission.HostileRequestsAreRefused… (the hostile catalogue) caps the daemon's address
 #    space with RLIMIT_AS (3 GiB); ASan reserves terabytes of shadow address space at start,
 #    so the capped daemon cannot start at all.
-#  * MemoryEstimate.ModesOfA40x40SheetStayWithinTheEstimate and
-#    MemoryEstimate.ASessionsSheetStaysWithinTheEstimate compare the peak RSS of a computation
-#    with the server's estimate of it; ASan's redzones, freed-memory quarantine and shadow
-#    pages are resident memory the estimate rightly does not count.
-not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.ModesOfA40x40SheetStayWithinTheEstimate|MemoryEstimate\.ASessionsSheetStaysWithinTheEstimate)$'
+#  * the tests that compare a process's peak RSS with a bound or with the server's estimate
+#    of it (MemoryEstimate.*WithinTheEstimate, AuthBeforeBody.OverPlaintext...,
+#    HealthPortMemory.ConcurrentOversizedRequests..., RestartMemory.*, soak_short's RSS
+#    growth from the middle of its run to the end): ASan's redzones, freed-memory
+#    quarantine and shadow pages are resident memory the bounds rightly do not count (a 60x60
+#    solve: 312 MB of growth under ASan against the 79 MB estimate).
+#  * AdmissionService.AStalledReaderHoldsNoWorker... times a 600-step computation against
+#    wall-clock bounds (20 s to end, another client served within 5 s) set for the
+#    uninstrumented build; under ASan at -O1 the computation alone takes longer.
+not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|AdmissionService\.AStalledReader[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
 rm -f "${build_dir}/sanitize-ctest.time"
 set +e
 { time ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}" 2>&1 |
