@@ -4,7 +4,7 @@
 # report fatal) and run there. Any report fails its test, so it fails the run.
 #
 # Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
-#   (default)  every area but those of skipped_by_default below (the CI step); the libraries
+#   (default)  every area but those of skipped_by_default below (the intended CI step); the libraries
 #              of every layer are built instrumented, for the fuzz targets too
 #   --all      every test area of the normal build but install, contact and folding too
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
@@ -21,7 +21,7 @@ fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
-# The default (the CI step): every area but install (below), contact and folding. Those two
+# The default (meant as the CI step): every area but install (below), contact and folding. Those two
 # are half of the instrumented tests' time (their long folds with contact: about 430 and 320
 # test-seconds at -O1, against 1,000 for all the others) and would take CI past its 45
 # minutes; --all runs them too, and they have run clean (docs/reliability.md).
