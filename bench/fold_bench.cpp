@@ -60,13 +60,16 @@ struct Variant {
   NewtonMethod method;
   bool tangent_predictor_off_flat;
   double snap_step_fraction = ExtrapolationRequest{}.snap_step_fraction;
+  bool follow_rotations = NewtonOptions{}.follow_rotations;
 };
 
 constexpr Variant kVariants[] = {
     {"tangent-off-flat", "line search, first step along the tangent (before #23's descent work)",
      NewtonMethod::kLineSearch, true},
-    {"default", "line search, first step from the flat sheet (the default)",
+    {"default", "line search along finite rotations, first step from the flat sheet (the default)",
      NewtonMethod::kLineSearch, false},
+    {"straight", "line search along the straight step, first step from the flat sheet (before)",
+     NewtonMethod::kLineSearch, false, ExtrapolationRequest{}.snap_step_fraction, false},
     {"trust-region", "trust region, first step from the flat sheet", NewtonMethod::kTrustRegion,
      false},
     {"trust-region-tangent", "trust region, first step along the tangent",
@@ -91,6 +94,7 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   request.newton_method = variant.method;
   request.tangent_predictor_off_flat = variant.tangent_predictor_off_flat;
   request.snap_step_fraction = variant.snap_step_fraction;
+  request.newton.follow_rotations = variant.follow_rotations;
   request.modes = {{mode, 1.0}};
   request.max_linearised_fold_angle_deg = kFoldDegrees;
   request.steps = kScheduleSteps;

@@ -82,6 +82,7 @@ QualitySettings resolve_quality(const v1::SolverSettings& settings) {
   }
   out.modes.mass = to_core_mass(settings.mass());
   if (settings.project_hessian()) out.newton.projection = HessianProjection::kPerElement;
+  if (settings.straight_line_search()) out.newton.follow_rotations = false;
   return out;
 }
 

@@ -96,21 +96,26 @@ StatusOr<bool> StrainSpaceContinuation::start() {
 }
 
 Eigen::VectorXd StrainSpaceContinuation::predicted_start(double next) {
-  Eigen::VectorXd x0 = x_;
   const bool off_flat = c_ == 0.0 && reference_flat_;
-  if (request_.tangent_predictor && solver_.assembler().dofs().free_count() > 0 &&
-      (!off_flat || request_.tangent_predictor_off_flat)) {
-    // The full tangent step, even where it stretches the membrane: Newton removes the
-    // stiff membrane error in an iteration or two, and the bending shape it carries is
-    // what saves iterations (measured: force- or energy-safeguarded predictors took 3x
-    // more iterations per step on the 20x20 sheet).
-    Eigen::VectorXd predictor = (next - c_) * solver_.rest_strain_sensitivity(x_, direction_);
-    // With contact the predictor must not carry the sheet through itself (the solve
-    // starts from x0 unchecked): shorten it to the CCD-safe fraction.
-    if (contact_ != nullptr) predictor *= contact_->max_step(x_, predictor);
-    x0 += predictor;
+  if (!request_.tangent_predictor || solver_.assembler().dofs().free_count() == 0 ||
+      (off_flat && !request_.tangent_predictor_off_flat)) {
+    return x_;
   }
-  return x0;
+  // The full tangent step, even where it stretches the membrane: Newton removes the stiff
+  // membrane error in an iteration or two, and the bending shape it carries is what saves
+  // iterations (measured: force- or energy-safeguarded predictors took 3x more iterations
+  // per step on the 20x20 sheet). Along finite rotations where the solver follows them, so
+  // that the faces it turns keep their lengths.
+  Eigen::VectorXd predictor = (next - c_) * solver_.rest_strain_sensitivity(x_, direction_);
+  if (solver_.follows_rotations()) {
+    Eigen::VectorXd followed;
+    solver_.follow_step(x_, predictor, 1.0, followed);
+    predictor = followed - x_;
+  }
+  // With contact the predictor must not carry the sheet through itself (the solve starts
+  // from x0 unchecked): shorten it to the CCD-safe fraction of the segment to its end.
+  if (contact_ != nullptr) predictor *= contact_->max_step(x_, predictor);
+  return x_ + predictor;
 }
 
 SolveResult StrainSpaceContinuation::refresh() {

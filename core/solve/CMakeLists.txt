@@ -7,4 +7,5 @@ target_sources(modalfold_core PRIVATE
   shifted_factorization.cpp
   sparse_cholesky.cpp
   static_solver.cpp
+  rotation_following_path.cpp
   trust_region.cpp)

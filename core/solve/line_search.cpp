@@ -31,4 +31,20 @@ LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energ
   return {};
 }
 
+double expand_while_decreasing(double alpha, double energy, int max_doublings,
+                               const std::function<double(double alpha)>& energy_at) {
+  double best_alpha = alpha;
+  double best_energy = energy;
+  bool last_was_best = true;  // the caller's last trial was at `alpha`
+  for (int k = 0; k < max_doublings; ++k) {
+    const double trial = energy_at(2.0 * best_alpha);
+    last_was_best = trial < best_energy;
+    if (!last_was_best) break;
+    best_alpha *= 2.0;
+    best_energy = trial;
+  }
+  if (!last_was_best) energy_at(best_alpha);
+  return best_alpha;
+}
+
 }  // namespace modalfold

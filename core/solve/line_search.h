@@ -26,4 +26,13 @@ LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energ
                                       const std::function<double(double alpha)>& energy_at,
                                       const std::function<bool(double alpha)>& round_off = {});
 
+/// After a shifted step was accepted whole: doubles α from `alpha` while the energy keeps
+/// falling, at most `max_doublings` times, and returns the α of the lowest energy seen
+/// (`alpha` itself when the first doubling does not lower it). Near a saddle the shift
+/// shortens the step along negative curvature by about μ/(μ − |λ|), so the escape grows by
+/// only ~10 % per iteration; energy evaluations are what lengthening it costs. energy_at
+/// is last called at the returned α (its side effects, such as a trial state, are that α's).
+double expand_while_decreasing(double alpha, double energy, int max_doublings,
+                               const std::function<double(double alpha)>& energy_at);
+
 }  // namespace modalfold

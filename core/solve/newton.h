@@ -50,6 +50,13 @@ struct NewtonOptions {
   double initial_shift = 1e-8;
   double max_shift = 1e6;
   HessianProjection projection = HessianProjection::kNone;
+  /// kLineSearch's step and the continuation's tangent predictor taken along finite
+  /// rotations (rotation_following_path.h) where the DOF map allows, not along the straight
+  /// line; with it, a shifted step taken whole is lengthened while the energy falls. Off: the
+  /// straight line search as before. Measured (fold_bench, off as variant "straight"): the
+  /// main job 1457 → 673 Newton iterations, the first steps off the flat 40x40 sheet (modes
+  /// 6-12) 446 → 207.
+  bool follow_rotations = true;
   int threads = 1;
 };
 

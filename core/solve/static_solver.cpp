@@ -18,6 +18,11 @@ namespace {
 /// step needs (it only needs a descent direction).
 constexpr int kInverseIterations = 30;
 
+/// How far a shifted step may be lengthened (2^8 times): enough to leave a saddle in a few
+/// iterations where the shift lets its escape grow by ~10 % per iteration (measured on the
+/// first step of 40x40 mode 7: 27 iterations at residual ~1e-4 growing 1.11x each).
+constexpr int kMaxSaddleStepDoublings = 8;
+
 /// The trust-region step is accepted when the energy falls by more than this fraction of
 /// the model's prediction (any real decrease: a rejected step costs a factorization).
 constexpr double kAcceptRatio = 1e-4;
@@ -208,10 +213,20 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   }
 
   // Armijo backtracking on the energy (along the curve, its slope at 0 the step's), from the
-  // largest step the extra term allows.
+  // largest step the extra term allows. Along finite rotations the trial point is checked
+  // instead: the straight segment to it must be valid for the extra term (CCD), which keeps
+  // the path intersection-free however far the straight step would have gone.
+  const bool follow = follows_rotations();
+  const Eigen::VectorXd full_step = follow ? dofs.expand(step) : Eigen::VectorXd();
   const double alpha0 =
-      extra_ != nullptr ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
+      extra_ != nullptr && !follow ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
   auto energy_at = [&](double alpha) {
+    if (follow) {
+      follow_step(x, full_step, alpha, candidate_);
+      if (extra_ != nullptr && extra_->max_step(x, candidate_ - x) < 1.0)
+        return std::numeric_limits<double>::infinity();
+      return total_energy(candidate_, rest);
+    }
     candidate_ = x;
     dofs.add_reduced(alpha * step, candidate_);
     if (acceleration.size() > 0) {
@@ -226,8 +241,14 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   // Where the energy change is round-off, a first step that reduces the force is progress.
   const double max_force = max_abs(g);
   auto round_off = [&](double) { return reduces_force(candidate_, rest, max_force); };
-  const LineSearchOutcome line_search =
+  LineSearchOutcome line_search =
       armijo_backtracking(options_, energy, slope, alpha0, energy_at, round_off);
+  if (follow && line_search.accepted && shift > 0.0 && line_search.alpha == alpha0) {
+    // A shifted step taken whole is short along the negative curvature it escapes (with
+    // the straight path, kept as it was for comparison: follow_rotations off).
+    line_search.alpha =
+        expand_while_decreasing(alpha0, energy_at(alpha0), kMaxSaddleStepDoublings, energy_at);
+  }
   outcome.step_length = line_search.alpha;
   outcome.accepted = line_search.accepted;
   outcome.stalled = !line_search.accepted;
@@ -289,6 +310,21 @@ NewtonStep StaticSolver::trust_region_step(const Eigen::VectorXd& x, const Eigen
   radius_ = next_trust_radius(radius_, ratio, step_norm);
   outcome.stalled = radius_ < kMinRadiusFraction * initial_radius_;
   return outcome;
+}
+
+bool StaticSolver::follows_rotations() {
+  if (!options_.follow_rotations || method_ != NewtonMethod::kLineSearch) return false;
+  if (!rotation_path_) rotation_path_.emplace(sheet_->mesh(), assembler_.dofs());
+  return rotation_path_->usable();
+}
+
+void StaticSolver::follow_step(const Eigen::VectorXd& x, const Eigen::VectorXd& step, double alpha,
+                               Eigen::VectorXd& out) {
+  if (follows_rotations()) {
+    rotation_path_->positions(x, step, alpha, out);
+  } else {
+    out = x + alpha * step;
+  }
 }
 
 Eigen::VectorXd StaticSolver::solve_last_hessian(const Eigen::VectorXd& rhs) const {

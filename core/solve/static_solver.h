@@ -5,12 +5,14 @@
 /// Hessian's factor can serve sensitivities (dx/dc = −H⁻¹ ∂f/∂c) without refactoring.
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "core/model/sheet_assembler.h"
 #include "core/solve/extra_potential.h"
 #include "core/solve/merged_hessian.h"
 #include "core/solve/newton.h"
 #include "core/solve/newton_loop.h"
+#include "core/solve/rotation_following_path.h"
 #include "core/solve/shifted_factorization.h"
 #include "core/solve/sparse_cholesky.h"
 
@@ -49,6 +51,14 @@ class StaticSolver {
   /// zero on fixed DOFs): dx/dc = −H⁻¹ (d∇W/d rest · direction).
   Eigen::VectorXd rest_strain_sensitivity(const Eigen::VectorXd& x,
                                           const Eigen::VectorXd& direction);
+
+  /// The point at `alpha` along the full step `step` (3n) from x: through finite rotations
+  /// where options().follow_rotations holds and the DOF map allows (rotation_following_path.h),
+  /// else x + alpha·step.
+  void follow_step(const Eigen::VectorXd& x, const Eigen::VectorXd& step, double alpha,
+                   Eigen::VectorXd& out);
+  /// True when follow_step leaves the straight line.
+  bool follows_rotations();
 
   /// Solves H y = rhs (reduced) with the factorization of the last solve's final Hessian.
   Eigen::VectorXd solve_last_hessian(const Eigen::VectorXd& rhs) const;
@@ -99,6 +109,8 @@ class StaticSolver {
   ShiftLadder ladder_;  ///< its memory is reset by every solve
   Evaluation trial_evaluation_;
   Eigen::VectorXd candidate_;
+  /// Built at the first use (follow_step): most solvers of a sheet never need it.
+  std::optional<RotationFollowingPath> rotation_path_;
   /// The trust region: its radius [m] (Euclidean, free DOFs) carries across iterations and
   /// solves (continuation sub-steps ask similar steps), as does the last indefinite
   /// Hessian's shift, where the next indefinite one starts its search.

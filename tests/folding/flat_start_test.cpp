@@ -30,6 +30,11 @@ struct FirstStep : ::testing::TestWithParam<int> {
     request.max_linearised_fold_angle_deg = kFirstStepDeg;
     request.steps = 1;
     request.tangent_predictor_off_flat = tangent_off_flat;
+    // The straight line search, for which the flat start was measured and chosen: along
+    // finite rotations (the default) the two starts cost about the same on a first step
+    // (20x20 mode 6: 34 against 33), and the flat start wins over whole folds (fold_bench:
+    // the main job 304 against 1348 iterations).
+    request.newton.follow_rotations = false;
     auto result = extrapolate(*sheet, *modes, request);
     EXPECT_TRUE(result.ok()) << result.status().to_string();
     EXPECT_TRUE(result->completed) << result->failure.to_string();

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "core/contact/distance/triangle_intersection.h"
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
@@ -12,9 +14,11 @@
 namespace modalfold {
 namespace {
 
-/// Mode 6 (the first bending mode) of a 12×12 square rolls the sheet into a tube; past ~40°
-/// the touching layers slide and the branch ends: measured, no sub-step down to 1/1024 of
-/// the nominal step converges within 100 Newton iterations.
+/// Mode 6 (the first bending mode) of a 12×12 square rolls the sheet into a tube. Along the
+/// straight Newton step, past ~40° the touching layers slide and the branch ends for the
+/// solver: measured, no sub-step down to 1/1024 of the nominal step converges within 100
+/// Newton iterations. The snap-through tests use that solver; following rotations (the
+/// default) the tube rolls on without a snap (the last test).
 struct RolledTube : ::testing::Test {
   const Sheet sheet = testing::make_sheet(testing::square_mesh(12));
   LinearModes modes;
@@ -25,8 +29,9 @@ struct RolledTube : ::testing::Test {
     ASSERT_TRUE(computed.ok()) << computed.status().to_string();
     modes = *computed;
   }
-  ExtrapolationRequest request(bool snap_through) const {
+  ExtrapolationRequest request(bool snap_through, bool follow_rotations = false) const {
     ExtrapolationRequest r;
+    r.newton.follow_rotations = follow_rotations;
     r.modes = {{6, 1.0}};
     r.max_linearised_fold_angle_deg = 90.0;
     r.steps = 10;
@@ -61,6 +66,24 @@ TEST_F(RolledTube, SnapThroughReachesTheEndWithEveryStateAnIntersectionFreeEquil
   EXPECT_GE(snapped, 1) << "the scene must really end its branch";
   // The rolled tube keeps rolling: the last state folds further than the one before the snap.
   EXPECT_GT(result->steps.back().max_fold_angle_deg, result->steps.front().max_fold_angle_deg);
+}
+
+TEST_F(RolledTube, FollowingRotationsTheTubeRollsToTheEndWithoutASnap) {
+  const auto straight = extrapolate(sheet, modes, request(true));
+  const auto followed = extrapolate(sheet, modes, request(false, true));
+  ASSERT_TRUE(straight.ok() && followed.ok());
+  ASSERT_TRUE(followed->completed) << followed->failure.to_string();
+  ASSERT_EQ(followed->steps.size(), 10u);
+  for (const StepRecord& s : followed->steps) {
+    EXPECT_TRUE(s.converged) << "step " << s.step;
+    EXPECT_TRUE(s.stable) << "step " << s.step;
+    EXPECT_FALSE(s.snapped) << "step " << s.step;
+    EXPECT_FALSE(mesh_self_intersects(sheet.mesh(), s.positions)) << "step " << s.step;
+  }
+  EXPECT_GT(followed->steps.back().max_fold_angle_deg, followed->steps.front().max_fold_angle_deg);
+  EXPECT_LT(followed->total_newton_iterations, straight->total_newton_iterations);
+  std::printf("rolled tube: %d Newton iterations following rotations, %d straight\n",
+              followed->total_newton_iterations, straight->total_newton_iterations);
 }
 
 }  // namespace

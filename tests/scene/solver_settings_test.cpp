@@ -135,11 +135,14 @@ TEST(SolverSettings, NonZeroFieldsOverrideThePreset) {
   settings.set_threads(3);
   settings.set_mass(v1::MASS_MODEL_NONE);
   settings.set_project_hessian(true);
+  settings.set_straight_line_search(true);
   settings.set_armijo(0.25);
   settings.set_backtrack(0.7);
   settings.set_line_search_steps(9);
   settings.set_min_step_fraction(0.125);
   const QualitySettings q = resolve_quality(settings);
+  EXPECT_FALSE(q.newton.follow_rotations);
+  EXPECT_TRUE(resolve_quality(v1::SolverSettings{}).newton.follow_rotations);
   EXPECT_EQ(q.newton.armijo, 0.25);
   EXPECT_EQ(q.newton.backtrack, 0.7);
   EXPECT_EQ(q.newton.max_line_search_steps, 9);

@@ -32,10 +32,13 @@ struct FoldProblem {
   }
 };
 
+/// `follow_rotations` false: kLineSearch along the straight step, the baseline the curved
+/// steps were measured against.
 inline SolveResult solve_with(const FoldProblem& problem, NewtonMethod method,
-                              const Eigen::VectorXd& start) {
+                              const Eigen::VectorXd& start, bool follow_rotations = true) {
   NewtonOptions options;
   options.max_iterations = 200;
+  options.follow_rotations = follow_rotations;
   StaticSolver solver(problem.sheet, options, method);
   return solver.solve(start, problem.rest);
 }

@@ -21,7 +21,7 @@ SolveResult curved_solve(const FoldProblem& problem, const Eigen::VectorXd& star
 TEST(GeodesicAccelerationNewton, TakesTheFirstStepOffTheFlatSheetInFewerIterations) {
   const FoldProblem problem(kFirstStepDeg);
   const SolveResult straight =
-      testing::solve_with(problem, NewtonMethod::kLineSearch, problem.flat);
+      testing::solve_with(problem, NewtonMethod::kLineSearch, problem.flat, false);
   const SolveResult curved = curved_solve(problem, problem.flat);
   ASSERT_TRUE(straight.converged()) << solve_status_name(straight.status);
   ASSERT_TRUE(curved.converged()) << solve_status_name(curved.status);

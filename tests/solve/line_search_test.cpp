@@ -70,5 +70,37 @@ TEST(LineSearch, RoundOffHookIsAskedOnlyForAFirstTrialLostInRoundOff) {
   EXPECT_EQ(asked, 0);
 }
 
+TEST(ExpandWhileDecreasing, DoublesToTheLowestEnergySeenAndEndsThere) {
+  // Minimum at 10: from 1, the energies at 2, 4 and 8 fall, at 16 it rises.
+  std::vector<double> tried;
+  const double alpha = expand_while_decreasing(1.0, parabola(1.0, 10.0), 8, [&](double a) {
+    tried.push_back(a);
+    return parabola(a, 10.0);
+  });
+  EXPECT_EQ(alpha, 8.0);
+  EXPECT_EQ(tried, (std::vector<double>{2.0, 4.0, 8.0, 16.0, 8.0}));
+}
+
+TEST(ExpandWhileDecreasing, KeepsTheStepWhenDoublingDoesNotHelpAndStopsAtItsLimit) {
+  std::vector<double> tried;
+  auto record = [&](double minimum) {
+    return [&tried, minimum](double a) {
+      tried.push_back(a);
+      return parabola(a, minimum);
+    };
+  };
+  // Minimum at 1: the doubled step is worse; the last trial is the kept step's.
+  EXPECT_EQ(expand_while_decreasing(1.0, 0.0, 8, record(1.0)), 1.0);
+  EXPECT_EQ(tried.back(), 1.0);
+  // Minimum far away: two doublings allowed, two taken.
+  tried.clear();
+  EXPECT_EQ(expand_while_decreasing(1.0, parabola(1.0, 1e6), 2, record(1e6)), 4.0);
+  EXPECT_EQ(tried.back(), 4.0);
+  // A non-finite trial is no decrease.
+  EXPECT_EQ(expand_while_decreasing(1.0, 1.0, 8,
+                                    [](double) { return std::numeric_limits<double>::infinity(); }),
+            1.0);
+}
+
 }  // namespace
 }  // namespace modalfold

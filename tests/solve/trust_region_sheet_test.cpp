@@ -9,8 +9,11 @@ namespace {
 
 using testing::FoldProblem;
 
+/// The line search along the straight step, as the trust region was measured against (along
+/// finite rotations it reaches the same energy in another image of the fold under the
+/// square's symmetry).
 SolveResult solve_with(const FoldProblem& problem, NewtonMethod method) {
-  return testing::solve_with(problem, method, problem.start);
+  return testing::solve_with(problem, method, problem.start, false);
 }
 
 TEST(TrustRegionNewton, ReachesTheLineSearchMinimumOnASmallSheet) {
