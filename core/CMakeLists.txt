@@ -1,9 +1,9 @@
 # modalfold_core: pure numerics (Eigen, CHOLMOD, Spectra; fmt for messages). No Protobuf, gRPC or
 # logging library here: the service and the CLI log, core returns what happened.
-# modalfold_common: Status and StatusOr, and the escaping of wire text for messages and logs,
-# for code that reports errors without numerics (the server's runtime: worker pool, job
-# runner, durable files).
-add_library(modalfold_common STATIC common/log_escape.cpp common/status.cpp)
+# modalfold_common: Status and StatusOr, the escaping of wire text and the writing of sizes for
+# messages and logs, for code that reports errors without numerics (the server's runtime:
+# worker pool, job runner, durable files).
+add_library(modalfold_common STATIC common/byte_size.cpp common/log_escape.cpp common/status.cpp)
 target_include_directories(modalfold_common PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/modalfold>)
 # Installed with the client library (cmake/install.cmake): the warning policy is build-only.

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/byte_size.h"
 #include "core/common/status.h"
 
 namespace modalfold::server {
@@ -129,7 +130,5 @@ std::optional<std::int64_t> physical_memory();
 /// --max-memory's default: the smaller of the cgroup limit and physical memory, less a
 /// margin for what is not a computation (sessions, gRPC buffers, the allocator's slack).
 std::int64_t default_memory_budget();
-/// "1.5 GiB", "320 MiB", "12 KiB", "100 B": sizes in messages and logs.
-std::string format_bytes(std::int64_t bytes);
 
 }  // namespace modalfold::server

@@ -65,7 +65,10 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// swept superset, quadratic in the mesh (12.4 GiB at 320x320, against this model's 6 GiB);
 /// with the superset filtered (docs/contact.md) it is linear again: 48x48 (the test's case)
 /// 42 MB of growth against 122 MB estimated, 80x80 and 120x120 whole-process peaks of 200
-/// and 343 MB against 338 and 781 MB.
+/// and 343 MB against 338 and 781 MB. A sheet lying flat on itself needs far more (its
+/// contact Hessian's entries: 73 KiB per face as solve_memory.h counts them, 160x160), which
+/// no estimate can foresee; this share is therefore also the solves' runtime limit
+/// (extrapolation_state_allowance), not a promise that any fold fits it.
 constexpr std::int64_t kContactBytesPerFace = 16 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
@@ -192,23 +195,49 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
          mode_result_bytes(size, options.count);
 }
 
-std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
-  return assembly_bytes(size, threads) + factor_bytes(size, equilibrium_factor_nonzeros(size)) +
-         kNewtonVectors * 3 * size.vertices * kValueBytes +
+std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact) {
+  return factor_bytes(size, equilibrium_factor_nonzeros(size)) +
          (contact ? kContactBytesPerFace * size.faces : 0);
 }
 
-std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
-                                 bool modes_cached) {
-  const ExtrapolationRequest& request = plan.request;
+std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
+  return assembly_bytes(size, threads) + kNewtonVectors * 3 * size.vertices * kValueBytes +
+         equilibrium_state_bytes(size, contact);
+}
+
+namespace {
+
+/// Extrapolate's equilibrium solves, with the vectors of its modes and kept positions.
+std::int64_t extrapolation_solve_bytes(const SheetSize& size, const ExtrapolationRequest& request) {
   const std::int64_t per_step = size.vertices * kVectorBytesPerVertex;
   const std::int64_t kept = request.keep_positions ? std::int64_t{request.steps} * per_step : 0;
-  const std::int64_t solve =
-      equilibrium_bytes(size, request.newton.threads, request.contact.mode != ContactMode::kOff) +
-      std::int64_t(request.modes.size()) * per_step + kept;
-  const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+  return equilibrium_bytes(size, request.newton.threads,
+                           request.contact.mode != ContactMode::kOff) +
+         std::int64_t(request.modes.size()) * per_step + kept;
+}
+
+std::int64_t modes_first_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                               bool modes_cached) {
+  return modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+}
+
+}  // namespace
+
+std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                                 bool modes_cached) {
+  const std::int64_t solve = extrapolation_solve_bytes(size, plan.request);
+  const std::int64_t modes = modes_first_bytes(size, plan, modes_cached);
   return kComputationOverhead + std::max(solve, modes) +
          mode_result_bytes(size, plan.mode_options.count);
+}
+
+std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
+                                           bool modes_cached) {
+  const bool contact = plan.request.contact.mode != ContactMode::kOff;
+  const std::int64_t solve = extrapolation_solve_bytes(size, plan.request);
+  const std::int64_t modes = modes_first_bytes(size, plan, modes_cached);
+  // Where computing the modes first costs more, the solves may use the difference too.
+  return equilibrium_state_bytes(size, contact) + std::max<std::int64_t>(modes - solve, 0);
 }
 
 std::int64_t extrapolation_stream_bytes(const SheetSize& size, const ExtrapolationPlan& plan,

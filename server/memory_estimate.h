@@ -18,6 +18,10 @@
 ///     step's record, and the positions of as many steps as the stream buffers);
 ///   * contact lists and the fill of the barrier's couplings, per face, when contact is not off.
 /// Estimates err high: a request admitted must fit; the test measures one against the peak.
+/// What contact adds cannot be known before the fold (it grows with the area in contact:
+/// docs/contact.md, "Memory of a fold with contact"), so an extrapolation's solves hold their
+/// factor and contact's Hessian entries against their share of the estimate at runtime
+/// (extrapolation_state_allowance) and end RESOURCE_EXHAUSTED past it.
 
 #include <cstdint>
 
@@ -58,9 +62,17 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
 std::int64_t mode_result_bytes(const SheetSize& size, int count);
 /// One equilibrium solver (assembler, factor, Newton's vectors, contact lists).
 std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact);
+/// Of equilibrium_bytes, what only the solve's states decide: the factor (the model's) and,
+/// with contact, contact's allowance (its lists, Hessian entries and their fill).
+std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact);
 /// Extrapolate's computation, computing modes first unless `modes_cached`.
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
                                  bool modes_cached);
+/// Of extrapolation_bytes, what its equilibrium solves may hold in their factor and contact's
+/// Hessian entries (NewtonOptions::memory_limit_bytes): contact decides these at runtime, so
+/// they are bounded there, against this share of the reservation (solve_memory.h).
+std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
+                                           bool modes_cached);
 /// Extrapolate's events waiting for a slow reader (event_queue.h): every step's record, and
 /// positions of at most `payload_capacity` steps. Held until the stream ends, which may be
 /// after the computation.

@@ -98,7 +98,7 @@ bool modes_cached(const SessionState& session, const ModeOptions& options) {
 /// then the steps, each streamed as it is done, then the summary.
 Status run_extrapolation(SessionStore& sessions, SessionState& session,
                          const ExtrapolationPlan& plan, const AppliedLimits& limits,
-                         StreamSink<v1::ExtrapolateEvent>& sink) {
+                         std::int64_t reserved_bytes, StreamSink<v1::ExtrapolateEvent>& sink) {
   using Event = v1::ExtrapolateEvent;
   const auto start = std::chrono::steady_clock::now();
   auto modes = ensure_modes(sessions, session, plan.mode_options,
@@ -139,6 +139,15 @@ Status run_extrapolation(SessionStore& sessions, SessionState& session,
   auto result = extrapolate(*session.sheet(), *modes->modes, plan.request, callbacks);
   if (!result.ok()) return result.status();
   if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
+  if (result->failure.code() == StatusCode::kResourceExhausted) {
+    // Over the reservation's share for what contact decides (the solve stopped before
+    // allocating it): the call ends as --max-job-seconds ends one, after its steps.
+    return {StatusCode::kResourceExhausted,
+            fmt::format("Extrapolate stopped at {} (of its memory estimate of {}: how much of the "
+                        "sheet comes into contact is not known before the fold); the steps sent "
+                        "so far are its partial result",
+                        result->failure.message(), format_bytes(reserved_bytes))};
+  }
   Event summary;
   *summary.mutable_summary() = to_summary(*result, seconds_since(start));
   set_limits(limits, *summary.mutable_summary()->mutable_limits());
@@ -396,13 +405,17 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     auto memory = admission_.reserve_parts({bytes(), buffer_bytes}, claim, wait);
     if (!memory.ok()) return to_grpc_status(memory.status());
     const MemoryReservationPtr buffer = (*memory)[1];
+    // What contact decides is bounded at runtime, by its share of the reservation.
+    planned->request.newton.memory_limit_bytes = extrapolation_state_allowance(
+        size, *planned, modes_cached(*session, planned->mode_options));
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),
         [this, plan = std::move(planned).value(), limits = *applied,
          admitted = Admitted{session, std::move(*lease), std::move(*slot),
                              std::move((*memory)[0])}](StreamSink<Event>& sink) {
-          return run_extrapolation(sessions_, *admitted.session, plan, limits, sink);
+          return run_extrapolation(sessions_, *admitted.session, plan, limits,
+                                   admitted.memory->bytes(), sink);
         },
         step_positions_shedding(request->every_position()));
   });

@@ -48,7 +48,7 @@ SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Ei
     const Eigen::VectorXd start = result.positions + perturbation;
     SolveResult trial = solver.solve(start, rest, callback, max_iterations);
     iterations += trial.iterations;
-    if (trial.status == SolveStatus::kCancelled) return trial;
+    if (ends_computation(trial.status)) return trial;
     if (trial.converged() && trial.energy < best.energy) {
       best = trial;
       escaped = true;
@@ -59,9 +59,23 @@ SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Ei
     // Leave the solver's factorization at the accepted state for the next predictor.
     SolveResult settled = solver.solve(best.positions, rest, callback);
     iterations += settled.iterations;
-    return settled.converged() ? settled : best;
+    return settled.converged() || ends_computation(settled.status) ? settled : best;
   }
   return result;
+}
+
+bool ends_computation(SolveStatus status) {
+  return status == SolveStatus::kCancelled || status == SolveStatus::kMemoryExceeded;
+}
+
+bool StrainSpaceContinuation::stops(SolveStatus status) {
+  was_cancelled_ = was_cancelled_ || status == SolveStatus::kCancelled;
+  memory_exceeded_ = memory_exceeded_ || status == SolveStatus::kMemoryExceeded;
+  return ends_computation(status);
+}
+
+Status StrainSpaceContinuation::memory_failure(const std::string& where) const {
+  return {StatusCode::kResourceExhausted, where + ": " + solver_.memory_failure().message()};
 }
 
 StrainSpaceContinuation::StrainSpaceContinuation(const ScheduleContext& context)
@@ -82,6 +96,10 @@ StrainSpaceContinuation::StrainSpaceContinuation(const ScheduleContext& context)
 StatusOr<bool> StrainSpaceContinuation::start() {
   state_ = solver_.solve(sheet_.reference_positions(), rest0_, context_.callbacks.on_iteration);
   if (state_.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
+  if (state_.status == SolveStatus::kMemoryExceeded) {
+    context_.result.failure = memory_failure("the reference state");
+    return false;
+  }
   if (!state_.converged()) {
     // Nothing to continue from (and no factorization for the predictor).
     context_.result.failure = numerical_failure(std::string("the reference state: Newton ") +
@@ -128,10 +146,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
     bool escaped = false;
     solved = solve_with_escape(solver_, sheet_, x0, rest, request_, on_iteration, escaped,
                                record.newton_iterations);
-    if (solved.status == SolveStatus::kCancelled) {
-      was_cancelled_ = true;
-      return false;
-    }
+    if (stops(solved.status)) return false;
     if (request_.adaptive && request_.snap_through &&
         solved.status == SolveStatus::kMaxIterations &&
         std::abs(sub_step_) <= request_.snap_step_fraction * std::abs(nominal)) {
@@ -139,10 +154,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
       solved = solve_with_escape(solver_, sheet_, solved.positions, rest, request_, on_iteration,
                                  escaped, record.newton_iterations,
                                  kSnapIterationFactor * request_.newton.max_iterations);
-      if (solved.status == SolveStatus::kCancelled) {
-        was_cancelled_ = true;
-        return false;
-      }
+      if (stops(solved.status)) return false;
       record.snapped = record.snapped || solved.converged();
       if (solved.converged()) ++snaps_;
     }
@@ -158,7 +170,9 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
       continue;
     }
     // The failed solve left a factorization at a bad state: refresh it at the last good x.
-    record.newton_iterations += refresh().iterations;
+    const SolveResult refreshed = refresh();
+    record.newton_iterations += refreshed.iterations;
+    if (stops(refreshed.status)) return false;
     if (!request_.adaptive || std::abs(sub_step_) / 2.0 < min_step_) {
       failure_ = "step " + std::to_string(record.step) + " at coefficient " + std::to_string(next) +
                  ": Newton " + solve_status_name(solved.status) + " at residual " +
@@ -204,8 +218,7 @@ Status StrainSpaceContinuation::place_by_angle(int k, StepRecord& record, SolveR
                              // The predictor of the next trial needs the factorization here.
                              const SolveResult refreshed = refresh();
                              record.newton_iterations += refreshed.iterations;
-                             was_cancelled_ = refreshed.status == SolveStatus::kCancelled;
-                             return !was_cancelled_;
+                             return !stops(refreshed.status);
                            },
                            [&] { return snaps_ > snaps_before_trial; }};
   return place_angle_step(request_, k, c_, context_.result.coefficient_per_degree,
@@ -250,6 +263,11 @@ StatusOr<ExtrapolationResult> StrainSpaceContinuation::run() {
     if (request_.max_fold_angle_deg) {
       const Status placed = place_by_angle(k, record, solved, escaped_any, angle);
       if (was_cancelled_) return cancelled("extrapolation cancelled");
+      if (memory_exceeded_) {
+        result.total_newton_iterations += record.newton_iterations;
+        result.failure = memory_failure("step " + std::to_string(k));
+        return result;
+      }
       if (!placed.ok()) {
         result.total_newton_iterations += record.newton_iterations;
         result.failure = placed;
@@ -257,7 +275,8 @@ StatusOr<ExtrapolationResult> StrainSpaceContinuation::run() {
       }
     } else if (!advance_to(context_.extent.nominal * k, record, solved, escaped_any)) {
       if (was_cancelled_) return cancelled("extrapolation cancelled");
-      result.failure = numerical_failure(failure_);
+      result.failure = memory_exceeded_ ? memory_failure("step " + std::to_string(k))
+                                        : numerical_failure(failure_);
       return result;
     }
     if (!finish_step(record, solved, escaped_any, start, contact_start))

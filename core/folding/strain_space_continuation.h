@@ -23,6 +23,10 @@ SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Ei
                               const NewtonCallback& callback, bool& escaped, int& iterations,
                               int max_iterations = 0);
 
+/// Whether a solve's end stops the whole computation (cancelled, or over its memory limit)
+/// rather than only the sub-step.
+bool ends_computation(SolveStatus status);
+
 class StrainSpaceContinuation {
  public:
   /// The solver and the contact term for the context's sheet and request; no solve yet.
@@ -36,7 +40,8 @@ class StrainSpaceContinuation {
   StatusOr<bool> start();
 
   /// Continues from (c, x) to `target` by sub-steps; false on failure (failure() says why; c
-  /// and x stay at the last converged sub-step) or cancellation (was_cancelled()). `solved` is the
+  /// and x stay at the last converged sub-step), cancellation (was_cancelled()) or a solve
+  /// over its memory limit (memory_exceeded()). `solved` is the
   /// last converged solve; `escaped_any` is set when a sub-step left a saddle.
   bool advance_to(double target, StepRecord& record, SolveResult& solved, bool& escaped_any);
 
@@ -49,11 +54,17 @@ class StrainSpaceContinuation {
   const Eigen::VectorXd& positions() const { return x_; }
   const std::string& failure() const { return failure_; }
   bool was_cancelled() const { return was_cancelled_; }
+  bool memory_exceeded() const { return memory_exceeded_; }
 
  private:
   /// The start of the sub-step to `next`: x moved along the tangent (when asked; from a flat
   /// reference state only when tangent_predictor_off_flat), shortened to what contact allows.
   Eigen::VectorXd predicted_start(double next);
+  /// Records a solve's end that stops the computation (ends_computation) and says whether
+  /// it does.
+  bool stops(SolveStatus status);
+  /// kResourceExhausted: `where` the solver ran out of its memory limit, and why.
+  Status memory_failure(const std::string& where) const;
   /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs.
   SolveResult refresh();
   /// Fills the step's record at the accepted state and emits it; false when cancelled.
@@ -77,6 +88,7 @@ class StrainSpaceContinuation {
   double min_step_;
   std::string failure_;
   bool was_cancelled_ = false;
+  bool memory_exceeded_ = false;
   int snaps_ = 0;  ///< snap-throughs so far, to tell whether a trial snapped
 };
 

@@ -5,6 +5,7 @@ target_sources(modalfold_core PRIVATE
   merged_hessian.cpp
   newton_loop.cpp
   shifted_factorization.cpp
+  solve_memory.cpp
   sparse_cholesky.cpp
   static_solver.cpp
   trust_region.cpp)

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <cstddef>
 #include <vector>
 
 namespace modalfold {
@@ -27,6 +28,14 @@ class ExtraPotential {
   /// triangles or upper only — the solver symmetrises by keeping row <= col) into `hessian`.
   virtual void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                                std::vector<Eigen::Triplet<double>>& hessian) const = 0;
+
+  /// How many Hessian entries add_derivatives at x will emit: asked first, so that the
+  /// solver can hold them against its memory limit before they are allocated
+  /// (solve_memory.h). 0 = not known, which the solver does not check.
+  virtual std::size_t hessian_entry_count(const Eigen::VectorXd& x) const {
+    (void)x;
+    return 0;
+  }
 
   /// Largest t in (0, 1] such that the straight path x + s dx, s in [0, t], stays valid
   /// (no intersection, all distances positive).

@@ -4,6 +4,7 @@
 /// Convergence is judged on free DOFs, with scale-free measures (see NewtonOptions).
 
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "core/common/status.h"
 #include "core/solve/progress.h"
@@ -51,9 +52,20 @@ struct NewtonOptions {
   double max_shift = 1e6;
   HessianProjection projection = HessianProjection::kNone;
   int threads = 1;
+  /// The most a solve may hold in what only its states decide (solve_memory.h: the factor of
+  /// a contact-merged Hessian and contact's Hessian entries), in bytes; 0 = no limit. Over
+  /// it, the solve ends kMemoryExceeded before allocating them (StaticSolver says why).
+  std::int64_t memory_limit_bytes = 0;
 };
 
-enum class SolveStatus { kConverged, kStalled, kMaxIterations, kDiverged, kCancelled };
+enum class SolveStatus {
+  kConverged,
+  kStalled,
+  kMaxIterations,
+  kDiverged,
+  kCancelled,
+  kMemoryExceeded,  ///< over NewtonOptions::memory_limit_bytes; ends the whole computation
+};
 const char* solve_status_name(SolveStatus status);
 
 struct SolveResult {

@@ -15,6 +15,10 @@ SolveResult run_newton(NewtonProblem& problem, const Eigen::VectorXd& x0, double
     result.residual = measures.residual;
     result.gradient_norm = measures.gradient_norm;
     result.iterations = iteration;
+    if (measures.memory_exceeded) {
+      result.status = SolveStatus::kMemoryExceeded;
+      return result;
+    }
     if (!std::isfinite(result.energy) || !std::isfinite(result.residual)) {
       result.status = SolveStatus::kDiverged;
       return result;

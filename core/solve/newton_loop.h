@@ -15,6 +15,9 @@ struct NewtonMeasures {
   double energy = 0.0;         ///< [J]
   double residual = 0.0;       ///< nondimensional: max force component / force scale
   double gradient_norm = 0.0;  ///< [N]
+  /// The evaluation would need more memory than the solve may hold: the solve ends
+  /// kMemoryExceeded at once.
+  bool memory_exceeded = false;
 };
 
 /// One step's outcome; an accepted step's new state is the problem's candidate().
@@ -43,7 +46,8 @@ class NewtonProblem {
 };
 
 /// Newton from x0 until the residual is at most `residual_tolerance` (converged), the
-/// iteration limit is reached, a step stalls or diverges, a measure turns non-finite, or
+/// iteration limit is reached, a step stalls or diverges, a measure turns non-finite, an
+/// evaluation exceeds the solve's memory (kMemoryExceeded), or
 /// the callback returns false (cancelled; it is called once per iteration that converged or
 /// stepped).
 SolveResult run_newton(NewtonProblem& problem, const Eigen::VectorXd& x0, double residual_tolerance,

@@ -8,6 +8,7 @@
 #include "core/model/sheet.h"
 #include "core/solve/geodesic_acceleration.h"
 #include "core/solve/line_search.h"
+#include "core/solve/solve_memory.h"
 #include "core/solve/trust_region.h"
 
 namespace modalfold {
@@ -47,7 +48,8 @@ const char* solve_status_name(SolveStatus status) {
       {SolveStatus::kStalled, "stalled"},
       {SolveStatus::kMaxIterations, "max_iterations"},
       {SolveStatus::kDiverged, "diverged"},
-      {SolveStatus::kCancelled, "cancelled"}};
+      {SolveStatus::kCancelled, "cancelled"},
+      {SolveStatus::kMemoryExceeded, "memory_exceeded"}};
   return lookup_or(kNames, status, "unknown");
 }
 
@@ -73,9 +75,18 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
                                                 Evaluation& out) {
   assembler_.evaluate(x, rest, derivatives, derivatives, out);
   const SparseUpper* hessian = &out.hessian;
+  std::size_t extra_entries = 0;
   if (extra_ != nullptr && extra_->active()) {
     out.energy.contact = extra_->energy(x);
     if (derivatives) {
+      // The entries, and the factor they will be merged into (at least the present one),
+      // must fit the solve's memory before any of them is allocated.
+      if (options_.memory_limit_bytes > 0) {
+        extra_entries = extra_->hessian_entry_count(x);
+        memory_failure_ = check_solve_memory(analysed_factor_bytes(cholesky_), extra_entries,
+                                             options_.memory_limit_bytes);
+        if (!memory_failure_.ok()) return out.hessian;
+      }
       const DofMap& dofs = assembler_.dofs();
       Eigen::VectorXd gradient = Eigen::VectorXd::Zero(x.size());
       std::vector<Eigen::Triplet<double>>& entries = extra_entries_;
@@ -98,6 +109,9 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
                              hessian->outerIndexPtr() + hessian->outerSize() + 1);
       analysed_inner_.assign(hessian->innerIndexPtr(),
                              hessian->innerIndexPtr() + hessian->nonZeros());
+      // The symbolic analysis knows the new factor's size before its values are allocated.
+      memory_failure_ = check_solve_memory(analysed_factor_bytes(cholesky_), extra_entries,
+                                           options_.memory_limit_bytes);
     }
     current_hessian_ = hessian;
   }
@@ -123,7 +137,7 @@ class StaticSolver::Iteration final : public NewtonProblem {
     solver_.evaluate_total(x, rest_, true, solver_.evaluation_);
     const Eigen::VectorXd& g = solver_.evaluation_.gradient;
     return {solver_.evaluation_.energy.total(), max_abs(g) / solver_.sheet_->force_scale(),
-            g.norm()};
+            g.norm(), !solver_.memory_failure_.ok()};
   }
 
   bool settle() override {
@@ -151,6 +165,7 @@ SolveResult StaticSolver::solve(const Eigen::VectorXd& x0, const Eigen::VectorXd
                                 const NewtonCallback& callback, int max_iterations) {
   const int iteration_limit = max_iterations > 0 ? max_iterations : options_.max_iterations;
   ladder_.memory = 0.0;
+  memory_failure_ = Status{};
   // A solve starts near its equilibrium (a continuation predictor): a radius grown over a
   // long descent before would let its first steps jump to another branch.
   radius_ = std::min(radius_, kSolveStartRadiusFraction * initial_radius_);

@@ -60,10 +60,15 @@ class StaticSolver {
 
   int factorizations() const { return ladder_.factorizations; }
 
+  /// Why the last solve ended kMemoryExceeded (kResourceExhausted, naming the factor, the
+  /// contact entries and the limit); OK otherwise.
+  const Status& memory_failure() const { return memory_failure_; }
+
  private:
   /// Elastic evaluation plus the extra potential when it is active; the Hessian returned is
   /// the elastic pattern's or, with the extra term, a combined matrix (re-analysed when its
-  /// pattern changes).
+  /// pattern changes). With the extra term's entries or the new factor over the memory
+  /// limit, memory_failure_ says so and the Hessian is not to be factored.
   const SparseUpper& evaluate_total(const Eigen::VectorXd& x, const Eigen::VectorXd& rest,
                                     bool derivatives, Evaluation& out);
   double total_energy(const Eigen::VectorXd& x, const Eigen::VectorXd& rest);
@@ -95,6 +100,7 @@ class StaticSolver {
   std::vector<Eigen::Triplet<double>> extra_entries_;
   std::vector<int> analysed_outer_, analysed_inner_;
   const SparseUpper* current_hessian_ = nullptr;
+  Status memory_failure_;  ///< of the last evaluation (solve_memory.h)
   double last_shift_ = 0.0;
   ShiftLadder ladder_;  ///< its memory is reset by every solve
   Evaluation trial_evaluation_;

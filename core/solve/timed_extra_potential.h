@@ -28,6 +28,9 @@ class TimedExtraPotential final : public ExtraPotential {
       return 0;
     });
   }
+  std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override {
+    return timed([&] { return inner_.hessian_entry_count(x); });
+  }
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
     return timed([&] { return inner_.max_step(x, dx); });
   }

@@ -144,5 +144,43 @@ TEST(ExtrapolationContact, AutoModeSwitchesOnAndPreventsTheRollFromPassingThroug
   EXPECT_FALSE(automatic->steps.front().contact_active);
 }
 
+TEST(ExtrapolationContact, AFoldWhoseContactExceedsItsMemoryLimitEndsWithItsStepsSoFar) {
+  // The roll above: its first steps come nowhere near, later ones switch contact on. A limit
+  // below any factor leaves the steps before contact alone and ends the fold where contact
+  // would merge its entries into the Hessian, before they are allocated.
+  const Sheet sheet = testing::make_sheet(testing::square_mesh(12));
+  const LinearModes modes = modes_of(sheet, 12);
+  ExtrapolationRequest request = request_for(7, 45.0, 6, ContactMode::kAuto);
+  const auto unlimited = extrapolate(sheet, modes, request);
+  ASSERT_TRUE(unlimited.ok() && unlimited->completed);
+
+  constexpr std::int64_t kTinyLimit = 1024;
+  request.newton.memory_limit_bytes = kTinyLimit;
+  const auto limited = extrapolate(sheet, modes, request);
+  ASSERT_TRUE(limited.ok()) << limited.status().to_string();
+  EXPECT_FALSE(limited->completed);
+  EXPECT_EQ(limited->failure.code(), StatusCode::kResourceExhausted);
+  const std::string& message = limited->failure.message();
+  EXPECT_NE(message.find("step "), std::string::npos) << message;
+  EXPECT_NE(message.find("its factor"), std::string::npos) << message;
+  EXPECT_NE(message.find("Hessian entries"), std::string::npos) << message;
+  EXPECT_NE(message.find("more than the 1 KiB its memory reservation"), std::string::npos)
+      << message;
+  // The steps before contact are kept, the same as without a limit.
+  ASSERT_FALSE(limited->steps.empty());
+  ASSERT_LT(limited->steps.size(), unlimited->steps.size());
+  for (size_t k = 0; k < limited->steps.size(); ++k) {
+    EXPECT_EQ(limited->steps[k].positions, unlimited->steps[k].positions) << "step " << k + 1;
+  }
+
+  // A limit the fold fits changes nothing.
+  constexpr std::int64_t kAmpleLimit = std::int64_t{1} << 30;
+  request.newton.memory_limit_bytes = kAmpleLimit;
+  const auto ample = extrapolate(sheet, modes, request);
+  ASSERT_TRUE(ample.ok() && ample->completed) << ample->failure.to_string();
+  ASSERT_EQ(ample->steps.size(), unlimited->steps.size());
+  EXPECT_EQ(ample->steps.back().positions, unlimited->steps.back().positions);
+}
+
 }  // namespace
 }  // namespace modalfold

@@ -81,6 +81,25 @@ TEST(MemoryEstimate, GrowsWithSizeModesThreadsAndKrylov) {
             extrapolation_bytes(square(40), plan, true));
 }
 
+TEST(MemoryEstimate, AnExtrapolationsContactAllowanceIsItsShareOfTheEstimate) {
+  ExtrapolationPlan plan;
+  plan.mode_options = modes(20);
+  plan.request.contact.mode = ContactMode::kOff;
+  const SheetSize size = square(80);
+  const std::int64_t factor_only = extrapolation_state_allowance(size, plan, true);
+  EXPECT_EQ(factor_only, equilibrium_state_bytes(size, false));
+  plan.request.contact.mode = ContactMode::kAuto;
+  const std::int64_t with_contact = extrapolation_state_allowance(size, plan, true);
+  EXPECT_EQ(with_contact, equilibrium_state_bytes(size, true));
+  EXPECT_GT(with_contact, factor_only + 16 * size.faces);  // contact's share, per face
+  EXPECT_LT(with_contact, extrapolation_bytes(size, plan, true));
+  // Modes computed first cost more than the fold here: the solves may use the difference.
+  plan.mode_options = modes(400);
+  const std::int64_t modes_first = extrapolation_state_allowance(size, plan, false);
+  EXPECT_GT(modes_first, with_contact);
+  EXPECT_LT(modes_first, extrapolation_bytes(size, plan, false));
+}
+
 TEST(MemoryEstimate, BoundsTheAssemblersHessianPattern) {
   for (BendingModel bending : {BendingModel::kHinge, BendingModel::kShapeOperator}) {
     for (int cells : {4, 20}) {
@@ -281,6 +300,12 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
   plan.request.max_linearised_fold_angle_deg = kFoldStepDegrees;
   plan.request.steps = 1;
   plan.request.contact.mode = ContactMode::kOn;
+  const Sheet reference =
+      modalfold::testing::make_sheet(modalfold::testing::square_mesh(kFoldCells));
+  // As the service runs it: what contact decides held against its share of the estimate,
+  // which this fold (contact on throughout) must not run out of.
+  plan.request.newton.memory_limit_bytes =
+      extrapolation_state_allowance(sheet_size(reference), plan, false);
   std::unique_ptr<Sheet> sheet;
   const std::int64_t growth = peak_growth_bytes(
       [&] {
@@ -291,11 +316,10 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
         const auto linear = compute_linear_modes(*sheet, plan.mode_options);
         if (!linear.ok()) ::_exit(1);
         const auto fold = extrapolate(*sheet, *linear, plan.request);
-        if (!fold.ok() || fold->steps.empty()) ::_exit(1);
+        if (!fold.ok() || !fold->completed) ::_exit(1);
       });
-  ASSERT_GT(growth, 0) << "peak RSS not measurable, or the fold failed";
-  const Sheet reference =
-      modalfold::testing::make_sheet(modalfold::testing::square_mesh(kFoldCells));
+  ASSERT_GT(growth, 0) << "peak RSS not measurable, or the fold failed (or ran out of its "
+                          "contact allowance)";
   const std::int64_t estimate = extrapolation_bytes(sheet_size(reference), plan, false);
   RecordProperty("fold_peak_growth_bytes", std::to_string(growth));
   RecordProperty("fold_estimate_bytes", std::to_string(estimate));

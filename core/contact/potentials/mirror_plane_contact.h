@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <cstddef>
 #include <vector>
 
 namespace modalfold {
@@ -37,6 +38,8 @@ class MirrorPlaneContact {
   void add_derivatives(const Eigen::VectorXd& x, double s_hat, double scale, bool project,
                        Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const;
+  /// At most as many Hessian entries as add_derivatives emits: a 3 × 3 block per gap.
+  std::size_t hessian_entry_bound() const { return 9 * gaps_.size(); }
   /// Largest t in [0, 1] such that every gap stays above xi on x + s dx, s in [0, t]
   /// (1 when none reaches xi; 0 if one is at or below xi already).
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi) const;

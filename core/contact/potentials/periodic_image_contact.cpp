@@ -1,5 +1,7 @@
 #include "core/contact/potentials/periodic_image_contact.h"
 
+#include <algorithm>
+
 #include "core/model/sheet.h"
 #include "core/model/sheet_elements.h"
 
@@ -67,6 +69,13 @@ Eigen::VectorXd PeriodicImageContact::patch_positions(const Eigen::VectorXd& x) 
   Eigen::VectorXd out = patch_displacement(x);
   for (size_t p = 0; p < offsets_.size(); ++p) out.segment<3>(3 * p) += offsets_[p];
   return out;
+}
+
+std::size_t PeriodicImageContact::hessian_entry_count(const Eigen::VectorXd& x) const {
+  const std::size_t patch_entries = patch_contact_.hessian_entry_count(patch_positions(x));
+  std::size_t most_sources = 1;
+  for (const std::vector<Source>& row : sources_) most_sources = std::max(most_sources, row.size());
+  return patch_entries * (most_sources * most_sources + 1);
 }
 
 void PeriodicImageContact::add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,

@@ -24,6 +24,15 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// change, and the superset's memory stops growing with the square of the mesh.
 constexpr double kSweptKeepGapFactor = 2.0;
 
+/// The Hessian entries add_derivatives emits for `constraints`: each constraint's whole
+/// 3k × 3k block (k vertices), both triangles.
+size_t constraint_hessian_entries(const std::vector<ContactConstraint>& constraints) {
+  size_t count = 0;
+  for (const auto& c : constraints)
+    count += static_cast<size_t>(9 * c.vertex_count() * c.vertex_count());
+  return count;
+}
+
 }  // namespace
 
 SelfContactPotential::SelfContactPotential(const Sheet& sheet, const ContactOptions& options,
@@ -181,9 +190,7 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
   Vector12d g;
   Matrix12d H;
   const std::vector<ContactConstraint>& constraints = constraints_at(x);
-  size_t entry_count = hessian.size();
-  for (const auto& c : constraints)
-    entry_count += static_cast<size_t>(9 * c.vertex_count() * c.vertex_count());
+  const size_t entry_count = hessian.size() + constraint_hessian_entries(constraints);
   // Grown geometrically: a vector the caller keeps then settles at its largest size instead
   // of moving to fresh (page-faulting) memory whenever a few more constraints are active.
   if (entry_count > hessian.capacity())
@@ -209,6 +216,11 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
       }
     }
   }
+}
+
+std::size_t SelfContactPotential::hessian_entry_count(const Eigen::VectorXd& x) const {
+  if (!active_) return 0;
+  return mirror_.hessian_entry_bound() + constraint_hessian_entries(constraints_at(x));
 }
 
 std::optional<ContactCandidates> SelfContactPotential::pairs_left_by_height_field(

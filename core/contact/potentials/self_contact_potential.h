@@ -103,6 +103,7 @@ class SelfContactPotential final : public ExtraPotential {
   double energy(const Eigen::VectorXd& x) const override;
   void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const override;
+  std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override;
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
   double min_distance() const override { return min_distance_; }
 

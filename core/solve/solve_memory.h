@@ -1,0 +1,36 @@
+#pragma once
+/// What a static solve holds that only its states decide, held against its memory limit
+/// (NewtonOptions::memory_limit_bytes) at runtime, because no estimate made before the solve
+/// can know it: the factor of a contact-merged Hessian, whose fill grows where contact
+/// couples distant parts of the sheet, and the contact term's Hessian entries, which grow
+/// with the area in contact (docs/contact.md, "Memory of a fold with contact"). Checked only
+/// while an extra term is active or changes the pattern: a solve without contact costs
+/// nothing here.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "core/common/status.h"
+
+namespace modalfold {
+
+class SparseCholesky;
+
+/// What one Hessian entry of an extra term costs a solve: the triplet (16 B) in a list
+/// grown by half its size (24 B), the merge's bookkeeping per triplet (MergedHessian: its
+/// packed sequence 8 B, two contribution buffers 2 × 16 B, the reduced row, column and
+/// column order 3 × 4 B), and, while the list grows, its old buffer beside the new one
+/// (16 B): 92 B, rounded up. Measured on a 160×160 sheet folded flat onto itself (33 M
+/// entries): the list 16 B and the merge 24 B per entry of fresh resident memory at the
+/// first merge, below this.
+inline constexpr std::int64_t kExtraHessianEntryBytes = 96;
+
+/// The bytes the numeric factor of the analysed pattern will hold (its values and row
+/// indices, from the symbolic analysis); 0 before an analysis.
+std::int64_t analysed_factor_bytes(const SparseCholesky& cholesky);
+
+/// OK when the factor and `extra_entries` Hessian entries fit `limit` bytes (0 = no limit);
+/// otherwise kResourceExhausted naming the figures and the limit.
+Status check_solve_memory(std::int64_t factor_bytes, std::size_t extra_entries, std::int64_t limit);
+
+}  // namespace modalfold
