@@ -16,13 +16,15 @@ Status check_solve_memory(std::int64_t factor_bytes, std::size_t extra_entries,
                           std::int64_t limit) {
   const std::int64_t entry_bytes =
       static_cast<std::int64_t>(extra_entries) * kExtraHessianEntryBytes;
-  if (limit <= 0 || factor_bytes + entry_bytes <= limit) return {};
+  const std::int64_t needed = factor_bytes + entry_bytes;
+  if (limit <= 0 || needed <= limit) return {};
   return {
       StatusCode::kResourceExhausted,
       fmt::format("the equilibrium solve with contact needs {} (its factor {}, contact's {} "
-                  "Hessian entries {}), more than the {} its memory reservation leaves for them",
-                  format_bytes(factor_bytes + entry_bytes), format_bytes(factor_bytes),
-                  extra_entries, format_bytes(entry_bytes), format_bytes(limit))};
+                  "Hessian entries {}), {} more than the {} its memory reservation leaves "
+                  "for them",
+                  format_bytes(needed), format_bytes(factor_bytes), extra_entries,
+                  format_bytes(entry_bytes), format_bytes(needed - limit), format_bytes(limit))};
 }
 
 }  // namespace modalfold

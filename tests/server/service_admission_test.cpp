@@ -24,6 +24,7 @@
 #include "scene/scene_convert.h"
 #include "server/memory_budget.h"
 #include "server/memory_estimate.h"
+#include "server/request_plans.h"
 #include "server/session_store.h"
 #include "tests/server/test_server.h"
 
@@ -393,6 +394,55 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
   for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
   EXPECT_GT(steps, 0);     // the steps so far reached the client
   EXPECT_LT(steps, 5000);  // and it did stop
+}
+
+TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaustedAfterItsSteps) {
+  // Mode 7 rolls a 12×12 sheet three times around at 150° per hinge; with d̂ at 0.45 of the
+  // mean edge (inside the clearance at rest) its layers hold many pairs within d̂, and from
+  // the fifth step on contact's Hessian entries need more than the estimate's share for
+  // them (16 KiB per face and the factor: about 5 MiB here; 8 MiB by step 7).
+  constexpr double kActivationEdgeFraction = 0.45;
+  constexpr int kSteps = 8;
+  start(testing::test_options());
+  v1::Scene scene = square_scene(12);
+  auto converted = scene::to_sheet_spec(scene, "");
+  ASSERT_TRUE(converted.ok());
+  auto sheet = Sheet::create(converted->spec);
+  ASSERT_TRUE(sheet.ok());
+  scene.mutable_contact()->set_mode(v1::CONTACT_MODE_AUTO);
+  scene.mutable_contact()->set_activation_distance(kActivationEdgeFraction *
+                                                   sheet->mean_edge_length());
+  const v1::Session session = testing::create_session(*stub_, scene);
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
+  const v1::ExtrapolateRequest request = testing::extrapolate_request(session.id(), 7, 150, kSteps);
+  auto plan = plan_extrapolation(request, scene, *sheet);
+  ASSERT_TRUE(plan.ok());
+  const std::int64_t allowance = extrapolation_state_allowance(sheet_size(*sheet), *plan, true);
+  const std::int64_t estimate = extrapolation_bytes(sheet_size(*sheet), *plan, true);
+
+  auto ctx = context();
+  auto reader = stub_->Extrapolate(ctx.get(), request);
+  auto result = testing::read_all(*reader);
+  ASSERT_EQ(result.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << result.status.error_message();
+  const std::string& message = result.status.error_message();
+  for (const std::string& part :
+       {std::string("Extrapolate stopped at step "), std::string("contact's "),
+        std::string("Hessian entries"), "more than the " + format_bytes(allowance),
+        "memory estimate of " + format_bytes(estimate), std::string("partial result")}) {
+    EXPECT_NE(message.find(part), std::string::npos) << part << " in: " << message;
+  }
+  int steps = 0;
+  for (const auto& event : result.events) {
+    steps += event.has_step() ? 1 : 0;
+    EXPECT_FALSE(event.has_summary());
+  }
+  RecordProperty("message", message);
+  RecordProperty("steps", std::to_string(steps));
+  EXPECT_GT(steps, 0);       // the steps before reached the client
+  EXPECT_LT(steps, kSteps);  // and the fold stopped
+  EXPECT_TRUE(testing::eventually(
+      [&] { return server_->server().memory_budget().reservations() == 0; }, 2s));
 }
 
 TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
