@@ -280,6 +280,8 @@ TEST(ContactPotential, GradientMatchesFiniteDifferencesOfTheEnergyAcrossConstrai
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     std::vector<Eigen::Triplet<double>> entries;
     contact.add_derivatives(scene.x, g, entries);
+    // What the solver holds against its memory limit before the entries exist.
+    EXPECT_EQ(contact.hessian_entry_count(scene.x), entries.size()) << rotation;
     auto energy = [&](const Eigen::VectorXd& y) { return contact.energy(y); };
     EXPECT_LE(testing::gradient_error(energy, scene.x, g, 1e-9), 1e-6) << rotation;
     // The exact Hessian (upper triangle, symmetric pairs once) against differences of the

@@ -132,6 +132,7 @@ TEST_P(PeriodicImageDerivatives, GradientAndHessianMatchFiniteDifferences) {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
   std::vector<Eigen::Triplet<double>> entries;
   contact.add_derivatives(x, g, entries);
+  EXPECT_GE(contact.hessian_entry_count(x), entries.size());  // a bound, for the memory limit
   auto energy = [&](const Eigen::VectorXd& y) { return contact.energy(y); };
   EXPECT_LE(testing::gradient_error(energy, x, g, 1e-9), 1e-6);
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
