@@ -41,8 +41,8 @@ class StrainSpaceContinuation {
 
   /// Continues from (c, x) to `target` by sub-steps; false on failure (failure() says why; c
   /// and x stay at the last converged sub-step), cancellation (was_cancelled()) or a solve
-  /// over its memory limit (memory_exceeded()). `solved` is the
-  /// last converged solve; `escaped_any` is set when a sub-step left a saddle.
+  /// over its memory limit (memory_exceeded()). `solved` is the last converged solve;
+  /// `escaped_any` is set when a sub-step left a saddle.
   bool advance_to(double target, StepRecord& record, SolveResult& solved, bool& escaped_any);
 
   /// Places step k at its measured-angle aim (a max_fold_angle_deg schedule), from the last

@@ -31,7 +31,7 @@ class ExtraPotential {
 
   /// How many Hessian entries add_derivatives at x will emit: asked first, so that the
   /// solver can hold them against its memory limit before they are allocated
-  /// (solve_memory.h). 0 = not known, which the solver does not check.
+  /// (solve_memory.h). 0 = not known: the solver then checks the factor alone.
   virtual std::size_t hessian_entry_count(const Eigen::VectorXd& x) const {
     (void)x;
     return 0;
