@@ -65,11 +65,15 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// swept superset, quadratic in the mesh (12.4 GiB at 320x320, against this model's 6 GiB);
 /// with the superset filtered (docs/contact.md) it is linear again: 48x48 (the test's case)
 /// 42 MB of growth against 122 MB estimated, 80x80 and 120x120 whole-process peaks of 200
-/// and 343 MB against 338 and 781 MB. A sheet lying flat on itself needs far more (its
-/// contact Hessian's entries: 73 KiB per face as solve_memory.h counts them, 160x160), which
-/// no estimate can foresee; this share is therefore also the solves' runtime limit
-/// (extrapolation_state_allowance), not a promise that any fold fits it.
-constexpr std::int64_t kContactBytesPerFace = 16 * 1024;
+/// and 343 MB against 338 and 781 MB. That fold hardly touches itself; what contact costs
+/// grows with the area in contact, mostly in its Hessian's entries, and this share is also
+/// the solves' runtime limit (extrapolation_state_allowance, solve_memory.h), so it is sized
+/// by that check's count of issue #23's contact case: the 40x40 fold of mode 6 to 90° at its
+/// snap-through into contact (9,285 constraints, 1.25M entries, a factor of 2.36M values),
+/// 128 MB, against 15 MB of the factor's model: 36 KiB per face; 16 KiB, the previous share,
+/// would stop that fold. A sheet lying flat on itself needs 64 KiB per face (160x160): the
+/// share covers about three quarters of it.
+constexpr std::int64_t kContactBytesPerFace = 40 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
 /// Per assembler thread beyond its buffers: an OpenMP worker's stack and arena slack.

@@ -37,11 +37,11 @@ const MergedHessian::Matrix& MergedHessian::merge(const Matrix& sheet,
 
 void MergedHessian::reduce_extra(const std::vector<Triplet>& extra, const DofMap& dofs) {
   // The reduced contributions Pᵀ H P with row <= col, in triplet order.
-  reduced_.clear();
+  contributions_.clear();
   reduced_row_.clear();
   reduced_col_.clear();
   // At most one contribution per triplet unless a free lattice's seam DOFs have several.
-  reduced_.reserve(extra.size());
+  contributions_.reserve(extra.size());
   reduced_row_.reserve(extra.size());
   reduced_col_.reserve(extra.size());
   sequence_.resize(extra.size());
@@ -51,7 +51,7 @@ void MergedHessian::reduce_extra(const std::vector<Triplet>& extra, const DofMap
     for (const DofEntry& r : dofs.entries(t.row())) {
       for (const DofEntry& q : dofs.entries(t.col())) {
         if (r.index > q.index) continue;
-        reduced_.push_back({static_cast<std::int32_t>(k), -1, r.weight * q.weight});
+        contributions_.push_back({static_cast<std::int32_t>(k), -1, r.weight * q.weight});
         reduced_row_.push_back(r.index);
         reduced_col_.push_back(q.index);
       }
@@ -65,8 +65,8 @@ void MergedHessian::sort_by_column(int n) {
   for (std::int32_t c : reduced_col_) ++column_start_[static_cast<size_t>(c) + 1];
   for (int j = 0; j < n; ++j) column_start_[j + 1] += column_start_[j];
   new_rows_.assign(column_start_.begin(), column_start_.end() - 1);  // fill cursors
-  by_column_.resize(reduced_.size());
-  for (size_t i = 0; i < reduced_.size(); ++i)
+  by_column_.resize(contributions_.size());
+  for (size_t i = 0; i < contributions_.size(); ++i)
     by_column_[static_cast<size_t>(new_rows_[reduced_col_[i]]++)] = static_cast<std::int32_t>(i);
 }
 
@@ -87,7 +87,7 @@ void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet
   std::vector<int>& inner = inner_;
   outer.assign(static_cast<size_t>(n) + 1, 0);
   inner.clear();
-  inner.reserve(static_cast<size_t>(sheet.nonZeros()) + reduced_.size());
+  inner.reserve(static_cast<size_t>(sheet.nonZeros()) + contributions_.size());
   for (int j = 0; j < n; ++j) {
     for (int p = sheet_outer[j]; p < sheet_outer[j + 1]; ++p) row_mark_[sheet_inner[p]] = j;
     new_rows_.clear();
@@ -115,11 +115,10 @@ void MergedHessian::build_pattern(const Matrix& sheet, const std::vector<Triplet
     }
     outer[static_cast<size_t>(j) + 1] = static_cast<int>(inner.size());
     for (std::int32_t b = column_start_[j]; b < column_start_[j + 1]; ++b) {
-      Contribution& c = reduced_[static_cast<size_t>(by_column_[b])];
+      Contribution& c = contributions_[static_cast<size_t>(by_column_[b])];
       c.slot = row_slot_[reduced_row_[static_cast<size_t>(by_column_[b])]];
     }
   }
-  contributions_.swap(reduced_);
 
   merged_.resize(n, n);
   merged_.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));

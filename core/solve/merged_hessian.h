@@ -38,7 +38,9 @@ class MergedHessian {
  private:
   bool same_sequence(const std::vector<Triplet>& extra) const;
   void build_pattern(const Matrix& sheet, const std::vector<Triplet>& extra, const DofMap& dofs);
-  /// The extra triplets reduced to free DOFs (Pᵀ H P, row <= col), in triplet order.
+  /// The extra triplets reduced to free DOFs (Pᵀ H P, row <= col), in triplet order, into
+  /// contributions_ (their slots still unset): one buffer per contribution, not a second
+  /// one for the build, which would hold 16 B more per contact entry.
   void reduce_extra(const std::vector<Triplet>& extra, const DofMap& dofs);
   /// The reduced contributions ordered by column (a stable counting sort), `n` columns.
   void sort_by_column(int n);
@@ -58,7 +60,6 @@ class MergedHessian {
   /// Work space of build_pattern, kept for its capacity.
   std::vector<std::int32_t> column_start_, by_column_, row_slot_, row_mark_, new_rows_;
   std::vector<int> outer_, inner_;
-  std::vector<Contribution> reduced_;
   std::vector<std::int32_t> reduced_row_, reduced_col_;
 };
 

@@ -16,14 +16,15 @@ namespace modalfold {
 
 class SparseCholesky;
 
-/// What one Hessian entry of an extra term costs a solve: the triplet (16 B) in a list
-/// grown by half its size (24 B), the merge's bookkeeping per triplet (MergedHessian: its
-/// packed sequence 8 B, two contribution buffers 2 × 16 B, the reduced row, column and
-/// column order 3 × 4 B), and, while the list grows, its old buffer beside the new one
-/// (16 B): 92 B, rounded up. Measured on a 160×160 sheet folded flat onto itself (33 M
-/// entries): the list 16 B and the merge 24 B per entry of fresh resident memory at the
-/// first merge, below this.
-inline constexpr std::int64_t kExtraHessianEntryBytes = 96;
+/// What one Hessian entry of an extra term costs a solve, from the containers that hold it:
+/// the triplet (16 B) in a list grown by half its size (24 B); the merge's packed sequence
+/// (8 B), contribution (16 B), and its build's reduced row, column and column order (12 B);
+/// its share of the merged matrix's contact entries (8 B: a value and an index per two
+/// triplets, the stencils' blocks emitted in both triangles); and, while the list grows, its
+/// old buffer beside the new one (16 B): 84 B, rounded up. Measured on a 160×160 sheet
+/// folded flat onto itself (33 M entries): the list 16 B and the merge 24 B per entry of
+/// fresh resident memory at the first merge, below this.
+inline constexpr std::int64_t kExtraHessianEntryBytes = 88;
 
 /// The bytes the numeric factor of the analysed pattern will hold (its values and row
 /// indices, from the symbolic analysis); 0 before an analysis.

@@ -94,7 +94,7 @@ TEST(MemoryEstimate, AnExtrapolationsContactAllowanceIsItsShareOfTheEstimate) {
   EXPECT_GT(with_contact, factor_only + 16 * size.faces);  // contact's share, per face
   EXPECT_LT(with_contact, extrapolation_bytes(size, plan, true));
   // Modes computed first cost more than the fold here: the solves may use the difference.
-  plan.mode_options = modes(400);
+  plan.mode_options = modes(2000);
   const std::int64_t modes_first = extrapolation_state_allowance(size, plan, false);
   EXPECT_GT(modes_first, with_contact);
   EXPECT_LT(modes_first, extrapolation_bytes(size, plan, false));

@@ -397,12 +397,12 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
 }
 
 TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaustedAfterItsSteps) {
-  // Mode 7 rolls a 12×12 sheet three times around at 150° per hinge; with d̂ at 0.45 of the
-  // mean edge (inside the clearance at rest) its layers hold many pairs within d̂, and from
-  // the fifth step on contact's Hessian entries need more than the estimate's share for
-  // them (16 KiB per face and the factor: about 5 MiB here; 8 MiB by step 7).
-  constexpr double kActivationEdgeFraction = 0.45;
-  constexpr int kSteps = 8;
+  // Mode 6 folds a 12×12 sheet over onto itself at 200° per hinge; with d̂ at 0.49 of the
+  // mean edge (the most a scene may ask) its layers hold many pairs within d̂, and from about
+  // the sixth step contact's Hessian entries need more than the estimate's share for them
+  // (40 KiB per face and the factor: 11.9 MiB here; 16 MiB by step 9).
+  constexpr double kActivationEdgeFraction = 0.49;
+  constexpr int kSteps = 10;
   start(testing::test_options());
   v1::Scene scene = square_scene(12);
   auto converted = scene::to_sheet_spec(scene, "");
@@ -414,7 +414,7 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaust
                                                    sheet->mean_edge_length());
   const v1::Session session = testing::create_session(*stub_, scene);
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
-  const v1::ExtrapolateRequest request = testing::extrapolate_request(session.id(), 7, 150, kSteps);
+  const v1::ExtrapolateRequest request = testing::extrapolate_request(session.id(), 6, 200, kSteps);
   auto plan = plan_extrapolation(request, scene, *sheet);
   ASSERT_TRUE(plan.ok());
   const std::int64_t allowance = extrapolation_state_allowance(sheet_size(*sheet), *plan, true);
