@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/contact/potentials/periodic_patch.h"
 #include "core/model/sheet.h"
 
 namespace modalfold::server {
@@ -147,6 +148,9 @@ SheetSize sheet_size(const Sheet& sheet) {
   size.free_dofs = sheet.mode_dofs().free_count();
   size.shape_operator_bending = sheet.bending() != BendingModel::kHinge;
   size.modes_decouple = modes_may_decouple(sheet);
+  // Whether the request keeps the images (ContactOptions::periodic_images) is not known
+  // here: a periodic sheet is counted with them, the larger.
+  if (sheet.spec().boundary.periodic) size.contact_copies = kPeriodicPatchCopies;
   return size;
 }
 
@@ -201,7 +205,7 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
 
 std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact) {
   return factor_bytes(size, equilibrium_factor_nonzeros(size)) +
-         (contact ? kContactBytesPerFace * size.faces : 0);
+         (contact ? kContactBytesPerFace * size.faces * size.contact_copies : 0);
 }
 
 std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {

@@ -44,6 +44,9 @@ struct SheetSize {
   /// flat, unstrained rest state and a DOF map that keeps the axes apart. False (the safe
   /// side) = one factorization of the whole pattern.
   bool modes_decouple = false;
+  /// Copies of the faces contact acts on: a periodic cell meets its images on a patch of
+  /// kPeriodicPatchCopies copies (periodic_patch.h), any other sheet only itself.
+  int contact_copies = 1;
 };
 SheetSize sheet_size(const Sheet& sheet);
 

@@ -1,7 +1,5 @@
 #include "core/contact/potentials/periodic_image_contact.h"
 
-#include <algorithm>
-
 #include "core/model/sheet.h"
 #include "core/model/sheet_elements.h"
 
@@ -72,10 +70,10 @@ Eigen::VectorXd PeriodicImageContact::patch_positions(const Eigen::VectorXd& x) 
 }
 
 std::size_t PeriodicImageContact::hessian_entry_count(const Eigen::VectorXd& x) const {
-  const std::size_t patch_entries = patch_contact_.hessian_entry_count(patch_positions(x));
-  std::size_t most_sources = 1;
-  for (const std::vector<Source>& row : sources_) most_sources = std::max(most_sources, row.size());
-  return patch_entries * (most_sources * most_sources + 1);
+  const Eigen::VectorXd y = patch_positions(x);
+  std::vector<int> sources(sources_.size());
+  for (size_t p = 0; p < sources_.size(); ++p) sources[p] = static_cast<int>(sources_[p].size());
+  return patch_contact_.hessian_entry_count(y) + patch_contact_.hessian_entry_count(y, sources);
 }
 
 void PeriodicImageContact::add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,

@@ -42,8 +42,8 @@ class PeriodicImageContact final : public ExtraPotential {
   }
   void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const override;
-  /// At most the patch's entries mapped by Tᵀ · T (each to as many pairs of cell vertices as
-  /// its rows have sources), and the patch's own list beside them.
+  /// The patch's entries mapped by Tᵀ · T (each to as many pairs of cell vertices as its
+  /// rows and columns have sources), and the patch's own list beside them.
   std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override;
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
     return patch_contact_.max_step(patch_positions(x), patch_displacement(dx));

@@ -13,6 +13,7 @@ namespace {
 /// The cell first, then its 8 neighbours.
 constexpr LatticeCopy kCopies[] = {{0, 0}, {-1, -1}, {0, -1}, {1, -1}, {-1, 0},
                                    {1, 0}, {-1, 1},  {0, 1},  {1, 1}};
+static_assert(std::size(kCopies) == kPeriodicPatchCopies);
 
 LatticeCopy plus(const LatticeCopy& a, const LatticeCopy& b) { return {a[0] + b[0], a[1] + b[1]}; }
 LatticeCopy minus(const LatticeCopy& a, const LatticeCopy& b) { return {a[0] - b[0], a[1] - b[1]}; }

@@ -52,6 +52,10 @@ class PeriodicPairSelection {
   std::vector<LatticeCopy> edge_owner_;
 };
 
+/// The copies of the cell a patch holds: the cell and its 8 neighbours, so a periodic
+/// sheet's contact acts on that many times its faces (the memory estimate counts them).
+inline constexpr int kPeriodicPatchCopies = 9;
+
 struct PeriodicPatch {
   /// Patch vertex v takes its position from cell vertex source[v] in lattice copy copy[v];
   /// vertices [0, cell vertex count) are the cell's own, in the cell's order.

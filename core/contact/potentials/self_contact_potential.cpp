@@ -223,6 +223,21 @@ std::size_t SelfContactPotential::hessian_entry_count(const Eigen::VectorXd& x) 
   return mirror_.hessian_entry_bound() + constraint_hessian_entries(constraints_at(x));
 }
 
+std::size_t SelfContactPotential::hessian_entry_count(const Eigen::VectorXd& x,
+                                                      const std::vector<int>& sources) const {
+  if (!active_) return 0;
+  const int most = sources.empty() ? 1 : *std::max_element(sources.begin(), sources.end());
+  size_t count = mirror_.hessian_entry_bound() * static_cast<size_t>(most * most);
+  for (const auto& c : constraints_at(x)) {
+    // Block (i, j) of the constraint's block becomes 9 s_i s_j entries: 9 (Σ s_i)² in all.
+    size_t row_sources = 0;
+    for (int i = 0; i < c.vertex_count(); ++i)
+      row_sources += static_cast<size_t>(sources[static_cast<size_t>(c.vertices[i])]);
+    count += 9 * row_sources * row_sources;
+  }
+  return count;
+}
+
 std::optional<ContactCandidates> SelfContactPotential::pairs_left_by_height_field(
     const Eigen::VectorXd& x, const Eigen::VectorXd* dx, double distance) const {
   const ContactMesh& mesh = broad_.mesh();
