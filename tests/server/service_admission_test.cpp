@@ -400,7 +400,7 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaust
   // Mode 6 folds a 12×12 sheet over onto itself at 200° per hinge; with d̂ at 0.49 of the
   // mean edge (the most a scene may ask) its layers hold many pairs within d̂, and from about
   // the sixth step contact's Hessian entries need more than the estimate's share for them
-  // (40 KiB per face and the factor: 11.9 MiB here; 16 MiB by step 9).
+  // (44 KiB per face and the factor: 13.1 MiB here; 16 MiB by step 9).
   constexpr double kActivationEdgeFraction = 0.49;
   constexpr int kSteps = 10;
   start(testing::test_options());
