@@ -68,13 +68,13 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// 42 MB of growth against 122 MB estimated, 80x80 and 120x120 whole-process peaks of 200
 /// and 343 MB against 338 and 781 MB. That fold hardly touches itself; what contact costs
 /// grows with the area in contact, mostly in its Hessian's entries, and this share is also
-/// the solves' runtime limit (extrapolation_state_allowance, solve_memory.h). That check
+/// part of the solves' runtime limit (extrapolation_state_allowance, solve_memory.h). That check
 /// counts issue #23's contact case, the 40x40 fold of mode 6 to a measured 90° in 10 steps,
 /// at 128 MB at its snap-through into contact (step 4: 9,285 constraints, 1.25M entries, a
 /// factor of 2.36M values) and at least 160 MB in step 9 (1.59M entries), against 15 MB of
-/// the factor's model: the previous 16 KiB per face stopped it at step 4, this share stops
-/// it at step 9 (it needs 45 KiB or more; the 48x48 fold's estimate test, whose fold hardly
-/// touches itself, allows about 48). A sheet lying flat on itself counts 64 KiB per face
+/// the factor's model: the previous 16 KiB per face stopped it at step 4, this share alone
+/// would stop it at step 9 (it needs 45 KiB or more; the 48x48 fold's estimate test, whose fold
+/// hardly touches itself, allows about 48). A sheet lying flat on itself counts 64 KiB per face
 /// (160x160): the share covers about four fifths of it.
 constexpr std::int64_t kContactBytesPerFace = 44 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.

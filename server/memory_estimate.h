@@ -20,8 +20,9 @@
 /// Estimates err high: a request admitted must fit; the test measures one against the peak.
 /// What contact adds cannot be known before the fold (it grows with the area in contact:
 /// docs/contact.md, "Memory of a fold with contact"), so an extrapolation's solves hold their
-/// factor and contact's Hessian entries against their share of the estimate at runtime
-/// (extrapolation_state_allowance) and end RESOURCE_EXHAUSTED past it.
+/// factor and contact's Hessian entries at runtime against their share of the estimate
+/// (extrapolation_state_allowance) plus what the tenant's memory share leaves beside the
+/// reservation, and end RESOURCE_EXHAUSTED past it.
 
 #include <cstdint>
 
@@ -72,8 +73,9 @@ std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact);
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
                                  bool modes_cached);
 /// Of extrapolation_bytes, what its equilibrium solves may hold in their factor and contact's
-/// Hessian entries (NewtonOptions::memory_limit_bytes): contact decides these at runtime, so
-/// they are bounded there, against this share of the reservation (solve_memory.h).
+/// Hessian entries: contact decides these at runtime, so they are bounded there
+/// (NewtonOptions::memory_limit_bytes, solve_memory.h), against this share plus what the
+/// tenant's memory share leaves beside the reservation (Extrapolate).
 std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
                                            bool modes_cached);
 /// Extrapolate's events waiting for a slow reader (event_queue.h): every step's record, and

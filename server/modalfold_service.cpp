@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <optional>
@@ -140,10 +141,11 @@ Status run_extrapolation(SessionStore& sessions, SessionState& session,
   if (!result.ok()) return result.status();
   if (held && !sink.emit(step_event(*held, true))) return cancelled("the stream was closed");
   if (result->failure.code() == StatusCode::kResourceExhausted) {
-    // Over the reservation's share for what contact decides (the solve stopped before
+    // Over the runtime limit for what contact decides (the solve stopped before
     // allocating it): the call ends as --max-job-seconds ends one, after its steps.
     return {StatusCode::kResourceExhausted,
-            fmt::format("Extrapolate stopped at {} (of its memory estimate of {}: how much of the "
+            fmt::format("Extrapolate stopped at {} (contact's share of its memory estimate of {} "
+                        "and what its tenant's memory share leaves beside it: how much of the "
                         "sheet comes into contact is not known before the fold); the steps sent "
                         "so far are its partial result",
                         result->failure.message(), format_bytes(reserved_bytes))};
@@ -405,9 +407,15 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     auto memory = admission_.reserve_parts({bytes(), buffer_bytes}, claim, wait);
     if (!memory.ok()) return to_grpc_status(memory.status());
     const MemoryReservationPtr buffer = (*memory)[1];
-    // What contact decides is bounded at runtime, by its share of the reservation.
-    planned->request.newton.memory_limit_bytes = extrapolation_state_allowance(
-        size, *planned, modes_cached(*session, planned->mode_options));
+    // What contact decides is bounded at runtime. Contact is not known before the fold, so a
+    // fold may use, beyond its estimate's share, what its tenant's share leaves beside this
+    // reservation: no fold outgrows that share into bad_alloc (concurrent ones may overcommit).
+    const std::int64_t headroom = std::max<std::int64_t>(
+        0, admission_.budget().share_of(claim.tenant) - (*memory)[0]->bytes() - buffer->bytes());
+    planned->request.newton.memory_limit_bytes =
+        extrapolation_state_allowance(size, *planned,
+                                      modes_cached(*session, planned->mode_options)) +
+        headroom;
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),

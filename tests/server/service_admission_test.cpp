@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <future>
@@ -26,6 +27,7 @@
 #include "server/memory_estimate.h"
 #include "server/request_plans.h"
 #include "server/session_store.h"
+#include "server/streaming_call.h"
 #include "tests/server/test_server.h"
 
 namespace modalfold::server {
@@ -43,6 +45,31 @@ constexpr int kReceiveLimit = 4 << 20;
 constexpr int kMaxFaces = 1'000'000;
 
 v1::Scene square_scene(int cells) { return testing::small_scene(cells); }
+
+/// Mode 6 folds a 12×12 sheet over onto itself at 200° per hinge; with d̂ at 0.49 of the mean
+/// edge (the most a scene may ask) its layers hold many pairs within d̂, and from about the
+/// sixth step contact's Hessian entries need more than the estimate's share for them (44 KiB
+/// per face and the factor: 13.1 MiB here; 16 MiB by step 9).
+constexpr int kOverlappingFoldCells = 12;
+constexpr int kOverlappingFoldModes = 20;
+constexpr int kOverlappingFoldSteps = 10;
+
+v1::Scene overlapping_fold_scene() {
+  constexpr double kActivationEdgeFraction = 0.49;
+  v1::Scene scene = square_scene(kOverlappingFoldCells);
+  auto converted = scene::to_sheet_spec(scene, "");
+  auto sheet = converted.ok() ? Sheet::create(converted->spec) : converted.status();
+  EXPECT_TRUE(sheet.ok()) << sheet.status().message();
+  if (!sheet.ok()) return scene;
+  scene.mutable_contact()->set_mode(v1::CONTACT_MODE_AUTO);
+  scene.mutable_contact()->set_activation_distance(kActivationEdgeFraction *
+                                                   sheet->mean_edge_length());
+  return scene;
+}
+
+v1::ExtrapolateRequest overlapping_fold_request(const std::string& session_id) {
+  return testing::extrapolate_request(session_id, 6, 200, kOverlappingFoldSteps);
+}
 
 /// modalfoldd in a child process, its address space capped, serving on a unix socket.
 class CappedDaemon {
@@ -396,39 +423,42 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
   EXPECT_LT(steps, 5000);  // and it did stop
 }
 
-TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaustedAfterItsSteps) {
-  // Mode 6 folds a 12×12 sheet over onto itself at 200° per hinge; with d̂ at 0.49 of the
-  // mean edge (the most a scene may ask) its layers hold many pairs within d̂, and from about
-  // the sixth step contact's Hessian entries need more than the estimate's share for them
-  // (44 KiB per face and the factor: 13.1 MiB here; 16 MiB by step 9).
-  constexpr double kActivationEdgeFraction = 0.49;
-  constexpr int kSteps = 10;
-  start(testing::test_options());
-  v1::Scene scene = square_scene(12);
+TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedAfterItsSteps) {
+  // The budget admits the fold with 1 MiB beyond its reservation: its runtime limit is
+  // contact's share of the estimate (13.1 MiB here) and that headroom, which contact
+  // outgrows at about the eighth step (14.5 MiB there, 16 MiB by step 9).
+  constexpr std::int64_t kHeadroom = std::int64_t{1} << 20;
+  const v1::Scene scene = overlapping_fold_scene();
   auto converted = scene::to_sheet_spec(scene, "");
   ASSERT_TRUE(converted.ok());
   auto sheet = Sheet::create(converted->spec);
   ASSERT_TRUE(sheet.ok());
-  scene.mutable_contact()->set_mode(v1::CONTACT_MODE_AUTO);
-  scene.mutable_contact()->set_activation_distance(kActivationEdgeFraction *
-                                                   sheet->mean_edge_length());
-  const v1::Session session = testing::create_session(*stub_, scene);
-  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
-  const v1::ExtrapolateRequest request = testing::extrapolate_request(session.id(), 6, 200, kSteps);
-  auto plan = plan_extrapolation(request, scene, *sheet);
+  const SheetSize size = sheet_size(*sheet);
+  auto plan = plan_extrapolation(overlapping_fold_request("s"), scene, *sheet);
   ASSERT_TRUE(plan.ok());
-  const std::int64_t allowance = extrapolation_state_allowance(sheet_size(*sheet), *plan, true);
-  const std::int64_t estimate = extrapolation_bytes(sheet_size(*sheet), *plan, true);
+  const std::int64_t allowance = extrapolation_state_allowance(size, *plan, true);
+  const std::int64_t estimate = extrapolation_bytes(size, *plan, true);
+  const std::int64_t reserved =
+      estimate + extrapolation_stream_bytes(size, *plan, kStreamPayloadCapacity);
+  ModeOptions modes;
+  modes.count = kOverlappingFoldModes;
+  ServerOptions options = testing::test_options();
+  options.service.max_memory_bytes = std::max(reserved + kHeadroom, mode_solve_bytes(size, modes));
+  const std::int64_t limit = allowance + options.service.max_memory_bytes - reserved;
+  RecordProperty("limit", format_bytes(limit));
+  start(options);
+  const v1::Session session = testing::create_session(*stub_, scene);
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), kOverlappingFoldModes).status.ok());
 
   auto ctx = context();
-  auto reader = stub_->Extrapolate(ctx.get(), request);
+  auto reader = stub_->Extrapolate(ctx.get(), overlapping_fold_request(session.id()));
   auto result = testing::read_all(*reader);
   ASSERT_EQ(result.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
       << result.status.error_message();
   const std::string& message = result.status.error_message();
   for (const std::string& part :
        {std::string("Extrapolate stopped at step "), std::string("contact's "),
-        std::string("Hessian entries"), "more than the " + format_bytes(allowance),
+        std::string("Hessian entries"), "more than the " + format_bytes(limit) + " ",
         "memory estimate of " + format_bytes(estimate), std::string("partial result")}) {
     EXPECT_NE(message.find(part), std::string::npos) << part << " in: " << message;
   }
@@ -439,10 +469,25 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateEndsResourceExhaust
   }
   RecordProperty("message", message);
   RecordProperty("steps", std::to_string(steps));
-  EXPECT_GT(steps, 0);       // the steps before reached the client
-  EXPECT_LT(steps, kSteps);  // and the fold stopped
+  EXPECT_GT(steps, 0);                      // the steps before reached the client
+  EXPECT_LT(steps, kOverlappingFoldSteps);  // and the fold stopped
   EXPECT_TRUE(testing::eventually(
       [&] { return server_->server().memory_budget().reservations() == 0; }, 2s));
+}
+
+TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateRunsOnWhereItsTenantHasMemory) {
+  // The default budget leaves the same fold ample room beyond its estimate: it is not stopped.
+  start(testing::test_options());
+  const v1::Session session = testing::create_session(*stub_, overlapping_fold_scene());
+  ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), kOverlappingFoldModes).status.ok());
+  auto ctx = context();
+  auto reader = stub_->Extrapolate(ctx.get(), overlapping_fold_request(session.id()));
+  auto result = testing::read_all(*reader);
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  int steps = 0;
+  for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
+  EXPECT_EQ(steps, kOverlappingFoldSteps);
+  EXPECT_TRUE(result.events.back().has_summary());
 }
 
 TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
