@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/contact/potentials/periodic_patch.h"
 #include "core/model/sheet.h"
 
 namespace modalfold::server {
@@ -65,8 +66,17 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// swept superset, quadratic in the mesh (12.4 GiB at 320x320, against this model's 6 GiB);
 /// with the superset filtered (docs/contact.md) it is linear again: 48x48 (the test's case)
 /// 42 MB of growth against 122 MB estimated, 80x80 and 120x120 whole-process peaks of 200
-/// and 343 MB against 338 and 781 MB.
-constexpr std::int64_t kContactBytesPerFace = 16 * 1024;
+/// and 343 MB against 338 and 781 MB. That fold hardly touches itself; what contact costs
+/// grows with the area in contact, mostly in its Hessian's entries, and this share is also
+/// part of the solves' runtime limit (extrapolation_state_allowance, solve_memory.h). That check
+/// counts issue #23's contact case, the 40x40 fold of mode 6 to a measured 90° in 10 steps,
+/// at 128 MB at its snap-through into contact (step 4: 9,285 constraints, 1.25M entries, a
+/// factor of 2.36M values) and at least 160 MB in step 9 (1.59M entries), against 15 MB of
+/// the factor's model: the previous 16 KiB per face stopped it at step 4, this share alone
+/// would stop it at step 9 (it needs 45 KiB or more; the 48x48 fold's estimate test, whose fold
+/// hardly touches itself, allows about 48). A sheet lying flat on itself counts 64 KiB per face
+/// (160x160): the share covers about four fifths of it.
+constexpr std::int64_t kContactBytesPerFace = 44 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
 /// Per assembler thread beyond its buffers: an OpenMP worker's stack and arena slack.
@@ -140,6 +150,9 @@ SheetSize sheet_size(const Sheet& sheet) {
   size.free_dofs = sheet.mode_dofs().free_count();
   size.shape_operator_bending = sheet.bending() != BendingModel::kHinge;
   size.modes_decouple = modes_may_decouple(sheet);
+  // Whether the request keeps the images (ContactOptions::periodic_images) is not known
+  // here: a periodic sheet is counted with them, the larger.
+  if (sheet.spec().boundary.periodic) size.contact_copies = kPeriodicPatchCopies;
   return size;
 }
 
@@ -192,23 +205,49 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
          mode_result_bytes(size, options.count);
 }
 
-std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
-  return assembly_bytes(size, threads) + factor_bytes(size, equilibrium_factor_nonzeros(size)) +
-         kNewtonVectors * 3 * size.vertices * kValueBytes +
-         (contact ? kContactBytesPerFace * size.faces : 0);
+std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact) {
+  return factor_bytes(size, equilibrium_factor_nonzeros(size)) +
+         (contact ? kContactBytesPerFace * size.faces * size.contact_copies : 0);
 }
+
+std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact) {
+  return assembly_bytes(size, threads) + kNewtonVectors * 3 * size.vertices * kValueBytes +
+         equilibrium_state_bytes(size, contact);
+}
+
+namespace {
+
+/// Extrapolate's equilibrium solves, with the vectors of its modes and kept positions.
+std::int64_t extrapolation_solve_bytes(const SheetSize& size, const ExtrapolationRequest& request) {
+  const std::int64_t per_step = size.vertices * kVectorBytesPerVertex;
+  const std::int64_t kept = request.keep_positions ? std::int64_t{request.steps} * per_step : 0;
+  return equilibrium_bytes(size, request.newton.threads,
+                           request.contact.mode != ContactMode::kOff) +
+         std::int64_t(request.modes.size()) * per_step + kept;
+}
+
+std::int64_t modes_first_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
+                               bool modes_cached) {
+  return modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+}
+
+}  // namespace
 
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
                                  bool modes_cached) {
-  const ExtrapolationRequest& request = plan.request;
-  const std::int64_t per_step = size.vertices * kVectorBytesPerVertex;
-  const std::int64_t kept = request.keep_positions ? std::int64_t{request.steps} * per_step : 0;
-  const std::int64_t solve =
-      equilibrium_bytes(size, request.newton.threads, request.contact.mode != ContactMode::kOff) +
-      std::int64_t(request.modes.size()) * per_step + kept;
-  const std::int64_t modes = modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
+  const std::int64_t solve = extrapolation_solve_bytes(size, plan.request);
+  const std::int64_t modes = modes_first_bytes(size, plan, modes_cached);
   return kComputationOverhead + std::max(solve, modes) +
          mode_result_bytes(size, plan.mode_options.count);
+}
+
+std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
+                                           bool modes_cached) {
+  const bool contact = plan.request.contact.mode != ContactMode::kOff;
+  const std::int64_t solve = extrapolation_solve_bytes(size, plan.request);
+  const std::int64_t modes = modes_first_bytes(size, plan, modes_cached);
+  // Where computing the modes first costs more, the solves may use the difference too.
+  return equilibrium_state_bytes(size, contact) + std::max<std::int64_t>(modes - solve, 0);
 }
 
 std::int64_t extrapolation_stream_bytes(const SheetSize& size, const ExtrapolationPlan& plan,

@@ -18,6 +18,11 @@
 ///     step's record, and the positions of as many steps as the stream buffers);
 ///   * contact lists and the fill of the barrier's couplings, per face, when contact is not off.
 /// Estimates err high: a request admitted must fit; the test measures one against the peak.
+/// What contact adds cannot be known before the fold (it grows with the area in contact:
+/// docs/contact.md, "Memory of a fold with contact"), so an extrapolation's solves hold their
+/// factor and contact's Hessian entries at runtime against their share of the estimate
+/// (extrapolation_state_allowance) plus what the tenant's memory share leaves beside the
+/// reservation, and end RESOURCE_EXHAUSTED past it.
 
 #include <cstdint>
 
@@ -40,6 +45,9 @@ struct SheetSize {
   /// flat, unstrained rest state and a DOF map that keeps the axes apart. False (the safe
   /// side) = one factorization of the whole pattern.
   bool modes_decouple = false;
+  /// Copies of the faces contact acts on: a periodic cell meets its images on a patch of
+  /// kPeriodicPatchCopies copies (periodic_patch.h), any other sheet only itself.
+  int contact_copies = 1;
 };
 SheetSize sheet_size(const Sheet& sheet);
 
@@ -58,9 +66,18 @@ std::int64_t mode_solve_bytes(const SheetSize& size, const ModeOptions& options)
 std::int64_t mode_result_bytes(const SheetSize& size, int count);
 /// One equilibrium solver (assembler, factor, Newton's vectors, contact lists).
 std::int64_t equilibrium_bytes(const SheetSize& size, int threads, bool contact);
+/// Of equilibrium_bytes, what only the solve's states decide: the factor (the model's) and,
+/// with contact, contact's allowance (its lists, Hessian entries and their fill).
+std::int64_t equilibrium_state_bytes(const SheetSize& size, bool contact);
 /// Extrapolate's computation, computing modes first unless `modes_cached`.
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
                                  bool modes_cached);
+/// Of extrapolation_bytes, what its equilibrium solves may hold in their factor and contact's
+/// Hessian entries: contact decides these at runtime, so they are bounded there
+/// (NewtonOptions::memory_limit_bytes, solve_memory.h), against this share plus what the
+/// tenant's memory share leaves beside the reservation (Extrapolate).
+std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
+                                           bool modes_cached);
 /// Extrapolate's events waiting for a slow reader (event_queue.h): every step's record, and
 /// positions of at most `payload_capacity` steps. Held until the stream ends, which may be
 /// after the computation.

@@ -69,6 +69,13 @@ Eigen::VectorXd PeriodicImageContact::patch_positions(const Eigen::VectorXd& x) 
   return out;
 }
 
+std::size_t PeriodicImageContact::hessian_entry_count(const Eigen::VectorXd& x) const {
+  const Eigen::VectorXd y = patch_positions(x);
+  std::vector<int> sources(sources_.size());
+  for (size_t p = 0; p < sources_.size(); ++p) sources[p] = static_cast<int>(sources_[p].size());
+  return patch_contact_.hessian_entry_count(y) + patch_contact_.hessian_entry_count(y, sources);
+}
+
 void PeriodicImageContact::add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                                            std::vector<Eigen::Triplet<double>>& hessian) const {
   if (!active()) return;
