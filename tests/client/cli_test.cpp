@@ -73,9 +73,9 @@ class Cli : public ::testing::Test {
   std::string scene_;
 };
 
-/// Polls until `path` exists; false after `timeout`.
+/// Polls until `path` exists; false after `timeout` (scaled: support/time_scale.h).
 bool appears(const std::filesystem::path& path, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
+  const auto end = std::chrono::steady_clock::now() + modalfold::testing::scaled(timeout);
   while (!std::filesystem::exists(path)) {
     if (std::chrono::steady_clock::now() > end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

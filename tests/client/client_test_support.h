@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "support/time_scale.h"
+
 extern char** environ;
 
 namespace modalfold::client_test {
@@ -122,12 +124,12 @@ inline void record_wait_status(int status, ProcessResult& result) {
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + result.term_signal;
 }
 
-/// Waits up to `timeout` for the child; kills it (SIGKILL, reported as -1) if it is still
-/// running then, so a hang fails the test instead of blocking it.
+/// Waits up to `timeout` (scaled: support/time_scale.h) for the child; kills it (SIGKILL,
+/// reported as -1) if it is still running then, so a hang fails the test instead of blocking it.
 inline ProcessResult wait_program(const Spawned& child, std::chrono::milliseconds timeout) {
   ProcessResult result;
   if (child.pid > 0) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
+    const auto end = std::chrono::steady_clock::now() + modalfold::testing::scaled(timeout);
     int status = 0;
     pid_t done = 0;
     while ((done = waitpid(child.pid, &status, WNOHANG)) == 0 &&
@@ -181,7 +183,8 @@ class Daemon {
     if (posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = 0;
     posix_spawn_file_actions_destroy(&actions);
     const std::regex serving(R"(serving on .*\(port (\d+))");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    const auto deadline =
+        std::chrono::steady_clock::now() + modalfold::testing::scaled(std::chrono::seconds(30));
     while (pid_ > 0 && std::chrono::steady_clock::now() < deadline) {
       std::smatch match;
       const std::string text = read_file(log_);

@@ -239,7 +239,7 @@ TEST(HostileServer, HugeArraysAreRefusedWithoutAllocatingThem) {
   EXPECT_FALSE(fold.ok());  // the caller stopped the stream at the broken step
   ASSERT_FALSE(positions.ok());
   EXPECT_NE(positions.message().find("claims"), std::string::npos) << positions.message();
-  EXPECT_LT(since(start), kNoHangSeconds);
+  EXPECT_LT(since(start), modalfold::testing::scaled_seconds(kNoHangSeconds));
 }
 
 TEST(HostileServer, AClaimedArrayCostsOnlyWhatWasSent) {
@@ -270,7 +270,7 @@ TEST(HostileServer, StallsEndAtTheDeadline) {
   // WatchJob reconnects on a timeout, at most RetryPolicy::max_attempts times without news.
   auto job = client.watch_job("s-j");
   expect_deadline(job.status());
-  EXPECT_LT(since(start), kNoHangSeconds);
+  EXPECT_LT(since(start), modalfold::testing::scaled_seconds(kNoHangSeconds));
 }
 
 TEST(HostileServer, EndlessProgressEndsAtTheStreamDeadline) {
@@ -282,7 +282,7 @@ TEST(HostileServer, EndlessProgressEndsAtTheStreamDeadline) {
                                     [&](const ModesProgress&) { return ++events > 0; });
   expect_deadline(modes.status());
   EXPECT_GT(events, 0);
-  EXPECT_LT(since(start), kNoHangSeconds);
+  EXPECT_LT(since(start), modalfold::testing::scaled_seconds(kNoHangSeconds));
 }
 
 TEST(HostileServer, StreamsCutShortAreErrors) {
@@ -365,7 +365,8 @@ TEST(HostileServer, CliGivesUpOnAStalledServerAtItsDeadline) {
               std::string::npos)
         << result.err;
     EXPECT_GE(seconds, kCliDeadlineSeconds) << command << " gave up before its deadline";
-    EXPECT_LT(seconds, c.longest + kCliSlackSeconds) << command << " hung past its deadline";
+    EXPECT_LT(seconds, c.longest + modalfold::testing::scaled_seconds(kCliSlackSeconds))
+        << command << " hung past its deadline";
   }
 }
 

@@ -23,11 +23,11 @@ import grpc
 from google.protobuf import descriptor_pb2, descriptor_pool, json_format, message_factory
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
-from loopback_daemon import LoopbackDaemon  # noqa: E402
+from loopback_daemon import LoopbackDaemon, scaled  # noqa: E402
 
 SERVICE = "modalfold.v1.ModalFold"
 REFLECTION_METHOD = "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo"
-CALL_SECONDS = 60
+CALL_SECONDS = scaled(60)
 MODE_COUNT = 8
 RIGID_MODES = 6  # a free sheet: three translations, three rotations
 SCENE = {

@@ -10,7 +10,7 @@ import unittest
 import numpy as np
 
 import modalfold
-from test_support import Daemon, grid_sheet, small_scene_dict, write_scene
+from test_support import Daemon, grid_sheet, scaled, small_scene_dict, write_scene
 
 EXAMPLE = os.environ.get("MODALFOLD_FOLD_MODE_EXAMPLE", "examples/python/fold_mode.py")
 STEPS = 4
@@ -40,7 +40,7 @@ class FoldModeExample(unittest.TestCase):
             result = subprocess.run(
                 [sys.executable, EXAMPLE, scene, "--server", daemon.address, "--mode", "6",
                  "--max-fold-angle", str(MAX_FOLD_ANGLE_DEG), "--steps", str(STEPS), "--out", out],
-                capture_output=True, text=True, timeout=120)
+                capture_output=True, text=True, timeout=scaled(120))
             self.assertEqual(result.returncode, 0, result.stderr)
             self.assertEqual(len(result.stdout.strip().splitlines()), 1 + STEPS, result.stdout)
             paths = sorted(glob.glob(os.path.join(out, "*.obj")))

@@ -16,7 +16,7 @@ import modalfold
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
 import loopback_daemon  # noqa: E402
-from loopback_daemon import SERVING, START_SECONDS  # noqa: E402
+from loopback_daemon import SERVING, START_SECONDS, scaled  # noqa: E402
 
 DAEMON = os.environ.get("MODALFOLDD", "modalfoldd")
 CLI = os.environ.get("MODALFOLD_CLI", "modalfold")
@@ -69,7 +69,7 @@ def free_loopback_port():
 def run_cli(*args):
     """stdout of the modalfold CLI (embedded server); raises on a non-zero exit."""
     result = subprocess.run([CLI, *args], stdin=subprocess.DEVNULL, capture_output=True, text=True,
-                            timeout=120)
+                            timeout=scaled(120))
     if result.returncode != 0:
         raise RuntimeError(f"modalfold {' '.join(args)} exited {result.returncode}: {result.stderr}")
     return result.stdout

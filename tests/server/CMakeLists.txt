@@ -18,9 +18,19 @@ modalfold_add_test(server_runtime_test WITHOUT_CORE
     log_escape_test.cpp
     memory_budget_test.cpp
     test_support.cpp
+    time_scale_test.cpp
     touch_log_test.cpp
     worker_pool_test.cpp
   LIBS modalfold_server_runtime)
+# A bad MODALFOLD_TEST_TIME_SCALE ends a test program at its first bound with one line naming
+# the variable and the value (tests/support/time_scale.h), instead of running other bounds.
+add_test(NAME time_scale_refuses_a_bad_value
+         COMMAND server_runtime_test --gtest_filter=TimeScale.BoundsAreStretchedByTheProcessFactor)
+set_tests_properties(time_scale_refuses_a_bad_value PROPERTIES
+  ENVIRONMENT "MODALFOLD_TEST_TIME_SCALE=soon"
+  PASS_REGULAR_EXPRESSION "MODALFOLD_TEST_TIME_SCALE='soon' is not a number\n"
+  FAIL_REGULAR_EXPRESSION "PASSED|FAILED"
+  TIMEOUT 60)
 
 modalfold_add_test(server_test
   SOURCES

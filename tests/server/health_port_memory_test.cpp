@@ -125,7 +125,7 @@ TEST_F(HealthPortMemory, AConnectionHoldsOneCallAtATime) {
   EXPECT_EQ(response.status(), HealthCheckResponse::SERVING);
   // A second call on the same connection waits for a stream until its deadline.
   const auto waiting = std::chrono::steady_clock::now();
-  auto short_deadline = context(500ms);
+  auto short_deadline = testing::expiring_context(500ms);
   const grpc::Status queued = stub->Check(short_deadline.get(), request, &response);
   EXPECT_EQ(queued.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << queued.error_message();
   EXPECT_GE(std::chrono::steady_clock::now() - waiting, 500ms);

@@ -131,7 +131,7 @@ TEST(JobRunner, TimeLimitEndsAJobDeadlineExceededKeepingItsLastIterate) {
   auto job = (*runner)->start("s1", v1::DesignSpec(), counting_task(100000, 5ms));
   ASSERT_TRUE(job.ok());
   const v1::Job done = wait_until_done(**runner, job->id());
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, modalfold::testing::scaled(5s));
   EXPECT_EQ(done.state(), v1::JOB_STATE_FAILED);
   EXPECT_EQ(done.error_code(), "DEADLINE_EXCEEDED");
   EXPECT_NE(done.error().find("--max-job-seconds"), std::string::npos) << done.error();

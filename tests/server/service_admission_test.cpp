@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <future>
@@ -31,6 +32,7 @@ namespace modalfold::server {
 namespace {
 
 using namespace std::chrono_literals;
+using modalfold::testing::scaled;
 using testing::context;
 
 constexpr std::int64_t kGibibyte = std::int64_t{1} << 30;
@@ -64,7 +66,7 @@ class CappedDaemon {
       ::_exit(127);
     }
     channel_ = grpc::CreateChannel("unix:" + socket_.string(), grpc::InsecureChannelCredentials());
-    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + 20s))
+    EXPECT_TRUE(channel_->WaitForConnected(std::chrono::system_clock::now() + scaled(20s)))
         << "daemon did not start";
   }
   ~CappedDaemon() {
@@ -297,7 +299,7 @@ TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
                 status.error_code() == grpc::StatusCode::INVALID_ARGUMENT)
         << hostile.name << ": " << status.error_code() << " " << status.error_message();
     EXPECT_FALSE(status.error_message().empty()) << hostile.name;
-    EXPECT_LT(elapsed, 1s) << hostile.name;
+    EXPECT_LT(elapsed, scaled(1s)) << hostile.name;
     ASSERT_TRUE(daemon.alive()) << "the daemon died on: " << hostile.name;
   }
   // A refusal names the estimate and the budget.
@@ -374,25 +376,55 @@ TEST_F(AdmissionService, ThreadsAreClampedAndTheResponseSaysSo) {
   EXPECT_FALSE(fine_modes.events.back().result().limits().threads_clamped());
 }
 
+/// The fold of the --max-job-seconds test: far more steps than any limit below lets it run.
+constexpr int kLimitedFoldSteps = 5000;
+constexpr double kLimitedFoldDegrees = 170;
+/// Its first steps, timed first, and how many times their time the limit allows.
+constexpr int kTimedFoldSteps = 3;
+constexpr int kLimitOverTimedFold = 4;
+
 TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) {
+  const v1::Scene scene = square_scene(24);
+  // The first `steps` of the limited fold (its fixed steps are of one angle).
+  const auto fold_request = [](const std::string& session, int steps) {
+    return testing::extrapolate_request(session, 6, kLimitedFoldDegrees * steps / kLimitedFoldSteps,
+                                        steps);
+  };
+  // The limit must cut the fold after its first steps, on any build and load: so it is a few
+  // times what the fold's setup and first kTimedFoldSteps take here (measured on a server
+  // without the limit, so it needs no time scale), and at least a second.
+  start(testing::test_options());
+  const v1::Session timed = testing::create_session(*stub_, scene);
+  ASSERT_TRUE(testing::compute_modes(*stub_, timed.id(), 20).status.ok());  // cached
+  const auto timed_start = std::chrono::steady_clock::now();
+  auto timed_ctx = context();
+  ASSERT_TRUE(testing::read_all(
+                  *stub_->Extrapolate(timed_ctx.get(), fold_request(timed.id(), kTimedFoldSteps)))
+                  .status.ok());
+  const auto timed_fold = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - timed_start);
+  const auto limit = std::max<std::chrono::milliseconds>(1s, kLimitOverTimedFold * timed_fold);
+  RecordProperty("max_job_ms", std::to_string(limit.count()));
+  server_.reset();
+
   ServerOptions options = testing::test_options();
-  options.service.limits.max_job_duration = 1s;
+  options.service.limits.max_job_duration = limit;
   start(options);
-  const v1::Session session = testing::create_session(*stub_, square_scene(24));
+  const v1::Session session = testing::create_session(*stub_, scene);
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());  // cached
   const auto start_time = std::chrono::steady_clock::now();
-  auto ctx = context();
-  auto reader =
-      stub_->Extrapolate(ctx.get(), testing::extrapolate_request(session.id(), 6, 170, 5000));
+  auto ctx = context(limit + 30s);
+  auto reader = stub_->Extrapolate(ctx.get(), fold_request(session.id(), kLimitedFoldSteps));
   auto result = testing::read_all(*reader);
-  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 10s);
+  // Stopped within a few seconds of the limit (the token is polled every Newton iteration).
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, limit + scaled(9s));
   EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED)
       << result.status.error_message();
   EXPECT_NE(result.status.error_message().find("--max-job-seconds"), std::string::npos);
   int steps = 0;
   for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
-  EXPECT_GT(steps, 0);     // the steps so far reached the client
-  EXPECT_LT(steps, 5000);  // and it did stop
+  EXPECT_GT(steps, 0);                  // the steps so far reached the client
+  EXPECT_LT(steps, kLimitedFoldSteps);  // and it did stop
 }
 
 TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
@@ -402,11 +434,11 @@ TEST_F(AdmissionService, WaitingForABusySessionIsCancellableAndHoldsNoWorker) {
   ASSERT_TRUE(state.ok());
   std::unique_lock busy((*state)->computation_mutex());  // another computation on the session
   const auto start_time = std::chrono::steady_clock::now();
-  auto ctx = context(300ms);
+  auto ctx = testing::expiring_context(300ms);
   auto reader = stub_->ComputeModes(ctx.get(), modes_request(session.id(), 20));
   const auto result = testing::read_all(*reader);
   EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 2s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, scaled(2s));
   // The waiting call never took a worker, and leaves nothing behind once its deadline passed.
   EXPECT_TRUE(
       testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
@@ -455,7 +487,7 @@ TEST_F(AdmissionService, ASheetOf320x320IsAdmittedWhereMemoryAllowsAndRefusedWhe
   const v1::Session refused_session = start_with_budget(small_budget);
   const auto start_time = std::chrono::steady_clock::now();
   const grpc::Status refused = modes_call(*stub_, modes_request(refused_session.id(), kModes));
-  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 1s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, scaled(1s));
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
   for (const std::string& part :
        {format_bytes(estimate), format_bytes(small_budget), std::string("--max-memory")}) {
@@ -530,7 +562,7 @@ TEST_F(AdmissionService, AStalledReaderHoldsNoWorkerAndGetsEveryStepWhenItReadsA
     const auto start_time = std::chrono::steady_clock::now();
     const auto result = testing::compute_modes(*stub_, other.id(), 20);
     EXPECT_TRUE(result.status.ok()) << result.status.error_message();
-    EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
+    EXPECT_LT(std::chrono::steady_clock::now() - start_time, scaled(5s));
     EXPECT_EQ(server_->server().calls_in_flight(), 1);  // the stalled stream is still open
     // The reader comes back: every step arrives in order, the intermediate ones past the
     // buffer without their positions (and saying so), the last with them, then the summary.
@@ -635,7 +667,7 @@ TEST_F(AdmissionService, AClientThatStopsReadingDoesNotDelayAnother) {
   auto reader = stub_->ComputeModes(ctx.get(), modes_request(other.id(), 20));
   const auto result = testing::read_all(*reader);
   EXPECT_TRUE(result.status.ok()) << result.status.error_message();
-  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 5s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, scaled(5s));
   // The server gives up on both: their computations stop though nobody cancelled them.
   EXPECT_TRUE(
       testing::eventually([&] { return server_->server().running_computations() == 0; }, 10s));

@@ -18,6 +18,7 @@ namespace modalfold::server {
 namespace {
 
 using namespace std::chrono_literals;
+using modalfold::testing::scaled;
 using testing::context;
 using testing::read_all;
 
@@ -229,7 +230,7 @@ TEST_F(ServiceFlow, ClientCancelStopsTheComputation) {
   // The worker notices within one Newton iteration (plus the 50 ms poll).
   EXPECT_TRUE(
       testing::eventually([&] { return server_->server().running_computations() == 0; }, 2s));
-  EXPECT_LT(std::chrono::steady_clock::now() - cancelled_at, 2s);
+  EXPECT_LT(std::chrono::steady_clock::now() - cancelled_at, scaled(2s));
   // The session is free again: another computation runs at once.
   auto ctx2 = context(10s);
   EXPECT_TRUE(read_all(*stub_->Extrapolate(ctx2.get(), testing::extrapolate_request(session.id())))
@@ -239,7 +240,7 @@ TEST_F(ServiceFlow, ClientCancelStopsTheComputation) {
 TEST_F(ServiceFlow, DeadlineExceededStopsTheComputation) {
   const v1::Session session = testing::create_session(*stub_);
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), 20).status.ok());
-  auto ctx = context(300ms);
+  auto ctx = testing::expiring_context(300ms);
   auto result = read_all(*stub_->Extrapolate(ctx.get(), long_request(session.id())));
   EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_TRUE(
@@ -372,8 +373,8 @@ TEST_F(ServiceFlow, ShutdownDrainsThenCancelsALongStream) {
   const auto start = std::chrono::steady_clock::now();
   server_->server().shutdown();
   const auto took = std::chrono::steady_clock::now() - start;
-  EXPECT_GE(took, grace);       // drained for the whole grace: the stream was still running
-  EXPECT_LT(took, grace + 2s);  // then cancelled within about one Newton iteration
+  EXPECT_GE(took, grace);               // drained for the whole grace: the stream was still running
+  EXPECT_LT(took, grace + scaled(2s));  // then cancelled within about one Newton iteration
   while (reader->Read(&event)) {
   }
   const grpc::Status status = reader->Finish();

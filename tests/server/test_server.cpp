@@ -44,10 +44,14 @@ v1::Scene small_scene(int cells) {
   return scene;
 }
 
-std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds timeout) {
+std::unique_ptr<grpc::ClientContext> expiring_context(std::chrono::milliseconds timeout) {
   auto ctx = std::make_unique<grpc::ClientContext>();
   ctx->set_deadline(std::chrono::system_clock::now() + timeout);
   return ctx;
+}
+
+std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds timeout) {
+  return expiring_context(modalfold::testing::scaled(timeout));
 }
 
 v1::Session create_session(v1::ModalFold::Stub& stub, const v1::Scene& scene) {

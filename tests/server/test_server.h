@@ -37,9 +37,13 @@ class TestServer {
 /// A 0.2 m square of cells x cells (uniform pattern), default material, free.
 v1::Scene small_scene(int cells = 6);
 
-/// A context whose deadline is `timeout` from now.
+/// A context whose deadline is `timeout` from now, scaled (support/time_scale.h): the deadline
+/// bounds a call that should end before it.
 std::unique_ptr<grpc::ClientContext> context(
     std::chrono::milliseconds timeout = std::chrono::seconds(30));
+/// A context whose deadline is `timeout` from now, not scaled: for a call meant to run into it
+/// (the deadline is what the test checks, and a scaled one would only make it wait longer).
+std::unique_ptr<grpc::ClientContext> expiring_context(std::chrono::milliseconds timeout);
 
 /// CreateSession, asserting success; returns the session.
 v1::Session create_session(v1::ModalFold::Stub& stub, const v1::Scene& scene = small_scene());

@@ -8,6 +8,8 @@
 #include <string>
 #include <thread>
 
+#include "support/time_scale.h"
+
 namespace modalfold::server::testing {
 
 /// A fresh directory under the system temp dir, removed with the object.
@@ -22,10 +24,11 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-/// Polls `predicate` every 10 ms until it holds or `timeout` passes; returns whether it held.
+/// Polls `predicate` every 10 ms until it holds or `timeout` (scaled: support/time_scale.h)
+/// passes; returns whether it held.
 template <class Predicate>
 bool eventually(Predicate predicate, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
+  const auto end = std::chrono::steady_clock::now() + modalfold::testing::scaled(timeout);
   while (std::chrono::steady_clock::now() < end) {
     if (predicate()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -3,15 +3,42 @@
 The kernel picks the port (--listen 127.0.0.1:0); it is read from the daemon's
 "serving on ... (port N" log line, as tests/client/client_test_support.h does.
 """
+import math
+import os
 import re
 import signal
 import subprocess
 import time
 from pathlib import Path
 
+TIME_SCALE_VARIABLE = "MODALFOLD_TEST_TIME_SCALE"
+MAX_TIME_SCALE = 100.0  # past this a factor is a typo, not a slow build (as time_scale.h)
+
+
+def time_scale():
+    """The factor of the tests' wall-clock bounds (tests/support/time_scale.h: a positive number,
+    default 1; deploy/sanitize.sh sets it for the slower instrumented build)."""
+    text = os.environ.get(TIME_SCALE_VARIABLE)
+    if text is None:
+        return 1.0
+    try:
+        factor = float(text)
+    except ValueError:
+        raise SystemExit(f"{TIME_SCALE_VARIABLE}='{text}' is not a number") from None
+    if not math.isfinite(factor) or not 0.0 < factor <= MAX_TIME_SCALE:
+        raise SystemExit(f"{TIME_SCALE_VARIABLE}='{text}' is not a factor in (0, {MAX_TIME_SCALE:g}]")
+    return factor
+
+
+def scaled(seconds):
+    """A wall-clock bound in seconds, stretched by time_scale()."""
+    return seconds * time_scale()
+
+
 SERVING = re.compile(r"serving on .*\(port (\d+)")
-START_SECONDS = 30  # a loaded 2-core CI machine; the daemon itself starts in well under one
-STOP_SECONDS = 15
+# A loaded 2-core CI machine; the daemon itself starts in well under one.
+START_SECONDS = scaled(30)
+STOP_SECONDS = scaled(15)
 
 
 def stop(process):
