@@ -4,7 +4,7 @@
 # report fatal) and run there. Any report fails its test, so it fails the run.
 #
 # Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
-#   (default)  every area but those of skipped_by_default below (the intended CI step); the libraries
+#   (default)  every area but those of skipped_by_default below (the CI step); the libraries
 #              of every layer are built instrumented, for the fuzz targets too
 #   --all      every test area of the normal build but install, contact and folding too
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
@@ -21,7 +21,7 @@ fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
 
-# The default (meant as the CI step): every area but install (below), contact and folding. Those two
+# The default (the CI step): every area but install (below), contact and folding. Those two
 # are half of the instrumented tests' time (their long folds with contact: about 430 and 320
 # test-seconds at -O1, against 1,000 for all the others) and would take CI past its 45
 # minutes; --all runs them too, and they have run clean (docs/reliability.md).
@@ -54,6 +54,14 @@ TIMEFORMAT='%R %U %S'
 export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=1${ASAN_OPTIONS:+:${ASAN_OPTIONS}}"
 export LSAN_OPTIONS="suppressions=${repo_root}/deploy/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:${LSAN_OPTIONS}}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_root}/deploy/ubsan.supp${UBSAN_OPTIONS:+:${UBSAN_OPTIONS}}"
+# The tests' wall-clock bounds (their eventually() timeouts, client deadlines, elapsed-time
+# bounds, server limits that must leave the work room: tests/support/time_scale.h) stretched by
+# this factor: the instrumented code runs far slower than the normal build's. Measured on the
+# 2-core machine at a load of 4-5, the server's computing tests took 23-34 times as long here
+# as in the normal build (AStalledReader's 600-step fold: 3.5 s against 183 s); every bound
+# keeps the margin it has in the normal build on top of the factor. A bound only waits that
+# long when its test fails (the deadlines a test expects to pass are not scaled).
+export MODALFOLD_TEST_TIME_SCALE="${MODALFOLD_TEST_TIME_SCALE:-30}"
 
 # The only tests not run here, each because what it measures is not the program's under ASan:
 #  * Admission.HostileRequestsAreRefused… (the hostile catalogue) caps the daemon's address
@@ -65,10 +73,8 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${repo_roo
 #    growth from the middle of its run to the end): ASan's redzones, freed-memory
 #    quarantine and shadow pages are resident memory the bounds rightly do not count (a 60x60
 #    solve: 312 MB of growth under ASan against the 79 MB estimate).
-#  * AdmissionService.AStalledReaderHoldsNoWorker... times a 600-step computation against
-#    wall-clock bounds (20 s to end, another client served within 5 s) set for the
-#    uninstrumented build; under ASan at -O1 the computation alone takes longer.
-not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|AdmissionService\.AStalledReader[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
+# Every other test runs, the wall-clock-bound ones under the time scale above.
+not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
 rm -f "${build_dir}/sanitize-ctest.time"
 set +e
 { time ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}" 2>&1 |
