@@ -23,9 +23,9 @@ LineSearchOutcome armijo_backtracking(const NewtonOptions& options, double energ
   for (int k = 0; k < options.max_line_search_steps; ++k, alpha *= options.backtrack) {
     const double energy = energy_at(alpha);
     if (!std::isfinite(energy)) continue;
-    if (energy <= energy0 + options.armijo * alpha * slope) return {true, alpha};
+    if (energy <= energy0 + options.armijo * alpha * slope) return {true, alpha, energy};
     if (k == 0 && round_off && energy_change_is_round_off(energy0, energy) && round_off(alpha)) {
-      return {true, alpha};
+      return {true, alpha, energy};
     }
   }
   return {};

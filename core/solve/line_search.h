@@ -9,7 +9,8 @@ namespace modalfold {
 
 struct LineSearchOutcome {
   bool accepted = false;
-  double alpha = 0.0;  ///< the accepted step length (0 when none was)
+  double alpha = 0.0;   ///< the accepted step length (0 when none was)
+  double energy = 0.0;  ///< the energy at the accepted α (the last trial's: no need to redo it)
 };
 
 /// Whether the change from energy0 to energy is lost in the summation round-off over the

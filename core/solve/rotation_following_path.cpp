@@ -18,10 +18,10 @@ constexpr double kAnchorWeight = 1e-9;
 /// The three edges of a face, as (from, to) corner indices.
 constexpr int kEdges[3][2] = {{0, 1}, {1, 2}, {2, 0}};
 
-/// exp(αW)(I + αS) for a face: G maps its edges to the step's edge displacements and its
-/// normal n to the normal's first-order change −Gᵀn restricted to the plane.
-Eigen::Matrix3d face_map(const Eigen::Matrix3d& corners, const Eigen::Matrix3d& steps,
-                         double alpha) {
+/// A face's displacement gradient G under the step: it maps the face's edges to the step's
+/// edge displacements and its normal n to the normal's first-order change −Gᵀn restricted to
+/// the plane.
+Eigen::Matrix3d face_gradient(const Eigen::Matrix3d& corners, const Eigen::Matrix3d& steps) {
   Eigen::Matrix3d frame;
   frame.col(0) = corners.col(1) - corners.col(0);
   frame.col(1) = corners.col(2) - corners.col(0);
@@ -33,15 +33,7 @@ Eigen::Matrix3d face_map(const Eigen::Matrix3d& corners, const Eigen::Matrix3d& 
   const Eigen::Matrix3d inverse = frame.inverse();
   const Eigen::Matrix3d in_plane = moved * inverse;
   moved.col(2) = -in_plane.transpose() * normal;
-  const Eigen::Matrix3d gradient = moved * inverse;
-  const Eigen::Matrix3d skew = 0.5 * (gradient - gradient.transpose());
-  const Eigen::Vector3d omega(skew(2, 1), skew(0, 2), skew(1, 0));
-  const double angle = alpha * omega.norm();
-  const Eigen::Matrix3d rotation =
-      angle > 0.0 ? Eigen::AngleAxisd(angle, omega.normalized()).toRotationMatrix()
-                  : Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d stretch = 0.5 * (gradient + gradient.transpose());
-  return rotation * (Eigen::Matrix3d::Identity() + alpha * stretch);
+  return moved * inverse;
 }
 
 }  // namespace
@@ -79,37 +71,73 @@ RotationFollowingPath::RotationFollowingPath(const TriangleMesh& mesh, const Dof
   }
 }
 
+RotationFollowingPath::Step RotationFollowingPath::along(const Eigen::VectorXd& x,
+                                                         const Eigen::VectorXd& p) const {
+  return Step(*this, x, p);
+}
+
 void RotationFollowingPath::positions(const Eigen::VectorXd& x, const Eigen::VectorXd& p,
                                       double alpha, Eigen::VectorXd& out) const {
-  out = x + alpha * p;
-  std::array<Eigen::VectorXd, 3> rhs;
-  for (int axis = 0; axis < 3; ++axis) {
-    rhs[axis] = Eigen::VectorXd::Zero(factor_[axis].rows());
-    for (int v = 0; v < vertex_count_; ++v)
-      if (unknown_[axis][v] >= 0) rhs[axis][unknown_[axis][v]] = kAnchorWeight * out[3 * v + axis];
-  }
-  for (int f = 0; f < faces_.rows(); ++f) {
+  along(x, p).positions(alpha, out);
+}
+
+RotationFollowingPath::Step::Step(const RotationFollowingPath& path, const Eigen::VectorXd& x,
+                                  const Eigen::VectorXd& p)
+    : path_(&path), x_(x), p_(p), faces_(path.faces_.rows()) {
+  const Eigen::MatrixX3i& faces = path.faces_;
+  for (int f = 0; f < faces.rows(); ++f) {
     Eigen::Matrix3d corners, steps;
     for (int c = 0; c < 3; ++c) {
-      corners.col(c) = x.segment<3>(3 * faces_(f, c));
-      steps.col(c) = p.segment<3>(3 * faces_(f, c));
+      corners.col(c) = x.segment<3>(3 * faces(f, c));
+      steps.col(c) = p.segment<3>(3 * faces(f, c));
     }
-    const Eigen::Matrix3d map = face_map(corners, steps, alpha);
-    for (const auto& edge : kEdges) {
-      const int i = faces_(f, edge[0]), j = faces_(f, edge[1]);
+    const Eigen::Matrix3d gradient = face_gradient(corners, steps);
+    const Eigen::Matrix3d skew = 0.5 * (gradient - gradient.transpose());
+    const Eigen::Vector3d omega(skew(2, 1), skew(0, 2), skew(1, 0));
+    FaceMotion& motion = faces_[f];
+    motion.rate = omega.norm();
+    if (motion.rate > 0.0) motion.axis = omega.normalized();
+    motion.stretch = 0.5 * (gradient + gradient.transpose());
+    for (int e = 0; e < 3; ++e) {
+      const int i = faces(f, kEdges[e][0]), j = faces(f, kEdges[e][1]);
+      motion.edges[e] = x.segment<3>(3 * j) - x.segment<3>(3 * i);
+    }
+  }
+}
+
+void RotationFollowingPath::Step::positions(double alpha, Eigen::VectorXd& out) const {
+  const RotationFollowingPath& path = *path_;
+  const auto& unknown = path.unknown_;
+  out = x_ + alpha * p_;
+  std::array<Eigen::VectorXd, 3> rhs;
+  for (int axis = 0; axis < 3; ++axis) {
+    rhs[axis] = Eigen::VectorXd::Zero(path.factor_[axis].rows());
+    for (int v = 0; v < path.vertex_count_; ++v)
+      if (unknown[axis][v] >= 0) rhs[axis][unknown[axis][v]] = kAnchorWeight * out[3 * v + axis];
+  }
+  for (int f = 0; f < path.faces_.rows(); ++f) {
+    const FaceMotion& motion = faces_[f];
+    // exp(αW)(I + αS): the face's edges turned by its rotation, stretched by its stretch.
+    const double angle = alpha * motion.rate;
+    const Eigen::Matrix3d rotation = angle > 0.0
+                                         ? Eigen::AngleAxisd(angle, motion.axis).toRotationMatrix()
+                                         : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d map = rotation * (Eigen::Matrix3d::Identity() + alpha * motion.stretch);
+    for (int e = 0; e < 3; ++e) {
+      const int i = path.faces_(f, kEdges[e][0]), j = path.faces_(f, kEdges[e][1]);
       // The edge i→j wants x'_j − x'_i = target; fixed ends contribute their known value.
-      const Eigen::Vector3d target = map * (x.segment<3>(3 * j) - x.segment<3>(3 * i));
+      const Eigen::Vector3d target = map * motion.edges[e];
       for (int axis = 0; axis < 3; ++axis) {
-        const int a = unknown_[axis][i], b = unknown_[axis][j];
+        const int a = unknown[axis][i], b = unknown[axis][j];
         if (a >= 0) rhs[axis][a] -= target[axis] - (b >= 0 ? 0.0 : out[3 * j + axis]);
         if (b >= 0) rhs[axis][b] += target[axis] + (a >= 0 ? 0.0 : out[3 * i + axis]);
       }
     }
   }
   for (int axis = 0; axis < 3; ++axis) {
-    const Eigen::VectorXd solution = factor_[axis].solve(rhs[axis]);
-    for (int v = 0; v < vertex_count_; ++v)
-      if (unknown_[axis][v] >= 0) out[3 * v + axis] = solution[unknown_[axis][v]];
+    const Eigen::VectorXd solution = path.factor_[axis].solve(rhs[axis]);
+    for (int v = 0; v < path.vertex_count_; ++v)
+      if (unknown[axis][v] >= 0) out[3 * v + axis] = solution[unknown[axis][v]];
   }
 }
 

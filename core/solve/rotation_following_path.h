@@ -21,11 +21,16 @@ struct TriangleMesh;
 
 class RotationFollowingPath {
  public:
+  class Step;
+
   /// Usable only where each DOF is free or fixed on its own (no identified DOFs, no lattice):
   /// the fit holds each fixed DOF where it is.
   RotationFollowingPath(const TriangleMesh& mesh, const DofMap& dofs);
   bool usable() const { return usable_; }
-  /// Positions at parameter `alpha` along the path from `x` (3n) along the full step `p` (3n).
+  /// The path from `x` (3n) along the full step `p` (3n): what depends on x and p only (each
+  /// face's rotation and stretch) is computed here, once for all the α a line search tries.
+  Step along(const Eigen::VectorXd& x, const Eigen::VectorXd& p) const;
+  /// Positions at parameter `alpha` along the path from `x` along `p` (a one-off along()).
   void positions(const Eigen::VectorXd& x, const Eigen::VectorXd& p, double alpha,
                  Eigen::VectorXd& out) const;
 
@@ -37,6 +42,28 @@ class RotationFollowingPath {
   /// Per axis: each vertex's unknown index in that axis' fit, or -1 where the DOF is fixed.
   std::array<std::vector<int>, 3> unknown_;
   std::array<Factor, 3> factor_;
+};
+
+/// One step's path: per face, the unit axis and rate of its rotation W, its stretch S and its
+/// edges at x. Holds copies of x and p and refers to its path (which must outlive it).
+class RotationFollowingPath::Step {
+ public:
+  /// Positions at parameter `alpha`: bit-identical to a one-off positions(x, p, alpha, ·).
+  void positions(double alpha, Eigen::VectorXd& out) const;
+
+ private:
+  friend class RotationFollowingPath;
+  struct FaceMotion {
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();  ///< of W's rotation vector ω (unit)
+    double rate = 0.0;                               ///< |ω|: the angle turned per unit α
+    Eigen::Matrix3d stretch;                         ///< S, G's symmetric part
+    std::array<Eigen::Vector3d, 3> edges;            ///< the face's edges at x (kEdges' order)
+  };
+  Step(const RotationFollowingPath& path, const Eigen::VectorXd& x, const Eigen::VectorXd& p);
+
+  const RotationFollowingPath* path_;
+  Eigen::VectorXd x_, p_;
+  std::vector<FaceMotion> faces_;
 };
 
 }  // namespace modalfold

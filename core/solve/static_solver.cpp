@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/common/enum_table.h"
 #include "core/model/sheet.h"
@@ -232,12 +233,15 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
   // instead: the straight segment to it must be valid for the extra term (CCD), which keeps
   // the path intersection-free however far the straight step would have gone.
   const bool follow = follows_rotations();
-  const Eigen::VectorXd full_step = follow ? dofs.expand(step) : Eigen::VectorXd();
+  // The path's per-face rotations and stretches depend on x and the step only: built once
+  // for all the trials below.
+  std::optional<RotationFollowingPath::Step> followed;
+  if (follow) followed.emplace(rotation_path_->along(x, dofs.expand(step)));
   const double alpha0 =
       extra_ != nullptr && !follow ? std::min(1.0, extra_->max_step(x, dofs.expand(step))) : 1.0;
   auto energy_at = [&](double alpha) {
     if (follow) {
-      follow_step(x, full_step, alpha, candidate_);
+      followed->positions(alpha, candidate_);
       if (extra_ != nullptr && extra_->max_step(x, candidate_ - x) < 1.0)
         return std::numeric_limits<double>::infinity();
       return total_energy(candidate_, rest);
@@ -262,7 +266,7 @@ NewtonStep StaticSolver::line_search_step(const Eigen::VectorXd& x, const Eigen:
     // A shifted step taken whole is short along the negative curvature it escapes (with
     // the straight path, kept as it was for comparison: follow_rotations off).
     line_search.alpha =
-        expand_while_decreasing(alpha0, energy_at(alpha0), kMaxSaddleStepDoublings, energy_at);
+        expand_while_decreasing(alpha0, line_search.energy, kMaxSaddleStepDoublings, energy_at);
   }
   outcome.step_length = line_search.alpha;
   outcome.accepted = line_search.accepted;

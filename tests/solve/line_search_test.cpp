@@ -34,6 +34,8 @@ TEST(LineSearch, BacktracksUntilArmijoHolds) {
   EXPECT_TRUE(out.accepted);
   EXPECT_EQ(out.alpha, 0.125);
   EXPECT_EQ(tried, (std::vector<double>{1.0, 0.5, 0.25, 0.125}));
+  // The accepted trial's energy comes back with it (a caller need not evaluate it again).
+  EXPECT_EQ(out.energy, parabola(0.125, a));
 }
 
 TEST(LineSearch, NonFiniteTrialsAreRejectedAndTheBudgetEnds) {
@@ -61,6 +63,7 @@ TEST(LineSearch, RoundOffHookIsAskedOnlyForAFirstTrialLostInRoundOff) {
       NewtonOptions{}, e0, -1e-3, 1.0, [&](double) { return std::nextafter(e0, 2.0); }, hook);
   EXPECT_TRUE(flat.accepted);
   EXPECT_EQ(flat.alpha, 1.0);
+  EXPECT_EQ(flat.energy, std::nextafter(e0, 2.0));
   EXPECT_EQ(asked, 1);
   // A clear increase is not round-off: the hook is not asked and the search backtracks.
   asked = 0;

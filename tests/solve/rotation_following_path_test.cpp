@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 #include "core/model/dof_map.h"
 #include "support/sheets.h"
@@ -89,6 +90,32 @@ TEST(RotationFollowingPath, AgreesWithTheStraightStepToFirstOrder) {
   const double ratio = departure(1e-2) / departure(5e-3);
   EXPECT_NEAR(ratio, 4.0, 0.2);
   EXPECT_GT(departure(1e-2), 0.0);
+}
+
+TEST(RotationFollowingPath, AStepReusedAcrossTrialsGivesTheOneOffPositionsExactly) {
+  // A line search builds the step once and asks several α in any order; each answer must be
+  // the one-off positions' to the bit, whatever was asked before and wherever x and p went.
+  const TriangleMesh mesh = testing::square_mesh(5);
+  const DofMap dofs = DofMap::with_fixed(3 * mesh.vertex_count(), {0, 1, 2, 3 * 4 + 2});
+  const RotationFollowingPath path(mesh, dofs);
+  ASSERT_TRUE(path.usable());
+  Eigen::VectorXd x = curved_square(mesh);
+  Eigen::VectorXd p = rotation_field(x, Eigen::Vector3d(0.2, 0.9, -0.3));
+  for (int v = 0; v < mesh.vertex_count(); ++v) p[3 * v] += 0.05 * mesh.vertices(v, 1);
+  p.head<3>().setZero();
+  p[3 * 4 + 2] = 0.0;
+  const std::vector<double> alphas = {1.0, 0.5, 2.0, 1e-3, 0.0, 0.25, 1.0};
+  std::vector<Eigen::VectorXd> one_off(alphas.size());
+  for (std::size_t k = 0; k < alphas.size(); ++k) path.positions(x, p, alphas[k], one_off[k]);
+  const RotationFollowingPath::Step step = path.along(x, p);
+  x.setZero();  // the step holds its own copies
+  p.setZero();
+  for (std::size_t k = 0; k < alphas.size(); ++k) {
+    Eigen::VectorXd y;
+    step.positions(alphas[k], y);
+    EXPECT_TRUE(y == one_off[k]) << "alpha " << alphas[k];
+  }
+  EXPECT_GT((one_off[0] - one_off[1]).norm(), 0.0);
 }
 
 TEST(RotationFollowingPath, HoldsEveryFixedDofWhereItIs) {
