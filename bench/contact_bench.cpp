@@ -14,11 +14,16 @@
 ///     while other work ran); the in-run shares are the figures to compare.
 ///  3. Contact with periodic images: a free-lattice cell's fold with the cell's self-contact
 ///     alone against the cell with its 8 neighbours' images, whole and by parts.
-/// Prints markdown tables; `--periodic` prints only those of 3.
+///  4. `--flat-fold N`: what contact costs an N×N sheet folded flat onto itself (its memory).
+/// Prints markdown tables; `--periodic` prints only those of 3, `--iteration` only the
+/// one-iteration rows of 1.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <string_view>
@@ -27,6 +32,7 @@
 
 #include "bench/bench_sheets.h"
 #include "bench/bench_timing.h"
+#include "core/contact/contact_potential.h"
 #include "core/contact/potentials/periodic_image_contact.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
@@ -34,6 +40,7 @@
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
+#include "core/solve/merged_hessian.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
 #include "core/solve/timed_extra_potential.h"
@@ -251,108 +258,16 @@ void periodic_image_rows() {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  // `--periodic`: only the periodic-image rows (seconds, where the rest takes minutes).
-  if (argc > 1 && std::string_view(argv[1]) == "--periodic") {
-    periodic_image_rows();
-    return 0;
-  }
-  const int cells = 40;
-  const Sheet sheet = bench::square_sheet(cells);
-  const LinearModes modes = bench::lowest_modes(sheet, 32);
-
-  // Compacted: mode 30, 15° per step, 8 steps (the tips meet near step 5).
-  const ExtrapolationRequest compact = bench::contact_fold(30, 120.0, 8);
-  const auto compacted = extrapolate(sheet, modes, compact);
-  if (!compacted.ok() || compacted->steps.empty()) {
-    std::printf("compaction failed: %s\n", compacted.ok() ? compacted->failure.to_string().c_str()
-                                                          : compacted.status().to_string().c_str());
-    return 1;
-  }
-  const State dense = state_of(sheet, *compacted);
-
-  // Nothing near: mode 30 at 60°.
-  ExtrapolationRequest open = compact;
-  open.max_linearised_fold_angle_deg = 60.0;
-  open.steps = 4;
-  open.contact.mode = ContactMode::kOff;
-  const auto opened = extrapolate(sheet, modes, open);
-  const State far = state_of(sheet, *opened);
-
-  std::printf("\n## Contact cost on the %dx%d sheet (%d vertices)\n\n", cells, cells,
-              sheet.vertex_count());
-  std::printf(
-      "Compacted state: mode 30 at %.0f° (%zu steps%s), contact energy %.3g J, min distance %.3g m "
-      "(d̂ %.3g m).\n\n",
-      *compact.max_linearised_fold_angle_deg, compacted->steps.size(),
-      compacted->completed ? "" : ", incomplete", dense.contact_energy, dense.min_distance,
-      0.1 * sheet.mean_edge_length());
-
+/// One Newton iteration at the compacted state: a solve capped at one iteration with and
+/// without contact, and the iteration by parts.
+void compacted_iteration_rows(const Sheet& sheet, const State& dense) {
   const auto [off, on] = iteration_seconds(sheet, dense, ContactMode::kOn);
-  const auto [far_off, far_auto] = iteration_seconds(sheet, far, ContactMode::kAuto);
-
-  // Whole extrapolation with nothing near: kOff against kAuto.
-  const WholeRuns whole = whole_runs(sheet, modes, open);
-
-  // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
-  // the sheet less, so the far certificate spares more of them a pair search.
-  ExtrapolationRequest gentle;
-  gentle.modes = {{10, 1.0}};
-  gentle.max_coefficient = 1.0;
-  gentle.steps = 10;
-  gentle.contact.mode = ContactMode::kOff;
-  // The same one-iteration measurement at the end of that schedule: a gently folded sheet,
-  // still a height field over one plane (height_field_certificate.h), where the mode-30
-  // state above has its tips turned past vertical and is not.
-  const State gentle_end = state_of(sheet, *extrapolate(sheet, modes, gentle));
-  const auto [gentle_iteration_off, gentle_iteration_auto] =
-      iteration_seconds(sheet, gentle_end, ContactMode::kAuto);
-  const WholeRuns gentle_whole = whole_runs(sheet, modes, gentle);
-
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
   std::printf(
       "| Newton solve capped at one iteration, compacted state, kOn (barrier active) | %.2f ms | "
-      "%.2f ms | "
-      "%.2fx | <= 2x |\n",
+      "%.2f ms | %.2fx | <= 2x |\n",
       1e3 * off, 1e3 * on, on / off);
-  std::printf(
-      "| Newton solve capped at one iteration, nothing near (mode 30 at 60°, tips past vertical), "
-      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
-      1e3 * far_off, 1e3 * far_auto, 100.0 * (far_auto / far_off - 1.0));
-  std::printf(
-      "| Newton solve capped at one iteration, nothing near (mode 10 at c = 1, a height field), "
-      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
-      1e3 * gentle_iteration_off, 1e3 * gentle_iteration_auto,
-      100.0 * (gentle_iteration_auto / gentle_iteration_off - 1.0));
-  std::printf(
-      "| extrapolation mode 30 to 60° (4 steps, %d / %d iterations), kAuto | %.0f ms | %.0f ms | "
-      "%+.1f%% | "
-      "<= 5%% |\n",
-      whole.iterations_off, whole.iterations_auto, 1e3 * whole.seconds_off,
-      1e3 * whole.seconds_auto, 100.0 * (whole.seconds_auto / whole.seconds_off - 1.0));
-  std::printf(
-      "| extrapolation mode 10 to c = 1 (10 steps, %d / %d iterations; issue #3's task), kAuto | "
-      "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
-      gentle_whole.iterations_off, gentle_whole.iterations_auto, 1e3 * gentle_whole.seconds_off,
-      1e3 * gentle_whole.seconds_auto,
-      100.0 * (gentle_whole.seconds_auto / gentle_whole.seconds_off - 1.0));
-  std::printf("\n(min of %d runs each, the two of a row taken in alternation)\n", kRepetitions);
-  std::printf(
-      "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
-      "runs): mode 30 at 60° %.1f%%, mode 10 at c = 1 %.1f%% (target <= 5%%)\n",
-      100.0 * auto_share_per_iteration(sheet, far),
-      100.0 * auto_share_per_iteration(sheet, gentle_end));
-  std::printf(
-      "Share of the kAuto extrapolations' steps spent in the contact term (StepRecord::"
-      "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
-      "mode 30 to 60° %.1f%% (overhead %+.1f%%), mode 10 to c = 1 %.1f%% (overhead %+.1f%%) "
-      "(target <= 5%%)\n",
-      100.0 * whole.share.share(), 100.0 * whole.share.overhead(),
-      100.0 * gentle_whole.share.share(), 100.0 * gentle_whole.share.overhead());
-
   // One Newton iteration at the compacted state by parts, the same linear algebra on both
   // sides (the whole-solve rows above also differ in how many shifted factorizations each
   // Hessian needs: without the barrier the compacted state's Hessian is indefinite).
@@ -366,23 +281,9 @@ int main(int argc, char** argv) {
   std::vector<Eigen::Triplet<double>> entries;
   contact.add_derivatives(dense.x, gradient, entries);
   // Elastic + contact Hessian on the free DOFs, as StaticSolver::evaluate_total combines them.
-  SparseUpper combined;
-  auto combine = [&] {
-    std::vector<Eigen::Triplet<double>> reduced;
-    reduced.reserve(entries.size() + evaluation.hessian.nonZeros());
-    for (int c = 0; c < evaluation.hessian.outerSize(); ++c) {
-      for (SparseUpper::InnerIterator it(evaluation.hessian, c); it; ++it)
-        reduced.emplace_back(it.row(), it.col(), it.value());
-    }
-    for (const auto& t : entries) {
-      const int r = dofs.reduced_index(t.row()), q = dofs.reduced_index(t.col());
-      if (r >= 0 && q >= 0 && r <= q) reduced.emplace_back(r, q, t.value());
-    }
-    combined.resize(evaluation.hessian.rows(), evaluation.hessian.cols());
-    combined.setFromTriplets(reduced.begin(), reduced.end());
-    combined.makeCompressed();
-  };
-  combine();
+  MergedHessian merged;
+  const SparseUpper& combined = merged.merge(evaluation.hessian, entries, dofs);
+  auto combine = [&] { (void)merged.merge(evaluation.hessian, entries, dofs); };
   // A shift that makes both matrices positive definite, so that each factorization succeeds once.
   double diagonal = 0.0;
   for (int c = 0; c < evaluation.hessian.cols(); ++c)
@@ -430,8 +331,10 @@ int main(int argc, char** argv) {
       "| contact update (narrow phase) + energy + gradient and Hessian (%zu entries) | — | %.3f ms "
       "|\n",
       entries.size(), 1e3 * (t_update + t_energy + t_derivatives));
-  std::printf("| combine elastic + contact Hessian (solver's triplet merge) | — | %.3f ms |\n",
-              1e3 * t_combine);
+  std::printf(
+      "| combine elastic + contact Hessian (the solver's MergedHessian, same pattern) | — | %.3f "
+      "ms |\n",
+      1e3 * t_combine);
   std::printf("| factorization (%ld / %ld nonzeros) | %.3f ms | %.3f ms |\n",
               static_cast<long>(evaluation.hessian.nonZeros()),
               static_cast<long>(combined.nonZeros()), 1e3 * t_factor, 1e3 * t_factor_combined);
@@ -441,6 +344,178 @@ int main(int argc, char** argv) {
               1e3 * (t_trial + t_trial_contact));
   std::printf("| **total** | **%.2f ms** | **%.2f ms (%.2fx)** |\n", 1e3 * plain, 1e3 * with,
               with / plain);
+}
+
+/// How far above the bottom half the flat fold lays the top half, in units of d̂: well inside
+/// the barrier, so that every pair of the two layers within reach is active.
+constexpr double kFlatFoldGapFraction = 0.5;
+
+/// The process's peak resident memory so far [bytes] (the kernel's high-water mark).
+double peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return 1024.0 * static_cast<double>(usage.ru_maxrss);
+}
+
+/// The sheet with its top half (beyond the middle row) mirrored onto the bottom half, `gap`
+/// above it: the most contact one layer can have.
+Eigen::VectorXd folded_flat(const Sheet& sheet, double gap) {
+  Eigen::VectorXd x = sheet.reference_positions();
+  double lo = x[1], hi = x[1];
+  for (int v = 0; v < sheet.vertex_count(); ++v) {
+    lo = std::min(lo, x[3 * v + 1]);
+    hi = std::max(hi, x[3 * v + 1]);
+  }
+  const double middle = 0.5 * (lo + hi);
+  const double rounding = 1e-3 * sheet.mean_edge_length();
+  for (int v = 0; v < sheet.vertex_count(); ++v) {
+    if (x[3 * v + 1] <= middle + rounding) continue;
+    x[3 * v + 1] = 2.0 * middle - x[3 * v + 1];
+    x[3 * v + 2] = gap;
+  }
+  return x;
+}
+
+/// What contact costs at the flat fold of a cells × cells sheet (docs/contact.md, "Memory of a
+/// fold with contact"): the active constraints, the Hessian entries the term emits (per
+/// constraint), the peak RSS of a Newton solve capped at one iteration without contact and then
+/// with it (the process's high-water mark: run alone), and the two solves' times.
+void flat_fold_rows(int cells) {
+  const Sheet sheet = bench::square_sheet(cells);
+  const Eigen::VectorXd x =
+      folded_flat(sheet, kFlatFoldGapFraction * default_activation_distance(sheet));
+  const Eigen::VectorXd rest = sheet.reference_rest_strains();
+  NewtonOptions options;
+  options.max_iterations = 1;
+  options.max_line_search_steps = 1;
+  StaticSolver solver(sheet, options);
+  const double plain = bench::seconds_of([&] { (void)solver.solve(x, rest); });
+  const double plain_peak = peak_rss_bytes();
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kOn, 0.0});
+  contact.update(x);
+  const std::size_t constraints = contact.constraints().size();
+  const std::size_t entries = contact.hessian_entry_count(x);
+  solver.set_extra_potential(&contact);
+  const double with = bench::seconds_of([&] { (void)solver.solve(x, rest); });
+  const double with_peak = peak_rss_bytes();
+  std::printf(
+      "| flat fold %dx%d | active constraints | Hessian entries (per constraint) | peak RSS "
+      "without → with contact | one-iteration solve without → with contact |\n|---|---|---|---|"
+      "---|\n",
+      cells, cells);
+  std::printf(
+      "| | %zu | %.2fM (%.1f) | %.0f → %.0f MB | %.0f → %.0f ms (%.2fx) |\n", constraints,
+      1e-6 * static_cast<double>(entries),
+      static_cast<double>(entries) / static_cast<double>(std::max<std::size_t>(1, constraints)),
+      1e-6 * plain_peak, 1e-6 * with_peak, 1e3 * plain, 1e3 * with, with / plain);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // `--periodic`: only the periodic-image rows (seconds, where the rest takes minutes).
+  if (argc > 1 && std::string_view(argv[1]) == "--periodic") {
+    periodic_image_rows();
+    return 0;
+  }
+  // `--flat-fold N`: only the memory and iteration rows of an N×N sheet folded flat.
+  if (argc > 2 && std::string_view(argv[1]) == "--flat-fold") {
+    flat_fold_rows(std::atoi(argv[2]));
+    return 0;
+  }
+  // `--iteration`: only the compacted state's one-iteration rows.
+  const bool iteration_only = argc > 1 && std::string_view(argv[1]) == "--iteration";
+  const int cells = 40;
+  const Sheet sheet = bench::square_sheet(cells);
+  const LinearModes modes = bench::lowest_modes(sheet, 32);
+
+  // Compacted: mode 30, 15° per step, 8 steps (the tips meet near step 5).
+  const ExtrapolationRequest compact = bench::contact_fold(30, 120.0, 8);
+  const auto compacted = extrapolate(sheet, modes, compact);
+  if (!compacted.ok() || compacted->steps.empty()) {
+    std::printf("compaction failed: %s\n", compacted.ok() ? compacted->failure.to_string().c_str()
+                                                          : compacted.status().to_string().c_str());
+    return 1;
+  }
+  const State dense = state_of(sheet, *compacted);
+
+  // Nothing near: mode 30 at 60°.
+  ExtrapolationRequest open = compact;
+  open.max_linearised_fold_angle_deg = 60.0;
+  open.steps = 4;
+  open.contact.mode = ContactMode::kOff;
+  const auto opened = extrapolate(sheet, modes, open);
+  const State far = state_of(sheet, *opened);
+
+  std::printf("\n## Contact cost on the %dx%d sheet (%d vertices)\n\n", cells, cells,
+              sheet.vertex_count());
+  std::printf(
+      "Compacted state: mode 30 at %.0f° (%zu steps%s), contact energy %.3g J, min distance %.3g m "
+      "(d̂ %.3g m).\n\n",
+      *compact.max_linearised_fold_angle_deg, compacted->steps.size(),
+      compacted->completed ? "" : ", incomplete", dense.contact_energy, dense.min_distance,
+      0.1 * sheet.mean_edge_length());
+
+  compacted_iteration_rows(sheet, dense);
+  if (iteration_only) return 0;
+  std::printf("\n");
+  const auto [far_off, far_auto] = iteration_seconds(sheet, far, ContactMode::kAuto);
+
+  // Whole extrapolation with nothing near: kOff against kAuto.
+  const WholeRuns whole = whole_runs(sheet, modes, open);
+
+  // The same for issue #3's extrapolation task, a gentler schedule: its Newton steps move
+  // the sheet less, so the far certificate spares more of them a pair search.
+  ExtrapolationRequest gentle;
+  gentle.modes = {{10, 1.0}};
+  gentle.max_coefficient = 1.0;
+  gentle.steps = 10;
+  gentle.contact.mode = ContactMode::kOff;
+  // The same one-iteration measurement at the end of that schedule: a gently folded sheet,
+  // still a height field over one plane (height_field_certificate.h), where the mode-30
+  // state above has its tips turned past vertical and is not.
+  const State gentle_end = state_of(sheet, *extrapolate(sheet, modes, gentle));
+  const auto [gentle_iteration_off, gentle_iteration_auto] =
+      iteration_seconds(sheet, gentle_end, ContactMode::kAuto);
+  const WholeRuns gentle_whole = whole_runs(sheet, modes, gentle);
+
+  std::printf("| measurement | without contact | with contact | ratio | target |\n");
+  std::printf("|---|---|---|---|---|\n");
+  std::printf(
+      "| Newton solve capped at one iteration, nothing near (mode 30 at 60°, tips past vertical), "
+      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
+      1e3 * far_off, 1e3 * far_auto, 100.0 * (far_auto / far_off - 1.0));
+  std::printf(
+      "| Newton solve capped at one iteration, nothing near (mode 10 at c = 1, a height field), "
+      "kAuto | %.2f ms | %.2f ms | %+.1f%% | <= 5%% |\n",
+      1e3 * gentle_iteration_off, 1e3 * gentle_iteration_auto,
+      100.0 * (gentle_iteration_auto / gentle_iteration_off - 1.0));
+  std::printf(
+      "| extrapolation mode 30 to 60° (4 steps, %d / %d iterations), kAuto | %.0f ms | %.0f ms | "
+      "%+.1f%% | "
+      "<= 5%% |\n",
+      whole.iterations_off, whole.iterations_auto, 1e3 * whole.seconds_off,
+      1e3 * whole.seconds_auto, 100.0 * (whole.seconds_auto / whole.seconds_off - 1.0));
+  std::printf(
+      "| extrapolation mode 10 to c = 1 (10 steps, %d / %d iterations; issue #3's task), kAuto | "
+      "%.0f ms | %.0f ms | %+.1f%% | <= 5%% |\n",
+      gentle_whole.iterations_off, gentle_whole.iterations_auto, 1e3 * gentle_whole.seconds_off,
+      1e3 * gentle_whole.seconds_auto,
+      100.0 * (gentle_whole.seconds_auto / gentle_whole.seconds_off - 1.0));
+  std::printf("\n(min of %d runs each, the two of a row taken in alternation)\n", kRepetitions);
+  std::printf(
+      "\nShare of a kAuto one-iteration solve spent in the contact term, nothing near (same "
+      "runs): mode 30 at 60° %.1f%%, mode 10 at c = 1 %.1f%% (target <= 5%%)\n",
+      100.0 * auto_share_per_iteration(sheet, far),
+      100.0 * auto_share_per_iteration(sheet, gentle_end));
+  std::printf(
+      "Share of the kAuto extrapolations' steps spent in the contact term (StepRecord::"
+      "contact_seconds, same runs; overhead against the rest of the run = share / (1 - share)): "
+      "mode 30 to 60° %.1f%% (overhead %+.1f%%), mode 10 to c = 1 %.1f%% (overhead %+.1f%%) "
+      "(target <= 5%%)\n",
+      100.0 * whole.share.share(), 100.0 * whole.share.overhead(),
+      100.0 * gentle_whole.share.share(), 100.0 * gentle_whole.share.overhead());
+
   // A smooth deforming step, z displacement from −h/2 to h/2 across the sheet's x extent (a
   // common translation would not use up the kept lists' margin).
   const Eigen::VectorXd& X = sheet.reference_positions();
@@ -450,6 +525,8 @@ int main(int argc, char** argv) {
     x_hi = std::max(x_hi, X[3 * v]);
   }
   Eigen::VectorXd big = Eigen::VectorXd::Zero(dense.x.size());
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kOn, 0.0});
+  contact.update(dense.x);
   for (int v = 0; v < sheet.vertex_count(); ++v) {
     big[3 * v + 2] = sheet.mean_edge_length() * ((X[3 * v] - x_lo) / (x_hi - x_lo) - 0.5);
   }
