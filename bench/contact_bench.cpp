@@ -16,7 +16,8 @@
 ///     alone against the cell with its 8 neighbours' images, whole and by parts.
 ///  4. `--flat-fold N`: what contact costs an N×N sheet folded flat onto itself (its memory).
 /// Prints markdown tables; `--periodic` prints only those of 3, `--iteration` only the
-/// one-iteration rows of 1.
+/// one-iteration rows of 1, `--snap-through` those rows at issue #23's snap-through into
+/// contact (40×40 mode 6, the end of step 4 of 10 to 90°).
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -258,9 +259,9 @@ void periodic_image_rows() {
   }
 }
 
-/// One Newton iteration at the compacted state: a solve capped at one iteration with and
+/// One Newton iteration at a state in contact: a solve capped at one iteration with and
 /// without contact, and the iteration by parts.
-void compacted_iteration_rows(const Sheet& sheet, const State& dense) {
+void contact_iteration_rows(const Sheet& sheet, const State& dense) {
   const auto [off, on] = iteration_seconds(sheet, dense, ContactMode::kOn);
   std::printf("| measurement | without contact | with contact | ratio | target |\n");
   std::printf("|---|---|---|---|---|\n");
@@ -346,6 +347,36 @@ void compacted_iteration_rows(const Sheet& sheet, const State& dense) {
               with / plain);
 }
 
+/// Issue #23's contact case, `extrapolate --mode 6 --max-fold-angle 90 --steps 10` on the
+/// 40×40 sheet (contact auto), to the end of its step 4, where it snaps through into contact:
+/// the same four steps (evenly spread in measured angle), then the one-iteration rows there.
+void snap_through_rows(const Sheet& sheet, const LinearModes& modes) {
+  constexpr int kSnapThroughStep = 4;
+  constexpr double kDegreesPerStep = 9.0;
+  ExtrapolationRequest request;
+  request.modes = {{6, 1.0}};
+  request.max_fold_angle_deg = kSnapThroughStep * kDegreesPerStep;
+  request.steps = kSnapThroughStep;
+  request.contact.mode = ContactMode::kAuto;
+  const double start = bench::steady_seconds();
+  const auto run = extrapolate(sheet, modes, request);
+  const double seconds = bench::steady_seconds() - start;
+  if (!run.ok() || run->steps.empty()) {
+    std::printf("fold failed: %s\n",
+                run.ok() ? run->failure.to_string().c_str() : run.status().to_string().c_str());
+    return;
+  }
+  const State state = state_of(sheet, *run);
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kOn, 0.0});
+  contact.update(state.x);
+  std::printf(
+      "\n## Issue #23's snap-through, 40x40 mode 6 to %.0f° (%zu steps, %d iterations, %.1f s): "
+      "%zu active constraints, min distance %.3g m\n\n",
+      *request.max_fold_angle_deg, run->steps.size(), run->total_newton_iterations, seconds,
+      contact.constraints().size(), state.min_distance);
+  contact_iteration_rows(sheet, state);
+}
+
 /// How far above the bottom half the flat fold lays the top half, in units of d̂: well inside
 /// the barrier, so that every pair of the two layers within reach is active.
 constexpr double kFlatFoldGapFraction = 0.5;
@@ -428,6 +459,11 @@ int main(int argc, char** argv) {
   const int cells = 40;
   const Sheet sheet = bench::square_sheet(cells);
   const LinearModes modes = bench::lowest_modes(sheet, 32);
+  // `--snap-through`: the same rows at the end of issue #23's snap-through into contact.
+  if (argc > 1 && std::string_view(argv[1]) == "--snap-through") {
+    snap_through_rows(sheet, modes);
+    return 0;
+  }
 
   // Compacted: mode 30, 15° per step, 8 steps (the tips meet near step 5).
   const ExtrapolationRequest compact = bench::contact_fold(30, 120.0, 8);
@@ -456,7 +492,7 @@ int main(int argc, char** argv) {
       compacted->completed ? "" : ", incomplete", dense.contact_energy, dense.min_distance,
       0.1 * sheet.mean_edge_length());
 
-  compacted_iteration_rows(sheet, dense);
+  contact_iteration_rows(sheet, dense);
   if (iteration_only) return 0;
   std::printf("\n");
   const auto [far_off, far_auto] = iteration_seconds(sheet, far, ContactMode::kAuto);
