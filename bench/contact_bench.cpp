@@ -42,6 +42,7 @@
 #include "core/model/sheet_assembler.h"
 #include "core/modes/linear_modes.h"
 #include "core/solve/merged_hessian.h"
+#include "core/solve/solve_memory.h"
 #include "core/solve/sparse_cholesky.h"
 #include "core/solve/static_solver.h"
 #include "core/solve/timed_extra_potential.h"
@@ -429,16 +430,31 @@ void flat_fold_rows(int cells) {
   solver.set_extra_potential(&contact);
   const double with = bench::seconds_of([&] { (void)solver.solve(x, rest); });
   const double with_peak = peak_rss_bytes();
+  // What the solve's runtime memory check counts for it (solve_memory.h), per face: the
+  // merged pattern's factor from its symbolic analysis and the entries at their bytes each.
+  SheetAssembler assembler(sheet, sheet.solver_dofs(), {});
+  Evaluation evaluation;
+  assembler.evaluate(x, rest, true, true, evaluation);
+  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(x.size());
+  std::vector<Eigen::Triplet<double>> emitted;
+  contact.add_derivatives(x, gradient, emitted);
+  MergedHessian merged;
+  SparseCholesky cholesky;
+  cholesky.analyze(merged.merge(evaluation.hessian, emitted, assembler.dofs()));
+  const double counted = static_cast<double>(analysed_factor_bytes(cholesky)) +
+                         static_cast<double>(entries) * kExtraHessianEntryBytes;
   std::printf(
       "| flat fold %dx%d | active constraints | Hessian entries (per constraint) | peak RSS "
-      "without → with contact | one-iteration solve without → with contact |\n|---|---|---|---|"
-      "---|\n",
+      "without → with contact | the runtime check's count (per face) | one-iteration solve "
+      "without → with contact |\n|---|---|---|---|---|---|\n",
       cells, cells);
   std::printf(
-      "| | %zu | %.2fM (%.1f) | %.0f → %.0f MB | %.0f → %.0f ms (%.2fx) |\n", constraints,
-      1e-6 * static_cast<double>(entries),
+      "| | %zu | %.2fM (%.1f) | %.0f → %.0f MB | %.0f MB (%.1f KiB) | %.0f → %.0f ms (%.2fx) |\n",
+      constraints, 1e-6 * static_cast<double>(entries),
       static_cast<double>(entries) / static_cast<double>(std::max<std::size_t>(1, constraints)),
-      1e-6 * plain_peak, 1e-6 * with_peak, 1e3 * plain, 1e3 * with, with / plain);
+      1e-6 * plain_peak, 1e-6 * with_peak, 1e-6 * counted,
+      counted / 1024.0 / static_cast<double>(sheet.mesh().faces.rows()), 1e3 * plain, 1e3 * with,
+      with / plain);
 }
 
 }  // namespace

@@ -291,6 +291,12 @@ class CallTimedPotential final : public ExtraPotential {
       return 0;
     });
   }
+  void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const override {
+    timed("gradient", [&] {
+      inner_.add_gradient(x, gradient);
+      return 0;
+    });
+  }
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
     return timed("step bound", [&] { return inner_.max_step(x, dx); });
   }

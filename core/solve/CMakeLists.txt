@@ -9,4 +9,5 @@ target_sources(modalfold_core PRIVATE
   sparse_cholesky.cpp
   static_solver.cpp
   rotation_following_path.cpp
-  trust_region.cpp)
+  trust_region.cpp
+  upper_hessian_entries.cpp)

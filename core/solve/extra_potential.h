@@ -3,11 +3,20 @@
 /// self-contact. The static solver adds it to the objective, gradient and Hessian when it
 /// reports itself active, and bounds every line-search step by max_step (continuous
 /// collision detection). Full-DOF indexing: x[3 v + a].
+///
+/// Hessian contract: add_derivatives emits the **upper triangle in full-DOF indices**
+/// (upper_hessian_entries.h): each symmetric pair (i, j), i < j, once as (i, j), each diagonal
+/// entry as (i, i). Never both triangles: an off-diagonal triplet stands for its mirror too,
+/// so a term emitting both would count its off-diagonal entries twice. The consumer maps the
+/// triplets to the solve's unknowns itself (MergedHessian: swapped where the reduced indices
+/// come out reversed, doubled where both DOFs are one unknown).
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <cstddef>
 #include <vector>
+
+#include "core/solve/upper_hessian_entries.h"
 
 namespace modalfold {
 
@@ -24,10 +33,14 @@ class ExtraPotential {
   /// Energy at x [J] (for line-search trial points too).
   virtual double energy(const Eigen::VectorXd& x) const = 0;
 
-  /// Adds the gradient into `gradient` (3n) and Hessian entries (full indices, both
-  /// triangles or upper only — the solver symmetrises by keeping row <= col) into `hessian`.
+  /// Adds the gradient into `gradient` (3n) and the Hessian's upper-triangle entries (full
+  /// indices, row <= col: the contract above) into `hessian`.
   virtual void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                                std::vector<Eigen::Triplet<double>>& hessian) const = 0;
+
+  /// Adds the gradient alone into `gradient` (3n): the same values as add_derivatives', for
+  /// the line search's force checks, which have no use for a Hessian.
+  virtual void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const = 0;
 
   /// How many Hessian entries add_derivatives at x will emit: asked first, so that the
   /// solver can hold them against its memory limit before they are allocated

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/solve/upper_hessian_entries.h"
+
 namespace modalfold {
 namespace {
 
@@ -36,7 +38,10 @@ const MergedHessian::Matrix& MergedHessian::merge(const Matrix& sheet,
 }
 
 void MergedHessian::reduce_extra(const std::vector<Triplet>& extra, const DofMap& dofs) {
-  // The reduced contributions Pᵀ H P with row <= col, in triplet order.
+  // The reduced contributions Pᵀ H P with row <= col, in triplet order. The triplets are the
+  // upper triangle of a symmetric H (extra_potential.h): an off-diagonal one stands for its
+  // mirror too, so its image is swapped into the upper triangle where the reduced indices
+  // come out reversed, and counts twice where both DOFs are one unknown.
   contributions_.clear();
   reduced_row_.clear();
   reduced_col_.clear();
@@ -48,12 +53,15 @@ void MergedHessian::reduce_extra(const std::vector<Triplet>& extra, const DofMap
   for (size_t k = 0; k < extra.size(); ++k) {
     const Triplet& t = extra[k];
     sequence_[k] = packed(t);
+    const bool mirrored = t.row() != t.col();
     for (const DofEntry& r : dofs.entries(t.row())) {
       for (const DofEntry& q : dofs.entries(t.col())) {
-        if (r.index > q.index) continue;
-        contributions_.push_back({static_cast<std::int32_t>(k), -1, r.weight * q.weight});
-        reduced_row_.push_back(r.index);
-        reduced_col_.push_back(q.index);
+        const UpperImage image = upper_image(r.index, q.index, mirrored);
+        if (image.count == 0) continue;
+        contributions_.push_back(
+            {static_cast<std::int32_t>(k), -1, image.count * r.weight * q.weight});
+        reduced_row_.push_back(image.row);
+        reduced_col_.push_back(image.col);
       }
     }
   }

@@ -3,14 +3,16 @@
 /// CSC matrix whose pattern is the sheet's pattern united with the reduced positions
 /// (Pᵀ H P, row <= col) of the extra entries.
 ///
-/// The extra term emits full-DOF triplets in a deterministic order, the same order whenever
-/// its stencils are the same. The merge remembers the triplets' (row, col) sequence and,
-/// for each, the value slots it adds into: while the sequence repeats (the same contact
+/// The extra term emits the upper triangle of its Hessian in full-DOF triplets
+/// (extra_potential.h, upper_hessian_entries.h), in a deterministic order, the same order
+/// whenever its stencils are the same. The merge remembers the triplets' (row, col) sequence
+/// and, for each, the value slots it adds into: while the sequence repeats (the same contact
 /// stencils, at any state), a merge is a copy of the sheet's values and a scatter-add, with
 /// no triplet list of the sheet's Hessian, no sort and no allocation; the pattern is built
-/// again only when the sequence changes. Values are summed in the order a triplet
-/// assembly of [sheet entries, then extra triplets] sums them, so the result is bit-identical
-/// to Eigen's setFromTriplets on that list.
+/// again only when the sequence changes. Values are summed in the order a triplet assembly of
+/// [sheet entries, then each extra triplet's reduced images] sums them (bit-identical to
+/// Eigen's setFromTriplets on that list); against Pᵀ H P of the full symmetric H, equal up to
+/// that summation order.
 
 #include <Eigen/SparseCore>
 #include <cstdint>
@@ -26,8 +28,8 @@ class MergedHessian {
   using Triplet = Eigen::Triplet<double>;
 
   /// sheet + Pᵀ extra P (upper triangle). `sheet` is reduced and upper; its pattern must be
-  /// the same at every call (the assembler's); `extra` is in full-DOF indices (both
-  /// triangles or upper only: entries whose reduced row exceeds their column are dropped).
+  /// the same at every call (the assembler's); `extra` is the upper triangle of a symmetric
+  /// matrix in full-DOF indices (an off-diagonal triplet stands for its mirror too).
   const Matrix& merge(const Matrix& sheet, const std::vector<Triplet>& extra, const DofMap& dofs);
 
   const Matrix& matrix() const { return merged_; }

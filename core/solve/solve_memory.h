@@ -19,11 +19,12 @@ class SparseCholesky;
 /// What one Hessian entry of an extra term costs a solve, from the containers that hold it:
 /// the triplet (16 B) in a list grown by half its size (24 B); the merge's packed sequence
 /// (8 B), contribution (16 B), and its build's reduced row, column and column order (12 B);
-/// its share of the merged matrix's contact entries (8 B: a value and an index per two
-/// triplets, the stencils' blocks emitted in both triangles); and, while the list grows, its
-/// old buffer beside the new one (16 B): 84 B, rounded up. Measured on a 160×160 sheet
-/// folded flat onto itself (33 M entries): the list 16 B and the merge 24 B per entry of
-/// fresh resident memory at the first merge, below this.
+/// its share of the merged matrix's contact entries (at most a value and an index, 12 B: the
+/// stencils' blocks are emitted as their upper triangles, extra_potential.h, so no two
+/// triplets of one block share a slot); and, while the list grows, its old buffer beside the
+/// new one (16 B): 88 B. Measured by `contact_bench --flat-fold N` (a sheet folded flat onto
+/// itself, 75 entries per constraint): at 80×80 the peak RSS grew 300 MB with contact for
+/// 4.42M entries, of which 40 MB is the factor's added fill: 59 B per entry, below this.
 inline constexpr std::int64_t kExtraHessianEntryBytes = 88;
 
 /// The bytes the numeric factor of the analysed pattern will hold (its values and row

@@ -184,10 +184,10 @@ const Eigen::VectorXd& StaticSolver::total_gradient(const Eigen::VectorXd& state
   Evaluation& trial = trial_evaluation_;
   assembler_.evaluate(state, rest, true, false, trial);
   if (extra_ != nullptr && extra_->active()) {
-    // The current gradient includes the extra term's force; compare like with like.
+    // The current gradient includes the extra term's force; compare like with like (the
+    // gradient alone: a Hessian here would be built and thrown away at every force check).
     Eigen::VectorXd extra_gradient = Eigen::VectorXd::Zero(state.size());
-    std::vector<Eigen::Triplet<double>> unused;
-    extra_->add_derivatives(state, extra_gradient, unused);
+    extra_->add_gradient(state, extra_gradient);
     trial.gradient += assembler_.dofs().restrict_sum(extra_gradient);
   }
   return trial.gradient;

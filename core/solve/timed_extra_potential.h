@@ -28,6 +28,12 @@ class TimedExtraPotential final : public ExtraPotential {
       return 0;
     });
   }
+  void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const override {
+    timed([&] {
+      inner_.add_gradient(x, gradient);
+      return 0;
+    });
+  }
   std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override {
     return timed([&] { return inner_.hessian_entry_count(x); });
   }

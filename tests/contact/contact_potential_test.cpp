@@ -14,6 +14,7 @@
 #include "core/mesh/mesh_generators.h"
 #include "core/mesh/mesh_validation.h"
 #include "core/model/sheet.h"
+#include "core/solve/upper_hessian_entries.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -52,13 +53,11 @@ void place_over(TriangleMesh& top, double rotation_deg, const Eigen::RowVector3d
   }
 }
 
-/// The potential emits both triangles (see add_derivatives): summing its entries gives the
-/// Hessian, which must come out exactly symmetric.
+/// The potential emits the upper triangle (extra_potential.h): every entry has row <= col,
+/// and the Hessian is the symmetric matrix they stand for.
 Eigen::MatrixXd dense_hessian(const std::vector<Eigen::Triplet<double>>& entries, int n) {
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  for (const auto& t : entries) H(t.row(), t.col()) += t.value();
-  EXPECT_TRUE(H == H.transpose());
-  return H;
+  for (const auto& t : entries) EXPECT_LE(t.row(), t.col());
+  return Eigen::MatrixXd(symmetric_from_upper(entries, n));
 }
 
 /// Minimises −fᵀx + ½ k Σ (lateral free DOFs − start)² + contact(x) over the free DOFs by
@@ -282,6 +281,10 @@ TEST(ContactPotential, GradientMatchesFiniteDifferencesOfTheEnergyAcrossConstrai
     contact.add_derivatives(scene.x, g, entries);
     // What the solver holds against its memory limit before the entries exist.
     EXPECT_EQ(contact.hessian_entry_count(scene.x), entries.size()) << rotation;
+    // The line search's gradient alone is the same, bit for bit.
+    Eigen::VectorXd g_alone = Eigen::VectorXd::Zero(n);
+    contact.add_gradient(scene.x, g_alone);
+    EXPECT_EQ(g_alone, g) << rotation;
     auto energy = [&](const Eigen::VectorXd& y) { return contact.energy(y); };
     EXPECT_LE(testing::gradient_error(energy, scene.x, g, 1e-9), 1e-6) << rotation;
     // The exact Hessian (upper triangle, symmetric pairs once) against differences of the

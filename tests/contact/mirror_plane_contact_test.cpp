@@ -10,6 +10,7 @@
 #include "core/contact/potentials/barrier.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/model/sheet.h"
+#include "core/solve/upper_hessian_entries.h"
 #include "support/sheets.h"
 
 namespace modalfold {
@@ -89,9 +90,12 @@ TEST(MirrorPlaneContact, GradientAndHessianMatchFiniteDifferences) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     std::vector<Eigen::Triplet<double>> entries;
     mirror.add_derivatives(x, s_hat, scale, project, g, entries);
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-    for (const auto& t : entries) H(t.row(), t.col()) += t.value();
-    return H;
+    EXPECT_LE(entries.size(), mirror.hessian_entry_bound());
+    for (const auto& t : entries) EXPECT_LE(t.row(), t.col());
+    Eigen::VectorXd g_alone = Eigen::VectorXd::Zero(n);
+    mirror.add_gradient(x, s_hat, scale, g_alone);
+    EXPECT_EQ(g_alone, g);
+    return Eigen::MatrixXd(symmetric_from_upper(entries, n));
   };
   const double h = 1e-6 * kDhat;
   EXPECT_LT(testing::gradient_error(energy, x, gradient(x), h), 1e-6);

@@ -16,6 +16,7 @@
 #include "core/model/sheet_elements.h"
 #include "core/model/sheet_tiling.h"
 #include "core/modes/linear_modes.h"
+#include "core/solve/upper_hessian_entries.h"
 #include "support/periodic_cells.h"
 #include "support/sheets.h"
 
@@ -135,9 +136,12 @@ TEST_P(PeriodicImageDerivatives, GradientAndHessianMatchFiniteDifferences) {
   EXPECT_GE(contact.hessian_entry_count(x), entries.size());  // a bound, for the memory limit
   auto energy = [&](const Eigen::VectorXd& y) { return contact.energy(y); };
   EXPECT_LE(testing::gradient_error(energy, x, g, 1e-9), 1e-6);
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  for (const auto& t : entries) H(t.row(), t.col()) += t.value();
-  EXPECT_LT((H - H.transpose()).norm(), 1e-12 * H.norm());
+  // The upper triangle (extra_potential.h), images below the cell's diagonal swapped.
+  for (const auto& t : entries) EXPECT_LE(t.row(), t.col());
+  const Eigen::MatrixXd H(symmetric_from_upper(entries, n));
+  Eigen::VectorXd g_alone = Eigen::VectorXd::Zero(n);
+  contact.add_gradient(x, g_alone);
+  EXPECT_EQ(g_alone, g);
   auto gradient = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
     Eigen::VectorXd gy = Eigen::VectorXd::Zero(n);
     std::vector<Eigen::Triplet<double>> unused;

@@ -177,6 +177,9 @@ class DeadLoad final : public ExtraPotential {
                        std::vector<Eigen::Triplet<double>>&) const override {
     gradient -= force_;
   }
+  void add_gradient(const Eigen::VectorXd&, Eigen::VectorXd& gradient) const override {
+    gradient -= force_;
+  }
   double max_step(const Eigen::VectorXd&, const Eigen::VectorXd&) const override { return 1.0; }
   double min_distance() const override { return std::numeric_limits<double>::infinity(); }
 

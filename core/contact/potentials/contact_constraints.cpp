@@ -269,6 +269,22 @@ double constraint_barrier(const ContactConstraint& c, const Eigen::VectorXd& x, 
   return value;
 }
 
+void constraint_barrier_gradient(const ContactConstraint& c, const Eigen::VectorXd& x, double s_hat,
+                                 Vector12d& gradient) {
+  double d2 = 0.0;
+  Vector12d g;
+  distance_derivatives(c, x, d2, g, nullptr);
+  gradient = barrier_first_derivative(d2, s_hat) * g;
+  if (c.kind == ContactKind::kEdgeEdge && c.mollifier_threshold > 0.0) {
+    const auto& v = c.vertices;
+    const Eigen::Vector3d a0 = at(x, v[0]), a1 = at(x, v[1]), b0 = at(x, v[2]), b1 = at(x, v[3]);
+    const double m = edge_edge_mollifier(a0, a1, b0, b1, c.mollifier_threshold);
+    const Vector12d dm = edge_edge_mollifier_gradient(a0, a1, b0, b1, c.mollifier_threshold);
+    gradient = m * gradient + barrier(d2, s_hat) * dm;
+  }
+  gradient *= c.multiplicity;
+}
+
 void constraint_barrier_derivatives(const ContactConstraint& c, const Eigen::VectorXd& x,
                                     double s_hat, bool project, Vector12d& gradient,
                                     Matrix12d& hessian) {

@@ -72,6 +72,11 @@ double constraint_distance2(const ContactConstraint& c, const Eigen::VectorXd& x
 /// multiplicity · m · b(d²; ŝ) without κ; +∞ if d² <= 0.
 double constraint_barrier(const ContactConstraint& c, const Eigen::VectorXd& x, double s_hat);
 
+/// Gradient of constraint_barrier in the constraint's local DOFs (12, zero tail): the same
+/// values as constraint_barrier_derivatives', without the Hessian's work.
+void constraint_barrier_gradient(const ContactConstraint& c, const Eigen::VectorXd& x, double s_hat,
+                                 Vector12d& gradient);
+
 /// Gradient and Hessian of constraint_barrier in the constraint's local DOFs (12, zero tail);
 /// with `project`, the Hessian is clamped to its PSD part (per constraint).
 void constraint_barrier_derivatives(const ContactConstraint& c, const Eigen::VectorXd& x,

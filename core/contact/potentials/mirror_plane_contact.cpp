@@ -60,11 +60,22 @@ void MirrorPlaneContact::add_derivatives(const Eigen::VectorXd& x, double s_hat,
     double curvature = 4.0 * s * b2 + 2.0 * b1;
     if (project) curvature = std::max(curvature, 0.0);
     for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) {
+      for (int b = a; b < 3; ++b) {
         hessian.emplace_back(3 * gap.vertex + a, 3 * gap.vertex + b,
                              scale * curvature * gap.normal[a] * gap.normal[b]);
       }
     }
+  }
+}
+
+void MirrorPlaneContact::add_gradient(const Eigen::VectorXd& x, double s_hat, double scale,
+                                      Eigen::VectorXd& gradient) const {
+  for (const Gap& gap : gaps_) {
+    const double g = gap.at(x);
+    const double s = g * g;
+    if (g <= 0.0 || s >= s_hat) continue;
+    gradient.segment<3>(3 * gap.vertex) +=
+        scale * 2.0 * g * barrier_first_derivative(s, s_hat) * gap.normal;
   }
 }
 

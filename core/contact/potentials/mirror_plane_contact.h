@@ -18,6 +18,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/solve/upper_hessian_entries.h"
+
 namespace modalfold {
 
 class Sheet;
@@ -33,18 +35,26 @@ class MirrorPlaneContact {
   double min_gap(const Eigen::VectorXd& x) const;
   /// Σ b(g²; ŝ) without κ; +∞ if any gap is <= 0.
   double energy(const Eigen::VectorXd& x, double s_hat) const;
-  /// Adds scale · ∇ into `gradient` and scale · ∇² (both triangles, PSD-projected with
-  /// `project`) into `hessian`, full DOF indices.
+  /// Adds scale · ∇ into `gradient` and scale · ∇² (its upper triangle, extra_potential.h;
+  /// PSD-projected with `project`) into `hessian`, full DOF indices.
   void add_derivatives(const Eigen::VectorXd& x, double s_hat, double scale, bool project,
                        Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const;
-  /// At most as many Hessian entries as add_derivatives emits: a 3 × 3 block per gap.
-  std::size_t hessian_entry_bound() const { return 9 * gaps_.size(); }
+  /// Adds scale · ∇ alone into `gradient`.
+  void add_gradient(const Eigen::VectorXd& x, double s_hat, double scale,
+                    Eigen::VectorXd& gradient) const;
+  /// At least as many Hessian entries as add_derivatives emits: a 3 × 3 block's upper
+  /// triangle per gap.
+  std::size_t hessian_entry_bound() const {
+    return upper_triangle_entries(kBlockSize) * gaps_.size();
+  }
   /// Largest t in [0, 1] such that every gap stays above xi on x + s dx, s in [0, t]
   /// (1 when none reaches xi; 0 if one is at or below xi already).
   double time_of_impact(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, double xi) const;
 
  private:
+  static constexpr std::size_t kBlockSize = 3;  ///< a gap's DOFs: its vertex's
+
   /// One barrier: the gap of `vertex` to a plane, g = normal · x_v − offset, where `normal`
   /// already points to the sheet's side.
   struct Gap {

@@ -69,6 +69,14 @@ Eigen::VectorXd PeriodicImageContact::patch_positions(const Eigen::VectorXd& x) 
   return out;
 }
 
+void PeriodicImageContact::add_to_cell(const Eigen::VectorXd& patch_gradient,
+                                       Eigen::VectorXd& gradient) const {
+  for (size_t p = 0; p < sources_.size(); ++p) {
+    for (const Source& s : sources_[p])
+      gradient.segment<3>(3 * s.vertex) += s.weight * patch_gradient.segment<3>(3 * p);
+  }
+}
+
 std::size_t PeriodicImageContact::hessian_entry_count(const Eigen::VectorXd& x) const {
   const Eigen::VectorXd y = patch_positions(x);
   std::vector<int> sources(sources_.size());
@@ -84,19 +92,29 @@ void PeriodicImageContact::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
   std::vector<Eigen::Triplet<double>> patch_hessian;
   patch_contact_.add_derivatives(patch_positions(x), patch_gradient, patch_hessian);
   // Tᵀ g and Tᵀ H T, block row by block row (T acts alike on the three axes).
-  for (size_t p = 0; p < sources_.size(); ++p) {
-    for (const Source& s : sources_[p])
-      gradient.segment<3>(3 * s.vertex) += s.weight * patch_gradient.segment<3>(3 * p);
-  }
+  add_to_cell(patch_gradient, gradient);
+  // The patch's upper triangle mapped to the cell's, upper again (upper_hessian_entries.h):
+  // an image below the diagonal swapped, one on it from an off-diagonal entry doubled.
   for (const auto& t : patch_hessian) {
     const int row_axis = t.row() % 3, col_axis = t.col() % 3;
+    const bool mirrored = t.row() != t.col();
     for (const Source& r : sources_[static_cast<size_t>(t.row() / 3)]) {
       for (const Source& c : sources_[static_cast<size_t>(t.col() / 3)]) {
-        hessian.emplace_back(3 * r.vertex + row_axis, 3 * c.vertex + col_axis,
-                             r.weight * c.weight * t.value());
+        const UpperImage image =
+            upper_image(3 * r.vertex + row_axis, 3 * c.vertex + col_axis, mirrored);
+        if (image.count == 0) continue;
+        hessian.emplace_back(image.row, image.col, image.count * r.weight * c.weight * t.value());
       }
     }
   }
+}
+
+void PeriodicImageContact::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const {
+  if (!active()) return;
+  Eigen::VectorXd patch_gradient =
+      Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(sources_.size()));
+  patch_contact_.add_gradient(patch_positions(x), patch_gradient);
+  add_to_cell(patch_gradient, gradient);
 }
 
 }  // namespace modalfold

@@ -42,6 +42,7 @@ class PeriodicImageContact final : public ExtraPotential {
   }
   void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const override;
+  void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const override;
   /// The patch's entries mapped by Tᵀ · T (each to as many pairs of cell vertices as its
   /// rows and columns have sources), and the patch's own list beside them.
   std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override;
@@ -64,6 +65,9 @@ class PeriodicImageContact final : public ExtraPotential {
     int vertex = -1;
     double weight = 1.0;
   };
+
+  /// gradient += Tᵀ patch_gradient.
+  void add_to_cell(const Eigen::VectorXd& patch_gradient, Eigen::VectorXd& gradient) const;
 
   PeriodicPatch patch_;
   std::vector<std::vector<Source>> sources_;  ///< per patch vertex: its block row of T

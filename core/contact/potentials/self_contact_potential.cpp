@@ -24,12 +24,12 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// change, and the superset's memory stops growing with the square of the mesh.
 constexpr double kSweptKeepGapFactor = 2.0;
 
-/// The Hessian entries add_derivatives emits for `constraints`: each constraint's whole
-/// 3k × 3k block (k vertices), both triangles.
+/// The Hessian entries add_derivatives emits for `constraints`: the upper triangle of each
+/// constraint's 3k × 3k block (k vertices).
 size_t constraint_hessian_entries(const std::vector<ContactConstraint>& constraints) {
   size_t count = 0;
   for (const auto& c : constraints)
-    count += static_cast<size_t>(9 * c.vertex_count() * c.vertex_count());
+    count += upper_triangle_entries(static_cast<size_t>(3 * c.vertex_count()));
   return count;
 }
 
@@ -201,20 +201,30 @@ void SelfContactPotential::add_derivatives(const Eigen::VectorXd& x, Eigen::Vect
     for (int i = 0; i < n; ++i) {
       gradient.segment<3>(3 * c.vertices[i]) += kappa_ * g.segment<3>(3 * i);
       for (int j = 0; j < n; ++j) {
+        // The upper triangle in full indices (extra_potential.h): the stencil's vertices are
+        // distinct, so block (i, j) lies above the diagonal when vertex i's index is the
+        // smaller, and on it (its upper half) when i = j.
+        if (c.vertices[i] > c.vertices[j]) continue;
         for (int a = 0; a < 3; ++a) {
           const int row = 3 * c.vertices[i] + a;
-          for (int b = 0; b < 3; ++b) {
-            const int col = 3 * c.vertices[j] + b;
-            // Both triangles (each diagonal entry once, as the stencil's vertices are
-            // distinct). The solver keeps the entries whose *reduced* indices have
-            // row <= col; with identified DOFs (periodic cells) a full upper entry can map
-            // below the diagonal, or two DOFs of a pair onto one unknown, and only a
-            // symmetric emission then sums to Pᵀ H P.
-            hessian.emplace_back(row, col, kappa_ * H(3 * i + a, 3 * j + b));
+          for (int b = i == j ? a : 0; b < 3; ++b) {
+            hessian.emplace_back(row, 3 * c.vertices[j] + b, kappa_ * H(3 * i + a, 3 * j + b));
           }
         }
       }
     }
+  }
+}
+
+void SelfContactPotential::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const {
+  if (!active_) return;
+  const double s_hat = dhat_ * dhat_;
+  mirror_.add_gradient(x, s_hat, kappa_, gradient);
+  Vector12d g;
+  for (const auto& c : constraints_at(x)) {
+    constraint_barrier_gradient(c, x, s_hat, g);
+    for (int i = 0; i < c.vertex_count(); ++i)
+      gradient.segment<3>(3 * c.vertices[i]) += kappa_ * g.segment<3>(3 * i);
   }
 }
 
@@ -229,11 +239,16 @@ std::size_t SelfContactPotential::hessian_entry_count(const Eigen::VectorXd& x,
   const int most = sources.empty() ? 1 : *std::max_element(sources.begin(), sources.end());
   size_t count = mirror_.hessian_entry_bound() * static_cast<size_t>(most * most);
   for (const auto& c : constraints_at(x)) {
-    // Block (i, j) of the constraint's block becomes 9 s_i s_j entries: 9 (Σ s_i)² in all.
-    size_t row_sources = 0;
-    for (int i = 0; i < c.vertex_count(); ++i)
-      row_sources += static_cast<size_t>(sources[static_cast<size_t>(c.vertices[i])]);
-    count += 9 * row_sources * row_sources;
+    // Of the constraint's upper triangle, block (i, j), i above j, becomes at most 9 s_i s_j
+    // entries and the upper half of block (i, i) at most 6 s_i²: 9 Σ_{i<j} s_i s_j + 6 Σ s_i²,
+    // which is (9 (Σ s_i)² + 3 Σ s_i²) / 2.
+    size_t sum = 0, sum_of_squares = 0;
+    for (int i = 0; i < c.vertex_count(); ++i) {
+      const size_t s = static_cast<size_t>(sources[static_cast<size_t>(c.vertices[i])]);
+      sum += s;
+      sum_of_squares += s * s;
+    }
+    count += (9 * sum * sum + 3 * sum_of_squares) / 2;
   }
   return count;
 }

@@ -103,9 +103,11 @@ class SelfContactPotential final : public ExtraPotential {
   double energy(const Eigen::VectorXd& x) const override;
   void add_derivatives(const Eigen::VectorXd& x, Eigen::VectorXd& gradient,
                        std::vector<Eigen::Triplet<double>>& hessian) const override;
+  void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const override;
   std::size_t hessian_entry_count(const Eigen::VectorXd& x) const override;
-  /// The same once each entry of vertices (a, b) becomes sources[a] × sources[b] entries (a
-  /// periodic patch mapped onto its cell, periodic_image_contact.h).
+  /// At least as many entries as the upper triangle's once each entry of vertices (a, b)
+  /// becomes sources[a] × sources[b] entries (a periodic patch mapped onto its cell,
+  /// periodic_image_contact.h).
   std::size_t hessian_entry_count(const Eigen::VectorXd& x, const std::vector<int>& sources) const;
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
   double min_distance() const override { return min_distance_; }
