@@ -69,13 +69,18 @@ constexpr std::int64_t kNewtonVectors = 32;
 /// and 343 MB against 338 and 781 MB. That fold hardly touches itself; what contact costs
 /// grows with the area in contact, mostly in its Hessian's entries, and this share is also
 /// part of the solves' runtime limit (extrapolation_state_allowance, solve_memory.h). That check
-/// counts issue #23's contact case, the 40x40 fold of mode 6 to a measured 90° in 10 steps,
-/// at 128 MB at its snap-through into contact (step 4: 9,285 constraints, 1.25M entries, a
-/// factor of 2.36M values) and at least 160 MB in step 9 (1.59M entries), against 15 MB of
-/// the factor's model: the previous 16 KiB per face stopped it at step 4, this share alone
-/// would stop it at step 9 (it needs 45 KiB or more; the 48x48 fold's estimate test, whose fold
-/// hardly touches itself, allows about 48). A sheet lying flat on itself counts 64 KiB per face
-/// (160x160): the share covers about four fifths of it.
+/// counts the merged factor's bytes (its symbolic analysis) plus 88 B per contact Hessian
+/// entry. Re-derived since contact emits the upper triangle of its blocks (75 entries per
+/// constraint instead of 138, extra_potential.h) with `contact_bench --flat-fold N`, a sheet
+/// lying flat on itself (the most contact one layer can have), whose row prints that count
+/// per face: 31.7 / 35.3 / 38.1 KiB at 40x40 / 80x80 / 160x160 (64 KiB at 160x160 with both
+/// triangles). So this share, kept at 44 KiB (the 48x48 fold's estimate test, whose fold
+/// hardly touches itself, allows about 48), now covers the whole flat fold at these sizes,
+/// which bounds issue #23's contact case, the 40x40 fold of mode 6 to a measured 90° in 10
+/// steps (its snap-through at the end of step 4: 5,031 constraints and 0.37M entries, against
+/// 14,019 and 1.04M flat). With both triangles the check counted that fold at 128 MB within
+/// step 4 and at least 160 MB in step 9 (1.59M entries, which 44 KiB alone would have
+/// stopped); its steps were not measured again whole.
 constexpr std::int64_t kContactBytesPerFace = 44 * 1024;
 /// Per computation: the task's stack, the allocator's slack, small bookkeeping.
 constexpr std::int64_t kComputationOverhead = std::int64_t{8} << 20;
