@@ -455,7 +455,7 @@ void contact_parts(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::Ve
   Eigen::VectorXd gradient;
   contact_term_parts(sheet, x, entries, gradient);
   // A new pattern on a merge that kept its memory: alternated with the entries less their
-  // last constraint's (at most 36 triplets).
+  // last 36 triplets (part of the last constraint's upper triangle: another sequence).
   const std::vector<Eigen::Triplet<double>> fewer(entries.begin(), entries.end() - 36);
   MergedHessian merged;
   const double new_pattern =
