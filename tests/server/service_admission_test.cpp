@@ -54,6 +54,9 @@ v1::Scene square_scene(int cells) { return testing::small_scene(cells); }
 constexpr int kOverlappingFoldCells = 12;
 constexpr int kOverlappingFoldModes = 20;
 constexpr int kOverlappingFoldSteps = 10;
+constexpr double kOverlappingFoldDegrees = 200;
+/// The same fold further over itself: more of the sheet in contact by its last steps.
+constexpr double kFartherFoldDegrees = 260;
 
 v1::Scene overlapping_fold_scene() {
   constexpr double kActivationEdgeFraction = 0.49;
@@ -68,8 +71,9 @@ v1::Scene overlapping_fold_scene() {
   return scene;
 }
 
-v1::ExtrapolateRequest overlapping_fold_request(const std::string& session_id) {
-  return testing::extrapolate_request(session_id, 6, 200, kOverlappingFoldSteps);
+v1::ExtrapolateRequest overlapping_fold_request(const std::string& session_id,
+                                                double degrees = kOverlappingFoldDegrees) {
+  return testing::extrapolate_request(session_id, 6, degrees, kOverlappingFoldSteps);
 }
 
 /// modalfoldd in a child process, its address space capped, serving on a unix socket.
@@ -455,17 +459,19 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
 }
 
 TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedAfterItsSteps) {
-  // The budget admits the fold with 1 MiB beyond its reservation: its runtime limit is
-  // contact's share of the estimate (13.1 MiB here) and that headroom, which contact
-  // outgrows at about the eighth step (14.5 MiB there, 16 MiB by step 9).
-  constexpr std::int64_t kHeadroom = std::int64_t{1} << 20;
+  // The budget admits the fold with 256 KiB beyond its reservation: its runtime limit is
+  // contact's share of the estimate (13.1 MiB here) and that headroom. Contact's Hessian
+  // entries are the upper triangle of their blocks, so the fold to kOverlappingFoldDegrees
+  // counts at most about 13.4 MiB (at step 10); the farther fold outgrows the limit at its
+  // eighth step (13.7 MiB there, 14.7 MiB by step 9).
+  constexpr std::int64_t kHeadroom = std::int64_t{256} << 10;
   const v1::Scene scene = overlapping_fold_scene();
   auto converted = scene::to_sheet_spec(scene, "");
   ASSERT_TRUE(converted.ok());
   auto sheet = Sheet::create(converted->spec);
   ASSERT_TRUE(sheet.ok());
   const SheetSize size = sheet_size(*sheet);
-  auto plan = plan_extrapolation(overlapping_fold_request("s"), scene, *sheet);
+  auto plan = plan_extrapolation(overlapping_fold_request("s", kFartherFoldDegrees), scene, *sheet);
   ASSERT_TRUE(plan.ok());
   const std::int64_t allowance = extrapolation_state_allowance(size, *plan, true);
   const std::int64_t estimate = extrapolation_bytes(size, *plan, true);
@@ -482,7 +488,8 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedA
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), kOverlappingFoldModes).status.ok());
 
   auto ctx = context();
-  auto reader = stub_->Extrapolate(ctx.get(), overlapping_fold_request(session.id()));
+  auto reader =
+      stub_->Extrapolate(ctx.get(), overlapping_fold_request(session.id(), kFartherFoldDegrees));
   auto result = testing::read_all(*reader);
   ASSERT_EQ(result.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
       << result.status.error_message();
