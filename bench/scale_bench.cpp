@@ -291,6 +291,12 @@ class CallTimedPotential final : public ExtraPotential {
       return 0;
     });
   }
+  void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) const override {
+    timed("gradient", [&] {
+      inner_.add_gradient(x, gradient);
+      return 0;
+    });
+  }
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override {
     return timed("step bound", [&] { return inner_.max_step(x, dx); });
   }
@@ -449,7 +455,7 @@ void contact_parts(const Sheet& sheet, const Eigen::VectorXd& x, const Eigen::Ve
   Eigen::VectorXd gradient;
   contact_term_parts(sheet, x, entries, gradient);
   // A new pattern on a merge that kept its memory: alternated with the entries less their
-  // last constraint's (at most 36 triplets).
+  // last 36 triplets (part of the last constraint's upper triangle: another sequence).
   const std::vector<Eigen::Triplet<double>> fewer(entries.begin(), entries.end() - 36);
   MergedHessian merged;
   const double new_pattern =
