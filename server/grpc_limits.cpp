@@ -2,6 +2,9 @@
 
 #include <grpcpp/resource_quota.h>
 
+#include <algorithm>
+#include <limits>
+
 namespace modalfold::server {
 namespace {
 
@@ -48,7 +51,10 @@ constexpr int kHealthStreamWindowBytes = 16 * 1024;
 /// (measured: up to 15 MB of growth with gRPC's default, 11 MB with this).
 constexpr int kHealthTcpReadChunkBytes = 4 * 1024;
 
-int milliseconds(std::chrono::milliseconds d) { return static_cast<int>(d.count()); }
+/// gRPC takes durations as int milliseconds; INT_MAX (24.8 days) is its "never".
+int milliseconds(std::chrono::milliseconds d) {
+  return static_cast<int>(std::min<std::int64_t>(d.count(), std::numeric_limits<int>::max()));
+}
 
 void apply_keepalive(grpc::ServerBuilder& builder) {
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, milliseconds(kKeepaliveTime));
@@ -74,6 +80,10 @@ GrpcServerLimits main_port_limits(const ServiceOptions& s, std::int64_t memory_b
   limits.max_threads = s.max_rpc_threads;
   limits.max_receive_bytes = s.max_receive_bytes;
   limits.max_concurrent_streams = s.max_concurrent_streams;
+  limits.max_connection_idle = s.max_connection_idle;
+  limits.max_connection_age = s.max_connection_age;
+  limits.max_connection_age_grace = s.max_connection_age_grace;
+  limits.max_metadata_bytes = s.max_metadata_bytes;
   return limits;
 }
 

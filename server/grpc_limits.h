@@ -1,9 +1,10 @@
 #pragma once
 /// What each of modalfoldd's gRPC servers bounds in gRPC itself, before our handlers see a
 /// call: a ResourceQuota of its own (memory for gRPC's buffers, threads), the receive limit,
-/// concurrent streams per connection, keepalive enforcement, and for the health port (the one
-/// door without a token) its connections' idle time and age, header size, stream window and
-/// read buffers. One function applies either set to a ServerBuilder.
+/// concurrent streams per connection, keepalive enforcement, its connections' idle time and
+/// age and a call's header size (the main port's from the flags), and for the health port (the
+/// one door without a token) its stream window and read buffers. One function applies either
+/// set to a ServerBuilder.
 ///
 /// gRPC 1.51 checks the receive limit only once a message is whole: its transport opens a
 /// stream's window to the length the message's header announces and buffers it all. What

@@ -95,10 +95,12 @@ std::unique_ptr<grpc::Server> start_health_server(const std::string& address,
 Status check_service_options(const ServiceOptions& s) {
   if (s.workers < 1 || s.max_sessions < 1 || s.max_vertices < 3 || s.max_queued_jobs < 1 ||
       s.max_memory_bytes < 0 || s.max_receive_bytes < 1 || s.max_concurrent_streams < 1 ||
-      s.max_rpc_threads < 1) {
+      s.max_rpc_threads < 1 || s.max_metadata_bytes < 0 || s.max_connection_idle.count() < 0 ||
+      s.max_connection_age.count() < 0 || s.max_connection_age_grace.count() < 0) {
     return invalid_argument(
         "workers, max_sessions, max_queued_jobs, max_receive_bytes, max_concurrent_streams and "
-        "max_rpc_threads must be >= 1, max_vertices >= 3, max_memory_bytes >= 0");
+        "max_rpc_threads must be >= 1, max_vertices >= 3, max_memory_bytes, max_metadata_bytes "
+        "and the connection times >= 0");
   }
   return Status::ok_status();
 }

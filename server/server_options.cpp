@@ -16,6 +16,8 @@ namespace {
 constexpr int kMaxWorkers = 1024;
 /// Smallest --max-receive-bytes: room for a small scene and the metadata of any call.
 constexpr int kMinReceiveBytes = 4096;
+/// Smallest --max-metadata-bytes: a call's standard headers and a bearer token.
+constexpr int kMinMetadataBytes = 1024;
 /// Smallest --max-rpc-threads: a stream holds a thread, and health checks need one more.
 constexpr int kMinRpcThreads = 4;
 /// Largest TCP port.
@@ -172,6 +174,10 @@ void add_limit_flags(ServiceOptions& s, int& max_job_seconds, FlagTable& flags) 
       {"--max-receive-bytes", count_setter(s.max_receive_bytes, kMinReceiveBytes)},
       {"--max-concurrent-streams", count_setter(s.max_concurrent_streams, 1)},
       {"--max-rpc-threads", count_setter(s.max_rpc_threads, kMinRpcThreads)},
+      {"--max-connection-idle", duration_setter(s.max_connection_idle)},
+      {"--max-connection-age", duration_setter(s.max_connection_age)},
+      {"--max-connection-age-grace", duration_setter(s.max_connection_age_grace)},
+      {"--max-metadata-bytes", count_setter(s.max_metadata_bytes, kMinMetadataBytes)},
   });
 }
 
@@ -322,6 +328,11 @@ Admission control and limits (docs/operations.md):
   --max-receive-bytes N    largest request message (default 67108864)
   --max-concurrent-streams N  concurrent calls per connection (default 100)
   --max-rpc-threads N      gRPC threads serving calls (default 64)
+  --max-connection-idle D  close a connection without calls for D (default 30m; 0 = never)
+  --max-connection-age D   tell every connection to go away D after it opened (default 4h;
+                           0 = never); its calls still running
+  --max-connection-age-grace D  D later are cancelled (default 24h; 0 = never)
+  --max-metadata-bytes N   largest headers of a call (default 8192, at least 1024)
   --help                   print this help and exit
 
 SIGTERM or SIGINT shuts down gracefully: health NOT_SERVING and new calls refused while the

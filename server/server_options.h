@@ -24,7 +24,9 @@
 ///   Admission, time and gRPC limits (docs/operations.md): --max-memory SIZE,
 ///   --max-threads-per-job N, --max-modes N, --max-steps N, --max-newton-iterations N,
 ///   --max-design-iterations N, --max-faces N, --max-job-seconds N, --stream-idle-timeout D,
-///   --max-receive-bytes N, --max-concurrent-streams N, --max-rpc-threads N
+///   --max-receive-bytes N, --max-concurrent-streams N, --max-rpc-threads N,
+///   --max-connection-idle D, --max-connection-age D, --max-connection-age-grace D,
+///   --max-metadata-bytes N
 ///   --help                  print this and exit
 ///
 /// Flags take their value as the next argument or after '=' (--workers=4).
@@ -88,6 +90,18 @@ struct ServiceOptions {
   int max_receive_bytes = 64 * 1024 * 1024;  ///< largest request message
   int max_concurrent_streams = 100;          ///< per HTTP/2 connection
   int max_rpc_threads = 64;                  ///< gRPC's ResourceQuota thread cap
+  // The main port's connections (grpc_limits.h); 0 = gRPC's default (no limit).
+  /// A connection without a call for this long is closed (GOAWAY): clients reconnect when
+  /// they next call, and an abandoned connection stops holding gRPC's memory.
+  std::chrono::milliseconds max_connection_idle{std::chrono::minutes(30)};
+  /// Every connection is told to go away this long after it opened (new calls then open
+  /// another, which spreads clients over replicas again)...
+  std::chrono::milliseconds max_connection_age{std::chrono::hours(4)};
+  /// ...and the calls still on it after this much more are cancelled: a day, so that a long
+  /// computation's stream is not cut (--max-job-seconds bounds computations).
+  std::chrono::milliseconds max_connection_age_grace{std::chrono::hours(24)};
+  /// A call's headers (authorization, path, user agent...): gRPC's own 8 KiB, named here.
+  int max_metadata_bytes = 8 * 1024;
 };
 
 struct ServerOptions {

@@ -40,6 +40,7 @@ modalfold_add_test(server_test
     convert_test.cpp
     daemon_process.cpp
     health_port_memory_test.cpp
+    main_port_limits_test.cpp
     memory_estimate_test.cpp
     request_plans_test.cpp
     server_options_test.cpp

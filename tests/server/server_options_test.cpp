@@ -126,7 +126,15 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
                                     "--max-concurrent-streams",
                                     "8",
                                     "--max-rpc-threads",
-                                    "16"});
+                                    "16",
+                                    "--max-connection-idle",
+                                    "5m",
+                                    "--max-connection-age",
+                                    "2h",
+                                    "--max-connection-age-grace",
+                                    "90s",
+                                    "--max-metadata-bytes",
+                                    "4096"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServiceOptions& s = parsed->options.service;
   EXPECT_EQ(s.max_memory_bytes, std::int64_t{1536} << 20);
@@ -141,6 +149,12 @@ TEST(ServerOptions, AdmissionAndLimitFlags) {
   EXPECT_EQ(s.max_receive_bytes, 1048576);
   EXPECT_EQ(s.max_concurrent_streams, 8);
   EXPECT_EQ(s.max_rpc_threads, 16);
+  EXPECT_EQ(s.max_connection_idle, 5min);
+  EXPECT_EQ(s.max_connection_age, 2h);
+  EXPECT_EQ(s.max_connection_age_grace, 90s);
+  EXPECT_EQ(s.max_metadata_bytes, 4096);
+  EXPECT_FALSE(parse_server_flags({"--max-metadata-bytes", "100"}).ok());  // below 1024
+  EXPECT_FALSE(parse_server_flags({"--max-connection-idle", "5"}).ok());   // no unit
   EXPECT_EQ(parse_server_flags({"--max-memory", "4G"})->options.service.max_memory_bytes,
             std::int64_t{4} << 30);
   EXPECT_EQ(parse_server_flags({"--max-memory", "2GiB"})->options.service.max_memory_bytes,
