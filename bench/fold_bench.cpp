@@ -63,7 +63,9 @@ struct Variant {
   bool follow_rotations = NewtonOptions{}.follow_rotations;
 };
 
-constexpr Variant kVariants[] = {
+/// Not constexpr: the defaults it reads are members of non-literal types (NewtonOptions holds a
+/// std::function).
+const Variant kVariants[] = {
     {"tangent-off-flat", "line search, first step along the tangent (before #23's descent work)",
      NewtonMethod::kLineSearch, true},
     {"default", "line search along finite rotations, first step from the flat sheet (the default)",

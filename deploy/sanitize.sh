@@ -66,7 +66,8 @@ export MODALFOLD_TEST_TIME_SCALE="${MODALFOLD_TEST_TIME_SCALE:-30}"
 # The only tests not run here, each because what it measures is not the program's under ASan:
 #  * Admission.HostileRequestsAreRefused… (the hostile catalogue) caps the daemon's address
 #    space with RLIMIT_AS (3 GiB); ASan reserves terabytes of shadow address space at start,
-#    so the capped daemon cannot start at all.
+#    so the capped daemon cannot start at all; so does Admission.TheDefaultBudgetCounts…
+#    (the default budget under the same cap).
 #  * the tests that compare a process's peak RSS with a bound or with the server's estimate
 #    of it (MemoryEstimate.*WithinTheEstimate, AuthBeforeBody.OverPlaintext...,
 #    HealthPortMemory.ConcurrentOversizedRequests..., RestartMemory.*, soak_short's RSS
@@ -74,7 +75,7 @@ export MODALFOLD_TEST_TIME_SCALE="${MODALFOLD_TEST_TIME_SCALE:-30}"
 #    quarantine and shadow pages are resident memory the bounds rightly do not count (a 60x60
 #    solve: 312 MB of growth under ASan against the 79 MB estimate).
 # Every other test runs, the wall-clock-bound ones under the time scale above.
-not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
+not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|Admission\.TheDefaultBudgetCounts[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
 rm -f "${build_dir}/sanitize-ctest.time"
 set +e
 { time ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}" 2>&1 |

@@ -1,6 +1,7 @@
 #include "server/memory_budget.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -39,7 +40,20 @@ std::optional<std::int64_t> read_limit(const std::filesystem::path& file) {
 
 }  // namespace
 
-MemoryReservation::~MemoryReservation() { budget_.release(bytes_, tenant_); }
+MemoryReservation::~MemoryReservation() { budget_.release(bytes_, tenant_, 1); }
+
+MemoryGrowth::~MemoryGrowth() {
+  if (held_ > 0) {
+    budget_.release(held_, budget_.shared(claim_.tenant) ? claim_.tenant : std::string(), 0);
+  }
+}
+
+Status MemoryGrowth::grow_to(std::int64_t bytes) { return budget_.try_grow(*this, bytes); }
+
+std::int64_t MemoryGrowth::bytes() const {
+  std::lock_guard lock(budget_.mutex_);
+  return held_;
+}
 
 StatusOr<MemoryReservationPtr> MemoryBudget::reserve(
     std::int64_t bytes, const MemoryClaim& claim, std::chrono::steady_clock::time_point wait_until,
@@ -57,38 +71,9 @@ StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
   MODALFOLD_RETURN_IF_ERROR(fits(bytes, claim));
   const bool counted = shared(claim.tenant);
   std::unique_lock lock(mutex_);
-  const auto tenant_holds = [&] {
-    const auto it = reserved_by_tenant_.find(claim.tenant);
-    return it == reserved_by_tenant_.end() ? std::int64_t{0} : it->second;
-  };
-  const std::int64_t share = share_of(claim.tenant);
-  const auto over_share = [&] { return counted && tenant_holds() + bytes > share; };
-  while (reserved_ + bytes > total_ || over_share()) {
-    if (give_up && give_up()) {
-      return cancelled(fmt::format("{}: cancelled while waiting for memory", claim.what));
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (now >= wait_until) {
-      if (over_share()) {
-        return Status(
-            StatusCode::kResourceExhausted,
-            fmt::format("{} needs an estimated {} of memory and tenant {}'s computations "
-                        "in flight hold {} of its share of {} ({}) of the server's {}; "
-                        "retry later",
-                        claim.what, format_bytes(bytes), claim.tenant, format_bytes(tenant_holds()),
-                        format_bytes(share), share_source(claim.tenant), format_bytes(total_)));
-      }
-      return Status(StatusCode::kResourceExhausted,
-                    fmt::format("{} needs an estimated {} of memory and the computations in flight "
-                                "hold {} of the server's {} (--max-memory); retry later",
-                                claim.what, format_bytes(bytes), format_bytes(reserved_),
-                                format_bytes(total_)));
-    }
-    released_.wait_for(
-        lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
-  }
-  reserved_ += bytes;
-  if (counted) reserved_by_tenant_[claim.tenant] += bytes;
+  if (Status waited = wait_for_room(lock, bytes, claim, wait_until, give_up); !waited.ok())
+    return waited;
+  add(bytes, claim);
   std::vector<MemoryReservationPtr> reservations;
   for (const std::int64_t part : parts) {
     ++count_;
@@ -96,6 +81,76 @@ StatusOr<std::vector<MemoryReservationPtr>> MemoryBudget::reserve_parts(
         *this, std::max<std::int64_t>(part, 0), counted ? claim.tenant : std::string()));
   }
   return reservations;
+}
+
+Status MemoryBudget::wait_for_room(std::unique_lock<std::mutex>& lock, std::int64_t bytes,
+                                   const MemoryClaim& claim,
+                                   std::chrono::steady_clock::time_point wait_until,
+                                   const std::function<bool()>& give_up) {
+  if (has_room(bytes, claim)) return {};
+  ++waiting_;
+  Status outcome;
+  while (!has_room(bytes, claim)) {
+    if (give_up && give_up()) {
+      outcome = cancelled(fmt::format("{}: cancelled while waiting for memory", claim.what));
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= wait_until) {
+      outcome = Status(StatusCode::kResourceExhausted,
+                       fmt::format("{} needs an estimated {} of memory and {}; retry later",
+                                   claim.what, format_bytes(bytes), held_against(bytes, claim)));
+      break;
+    }
+    released_.wait_for(
+        lock, std::min<std::chrono::steady_clock::duration>(kGiveUpPollInterval, wait_until - now));
+  }
+  --waiting_;
+  return outcome;
+}
+
+Status MemoryBudget::try_grow(MemoryGrowth& growth, std::int64_t bytes) {
+  const MemoryClaim& claim = growth.claim_;
+  std::lock_guard lock(mutex_);
+  const std::int64_t more = bytes - growth.held_;
+  if (more <= 0) return {};
+  if (!has_room(more, claim)) {
+    return {StatusCode::kResourceExhausted,
+            fmt::format("{}'s memory reservation could not grow by {} ({} grown so far): {}",
+                        claim.what, format_bytes(more), format_bytes(growth.held_),
+                        held_against(more, claim))};
+  }
+  add(more, claim);
+  growth.held_ = bytes;
+  return {};
+}
+
+bool MemoryBudget::has_room(std::int64_t bytes, const MemoryClaim& claim) const {
+  const bool over_share =
+      shared(claim.tenant) && held_by(claim.tenant) + bytes > share_of(claim.tenant);
+  return reserved_ + bytes <= total_ && !over_share;
+}
+
+void MemoryBudget::add(std::int64_t bytes, const MemoryClaim& claim) {
+  reserved_ += bytes;
+  peak_reserved_ = std::max(peak_reserved_, reserved_);
+  if (shared(claim.tenant)) reserved_by_tenant_[claim.tenant] += bytes;
+}
+
+std::string MemoryBudget::held_against(std::int64_t bytes, const MemoryClaim& claim) const {
+  if (shared(claim.tenant) && held_by(claim.tenant) + bytes > share_of(claim.tenant)) {
+    return fmt::format(
+        "tenant {}'s computations in flight hold {} of its share of {} ({}) of the server's {}",
+        claim.tenant, format_bytes(held_by(claim.tenant)), format_bytes(share_of(claim.tenant)),
+        share_source(claim.tenant), format_bytes(total_));
+  }
+  return fmt::format("the computations in flight hold {} of the server's {} (--max-memory)",
+                     format_bytes(reserved_), format_bytes(total_));
+}
+
+std::int64_t MemoryBudget::held_by(const std::string& tenant) const {
+  const auto it = reserved_by_tenant_.find(tenant);
+  return it == reserved_by_tenant_.end() ? std::int64_t{0} : it->second;
 }
 
 Status MemoryBudget::fits(std::int64_t bytes, const MemoryClaim& claim) const {
@@ -128,11 +183,11 @@ const char* MemoryBudget::share_source(const std::string& tenant) const {
                                       : "--tenant-memory-share";
 }
 
-void MemoryBudget::release(std::int64_t bytes, const std::string& tenant) {
+void MemoryBudget::release(std::int64_t bytes, const std::string& tenant, int reservations) {
   {
     std::lock_guard lock(mutex_);
     reserved_ -= bytes;
-    --count_;
+    count_ -= reservations;
     if (!tenant.empty()) {
       const auto it = reserved_by_tenant_.find(tenant);
       if (it != reserved_by_tenant_.end() && (it->second -= bytes) <= 0)
@@ -147,10 +202,19 @@ std::int64_t MemoryBudget::reserved() const {
   return reserved_;
 }
 
+std::int64_t MemoryBudget::peak_reserved() const {
+  std::lock_guard lock(mutex_);
+  return peak_reserved_;
+}
+
 std::int64_t MemoryBudget::reserved_by(const std::string& tenant) const {
   std::lock_guard lock(mutex_);
-  const auto it = reserved_by_tenant_.find(tenant);
-  return it == reserved_by_tenant_.end() ? 0 : it->second;
+  return held_by(tenant);
+}
+
+int MemoryBudget::waiting() const {
+  std::lock_guard lock(mutex_);
+  return waiting_;
 }
 
 int MemoryBudget::reservations() const {
@@ -170,12 +234,29 @@ std::optional<std::int64_t> physical_memory() {
   return std::int64_t{pages} * page_size;
 }
 
-std::int64_t default_memory_budget() {
-  std::int64_t memory = physical_memory().value_or(kFallbackMemory);
-  if (const auto limit = cgroup_memory_limit()) memory = std::min(memory, *limit);
+std::optional<std::int64_t> address_space_limit() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY ||
+      limit.rlim_cur >= static_cast<rlim_t>(kUnlimited)) {
+    return std::nullopt;
+  }
+  return static_cast<std::int64_t>(limit.rlim_cur);
+}
+
+std::int64_t default_memory_budget(std::optional<std::int64_t> physical,
+                                   std::optional<std::int64_t> cgroup,
+                                   std::optional<std::int64_t> address_space) {
+  std::int64_t memory = physical.value_or(kFallbackMemory);
+  for (const auto& limit : {cgroup, address_space}) {
+    if (limit && *limit > 0) memory = std::min(memory, *limit);
+  }
   const auto margin = std::max(
       kMinMargin, static_cast<std::int64_t>(kMarginFraction * static_cast<double>(memory)));
   return std::max(memory - margin, memory / 2);
+}
+
+std::int64_t default_memory_budget() {
+  return default_memory_budget(physical_memory(), cgroup_memory_limit(), address_space_limit());
 }
 
 }  // namespace modalfold::server

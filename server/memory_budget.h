@@ -4,6 +4,7 @@
 /// allocated and holds the reservation for its whole life; the last holder's release (the
 /// task finishing, failing, being cancelled or never starting) gives the bytes back and wakes
 /// the requests waiting for room. A request larger than the whole budget is refused at once.
+/// A running computation that outgrows its estimate grows its reservation (MemoryGrowth).
 /// Per tenant (--tenant-memory-share, or a tenant's own memory-share in --auth-tokens): the
 /// reservations of one tenant together stay within its share of the budget; a request over what its
 /// tenant has left waits as for the budget (another tenant's request is granted meanwhile), and one
@@ -53,6 +54,32 @@ struct MemoryClaim {
   std::string tenant;  ///< "" = no tenant's share (only the budget)
 };
 
+/// What a running computation adds to its reservation when it needs more than its estimate,
+/// which only its states decide (a fold's contact, NewtonOptions::memory_grant): granted at
+/// once where the budget and the tenant's share have room now, never waited for (a running
+/// computation holding memory must not wait on others that may wait on it), and given back
+/// when this object goes, with the computation. It only grows: what a solve once allocated
+/// its containers keep (their capacity) until the solve ends.
+class MemoryGrowth {
+ public:
+  MemoryGrowth(MemoryBudget& budget, MemoryClaim claim)
+      : budget_(budget), claim_(std::move(claim)) {}
+  ~MemoryGrowth();
+  MemoryGrowth(const MemoryGrowth&) = delete;
+  MemoryGrowth& operator=(const MemoryGrowth&) = delete;
+
+  /// Holds at least `bytes` beyond the reservation: OK, or RESOURCE_EXHAUSTED naming what the
+  /// budget (or the tenant's share) holds, this holding what it held.
+  Status grow_to(std::int64_t bytes);
+  std::int64_t bytes() const;
+
+ private:
+  friend class MemoryBudget;
+  MemoryBudget& budget_;
+  const MemoryClaim claim_;
+  std::int64_t held_ = 0;  ///< guarded by the budget's mutex
+};
+
 class MemoryBudget {
  public:
   /// `tenant_share_bytes`: what one tenant's reservations may hold together; 0 = the budget.
@@ -99,12 +126,33 @@ class MemoryBudget {
   /// `tenant`'s share: its own if it has one, else tenant_share().
   std::int64_t share_of(const std::string& tenant) const;
   std::int64_t reserved() const;
+  /// The most reserved() has been (reservations and growth together).
+  std::int64_t peak_reserved() const;
   std::int64_t reserved_by(const std::string& tenant) const;
   int reservations() const;
+  /// Requests waiting for room (reserve()).
+  int waiting() const;
 
  private:
   friend class MemoryReservation;
-  void release(std::int64_t bytes, const std::string& tenant);
+  friend class MemoryGrowth;
+  /// Gives back `bytes` of `tenant`'s, held by `reservations` reservations (0: a growth).
+  void release(std::int64_t bytes, const std::string& tenant, int reservations);
+  /// Takes `growth`'s held bytes to `bytes` if more, without waiting (MemoryGrowth::grow_to).
+  Status try_grow(MemoryGrowth& growth, std::int64_t bytes);
+  // The caller holds mutex_ (`lock`):
+  /// Waits while `bytes` do not fit, as reserve() says.
+  Status wait_for_room(std::unique_lock<std::mutex>& lock, std::int64_t bytes,
+                       const MemoryClaim& claim, std::chrono::steady_clock::time_point wait_until,
+                       const std::function<bool()>& give_up);
+  /// What `tenant`'s reservations hold.
+  std::int64_t held_by(const std::string& tenant) const;
+  /// Whether `bytes` more fit the budget and the claim's tenant's share now.
+  bool has_room(std::int64_t bytes, const MemoryClaim& claim) const;
+  /// Counts `bytes` more as reserved by the claim.
+  void add(std::int64_t bytes, const MemoryClaim& claim);
+  /// What holds the memory `bytes` more would need: the tenant's share or the budget.
+  std::string held_against(std::int64_t bytes, const MemoryClaim& claim) const;
   bool shared(const std::string& tenant) const {
     return !tenant.empty() && (tenant_share_ > 0 || own_shares_.contains(tenant));
   }
@@ -117,8 +165,10 @@ class MemoryBudget {
   mutable std::mutex mutex_;
   std::condition_variable released_;
   std::int64_t reserved_ = 0;
+  std::int64_t peak_reserved_ = 0;
   std::map<std::string, std::int64_t> reserved_by_tenant_;
   int count_ = 0;
+  int waiting_ = 0;
 };
 
 /// The memory limit of the cgroup the process runs in (v2 memory.max, else v1
@@ -127,8 +177,17 @@ std::optional<std::int64_t> cgroup_memory_limit(
     const std::filesystem::path& cgroup_root = "/sys/fs/cgroup");
 /// Physical memory of the machine, or none if unknown.
 std::optional<std::int64_t> physical_memory();
-/// --max-memory's default: the smaller of the cgroup limit and physical memory, less a
-/// margin for what is not a computation (sessions, gRPC buffers, the allocator's slack).
+/// The process's address-space limit (the soft RLIMIT_AS), or none when unlimited.
+std::optional<std::int64_t> address_space_limit();
+/// --max-memory's default from what limits the process: the smallest of physical memory (a
+/// small fallback when unknown), the cgroup limit and the address-space limit, each where
+/// known, less a margin for what is not a computation (sessions, gRPC buffers, the
+/// allocator's slack; under RLIMIT_AS also the code, thread stacks and heap arenas mapped).
+std::int64_t default_memory_budget(std::optional<std::int64_t> physical,
+                                   std::optional<std::int64_t> cgroup,
+                                   std::optional<std::int64_t> address_space);
+/// The default for this process: physical_memory(), cgroup_memory_limit(),
+/// address_space_limit().
 std::int64_t default_memory_budget();
 
 }  // namespace modalfold::server

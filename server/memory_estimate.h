@@ -21,8 +21,9 @@
 /// What contact adds cannot be known before the fold (it grows with the area in contact:
 /// docs/contact.md, "Memory of a fold with contact"), so an extrapolation's solves hold their
 /// factor and contact's Hessian entries at runtime against their share of the estimate
-/// (extrapolation_state_allowance) plus what the tenant's memory share leaves beside the
-/// reservation, and end RESOURCE_EXHAUSTED past it.
+/// (extrapolation_state_allowance); past it they grow the computation's reservation where the
+/// budget and the tenant's share have room then (MemoryGrowth), and end RESOURCE_EXHAUSTED
+/// where they have not.
 
 #include <cstdint>
 
@@ -74,8 +75,8 @@ std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan&
                                  bool modes_cached);
 /// Of extrapolation_bytes, what its equilibrium solves may hold in their factor and contact's
 /// Hessian entries: contact decides these at runtime, so they are bounded there
-/// (NewtonOptions::memory_limit_bytes, solve_memory.h), against this share plus what the
-/// tenant's memory share leaves beside the reservation (Extrapolate).
+/// (NewtonOptions::memory_limit_bytes, solve_memory.h), against this share and what the
+/// budget grants the reservation beyond it (NewtonOptions::memory_grant, MemoryGrowth).
 std::int64_t extrapolation_state_allowance(const SheetSize& size, const ExtrapolationPlan& plan,
                                            bool modes_cached);
 /// Extrapolate's events waiting for a slow reader (event_queue.h): every step's record, and

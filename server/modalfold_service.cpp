@@ -145,9 +145,9 @@ Status run_extrapolation(SessionStore& sessions, SessionState& session,
     // allocating it): the call ends as --max-job-seconds ends one, after its steps.
     return {StatusCode::kResourceExhausted,
             fmt::format("Extrapolate stopped at {} (contact's share of its memory estimate of {} "
-                        "and what its tenant's memory share leaves beside it: how much of the "
-                        "sheet comes into contact is not known before the fold); the steps sent "
-                        "so far are its partial result",
+                        "and what the memory budget could add to it then: how much of the sheet "
+                        "comes into contact is not known before the fold); the steps sent so far "
+                        "are its partial result",
                         result->failure.message(), format_bytes(reserved_bytes))};
   }
   Event summary;
@@ -406,16 +406,16 @@ grpc::Status ModalFoldService::Extrapolate(grpc::ServerContext* context,
     if (!lease.ok()) return to_grpc_status(lease.status());
     auto memory = admission_.reserve_parts({bytes(), buffer_bytes}, claim, wait);
     if (!memory.ok()) return to_grpc_status(memory.status());
-    const MemoryReservationPtr buffer = (*memory)[1];
-    // What contact decides is bounded at runtime. Contact is not known before the fold, so a
-    // fold may use, beyond its estimate's share, what its tenant's share leaves beside this
-    // reservation: no fold outgrows that share into bad_alloc (concurrent ones may overcommit).
-    const std::int64_t headroom = std::max<std::int64_t>(
-        0, admission_.budget().share_of(claim.tenant) - (*memory)[0]->bytes() - buffer->bytes());
-    planned->request.newton.memory_limit_bytes =
-        extrapolation_state_allowance(size, *planned,
-                                      modes_cached(*session, planned->mode_options)) +
-        headroom;
+    // What contact decides is bounded at runtime: contact is not known before the fold, so a
+    // fold needing more than its estimate's share grows its reservation, where the budget and
+    // its tenant's share have room at that moment, or stops (memory_budget.h, MemoryGrowth).
+    // The growth lives with the plan, so with the computation.
+    const std::int64_t allowance = extrapolation_state_allowance(
+        size, *planned, modes_cached(*session, planned->mode_options));
+    planned->request.newton.memory_limit_bytes = allowance;
+    planned->request.newton.memory_grant =
+        [growth = std::make_shared<MemoryGrowth>(admission_.budget(), claim),
+         allowance](std::int64_t needed) { return growth->grow_to(needed - allowance); };
     using Event = v1::ExtrapolateEvent;
     return run_streaming_call<Event>(
         *context, *writer, pool_, computations_, stream_limits(),

@@ -16,7 +16,13 @@ std::string format_bytes(std::int64_t bytes) {
     ++unit;
   }
   char text[32];
-  std::snprintf(text, sizeof(text), "%.3g %s", value, kUnits[unit]);
+  // Three significant digits; 1000-1023 of a unit as a whole number (%.3g writes "1e+03").
+  constexpr double kFourDigits = 1000.0;
+  if (value >= kFourDigits) {
+    std::snprintf(text, sizeof(text), "%.0f %s", value, kUnits[unit]);
+  } else {
+    std::snprintf(text, sizeof(text), "%.3g %s", value, kUnits[unit]);
+  }
   return text;
 }
 

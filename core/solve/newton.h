@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 
 #include "core/common/status.h"
 #include "core/solve/progress.h"
@@ -63,6 +64,11 @@ struct NewtonOptions {
   /// a contact-merged Hessian and contact's Hessian entries), in bytes; 0 = no limit. Over
   /// it, the solve ends kMemoryExceeded before allocating them (StaticSolver says why).
   std::int64_t memory_limit_bytes = 0;
+  /// Asked, when what only the states decide needs more than memory_limit_bytes, whether the
+  /// solve may hold all it needs (`needed_bytes`, the limit's part included): OK lets it go
+  /// on, an error saying why (the server's budget is full) ends it kMemoryExceeded. Unset:
+  /// the limit is the most. Called on the solve's thread, at each such evaluation.
+  std::function<Status(std::int64_t needed_bytes)> memory_grant;
 };
 
 enum class SolveStatus {

@@ -3,12 +3,14 @@
 /// (NewtonOptions::memory_limit_bytes) at runtime, because no estimate made before the solve
 /// can know it: the factor of a contact-merged Hessian, whose fill grows where contact
 /// couples distant parts of the sheet, and the contact term's Hessian entries, which grow
-/// with the area in contact (docs/contact.md, "Memory of a fold with contact"). Checked only
+/// with the area in contact (docs/contact.md, "Memory of a fold with contact"). Beyond the
+/// limit a grant may allow more (the server grows the computation's reservation). Checked only
 /// while an extra term is active or changes the pattern: a solve without contact costs
 /// nothing here.
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 
 #include "core/common/status.h"
 
@@ -30,8 +32,11 @@ inline constexpr std::int64_t kExtraHessianEntryBytes = 88;
 /// indices, from the symbolic analysis); 0 before an analysis.
 std::int64_t analysed_factor_bytes(const SparseCholesky& cholesky);
 
-/// OK when the factor and `extra_entries` Hessian entries fit `limit` bytes (0 = no limit);
-/// otherwise kResourceExhausted naming the figures and the limit.
-Status check_solve_memory(std::int64_t factor_bytes, std::size_t extra_entries, std::int64_t limit);
+/// OK when the factor and `extra_entries` Hessian entries fit `limit` bytes (0 = no limit,
+/// unless `grant` is set), or, over it, when `grant` (NewtonOptions::memory_grant) allows all
+/// they need; otherwise kResourceExhausted naming the figures, the limit and why the grant
+/// was refused.
+Status check_solve_memory(std::int64_t factor_bytes, std::size_t extra_entries, std::int64_t limit,
+                          const std::function<Status(std::int64_t)>& grant = {});
 
 }  // namespace modalfold

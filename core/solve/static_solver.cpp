@@ -86,10 +86,10 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
     if (derivatives) {
       // The entries, and the factor they will be merged into (at least the present one),
       // must fit the solve's memory before any of them is allocated.
-      if (options_.memory_limit_bytes > 0) {
+      if (options_.memory_limit_bytes > 0 || options_.memory_grant) {
         extra_entries = extra_->hessian_entry_count(x);
         memory_failure_ = check_solve_memory(analysed_factor_bytes(cholesky_), extra_entries,
-                                             options_.memory_limit_bytes);
+                                             options_.memory_limit_bytes, options_.memory_grant);
         if (!memory_failure_.ok()) return out.hessian;
       }
       const DofMap& dofs = assembler_.dofs();
@@ -116,7 +116,7 @@ const SparseUpper& StaticSolver::evaluate_total(const Eigen::VectorXd& x,
                              hessian->innerIndexPtr() + hessian->nonZeros());
       // The symbolic analysis knows the new factor's size before its values are allocated.
       memory_failure_ = check_solve_memory(analysed_factor_bytes(cholesky_), extra_entries,
-                                           options_.memory_limit_bytes);
+                                           options_.memory_limit_bytes, options_.memory_grant);
     }
     current_hessian_ = hessian;
   }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <vector>
+
 #include "core/contact/distance/triangle_intersection.h"
 #include "core/contact/potentials/self_contact_potential.h"
 #include "core/folding/extrapolation.h"
@@ -144,17 +147,22 @@ TEST(ExtrapolationContact, AutoModeSwitchesOnAndPreventsTheRollFromPassingThroug
   EXPECT_FALSE(automatic->steps.front().contact_active);
 }
 
-TEST(ExtrapolationContact, AFoldWhoseContactExceedsItsMemoryLimitEndsWithItsStepsSoFar) {
-  // The roll above: its first steps come nowhere near, later ones switch contact on. A limit
-  // below any factor leaves the steps before contact alone and ends the fold where contact
-  // would merge its entries into the Hessian, before they are allocated.
+/// The roll above: its first steps come nowhere near, later ones switch contact on; and a
+/// memory limit below any factor.
+class RollUnderAMemoryLimit : public ::testing::Test {
+ protected:
+  static constexpr std::int64_t kTinyLimit = 1024;
+  void SetUp() override { ASSERT_TRUE(unlimited.ok() && unlimited->completed); }
+
   const Sheet sheet = testing::make_sheet(testing::square_mesh(12));
   const LinearModes modes = modes_of(sheet, 12);
   ExtrapolationRequest request = request_for(7, 45.0, 6, ContactMode::kAuto);
-  const auto unlimited = extrapolate(sheet, modes, request);
-  ASSERT_TRUE(unlimited.ok() && unlimited->completed);
+  const StatusOr<ExtrapolationResult> unlimited = extrapolate(sheet, modes, request);
+};
 
-  constexpr std::int64_t kTinyLimit = 1024;
+TEST_F(RollUnderAMemoryLimit, AFoldWhoseContactExceedsItsMemoryLimitEndsWithItsStepsSoFar) {
+  // The limit leaves the steps before contact alone and ends the fold where contact would
+  // merge its entries into the Hessian, before they are allocated.
   request.newton.memory_limit_bytes = kTinyLimit;
   const auto limited = extrapolate(sheet, modes, request);
   ASSERT_TRUE(limited.ok()) << limited.status().to_string();
@@ -180,6 +188,38 @@ TEST(ExtrapolationContact, AFoldWhoseContactExceedsItsMemoryLimitEndsWithItsStep
   ASSERT_TRUE(ample.ok() && ample->completed) << ample->failure.to_string();
   ASSERT_EQ(ample->steps.size(), unlimited->steps.size());
   EXPECT_EQ(ample->steps.back().positions, unlimited->steps.back().positions);
+}
+
+TEST_F(RollUnderAMemoryLimit, AMemoryGrantLetsAFoldPastItsLimitOrEndsItSayingWhy) {
+  // A grant beyond the limit (the server grows the computation's reservation): asked for all
+  // each solve needs, granted, it changes nothing.
+  request.newton.memory_limit_bytes = kTinyLimit;
+  std::vector<std::int64_t> asked;
+  request.newton.memory_grant = [&asked](std::int64_t needed) {
+    asked.push_back(needed);
+    return Status{};
+  };
+  const auto granted = extrapolate(sheet, modes, request);
+  ASSERT_TRUE(granted.ok() && granted->completed) << granted->failure.to_string();
+  ASSERT_EQ(granted->steps.size(), unlimited->steps.size());
+  EXPECT_EQ(granted->steps.back().positions, unlimited->steps.back().positions);
+  ASSERT_FALSE(asked.empty());
+  for (const std::int64_t needed : asked) EXPECT_GT(needed, kTinyLimit);
+
+  // Refused: the fold ends where it would have passed the limit, with the grant's reason.
+  request.newton.memory_grant = [](std::int64_t) {
+    return Status(StatusCode::kResourceExhausted, "the budget is full");
+  };
+  const auto refused = extrapolate(sheet, modes, request);
+  ASSERT_TRUE(refused.ok()) << refused.status().to_string();
+  EXPECT_FALSE(refused->completed);
+  EXPECT_EQ(refused->failure.code(), StatusCode::kResourceExhausted);
+  const std::string& message = refused->failure.message();
+  EXPECT_NE(message.find("more than the 1 KiB its memory reservation leaves for them, and the "
+                         "budget is full"),
+            std::string::npos)
+      << message;
+  EXPECT_LT(refused->steps.size(), unlimited->steps.size());
 }
 
 }  // namespace

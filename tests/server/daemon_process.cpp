@@ -73,6 +73,10 @@ Daemon::Daemon(const std::vector<std::string>& args, const std::filesystem::path
     ::signal(SIGXFSZ, SIG_IGN);
     if (!namespace_to_join.empty()) join_mount_namespace(namespace_to_join.c_str());
     if (!mount_dir.empty()) make_read_only_mount(mount_dir.c_str());
+    if (faults.address_space_bytes > 0) {
+      const rlimit cap{faults.address_space_bytes, faults.address_space_bytes};
+      ::setrlimit(RLIMIT_AS, &cap);
+    }
     ::execv(MODALFOLDD_PATH, argv.data());
     ::_exit(127);
   }

@@ -6,7 +6,7 @@
 // mount namespace in which its data dir is a read-only bind mount (a running daemon's mount
 // cannot be made read-only: the kernel refuses while its touch log is open for writing), and
 // the mount namespace of a SmallFilesystem, whose data dir is a tmpfs of a few MiB that the
-// test can fill (a real ENOSPC).
+// test can fill (a real ENOSPC); and an address-space limit from the start.
 
 #include <sys/types.h>
 
@@ -29,6 +29,8 @@ struct DaemonFaults {
   std::filesystem::path read_only_mount;
   /// Run in the mount namespace of this process (a SmallFilesystem's holder); 0 = the test's.
   pid_t mount_namespace_of = 0;
+  /// Start under this address-space limit (RLIMIT_AS, soft and hard); 0 = the test's.
+  std::uint64_t address_space_bytes = 0;
 };
 
 /// A tmpfs of `bytes` mounted on `dir` in a mount namespace of its own, held by a child

@@ -1,10 +1,13 @@
 #include "server/memory_budget.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <future>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -184,6 +187,67 @@ TEST(MemoryBudget, PartsAreGrantedTogetherAndReleasedEachByItsHolder) {
   EXPECT_EQ(budget.reserved_by("alice"), 0);
 }
 
+TEST(MemoryBudget, AGrowthIsGrantedAtOnceWhereThereIsRoomAndReleasedAtTheEnd) {
+  MemoryBudget budget(100 * kMiB, 60 * kMiB);  // each tenant's share: 60 MiB
+  auto fold = budget.reserve(30 * kMiB, MemoryClaim{"Extrapolate", "a"}, Clock::now());
+  ASSERT_TRUE(fold.ok());
+  {
+    MemoryGrowth growth(budget, MemoryClaim{"Extrapolate", "a"});
+    ASSERT_TRUE(growth.grow_to(20 * kMiB).ok());
+    EXPECT_EQ(growth.bytes(), 20 * kMiB);
+    EXPECT_EQ(budget.reserved(), 50 * kMiB);
+    EXPECT_EQ(budget.reserved_by("a"), 50 * kMiB);
+    ASSERT_TRUE(growth.grow_to(5 * kMiB).ok());  // less than held: kept (never shrinks)
+    EXPECT_EQ(growth.bytes(), 20 * kMiB);
+    // 15 MiB more would take tenant a to 65 MiB of its 60: refused at once, nothing changed.
+    const auto start = Clock::now();
+    const Status over_share = growth.grow_to(35 * kMiB);
+    EXPECT_LT(Clock::now() - start, 1s);
+    ASSERT_EQ(over_share.code(), StatusCode::kResourceExhausted);
+    EXPECT_NE(over_share.message().find("could not grow by 15 MiB"), std::string::npos)
+        << over_share.message();
+    EXPECT_NE(over_share.message().find("tenant a's"), std::string::npos) << over_share.message();
+    EXPECT_NE(over_share.message().find("--tenant-memory-share"), std::string::npos);
+    EXPECT_EQ(growth.bytes(), 20 * kMiB);
+    EXPECT_EQ(budget.reserved_by("a"), 50 * kMiB);
+    ASSERT_TRUE(growth.grow_to(30 * kMiB).ok());  // to the share's edge is still room
+    EXPECT_EQ(budget.reserved_by("a"), 60 * kMiB);
+
+    // Tenant b's reservation leaves its own growth no room in the budget (60 + 35 + 10 > 100).
+    auto other = budget.reserve(35 * kMiB, MemoryClaim{"Extrapolate", "b"}, Clock::now());
+    ASSERT_TRUE(other.ok());
+    MemoryGrowth other_growth(budget, MemoryClaim{"Extrapolate", "b"});
+    const Status over_budget = other_growth.grow_to(10 * kMiB);
+    ASSERT_EQ(over_budget.code(), StatusCode::kResourceExhausted);
+    EXPECT_NE(over_budget.message().find("hold 95 MiB of the server's 100 MiB (--max-memory)"),
+              std::string::npos)
+        << over_budget.message();
+    EXPECT_EQ(other_growth.bytes(), 0);
+    EXPECT_TRUE(other_growth.grow_to(5 * kMiB).ok());  // what is left is granted
+    EXPECT_EQ(budget.reserved(), 100 * kMiB);
+    EXPECT_EQ(budget.reservations(), 2);  // a growth is part of its computation's, not another
+  }
+  // The growths went with their computations; the reservations stay theirs.
+  EXPECT_EQ(budget.reserved(), 30 * kMiB);
+  EXPECT_EQ(budget.reserved_by("a"), 30 * kMiB);
+  EXPECT_EQ(budget.reserved_by("b"), 0);
+  EXPECT_EQ(budget.peak_reserved(), 100 * kMiB);
+  fold = Status(cancelled("done"));
+  EXPECT_EQ(budget.reserved(), 0);
+}
+
+TEST(MemoryBudget, AWaitingReservationIsGrantedWhenAGrowthIsReleased) {
+  MemoryBudget budget(100 * kMiB);
+  auto growth = std::make_unique<MemoryGrowth>(budget, MemoryClaim{"Extrapolate", ""});
+  ASSERT_TRUE(growth->grow_to(90 * kMiB).ok());
+  auto waiting = std::async(std::launch::async, [&] {
+    return budget.reserve(50 * kMiB, "ComputeModes", Clock::now() + 20s).ok();
+  });
+  std::this_thread::sleep_for(50ms);
+  growth.reset();
+  EXPECT_TRUE(waiting.get());
+}
+
 TEST(MemoryBudget, ReadsCgroupLimits) {
   testing::TempDir dir;
   const auto write = [](const std::filesystem::path& file, const std::string& text) {
@@ -207,10 +271,50 @@ TEST(MemoryBudget, ReadsCgroupLimits) {
   }
 }
 
+TEST(MemoryBudget, TheDefaultIsTheSmallestLimitLessAMargin) {
+  constexpr std::int64_t kGiB = std::int64_t{1} << 30;
+  const std::int64_t physical = 64 * kGiB;
+  // 15 % of what limits the process is left to the rest of it.
+  const auto less_margin = [](std::int64_t memory) {
+    return memory - static_cast<std::int64_t>(0.15 * static_cast<double>(memory));
+  };
+  EXPECT_EQ(default_memory_budget(physical, std::nullopt, std::nullopt), less_margin(physical));
+  EXPECT_EQ(default_memory_budget(physical, 8 * kGiB, std::nullopt), less_margin(8 * kGiB));
+  EXPECT_EQ(default_memory_budget(physical, std::nullopt, 4 * kGiB), less_margin(4 * kGiB));
+  EXPECT_EQ(default_memory_budget(physical, 8 * kGiB, 4 * kGiB), less_margin(4 * kGiB));
+  EXPECT_EQ(default_memory_budget(physical, 2 * kGiB, 4 * kGiB), less_margin(2 * kGiB));
+  EXPECT_EQ(default_memory_budget(2 * kGiB, 8 * kGiB, 4 * kGiB), less_margin(2 * kGiB));
+  // At least 256 MiB of margin, and never less than half of the memory.
+  EXPECT_EQ(default_memory_budget(physical, std::nullopt, kGiB), kGiB - 256 * kMiB);
+  EXPECT_EQ(default_memory_budget(physical, std::nullopt, 300 * kMiB), 150 * kMiB);
+  // Physical memory unknown: a 2 GiB machine is assumed, and the limits still apply.
+  EXPECT_EQ(default_memory_budget(std::nullopt, std::nullopt, std::nullopt), less_margin(2 * kGiB));
+  EXPECT_EQ(default_memory_budget(std::nullopt, std::nullopt, kGiB), kGiB - 256 * kMiB);
+}
+
+TEST(MemoryBudget, TheAddressSpaceLimitIsReadFromTheProcess) {
+  // A soft limit far above anything this process maps (sanitizers' shadow included), set and
+  // given back: the hard limit stays, so restoring the soft one needs no privilege.
+  constexpr rlim_t kFarLimit = rlim_t{1} << 50;
+  rlimit own{};
+  ASSERT_EQ(::getrlimit(RLIMIT_AS, &own), 0);
+  if (own.rlim_cur == RLIM_INFINITY) {
+    EXPECT_FALSE(address_space_limit().has_value());
+  }
+  const rlim_t soft = own.rlim_max == RLIM_INFINITY ? kFarLimit : std::min(own.rlim_max, kFarLimit);
+  const rlimit lowered{soft, own.rlim_max};
+  ASSERT_EQ(::setrlimit(RLIMIT_AS, &lowered), 0);
+  const auto limit = address_space_limit();
+  ASSERT_EQ(::setrlimit(RLIMIT_AS, &own), 0);
+  EXPECT_EQ(limit, static_cast<std::int64_t>(soft));
+}
+
 TEST(MemoryBudget, FormatsBytes) {
   EXPECT_EQ(format_bytes(100), "100 B");
   EXPECT_EQ(format_bytes(3 * (std::int64_t{1} << 30)), "3 GiB");
   EXPECT_EQ(format_bytes(1536 * kMiB), "1.5 GiB");
+  EXPECT_EQ(format_bytes(1000 * 1024 + 512), "1000 KiB");  // not "1e+03 KiB"
+  EXPECT_EQ(format_bytes(1023 * kMiB), "1023 MiB");
 }
 
 TEST(CancelToken, TimeLimitReadsAsCancelledAndIsToldApart) {

@@ -28,6 +28,7 @@
 #include "server/request_plans.h"
 #include "server/session_store.h"
 #include "server/streaming_call.h"
+#include "tests/server/daemon_process.h"
 #include "tests/server/test_server.h"
 
 namespace modalfold::server {
@@ -299,6 +300,23 @@ std::vector<Hostile> catalogue(const std::shared_ptr<grpc::Channel>& channel,
   return cases;
 }
 
+TEST(Admission, TheDefaultBudgetCountsTheAddressSpaceLimit) {
+  // No --max-memory: under a 3 GiB address space the daemon budgets what that leaves, not
+  // what the machine or its cgroup has.
+  constexpr std::int64_t kAddressSpace = 3 * kGibibyte;
+  testing::TempDir dir;
+  const std::filesystem::path log = dir.path() / "modalfoldd.log";
+  testing::DaemonFaults faults;
+  faults.address_space_bytes = kAddressSpace;
+  testing::Daemon daemon({"--listen", "127.0.0.1:0"}, log, faults);
+  ASSERT_NE(daemon.port(), 0) << testing::text_of(log);
+  const std::int64_t expected =
+      default_memory_budget(physical_memory(), cgroup_memory_limit(), kAddressSpace);
+  EXPECT_LT(expected, kAddressSpace);
+  const std::string text = testing::text_of(log);
+  EXPECT_NE(text.find("memory budget " + format_bytes(expected) + ","), std::string::npos) << text;
+}
+
 TEST(Admission, HostileRequestsAreRefusedQuicklyAndTheDaemonStaysUp) {
   // 1 GiB of budget under a 3 GiB address space: today's daemon (no admission) meets
   // bad_alloc or a failed thread start on the first cases, or computes for minutes.
@@ -454,31 +472,52 @@ TEST_F(AdmissionService, MaxJobSecondsEndsDeadlineExceededWithThePartialResult) 
   EXPECT_LT(steps, kLimitedFoldSteps);  // and it did stop
 }
 
-TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedAfterItsSteps) {
-  // The budget admits the fold with 1 MiB beyond its reservation: its runtime limit is
-  // contact's share of the estimate (13.1 MiB here) and that headroom, which contact
-  // outgrows at about the eighth step (14.5 MiB there, 16 MiB by step 9).
-  constexpr std::int64_t kHeadroom = std::int64_t{1} << 20;
+/// What the service reserves for the overlapping fold (modes cached) and what of it the
+/// fold's solves may hold before they must grow the reservation.
+struct OverlappingFoldMemory {
+  std::int64_t allowance = 0;  ///< extrapolation_state_allowance
+  std::int64_t estimate = 0;   ///< extrapolation_bytes
+  std::int64_t reserved = 0;   ///< the estimate and the stream's buffer
+  std::int64_t modes = 0;      ///< computing its modes first
+};
+
+OverlappingFoldMemory overlapping_fold_memory() {
   const v1::Scene scene = overlapping_fold_scene();
   auto converted = scene::to_sheet_spec(scene, "");
-  ASSERT_TRUE(converted.ok());
-  auto sheet = Sheet::create(converted->spec);
-  ASSERT_TRUE(sheet.ok());
+  auto sheet = converted.ok() ? Sheet::create(converted->spec) : converted.status();
+  EXPECT_TRUE(sheet.ok());
+  if (!sheet.ok()) return {};
   const SheetSize size = sheet_size(*sheet);
   auto plan = plan_extrapolation(overlapping_fold_request("s"), scene, *sheet);
-  ASSERT_TRUE(plan.ok());
-  const std::int64_t allowance = extrapolation_state_allowance(size, *plan, true);
-  const std::int64_t estimate = extrapolation_bytes(size, *plan, true);
-  const std::int64_t reserved =
-      estimate + extrapolation_stream_bytes(size, *plan, kStreamPayloadCapacity);
+  EXPECT_TRUE(plan.ok());
+  if (!plan.ok()) return {};
   ModeOptions modes;
   modes.count = kOverlappingFoldModes;
+  OverlappingFoldMemory memory;
+  memory.allowance = extrapolation_state_allowance(size, *plan, true);
+  memory.estimate = extrapolation_bytes(size, *plan, true);
+  memory.reserved =
+      memory.estimate + extrapolation_stream_bytes(size, *plan, kStreamPayloadCapacity);
+  memory.modes = mode_solve_bytes(size, modes);
+  return memory;
+}
+
+/// The budget's room for a fold's growth in the tests below: contact's share of the
+/// estimate is 13.1 MiB here, and the fold outgrows it by more than this at about the eighth
+/// step (14.5 MiB there, 16 MiB by step 9).
+constexpr std::int64_t kFoldGrowthRoom = std::int64_t{1} << 20;
+
+TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedAfterItsSteps) {
+  // The budget admits the fold with kFoldGrowthRoom beyond its reservation: what contact
+  // decides may grow the reservation that far, and no further.
+  const OverlappingFoldMemory fold = overlapping_fold_memory();
+  const std::int64_t allowance = fold.allowance;
+  const std::int64_t estimate = fold.estimate;
   ServerOptions options = testing::test_options();
-  options.service.max_memory_bytes = std::max(reserved + kHeadroom, mode_solve_bytes(size, modes));
-  const std::int64_t limit = allowance + options.service.max_memory_bytes - reserved;
-  RecordProperty("limit", format_bytes(limit));
+  options.service.max_memory_bytes = std::max(fold.reserved + kFoldGrowthRoom, fold.modes);
+  RecordProperty("allowance", format_bytes(allowance));
   start(options);
-  const v1::Session session = testing::create_session(*stub_, scene);
+  const v1::Session session = testing::create_session(*stub_, overlapping_fold_scene());
   ASSERT_TRUE(testing::compute_modes(*stub_, session.id(), kOverlappingFoldModes).status.ok());
 
   auto ctx = context();
@@ -489,7 +528,8 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedA
   const std::string& message = result.status.error_message();
   for (const std::string& part :
        {std::string("Extrapolate stopped at step "), std::string("contact's "),
-        std::string("Hessian entries"), "more than the " + format_bytes(limit) + " ",
+        std::string("Hessian entries"), "more than the " + format_bytes(allowance) + " ",
+        std::string("reservation could not grow by"), std::string("(--max-memory)"),
         "memory estimate of " + format_bytes(estimate), std::string("partial result")}) {
     EXPECT_NE(message.find(part), std::string::npos) << part << " in: " << message;
   }
@@ -504,6 +544,70 @@ TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsLimitEndsResourceExhaustedA
   EXPECT_LT(steps, kOverlappingFoldSteps);  // and the fold stopped
   EXPECT_TRUE(testing::eventually(
       [&] { return server_->server().memory_budget().reservations() == 0; }, 2s));
+}
+
+TEST_F(AdmissionService, TwoFoldsOutgrowingTheirEstimatesTogetherCannotOvercommitTheBudget) {
+  // Two overlapping folds in flight together, each admitted with its reservation, under a
+  // budget of both reservations and kFoldGrowthRoom: one worker, so the one that runs first
+  // does so while the other, queued, holds its reservation. That one may grow only into the
+  // room left, which its contact outgrows: it ends RESOURCE_EXHAUSTED naming the budget, and
+  // its release leaves the other room to complete. (Without growth in the budget, each fold
+  // took what its tenant's share left beside its own reservation: both completed, together
+  // past the budget.)
+  const OverlappingFoldMemory fold = overlapping_fold_memory();
+  ServerOptions options = testing::test_options();
+  options.service.workers = 1;
+  options.service.max_memory_bytes = 2 * fold.reserved + kFoldGrowthRoom;
+  ASSERT_LE(fold.modes, options.service.max_memory_bytes);
+  start(options);
+  const v1::Session a = testing::create_session(*stub_, overlapping_fold_scene());
+  const v1::Session b = testing::create_session(*stub_, overlapping_fold_scene());
+  for (const auto* session : {&a, &b}) {
+    ASSERT_TRUE(testing::compute_modes(*stub_, session->id(), kOverlappingFoldModes).status.ok());
+  }
+  // Both are admitted at once: the test holds the whole budget (once the modes' computations
+  // have given theirs back) until both wait for it.
+  MemoryBudget& budget = server_->server().memory_budget();
+  auto door =
+      budget.reserve(budget.total(), "the test", std::chrono::steady_clock::now() + scaled(10s));
+  ASSERT_TRUE(door.ok());
+  const auto fold_of = [this](const std::string& id) {
+    return std::async(std::launch::async, [this, id] {
+      auto ctx = context(60s);
+      auto reader = stub_->Extrapolate(ctx.get(), overlapping_fold_request(id));
+      return testing::read_all(*reader);
+    });
+  };
+  auto first = fold_of(a.id());
+  auto second = fold_of(b.id());
+  ASSERT_TRUE(testing::eventually([&] { return budget.waiting() == 2; }, 20s));
+  door = Status(cancelled("opened"));
+  const std::vector<testing::StreamResult<v1::ExtrapolateEvent>> results{first.get(), second.get()};
+  int completed = 0;
+  int stopped = 0;
+  for (const auto& result : results) {
+    int steps = 0;
+    for (const auto& event : result.events) steps += event.has_step() ? 1 : 0;
+    const std::string& message = result.status.error_message();
+    if (result.status.ok()) {
+      ++completed;
+      EXPECT_EQ(steps, kOverlappingFoldSteps);
+      continue;
+    }
+    ++stopped;
+    RecordProperty("message", message);
+    EXPECT_EQ(result.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << message;
+    EXPECT_NE(message.find("reservation could not grow by"), std::string::npos) << message;
+    EXPECT_NE(message.find("(--max-memory)"), std::string::npos) << message;
+    EXPECT_GT(steps, 0);
+    EXPECT_LT(steps, kOverlappingFoldSteps);
+  }
+  EXPECT_EQ(completed, 1);
+  EXPECT_EQ(stopped, 1);
+  EXPECT_LE(budget.peak_reserved(), budget.total());
+  // Reservations and growth all went back with the computations.
+  EXPECT_TRUE(testing::eventually(
+      [&] { return budget.reserved() == 0 && budget.reservations() == 0; }, 2s));
 }
 
 TEST_F(AdmissionService, AFoldWhoseContactOutgrowsItsEstimateRunsOnWhereItsTenantHasMemory) {
