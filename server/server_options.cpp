@@ -313,8 +313,8 @@ Serves the modalfold.v1.ModalFold gRPC API (plus grpc.health.v1 and server refle
 
 Admission control and limits (docs/operations.md):
   --max-memory SIZE        memory budget of the computations in flight, e.g. 4G, 512M
-                           (default: the smaller of the cgroup limit and physical memory,
-                           less 15 %, at least 256 MiB)
+                           (default: the smallest of the cgroup limit, the address-space
+                           limit (ulimit -v) and physical memory, less 15 %, at least 256 MiB)
   --max-threads-per-job N  threads one computation may use; more are clamped (default:
                            the machine's hardware threads)
   --max-modes N            modes one call may compute (default 1000)
