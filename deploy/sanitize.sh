@@ -3,45 +3,27 @@
 # instrumented in a tree of their own (deploy/sanitizer-build.sh: clang, -O1 -g, every UB
 # report fatal) and run there. Any report fails its test, so it fails the run.
 #
-# Usage: bash deploy/sanitize.sh [--all] [BUILD_DIR]
-#   (default)  every area but those of skipped_by_default below (the CI step); the libraries
-#              of every layer are built instrumented, for the fuzz targets too
-#   --all      every test area of the normal build but install, contact and folding too
+# Usage: bash deploy/sanitize.sh [BUILD_DIR]
 #   BUILD_DIR  build tree, relative to the repository root or absolute (default build-asan);
 #              it also holds the fuzz targets, which deploy/fuzz.sh can run from it
+# Every test area of the normal build but install: its check builds a consumer project
+# against the installed static libraries with the consumer's own flags, which cannot link
+# instrumented objects (a packaging check, run by the normal build). The libraries of every
+# layer are built instrumented, for the fuzz targets too.
 # Needs the packages of deploy/install-deps.sh.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-all_areas=0
-if [[ "${1:-}" == "--all" ]]; then
-  all_areas=1
-  shift
-fi
 build_dir="${1:-build-asan}"
 cd "${repo_root}"
-
-# The default (the CI step): every area but install (below), contact and folding. Those two
-# are half of the instrumented tests' time (their long folds with contact: about 430 and 320
-# test-seconds at -O1, against 1,000 for all the others) and would take CI past its 45
-# minutes; --all runs them too, and they have run clean (docs/reliability.md).
-readonly skipped_by_default="install;contact;folding"
 
 [[ "${build_dir}" = /* ]] || build_dir="${repo_root}/${build_dir}"
 read -r load_at_start _ < /proc/loadavg
 scope="${build_dir#"${repo_root}"/}"
-(( all_areas )) && scope="--all ${scope}"
 
 # shellcheck source=deploy/sanitizer-build.sh
 source "${repo_root}/deploy/sanitizer-build.sh"
-if (( all_areas )); then
-  # Every area but install: its check builds a consumer project against the installed static
-  # libraries with the consumer's own flags, which cannot link instrumented objects (it is a
-  # packaging check, run by the normal build).
-  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED=install
-else
-  configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED="${skipped_by_default}"
-fi
+configure_sanitizer_tree "${build_dir}" -UMODALFOLD_TEST_AREAS -DMODALFOLD_TEST_AREAS_SKIPPED=install
 # Each step timed by bash (wall, and user + sys of every process it ran: the CPU figure does
 # not depend on what else the machine runs); sanitize_report.py writes both into
 # docs/reliability.md.

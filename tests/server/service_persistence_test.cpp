@@ -7,6 +7,8 @@
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <fstream>
 
@@ -145,12 +147,33 @@ grpc::StatusCode get_code(v1::ModalFold::Stub& stub, const std::string& id) {
   return stub.GetSession(context().get(), request, &session).error_code();
 }
 
+// The TTL must outlast the restart: a session last used just before the kill is rightly evicted
+// if the new daemon takes longer than the TTL to start and answer. A restart costs about one
+// start, which a slower build (the sanitizer tree's) stretches; so the TTL is this many times
+// what a daemon's start took a moment before, and at least kMinTtl.
+constexpr int kStartsPerTtl = 4;
+constexpr std::chrono::milliseconds kMinTtl{3000};
+
+std::chrono::milliseconds ttl_outlasting_a_restart(const std::filesystem::path& scratch) {
+  const auto start = std::chrono::steady_clock::now();
+  {
+    Daemon probe({"--listen", "127.0.0.1:0", "--data-dir", scratch.string(), "--workers", "1"},
+                 scratch / "probe.log");
+    EXPECT_NE(probe.port(), 0) << text_of(scratch / "probe.log");
+  }
+  const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
+  return std::max(kMinTtl, kStartsPerTtl * took);
+}
+
 TEST(ServicePersistence, KillNineNeverEvictsASessionUsedWithinItsTtl) {
   using namespace std::chrono_literals;
   testing::TempDir dir;
-  constexpr auto kTtl = 3s;
-  const std::vector<std::string> args = {"--listen",  "127.0.0.1:0", "--data-dir",    dir.str(),
-                                         "--workers", "1",           "--session-ttl", "3s"};
+  testing::TempDir probe_dir;
+  const std::chrono::milliseconds ttl = ttl_outlasting_a_restart(probe_dir.path());
+  const std::vector<std::string> args = {
+      "--listen",  "127.0.0.1:0", "--data-dir",    dir.str(),
+      "--workers", "1",           "--session-ttl", std::to_string(ttl.count()) + "ms"};
   std::vector<std::string> used;
   std::string idle;
   {
@@ -162,7 +185,7 @@ TEST(ServicePersistence, KillNineNeverEvictsASessionUsedWithinItsTtl) {
       used.push_back(testing::create_session(*stub, testing::small_scene(3)).id());
     idle = testing::create_session(*stub, testing::small_scene(3)).id();
     // Use two sessions for longer than the TTL, then kill the daemon mid-loop.
-    const auto end = std::chrono::steady_clock::now() + kTtl + 1s;
+    const auto end = std::chrono::steady_clock::now() + ttl + 1s;
     while (std::chrono::steady_clock::now() < end) {
       for (const auto& id : used) ASSERT_EQ(get_code(*stub, id), grpc::StatusCode::OK);
       std::this_thread::sleep_for(50ms);
