@@ -56,8 +56,15 @@ export MODALFOLD_TEST_TIME_SCALE="${MODALFOLD_TEST_TIME_SCALE:-30}"
 #    growth from the middle of its run to the end): ASan's redzones, freed-memory
 #    quarantine and shadow pages are resident memory the bounds rightly do not count (a 60x60
 #    solve: 312 MB of growth under ASan against the 79 MB estimate).
+#  * RemoteClient.SameModesAsEmbedded asks a daemon process and an in-process server for bit-
+#    identical modes. Under ASan, with other tests running beside it, it failed once (CI run of
+#    2026-12-24 16:33 UTC: the near-zero rigid eigenvalues and a 1e-15 component of mode 7
+#    differed in their last bits), and passed in 30 runs alone. Which uninstrumented layer
+#    (OpenBLAS's kernels, whose paths depend on buffer alignment, which ASan's allocator
+#    changes, or CHOLMOD) makes the bits depend on the process is not known yet; the normal
+#    build's run of the test, which has never failed, keeps it gating there.
 # Every other test runs, the wall-clock-bound ones under the time scale above.
-not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|Admission\.TheDefaultBudgetCounts[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
+not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|RemoteClient\.SameModesAsEmbedded|Admission\.TheDefaultBudgetCounts[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
 rm -f "${build_dir}/sanitize-ctest.time"
 set +e
 { time ctest --test-dir "${build_dir}" --output-on-failure -j2 -E "${not_under_asan}" 2>&1 |
