@@ -3,8 +3,10 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "contact_test_util.h"
 #include "core/contact/distance/edge_edge_mollifier.h"
@@ -351,6 +353,70 @@ TEST(ContactPotential, UpdateAtALineSearchTrialTakesOverTheTrialsConstraints) {
   }
   EXPECT_EQ(searched.energy(trial), fresh.energy(trial));
   EXPECT_EQ(trial_energy, fresh.energy(trial));
+}
+
+/// Bounds `trial` from x after the step `dx` was bounded (as the line search along a curve
+/// does), and checks the bound keeps every pair of the sheet apart, as a fresh search's does:
+/// at the CCD's safety fraction of a time of impact a tenth of the starting gap remains.
+void expect_safe_trial_bound(const Sheet& sheet, double dhat, const Eigen::VectorXd& x,
+                             const Eigen::VectorXd& dx, const Eigen::VectorXd& trial) {
+  SelfContactPotential searched(sheet, ContactOptions{ContactMode::kOn, dhat});
+  SelfContactPotential fresh(sheet, ContactOptions{ContactMode::kOn, dhat});
+  searched.update(x);
+  fresh.update(x);
+  searched.max_step(x, dx);
+  const double fresh_bound = fresh.max_step(x, trial);
+  const double bound = searched.max_step(x, trial);
+  ASSERT_LT(fresh_bound, 1.0);  // the trial runs into the other sheet or the plane
+  // CCD's conservative stop depends on the order it meets the pairs in: not bit for bit.
+  EXPECT_GT(bound, 0.5 * fresh_bound);
+  EXPECT_LT(bound, 2.0 * fresh_bound);
+  const ContactMesh mesh = sheet_contact_body(sheet).mesh;
+  const ContactCandidates all_pairs = box_candidates(mesh, x, 1.0);  // the sheets are smaller
+  auto closest_on_trial = [&](double t_end) {
+    constexpr int kSamples = 100;
+    double closest2 = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= kSamples; ++k) {
+      closest2 = std::min(
+          closest2, smallest_squared_distance(mesh, x + (t_end * k / kSamples) * trial, all_pairs));
+    }
+    return std::sqrt(closest2);
+  };
+  const double start_gap = std::sqrt(smallest_squared_distance(mesh, x, all_pairs));
+  EXPECT_GT(closest_on_trial(bound), 0.1 * start_gap);
+  EXPECT_GT(closest_on_trial(fresh_bound), 0.1 * start_gap);
+}
+
+TEST(ContactPotential, ATrialNearTheBoundedStepIsBoundedSafelyByThatStepsCandidates) {
+  // The line search along a curve bounds each trial's straight segment; a trial near the
+  // first one's path takes that path's candidates (ContactStepMemory::segment_coverage)
+  // instead of searching again. Trials off the half step by random offsets of up to 0.1,
+  // 0.5 and 2 d̂ (the last one searched afresh).
+  const Crowded scene = crowded_scene(23.0);
+  const int n = static_cast<int>(scene.x.size());
+  const int first_top = testing::square_mesh(4, TriangulationPattern::kUniform, 0.1).vertex_count();
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+  for (int v = first_top; v < n / 3; ++v) dx[3 * v + 2] = -8.0 * scene.dhat;  // through the plane
+  for (const double offset : {0.1, 0.5, 2.0}) {
+    SCOPED_TRACE(offset);
+    const Eigen::VectorXd trial =
+        0.5 * dx + testing::random_vector(n, offset * scene.dhat, potential_rng());
+    expect_safe_trial_bound(scene.sheet, scene.dhat, scene.x, dx, trial);
+  }
+  // Far off the path: of two sheets side by side, 14 d̂ apart, one rises by 8 d̂ on the path
+  // and slides into the other on the trial, whose pairs the path's candidates do not hold.
+  TriangleMesh left = testing::square_mesh(3, TriangulationPattern::kUniform, 0.06);
+  TriangleMesh right = left;
+  const double dhat = 0.01;
+  place_over(right, 0.0, Eigen::RowVector3d(0.2, 0.0, 0.0));
+  const Sheet sheet = sheet_of(merge(left, right));
+  const Eigen::VectorXd x = sheet.reference_positions();
+  Eigen::VectorXd rise = Eigen::VectorXd::Zero(x.size()), slide = rise;
+  for (int v = 0; v < left.vertex_count(); ++v) {
+    rise[3 * v + 2] = 8.0 * dhat;
+    slide[3 * v] = 0.2;
+  }
+  expect_safe_trial_bound(sheet, dhat, x, rise, slide);
 }
 
 TEST(ContactPotential, EnergyIsC1WhileEdgesTurnThroughParallel) {

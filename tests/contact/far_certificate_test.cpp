@@ -39,6 +39,7 @@ struct Drive {
   bool ever_intersected = false;
   int certified = 0;  ///< steps the far certificate covered (reference: could have covered)
   int searches = 0;   ///< the broad phase's pair searches
+  int searches_before_active = 0;  ///< those until contact came on
 };
 
 /// The upper sheet driven down toward the lower one, tilting and drifting sideways, in
@@ -67,7 +68,10 @@ Drive drive_down(const Sheet& sheet, bool certificate) {
     x += t * dx;
     out.states.push_back(x);
     out.ever_intersected = out.ever_intersected || mesh_self_intersects(sheet.mesh(), x);
-    if (contact.update(x) && out.first_active < 0) out.first_active = k;
+    if (contact.update(x) && out.first_active < 0) {
+      out.first_active = k;
+      out.searches_before_active = contact.broad_phase().searches();
+    }
   }
   out.searches = contact.broad_phase().searches();
   return out;
@@ -85,10 +89,13 @@ TEST(FarCertificate, NeverMissesAnApproachAndChangesNothingAgainstAlwaysSweeping
   testing::expect_same_path(certified, reference);
   // The certificates did cover the far part of the approach: the clearance skip was
   // exercised, and with the relative-motion tree keeping the lists (the upper sheet moves
-  // rigidly) nearly every pair search of the reference was spared. Once contact is on,
-  // steps shrink (the barrier's CCD holds the layers apart).
+  // rigidly) most pair searches of the reference were spared, before contact came on and
+  // after. Once contact is on, steps shrink (the barrier's CCD holds the layers apart) and
+  // then stop: the drive repeats its step from one state, which both runs bound from the
+  // first one's candidates (ContactStepMemory::segment_coverage), searching no more.
   EXPECT_GT(certified.certified, 0);
-  EXPECT_LT(10 * certified.searches, reference.searches);
+  EXPECT_LT(certified.searches_before_active, reference.searches_before_active);
+  EXPECT_LT(4 * certified.searches, reference.searches);
   EXPECT_LT(certified.steps.back(), 1.0);
 }
 

@@ -39,6 +39,26 @@ TEST_F(TwoVertexStep, PathCoverageShrinksByTwiceTheOffsetAndIsAbsentUntilRemembe
   EXPECT_EQ(memory.path_coverage(Eigen::VectorXd::Zero(3)), -1.0);
 }
 
+TEST_F(TwoVertexStep, SegmentCoverageShrinksByTwiceTheSegmentsOffsetFromThePath) {
+  ContactStepMemory memory;
+  EXPECT_EQ(memory.segment_coverage(x, 0.5 * dx), -1.0);
+  memory.remember_path(x, dx, 1.0, {});
+  // Any part of the path from its start, or the whole path, is covered at the inflation.
+  EXPECT_DOUBLE_EQ(memory.segment_coverage(x, 0.5 * dx), 1.0);
+  EXPECT_DOUBLE_EQ(memory.segment_coverage(x, dx), 1.0);
+  // A segment bent off it by 0.2 (the second vertex along x) at its end.
+  Eigen::VectorXd bent = 0.5 * dx;
+  bent[3] += 0.2;
+  EXPECT_NEAR(memory.segment_coverage(x, bent), 0.6, 1e-15);
+  // Beyond the path's end the end is the nearest point: a longer step is 1 off at its end.
+  EXPECT_NEAR(memory.segment_coverage(x, 1.5 * dx), -1.0, 1e-15);
+  // Backwards: the nearest path point is its start.
+  EXPECT_NEAR(memory.segment_coverage(x, -0.25 * dx), 0.0, 1e-15);
+  // From another start, or another sheet's size, nothing is known.
+  EXPECT_EQ(memory.segment_coverage(at(0.5), 0.25 * dx), -1.0);
+  EXPECT_EQ(memory.segment_coverage(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)), -1.0);
+}
+
 TEST_F(TwoVertexStep, CertifiedAndHeldStepsServeOnlyStatesOnThemAndHeldOnlyForItsBuild) {
   ContactStepMemory memory;
   EXPECT_FALSE(memory.on_certified_step(at(0.5), 0.1));

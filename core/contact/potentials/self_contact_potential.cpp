@@ -314,6 +314,11 @@ double SelfContactPotential::max_step(const Eigen::VectorXd& x, const Eigen::Vec
   // slack), a step it clears spares the update at its end its own question; at d̂, only the
   // step's search.
   if (!broad_.covers_path(x, dx, needed)) {
+    // A line-search trial along a curve near the last swept step (its segments bend off
+    // that step's by little) is served by that step's candidates.
+    if (steps_.segment_coverage(x, dx) >= needed) {
+      return std::min(mirror_step, time_of_impact(x, dx, xi, steps_.path_candidates()));
+    }
     const bool held_at_band =
         lists_hold_by_relative_motion(x, &dx, band_ + kStepCertificateSlack * dhat_);
     if (held_at_band) steps_.remember_held_step(x, dx, broad_.builds());

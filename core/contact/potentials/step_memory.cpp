@@ -40,6 +40,22 @@ double ContactStepMemory::path_coverage(const Eigen::VectorXd& y) const {
   return path_.inflation - 2.0 * offset_from_path(path_.x, path_.dx, y);
 }
 
+double ContactStepMemory::segment_coverage(const Eigen::VectorXd& x,
+                                           const Eigen::VectorXd& dx) const {
+  if (!path_.valid || x.size() != path_.x.size() || dx.size() != x.size() || x != path_.x)
+    return -1.0;
+  // The segment's point at t is within t |dxᵥ − s dx_pathᵥ| of the path's point at s t, with
+  // s the segment's projection on the path (clamped, so that s t stays on it).
+  const double path2 = path_.dx.squaredNorm();
+  const double s = path2 > 0.0 ? std::clamp(dx.dot(path_.dx) / path2, 0.0, 1.0) : 0.0;
+  double offset2 = 0.0;
+  for (Eigen::Index v = 0; v < x.size() / 3; ++v) {
+    offset2 =
+        std::max(offset2, (dx.segment<3>(3 * v) - s * path_.dx.segment<3>(3 * v)).squaredNorm());
+  }
+  return path_.inflation - 2.0 * std::sqrt(offset2);
+}
+
 void ContactStepMemory::remember_certified_step(const Eigen::VectorXd& x,
                                                 const Eigen::VectorXd& dx) {
   certified_ = {true, x, dx};

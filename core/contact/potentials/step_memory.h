@@ -32,6 +32,11 @@ class ContactStepMemory {
   /// inflation minus twice y's largest vertex offset from the path); −1 without a path.
   double path_coverage(const Eigen::VectorXd& y) const;
   const ContactCandidates& path_candidates() const { return path_.candidates; }
+  /// Distance within which the remembered path candidates hold every pair at every point of
+  /// the segment x + t dx, t in [0, 1], from the path's own start (−1 from any other x or
+  /// without a path): the line search's trials along a curve are such segments, each close
+  /// to a part of the first trial's.
+  double segment_coverage(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const;
 
   /// A step the height-field certificate cleared of every pair within the band.
   void remember_certified_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx);
