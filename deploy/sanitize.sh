@@ -57,12 +57,21 @@ export MODALFOLD_TEST_TIME_SCALE="${MODALFOLD_TEST_TIME_SCALE:-30}"
 #    quarantine and shadow pages are resident memory the bounds rightly do not count (a 60x60
 #    solve: 312 MB of growth under ASan against the 79 MB estimate).
 #  * RemoteClient.SameModesAsEmbedded asks a daemon process and an in-process server for bit-
-#    identical modes. Under ASan, with other tests running beside it, it failed once (CI run of
-#    2026-12-24 16:33 UTC: the near-zero rigid eigenvalues and a 1e-15 component of mode 7
-#    differed in their last bits), and passed in 30 runs alone. Which uninstrumented layer
-#    (OpenBLAS's kernels, whose paths depend on buffer alignment, which ASan's allocator
-#    changes, or CHOLMOD) makes the bits depend on the process is not known yet; the normal
-#    build's run of the test, which has never failed, keeps it gating there.
+#    identical modes. Under ASan, with other tests beside it, the daemon rarely returns one
+#    fixed other result (the same numbers in the CI run of 2026-12-24 16:33 UTC and in a
+#    reproduction: 1 of 150 runs beside two contact_test loops, then 0 of 1,690 more): its three
+#    in-plane rigid eigenvalues 1.42e-14, 7.518e-12, 1.0800e-11 against 1.35e-12, 7.546e-12,
+#    1.0900e-11, and mode 7's near-zero components, in their last bits. Those eigenvalues come
+#    from a Rayleigh-Ritz step on the built rigid motions (core/modes/in_plane_rigid_modes.cpp:
+#    Eigen only, no CHOLMOD or OpenBLAS arithmetic), so one of its inputs (the in-plane
+#    stiffness, the rigid motions, the lumped mass) differed by round-off. Ruled out (runs
+#    whose modes stayed bit-identical, docs/reliability.md): a thread count (both processes
+#    run the job on 1 thread, OpenBLAS leased to 1, with Eigen's 2 OpenMP threads and the same
+#    MXCSR, traced; OMP_NUM_THREADS and OMP_DYNAMIC change nothing), OpenBLAS's kernels (three
+#    OPENBLAS_CORETYPEs give the same bits), alignment and heap layout (ASan redzones 16-2048,
+#    no quarantine, fake stack frames) and uninitialised heap reads (any malloc fill byte). The
+#    cause is not known; the normal build's run, which has never failed, keeps the test gating
+#    there.
 # Every other test runs, the wall-clock-bound ones under the time scale above.
 not_under_asan='^(Admission\.HostileRequestsAreRefused[A-Za-z]*|RemoteClient\.SameModesAsEmbedded|Admission\.TheDefaultBudgetCounts[A-Za-z]*|MemoryEstimate\.[A-Za-z0-9]*WithinTheEstimate|AuthBeforeBody\.OverPlaintext[A-Za-z]*|HealthPortMemory\.ConcurrentOversized[A-Za-z]*|RestartMemory\.[A-Za-z]*|soak_short)$'
 rm -f "${build_dir}/sanitize-ctest.time"
