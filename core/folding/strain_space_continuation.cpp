@@ -109,6 +109,7 @@ StatusOr<bool> StrainSpaceContinuation::start() {
     return false;
   }
   x_ = state_.positions;
+  adaptation_ = contact_adaptation();
   reference_flat_ = max_fold_angle_deg(sheet_, x_) <= kFlatReferenceDeg;
   return true;
 }
@@ -136,7 +137,14 @@ Eigen::VectorXd StrainSpaceContinuation::predicted_start(double next) {
   return x_ + predictor;
 }
 
+PotentialAdaptation StrainSpaceContinuation::contact_adaptation() const {
+  return contact_ != nullptr ? contact_->adaptation() : PotentialAdaptation{};
+}
+
 SolveResult StrainSpaceContinuation::refresh() {
+  // A failed solve may have stiffened the barrier (pairs kept closing on its path): then x
+  // is no equilibrium of the problem it left, and this re-solve would wander off it.
+  if (contact_ != nullptr) contact_->restore(adaptation_);
   return solver_.solve(x_, rest0_ + c_ * direction_, context_.callbacks.on_iteration);
 }
 
@@ -167,6 +175,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
       escaped_any = escaped_any || escaped;
       c_ = next;
       x_ = solved.positions;
+      adaptation_ = contact_adaptation();
       if (request_.adaptive && solved.iterations <= kEasyStepIterations &&
           std::abs(sub_step_) < std::abs(nominal)) {
         sub_step_ =
@@ -196,6 +205,7 @@ Status StrainSpaceContinuation::place_by_angle(int k, StepRecord& record, SolveR
   // Each trial continues from the lower end of the bracket; one above the aim is undone.
   double c_lower = c_;
   Eigen::VectorXd x_lower = x_;
+  PotentialAdaptation adaptation_lower = adaptation_;
   SolveResult solved_lower = solved;
   // What an undone trial went through (a snap, a saddle) is not the accepted state's.
   bool snapped_lower = false;
@@ -210,6 +220,7 @@ Status StrainSpaceContinuation::place_by_angle(int k, StepRecord& record, SolveR
                            [&] {
                              c_lower = c_;
                              x_lower = x_;
+                             adaptation_lower = adaptation_;
                              solved_lower = solved;
                              snapped_lower = record.snapped;
                              escaped_lower = escaped_any;
@@ -217,6 +228,7 @@ Status StrainSpaceContinuation::place_by_angle(int k, StepRecord& record, SolveR
                            [&] {
                              c_ = c_lower;
                              x_ = x_lower;
+                             adaptation_ = adaptation_lower;
                              solved = solved_lower;
                              record.snapped = snapped_lower;
                              escaped_any = escaped_lower;

@@ -65,8 +65,11 @@ class StrainSpaceContinuation {
   bool stops(SolveStatus status);
   /// kResourceExhausted: `where` the solver ran out of its memory limit, and why.
   Status memory_failure(const std::string& where) const;
-  /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs.
+  /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs,
+  /// with the contact term's adaptation back at that state's.
   SolveResult refresh();
+  /// The contact term's adaptation now (none without contact).
+  PotentialAdaptation contact_adaptation() const;
   /// Fills the step's record at the accepted state and emits it; false when cancelled.
   bool finish_step(StepRecord& record, const SolveResult& solved, bool escaped_any,
                    std::chrono::steady_clock::time_point start, double contact_start);
@@ -80,10 +83,11 @@ class StrainSpaceContinuation {
   std::unique_ptr<ExtraPotential> contact_term_;
   std::optional<TimedExtraPotential> timed_contact_;
   ExtraPotential* contact_ = nullptr;
-  SolveResult state_;            ///< the reference state's solve
-  Eigen::VectorXd x_;            ///< the last accepted state
-  double c_ = 0.0;               ///< and its coefficient
-  bool reference_flat_ = false;  ///< every hinge of the reference state is flat
+  SolveResult state_;               ///< the reference state's solve
+  Eigen::VectorXd x_;               ///< the last accepted state
+  double c_ = 0.0;                  ///< and its coefficient
+  PotentialAdaptation adaptation_;  ///< and the contact term's adaptation there
+  bool reference_flat_ = false;     ///< every hinge of the reference state is flat
   double sub_step_;
   double min_step_;
   std::string failure_;

@@ -20,6 +20,14 @@
 
 namespace modalfold {
 
+/// What a term adapts to the states its updates see, beyond the state itself: self-contact's
+/// barrier stiffness κ, raised while the closest pair keeps closing (barrier.h), and the
+/// distance that rule compares the next update's with.
+struct PotentialAdaptation {
+  double stiffness = 0.0;
+  double previous_min_distance = 0.0;
+};
+
 class ExtraPotential {
  public:
   virtual ~ExtraPotential() = default;
@@ -57,6 +65,13 @@ class ExtraPotential {
   /// Smallest distance between non-adjacent primitives at the last update [m]
   /// (infinity when none is within reach of the term's checks).
   virtual double min_distance() const = 0;
+
+  /// The adaptation as it is now, and back to one taken earlier: a continuation that returns
+  /// to its last accepted state after a failed solve restores that state's, so the state is
+  /// again an equilibrium of the problem solved next (a stiffness raised on the failed path
+  /// would make the return a solve of its own). A term that adapts nothing keeps the defaults.
+  virtual PotentialAdaptation adaptation() const { return {}; }
+  virtual void restore(const PotentialAdaptation& adaptation) { (void)adaptation; }
 };
 
 }  // namespace modalfold

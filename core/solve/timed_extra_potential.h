@@ -41,6 +41,8 @@ class TimedExtraPotential final : public ExtraPotential {
     return timed([&] { return inner_.max_step(x, dx); });
   }
   double min_distance() const override { return inner_.min_distance(); }
+  PotentialAdaptation adaptation() const override { return inner_.adaptation(); }
+  void restore(const PotentialAdaptation& adaptation) override { inner_.restore(adaptation); }
 
   /// Wall seconds spent inside the inner term so far.
   double seconds() const { return seconds_; }

@@ -50,6 +50,10 @@ class PeriodicImageContact final : public ExtraPotential {
     return patch_contact_.max_step(patch_positions(x), patch_displacement(dx));
   }
   double min_distance() const override { return patch_contact_.min_distance(); }
+  PotentialAdaptation adaptation() const override { return patch_contact_.adaptation(); }
+  void restore(const PotentialAdaptation& adaptation) override {
+    patch_contact_.restore(adaptation);
+  }
 
   const PeriodicPatch& patch() const { return patch_; }
   /// The term on the patch (its state: κ, d̂, constraints in patch vertices).

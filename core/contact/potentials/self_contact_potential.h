@@ -111,6 +111,11 @@ class SelfContactPotential final : public ExtraPotential {
   std::size_t hessian_entry_count(const Eigen::VectorXd& x, const std::vector<int>& sources) const;
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
   double min_distance() const override { return min_distance_; }
+  PotentialAdaptation adaptation() const override { return {kappa_, previous_min_distance_}; }
+  void restore(const PotentialAdaptation& adaptation) override {
+    kappa_ = adaptation.stiffness;
+    previous_min_distance_ = adaptation.previous_min_distance;
+  }
 
   ContactMode mode() const { return mode_; }
   double activation_distance() const { return dhat_; }
