@@ -181,6 +181,33 @@ TEST(ContactPotential, PointPushedOntoATriangleStopsWhereTheBarrierBalancesTheFo
   EXPECT_NEAR(contact.min_distance(), expected, 1e-9 * expected);
 }
 
+TEST(ContactPotential, RestoringAnAdaptationUndoesTheStiffnessRaisedSince) {
+  // A point closing on a triangle within kStiffnessGrowthGap d̂: each closer update doubles κ.
+  const double dhat = 0.005;
+  const Sheet sheet = sheet_of(
+      two_triangles(kGround, rows({0.05, 0.05, 0.02}, {0.05, 0.15, 0.1}, {0.15, 0.05, 0.1})));
+  SelfContactPotential contact(sheet, ContactOptions{ContactMode::kOn, dhat});
+  const auto at_height = [&](double fraction_of_gap) {
+    Eigen::VectorXd x = sheet.reference_positions();
+    x[3 * 3 + 2] = fraction_of_gap * kStiffnessGrowthGap * dhat;
+    return x;
+  };
+  const Eigen::VectorXd accepted_state = at_height(0.8);
+  contact.update(accepted_state);
+  const PotentialAdaptation accepted = contact.adaptation();
+  const double energy = contact.energy(accepted_state);
+  contact.update(at_height(0.6));
+  contact.update(at_height(0.4));
+  ASSERT_EQ(contact.stiffness(), 4.0 * accepted.stiffness);
+
+  contact.restore(accepted);
+  EXPECT_EQ(contact.stiffness(), accepted.stiffness);
+  // Back at the accepted state, the update raises nothing: the problem is the one it was.
+  contact.update(accepted_state);
+  EXPECT_EQ(contact.stiffness(), accepted.stiffness);
+  EXPECT_EQ(contact.energy(accepted_state), energy);
+}
+
 TEST(ContactPotential, TrianglePushedFlatOntoAnotherRestsAtTheBalanceDistanceEverywhere) {
   const double h0 = 0.02;
   const Sheet sheet =
