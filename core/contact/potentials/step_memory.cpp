@@ -6,17 +6,25 @@
 
 namespace modalfold {
 
-double offset_from_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
-                        const Eigen::VectorXd& y) {
+namespace {
+
+/// Largest vertex distance of the displacement d from s dx, s the projection of d on dx
+/// (clamped to [0, 1]: a point of the path x + t dx, relative to x).
+double offset_from_step(const Eigen::VectorXd& d, const Eigen::VectorXd& dx) {
   const double dx2 = dx.squaredNorm();
-  const double t = dx2 > 0.0 ? std::clamp((y - x).dot(dx) / dx2, 0.0, 1.0) : 0.0;
+  const double s = dx2 > 0.0 ? std::clamp(d.dot(dx) / dx2, 0.0, 1.0) : 0.0;
   double offset2 = 0.0;
-  for (Eigen::Index v = 0; v < y.size() / 3; ++v) {
-    offset2 = std::max(
-        offset2,
-        (y.segment<3>(3 * v) - x.segment<3>(3 * v) - t * dx.segment<3>(3 * v)).squaredNorm());
+  for (Eigen::Index v = 0; v < d.size() / 3; ++v) {
+    offset2 = std::max(offset2, (d.segment<3>(3 * v) - s * dx.segment<3>(3 * v)).squaredNorm());
   }
   return std::sqrt(offset2);
+}
+
+}  // namespace
+
+double offset_from_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
+                        const Eigen::VectorXd& y) {
+  return offset_from_step(y - x, dx);
 }
 
 bool on_path(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, const Eigen::VectorXd& y,
@@ -46,14 +54,7 @@ double ContactStepMemory::segment_coverage(const Eigen::VectorXd& x,
     return -1.0;
   // The segment's point at t is within t |dxᵥ − s dx_pathᵥ| of the path's point at s t, with
   // s the segment's projection on the path (clamped, so that s t stays on it).
-  const double path2 = path_.dx.squaredNorm();
-  const double s = path2 > 0.0 ? std::clamp(dx.dot(path_.dx) / path2, 0.0, 1.0) : 0.0;
-  double offset2 = 0.0;
-  for (Eigen::Index v = 0; v < x.size() / 3; ++v) {
-    offset2 =
-        std::max(offset2, (dx.segment<3>(3 * v) - s * path_.dx.segment<3>(3 * v)).squaredNorm());
-  }
-  return path_.inflation - 2.0 * std::sqrt(offset2);
+  return path_.inflation - 2.0 * offset_from_step(dx, path_.dx);
 }
 
 void ContactStepMemory::remember_certified_step(const Eigen::VectorXd& x,
