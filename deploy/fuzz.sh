@@ -25,7 +25,8 @@ cd "${repo_root}"
 
 # Each target reads bytes from outside the process: files, the wire, a data dir (see the
 # comment at the top of each tests/fuzz/<target>_fuzz.cpp).
-targets=(obj_reader ply_reader scene_json wire_requests session_file job_file glb_inspect client_wire)
+targets=(obj_reader ply_reader scene_json wire_requests session_file job_file glb_inspect client_wire
+         http2_request_meter)
 if [[ -n "${FUZZ_TARGETS:-}" ]]; then
   read -r -a targets <<< "${FUZZ_TARGETS}"
 fi

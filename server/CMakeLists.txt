@@ -27,7 +27,10 @@ target_sources(modalfold_server PRIVATE
   design_task.cpp
   embedded_server.cpp
   grpc_limits.cpp
+  health_port_guard.cpp
+  http2_request_meter.cpp
   listen_policy.cpp
+  listen_sockets.cpp
   logging.cpp
   memory_estimate.cpp
   modalfold_server.cpp

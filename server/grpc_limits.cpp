@@ -29,9 +29,9 @@ constexpr std::size_t kHealthQuotaBytes = 256 * 1024;
 /// would make for the port beyond them.
 constexpr int kHealthMaxThreads = 4;
 /// One Check at a time per connection (a probe makes no more; Envoy's checker waits for each
-/// answer). Each stream buffers its own request, and gRPC's reclaimer cancels one stream per
-/// connection per sweep: measured (health_port_memory_test's flood), 4 streams per connection
-/// let the daemon's peak RSS grow by up to 63 MB, 1 by up to 11 MB.
+/// answer). Each stream buffers its own request (before the guard, gRPC's reclaimer cancelling
+/// one stream per connection per sweep, 4 streams per connection let a flood grow the peak RSS
+/// by up to 63 MB, 1 by up to 17 MB).
 constexpr int kHealthMaxConcurrentStreams = 1;
 /// Envoy checks every 5 s (deploy/envoy/envoy.yaml) and Kubernetes' probes reconnect each
 /// time: a connection without a call for a minute is no prober's, and only holds memory.
@@ -47,9 +47,22 @@ constexpr int kHealthMaxMetadataBytes = 4 * 1024;
 /// length is known: a request of kHealthMaxReceiveBytes fits in one frame.
 constexpr int kHealthStreamWindowBytes = 16 * 1024;
 /// One socket read fills at most this (gRPC's default grows to 4 MiB): a read buffer is freed
-/// only once every stream holding bytes of it is, so small ones hold few streams' bytes each
-/// (measured: up to 15 MB of growth with gRPC's default, 11 MB with this).
+/// only once every stream holding bytes of it is, so small ones hold few streams' bytes each.
 constexpr int kHealthTcpReadChunkBytes = 4 * 1024;
+
+/// A request body the guard passes to gRPC: one stream window. Up to there gRPC's own receive
+/// limit refuses an oversized request (RESOURCE_EXHAUSTED); past it the guard closes the
+/// connection, so gRPC holds at most this much of any request.
+constexpr std::size_t kHealthGuardBodyBytes = kHealthStreamWindowBytes;
+/// A header block the guard passes: gRPC's header limit, HPACK-encoded, fits in one frame.
+constexpr std::size_t kHealthGuardHeaderBlockBytes = kHealthStreamWindowBytes;
+/// A probe's connection has one call open (kHealthMaxConcurrentStreams); a few more cover
+/// streams gRPC refused or reset whose client has not ended them yet.
+constexpr std::size_t kHealthGuardOpenStreams = 4;
+/// Connections relayed at once: each holds its relay buffers (8 KiB), at most
+/// kHealthGuardBodyBytes of requests in gRPC, and three file descriptors; 128 stay well
+/// inside the default 1,024-descriptor limit and serve far more probers than a replica has.
+constexpr std::size_t kHealthGuardMaxConnections = 128;
 
 /// gRPC takes durations as int milliseconds; INT_MAX (24.8 days) is its "never".
 int milliseconds(std::chrono::milliseconds d) {
@@ -100,6 +113,16 @@ GrpcServerLimits health_port_limits() {
   limits.max_metadata_bytes = kHealthMaxMetadataBytes;
   limits.stream_window_bytes = kHealthStreamWindowBytes;
   limits.tcp_read_chunk_bytes = kHealthTcpReadChunkBytes;
+  return limits;
+}
+
+HealthGuardLimits health_guard_limits() {
+  HealthGuardLimits limits;
+  limits.request.max_frame_bytes = kHealthStreamWindowBytes;
+  limits.request.max_body_bytes = kHealthGuardBodyBytes;
+  limits.request.max_header_block_bytes = kHealthGuardHeaderBlockBytes;
+  limits.request.max_open_streams = kHealthGuardOpenStreams;
+  limits.max_connections = kHealthGuardMaxConnections;
   return limits;
 }
 

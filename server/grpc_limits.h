@@ -7,12 +7,12 @@
 /// set to a ServerBuilder.
 ///
 /// gRPC 1.51 checks the receive limit only once a message is whole: its transport opens a
-/// stream's window to the length the message's header announces and buffers it all. What
-/// bounds an oversized request is the ResourceQuota: past it, gRPC's reclaimer cancels the
-/// transport's streams ("Buffers full"), one per sweep, and closes idle connections; so the
-/// health port has a small quota, one stream per connection and small read buffers (a read
-/// buffer shared by several streams is freed only when all of them are), which leave the
-/// overshoot a few MiB (docs/operations.md, tests/server/health_port_memory_test.cpp).
+/// stream's window to the length the message's header announces and buffers it all. Its
+/// ResourceQuota bounds that only after the fact (past it, a reclaimer cancels streams, one
+/// per sweep, racing the arrivals), so the health port's connections come through a guard
+/// (health_port_guard.h) that closes one once a request passes one stream window; the port's
+/// small quota, single stream per connection and small read buffers stay as a second line
+/// (docs/operations.md, tests/server/health_port_memory_test.cpp).
 
 #include <grpcpp/server_builder.h>
 
@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <string>
 
+#include "server/health_port_guard.h"
 #include "server/server_options.h"
 
 namespace modalfold::server {
@@ -46,6 +47,9 @@ struct GrpcServerLimits {
 GrpcServerLimits main_port_limits(const ServiceOptions& s, std::int64_t memory_budget);
 /// The health port (--health-listen): small fixed bounds that probes fit in.
 GrpcServerLimits health_port_limits();
+
+/// What the health port's guard lets a connection send before closing it (health_port_guard.h).
+HealthGuardLimits health_guard_limits();
 
 void apply_grpc_limits(const GrpcServerLimits& limits, grpc::ServerBuilder& builder);
 

@@ -76,19 +76,16 @@ class NoPluginsOption final : public grpc::ServerBuilderOption {
 
 /// The health port: the default health service alone (no reflection, no ModalFold),
 /// plaintext and without a token, and limits of its own a health check fits in but no large
-/// body does (grpc_limits.h): an unauthenticated caller there is refused anything big before
-/// it is parsed, and what a flood of them makes gRPC buffer is cut back to a small quota.
-/// `unmatched` answers every other method UNIMPLEMENTED without reading its message; gRPC
-/// also needs a service of the builder's own to poll for calls (the health service is only
-/// added when the server starts).
-std::unique_ptr<grpc::Server> start_health_server(const std::string& address,
-                                                  grpc::CallbackGenericService& unmatched,
-                                                  int* port) {
+/// body does (grpc_limits.h). The server has no port: a HealthPortGuard listens on `address`
+/// and relays each connection to it, closing one whose requests outgrow the guard's limits
+/// before gRPC buffers them. `unmatched` answers every other method UNIMPLEMENTED without
+/// reading its message; gRPC also needs a service of the builder's own to poll for calls (the
+/// health service is only added when the server starts).
+std::unique_ptr<grpc::Server> start_health_server(grpc::CallbackGenericService& unmatched) {
   grpc::ServerBuilder builder;
   builder.SetOption(std::make_unique<NoPluginsOption>());
   builder.RegisterCallbackGenericService(&unmatched);
   apply_grpc_limits(health_port_limits(), builder);
-  builder.AddListeningPort(address, grpc::InsecureServerCredentials(), port);
   return builder.BuildAndStart();
 }
 
@@ -151,14 +148,15 @@ void log_tenants(const std::vector<TenantToken>& tenants, const MemoryBudget& bu
 }
 
 /// What the daemon says when it has started: its ports, transport, workers, data dir and
-/// budget, every --listen warning and each tenant's share (health_port 0: no health port).
-void log_start(const ServerOptions& options, int port, int health_port,
+/// budget, every --listen warning and each tenant's share (health_port: null without a health
+/// port; its port is 0 on a unix socket).
+void log_start(const ServerOptions& options, int port, const HealthPortGuard* health_port,
                const std::vector<TenantToken>& tenants, const MemoryBudget& budget,
                int threads_per_job) {
   const ServiceOptions& s = options.service;
-  if (health_port != 0) {
+  if (health_port != nullptr) {
     spdlog::info("modalfoldd: health alone on {} (health port {}; plaintext, no token)",
-                 options.health_listen, health_port);
+                 options.health_listen, health_port->port());
   }
   for (const std::string& warning : listen_warnings(options)) spdlog::warn("{}", warning);
   log_tenants(tenants, budget);
@@ -217,12 +215,15 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   self->server_ = builder.BuildAndStart();
   if (!options.health_listen.empty()) {
     self->health_unmatched_ = std::make_unique<grpc::CallbackGenericService>();
-    self->health_server_ =
-        start_health_server(options.health_listen, *self->health_unmatched_, &self->health_port_);
+    self->health_server_ = start_health_server(*self->health_unmatched_);
+    if (self->health_server_) {
+      auto guard = HealthPortGuard::start(options.health_listen, *self->health_server_,
+                                          health_guard_limits());
+      if (guard.ok()) self->health_guard_ = std::move(guard).value();
+    }
   }
   const bool listening = self->server_ && (options.listen.empty() || self->port_ != 0);
-  const bool health_listening =
-      options.health_listen.empty() || (self->health_server_ && self->health_port_ != 0);
+  const bool health_listening = options.health_listen.empty() || self->health_guard_;
   if (!listening || !health_listening) {
     self->server_.reset();
     self->health_server_.reset();
@@ -235,8 +236,8 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   }
   set_health(self->server_.get(), true);
   set_health(self->health_server_.get(), true);
-  log_start(options, self->port_, self->health_server_ ? self->health_port_ : 0, tenants,
-            *self->budget_, self->admission_->limits().max_threads_per_job);
+  log_start(options, self->port_, self->health_guard_.get(), tenants, *self->budget_,
+            self->admission_->limits().max_threads_per_job);
   return self;
 }
 
@@ -277,6 +278,7 @@ void ModalFoldServer::shutdown() {
   server_->Shutdown(std::chrono::system_clock::now() + kCancelledCallsGrace);
   server_->Wait();
   if (health_server_) {
+    if (health_guard_) health_guard_->stop();  // no connection reaches a server shutting down
     health_server_->Shutdown(std::chrono::system_clock::now());
     health_server_->Wait();
   }

@@ -4,8 +4,9 @@
 /// SERVING for "" and "modalfold.v1.ModalFold") and server reflection are on; with tokens,
 /// every call to the main port needs one (auth.h), health and reflection included. With
 /// --health-listen a second grpc::Server serves health alone: plaintext, no token, requests
-/// of at most kHealthMaxReceiveBytes (larger ones are RESOURCE_EXHAUSTED, never parsed), for
-/// probes and load balancers that hold no secret.
+/// of at most kHealthMaxReceiveBytes (larger ones are RESOURCE_EXHAUSTED, never parsed; one
+/// past the guard's limits has its connection closed), for probes and load balancers that
+/// hold no secret. Its connections come through a HealthPortGuard, which listens there.
 ///
 /// Shutdown order: drain — health NOT_SERVING (still answered, so probes and proxies see
 /// the replica leave), new ModalFold calls refused (UNAVAILABLE), calls in flight and jobs
@@ -29,6 +30,7 @@
 #include <mutex>
 
 #include "core/common/status.h"
+#include "server/health_port_guard.h"
 #include "server/server_options.h"
 
 namespace modalfold::server {
@@ -54,7 +56,7 @@ class ModalFoldServer {
   /// The port actually bound (useful with port 0), or 0 without a listener.
   int port() const { return port_; }
   /// The health port bound (--health-listen), or 0 without one.
-  int health_port() const { return health_port_; }
+  int health_port() const { return health_guard_ ? health_guard_->port() : 0; }
   /// A channel to this server that does not touch the network.
   std::shared_ptr<grpc::Channel> in_process_channel();
   /// Graceful shutdown (see above). Idempotent; safe to call from any thread but a handler.
@@ -86,8 +88,9 @@ class ModalFoldServer {
   /// The health server's answer to every other method (outlives the server).
   std::unique_ptr<grpc::CallbackGenericService> health_unmatched_;
   std::unique_ptr<grpc::Server> health_server_;  ///< null without --health-listen
+  /// Listens on --health-listen and relays to health_server_ (so it is destroyed first).
+  std::unique_ptr<HealthPortGuard> health_guard_;
   int port_ = 0;
-  int health_port_ = 0;
   std::mutex shutdown_mutex_;
   bool shut_down_ = false;
   std::mutex drain_mutex_;  ///< separate: begin_drain() runs inside shutdown()'s lock

@@ -39,7 +39,9 @@ modalfold_add_test(server_test
     auth_test.cpp
     convert_test.cpp
     daemon_process.cpp
+    health_port_guard_test.cpp
     health_port_memory_test.cpp
+    http2_request_meter_test.cpp
     main_port_limits_test.cpp
     memory_estimate_test.cpp
     request_plans_test.cpp

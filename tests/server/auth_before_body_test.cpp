@@ -112,10 +112,11 @@ TEST(AuthBeforeBody, TheDaemonsHealthPortRefusesALargeRequestAndAnswersProbes) {
   const auto [normal, serving] = check("");
   ASSERT_TRUE(normal.ok()) << normal.error_message();
   EXPECT_EQ(serving, grpc::health::v1::HealthCheckResponse::SERVING);
-  // Refused by the port's receive limit, before it is parsed (gRPC 1.51's transport still
-  // receives the whole message first: docs/operations.md).
+  // Refused before it is parsed: past the health port guard's limit, its connection is
+  // closed once its first 16 KiB have passed (server/health_port_guard.h; a request only a
+  // little too large is gRPC's RESOURCE_EXHAUSTED, tests/server/service_security_test.cpp).
   const auto [big, unused] = check(std::string(kBodyBytes, 'x'));
-  EXPECT_EQ(big.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.error_message();
+  EXPECT_EQ(big.error_code(), grpc::StatusCode::UNAVAILABLE) << big.error_message();
   const auto [after, still_serving] = check("modalfold.v1.ModalFold");
   ASSERT_TRUE(after.ok()) << after.error_message();
   EXPECT_EQ(still_serving, grpc::health::v1::HealthCheckResponse::SERVING);

@@ -3,7 +3,7 @@
 /// requests, over several connections, may not grow the daemon's peak resident memory by
 /// more than a few MiB, and afterwards health still answers SERVING and the main port still
 /// serves. Measured on the real daemon (its /proc/<pid>/status). And one connection holds one
-/// call at a time there (the stream cap that keeps gRPC's reclaimer ahead of a flood).
+/// call at a time there (a probe makes no more).
 
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -31,10 +31,12 @@ constexpr std::size_t kOversizedBytes = 16 << 20;
 /// each at once: 16 requests, 256 MiB in all, that a transport buffering them whole would hold.
 constexpr int kConnections = 4;
 constexpr int kCallsPerConnection = 4;
-/// What they may add to the daemon's peak RSS, one oversized request: the health port's
-/// quota (256 KiB) and what arrives before gRPC's reclaimer cancels the streams past it
-/// (measured 2–11 MB on a loaded 2-core machine; without the quota, about 200 MB).
-constexpr std::int64_t kAllowedHealthFloodGrowth = 16 << 20;
+/// What they may add to the daemon's peak RSS. The health port's guard closes each flooding
+/// connection once 16 KiB of its request have passed (server/health_port_guard.h), so gRPC
+/// holds at most that per connection and the guard 8 KiB: measured 0.23–0.35 MB in all, on a
+/// machine where gRPC alone (its quota's reclaimer racing the arrivals) let 2–17 MB through.
+/// The rest of the margin is for the sanitizer build, whose allocator keeps freed memory.
+constexpr std::int64_t kAllowedHealthFloodGrowth = 4 << 20;
 
 /// A channel of its own (a local subchannel pool: channels with equal arguments would
 /// otherwise share one connection) that may send the oversized requests.
@@ -93,8 +95,8 @@ TEST_F(HealthPortMemory, ConcurrentOversizedRequestsLeaveThePeakRssAndBothPortsS
   ASSERT_GT(before, 0);
 
   for (const grpc::Status& status : flood(daemon.health_port())) {
-    // Cancelled by the quota's reclaimer ("Buffers full"), refused by the receive limit, or
-    // its connection closed by the reclaimer: never parsed (that would be NOT_FOUND).
+    // Its connection closed by the guard (UNAVAILABLE), or refused by gRPC's receive limit or
+    // quota (RESOURCE_EXHAUSTED): never parsed (that would be NOT_FOUND).
     EXPECT_TRUE(status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED ||
                 status.error_code() == grpc::StatusCode::UNAVAILABLE)
         << status.error_code() << ": " << status.error_message();
