@@ -9,6 +9,9 @@
 
 #include <array>
 #include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <thread>
 
 #include "server/listen_sockets.h"
 
@@ -30,6 +33,15 @@ struct RelayBuffer {
 namespace {
 
 enum class RelayResult { kOpen, kClosed };
+
+/// poll's report that a side is closed or failed, whatever was asked: ends the connection
+/// (relaying on would spin, poll reporting it again at once).
+constexpr short kHungUp = POLLHUP | POLLERR | POLLNVAL;
+/// Out of descriptors (or kernel memory), a waiting connection cannot be accepted and its
+/// listener stays readable: the guard pauses this long instead of spinning on it.
+constexpr std::chrono::milliseconds kAcceptBackoff{10};
+/// ...and says so in the log at most this often.
+constexpr std::chrono::minutes kAcceptWarningInterval{1};
 
 /// Moves what it can from `from` to `to` without blocking: reads only once the last read is
 /// written, so the buffer never holds more than one chunk. `meter` (the client's side)
@@ -100,7 +112,6 @@ HealthPortGuard::HealthPortGuard(grpc::Server& server, const HealthGuardLimits& 
 
 HealthPortGuard::~HealthPortGuard() {
   stop();
-  for (int fd : listen_fds_) ::close(fd);
   if (wake_fd_ >= 0) ::close(wake_fd_);
 }
 
@@ -112,6 +123,8 @@ void HealthPortGuard::stop() {
   }
   if (thread_.joinable()) thread_.join();
   connections_.clear();
+  for (int fd : listen_fds_) ::close(fd);  // a connection attempt from now on is refused
+  listen_fds_.clear();
 }
 
 void HealthPortGuard::run() {
@@ -149,7 +162,13 @@ void HealthPortGuard::relay(std::size_t first_poll_index, const std::vector<shor
     Connection& c = *connections_[k];
     const std::size_t at = first_poll_index + 2 * k;
     bool closed = false;
-    if (revents[at] != 0 || revents[at + 1] != 0) {
+    if ((revents[at] & kHungUp) != 0) {
+      closed = true;  // the client is gone: nothing it sent still matters
+    } else if ((revents[at + 1] & kHungUp) != 0) {
+      // gRPC closed its end (idle, age, a protocol error): pass on its last words (a GOAWAY).
+      relay_once(c.inner_fd, c.client_fd, c.outbound, nullptr);
+      closed = true;
+    } else if (revents[at] != 0 || revents[at + 1] != 0) {
       closed = relay_once(c.client_fd, c.inner_fd, c.inbound, &c.meter) == RelayResult::kClosed ||
                relay_once(c.inner_fd, c.client_fd, c.outbound, nullptr) == RelayResult::kClosed;
     }
@@ -163,7 +182,17 @@ void HealthPortGuard::relay(std::size_t first_poll_index, const std::vector<shor
 void HealthPortGuard::accept_connections(int listen_fd) {
   for (;;) {
     const int client = ::accept4(listen_fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-    if (client < 0) return;
+    if (client < 0) {
+      if (errno == EMFILE || errno == ENFILE || errno == ENOBUFS || errno == ENOMEM) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_accept_warning_ >= kAcceptWarningInterval) {
+          spdlog::warn("health port: cannot accept a connection: {}", std::strerror(errno));
+          last_accept_warning_ = now;
+        }
+        std::this_thread::sleep_for(kAcceptBackoff);
+      }
+      return;
+    }
     if (connections_.size() >= limits_.max_connections) {
       spdlog::debug("health port: {} connections open; closing a new one", connections_.size());
       ::close(client);

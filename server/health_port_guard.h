@@ -12,6 +12,7 @@
 #include <grpcpp/server.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -59,6 +60,7 @@ class HealthPortGuard {
   int wake_fd_ = -1;  ///< an eventfd that stop() writes to end the poll
   std::atomic<bool> stopping_{false};
   std::vector<std::unique_ptr<Connection>> connections_;  ///< the thread's alone
+  std::chrono::steady_clock::time_point last_accept_warning_{};
   std::thread thread_;
 };
 
