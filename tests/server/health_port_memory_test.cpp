@@ -33,10 +33,10 @@ constexpr int kConnections = 4;
 constexpr int kCallsPerConnection = 4;
 /// What they may add to the daemon's peak RSS. The health port's guard closes each flooding
 /// connection once 16 KiB of its request have passed (server/health_port_guard.h), so gRPC
-/// holds at most that per connection and the guard 8 KiB: measured 0.23–0.35 MB in all, on a
-/// machine where gRPC alone (its quota's reclaimer racing the arrivals) let 2–17 MB through.
-/// The rest of the margin is for the sanitizer build, whose allocator keeps freed memory.
-constexpr std::int64_t kAllowedHealthFloodGrowth = 4 << 20;
+/// holds at most that per connection and the guard 8 KiB: measured 0.23–0.40 MB (idle and at a
+/// load of 6), where gRPC alone (its quota's reclaimer racing the arrivals) let 2–17 MB through.
+/// The margin is for gRPC's per-connection state and its threads' stacks as they grow.
+constexpr std::int64_t kAllowedHealthFloodGrowth = 2 << 20;
 
 /// A channel of its own (a local subchannel pool: channels with equal arguments would
 /// otherwise share one connection) that may send the oversized requests.
