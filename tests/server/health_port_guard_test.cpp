@@ -32,6 +32,10 @@ using grpc::health::v1::HealthCheckResponse;
 
 /// How long a raw socket waits for the guard or the server to act (scaled).
 constexpr std::chrono::milliseconds kSocketWait{5000};
+/// How long a connection must stay quiet to count as left open: not scaled, since it waits
+/// for nothing, and well inside the server's keepalive time (2 min), after which it pings a
+/// raw client that never answers and closes the connection.
+constexpr std::chrono::milliseconds kQuietWindow{2000};
 
 /// A channel of its own (its own connection) that may send large requests.
 std::unique_ptr<grpc::health::v1::Health::Stub> guarded_health_stub(const std::string& target) {
@@ -67,9 +71,11 @@ int connect_raw(int port) {
 /// the server), closes, or neither within kSocketWait.
 enum class Peer { kSentBytes, kClosed, kSilent };
 
-/// Waits for the next thing the peer does; with `until_closed`, reads past any bytes.
-Peer next_from_peer(int fd, bool until_closed) {
-  const auto end = std::chrono::steady_clock::now() + modalfold::testing::scaled(kSocketWait);
+/// Waits up to `wait` for the next thing the peer does; with `until_closed`, reads past any
+/// bytes.
+Peer next_from_peer(int fd, bool until_closed,
+                    std::chrono::milliseconds wait = modalfold::testing::scaled(kSocketWait)) {
+  const auto end = std::chrono::steady_clock::now() + wait;
   char buffer[4096];
   while (std::chrono::steady_clock::now() < end) {
     pollfd p{fd, POLLIN, 0};
@@ -146,8 +152,8 @@ std::string check_call_headers() {
 /// Over a raw connection to `port`: a well-formed Check call whose message announces 1,000
 /// bytes, 50 of them in one DATA frame; once it has reached gRPC (its first bytes back), the
 /// header alone of a 60-byte DATA frame: 110 bytes of body announced. What the peer does
-/// then, reading past any bytes: gRPC alone would wait for the rest.
-Peer after_a_partial_call(int port) {
+/// then within `wait`, reading past any bytes: gRPC alone would wait for the rest.
+Peer after_a_partial_call(int port, std::chrono::milliseconds wait) {
   const int fd = connect_raw(port);
   if (fd < 0) return Peer::kClosed;
   const std::string headers = check_call_headers();
@@ -161,7 +167,7 @@ Peer after_a_partial_call(int port) {
   if (::send(fd, call.data(), call.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(call.size()) &&
       next_from_peer(fd, false) == Peer::kSentBytes &&
       ::send(fd, past.data(), past.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(past.size())) {
-    peer = next_from_peer(fd, true);
+    peer = next_from_peer(fd, true, wait);
   }
   ::close(fd);
   return peer;
@@ -171,13 +177,14 @@ TEST_F(HealthPortGuardTest, AFrameHeaderPastTheLimitClosesTheConnectionWithoutIt
   HealthGuardLimits limits = health_guard_limits();
   limits.request.max_body_bytes = 100;
   start_guard("127.0.0.1:0", limits);
-  EXPECT_EQ(after_a_partial_call(guard_->port()), Peer::kClosed);
+  EXPECT_EQ(after_a_partial_call(guard_->port(), modalfold::testing::scaled(kSocketWait)),
+            Peer::kClosed);
 }
 
 /// The control for the test above: within the limit the same call stays open.
 TEST_F(HealthPortGuardTest, TheSameCallWithinTheLimitStaysOpen) {
   start_guard("127.0.0.1:0", health_guard_limits());
-  EXPECT_EQ(after_a_partial_call(guard_->port()), Peer::kSilent);
+  EXPECT_EQ(after_a_partial_call(guard_->port(), kQuietWindow), Peer::kSilent);
 }
 
 TEST_F(HealthPortGuardTest, AUnixSocketServesHealth) {
