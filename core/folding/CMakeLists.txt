@@ -4,4 +4,5 @@ target_sources(modalfold_core PRIVATE
   extrapolation_schedule.cpp
   fold_angle_search.cpp
   step_metrics.cpp
-  strain_space_continuation.cpp)
+  strain_space_continuation.cpp
+  sub_step_retry.cpp)

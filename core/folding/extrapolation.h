@@ -62,8 +62,8 @@ struct ExtrapolationRequest {
   bool snap_through = true;
   /// A sub-step at most this fraction of a nominal step whose solve still runs out of
   /// iterations is taken for a snap-through (the branch ends within it), in (0, 1]: smaller
-  /// tells a snap from a too-long step more surely, each halving down to it costing a whole
-  /// failed solve.
+  /// tells a snap from a too-long step more surely. A larger sub-step whose solve runs out of
+  /// iterations is retried at this fraction at once (sub_step_retry.h).
   double snap_step_fraction = 1.0 / 8.0;
   NewtonOptions newton;
   /// The static solves' Newton method (the compliant method keeps its line search).

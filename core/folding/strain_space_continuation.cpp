@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/folding/step_metrics.h"
+#include "core/folding/sub_step_retry.h"
 #include "core/model/sheet.h"
 
 namespace modalfold {
@@ -23,6 +24,7 @@ constexpr int kSnapIterationFactor = 10;
 /// A reference state whose largest hinge angle is at most this [deg] is flat (round-off of
 /// a planar mesh's angles is ~1e-12 degrees; a sheet meant to be curved bends far more).
 constexpr double kFlatReferenceDeg = 1e-6;
+
 }  // namespace
 
 SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x0,
@@ -194,7 +196,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
                  (request_.adaptive ? " with the smallest sub-step" : "");
       return false;
     }
-    sub_step_ /= 2.0;
+    sub_step_ = retry_sub_step(sub_step_, nominal, min_step_, solved.status, request_);
   }
   return true;
 }
