@@ -23,8 +23,7 @@ TEST(SubStepRetry, ASolveOutOfIterationsGoesToTheSnapFractionAtOnce) {
   // At or below the snap fraction already: halved (a snap was taken there, or the step is
   // the last resort before the smallest).
   EXPECT_DOUBLE_EQ(retry_sub_step(0.2, 1.0, 1e-3, SolveStatus::kMaxIterations, request), 0.1);
-  EXPECT_DOUBLE_EQ(retry_sub_step(0.125, 1.0, 1e-3, SolveStatus::kMaxIterations, request),
-                   0.0625);
+  EXPECT_DOUBLE_EQ(retry_sub_step(0.125, 1.0, 1e-3, SolveStatus::kMaxIterations, request), 0.0625);
 }
 
 TEST(SubStepRetry, OtherFailuresAndNoSnapThroughAreHalved) {
