@@ -226,6 +226,7 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   const bool health_listening = options.health_listen.empty() || self->health_guard_;
   if (!listening || !health_listening) {
     self->server_.reset();
+    self->health_guard_.reset();  // before the server it hands connections to
     self->health_server_.reset();
     self->jobs_->cancel_all("the server failed to start");
     self->pool_->stop();

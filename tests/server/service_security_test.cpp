@@ -1,8 +1,11 @@
 // Bearer-token authentication and TLS, accepted and rejected; the daemon's flags and its
 // graceful exit on SIGTERM.
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -117,6 +120,40 @@ TEST(ServiceSecurity, AHealthPortThatCannotBeBoundRefusesToStart) {
   ASSERT_FALSE(started.ok());
   EXPECT_NE(started.status().message().find("--health-listen"), std::string::npos)
       << started.status().to_string();
+}
+
+/// Binds loopback TCP `port` (0: any; SO_REUSEADDR, as the guard's listeners) and closes it
+/// again: the port bound, or 0 if it could not be.
+int bind_loopback_briefly(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  const int one = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof addr;
+  int bound = 0;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 && ::listen(fd, 1) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length) == 0) {
+    bound = ntohs(addr.sin_port);
+  }
+  ::close(fd);
+  return bound;
+}
+
+TEST(ServiceSecurity, AMainPortThatCannotBeBoundRefusesToStartAndLeavesTheHealthPortFree) {
+  const int health_port = bind_loopback_briefly(0);
+  ASSERT_NE(health_port, 0);
+  ServerOptions options = testing::test_options();
+  options.listen = "192.0.2.1:1";  // TEST-NET-1: no local interface has it
+  options.health_listen = "127.0.0.1:" + std::to_string(health_port);
+  auto started = ModalFoldServer::BuildAndStart(options);
+  ASSERT_FALSE(started.ok());
+  EXPECT_NE(started.status().message().find("--listen"), std::string::npos)
+      << started.status().to_string();
+  // The health port's guard, started before the failure was known, is gone with its listener.
+  EXPECT_EQ(bind_loopback_briefly(health_port), health_port);
 }
 
 /// A big CreateSession: a mesh of `bytes` of coordinates.
