@@ -76,9 +76,9 @@ class NoPluginsOption final : public grpc::ServerBuilderOption {
 
 /// The health port: the default health service alone (no reflection, no ModalFold),
 /// plaintext and without a token, and limits of its own a health check fits in but no large
-/// body does (grpc_limits.h). The server has no port: a HealthPortGuard listens on `address`
-/// and relays each connection to it, closing one whose requests outgrow the guard's limits
-/// before gRPC buffers them. `unmatched` answers every other method UNIMPLEMENTED without
+/// body does (grpc_limits.h). The server has no port: a HealthPortGuard listens on
+/// --health-listen and relays each connection to it, closing one whose requests outgrow the guard's
+/// limits before gRPC buffers them. `unmatched` answers every other method UNIMPLEMENTED without
 /// reading its message; gRPC also needs a service of the builder's own to poll for calls (the
 /// health service is only added when the server starts).
 std::unique_ptr<grpc::Server> start_health_server(grpc::CallbackGenericService& unmatched) {
