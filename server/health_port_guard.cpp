@@ -143,38 +143,37 @@ void HealthPortGuard::run() {
       return;
     }
     if (polled[0].revents != 0) break;
-    std::vector<short> revents;
-    for (const pollfd& p : polled) revents.push_back(p.revents);
     const std::size_t first_connection = 1 + listen_fds_.size();
-    relay(first_connection, revents);
+    relay(first_connection, polled);
     for (std::size_t i = 0; i < listen_fds_.size(); ++i) {
-      if (revents[1 + i] != 0) accept_connections(listen_fds_[i]);
+      if (polled[1 + i].revents != 0) accept_connections(listen_fds_[i]);
     }
   }
 }
 
-/// Relays each connection poll saw activity on (revents from `first_poll_index` on, two per
+/// Relays each connection poll saw activity on (`polled` from `first_poll_index` on, two per
 /// connection in connections_' order) and drops those that closed.
-void HealthPortGuard::relay(std::size_t first_poll_index, const std::vector<short>& revents) {
-  std::vector<std::unique_ptr<Connection>> open;
-  open.reserve(connections_.size());
+void HealthPortGuard::relay(std::size_t first_poll_index, const std::vector<pollfd>& polled) {
+  std::size_t kept = 0;  // the open connections, compacted in place (no allocation per wake)
   for (std::size_t k = 0; k < connections_.size(); ++k) {
     Connection& c = *connections_[k];
     const std::size_t at = first_poll_index + 2 * k;
     bool closed = false;
-    if ((revents[at] & kHungUp) != 0) {
+    if ((polled[at].revents & kHungUp) != 0) {
       closed = true;  // the client is gone: nothing it sent still matters
-    } else if ((revents[at + 1] & kHungUp) != 0) {
+    } else if ((polled[at + 1].revents & kHungUp) != 0) {
       // gRPC closed its end (idle, age, a protocol error): pass on its last words (a GOAWAY).
       relay_once(c.inner_fd, c.client_fd, c.outbound, nullptr);
       closed = true;
-    } else if (revents[at] != 0 || revents[at + 1] != 0) {
+    } else if (polled[at].revents != 0 || polled[at + 1].revents != 0) {
       closed = relay_once(c.client_fd, c.inner_fd, c.inbound, &c.meter) == RelayResult::kClosed ||
                relay_once(c.inner_fd, c.client_fd, c.outbound, nullptr) == RelayResult::kClosed;
     }
-    if (!closed) open.push_back(std::move(connections_[k]));
+    if (closed) continue;
+    if (kept != k) connections_[kept] = std::move(connections_[k]);
+    ++kept;
   }
-  connections_ = std::move(open);
+  connections_.resize(kept);  // destroys the closed ones, closing their sockets
 }
 
 /// Takes every connection waiting on `listen_fd`; past max_connections, closes them at once

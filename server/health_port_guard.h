@@ -10,6 +10,7 @@
 /// chunk per direction and connection. One thread polls every socket.
 
 #include <grpcpp/server.h>
+#include <poll.h>
 
 #include <atomic>
 #include <chrono>
@@ -51,7 +52,7 @@ class HealthPortGuard {
   HealthPortGuard(grpc::Server& server, const HealthGuardLimits& limits);
   void run();
   void accept_connections(int listen_fd);
-  void relay(std::size_t first_poll_index, const std::vector<short>& revents);
+  void relay(std::size_t first_poll_index, const std::vector<pollfd>& polled);
 
   grpc::Server& server_;
   HealthGuardLimits limits_;

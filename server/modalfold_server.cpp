@@ -213,13 +213,20 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
   builder.RegisterService(self->service_.get());
   if (!options.listen.empty()) builder.AddListeningPort(options.listen, *creds, &self->port_);
   self->server_ = builder.BuildAndStart();
+  // Why the health port is not listening, in the guard's words (which name the address and
+  // the socket call that failed) where it got that far.
+  std::string health_failure = fmt::format("cannot listen on \"{}\"", options.health_listen);
   if (!options.health_listen.empty()) {
     self->health_unmatched_ = std::make_unique<grpc::CallbackGenericService>();
     self->health_server_ = start_health_server(*self->health_unmatched_);
     if (self->health_server_) {
       auto guard = HealthPortGuard::start(options.health_listen, *self->health_server_,
                                           health_guard_limits());
-      if (guard.ok()) self->health_guard_ = std::move(guard).value();
+      if (guard.ok()) {
+        self->health_guard_ = std::move(guard).value();
+      } else {
+        health_failure = guard.status().message();
+      }
     }
   }
   const bool listening = self->server_ && (options.listen.empty() || self->port_ != 0);
@@ -232,8 +239,7 @@ StatusOr<std::unique_ptr<ModalFoldServer>> ModalFoldServer::BuildAndStart(
     self->pool_->stop();
     return !listening
                ? invalid_argument(fmt::format("--listen: cannot listen on \"{}\"", options.listen))
-               : invalid_argument(fmt::format("--health-listen: cannot listen on \"{}\"",
-                                              options.health_listen));
+               : invalid_argument("--health-listen: " + health_failure);
   }
   set_health(self->server_.get(), true);
   set_health(self->health_server_.get(), true);

@@ -9,7 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -122,9 +124,10 @@ TEST(ServiceSecurity, AHealthPortThatCannotBeBoundRefusesToStart) {
       << started.status().to_string();
 }
 
-/// Binds loopback TCP `port` (0: any; SO_REUSEADDR, as the guard's listeners) and closes it
-/// again: the port bound, or 0 if it could not be.
-int bind_loopback_briefly(int port) {
+/// A loopback TCP listener on `port` (0: any; SO_REUSEADDR, as the guard's listeners): its
+/// descriptor, with the port bound in `bound` (0 if it could not be bound; the caller closes
+/// the descriptor either way).
+int listen_on_loopback(int port, int& bound) {
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   const int one = 1;
   ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -133,13 +136,36 @@ int bind_loopback_briefly(int port) {
   addr.sin_port = htons(static_cast<std::uint16_t>(port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t length = sizeof addr;
-  int bound = 0;
+  bound = 0;
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 && ::listen(fd, 1) == 0 &&
       ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length) == 0) {
     bound = ntohs(addr.sin_port);
   }
-  ::close(fd);
+  return fd;
+}
+
+/// Binds loopback TCP `port` (0: any) and closes it again: the port bound, or 0 if it could
+/// not be.
+int bind_loopback_briefly(int port) {
+  int bound = 0;
+  ::close(listen_on_loopback(port, bound));
   return bound;
+}
+
+TEST(ServiceSecurity, AHealthPortInUseRefusesToStartSayingWhy) {
+  int busy_port = 0;
+  const int busy = listen_on_loopback(0, busy_port);
+  ASSERT_NE(busy_port, 0);
+  ServerOptions options = testing::test_options();
+  options.health_listen = "127.0.0.1:" + std::to_string(busy_port);
+  auto started = ModalFoldServer::BuildAndStart(options);
+  ::close(busy);
+  ASSERT_FALSE(started.ok());
+  const std::string message = started.status().message();
+  EXPECT_EQ(message.rfind("--health-listen: ", 0), 0u) << message;
+  EXPECT_NE(message.find(options.health_listen), std::string::npos) << message;
+  // The socket call's own reason, not only that listening failed.
+  EXPECT_NE(message.find(std::strerror(EADDRINUSE)), std::string::npos) << message;
 }
 
 TEST(ServiceSecurity, AMainPortThatCannotBeBoundRefusesToStartAndLeavesTheHealthPortFree) {
