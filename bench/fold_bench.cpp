@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ namespace {
 constexpr int kModeCount = 20;
 constexpr double kFoldDegrees = 90.0;
 constexpr int kScheduleSteps = 10;
+/// A free sheet's first six modes are its rigid motions.
+constexpr int kFirstFlexibleMode = 6;
 
 Sheet example_sheet(const char* name) {
   auto mesh = read_mesh(std::string(MODALFOLD_EXAMPLES_DIR) + "/meshes/" + name);
@@ -125,28 +128,43 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   return figures;
 }
 
-/// `fold`: the last step's fold angle and energy (a sum over several folds has none).
-void row(const std::string& label, const FoldFigures& f, bool fold = true) {
+/// `fold`: the last step's fold angle and energy (a sum over several folds has no angle, and
+/// an energy only where its folds' last energies are summed, `last_energy_is_sum`).
+void row(const std::string& label, const FoldFigures& f, bool fold = true,
+         bool last_energy_is_sum = false) {
   char last_fold[32] = "–";
   char last_energy[32] = "–";
-  if (fold) {
-    std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
+  if (fold) std::snprintf(last_fold, sizeof(last_fold), "%.1f°", f.last_fold_deg);
+  if (fold || last_energy_is_sum) {
     std::snprintf(last_energy, sizeof(last_energy), "%.10g", f.last_energy);
   }
-  std::printf("| %-34s | %2d | %5d | %7.2f s | %7s | %16s | %d | %s |\n", label.c_str(), f.steps,
+  std::printf("| %-34s | %3d | %5d | %7.2f s | %7s | %16s | %d | %s |\n", label.c_str(), f.steps,
               f.iterations, f.seconds, last_fold, last_energy, f.snapped,
               f.all_stable ? "yes" : "no");
 }
 
 }  // namespace
 
+/// Adds one fold's figures to a sum over folds (its last energy too: the sum's own).
+void add(FoldFigures& sum, const FoldFigures& f) {
+  sum.iterations += f.iterations;
+  sum.seconds += f.seconds;
+  sum.steps += f.steps;
+  sum.snapped += f.snapped;
+  sum.last_energy += f.last_energy;
+  sum.all_stable = sum.all_stable && f.all_stable;
+}
+
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   bool long_rows = false;
+  bool wide_rows = false;
   std::string variant_name;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--long") == 0) {
       long_rows = true;
+    } else if (std::strcmp(argv[i], "--wide") == 0) {
+      wide_rows = true;
     } else if (std::strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
       variant_name = argv[++i];
     } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
@@ -154,10 +172,11 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--trace") == 0) {
       trace = true;
     } else {
-      std::fprintf(stderr,
-                   "fold_bench: unknown argument %s (expected --long, --variant NAME, --only TEXT, "
-                   "--trace)\n",
-                   argv[i]);
+      std::fprintf(
+          stderr,
+          "fold_bench: unknown argument %s (expected --long, --wide, --variant NAME, --only "
+          "TEXT, --trace)\n",
+          argv[i]);
       return 2;
     }
   }
@@ -189,6 +208,7 @@ int main(int argc, char** argv) {
     }
     FoldFigures main_job;
     bool whole_job = true;
+    std::map<int, FoldFigures> main_job_folds;  // the same folds again in the --wide rows
     for (int mode : {6, 7, 8, 10}) {
       const std::string label = "20x20 mode " + std::to_string(mode) + " (main job)";
       if (!wanted(label)) {
@@ -197,13 +217,28 @@ int main(int argc, char** argv) {
       }
       const FoldFigures f = fold(s20, m20, variant, mode, kScheduleSteps);
       row(label, f);
-      main_job.iterations += f.iterations;
-      main_job.seconds += f.seconds;
-      main_job.steps += f.steps;
-      main_job.snapped += f.snapped;
-      main_job.all_stable = main_job.all_stable && f.all_stable;
+      add(main_job, f);
+      main_job_folds[mode] = f;
     }
     if (whole_job) row("20x20 main job, all four modes", main_job, false);
+    if (wide_rows) {
+      FoldFigures every_mode;
+      bool whole_sheet = true;
+      for (int mode = kFirstFlexibleMode; mode < kModeCount; ++mode) {
+        const std::string label = "20x20 mode " + std::to_string(mode) + " (every mode)";
+        if (!wanted(label)) {
+          whole_sheet = false;
+          continue;
+        }
+        const auto done = main_job_folds.find(mode);
+        const FoldFigures f = done != main_job_folds.end()
+                                  ? done->second
+                                  : fold(s20, m20, variant, mode, kScheduleSteps);
+        row(label, f);
+        add(every_mode, f);
+      }
+      if (whole_sheet) row("20x20 every mode 6-19, energy sum", every_mode, false, true);
+    }
     const std::string long_label = "40x40 mode 6 to 90°";
     if (long_rows && wanted(long_label))
       row(long_label, fold(s40, m40, variant, 6, kScheduleSteps));
