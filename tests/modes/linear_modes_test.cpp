@@ -1,6 +1,7 @@
 #include "core/modes/linear_modes.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -221,6 +222,27 @@ TEST_F(ReferenceSquare, CancellationIsHonoured) {
       *sheet_, options, [](const ModeProgress& p) { return p.phase != ModePhase::kEigensolve; });
   ASSERT_FALSE(modes.ok());
   EXPECT_EQ(modes.status().code(), StatusCode::kCancelled);
+}
+
+TEST(LinearModes, BitForBitWhateverOpenMPsProcessWideThreadCount) {
+  // Bits may follow `threads` only. OpenMP's process-wide count (OMP_NUM_THREADS, else the
+  // machine's cores) reaches the eigen solver's dense products (Eigen splits them by it): the
+  // modes must not change with it, or one scene would give other bits on another machine.
+  const Sheet sheet = make_sheet(testing::example_mesh("square40x40.obj"));
+  ModeOptions options;
+  options.count = 20;
+  options.threads = 1;
+  const int process_wide = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = compute_linear_modes(sheet, options);
+  omp_set_num_threads(4);
+  const auto four = compute_linear_modes(sheet, options);
+  omp_set_num_threads(process_wide);
+  ASSERT_TRUE(one.ok()) << one.status().to_string();
+  ASSERT_TRUE(four.ok()) << four.status().to_string();
+  ASSERT_EQ(one->vectors.cols(), four->vectors.cols());
+  EXPECT_TRUE((one->eigenvalues.array() == four->eigenvalues.array()).all());
+  EXPECT_TRUE((one->vectors.array() == four->vectors.array()).all());
 }
 
 TEST(LinearModes, RejectsBadCount) {
