@@ -143,8 +143,6 @@ void row(const std::string& label, const FoldFigures& f, bool fold = true,
               f.all_stable ? "yes" : "no");
 }
 
-}  // namespace
-
 /// Adds one fold's figures to a sum over folds (its last energy too: the sum's own).
 void add(FoldFigures& sum, const FoldFigures& f) {
   sum.iterations += f.iterations;
@@ -154,6 +152,8 @@ void add(FoldFigures& sum, const FoldFigures& f) {
   sum.last_energy += f.last_energy;
   sum.all_stable = sum.all_stable && f.all_stable;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
