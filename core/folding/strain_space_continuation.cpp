@@ -164,7 +164,7 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
     if (stops(solved.status)) return false;
     if (request_.adaptive && request_.snap_through &&
         solved.status == SolveStatus::kMaxIterations &&
-        std::abs(sub_step_) <= request_.snap_step_fraction * std::abs(nominal)) {
+        std::abs(sub_step_) <= snap_step_size(nominal, min_step_, request_)) {
       // Continue the same descent, from where it ran out of iterations, to the next branch.
       solved = solve_with_escape(solver_, sheet_, solved.positions, rest, request_, on_iteration,
                                  escaped, record.newton_iterations,

@@ -41,6 +41,18 @@ struct RolledTube : ::testing::Test {
     r.min_step_fraction = 1.0 / 16.0;
     return r;
   }
+  /// Expects every step converged, free of intersections and with a positive clearance;
+  /// returns how many snapped.
+  int snaps_of_intersection_free_equilibria(const ExtrapolationResult& result) const {
+    int snapped = 0;
+    for (const StepRecord& s : result.steps) {
+      snapped += s.snapped;
+      EXPECT_TRUE(s.converged) << "step " << s.step;
+      EXPECT_FALSE(mesh_self_intersects(sheet.mesh(), s.positions)) << "step " << s.step;
+      EXPECT_GT(s.min_distance, 0.0) << "step " << s.step;
+    }
+    return snapped;
+  }
 };
 
 TEST_F(RolledTube, WithoutSnapThroughTheBranchEndsInANumericalFailure) {
@@ -56,16 +68,25 @@ TEST_F(RolledTube, SnapThroughReachesTheEndWithEveryStateAnIntersectionFreeEquil
   ASSERT_TRUE(result.ok()) << result.status().to_string();
   ASSERT_TRUE(result->completed) << result->failure.to_string();
   ASSERT_EQ(result->steps.size(), 10u);
-  int snapped = 0;
-  for (const StepRecord& s : result->steps) {
-    snapped += s.snapped;
-    EXPECT_TRUE(s.converged) << "step " << s.step;
-    EXPECT_FALSE(mesh_self_intersects(sheet.mesh(), s.positions)) << "step " << s.step;
-    EXPECT_GT(s.min_distance, 0.0) << "step " << s.step;
-  }
-  EXPECT_GE(snapped, 1) << "the scene must really end its branch";
+  EXPECT_GE(snaps_of_intersection_free_equilibria(*result), 1)
+      << "the scene must really end its branch";
   // The rolled tube keeps rolling: the last state folds further than the one before the snap.
   EXPECT_GT(result->steps.back().max_fold_angle_deg, result->steps.front().max_fold_angle_deg);
+}
+
+TEST_F(RolledTube, ASmallestStepAboveTheSnapFractionIsWhereTheSnapIsTaken) {
+  // No sub-step below a quarter of the nominal one is ever tried, so a solve at that size
+  // that runs out of iterations is the last attempt: taken for a snap (not a failure of the
+  // request, although a quarter is above the snap fraction).
+  ExtrapolationRequest coarse = request(true);
+  coarse.min_step_fraction = 1.0 / 4.0;
+  coarse.snap_step_fraction = 1.0 / 8.0;
+  const auto result = extrapolate(sheet, modes, coarse);
+  ASSERT_TRUE(result.ok()) << result.status().to_string();
+  ASSERT_TRUE(result->completed) << result->failure.to_string();
+  ASSERT_EQ(result->steps.size(), 10u);
+  EXPECT_GE(snaps_of_intersection_free_equilibria(*result), 1)
+      << "the scene must really end its branch at that step size";
 }
 
 TEST_F(RolledTube, FollowingRotationsTheTubeRollsToTheEndWithoutASnap) {

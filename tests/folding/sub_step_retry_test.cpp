@@ -1,5 +1,5 @@
 /// retry_sub_step: a failed sub-step is halved, but one whose solve ran out of iterations
-/// goes to the snap fraction at once (where a snap is taken), never below the smallest step.
+/// goes to the snap size at once (where a snap is taken), never below the smallest step.
 
 #include "core/folding/sub_step_retry.h"
 
@@ -38,6 +38,16 @@ TEST(SubStepRetry, OtherFailuresAndNoSnapThroughAreHalved) {
 TEST(SubStepRetry, NeverBelowTheSmallestStep) {
   const ExtrapolationRequest request = with_snap_fraction(0.01);
   EXPECT_DOUBLE_EQ(retry_sub_step(1.0, 1.0, 0.1, SolveStatus::kMaxIterations, request), 0.1);
+}
+
+TEST(SubStepRetry, TheSnapSizeIsTheSmallestStepWhereThatIsAboveTheSnapFraction) {
+  const ExtrapolationRequest request = with_snap_fraction(0.125);
+  EXPECT_DOUBLE_EQ(snap_step_size(2.0, 1e-3, request), 0.25);
+  EXPECT_DOUBLE_EQ(snap_step_size(-2.0, 1e-3, request), 0.25) << "a size, without sign";
+  EXPECT_DOUBLE_EQ(snap_step_size(2.0, 0.5, request), 0.5);
+  // The retry lands on that size, so the snap test sees the step it sized.
+  EXPECT_DOUBLE_EQ(retry_sub_step(2.0, 2.0, 0.5, SolveStatus::kMaxIterations, request),
+                   snap_step_size(2.0, 0.5, request));
 }
 
 }  // namespace
