@@ -94,6 +94,11 @@ void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd&
 /// angle is per hinge, so for one smooth shape it scales with the edge length: 90° on
 /// 160x160 asks for four times the curvature of 90° on 40x40, and 22.5° for the same.
 constexpr double kLargeFoldDegrees = 90.0;
+/// The 160x160 fold's mode by default (the first bending mode), the modes computed for it, and
+/// the first mode past the six rigid motions.
+constexpr int kLargeFoldMode = 6;
+constexpr int kLargeModeCount = 20;
+constexpr int kFirstFlexibleMode = 6;
 
 int main(int argc, char** argv) {
   // Line-buffered even into a file: the --large fold runs for hours, and a stopped run keeps
@@ -114,6 +119,14 @@ int main(int argc, char** argv) {
     large_contact = ContactMode::kOn;
   else if (large_contact_name != "auto") {
     std::fprintf(stderr, "modalfold_bench: --large DEG CONTACT: contact must be off, on or auto\n");
+    return 2;
+  }
+  // Issue #23's rows fold modes 6 and 10; any flexible one of the 20 modes computed may be asked.
+  const int large_mode = large && argc > 4 ? std::atoi(argv[4]) : kLargeFoldMode;
+  if (large_mode < kFirstFlexibleMode || large_mode >= kLargeModeCount) {
+    std::fprintf(stderr,
+                 "modalfold_bench: --large DEG CONTACT MODE: the mode must be in [%d, %d]\n",
+                 kFirstFlexibleMode, kLargeModeCount - 1);
     return 2;
   }
   std::printf("modalfold core benchmark (hinge model, paper's material unless noted)\n\n");
@@ -259,14 +272,14 @@ int main(int argc, char** argv) {
     std::printf(
         "\n## 160x160 sheet (25921 vertices)\n\n| task | time | peak memory |\n|---|---|---|\n");
     ModeOptions options;
-    options.count = 20;
+    options.count = kLargeModeCount;
     const auto start = std::chrono::steady_clock::now();
     const LinearModes modes = *compute_linear_modes(s160, options);
     const double t =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("| 20 modes | %.2f s | %.0f MiB |\n", t, peak_memory_mib());
     ExtrapolationRequest request;
-    request.modes = {{6, 1.0}};
+    request.modes = {{large_mode, 1.0}};
     request.steps = 10;
     request.max_linearised_fold_angle_deg = large_fold_degrees;
     request.keep_positions = false;
@@ -285,10 +298,11 @@ int main(int argc, char** argv) {
     const double t2 =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count();
     std::printf(
-        "| extrapolate mode 6 to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | "
+        "| extrapolate mode %d to %g deg, 10 steps, contact %s | %.2f s (%d Newton iterations%s) | "
         "%.0f MiB |\n",
-        large_fold_degrees, large_contact_name.c_str(), t2, result->total_newton_iterations,
-        result->completed ? "" : ", incomplete", peak_memory_mib());
+        large_mode, large_fold_degrees, large_contact_name.c_str(), t2,
+        result->total_newton_iterations, result->completed ? "" : ", incomplete",
+        peak_memory_mib());
   }
   std::printf("\npeak memory: %.0f MiB\n", peak_memory_mib());
   return 0;
