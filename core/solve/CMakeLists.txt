@@ -1,4 +1,5 @@
 target_sources(modalfold_core PRIVATE
+  column_groups.cpp
   geodesic_acceleration.cpp
   huge_page_memory.cpp
   line_search.cpp

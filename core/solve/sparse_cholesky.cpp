@@ -9,6 +9,8 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <utility>
 
 #include "core/solve/huge_page_memory.h"
 
@@ -93,6 +95,13 @@ class BlasThreadsLease {
 /// 18.3 -> 12.7 ms, 80x80 85 -> 71 ms, 160x160 387 -> 343 ms.
 constexpr size_t kRelaxedSupernodeColumns[3] = {16, 64, 192};
 
+/// CHOLMOD's default strategy tries METIS after AMD only when AMD's factor has at least this
+/// many flops per nonzero and this many nonzeros per entry of the matrix's triangle
+/// (cholmod_core.h, Common->nmethods): the same test decides when the grouped nested
+/// dissection is tried.
+constexpr double kNestedDissectionFlopsPerFactorValue = 500.0;
+constexpr double kNestedDissectionFactorValuesPerEntry = 5.0;
+
 /// CHOLMOD allocates through SuiteSparse's one process-wide table of memory functions: set
 /// once, before the first CHOLMOD call, so that every block it frees came from the same
 /// functions (huge_page_memory.h: its large arrays on huge pages).
@@ -114,9 +123,11 @@ struct SparseCholesky::Impl {
   bool is_factorized = false;
 
   int threads;
+  CholeskyOrdering ordering;
+  ColumnGroups groups;
 
-  Impl(CholeskyMethod method, int blas_threads, CholeskyOrdering ordering)
-      : threads(std::max(1, blas_threads)) {
+  Impl(CholeskyMethod method, int blas_threads, CholeskyOrdering ordering_choice)
+      : threads(std::max(1, blas_threads)), ordering(ordering_choice) {
     use_huge_page_memory();
     cholmod_start(&common);
     common.print = 0;
@@ -139,28 +150,114 @@ struct SparseCholesky::Impl {
       common.method[0].ordering = CHOLMOD_METIS;
     }
   }
+
+  /// An analysis of `a` by the one ordering method `method` (with `order` for CHOLMOD_GIVEN),
+  /// the common's own methods restored after it.
+  cholmod_factor* analyze_by(cholmod_sparse& a, int method, const std::vector<int>* order) {
+    const SerialRegionScope serial;
+    const int methods = common.nmethods;
+    const int first = common.method[0].ordering;
+    common.nmethods = 1;
+    common.method[0].ordering = method;
+    int* perm = order != nullptr ? const_cast<int*>(order->data()) : nullptr;
+    cholmod_factor* result = cholmod_analyze_p(&a, perm, nullptr, 0, &common);
+    common.nmethods = methods;
+    common.method[0].ordering = first;
+    return result;
+  }
+
+  /// METIS's nested dissection of the groups' graph, as a column order (nullopt if METIS
+  /// failed).
+  std::optional<std::vector<int>> grouped_nested_dissection(const Matrix& upper) {
+    std::vector<int> outer, inner;
+    group_graph(upper, groups, outer, inner);
+    cholmod_sparse graph = upper_view(static_cast<size_t>(groups.count), inner.size(), outer.data(),
+                                      inner.data(), nullptr, true);
+    std::vector<int> group_order(static_cast<size_t>(groups.count));
+    const SerialRegionScope serial;
+    if (!cholmod_metis(&graph, nullptr, 0, 0, group_order.data(), &common)) return std::nullopt;
+    return expand_group_order(group_order, groups);
+  }
+
+  /// AMD's order of a matrix and the nonzeros and flops of its factor (from the column
+  /// counts), without the symbolic factor that the analysis would also build.
+  struct OrderTrial {
+    std::vector<int> order;
+    double values = 0.0;
+    double flops = 0.0;
+  };
+  std::optional<OrderTrial> amd_trial(cholmod_sparse& a) {
+    const size_t n = a.ncol;
+    OrderTrial trial;
+    trial.order.resize(n);
+    std::vector<int> parent(n), post(n), column_count(n), first(n), level(n);
+    const SerialRegionScope serial;
+    if (!cholmod_amd(&a, nullptr, 0, trial.order.data(), &common) ||
+        !cholmod_analyze_ordering(&a, CHOLMOD_AMD, trial.order.data(), nullptr, 0, parent.data(),
+                                  post.data(), column_count.data(), first.data(), level.data(),
+                                  &common))
+      return std::nullopt;
+    for (int c : column_count) {
+      trial.values += c;
+      trial.flops += static_cast<double>(c) * c;
+    }
+    return trial;
+  }
+
+  /// The analysis of `upper` with the column groups (set_column_groups): CHOLMOD's default
+  /// strategy (AMD, then nested dissection where AMD fills much, the fewer factor values
+  /// kept) with METIS on the groups' graph.
+  cholmod_factor* analyze_grouped(const Matrix& upper) {
+    cholmod_sparse a = view(upper);
+    std::optional<OrderTrial> amd;
+    if (ordering == CholeskyOrdering::kAuto) {
+      amd = amd_trial(a);
+      if (!amd) {
+        const SerialRegionScope serial;
+        return cholmod_analyze(&a, &common);
+      }
+      const double entries = static_cast<double>(std::max<Eigen::Index>(1, upper.nonZeros()));
+      if (amd->flops < kNestedDissectionFlopsPerFactorValue * amd->values ||
+          amd->values < kNestedDissectionFactorValuesPerEntry * entries)
+        return analyze_by(a, CHOLMOD_GIVEN, &amd->order);
+    }
+    const std::optional<std::vector<int>> order = grouped_nested_dissection(upper);
+    cholmod_factor* dissected = order ? analyze_by(a, CHOLMOD_GIVEN, &*order) : nullptr;
+    if (!amd) return dissected != nullptr ? dissected : analyze_by(a, CHOLMOD_METIS, nullptr);
+    if (dissected != nullptr && common.lnz < amd->values) return dissected;
+    if (dissected != nullptr) cholmod_free_factor(&dissected, &common);
+    return analyze_by(a, CHOLMOD_GIVEN, &amd->order);
+  }
   ~Impl() {
     if (factor != nullptr) cholmod_free_factor(&factor, &common);
     cholmod_finish(&common);
   }
 
-  /// A CHOLMOD view of an Eigen matrix (no copy; stype 1 = upper triangle stored).
-  static cholmod_sparse view(const Matrix& m) {
+  /// A CHOLMOD view (no copy) of an n × n upper triangle in compressed columns: stype 1, its
+  /// values `x`, or its pattern alone (`x` unused) where `pattern_only`.
+  static cholmod_sparse upper_view(size_t n, size_t entries, int* outer, int* inner, double* x,
+                                   bool pattern_only) {
     cholmod_sparse a;
     std::memset(&a, 0, sizeof(a));
-    a.nrow = static_cast<size_t>(m.rows());
-    a.ncol = static_cast<size_t>(m.cols());
-    a.nzmax = static_cast<size_t>(m.nonZeros());
-    a.p = const_cast<int*>(m.outerIndexPtr());
-    a.i = const_cast<int*>(m.innerIndexPtr());
-    a.x = const_cast<double*>(m.valuePtr());
+    a.nrow = n;
+    a.ncol = n;
+    a.nzmax = entries;
+    a.p = outer;
+    a.i = inner;
+    a.x = x;
     a.stype = 1;
     a.itype = CHOLMOD_INT;
-    a.xtype = CHOLMOD_REAL;
+    a.xtype = pattern_only ? CHOLMOD_PATTERN : CHOLMOD_REAL;
     a.dtype = CHOLMOD_DOUBLE;
     a.sorted = 1;
     a.packed = 1;
     return a;
+  }
+  /// A CHOLMOD view of an Eigen matrix's upper triangle.
+  static cholmod_sparse view(const Matrix& m) {
+    return upper_view(static_cast<size_t>(m.cols()), static_cast<size_t>(m.nonZeros()),
+                      const_cast<int*>(m.outerIndexPtr()), const_cast<int*>(m.innerIndexPtr()),
+                      const_cast<double*>(m.valuePtr()), false);
   }
 };
 
@@ -170,28 +267,27 @@ SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
 
+void SparseCholesky::set_column_groups(ColumnGroups groups) { impl_->groups = std::move(groups); }
+
 void SparseCholesky::analyze(const Matrix& upper) {
   assert(upper.isCompressed());
   if (impl_->factor != nullptr) cholmod_free_factor(&impl_->factor, &impl_->common);
+  impl_->is_factorized = false;
+  if (!impl_->groups.group.empty()) {
+    assert(static_cast<Eigen::Index>(impl_->groups.group.size()) == upper.cols());
+    impl_->factor = impl_->analyze_grouped(upper);
+    return;
+  }
   cholmod_sparse a = Impl::view(upper);
   const SerialRegionScope serial;
   impl_->factor = cholmod_analyze(&a, &impl_->common);
-  impl_->is_factorized = false;
 }
 
 void SparseCholesky::analyze(const Matrix& upper, const std::vector<int>& order) {
   assert(upper.isCompressed() && static_cast<Eigen::Index>(order.size()) == upper.rows());
   if (impl_->factor != nullptr) cholmod_free_factor(&impl_->factor, &impl_->common);
   cholmod_sparse a = Impl::view(upper);
-  const SerialRegionScope serial;
-  cholmod_common& common = impl_->common;
-  const int methods = common.nmethods;
-  const int first = common.method[0].ordering;
-  common.nmethods = 1;
-  common.method[0].ordering = CHOLMOD_GIVEN;
-  impl_->factor = cholmod_analyze_p(&a, const_cast<int*>(order.data()), nullptr, 0, &common);
-  common.nmethods = methods;
-  common.method[0].ordering = first;
+  impl_->factor = impl_->analyze_by(a, CHOLMOD_GIVEN, &order);
   impl_->is_factorized = false;
 }
 

@@ -10,6 +10,8 @@
 #include <memory>
 #include <vector>
 
+#include "core/solve/column_groups.h"
+
 namespace modalfold {
 
 enum class CholeskyMethod {
@@ -40,6 +42,15 @@ class SparseCholesky {
   SparseCholesky& operator=(const SparseCholesky&) = delete;
 
   int threads() const;
+
+  /// Columns that belong together (a mesh vertex's unknowns; empty: none). Where an analysis
+  /// orders by nested dissection (kNestedDissection, or kAuto where AMD's factor would fill
+  /// much: CHOLMOD's own test for trying METIS), METIS then orders the graph of the groups,
+  /// each group's columns eliminated together, instead of the matrix's own graph: a third of
+  /// the nodes and a ninth of the edges for a sheet's 3 DOFs per vertex, about the same fill,
+  /// in about half the analysis (a contact solve analyses its changing pattern at nearly
+  /// every iteration). kAuto keeps AMD's order where it fills less.
+  void set_column_groups(ColumnGroups groups);
 
   /// Symbolic analysis (fill-reducing ordering) of the pattern of `upper`.
   void analyze(const Matrix& upper);

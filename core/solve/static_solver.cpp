@@ -7,6 +7,7 @@
 
 #include "core/common/enum_table.h"
 #include "core/model/sheet.h"
+#include "core/solve/column_groups.h"
 #include "core/solve/geodesic_acceleration.h"
 #include "core/solve/line_search.h"
 #include "core/solve/solve_memory.h"
@@ -68,6 +69,7 @@ StaticSolver::StaticSolver(const Sheet& sheet, const NewtonOptions& options, New
       initial_radius_(kInitialRadiusEdges * sheet.mean_edge_length() *
                       std::sqrt(static_cast<double>(sheet.vertex_count()))),
       radius_(initial_radius_) {
+  cholesky_.set_column_groups(vertex_groups(assembler_.dofs()));
   cholesky_.analyze(assembler_.pattern());
   analysed_outer_.assign(
       assembler_.pattern().outerIndexPtr(),

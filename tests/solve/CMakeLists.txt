@@ -1,3 +1,3 @@
 modalfold_add_test(solve_test SOURCES shifted_factorization_test.cpp line_search_test.cpp trust_region_test.cpp trust_region_sheet_test.cpp geodesic_acceleration_test.cpp geodesic_sheet_test.cpp
-  sparse_cholesky_test.cpp newton_loop_test.cpp merged_hessian_test.cpp huge_page_memory_test.cpp
+  sparse_cholesky_test.cpp column_groups_test.cpp newton_loop_test.cpp merged_hessian_test.cpp huge_page_memory_test.cpp
   rotation_following_path_test.cpp rotation_following_sheet_test.cpp)

@@ -10,6 +10,7 @@
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/model/sheet_assembler.h"
+#include "core/solve/column_groups.h"
 #include "core/solve/static_solver.h"
 
 namespace modalfold {
@@ -19,11 +20,15 @@ namespace {
 /// regions (and for the relaxed amalgamation to merge many of them).
 constexpr int kCells = 32;
 
-/// The reduced Hessian (upper triangle) of a square sheet bent into a parabolic cylinder.
-SparseCholesky::Matrix bent_sheet_hessian() {
+/// A square sheet of `cells` grid cells per side.
+Sheet square_sheet(int cells) {
   SheetSpec spec;
-  spec.mesh = rectangle_sheet(0.2, 0.2, kCells, kCells, TriangulationPattern::kUniform).value();
-  const Sheet sheet = std::move(Sheet::create(spec)).value();
+  spec.mesh = rectangle_sheet(0.2, 0.2, cells, cells, TriangulationPattern::kUniform).value();
+  return std::move(Sheet::create(spec)).value();
+}
+
+/// The reduced Hessian (upper triangle) of a square sheet bent into a parabolic cylinder.
+SparseCholesky::Matrix bent_sheet_hessian(const Sheet& sheet) {
   Eigen::VectorXd x = sheet.reference_positions();
   for (int v = 0; v < sheet.vertex_count(); ++v) x[3 * v + 2] = 2.0 * x[3 * v] * x[3 * v];
   SheetAssembler assembler(sheet, sheet.solver_dofs());
@@ -31,6 +36,8 @@ SparseCholesky::Matrix bent_sheet_hessian() {
   assembler.evaluate(x, sheet.reference_rest_strains(), true, true, evaluation);
   return evaluation.hessian;
 }
+
+SparseCholesky::Matrix bent_sheet_hessian() { return bent_sheet_hessian(square_sheet(kCells)); }
 
 Eigen::VectorXd right_hand_side(Eigen::Index n) {
   Eigen::VectorXd b(n);
@@ -199,6 +206,74 @@ TEST(SparseCholesky, ANewtonSolveAtTwoThreadsRepeatsItsBits) {
   const SolveResult serial = bend_further(1);
   EXPECT_EQ(serial.iterations, first.iterations);
   EXPECT_LT((serial.positions - first.positions).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+/// Whether `order` eliminates each group's columns together, in ascending order.
+bool groups_together(const std::vector<int>& order, const ColumnGroups& groups) {
+  std::vector<char> done(static_cast<size_t>(groups.count), 0);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int g = groups.group[static_cast<size_t>(order[k])];
+    const bool continues = k > 0 && groups.group[static_cast<size_t>(order[k - 1])] == g;
+    if (continues ? order[k] < order[k - 1] : done[static_cast<size_t>(g)] != 0) return false;
+    done[static_cast<size_t>(g)] = 1;
+  }
+  return true;
+}
+
+/// How much more a grouped nested dissection may fill than METIS on the matrix's own graph.
+constexpr double kGroupedFillAllowance = 1.1;
+
+TEST(SparseCholesky, WhereAmdFillsLittleColumnGroupsChangeNoBit) {
+  const Sheet sheet = square_sheet(kCells);
+  const SparseCholesky::Matrix h = bent_sheet_hessian(sheet);
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  SparseCholesky plain, grouped;
+  grouped.set_column_groups(vertex_groups(sheet.solver_dofs()));
+  plain.analyze(h);
+  grouped.analyze(h);
+  EXPECT_EQ(plain.ordering(), grouped.ordering());
+  ASSERT_TRUE(plain.factorize(h));
+  ASSERT_TRUE(grouped.factorize(h));
+  EXPECT_TRUE(same_bits(plain.solve(b), grouped.solve(b)));
+}
+
+TEST(SparseCholesky, NestedDissectionOfColumnGroupsKeepsThemTogetherAtTheSameFill) {
+  const Sheet sheet = square_sheet(kCells);
+  const SparseCholesky::Matrix h = bent_sheet_hessian(sheet);
+  const ColumnGroups groups = vertex_groups(sheet.solver_dofs());
+  SparseCholesky plain(CholeskyMethod::kAuto, 1, CholeskyOrdering::kNestedDissection);
+  SparseCholesky grouped(CholeskyMethod::kAuto, 1, CholeskyOrdering::kNestedDissection);
+  grouped.set_column_groups(groups);
+  plain.analyze(h);
+  grouped.analyze(h);
+  EXPECT_TRUE(groups_together(grouped.ordering(), groups));
+  EXPECT_NE(plain.ordering(), grouped.ordering());
+  EXPECT_LE(static_cast<double>(grouped.factor_values()),
+            kGroupedFillAllowance * static_cast<double>(plain.factor_values()));
+  ASSERT_TRUE(grouped.factorize(h));
+  const Eigen::VectorXd b = right_hand_side(h.rows());
+  const Eigen::VectorXd residual = h.selfadjointView<Eigen::Upper>() * grouped.solve(b) - b;
+  EXPECT_LE(residual.norm(), 1e-10 * b.norm());
+}
+
+/// Cells per side of a sheet whose Hessian AMD fills enough that CHOLMOD's default strategy
+/// tries METIS, and keeps it (at 32 cells it keeps AMD).
+constexpr int kNestedDissectionCells = 112;
+
+TEST(SparseCholesky, WhereAmdFillsMuchTheColumnGroupsAreOrderedByNestedDissection) {
+  const Sheet sheet = square_sheet(kNestedDissectionCells);
+  const SparseCholesky::Matrix h = bent_sheet_hessian(sheet);
+  const ColumnGroups groups = vertex_groups(sheet.solver_dofs());
+  SparseCholesky plain, grouped;
+  SparseCholesky dissected(CholeskyMethod::kAuto, 1, CholeskyOrdering::kNestedDissection);
+  grouped.set_column_groups(groups);
+  dissected.set_column_groups(groups);
+  plain.analyze(h);
+  grouped.analyze(h);
+  dissected.analyze(h);
+  EXPECT_EQ(grouped.ordering(), dissected.ordering());
+  EXPECT_LE(static_cast<double>(grouped.factor_values()),
+            kGroupedFillAllowance * static_cast<double>(plain.factor_values()));
 }
 
 }  // namespace
