@@ -10,6 +10,9 @@
 
 namespace modalfold::bench {
 
+/// A free sheet's first six modes are its rigid motions: the first flexible mode's index.
+inline constexpr int kFirstFlexibleMode = 6;
+
 /// The 0.2 m square of cells × cells uniform cells, the paper's default material and hinge
 /// bending (the 40×40 sheet of the scale and contact rows).
 inline Sheet square_sheet(int cells) {

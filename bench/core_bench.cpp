@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "bench/bench_sheets.h"
 #include "bench/bench_timing.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_generators.h"
@@ -94,11 +95,9 @@ void assembly_rows(const char* label, const Sheet& sheet, const Eigen::VectorXd&
 /// angle is per hinge, so for one smooth shape it scales with the edge length: 90° on
 /// 160x160 asks for four times the curvature of 90° on 40x40, and 22.5° for the same.
 constexpr double kLargeFoldDegrees = 90.0;
-/// The 160x160 fold's mode by default (the first bending mode), the modes computed for it, and
-/// the first mode past the six rigid motions.
-constexpr int kLargeFoldMode = 6;
+/// The 160x160 fold's mode by default (the first bending mode) and the modes computed for it.
+constexpr int kLargeFoldMode = bench::kFirstFlexibleMode;
 constexpr int kLargeModeCount = 20;
-constexpr int kFirstFlexibleMode = 6;
 
 int main(int argc, char** argv) {
   // Line-buffered even into a file: the --large fold runs for hours, and a stopped run keeps
@@ -123,10 +122,10 @@ int main(int argc, char** argv) {
   }
   // Issue #23's rows fold modes 6 and 10; any flexible one of the 20 modes computed may be asked.
   const int large_mode = large && argc > 4 ? std::atoi(argv[4]) : kLargeFoldMode;
-  if (large_mode < kFirstFlexibleMode || large_mode >= kLargeModeCount) {
+  if (large_mode < bench::kFirstFlexibleMode || large_mode >= kLargeModeCount) {
     std::fprintf(stderr,
                  "modalfold_bench: --large DEG CONTACT MODE: the mode must be in [%d, %d]\n",
-                 kFirstFlexibleMode, kLargeModeCount - 1);
+                 bench::kFirstFlexibleMode, kLargeModeCount - 1);
     return 2;
   }
   std::printf("modalfold core benchmark (hinge model, paper's material unless noted)\n\n");

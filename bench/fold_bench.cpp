@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_sheets.h"
 #include "bench/bench_timing.h"
 #include "core/folding/extrapolation.h"
 #include "core/mesh/mesh_io.h"
@@ -35,8 +36,6 @@ namespace {
 constexpr int kModeCount = 20;
 constexpr double kFoldDegrees = 90.0;
 constexpr int kScheduleSteps = 10;
-/// A free sheet's first six modes are its rigid motions.
-constexpr int kFirstFlexibleMode = 6;
 
 Sheet example_sheet(const char* name) {
   auto mesh = read_mesh(std::string(MODALFOLD_EXAMPLES_DIR) + "/meshes/" + name);
@@ -224,7 +223,7 @@ int main(int argc, char** argv) {
     if (wide_rows) {
       FoldFigures every_mode;
       bool whole_sheet = true;
-      for (int mode = kFirstFlexibleMode; mode < kModeCount; ++mode) {
+      for (int mode = bench::kFirstFlexibleMode; mode < kModeCount; ++mode) {
         const std::string label = "20x20 mode " + std::to_string(mode) + " (every mode)";
         if (!wanted(label)) {
           whole_sheet = false;
