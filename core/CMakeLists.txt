@@ -14,6 +14,11 @@ target_include_directories(modalfold_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(modalfold_core
   PUBLIC modalfold::cholmod modalfold::spectra modalfold_common Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX
   PRIVATE modalfold_warnings PkgConfig::OPENBLAS)
+# A computation's `threads` option is its thread count: Eigen's dense products would otherwise
+# run on OpenMP's default team (every core) whatever a job asked for (a 40x40 sheet's 100
+# modes at threads = 1 spent 15 % more CPU on a second thread). PUBLIC, so that every target
+# instantiating Eigen beside the core compiles its templates the same way.
+target_compile_definitions(modalfold_core PUBLIC EIGEN_DONT_PARALLELIZE)
 
 # Each concept folder lists its own sources (explicit lists, no GLOB); all must be there.
 foreach(concept mesh material energy model solve modes folding contact design)
