@@ -47,8 +47,9 @@ class SparseCholesky {
   /// orders by nested dissection (kNestedDissection, or kAuto where AMD's factor would fill
   /// much: CHOLMOD's own test for trying METIS), METIS then orders the graph of the groups,
   /// each group's columns eliminated together, instead of the matrix's own graph: a third of
-  /// the nodes and a ninth of the edges for a sheet's 3 DOFs per vertex, about the same fill,
-  /// in about half the analysis (a contact solve analyses its changing pattern at nearly
+  /// the nodes and a ninth of the edges for a sheet's 3 DOFs per vertex, about the same fill
+  /// (0.5 % less to 3 % more), in three quarters of the analysis time, two thirds of it
+  /// where METIS alone is asked (a contact solve analyses its changing pattern at nearly
   /// every iteration). kAuto keeps AMD's order where it fills less.
   void set_column_groups(ColumnGroups groups);
 
