@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <chrono>
+#include <thread>
+
 #include "core/mesh/mesh_generators.h"
 #include "core/model/sheet.h"
 #include "core/modes/linear_modes.h"
@@ -26,6 +29,25 @@ constexpr int kThreadsModeCount = 200;
 constexpr double kAccountingTickSeconds = 0.004;
 constexpr double kIdlePoolShare = 0.01;
 
+/// CPU seconds of every thread but the calling one.
+double other_threads_seconds() { return cpu_seconds(RUSAGE_SELF) - cpu_seconds(RUSAGE_THREAD); }
+
+/// OpenBLAS starts its worker threads with the process, and each spins for about 2^28 cycles
+/// (its THREAD_TIMEOUT, a tenth of a second here) before it sleeps: when the test runs alone,
+/// that spin falls into the measured call. So the test waits until the other threads are
+/// quiet over a short sleep (within one accounting tick), a bounded number of times.
+constexpr auto kQuietWindow = std::chrono::milliseconds(50);
+constexpr int kQuietChecks = 40;
+
+bool wait_for_quiet_threads() {
+  for (int check = 0; check < kQuietChecks; ++check) {
+    const double before = other_threads_seconds();
+    std::this_thread::sleep_for(kQuietWindow);
+    if (other_threads_seconds() - before < kAccountingTickSeconds) return true;
+  }
+  return false;
+}
+
 TEST(ModeThreads, AtOneThreadTheModesRunOnTheCallingThreadAlone) {
   SheetSpec spec;
   spec.mesh = rectangle_sheet(0.2, 0.2, kThreadsSheetCells, kThreadsSheetCells,
@@ -35,6 +57,7 @@ TEST(ModeThreads, AtOneThreadTheModesRunOnTheCallingThreadAlone) {
   ModeOptions options;
   options.count = kThreadsModeCount;
   options.threads = 1;
+  ASSERT_TRUE(wait_for_quiet_threads());
   const double process_before = cpu_seconds(RUSAGE_SELF);
   const double own_before = cpu_seconds(RUSAGE_THREAD);
   ASSERT_TRUE(compute_linear_modes(sheet, options).ok());
