@@ -286,8 +286,11 @@ int main(int argc, char** argv) {
     // The fold takes hours: each step is logged as it ends, so a stopped run still tells.
     ExtrapolationCallbacks log_steps;
     log_steps.on_step = [](const StepRecord& s) {
-      std::fprintf(stderr, "step %d: c %.4g, %d iterations, %.1f s, max angle %.1f deg%s%s%s\n",
-                   s.step, s.coefficient, s.newton_iterations, s.seconds, s.max_fold_angle_deg,
+      std::fprintf(stderr,
+                   "step %d: c %.4g, %d iterations (%d on coarse grids), %.1f s, max angle %.1f "
+                   "deg, energy %.10g J%s%s%s\n",
+                   s.step, s.coefficient, s.newton_iterations, s.coarse_newton_iterations,
+                   s.seconds, s.max_fold_angle_deg, s.energy.total(),
                    s.converged ? "" : ", not converged", s.snapped ? ", snapped" : "",
                    s.contact_active ? ", contact" : "");
       return true;

@@ -47,6 +47,7 @@ Sheet example_sheet(const char* name) {
 
 struct FoldFigures {
   int iterations = 0;
+  int coarse_iterations = 0;  ///< on the nested grids of coarse starts
   int steps = 0;
   int snapped = 0;
   double seconds = 0.0;
@@ -63,6 +64,7 @@ struct Variant {
   bool tangent_predictor_off_flat;
   double snap_step_fraction = ExtrapolationRequest{}.snap_step_fraction;
   bool follow_rotations = NewtonOptions{}.follow_rotations;
+  bool coarse_start = ExtrapolationRequest{}.coarse_start;
 };
 
 /// Not constexpr: the defaults it reads are members of non-literal types (NewtonOptions holds a
@@ -84,6 +86,8 @@ const Variant kVariants[] = {
      NewtonMethod::kLineSearch, false, 0.5},
     {"snap-quarter", "line search from the flat sheet, a snap taken at a failed quarter step",
      NewtonMethod::kLineSearch, false, 0.25},
+    {"no-coarse-start", "the default without coarse starts (before)", NewtonMethod::kLineSearch,
+     false, ExtrapolationRequest{}.snap_step_fraction, NewtonOptions{}.follow_rotations, false},
 };
 
 std::string only;
@@ -99,6 +103,7 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   request.tangent_predictor_off_flat = variant.tangent_predictor_off_flat;
   request.snap_step_fraction = variant.snap_step_fraction;
   request.newton.follow_rotations = variant.follow_rotations;
+  request.coarse_start = variant.coarse_start;
   request.modes = {{mode, 1.0}};
   request.max_linearised_fold_angle_deg = kFoldDegrees;
   request.steps = kScheduleSteps;
@@ -107,6 +112,7 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   ExtrapolationCallbacks callbacks;
   callbacks.on_step = [&](const StepRecord& step) {
     figures.iterations += step.newton_iterations;
+    figures.coarse_iterations += step.coarse_newton_iterations;
     figures.snapped += step.snapped ? 1 : 0;
     figures.all_stable = figures.all_stable && step.stable;
     figures.last_fold_deg = step.max_fold_angle_deg;
@@ -137,14 +143,15 @@ void row(const std::string& label, const FoldFigures& f, bool fold = true,
   if (fold || last_energy_is_sum) {
     std::snprintf(last_energy, sizeof(last_energy), "%.10g", f.last_energy);
   }
-  std::printf("| %-34s | %3d | %5d | %7.2f s | %7s | %16s | %d | %s |\n", label.c_str(), f.steps,
-              f.iterations, f.seconds, last_fold, last_energy, f.snapped,
-              f.all_stable ? "yes" : "no");
+  std::printf("| %-34s | %3d | %5d | %5d | %7.2f s | %7s | %16s | %d | %s |\n", label.c_str(),
+              f.steps, f.iterations, f.coarse_iterations, f.seconds, last_fold, last_energy,
+              f.snapped, f.all_stable ? "yes" : "no");
 }
 
 /// Adds one fold's figures to a sum over folds (its last energy too: the sum's own).
 void add(FoldFigures& sum, const FoldFigures& f) {
   sum.iterations += f.iterations;
+  sum.coarse_iterations += f.coarse_iterations;
   sum.seconds += f.seconds;
   sum.steps += f.steps;
   sum.snapped += f.snapped;
@@ -198,9 +205,9 @@ int main(int argc, char** argv) {
     if (!variant_name.empty() && variant_name != variant.name) continue;
     std::printf("\n%s: %s\n\n", variant.name, variant.description);
     std::printf(
-        "| fold | steps | Newton iterations | time | last fold | last energy [J] | snapped | all "
-        "stable |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+        "| fold | steps | Newton iterations | on coarse grids | time | last fold | last energy [J] "
+        "| snapped | all stable |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
     for (int mode = 6; mode <= 12; ++mode) {
       const std::string label = "40x40 mode " + std::to_string(mode) + ", first step";
       if (wanted(label)) row(label, fold(s40, m40, variant, mode, 1));

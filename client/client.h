@@ -89,8 +89,9 @@ struct ExtrapolationProgress {
 struct ExtrapolationSummary {
   int steps = 0;
   int total_newton_iterations = 0;
-  bool completed = false;  ///< reached the end of the schedule
-  std::string failure;     ///< why it stopped early, when !completed
+  int total_coarse_newton_iterations = 0;  ///< of coarse starts (StepRecord)
+  bool completed = false;                  ///< reached the end of the schedule
+  std::string failure;                     ///< why it stopped early, when !completed
   double seconds = 0.0;
   double coefficient_per_degree = 0.0;
 };

@@ -19,6 +19,7 @@ StatusOr<StepRecord> to_step_record(const v1::Step& step) {
   record.max_fold_angle_deg = step.max_fold_angle_deg();
   record.aimed_fold_angle_deg = step.aimed_fold_angle_deg();
   record.newton_iterations = step.newton_iterations();
+  record.coarse_newton_iterations = step.coarse_newton_iterations();
   record.residual = step.residual();
   record.gradient_norm = step.gradient_norm();
   record.converged = step.converged();

@@ -26,6 +26,7 @@ ExtrapolationSummary to_extrapolation_summary(const v1::ExtrapolationSummary& wi
   ExtrapolationSummary summary;
   summary.steps = wire.steps();
   summary.total_newton_iterations = wire.total_newton_iterations();
+  summary.total_coarse_newton_iterations = wire.total_coarse_newton_iterations();
   summary.completed = wire.completed();
   summary.failure = wire.failure();
   summary.seconds = wire.seconds();

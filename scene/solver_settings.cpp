@@ -83,6 +83,7 @@ QualitySettings resolve_quality(const v1::SolverSettings& settings) {
   out.modes.mass = to_core_mass(settings.mass());
   if (settings.project_hessian()) out.newton.projection = HessianProjection::kPerElement;
   if (settings.straight_line_search()) out.newton.follow_rotations = false;
+  if (settings.no_coarse_start()) out.coarse_start = false;
   return out;
 }
 
@@ -90,6 +91,7 @@ void apply_quality(const QualitySettings& quality, ExtrapolationRequest& request
   request.newton = quality.newton;
   request.min_step_fraction = quality.min_step_fraction;
   request.steps = quality.extrapolation_steps;
+  request.coarse_start = quality.coarse_start;
 }
 
 ContactOptions contact_options(const ContactOptions& scene_contact, const QualitySettings& quality,

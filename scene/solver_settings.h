@@ -23,6 +23,8 @@ struct QualitySettings {
   /// Contact d̂ as a fraction of the mean edge length, used when the scene leaves
   /// contact.activation_distance at 0 (see contact_options()).
   double contact_activation_fraction = 0.1;
+  /// Extrapolation sub-steps may start from the fold on a nested coarser grid (coarse_start.h).
+  bool coarse_start = true;
 };
 
 /// Applies the preset of `settings.quality` (unspecified = balanced), then every non-zero

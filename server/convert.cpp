@@ -114,6 +114,7 @@ v1::Step to_step(const StepRecord& r, bool with_positions, v1::Precision precisi
   out.set_max_fold_angle_deg(r.max_fold_angle_deg);
   out.set_aimed_fold_angle_deg(r.aimed_fold_angle_deg);
   out.set_newton_iterations(r.newton_iterations);
+  out.set_coarse_newton_iterations(r.coarse_newton_iterations);
   out.set_residual(r.residual);
   out.set_gradient_norm(r.gradient_norm);
   out.set_converged(r.converged);
@@ -140,6 +141,7 @@ v1::ExtrapolationSummary to_summary(const ExtrapolationResult& result, double se
   v1::ExtrapolationSummary out;
   out.set_steps(static_cast<int>(result.steps.size()));
   out.set_total_newton_iterations(result.total_newton_iterations);
+  out.set_total_coarse_newton_iterations(result.total_coarse_newton_iterations);
   out.set_completed(result.completed);
   if (!result.completed && !result.failure.ok()) out.set_failure(result.failure.to_string());
   out.set_seconds(seconds);

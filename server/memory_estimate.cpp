@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/contact/potentials/periodic_patch.h"
+#include "core/folding/coarse_start.h"
 #include "core/model/sheet.h"
 
 namespace modalfold::server {
@@ -158,6 +159,7 @@ SheetSize sheet_size(const Sheet& sheet) {
   // Whether the request keeps the images (ContactOptions::periodic_images) is not known
   // here: a periodic sheet is counted with them, the larger.
   if (sheet.spec().boundary.periodic) size.contact_copies = kPeriodicPatchCopies;
+  size.coarse_levels = coarse_start_levels(sheet);
   return size;
 }
 
@@ -236,13 +238,35 @@ std::int64_t modes_first_bytes(const SheetSize& size, const ExtrapolationPlan& p
   return modes_cached ? 0 : mode_solve_bytes(size, plan.mode_options);
 }
 
+/// The solvers of a coarse start's grids beside the fine one (coarse_start.h): each a quarter
+/// of the last one's vertices, what its states decide held to its share of the last one's
+/// `allowance` (kCoarseMemoryDivisor), with the coarse states kept and the interpolated start.
+std::int64_t coarse_start_bytes(const SheetSize& size, const ExtrapolationRequest& request,
+                                std::int64_t allowance) {
+  if (!request.coarse_start || request.method != ExtrapolationMethod::kStrainSpace) return 0;
+  std::int64_t bytes = 0;
+  SheetSize coarse = size;
+  for (int level = 0; level < size.coarse_levels; ++level) {
+    coarse.vertices /= kCoarseVertexRatio;
+    coarse.faces /= kCoarseVertexRatio;
+    coarse.free_dofs /= kCoarseVertexRatio;
+    allowance /= kCoarseMemoryDivisor;
+    bytes += assembly_bytes(coarse, request.newton.threads) +
+             kNewtonVectors * 3 * coarse.vertices * kValueBytes + allowance +
+             (kKeptCoarseStates + kCoarseVertexRatio) * coarse.vertices * kVectorBytesPerVertex;
+  }
+  return bytes;
+}
+
 }  // namespace
 
 std::int64_t extrapolation_bytes(const SheetSize& size, const ExtrapolationPlan& plan,
                                  bool modes_cached) {
   const std::int64_t solve = extrapolation_solve_bytes(size, plan.request);
   const std::int64_t modes = modes_first_bytes(size, plan, modes_cached);
-  return kComputationOverhead + std::max(solve, modes) +
+  const std::int64_t coarse = coarse_start_bytes(
+      size, plan.request, extrapolation_state_allowance(size, plan, modes_cached));
+  return kComputationOverhead + std::max(solve, modes) + coarse +
          mode_result_bytes(size, plan.mode_options.count);
 }
 

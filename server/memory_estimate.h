@@ -49,6 +49,9 @@ struct SheetSize {
   /// Copies of the faces contact acts on: a periodic cell meets its images on a patch of
   /// kPeriodicPatchCopies copies (periodic_patch.h), any other sheet only itself.
   int contact_copies = 1;
+  /// The coarser grids a strain-space fold with coarse starts follows (coarse_start.h), each
+  /// a quarter of the last one.
+  int coarse_levels = 0;
 };
 SheetSize sheet_size(const Sheet& sheet);
 

@@ -70,6 +70,7 @@ nlohmann::ordered_json step_json(const StepRecord& step) {
   json["min_distance"] = step.min_distance;
   json["seconds"] = step.seconds;
   json["contact_seconds"] = step.contact_seconds;
+  json["coarse_newton_iterations"] = step.coarse_newton_iterations;
   if (step.lattice_vectors) {
     for (int k = 0; k < 2; ++k) {
       const Eigen::Vector3d& a = (*step.lattice_vectors)[k];

@@ -17,7 +17,8 @@ namespace modalfold::cli {
 /// schedule ends at a measured angle), "energy": {"membrane", "bending",
 /// "contact", "total"}, "max_in_plane_strain", "displacement_norm", "newton_iterations",
 /// "residual", "converged", "stable", then "gradient_norm", "escaped_saddle",
-/// "snapped", "contact_active", "min_distance", "seconds", and for a periodic sheet
+/// "snapped", "contact_active", "min_distance", "seconds", "contact_seconds",
+/// "coarse_newton_iterations" (docs/model.md, "Coarse starts"), and for a periodic sheet
 /// "lattice_vector_0", "lattice_vector_1" as [x, y, z] [m]}.
 nlohmann::ordered_json step_json(const StepRecord& step);
 

@@ -1,4 +1,5 @@
 target_sources(modalfold_core PRIVATE
+  coarse_start.cpp
   compliant_solver.cpp
   extrapolation.cpp
   extrapolation_schedule.cpp

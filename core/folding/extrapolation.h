@@ -54,6 +54,10 @@ struct ExtrapolationRequest {
   /// flat sheet itself the first step is 3.4x cheaper (measured, fold_bench: the first steps
   /// of modes 6-12 on the 40x40 sheet take 453 Newton iterations against 831, same minima).
   bool tangent_predictor_off_flat = false;
+  /// Start each sub-step's solve from the same fold on the nested grid of half the cells
+  /// where the sheet is a free regular grid large enough (coarse_start.h,
+  /// docs/model.md#coarse-starts) and that start is lower in energy than the continuation's.
+  bool coarse_start = true;
   /// Escape saddle points along the direction of negative curvature (docs/model.md#stability).
   bool escape_saddles = true;
   /// Where the equilibrium branch ends (a limit point: no sub-step, however small, converges
@@ -84,6 +88,9 @@ struct StepRecord {
   /// The measured angle this step aimed at (a max_fold_angle_deg schedule); 0 otherwise.
   double aimed_fold_angle_deg = 0.0;
   int newton_iterations = 0;
+  /// Newton iterations on the coarser grids of coarse starts (each a quarter or less of a
+  /// fine one's unknowns), not counted in newton_iterations.
+  int coarse_newton_iterations = 0;
   double residual = 0.0;       ///< nondimensional (NewtonOptions), 0 for linear
   double gradient_norm = 0.0;  ///< ||grad W|| on free DOFs [N]
   bool converged = false;
@@ -112,8 +119,9 @@ struct ExtrapolationResult {
   Eigen::VectorXd rest_strain_direction;  ///< sum_i w_i eps_i
   double coefficient_per_degree = 0.0;    ///< schedule conversion used
   int total_newton_iterations = 0;
-  bool completed = false;  ///< reached the end of the schedule
-  Status failure;          ///< why it stopped early, when !completed
+  int total_coarse_newton_iterations = 0;  ///< of coarse starts (StepRecord)
+  bool completed = false;                  ///< reached the end of the schedule
+  Status failure;                          ///< why it stopped early, when !completed
 };
 
 /// The request's own rules, which need neither the sheet nor its modes: at least one mode,

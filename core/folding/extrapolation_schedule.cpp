@@ -255,6 +255,7 @@ Status place_angle_step(const ExtrapolationRequest& request, int k, double c,
 
 bool ScheduleContext::emit(StepRecord& record) const {
   result.total_newton_iterations += record.newton_iterations;
+  result.total_coarse_newton_iterations += record.coarse_newton_iterations;
   const bool go_on = !callbacks.on_step || callbacks.on_step(record);
   result.steps.push_back(std::move(record));
   return go_on;

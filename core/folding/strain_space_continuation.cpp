@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/contact/contact_potential.h"
+#include "core/folding/coarse_start.h"
 #include "core/folding/step_metrics.h"
 #include "core/folding/sub_step_retry.h"
 #include "core/model/sheet.h"
@@ -95,6 +97,8 @@ StrainSpaceContinuation::StrainSpaceContinuation(const ScheduleContext& context)
   solver_.set_extra_potential(contact_);
 }
 
+StrainSpaceContinuation::~StrainSpaceContinuation() = default;
+
 StatusOr<bool> StrainSpaceContinuation::start() {
   state_ = solver_.solve(sheet_.reference_positions(), rest0_, context_.callbacks.on_iteration);
   if (state_.status == SolveStatus::kCancelled) return cancelled("extrapolation cancelled");
@@ -113,7 +117,52 @@ StatusOr<bool> StrainSpaceContinuation::start() {
   x_ = state_.positions;
   adaptation_ = contact_adaptation();
   reference_flat_ = max_fold_angle_deg(sheet_, x_) <= kFlatReferenceDeg;
+  if (reference_flat_) {
+    const double activation_distance = contact_ == nullptr ? 0.0
+                                       : request_.contact.activation_distance > 0.0
+                                           ? request_.contact.activation_distance
+                                           : default_activation_distance(sheet_);
+    coarse_ = CoarseStart::create(context_, activation_distance);
+  }
   return true;
+}
+
+bool StrainSpaceContinuation::return_to(const AcceptedState& state) {
+  c_ = state.c;
+  x_ = state.x;
+  adaptation_ = state.adaptation;
+  sub_step_ = state.sub_step;
+  return !stops(refresh().status);
+}
+
+bool StrainSpaceContinuation::solve_sub_step(double next, const Eigen::VectorXd& rest,
+                                             StepRecord& record, SolveResult& solved,
+                                             bool& escaped) {
+  const NewtonCallback& on_iteration = context_.callbacks.on_iteration;
+  // Before any solve: the tangent needs the factorization at the last accepted state.
+  const Eigen::VectorXd own = predicted_start(next);
+  if (coarse_ != nullptr) {
+    if (const std::optional<CoarseState> coarse =
+            coarse_->start_at(next, record.coarse_newton_iterations)) {
+      solved = solve_with_escape(solver_, sheet_, coarse->positions, rest, request_, on_iteration,
+                                 escaped, record.newton_iterations);
+      if (stops(solved.status)) return false;
+      if (solved.converged()) {
+        // The coarse fold's snap-through carried the fine one to the next branch too.
+        record.snapped = record.snapped || coarse->snapped;
+        if (coarse->snapped) ++snaps_;
+        return true;
+      }
+      // The coarse fold no longer describes this one (its coarser folds part from the fine
+      // grid's as they tighten): the continuation goes on alone, from its own start, with the
+      // contact term as it was at the last accepted state.
+      coarse_.reset();
+      if (contact_ != nullptr) contact_->restore(adaptation_);
+    }
+  }
+  solved = solve_with_escape(solver_, sheet_, own, rest, request_, on_iteration, escaped,
+                             record.newton_iterations);
+  return !stops(solved.status);
 }
 
 Eigen::VectorXd StrainSpaceContinuation::predicted_start(double next) {
@@ -157,11 +206,8 @@ bool StrainSpaceContinuation::advance_to(double target, StepRecord& record, Solv
   while (std::abs(target - c_) > 1e-14 * std::abs(context_.extent.end)) {
     const double next = std::abs(target - c_) <= std::abs(sub_step_) ? target : c_ + sub_step_;
     const Eigen::VectorXd rest = rest0_ + next * direction_;
-    const Eigen::VectorXd x0 = predicted_start(next);
     bool escaped = false;
-    solved = solve_with_escape(solver_, sheet_, x0, rest, request_, on_iteration, escaped,
-                               record.newton_iterations);
-    if (stops(solved.status)) return false;
+    if (!solve_sub_step(next, rest, record, solved, escaped)) return false;
     if (request_.adaptive && request_.snap_through &&
         solved.status == SolveStatus::kMaxIterations &&
         std::abs(sub_step_) <= snap_step_size(nominal, min_step_, request_)) {

@@ -16,6 +16,8 @@
 
 namespace modalfold {
 
+class CoarseStart;
+
 /// Solves at rest from x0, leaving a saddle for a lower minimum when the request asks;
 /// `escaped` says whether it did, `iterations` grows by every Newton iteration spent.
 SolveResult solve_with_escape(StaticSolver& solver, const Sheet& sheet, const Eigen::VectorXd& x0,
@@ -31,6 +33,7 @@ class StrainSpaceContinuation {
  public:
   /// The solver and the contact term for the context's sheet and request; no solve yet.
   explicit StrainSpaceContinuation(const ScheduleContext& context);
+  ~StrainSpaceContinuation();
 
   /// The whole schedule: the reference state, then every step.
   StatusOr<ExtrapolationResult> run();
@@ -50,6 +53,18 @@ class StrainSpaceContinuation {
   Status place_by_angle(int k, StepRecord& record, SolveResult& solved, bool& escaped_any,
                         double& angle);
 
+  /// An accepted state of the continuation, to return to.
+  struct AcceptedState {
+    double c = 0.0;
+    Eigen::VectorXd x;
+    PotentialAdaptation adaptation;
+    double sub_step = 0.0;
+  };
+  AcceptedState accepted_state() const { return {c_, x_, adaptation_, sub_step_}; }
+  /// Back at an earlier accepted state, its factorization refreshed for the next predictor;
+  /// false when that re-solve stops the computation.
+  bool return_to(const AcceptedState& state);
+
   double coefficient() const { return c_; }
   const Eigen::VectorXd& positions() const { return x_; }
   const std::string& failure() const { return failure_; }
@@ -68,6 +83,11 @@ class StrainSpaceContinuation {
   /// Re-solves at the last accepted (c, x), whose factorization the next predictor needs,
   /// with the contact term's adaptation back at that state's.
   SolveResult refresh();
+  /// Solves the sub-step to `next`: from the coarse start where there is one, and from the
+  /// continuation's own start (predicted_start) where there is none or the solve from it
+  /// does not converge. False when the computation stops.
+  bool solve_sub_step(double next, const Eigen::VectorXd& rest, StepRecord& record,
+                      SolveResult& solved, bool& escaped);
   /// The contact term's adaptation now (none without contact).
   PotentialAdaptation contact_adaptation() const;
   /// Fills the step's record at the accepted state and emits it; false when cancelled.
@@ -93,7 +113,8 @@ class StrainSpaceContinuation {
   std::string failure_;
   bool was_cancelled_ = false;
   bool memory_exceeded_ = false;
-  int snaps_ = 0;  ///< snap-throughs so far, to tell whether a trial snapped
+  int snaps_ = 0;                        ///< snap-throughs so far, to tell whether a trial snapped
+  std::unique_ptr<CoarseStart> coarse_;  ///< none where the sheet or request allows none
 };
 
 }  // namespace modalfold

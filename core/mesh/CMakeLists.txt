@@ -12,5 +12,6 @@ target_sources(modalfold_core PRIVATE
   face_orientation.cpp
   mesh_validation.cpp
   mesh_generators.cpp
+  nested_grid.cpp
   disk_sheet.cpp
   sheet_checks.cpp)

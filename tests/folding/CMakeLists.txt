@@ -1,3 +1,3 @@
 modalfold_add_test(folding_test SOURCES extrapolation_test.cpp flat_start_test.cpp extremes_test.cpp snap_through_test.cpp mirror_extrapolation_test.cpp
   free_lattice_extrapolation_test.cpp measured_fold_angle_test.cpp fold_angle_search_test.cpp
-  extrapolation_schedule_test.cpp failed_sub_step_test.cpp sub_step_retry_test.cpp)
+  extrapolation_schedule_test.cpp failed_sub_step_test.cpp sub_step_retry_test.cpp coarse_start_test.cpp)

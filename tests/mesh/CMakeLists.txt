@@ -5,4 +5,5 @@ modalfold_add_test(mesh_test SOURCES
   mesh_io_test.cpp
   mesh_validation_test.cpp
   mesh_topology_test.cpp
-  mesh_generators_test.cpp)
+  mesh_generators_test.cpp
+  nested_grid_test.cpp)

@@ -327,6 +327,32 @@ TEST(MemoryEstimate, AFoldOffTheFlatSheetWithContactStaysWithinTheEstimate) {
   EXPECT_LE(estimate, 6 * growth + 16 * kMebibyte) << "growth " << growth;
 }
 
+TEST(MemoryEstimate, CoarseStartsAddTheirGridsSolversAtAFractionOfTheFoldsOwn) {
+  ExtrapolationPlan plan;
+  plan.mode_options = modes(20);
+  plan.request.modes = {{kFoldMode, 1.0}};
+  plan.request.max_linearised_fold_angle_deg = kFoldStepDegrees;
+  plan.request.contact.mode = ContactMode::kOn;
+  const auto estimate = [&](const Sheet& sheet, bool coarse_start) {
+    plan.request.coarse_start = coarse_start;
+    return extrapolation_bytes(sheet_size(sheet), plan, true);
+  };
+  // 80x80: the 40x40 and 20x20 grids below it; the alternating pattern nests none.
+  const Sheet grid = modalfold::testing::make_sheet(modalfold::testing::square_mesh(80));
+  const Sheet alternating = modalfold::testing::make_sheet(
+      modalfold::testing::square_mesh(80, TriangulationPattern::kAlternating));
+  EXPECT_EQ(sheet_size(grid).coarse_levels, 2);
+  EXPECT_EQ(sheet_size(alternating).coarse_levels, 0);
+  const std::int64_t alone = estimate(grid, false);
+  const std::int64_t with_coarse = estimate(grid, true);
+  EXPECT_GT(with_coarse, alone);
+  // Each level holds a sixteenth of the last one's allowance and a quarter of its vectors.
+  EXPECT_LT(with_coarse - alone, alone / 4);
+  EXPECT_EQ(estimate(alternating, true), estimate(alternating, false));
+  plan.request.method = ExtrapolationMethod::kLinear;
+  EXPECT_EQ(estimate(grid, true), estimate(grid, false));
+}
+
 TEST(MemoryEstimate, ASessionsSheetStaysWithinTheEstimate) {
   std::unique_ptr<Sheet> sheet;
   const std::int64_t growth =
