@@ -17,6 +17,10 @@ namespace {
 constexpr int kCells = 6;
 constexpr double kSize = 0.2;
 constexpr double kLayerGap = 0.1;  ///< initial height of the upper sheet [m]
+/// Steps of the drive: contact comes on at about step 31 and the steps shrink to nothing by
+/// about step 60; the rest repeat the stalled step from one state (what the pair-search
+/// counts below check is spared). 400 steps gave the same searches in 8x the time.
+constexpr int kDriveSteps = 100;
 
 /// Two parallel square sheets, the upper one kLayerGap above the lower.
 Sheet two_layers() {
@@ -58,7 +62,7 @@ Drive drive_down(const Sheet& sheet, bool certificate) {
   }
   Drive out;
   contact.update(x);
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < kDriveSteps; ++k) {
     if (2.0 * contact.broad_phase().path_motion_since_build(x, dx) <
         contact.broad_phase().clearance() - dhat) {
       ++out.certified;
@@ -83,6 +87,8 @@ TEST(FarCertificate, NeverMissesAnApproachAndChangesNothingAgainstAlwaysSweeping
   const Drive reference = drive_down(sheet, false);
   // The drive carries the upper sheet well past the lower one's plane if nothing stops it.
   ASSERT_GE(certified.first_active, 0);
+  // and leaves the drive as many steps again with contact on.
+  EXPECT_LT(certified.first_active, kDriveSteps / 2);
   EXPECT_EQ(certified.first_active, reference.first_active);
   EXPECT_FALSE(certified.ever_intersected);
   EXPECT_FALSE(reference.ever_intersected);
