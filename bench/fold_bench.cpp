@@ -9,6 +9,8 @@
 ///   fold_bench --only TEXT     only the rows whose label contains TEXT
 ///   fold_bench --trace         every Newton iteration on stderr: iteration, energy, residual,
 ///                              step length, shift (iteration 0 starts a solve)
+///   fold_bench --step-log      every step on stderr: step, Newton iterations, the coarse
+///                              grids', measured fold [deg], energy [J], snapped, CPU seconds
 ///
 /// Every fold runs at the default settings: balanced Newton options, contact auto with the
 /// derived d̂, 20 modes, the mode's linearised fold angle as the schedule's end; a variant
@@ -92,6 +94,7 @@ const Variant kVariants[] = {
 
 std::string only;
 bool trace = false;
+bool step_log = false;
 
 bool wanted(const std::string& label) { return label.find(only) != std::string::npos; }
 
@@ -110,6 +113,7 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
   request.keep_positions = false;
   FoldFigures figures;
   ExtrapolationCallbacks callbacks;
+  const double start = bench::process_cpu_seconds();
   callbacks.on_step = [&](const StepRecord& step) {
     figures.iterations += step.newton_iterations;
     figures.coarse_iterations += step.coarse_newton_iterations;
@@ -117,6 +121,12 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
     figures.all_stable = figures.all_stable && step.stable;
     figures.last_fold_deg = step.max_fold_angle_deg;
     figures.last_energy = step.energy.total();
+    if (step_log) {
+      std::fprintf(stderr, "step %d: %d (%d) iterations, %.2f deg, %.10g J%s, %.2f s\n", step.step,
+                   step.newton_iterations, step.coarse_newton_iterations, step.max_fold_angle_deg,
+                   step.energy.total(), step.snapped ? ", snapped" : "",
+                   bench::process_cpu_seconds() - start);
+    }
     return ++figures.steps < steps_to_run;
   };
   if (trace) {
@@ -126,7 +136,6 @@ FoldFigures fold(const Sheet& sheet, const LinearModes& modes, const Variant& va
       return true;
     };
   }
-  const double start = bench::process_cpu_seconds();
   (void)extrapolate(sheet, modes, request,
                     callbacks);  // a stop after steps_to_run reads as cancelled
   figures.seconds = bench::process_cpu_seconds() - start;
@@ -177,11 +186,13 @@ int main(int argc, char** argv) {
       only = argv[++i];
     } else if (std::strcmp(argv[i], "--trace") == 0) {
       trace = true;
+    } else if (std::strcmp(argv[i], "--step-log") == 0) {
+      step_log = true;
     } else {
       std::fprintf(
           stderr,
           "fold_bench: unknown argument %s (expected --long, --wide, --variant NAME, --only "
-          "TEXT, --trace)\n",
+          "TEXT, --trace, --step-log)\n",
           argv[i]);
       return 2;
     }
