@@ -407,7 +407,7 @@ StatusOr<ExtrapolationSummary> Client::extrapolate(
             const v1::NewtonProgress& wire = event.progress();
             return !on_progress ||
                    on_progress(ExtrapolationProgress{wire.step(), wire.iteration(), wire.energy(),
-                                                     wire.residual()});
+                                                     wire.residual(), wire.coarse_level()});
           }
           case v1::ExtrapolateEvent::kSummary:
             summary = to_extrapolation_summary(event.summary());

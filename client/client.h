@@ -83,6 +83,9 @@ struct ExtrapolationProgress {
   int iteration = 0;
   double energy = 0.0;    ///< [J]
   double residual = 0.0;  ///< nondimensional
+  /// 0: the sheet's own grid; k >= 1: the k-th nested coarser grid of a coarse start, whose
+  /// energy is that grid's fold's (docs/model.md#coarse-starts).
+  int coarse_level = 0;
 };
 
 /// The last event of an extrapolation.

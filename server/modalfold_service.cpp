@@ -123,6 +123,7 @@ Status run_extrapolation(SessionStore& sessions, SessionState& session,
     progress->set_iteration(info.iteration);
     progress->set_energy(info.energy);
     progress->set_residual(info.residual);
+    progress->set_coarse_level(info.coarse_level);
     sink.emit(std::move(event), Delivery::kLatest);
     return sink.keep_going();
   };

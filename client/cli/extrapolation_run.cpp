@@ -85,8 +85,11 @@ StatusOr<ExtrapolationSummary> run_extrapolation(SceneSession& session,
         return handler_status.ok() && !interrupted();
       },
       [&](const ExtrapolationProgress& update) {
-        progress.live(fmt::format("step {}: Newton {}, E = {:.4g} J, residual {:.2g}", update.step,
-                                  update.iteration, update.energy, update.residual));
+        const std::string grid =
+            update.coarse_level > 0 ? fmt::format(" on coarse grid {}", update.coarse_level) : "";
+        progress.live(fmt::format("step {}: Newton {}{}, E = {:.4g} J, residual {:.2g}",
+                                  update.step, update.iteration, grid, update.energy,
+                                  update.residual));
         return !interrupted();
       });
   if (!handler_status.ok()) {
@@ -99,8 +102,13 @@ StatusOr<ExtrapolationSummary> run_extrapolation(SceneSession& session,
     return summary.status();
   }
   progress.end(summary->completed
-                   ? fmt::format("{} steps, {} Newton iterations, {:.2f} s", summary->steps,
-                                 summary->total_newton_iterations, summary->seconds)
+                   ? fmt::format("{} steps, {} Newton iterations{}, {:.2f} s", summary->steps,
+                                 summary->total_newton_iterations,
+                                 summary->total_coarse_newton_iterations > 0
+                                     ? fmt::format(" (and {} on coarse grids)",
+                                                   summary->total_coarse_newton_iterations)
+                                     : "",
+                                 summary->seconds)
                    : fmt::format("stopped after {} steps: {}", summary->steps, summary->failure));
   return summary;
 }

@@ -22,6 +22,17 @@ std::optional<NestedGrid> nested_grid_of(const TriangleMesh& mesh) {
   return grid;
 }
 
+/// The fine fold's iteration callback for this grid's solves: each reported one level
+/// coarser, and the caller's answer (cancellation) passed on.
+NewtonCallback coarser_iterations(const NewtonCallback& fine) {
+  if (!fine) return {};
+  return [fine](const NewtonIterationInfo& info) {
+    NewtonIterationInfo coarser = info;
+    ++coarser.coarse_level;
+    return fine(coarser);
+  };
+}
+
 }  // namespace
 
 std::optional<NestedGrid> coarse_start_grid(const Sheet& sheet,
@@ -64,7 +75,7 @@ CoarseStart::CoarseStart(NestedGrid grid, Sheet sheet, const ScheduleContext& fi
       sheet_(std::move(sheet)),
       u_(restrict_to_coarse(grid_, fine.u)),
       request_(fine.request),
-      callbacks_{fine.callbacks.on_iteration, {}},
+      callbacks_{coarser_iterations(fine.callbacks.on_iteration), {}},
       context_{sheet_, modes_, request_, callbacks_, u_, fine.extent, result_} {
   // The same coefficient is the same fold on both grids: u sampled at the coarse vertices is
   // the same displacement field, and its strain-space mode the coarse grid's rest strains of it.

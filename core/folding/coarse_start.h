@@ -1,9 +1,10 @@
 #pragma once
 /// Coarse starts (docs/model.md#coarse-starts): the same fold followed on the nested grid of
 /// half the cells (nested_grid.h), whose equilibrium at a sub-step's coefficient,
-/// interpolated at the fine vertices, starts the fine solve where it is lower in energy than
-/// the fine continuation's own start. The coarse fold is itself a strain-space continuation,
-/// so it takes its own coarse start where its grid allows: a hierarchy of grids.
+/// interpolated at the fine vertices, starts the fine solve (until a solve from it does not
+/// converge: the fine continuation then goes on from its own starts). The coarse fold is
+/// itself a strain-space continuation, so it takes its own coarse start where its grid
+/// allows: a hierarchy of grids.
 
 #include <Eigen/Core>
 #include <cstdint>

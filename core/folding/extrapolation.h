@@ -56,7 +56,7 @@ struct ExtrapolationRequest {
   bool tangent_predictor_off_flat = false;
   /// Start each sub-step's solve from the same fold on the nested grid of half the cells
   /// where the sheet is a free regular grid large enough (coarse_start.h,
-  /// docs/model.md#coarse-starts) and that start is lower in energy than the continuation's.
+  /// docs/model.md#coarse-starts), until a solve from it does not converge.
   bool coarse_start = true;
   /// Escape saddle points along the direction of negative curvature (docs/model.md#stability).
   bool escape_saddles = true;

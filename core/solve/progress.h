@@ -15,6 +15,9 @@ struct NewtonIterationInfo {
   double gradient_norm = 0.0;  ///< Euclidean norm of the free-DOF gradient [N]
   double step_length = 0.0;    ///< line-search factor accepted
   double shift = 0.0;          ///< diagonal shift added to factor the Hessian (0 if none)
+  /// Whose iteration it is: 0 the fold's own grid; k >= 1 the k-th nested coarser grid of a
+  /// coarse start (docs/model.md#coarse-starts), whose energy is that grid's fold's.
+  int coarse_level = 0;
 };
 
 using NewtonCallback = std::function<bool(const NewtonIterationInfo&)>;

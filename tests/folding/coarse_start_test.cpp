@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "core/folding/extrapolation.h"
 #include "core/model/sheet.h"
@@ -95,6 +96,37 @@ TEST_F(CoarseStarts, AMeasuredAngleSearchReturnsTheCoarseFoldWithItsTrials) {
   ASSERT_EQ(alone.steps.size(), 2u);
   EXPECT_NEAR(coarse.steps.back().energy.total(), alone.steps.back().energy.total(),
               1e-6 * alone.steps.back().energy.total());
+}
+
+TEST_F(CoarseStarts, ProgressSaysWhichGridEachIterationIsOnAndAStopOnACoarseGridStopsTheFold) {
+  const ExtrapolationRequest request = first_step(kTwistMode, true);
+  std::map<int, int> iterations_on;  // coarse level -> Newton iterations reported
+  ExtrapolationCallbacks callbacks;
+  callbacks.on_iteration = [&](const NewtonIterationInfo& info) {
+    if (info.iteration > 0) ++iterations_on[info.coarse_level];  // 0 starts a solve
+    return true;
+  };
+  const auto result = extrapolate(*sheet, *modes, request, callbacks);
+  ASSERT_TRUE(result.ok()) << result.status().to_string();
+  ASSERT_TRUE(result->completed);
+  // One nested grid below the 40×40 sheet: every iteration is on one of the two, as counted.
+  EXPECT_EQ(iterations_on.size(), 2u);
+  EXPECT_EQ(iterations_on[0], result->total_newton_iterations);
+  EXPECT_EQ(iterations_on[1], result->total_coarse_newton_iterations);
+  EXPECT_GT(iterations_on[1], 0);
+
+  // A caller that stops (and stays stopped, as a cancelled stream does) at a coarse grid's
+  // first iteration stops the fold before any iteration on the sheet's own grid.
+  int fine_iterations = 0;
+  bool stopping = false;
+  callbacks.on_iteration = [&](const NewtonIterationInfo& info) {
+    fine_iterations += info.coarse_level == 0 && info.iteration > 0 ? 1 : 0;
+    stopping = stopping || (info.coarse_level > 0 && info.iteration > 0);
+    return !stopping;
+  };
+  const auto stopped = extrapolate(*sheet, *modes, request, callbacks);
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled) << stopped.status().to_string();
+  EXPECT_EQ(fine_iterations, 0);
 }
 
 TEST(CoarseStartLevels, OnlyFreeRegularGridsWithNestedGridsOfAtLeastTheSmallestSize) {
