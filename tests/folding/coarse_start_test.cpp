@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 #include "core/folding/extrapolation.h"
@@ -127,6 +129,34 @@ TEST_F(CoarseStarts, ProgressSaysWhichGridEachIterationIsOnAndAStopOnACoarseGrid
   const auto stopped = extrapolate(*sheet, *modes, request, callbacks);
   EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled) << stopped.status().to_string();
   EXPECT_EQ(fine_iterations, 0);
+}
+
+TEST_F(CoarseStarts, ACoarseGridOverItsMemoryShareIsGivenUpAndTheFoldGoesOnAlone) {
+  // What the fold alone holds at most in what only its states decide (solve_memory.h: held
+  // against the limit while contact is active, as in the roll's first step), from a grant
+  // that records every need and allows it.
+  ExtrapolationRequest request = first_step(kRollMode, false);
+  std::int64_t peak = 0;
+  request.newton.memory_limit_bytes = 1;
+  request.newton.memory_grant = [&](std::int64_t needed) {
+    peak = std::max(peak, needed);
+    return Status{};
+  };
+  const ExtrapolationResult alone = fold(request);
+  ASSERT_GT(peak, 0);
+  // Twice that is room for the fold, and its nested grid's share of it (a sixteenth) is less
+  // than the nested grid's own factor (about a quarter of the fine one's).
+  request.coarse_start = true;
+  request.newton.memory_limit_bytes = 2 * peak;
+  request.newton.memory_grant = {};
+  const ExtrapolationResult given_up = fold(request);
+  // The coarse fold runs until contact comes on there and needs more than its share (measured:
+  // 26 iterations); the fine fold then solves from its own start, exactly as alone (from the
+  // coarse start it takes a fraction of those iterations: TheFirstStepOffTheFlatSheet…).
+  ASSERT_EQ(given_up.steps.size(), 1u);
+  EXPECT_GT(given_up.total_coarse_newton_iterations, 0);
+  EXPECT_EQ(given_up.total_newton_iterations, alone.total_newton_iterations);
+  EXPECT_EQ(given_up.steps[0].energy.total(), alone.steps[0].energy.total());
 }
 
 TEST(CoarseStartLevels, OnlyFreeRegularGridsWithNestedGridsOfAtLeastTheSmallestSize) {
